@@ -1,0 +1,5 @@
+"""`python -m sasctl` runs the command-line interface."""
+
+from sasctl.cli import main
+
+main()

@@ -1,0 +1,59 @@
+"""Find audit logs: files, directories (recursively) and glob patterns."""
+
+from __future__ import annotations
+
+import glob
+from collections.abc import Iterable
+from pathlib import Path
+
+import orjson
+
+from sasctl.errors import UsageError
+
+
+def looks_like_audit_log(path: Path) -> bool:
+    """False only for a file whose first line is a JSON object without `_type` (M1-M5, ledgers)."""
+    try:
+        with path.open("rb") as fh:
+            first = fh.readline(1 << 20)
+            while first and not first.strip():
+                first = fh.readline(1 << 20)
+    except OSError:
+        return True
+    try:
+        obj = orjson.loads(first)
+    except orjson.JSONDecodeError:
+        return True
+    return not (isinstance(obj, dict) and "_type" not in obj)
+
+
+def _under(directory: Path) -> list[Path]:
+    return [f for f in sorted(directory.rglob("*.jsonl")) if f.is_file() and looks_like_audit_log(f)]
+
+
+def discover(paths: Iterable[str | Path]) -> list[Path]:
+    """Audit logs under the given paths, sorted, de-duplicated; a missing path is an error.
+
+    A file named explicitly is always taken; inside directories, JSONL files whose records carry
+    no `_type` (memory files M1-M5, refresh ledgers) are not audit logs and are passed over.
+    """
+    found: dict[Path, None] = {}
+    for raw in paths:
+        text = str(raw)
+        p = Path(text)
+        if p.is_file():
+            found[p] = None
+        elif p.is_dir():
+            found.update((f, None) for f in _under(p))
+        elif glob.has_magic(text):
+            hits = sorted(Path(h) for h in glob.glob(text, recursive=True))
+            if not hits:
+                raise UsageError(f"{text}: the pattern matches no file")
+            for h in hits:
+                if h.is_dir():
+                    found.update((f, None) for f in _under(h))
+                elif h.is_file():
+                    found[h] = None
+        else:
+            raise UsageError(f"{text}: no such file or directory")
+    return sorted(found)

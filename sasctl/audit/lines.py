@@ -1,0 +1,82 @@
+"""Split an audit log into JSON objects, reporting (never raising on) every unreadable line."""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import orjson
+
+KNOWN_TYPES = frozenset({"session_start", "navigator_startup", "decision", "shutdown"})
+
+
+@dataclass(frozen=True, slots=True)
+class Record:
+    """One parsed line: where it came from and the object it holds."""
+
+    file: str
+    line: int
+    data: dict[str, Any]
+
+
+@dataclass(frozen=True, slots=True)
+class Issue:
+    """A line or file the reader could not take as a record; `error` ones make a log invalid."""
+
+    file: str
+    line: int | None
+    kind: str
+    message: str
+    error: bool
+
+    def as_dict(self) -> dict[str, Any]:
+        """JSON-ready form (`validate --format json`)."""
+        return {"file": self.file, "line": self.line, "kind": self.kind, "message": self.message}
+
+    def __str__(self) -> str:
+        where = self.file if self.line is None else f"{self.file}:{self.line}"
+        return f"{where}: {self.message}"
+
+
+def read_lines(path: Path) -> Iterator[Record | Issue]:
+    """Yield a Record per JSON-object line and an Issue per line that is not one."""
+    name = str(path)
+    try:
+        blob = path.read_bytes()
+    except OSError as exc:
+        yield Issue(name, None, "unreadable_file", f"cannot read file ({exc.strerror})", True)
+        return
+    if not blob.strip():
+        yield Issue(name, None, "empty_file", "file holds no records", False)
+        return
+    lines = blob.split(b"\n")
+    ends_clean = blob.endswith(b"\n")
+    if ends_clean:
+        lines.pop()
+    last = len(lines)
+    for no, raw in enumerate(lines, 1):
+        if not raw.strip():
+            yield Issue(name, no, "blank_line", "blank line skipped", False)
+            continue
+        try:
+            obj = orjson.loads(raw)
+        except orjson.JSONDecodeError as exc:
+            if no == last and not ends_clean:
+                yield Issue(name, no, "truncated_line",
+                            "truncated last line (a write interrupted mid-record?) skipped", False)
+            else:
+                try:
+                    raw.decode("utf-8")
+                except UnicodeDecodeError as uexc:
+                    yield Issue(name, no, "invalid_utf8",
+                                f"invalid UTF-8 at byte {uexc.start} of the line", True)
+                    continue
+                yield Issue(name, no, "invalid_json", f"not valid JSON ({exc.msg})", True)
+            continue
+        if not isinstance(obj, dict):
+            yield Issue(name, no, "not_an_object",
+                        f"line is a JSON {type(obj).__name__}, not an object", True)
+            continue
+        yield Record(name, no, obj)

@@ -1,0 +1,104 @@
+"""The one reader: audit logs -> the decision frame and the startup frame (DESIGN.md)."""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import polars as pl
+
+from sasctl.audit.columns import CONTEXT, DECISION, STARTUP, Column, coercer, getter, schema
+from sasctl.audit.discover import discover
+from sasctl.audit.lines import KNOWN_TYPES, Issue, Record, read_lines
+
+
+@dataclass
+class AuditLog:
+    """Everything read from a set of audit logs."""
+
+    files: list[Path]
+    decisions: pl.DataFrame
+    startups: pl.DataFrame
+    issues: list[Issue] = field(default_factory=list)
+    counts: dict[str, int] = field(default_factory=dict)
+
+
+def session_group(path: Path) -> str:
+    """The dataset session a file belongs to: its nearest `session_*` ancestor, else its folder."""
+    for parent in path.parents:
+        if parent.name.startswith("session_"):
+            return parent.name
+    return path.parent.name
+
+
+class _Columns:
+    """Column-wise accumulation: one list per column, coerced as it is appended."""
+
+    def __init__(self, columns: list[Column]) -> None:
+        self.columns = columns
+        self.data: dict[str, list[Any]] = {name: [] for name, _, _ in columns}
+        self._plan = [
+            (self.data[name], getter(path), coercer(dtype)) for name, dtype, path in columns if path
+        ]
+
+    def append(self, record: dict[str, Any], context: dict[str, Any]) -> None:
+        for name, value in context.items():
+            self.data[name].append(value)
+        for target, get, coerce in self._plan:
+            target.append(coerce(get(record)))
+
+    def frame(self) -> pl.DataFrame:
+        return pl.DataFrame(self.data, schema=schema(self.columns), strict=False)
+
+
+def read_logs(paths: Iterable[str | Path]) -> AuditLog:
+    """Read every audit log under `paths`; bad lines become issues, never exceptions."""
+    files = discover(paths)
+    decisions = _Columns(CONTEXT + DECISION)
+    startups = _Columns(STARTUP)
+    issues: list[Issue] = []
+    counts: dict[str, int] = {}
+    for path in files:
+        group = session_group(path)
+        ctx: dict[str, Any] = {
+            "file": str(path), "line": 0, "session_group": group, "session_id": path.stem,
+            "schema_version": None, "navigator_version": None, "memory_digest_hash": None,
+            "memory_status": None, "m3_preferences_count": None,
+        }
+        seen_startup = False
+        for item in read_lines(path):
+            if isinstance(item, Issue):
+                issues.append(item)
+                continue
+            rec: Record = item
+            kind = rec.data.get("_type")
+            if not isinstance(kind, str) or kind not in KNOWN_TYPES:
+                issues.append(Issue(rec.file, rec.line, "unknown_type",
+                                    f"unknown record type {kind!r} skipped", False))
+                continue
+            counts[kind] = counts.get(kind, 0) + 1
+            if kind == "session_start":
+                sid = rec.data.get("session_id")
+                if isinstance(sid, str) and sid:
+                    ctx["session_id"] = sid
+            elif kind == "navigator_startup":
+                seen_startup = True
+                d = rec.data
+                ctx.update(
+                    schema_version=d.get("audit_schema_version"),
+                    navigator_version=d.get("version"),
+                    memory_digest_hash=d.get("memory_digest_hash"),
+                    memory_status=d.get("memory_status"),
+                    m3_preferences_count=d.get("m3_preferences_count"),
+                )
+                startups.append(d, {"file": rec.file, "line": rec.line, "session_group": group,
+                                    "session_id": ctx["session_id"]})
+            elif kind == "decision":
+                if not seen_startup:
+                    issues.append(Issue(rec.file, rec.line, "decision_before_startup",
+                                        "decision before any navigator_startup record", False))
+                ctx["line"] = rec.line
+                decisions.append(rec.data, ctx)
+    return AuditLog(files, decisions.frame(), startups.frame(), issues, counts)

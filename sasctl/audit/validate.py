@@ -1,0 +1,108 @@
+"""`sasctl validate`: every record of every log against the schema, plus reader issues."""
+
+from __future__ import annotations
+
+from collections import Counter
+from collections.abc import Iterable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from sasctl.audit.discover import discover
+from sasctl.audit.lines import Issue, read_lines
+from sasctl.audit.schema import violations
+
+
+@dataclass(frozen=True, slots=True)
+class RecordError:
+    """A record that breaks the schema, or a line that is no record at all."""
+
+    file: str
+    line: int | None
+    pointer: str
+    message: str
+
+    def as_dict(self) -> dict[str, Any]:
+        """JSON-ready form."""
+        return {"file": self.file, "line": self.line, "pointer": self.pointer, "message": self.message}
+
+    def __str__(self) -> str:
+        where = self.file if self.line is None else f"{self.file}:{self.line}"
+        return f"{where}: {self.pointer or '/'}: {self.message}"
+
+
+@dataclass
+class FileReport:
+    """What validation found in one file."""
+
+    file: str
+    records: Counter[str] = field(default_factory=Counter)
+    errors: list[RecordError] = field(default_factory=list)
+    warnings: list[Issue] = field(default_factory=list)
+
+    @property
+    def valid(self) -> bool:
+        """No invalid record and no unreadable line."""
+        return not self.errors
+
+
+@dataclass
+class ValidationReport:
+    """All files; `valid` is what the exit code reports."""
+
+    files: list[FileReport]
+
+    @property
+    def valid(self) -> bool:
+        """True when every file is valid."""
+        return all(f.valid for f in self.files)
+
+    @property
+    def records(self) -> Counter[str]:
+        """Record counts by type over all files."""
+        total: Counter[str] = Counter()
+        for f in self.files:
+            total.update(f.records)
+        return total
+
+    def as_dict(self) -> dict[str, Any]:
+        """The `--format json` object."""
+        return {
+            "valid": self.valid,
+            "files": [
+                {"file": f.file, "valid": f.valid, "records": dict(sorted(f.records.items())),
+                 "errors": len(f.errors), "warnings": len(f.warnings)}
+                for f in self.files
+            ],
+            "records": dict(sorted(self.records.items())),
+            "errors": [e.as_dict() for f in self.files for e in f.errors],
+            "warnings": [w.as_dict() for f in self.files for w in f.warnings],
+        }
+
+
+def validate_file(path: Path) -> FileReport:
+    """Validate one log: schema errors per record, unreadable lines as errors, the rest warnings."""
+    report = FileReport(str(path))
+    seen_startup = False
+    for item in read_lines(path):
+        if isinstance(item, Issue):
+            if item.error:
+                report.errors.append(RecordError(item.file, item.line, "", item.message))
+            else:
+                report.warnings.append(item)
+            continue
+        kind = item.data.get("_type")
+        report.records[kind if isinstance(kind, str) else "?"] += 1
+        for v in violations(item.data):
+            report.errors.append(RecordError(item.file, item.line, v.pointer, v.message))
+        if kind == "navigator_startup":
+            seen_startup = True
+        elif kind == "decision" and not seen_startup:
+            report.warnings.append(Issue(item.file, item.line, "decision_before_startup",
+                                         "decision before any navigator_startup record", False))
+    return report
+
+
+def validate_paths(paths: Iterable[str | Path]) -> ValidationReport:
+    """Validate every audit log under `paths` (files, directories, globs)."""
+    return ValidationReport([validate_file(p) for p in discover(paths)])

@@ -1,0 +1,98 @@
+"""Load a compiled digest fault-tolerantly (§5.4): any defect is a warning and no memory."""
+
+from __future__ import annotations
+
+import hashlib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import orjson
+
+MAX_DIGEST_BYTES = 1_000_000
+
+
+@dataclass(frozen=True, slots=True)
+class PromotionEntry:
+    """One `l3a_promotions_ready` item: instruction examples resolved to one node."""
+
+    examples: tuple[str, ...]
+    node_id: int
+    frequency: int
+
+
+@dataclass(frozen=True)
+class LoadedDigest:
+    """A digest as the navigator sees it. `status` is what the startup record logs."""
+
+    path: Path | None
+    status: str  # loaded | none | missing | empty | corrupt | invalid | too_large
+    md5: str | None = None
+    size_bytes: int | None = None
+    promotions: tuple[PromotionEntry, ...] = ()
+    top_entities: tuple[dict[str, Any], ...] = ()
+    top_patterns: tuple[dict[str, Any], ...] = ()
+    global_stats: dict[str, Any] = field(default_factory=dict)
+    warning: str | None = None
+
+    @property
+    def loaded(self) -> bool:
+        """True when memory is in use."""
+        return self.status == "loaded"
+
+
+def _promotion(item: Any) -> PromotionEntry | None:
+    if not isinstance(item, dict):
+        return None
+    examples = item.get("instruction_examples")
+    node = item.get("node_id")
+    if (not isinstance(examples, list) or not examples
+            or not all(isinstance(e, str) for e in examples)
+            or isinstance(node, bool) or not isinstance(node, int)):
+        return None
+    freq = item.get("frequency", 0)
+    return PromotionEntry(tuple(examples), node, freq if isinstance(freq, int) else 0)
+
+
+def load_digest(path: Path | None) -> LoadedDigest:
+    """Read a digest; missing, empty, corrupt, wrongly shaped or over 1 MB gives no memory."""
+    if path is None:
+        return LoadedDigest(None, "none", warning="no digest given: Step 0 (M3 preferences) is off")
+
+    def fail(status: str, why: str, **kw: Any) -> LoadedDigest:
+        return LoadedDigest(path, status, warning=f"{path}: {why}; continuing without memory", **kw)
+
+    try:
+        size = path.stat().st_size
+        if size > MAX_DIGEST_BYTES:
+            return fail("too_large", f"digest is {size} bytes, over the {MAX_DIGEST_BYTES} byte limit",
+                        size_bytes=size)
+        blob = path.read_bytes()
+    except FileNotFoundError:
+        return fail("missing", "digest file not found")
+    except OSError as exc:
+        return fail("missing", f"digest unreadable ({exc.strerror})")
+    md5 = hashlib.md5(blob).hexdigest()
+    if not blob.strip():
+        return fail("empty", "digest file is empty", md5=md5, size_bytes=len(blob))
+    try:
+        doc = orjson.loads(blob)
+    except orjson.JSONDecodeError as exc:
+        return fail("corrupt", f"digest is not valid JSON ({exc.msg})", md5=md5, size_bytes=len(blob))
+    if not isinstance(doc, dict):
+        return fail("invalid", "digest is not a JSON object", md5=md5, size_bytes=len(blob))
+    raw = doc.get("l3a_promotions_ready", [])
+    if not isinstance(raw, list):
+        return fail("invalid", "l3a_promotions_ready is not a list", md5=md5, size_bytes=len(blob))
+    promotions = tuple(p for p in (_promotion(x) for x in raw) if p is not None)
+    skipped = len(raw) - len(promotions)
+    ents = doc.get("top_entities", [])
+    pats = doc.get("top_patterns", [])
+    stats = doc.get("global_stats", {})
+    return LoadedDigest(
+        path, "loaded", md5=md5, size_bytes=len(blob), promotions=promotions,
+        top_entities=tuple(e for e in ents if isinstance(e, dict)) if isinstance(ents, list) else (),
+        top_patterns=tuple(p for p in pats if isinstance(p, dict)) if isinstance(pats, list) else (),
+        global_stats=stats if isinstance(stats, dict) else {},
+        warning=f"{path}: {skipped} malformed promotion(s) ignored" if skipped else None,
+    )

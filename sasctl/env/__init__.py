@@ -1,0 +1,18 @@
+"""The world: route graph, static POIs, safety policy; shortest paths and distances."""
+
+from sasctl.env.model import Edge, Node, Poi, Policy, Promotion, euclidean
+from sasctl.env.world import EnvFiles, Environment, default_env, env_files, load_env
+
+__all__ = [
+    "Edge",
+    "EnvFiles",
+    "Environment",
+    "Node",
+    "Poi",
+    "Policy",
+    "Promotion",
+    "default_env",
+    "env_files",
+    "euclidean",
+    "load_env",
+]

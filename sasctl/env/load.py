@@ -1,0 +1,222 @@
+"""Load and check a route graph, a POI file and a policy; every defect names file and field."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Any
+
+import orjson
+import yaml
+
+from sasctl.env.model import Edge, Node, Poi, Policy, Promotion, euclidean
+from sasctl.errors import EnvError, located
+
+
+def _read_json(path: Path) -> Any:
+    try:
+        return orjson.loads(path.read_bytes())
+    except FileNotFoundError:
+        raise EnvError(located(path, "no such file")) from None
+    except orjson.JSONDecodeError as exc:
+        raise EnvError(located(path, f"not valid JSON ({exc})")) from None
+
+
+def _features(path: Path, doc: Any) -> list[dict[str, Any]]:
+    if not isinstance(doc, dict) or not isinstance(doc.get("features"), list):
+        raise EnvError(located(path, "not a GeoJSON FeatureCollection", field="features"))
+    return [f for f in doc["features"] if isinstance(f, dict)]
+
+
+def _number(path: Path, where: str, value: Any) -> float:
+    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
+        raise EnvError(located(path, f"coordinate {value!r} is not a finite number", field=where))
+    return float(value)
+
+
+def _int(path: Path, where: str, value: Any) -> int:
+    if isinstance(value, bool) or not isinstance(value, int):
+        raise EnvError(located(path, f"{value!r} is not an integer id", field=where))
+    return value
+
+
+def _point(path: Path, where: str, feature: dict[str, Any]) -> tuple[float, float]:
+    coords = (feature.get("geometry") or {}).get("coordinates")
+    if not isinstance(coords, list) or len(coords) < 2:
+        raise EnvError(located(path, "Point geometry needs [x, y]", field=f"{where}.coordinates"))
+    return _number(path, f"{where}.coordinates[0]", coords[0]), _number(
+        path, f"{where}.coordinates[1]", coords[1]
+    )
+
+
+def _polyline_length(path: Path, where: str, geometry: dict[str, Any]) -> float | None:
+    lines = geometry.get("coordinates")
+    if not isinstance(lines, list):
+        return None
+    total = 0.0
+    for li, line in enumerate(lines):
+        pts = [
+            (
+                _number(path, f"{where}.coordinates[{li}][{pi}][0]", p[0]),
+                _number(path, f"{where}.coordinates[{li}][{pi}][1]", p[1]),
+            )
+            for pi, p in enumerate(line)
+            if isinstance(p, list) and len(p) >= 2
+        ]
+        total += sum(euclidean(*a, *b) for a, b in zip(pts, pts[1:], strict=False))
+    return total if total > 0 else None
+
+
+def load_graph(path: Path) -> tuple[dict[int, Node], list[Edge]]:
+    """Nav2 Route Server GeoJSON: Point features are nodes, MultiLineString features edges."""
+    feats = _features(path, _read_json(path))
+    nodes: dict[int, Node] = {}
+    raw_edges: list[tuple[str, dict[str, Any], dict[str, Any]]] = []
+    for i, f in enumerate(feats):
+        props = f.get("properties") or {}
+        gtype = (f.get("geometry") or {}).get("type")
+        where = f"features[{i}]"
+        if gtype == "Point":
+            nid = _int(path, f"{where}.properties.id", props.get("id"))
+            if nid in nodes:
+                raise EnvError(located(path, f"duplicate node id {nid}", field=f"{where}.properties.id"))
+            x, y = _point(path, where, f)
+            nodes[nid] = Node(nid, str(props.get("name", f"node_{nid}")), x, y)
+        elif gtype in ("MultiLineString", "LineString"):
+            raw_edges.append((where, props, f.get("geometry") or {}))
+    edges: list[Edge] = []
+    seen: set[int] = set()
+    for where, props, geom in raw_edges:
+        eid = _int(path, f"{where}.properties.id", props.get("id"))
+        if eid in seen or eid in nodes:
+            raise EnvError(located(path, f"duplicate id {eid}", field=f"{where}.properties.id"))
+        seen.add(eid)
+        ends = []
+        for key in ("startid", "endid"):
+            nid = _int(path, f"{where}.properties.{key}", props.get(key))
+            if nid not in nodes:
+                raise EnvError(
+                    located(path, f"edge {eid} refers to missing node {nid}", field=f"{where}.properties.{key}")
+                )
+            ends.append(nid)
+        cost = props.get("cost", 0)
+        cost_f = 0.0 if cost is None else _number(path, f"{where}.properties.cost", cost)
+        a, b = nodes[ends[0]], nodes[ends[1]]
+        length = cost_f if cost_f > 0 else (
+            _polyline_length(path, f"{where}.geometry", geom) or euclidean(a.x, a.y, b.x, b.y)
+        )
+        edges.append(Edge(eid, ends[0], ends[1], cost_f, length))
+    if not nodes:
+        raise EnvError(located(path, "the route graph has no Point features (nodes)"))
+    return nodes, edges
+
+
+def load_pois(path: Path, nodes: dict[int, Node]) -> list[Poi]:
+    """Static POI GeoJSON; every POI must name an existing nearest node."""
+    feats = _features(path, _read_json(path))
+    pois: list[Poi] = []
+    seen: set[str] = set()
+    for i, f in enumerate(feats):
+        props = f.get("properties") or {}
+        where = f"features[{i}].properties"
+        obj_id = props.get("obj_id")
+        if not isinstance(obj_id, str) or not obj_id:
+            raise EnvError(located(path, "missing obj_id", field=f"{where}.obj_id"))
+        if obj_id in seen:
+            raise EnvError(located(path, f"duplicate obj_id {obj_id!r}", field=f"{where}.obj_id"))
+        seen.add(obj_id)
+        nn = _int(path, f"{where}.nearest_node_id", props.get("nearest_node_id"))
+        if nn not in nodes:
+            raise EnvError(
+                located(path, f"POI {obj_id!r} names nearest_node_id {nn}, which is not a node",
+                        field=f"{where}.nearest_node_id")
+            )
+        x, y = _point(path, f"features[{i}]", f)
+        attrs = props.get("attributes") or {}
+        if not isinstance(attrs, dict):
+            raise EnvError(located(path, "attributes must be an object", field=f"{where}.attributes"))
+        pois.append(
+            Poi(
+                obj_id=obj_id,
+                class_name=str(props.get("class_name", "")),
+                nearest_node_id=nn,
+                visual_signature_type=str(props.get("visual_signature_type", "none")),
+                category=str(props.get("category", "")),
+                x=x,
+                y=y,
+                attributes=dict(attrs),
+                source=str(props.get("source", "manual")),
+            )
+        )
+    return pois
+
+
+def load_policy(path: Path) -> Policy:
+    """policy.yaml; unknown keys are ignored, a wrong type is an error naming the key."""
+    try:
+        doc = yaml.safe_load(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise EnvError(located(path, "no such file")) from None
+    except (yaml.YAMLError, UnicodeDecodeError) as exc:
+        raise EnvError(located(path, f"not valid YAML ({exc})".replace("\n", " "))) from None
+    if doc is None:
+        doc = {}
+    if not isinstance(doc, dict):
+        raise EnvError(located(path, "policy must be a mapping"))
+    base = Policy()
+
+    def num(section: dict[str, Any], key: str, default: float, where: str) -> float:
+        v = section.get(key, default)
+        if isinstance(v, bool) or not isinstance(v, int | float) or v < 0:
+            raise EnvError(located(path, f"{v!r} is not a non-negative number", field=where))
+        return float(v)
+
+    def flag(section: dict[str, Any], key: str, default: bool, where: str) -> bool:
+        v = section.get(key, default)
+        if not isinstance(v, bool):
+            raise EnvError(located(path, f"{v!r} is not true/false", field=where))
+        return v
+
+    def strs(key: str, default: tuple[str, ...]) -> tuple[str, ...]:
+        v = doc.get(key, list(default))
+        if not isinstance(v, list) or not all(isinstance(s, str) for s in v):
+            raise EnvError(located(path, "must be a list of strings", field=key))
+        return tuple(v)
+
+    def section(key: str) -> dict[str, Any]:
+        v = doc.get(key) or {}
+        if not isinstance(v, dict):
+            raise EnvError(located(path, "must be a mapping", field=key))
+        return v
+
+    vel, safety, tun = section("velocity_bounds"), section("safety"), section("tunables")
+    promo = tun.get("promotion") or {}
+    if not isinstance(promo, dict):
+        raise EnvError(located(path, "must be a mapping", field="tunables.promotion"))
+    min_freq = num(promo, "min_frequency", base.promotion.min_frequency, "tunables.promotion.min_frequency")
+    min_l3b = num(promo, "min_l3b", base.promotion.min_l3b, "tunables.promotion.min_l3b")
+    return Policy(
+        allowed_actions=strs("allowed_actions", base.allowed_actions),
+        allowed_node_types=strs("allowed_node_types", base.allowed_node_types),
+        linear_max_ms=num(vel, "linear_max_ms", base.linear_max_ms, "velocity_bounds.linear_max_ms"),
+        angular_max_rads=num(vel, "angular_max_rads", base.angular_max_rads, "velocity_bounds.angular_max_rads"),
+        require_node_exists=flag(safety, "require_node_exists", True, "safety.require_node_exists"),
+        require_action_in_allowlist=flag(
+            safety, "require_action_in_allowlist", True, "safety.require_action_in_allowlist"
+        ),
+        block_navigation_during_spin=flag(
+            safety, "block_navigation_during_spin", True, "safety.block_navigation_during_spin"
+        ),
+        max_goal_distance_m=num(safety, "max_goal_distance_m", base.max_goal_distance_m, "safety.max_goal_distance_m"),
+        pose_confirmation_radius_m=num(
+            tun, "pose_confirmation_radius_m", base.pose_confirmation_radius_m, "tunables.pose_confirmation_radius_m"
+        ),
+        m3_jaccard_threshold=num(tun, "m3_jaccard_threshold", base.m3_jaccard_threshold, "tunables.m3_jaccard_threshold"),
+        promotion=Promotion(
+            min_frequency=int(min_freq),
+            min_consistency=num(
+                promo, "min_consistency", base.promotion.min_consistency, "tunables.promotion.min_consistency"
+            ),
+            min_l3b=int(min_l3b),
+        ),
+    )

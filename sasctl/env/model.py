@@ -1,0 +1,80 @@
+"""Domain values of the robot's world: nodes, edges, POIs, the safety policy."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+
+@dataclass(frozen=True, slots=True)
+class Node:
+    """A route-graph node (Nav2 Route Server Point feature)."""
+
+    id: int
+    name: str
+    x: float
+    y: float
+
+
+@dataclass(frozen=True, slots=True)
+class Edge:
+    """A directed route-graph edge; `length` is `cost`, or the geometric length when cost is 0."""
+
+    id: int
+    start: int
+    end: int
+    cost: float
+    length: float
+
+
+@dataclass(frozen=True, slots=True)
+class Poi:
+    """A static point of interest with its confirmation signature and attributes."""
+
+    obj_id: str
+    class_name: str
+    nearest_node_id: int
+    visual_signature_type: str
+    category: str
+    x: float
+    y: float
+    attributes: dict[str, Any] = field(default_factory=dict, hash=False, compare=False)
+    source: str = "manual"
+
+    @property
+    def seating(self) -> bool:
+        """True for a designated seating / resting spot (§4.3, block 5)."""
+        a = self.attributes
+        return a.get("seating") is True or str(a.get("use", "")).lower() == "resting spot"
+
+
+@dataclass(frozen=True, slots=True)
+class Promotion:
+    """The M3 promotion criteria of §5.2."""
+
+    min_frequency: int = 3
+    min_consistency: float = 0.80
+    min_l3b: int = 1
+
+
+@dataclass(frozen=True, slots=True)
+class Policy:
+    """policy.yaml (executive-contract safety policy) plus the tunables the paper fixes."""
+
+    allowed_actions: tuple[str, ...] = ("ComputeRoute", "FollowPath", "NavigateToPose", "Spin", "Stop")
+    allowed_node_types: tuple[str, ...] = ("POI", "junction")
+    linear_max_ms: float = 0.5
+    angular_max_rads: float = 1.0
+    require_node_exists: bool = True
+    require_action_in_allowlist: bool = True
+    block_navigation_during_spin: bool = True
+    max_goal_distance_m: float = 50.0
+    pose_confirmation_radius_m: float = 1.5
+    m3_jaccard_threshold: float = 0.6
+    promotion: Promotion = Promotion()
+
+
+def euclidean(ax: float, ay: float, bx: float, by: float) -> float:
+    """Straight-line distance in metres."""
+    return math.hypot(ax - bx, ay - by)

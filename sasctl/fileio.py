@@ -1,0 +1,45 @@
+"""Atomic writes and canonical JSON: the two ways sasctl puts bytes on disk."""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import tempfile
+from collections.abc import Iterable, Iterator
+from pathlib import Path
+from typing import IO, Any
+
+import orjson
+
+
+def dumps_canonical(obj: Any) -> bytes:
+    """Serialise with sorted keys and no whitespace, so equal inputs give equal bytes."""
+    return orjson.dumps(obj, option=orjson.OPT_SORT_KEYS)
+
+
+def jsonl_bytes(records: Iterable[Any]) -> bytes:
+    """One canonical JSON object per line, newline-terminated."""
+    return b"".join(dumps_canonical(r) + b"\n" for r in records)
+
+
+@contextlib.contextmanager
+def atomic_open(path: Path) -> Iterator[IO[bytes]]:
+    """Write to a temporary file beside `path`, fsync, then rename over it."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            yield fh
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        with contextlib.suppress(FileNotFoundError):
+            os.unlink(tmp)
+        raise
+
+
+def write_atomic(path: Path, data: bytes) -> None:
+    """Replace `path` with `data` atomically (temporary file + rename)."""
+    with atomic_open(path) as fh:
+        fh.write(data)

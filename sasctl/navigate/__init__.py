@@ -1,0 +1,1 @@
+"""Navigation: L3a resolver, text, L3b prompt and VLM clients, contract, robot backends, loop."""

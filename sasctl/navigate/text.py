@@ -1,0 +1,71 @@
+"""Text normalisation and tokenisation shared by the resolver (L3a) and the M3 extractor.
+
+Both must agree token for token: an M3 key computed offline is matched online at Step 0.
+The token rules reproduce the published `M3_operator_preferences.jsonl` keys: lower case,
+diacritics stripped, runs of word characters (so `lab_cb204` stays one token, `du-te` is two),
+English and Romanian stop words removed, duplicates dropped.
+"""
+
+from __future__ import annotations
+
+import re
+import unicodedata
+from functools import lru_cache
+
+# Words that carry no destination. Kept deliberately small: the authors' keys keep words such as
+# "take", "here", "some", "somewhere", "too", "there", "out" and "between", so those are NOT here.
+STOPWORDS_EN = frozenset(
+    """a an the to go me i my can is it in and for on of where at please you we us our your
+    be am are was with from by that this""".split()
+)
+STOPWORDS_RO = frozenset(
+    """la du de si sa ma mi pe cu din un o al ale ai este e in spre catre""".split()
+)
+STOPWORDS = STOPWORDS_EN | STOPWORDS_RO
+
+_WORD = re.compile(r"\w+")
+_SPACE = re.compile(r"\s+")
+_PUNCT = re.compile(r"[^\w\s]")
+
+
+def strip_diacritics(text: str) -> str:
+    """Remove combining marks: ă â î ș ş ț ţ become a a i s s t t."""
+    decomposed = unicodedata.normalize("NFKD", text)
+    return "".join(c for c in decomposed if not unicodedata.combining(c))
+
+
+@lru_cache(maxsize=4096)
+def fold(text: str) -> str:
+    """Lower case and strip diacritics; the first stage of every text comparison."""
+    return strip_diacritics(text).lower()
+
+
+@lru_cache(maxsize=4096)
+def normalize(text: str) -> str:
+    """§4.2 normalisation: fold, `_` to space, punctuation to space, whitespace collapsed."""
+    s = fold(text).replace("_", " ")
+    s = _PUNCT.sub(" ", s)
+    return _SPACE.sub(" ", s).strip()
+
+
+def words(text: str) -> list[str]:
+    """All word tokens of the folded text, in order, stop words included."""
+    return _WORD.findall(fold(text))
+
+
+@lru_cache(maxsize=4096)
+def tokenize(text: str) -> frozenset[str]:
+    """Content tokens: word tokens minus English and Romanian stop words."""
+    return frozenset(t for t in _WORD.findall(fold(text)) if t not in STOPWORDS)
+
+
+def instruction_key(text: str) -> list[str]:
+    """The M3 instruction key: sorted content tokens."""
+    return sorted(tokenize(text))
+
+
+def jaccard(a: frozenset[str], b: frozenset[str]) -> float:
+    """|a ∩ b| / |a ∪ b|; 0 for two empty sets."""
+    if not a and not b:
+        return 0.0
+    return len(a & b) / len(a | b)

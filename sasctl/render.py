@@ -1,0 +1,87 @@
+"""Output shared by every command: rich tables on a terminal, JSON/CSV/Markdown for machines.
+
+Results go to stdout, warnings and progress to stderr.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import sys
+from collections.abc import Sequence
+from enum import Enum
+from typing import Any
+
+import orjson
+
+
+class Format(str, Enum):
+    """`--format` values."""
+
+    table = "table"
+    json = "json"
+    csv = "csv"
+    md = "md"
+
+
+def json_text(obj: Any) -> str:
+    """Indented JSON with sorted keys (deterministic)."""
+    return orjson.dumps(obj, option=orjson.OPT_INDENT_2 | orjson.OPT_SORT_KEYS).decode()
+
+
+def out(text: str) -> None:
+    """Write a result to stdout."""
+    sys.stdout.write(text if text.endswith("\n") else text + "\n")
+
+
+def warn(text: str) -> None:
+    """Write a warning (one line) to stderr."""
+    sys.stderr.write(f"warning: {text}\n")
+
+
+def _cell(v: Any) -> str:
+    if v is None:
+        return ""
+    if isinstance(v, float):
+        return f"{v:.6g}"
+    if isinstance(v, list | tuple):
+        return ", ".join(_cell(x) for x in v)
+    return str(v)
+
+
+def table_text(rows: Sequence[dict[str, Any]], columns: Sequence[str], fmt: Format,
+               title: str | None = None) -> str:
+    """Render rows as Markdown or CSV text (`--format md|csv`)."""
+    if fmt is Format.csv:
+        buf = io.StringIO()
+        w = csv.writer(buf, lineterminator="\n")
+        w.writerow(columns)
+        for r in rows:
+            w.writerow([_cell(r.get(c)) for c in columns])
+        return buf.getvalue()
+    lines = [f"### {title}", ""] if title else []
+    lines.append("| " + " | ".join(columns) + " |")
+    lines.append("|" + "|".join("---" for _ in columns) + "|")
+    for r in rows:
+        lines.append("| " + " | ".join(_cell(r.get(c)).replace("|", "\\|") for c in columns) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def print_rows(rows: Sequence[dict[str, Any]], columns: Sequence[str], fmt: Format,
+               title: str | None = None) -> None:
+    """Print rows in the requested format; `table` is a rich table."""
+    if fmt is Format.json:
+        out(json_text([{c: r.get(c) for c in columns} for r in rows]))
+        return
+    if fmt in (Format.csv, Format.md):
+        out(table_text(rows, columns, fmt, title))
+        return
+    from rich.console import Console
+    from rich.table import Table
+
+    t = Table(title=title)
+    for c in columns:
+        t.add_column(c)
+    for r in rows:
+        t.add_row(*(_cell(r.get(c)) for c in columns))
+    Console().print(t)

@@ -1,0 +1,1 @@
+"""Renderers: turn a command's result object into terminal, JSON, CSV or Markdown output."""
