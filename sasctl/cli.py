@@ -22,12 +22,15 @@ app = typer.Typer(
     add_completion=False,
     pretty_exceptions_enable=False,
 )
-env_app = typer.Typer(help="The robot's world: route graph, POIs, safety policy.", no_args_is_help=True)
+env_app = typer.Typer(
+    help="The robot's world: route graph, POIs, safety policy.", no_args_is_help=True
+)
 app.add_typer(env_app, name="env")
 
 FormatOpt = Annotated[Format, typer.Option("--format", "-f", help="table | json | csv | md")]
 EnvOpt = Annotated[
-    Path | None, typer.Option("--env", help="Environment directory (default: bundled FIIR corridor).")
+    Path | None,
+    typer.Option("--env", help="Environment directory (default: bundled FIIR corridor)."),
 ]
 
 
@@ -55,14 +58,18 @@ def env_show(env: EnvOpt = None, fmt: FormatOpt = Format.table) -> None:
 
 
 @env_app.command("check")
-def env_check(directory: Annotated[Path, typer.Argument(help="route_graph.geojson + POIs + policy.yaml")]) -> None:
+def env_check(
+    directory: Annotated[Path, typer.Argument(help="route_graph.geojson + POIs + policy.yaml")],
+) -> None:
     """Load a user's map and report the first defect, or a one-line summary."""
     from sasctl.env import load_env
     from sasctl.render import out
 
     e = load_env(directory)
-    out(f"{directory}: ok: {len(e.nodes)} nodes, {len(e.edges)} edges, "
-        f"{len(e.pois)} POIs in {len(e.classes())} classes")
+    out(
+        f"{directory}: ok: {len(e.nodes)} nodes, {len(e.edges)} edges, "
+        f"{len(e.pois)} POIs in {len(e.classes())} classes"
+    )
 
 
 def main() -> None:

@@ -9,13 +9,13 @@ import csv
 import io
 import sys
 from collections.abc import Sequence
-from enum import Enum
+from enum import StrEnum
 from typing import Any
 
 import orjson
 
 
-class Format(str, Enum):
+class Format(StrEnum):
     """`--format` values."""
 
     table = "table"
@@ -49,8 +49,9 @@ def _cell(v: Any) -> str:
     return str(v)
 
 
-def table_text(rows: Sequence[dict[str, Any]], columns: Sequence[str], fmt: Format,
-               title: str | None = None) -> str:
+def table_text(
+    rows: Sequence[dict[str, Any]], columns: Sequence[str], fmt: Format, title: str | None = None
+) -> str:
     """Render rows as Markdown or CSV text (`--format md|csv`)."""
     if fmt is Format.csv:
         buf = io.StringIO()
@@ -67,8 +68,9 @@ def table_text(rows: Sequence[dict[str, Any]], columns: Sequence[str], fmt: Form
     return "\n".join(lines) + "\n"
 
 
-def print_rows(rows: Sequence[dict[str, Any]], columns: Sequence[str], fmt: Format,
-               title: str | None = None) -> None:
+def print_rows(
+    rows: Sequence[dict[str, Any]], columns: Sequence[str], fmt: Format, title: str | None = None
+) -> None:
     """Print rows in the requested format; `table` is a rich table."""
     if fmt is Format.json:
         out(json_text([{c: r.get(c) for c in columns} for r in rows]))

@@ -148,8 +148,8 @@ def coercer(dtype: Any) -> Callable[[Any], Any]:
 def getter(path: Path_) -> Callable[[dict[str, Any]], Any]:
     """A function that walks `path` in a record; anything missing on the way gives None."""
     if len(path) == 1:
-        key = path[0]
-        return lambda rec: rec.get(key)  # type: ignore[call-overload]
+        key = str(path[0])
+        return lambda rec: rec.get(key)
 
     def walk(rec: dict[str, Any]) -> Any:
         cur: Any = rec

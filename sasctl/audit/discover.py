@@ -28,7 +28,9 @@ def looks_like_audit_log(path: Path) -> bool:
 
 
 def _under(directory: Path) -> list[Path]:
-    return [f for f in sorted(directory.rglob("*.jsonl")) if f.is_file() and looks_like_audit_log(f)]
+    return [
+        f for f in sorted(directory.rglob("*.jsonl")) if f.is_file() and looks_like_audit_log(f)
+    ]
 
 
 def discover(paths: Iterable[str | Path]) -> list[Path]:

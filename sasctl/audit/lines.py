@@ -64,19 +64,34 @@ def read_lines(path: Path) -> Iterator[Record | Issue]:
             obj = orjson.loads(raw)
         except orjson.JSONDecodeError as exc:
             if no == last and not ends_clean:
-                yield Issue(name, no, "truncated_line",
-                            "truncated last line (a write interrupted mid-record?) skipped", False)
+                yield Issue(
+                    name,
+                    no,
+                    "truncated_line",
+                    "truncated last line (a write interrupted mid-record?) skipped",
+                    False,
+                )
             else:
                 try:
                     raw.decode("utf-8")
                 except UnicodeDecodeError as uexc:
-                    yield Issue(name, no, "invalid_utf8",
-                                f"invalid UTF-8 at byte {uexc.start} of the line", True)
+                    yield Issue(
+                        name,
+                        no,
+                        "invalid_utf8",
+                        f"invalid UTF-8 at byte {uexc.start} of the line",
+                        True,
+                    )
                     continue
                 yield Issue(name, no, "invalid_json", f"not valid JSON ({exc.msg})", True)
             continue
         if not isinstance(obj, dict):
-            yield Issue(name, no, "not_an_object",
-                        f"line is a JSON {type(obj).__name__}, not an object", True)
+            yield Issue(
+                name,
+                no,
+                "not_an_object",
+                f"line is a JSON {type(obj).__name__}, not an object",
+                True,
+            )
             continue
         yield Record(name, no, obj)

@@ -63,9 +63,15 @@ def read_logs(paths: Iterable[str | Path]) -> AuditLog:
     for path in files:
         group = session_group(path)
         ctx: dict[str, Any] = {
-            "file": str(path), "line": 0, "session_group": group, "session_id": path.stem,
-            "schema_version": None, "navigator_version": None, "memory_digest_hash": None,
-            "memory_status": None, "m3_preferences_count": None,
+            "file": str(path),
+            "line": 0,
+            "session_group": group,
+            "session_id": path.stem,
+            "schema_version": None,
+            "navigator_version": None,
+            "memory_digest_hash": None,
+            "memory_status": None,
+            "m3_preferences_count": None,
         }
         seen_startup = False
         for item in read_lines(path):
@@ -75,8 +81,15 @@ def read_logs(paths: Iterable[str | Path]) -> AuditLog:
             rec: Record = item
             kind = rec.data.get("_type")
             if not isinstance(kind, str) or kind not in KNOWN_TYPES:
-                issues.append(Issue(rec.file, rec.line, "unknown_type",
-                                    f"unknown record type {kind!r} skipped", False))
+                issues.append(
+                    Issue(
+                        rec.file,
+                        rec.line,
+                        "unknown_type",
+                        f"unknown record type {kind!r} skipped",
+                        False,
+                    )
+                )
                 continue
             counts[kind] = counts.get(kind, 0) + 1
             if kind == "session_start":
@@ -93,12 +106,26 @@ def read_logs(paths: Iterable[str | Path]) -> AuditLog:
                     memory_status=d.get("memory_status"),
                     m3_preferences_count=d.get("m3_preferences_count"),
                 )
-                startups.append(d, {"file": rec.file, "line": rec.line, "session_group": group,
-                                    "session_id": ctx["session_id"]})
+                startups.append(
+                    d,
+                    {
+                        "file": rec.file,
+                        "line": rec.line,
+                        "session_group": group,
+                        "session_id": ctx["session_id"],
+                    },
+                )
             elif kind == "decision":
                 if not seen_startup:
-                    issues.append(Issue(rec.file, rec.line, "decision_before_startup",
-                                        "decision before any navigator_startup record", False))
+                    issues.append(
+                        Issue(
+                            rec.file,
+                            rec.line,
+                            "decision_before_startup",
+                            "decision before any navigator_startup record",
+                            False,
+                        )
+                    )
                 ctx["line"] = rec.line
                 decisions.append(rec.data, ctx)
     return AuditLog(files, decisions.frame(), startups.frame(), issues, counts)

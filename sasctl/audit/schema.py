@@ -38,7 +38,8 @@ def audit_schema() -> dict[str, Any]:
 
 @cache
 def _fast() -> Callable[[Any], Any]:
-    return fastjsonschema.compile(audit_schema())  # type: ignore[no-any-return]
+    validate: Callable[[Any], Any] = fastjsonschema.compile(audit_schema())
+    return validate
 
 
 @cache

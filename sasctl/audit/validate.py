@@ -24,7 +24,12 @@ class RecordError:
 
     def as_dict(self) -> dict[str, Any]:
         """JSON-ready form."""
-        return {"file": self.file, "line": self.line, "pointer": self.pointer, "message": self.message}
+        return {
+            "file": self.file,
+            "line": self.line,
+            "pointer": self.pointer,
+            "message": self.message,
+        }
 
     def __str__(self) -> str:
         where = self.file if self.line is None else f"{self.file}:{self.line}"
@@ -70,8 +75,13 @@ class ValidationReport:
         return {
             "valid": self.valid,
             "files": [
-                {"file": f.file, "valid": f.valid, "records": dict(sorted(f.records.items())),
-                 "errors": len(f.errors), "warnings": len(f.warnings)}
+                {
+                    "file": f.file,
+                    "valid": f.valid,
+                    "records": dict(sorted(f.records.items())),
+                    "errors": len(f.errors),
+                    "warnings": len(f.warnings),
+                }
                 for f in self.files
             ],
             "records": dict(sorted(self.records.items())),
@@ -98,8 +108,15 @@ def validate_file(path: Path) -> FileReport:
         if kind == "navigator_startup":
             seen_startup = True
         elif kind == "decision" and not seen_startup:
-            report.warnings.append(Issue(item.file, item.line, "decision_before_startup",
-                                         "decision before any navigator_startup record", False))
+            report.warnings.append(
+                Issue(
+                    item.file,
+                    item.line,
+                    "decision_before_startup",
+                    "decision before any navigator_startup record",
+                    False,
+                )
+            )
     return report
 
 

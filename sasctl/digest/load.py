@@ -46,9 +46,13 @@ def _promotion(item: Any) -> PromotionEntry | None:
         return None
     examples = item.get("instruction_examples")
     node = item.get("node_id")
-    if (not isinstance(examples, list) or not examples
-            or not all(isinstance(e, str) for e in examples)
-            or isinstance(node, bool) or not isinstance(node, int)):
+    if (
+        not isinstance(examples, list)
+        or not examples
+        or not all(isinstance(e, str) for e in examples)
+        or isinstance(node, bool)
+        or not isinstance(node, int)
+    ):
         return None
     freq = item.get("frequency", 0)
     return PromotionEntry(tuple(examples), node, freq if isinstance(freq, int) else 0)
@@ -65,8 +69,11 @@ def load_digest(path: Path | None) -> LoadedDigest:
     try:
         size = path.stat().st_size
         if size > MAX_DIGEST_BYTES:
-            return fail("too_large", f"digest is {size} bytes, over the {MAX_DIGEST_BYTES} byte limit",
-                        size_bytes=size)
+            return fail(
+                "too_large",
+                f"digest is {size} bytes, over the {MAX_DIGEST_BYTES} byte limit",
+                size_bytes=size,
+            )
         blob = path.read_bytes()
     except FileNotFoundError:
         return fail("missing", "digest file not found")
@@ -78,7 +85,9 @@ def load_digest(path: Path | None) -> LoadedDigest:
     try:
         doc = orjson.loads(blob)
     except orjson.JSONDecodeError as exc:
-        return fail("corrupt", f"digest is not valid JSON ({exc.msg})", md5=md5, size_bytes=len(blob))
+        return fail(
+            "corrupt", f"digest is not valid JSON ({exc.msg})", md5=md5, size_bytes=len(blob)
+        )
     if not isinstance(doc, dict):
         return fail("invalid", "digest is not a JSON object", md5=md5, size_bytes=len(blob))
     raw = doc.get("l3a_promotions_ready", [])
@@ -90,9 +99,17 @@ def load_digest(path: Path | None) -> LoadedDigest:
     pats = doc.get("top_patterns", [])
     stats = doc.get("global_stats", {})
     return LoadedDigest(
-        path, "loaded", md5=md5, size_bytes=len(blob), promotions=promotions,
-        top_entities=tuple(e for e in ents if isinstance(e, dict)) if isinstance(ents, list) else (),
-        top_patterns=tuple(p for p in pats if isinstance(p, dict)) if isinstance(pats, list) else (),
+        path,
+        "loaded",
+        md5=md5,
+        size_bytes=len(blob),
+        promotions=promotions,
+        top_entities=tuple(e for e in ents if isinstance(e, dict))
+        if isinstance(ents, list)
+        else (),
+        top_patterns=tuple(p for p in pats if isinstance(p, dict))
+        if isinstance(pats, list)
+        else (),
         global_stats=stats if isinstance(stats, dict) else {},
         warning=f"{path}: {skipped} malformed promotion(s) ignored" if skipped else None,
     )

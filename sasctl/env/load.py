@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import math
 from pathlib import Path
 from typing import Any
@@ -63,7 +64,7 @@ def _polyline_length(path: Path, where: str, geometry: dict[str, Any]) -> float 
             for pi, p in enumerate(line)
             if isinstance(p, list) and len(p) >= 2
         ]
-        total += sum(euclidean(*a, *b) for a, b in zip(pts, pts[1:], strict=False))
+        total += sum(euclidean(*a, *b) for a, b in itertools.pairwise(pts))
     return total if total > 0 else None
 
 
@@ -79,7 +80,9 @@ def load_graph(path: Path) -> tuple[dict[int, Node], list[Edge]]:
         if gtype == "Point":
             nid = _int(path, f"{where}.properties.id", props.get("id"))
             if nid in nodes:
-                raise EnvError(located(path, f"duplicate node id {nid}", field=f"{where}.properties.id"))
+                raise EnvError(
+                    located(path, f"duplicate node id {nid}", field=f"{where}.properties.id")
+                )
             x, y = _point(path, where, f)
             nodes[nid] = Node(nid, str(props.get("name", f"node_{nid}")), x, y)
         elif gtype in ("MultiLineString", "LineString"):
@@ -96,14 +99,22 @@ def load_graph(path: Path) -> tuple[dict[int, Node], list[Edge]]:
             nid = _int(path, f"{where}.properties.{key}", props.get(key))
             if nid not in nodes:
                 raise EnvError(
-                    located(path, f"edge {eid} refers to missing node {nid}", field=f"{where}.properties.{key}")
+                    located(
+                        path,
+                        f"edge {eid} refers to missing node {nid}",
+                        field=f"{where}.properties.{key}",
+                    )
                 )
             ends.append(nid)
         cost = props.get("cost", 0)
         cost_f = 0.0 if cost is None else _number(path, f"{where}.properties.cost", cost)
         a, b = nodes[ends[0]], nodes[ends[1]]
-        length = cost_f if cost_f > 0 else (
-            _polyline_length(path, f"{where}.geometry", geom) or euclidean(a.x, a.y, b.x, b.y)
+        length = (
+            cost_f
+            if cost_f > 0
+            else (
+                _polyline_length(path, f"{where}.geometry", geom) or euclidean(a.x, a.y, b.x, b.y)
+            )
         )
         edges.append(Edge(eid, ends[0], ends[1], cost_f, length))
     if not nodes:
@@ -128,13 +139,18 @@ def load_pois(path: Path, nodes: dict[int, Node]) -> list[Poi]:
         nn = _int(path, f"{where}.nearest_node_id", props.get("nearest_node_id"))
         if nn not in nodes:
             raise EnvError(
-                located(path, f"POI {obj_id!r} names nearest_node_id {nn}, which is not a node",
-                        field=f"{where}.nearest_node_id")
+                located(
+                    path,
+                    f"POI {obj_id!r} names nearest_node_id {nn}, which is not a node",
+                    field=f"{where}.nearest_node_id",
+                )
             )
         x, y = _point(path, f"features[{i}]", f)
         attrs = props.get("attributes") or {}
         if not isinstance(attrs, dict):
-            raise EnvError(located(path, "attributes must be an object", field=f"{where}.attributes"))
+            raise EnvError(
+                located(path, "attributes must be an object", field=f"{where}.attributes")
+            )
         pois.append(
             Poi(
                 obj_id=obj_id,
@@ -193,13 +209,19 @@ def load_policy(path: Path) -> Policy:
     promo = tun.get("promotion") or {}
     if not isinstance(promo, dict):
         raise EnvError(located(path, "must be a mapping", field="tunables.promotion"))
-    min_freq = num(promo, "min_frequency", base.promotion.min_frequency, "tunables.promotion.min_frequency")
+    min_freq = num(
+        promo, "min_frequency", base.promotion.min_frequency, "tunables.promotion.min_frequency"
+    )
     min_l3b = num(promo, "min_l3b", base.promotion.min_l3b, "tunables.promotion.min_l3b")
     return Policy(
         allowed_actions=strs("allowed_actions", base.allowed_actions),
         allowed_node_types=strs("allowed_node_types", base.allowed_node_types),
-        linear_max_ms=num(vel, "linear_max_ms", base.linear_max_ms, "velocity_bounds.linear_max_ms"),
-        angular_max_rads=num(vel, "angular_max_rads", base.angular_max_rads, "velocity_bounds.angular_max_rads"),
+        linear_max_ms=num(
+            vel, "linear_max_ms", base.linear_max_ms, "velocity_bounds.linear_max_ms"
+        ),
+        angular_max_rads=num(
+            vel, "angular_max_rads", base.angular_max_rads, "velocity_bounds.angular_max_rads"
+        ),
         require_node_exists=flag(safety, "require_node_exists", True, "safety.require_node_exists"),
         require_action_in_allowlist=flag(
             safety, "require_action_in_allowlist", True, "safety.require_action_in_allowlist"
@@ -207,15 +229,25 @@ def load_policy(path: Path) -> Policy:
         block_navigation_during_spin=flag(
             safety, "block_navigation_during_spin", True, "safety.block_navigation_during_spin"
         ),
-        max_goal_distance_m=num(safety, "max_goal_distance_m", base.max_goal_distance_m, "safety.max_goal_distance_m"),
-        pose_confirmation_radius_m=num(
-            tun, "pose_confirmation_radius_m", base.pose_confirmation_radius_m, "tunables.pose_confirmation_radius_m"
+        max_goal_distance_m=num(
+            safety, "max_goal_distance_m", base.max_goal_distance_m, "safety.max_goal_distance_m"
         ),
-        m3_jaccard_threshold=num(tun, "m3_jaccard_threshold", base.m3_jaccard_threshold, "tunables.m3_jaccard_threshold"),
+        pose_confirmation_radius_m=num(
+            tun,
+            "pose_confirmation_radius_m",
+            base.pose_confirmation_radius_m,
+            "tunables.pose_confirmation_radius_m",
+        ),
+        m3_jaccard_threshold=num(
+            tun, "m3_jaccard_threshold", base.m3_jaccard_threshold, "tunables.m3_jaccard_threshold"
+        ),
         promotion=Promotion(
             min_frequency=int(min_freq),
             min_consistency=num(
-                promo, "min_consistency", base.promotion.min_consistency, "tunables.promotion.min_consistency"
+                promo,
+                "min_consistency",
+                base.promotion.min_consistency,
+                "tunables.promotion.min_consistency",
             ),
             min_l3b=int(min_l3b),
         ),

@@ -62,7 +62,13 @@ class Promotion:
 class Policy:
     """policy.yaml (executive-contract safety policy) plus the tunables the paper fixes."""
 
-    allowed_actions: tuple[str, ...] = ("ComputeRoute", "FollowPath", "NavigateToPose", "Spin", "Stop")
+    allowed_actions: tuple[str, ...] = (
+        "ComputeRoute",
+        "FollowPath",
+        "NavigateToPose",
+        "Spin",
+        "Stop",
+    )
     allowed_node_types: tuple[str, ...] = ("POI", "junction")
     linear_max_ms: float = 0.5
     angular_max_rads: float = 1.0

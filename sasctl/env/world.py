@@ -10,7 +10,7 @@ from functools import cache
 from importlib import resources
 from pathlib import Path
 
-from sasctl.env.load import load_graph, load_policy, load_pois
+from sasctl.env.load import load_graph, load_pois, load_policy
 from sasctl.env.model import Edge, Node, Poi, Policy, euclidean
 from sasctl.errors import EnvError
 
@@ -105,11 +105,12 @@ def _find(directory: Path, patterns: tuple[str, ...], what: str) -> Path:
 def env_files(directory: Path) -> EnvFiles:
     """Locate route graph, POI file and policy inside an environment directory."""
     if not directory.is_dir():
-        raise EnvError(f"{directory}: not a directory (an environment is route_graph.geojson + POIs + policy.yaml)")
+        raise EnvError(
+            f"{directory}: not a directory "
+            "(an environment is route_graph.geojson + POIs + policy.yaml)"
+        )
     pois = _find(directory, POI_GLOB, "POI GeoJSON")
-    graph = next(
-        (p for pat in GRAPH_GLOB for p in sorted(directory.glob(pat)) if p != pois), None
-    )
+    graph = next((p for pat in GRAPH_GLOB for p in sorted(directory.glob(pat)) if p != pois), None)
     if graph is None:
         raise EnvError(f"{directory}: no route graph file (looked for {', '.join(GRAPH_GLOB)})")
     policy = directory / POLICY_NAME
@@ -129,7 +130,9 @@ def load_env(directory: Path | None = None) -> Environment:
 def default_env_files() -> EnvFiles:
     """The FIIR corridor shipped as package data."""
     root = Path(str(resources.files("sasctl.env") / "data" / "fiir"))
-    return EnvFiles(root / "route_graph.geojson", root / "semantic_objects_static.geojson", root / "policy.yaml")
+    return EnvFiles(
+        root / "route_graph.geojson", root / "semantic_objects_static.geojson", root / "policy.yaml"
+    )
 
 
 @cache

@@ -15,11 +15,11 @@ from functools import lru_cache
 # Words that carry no destination. Kept deliberately small: the authors' keys keep words such as
 # "take", "here", "some", "somewhere", "too", "there", "out" and "between", so those are NOT here.
 STOPWORDS_EN = frozenset(
-    """a an the to go me i my can is it in and for on of where at please you we us our your
-    be am are was with from by that this""".split()
+    "a an the to go me i my can is it in and for on of where at please you we us our your "
+    "be am are was with from by that this".split()
 )
 STOPWORDS_RO = frozenset(
-    """la du de si sa ma mi pe cu din un o al ale ai este e in spre catre""".split()
+    "la du de si sa ma mi pe cu din un o al ale ai este e in spre catre".split()
 )
 STOPWORDS = STOPWORDS_EN | STOPWORDS_RO
 

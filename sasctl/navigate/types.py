@@ -87,8 +87,9 @@ class VlmReply:
 class VlmBackend(Protocol):
     """A vision-language model endpoint: Ollama over HTTP, or a replay of recorded replies."""
 
-    def chat(self, messages: list[dict[str, Any]], images: list[bytes],
-             options: dict[str, Any]) -> VlmReply: ...
+    def chat(
+        self, messages: list[dict[str, Any]], images: list[bytes], options: dict[str, Any]
+    ) -> VlmReply: ...
 
 
 @dataclass(frozen=True, slots=True)
@@ -102,7 +103,9 @@ class L3bDecision:
     vlm_ms: float
     queue_ms: float = 0.0
     model: str | None = None
-    details: dict[str, Any] = field(default_factory=dict)  # prompt_chars, image_chars, ollama timing
+    details: dict[str, Any] = field(
+        default_factory=dict
+    )  # prompt_chars, image_chars, ollama timing
 
 
 @dataclass(frozen=True, slots=True)

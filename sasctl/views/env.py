@@ -11,18 +11,33 @@ from sasctl.render import Format, json_text, out, print_rows
 def env_summary(e: Environment) -> dict[str, Any]:
     """Nodes, edges, POIs by class and the policy, as plain data."""
     return {
-        "files": {"graph": str(e.files.graph), "pois": str(e.files.pois), "policy": str(e.files.policy)},
-        "nodes": [{"id": n.id, "name": n.name, "x": n.x, "y": n.y, "type": e.node_type(n.id)}
-                  for n in sorted(e.nodes.values(), key=lambda n: n.id)],
+        "files": {
+            "graph": str(e.files.graph),
+            "pois": str(e.files.pois),
+            "policy": str(e.files.policy),
+        },
+        "nodes": [
+            {"id": n.id, "name": n.name, "x": n.x, "y": n.y, "type": e.node_type(n.id)}
+            for n in sorted(e.nodes.values(), key=lambda n: n.id)
+        ],
         "edges": len(e.edges),
         "pois_by_class": dict(sorted(e.classes().items())),
-        "pois": [{"obj_id": p.obj_id, "class_name": p.class_name, "nearest_node_id": p.nearest_node_id,
-                  "visual_signature_type": p.visual_signature_type, "category": p.category}
-                 for p in e.pois],
-        "policy": {"allowed_actions": list(e.policy.allowed_actions),
-                   "max_goal_distance_m": e.policy.max_goal_distance_m,
-                   "pose_confirmation_radius_m": e.policy.pose_confirmation_radius_m,
-                   "m3_jaccard_threshold": e.policy.m3_jaccard_threshold},
+        "pois": [
+            {
+                "obj_id": p.obj_id,
+                "class_name": p.class_name,
+                "nearest_node_id": p.nearest_node_id,
+                "visual_signature_type": p.visual_signature_type,
+                "category": p.category,
+            }
+            for p in e.pois
+        ],
+        "policy": {
+            "allowed_actions": list(e.policy.allowed_actions),
+            "max_goal_distance_m": e.policy.max_goal_distance_m,
+            "pose_confirmation_radius_m": e.policy.pose_confirmation_radius_m,
+            "m3_jaccard_threshold": e.policy.m3_jaccard_threshold,
+        },
     }
 
 
@@ -34,6 +49,11 @@ def show_env(e: Environment, fmt: Format) -> None:
         return
     print_rows(s["nodes"], ["id", "name", "x", "y", "type"], fmt, title=f"{len(s['nodes'])} nodes")
     by_class = [{"class": k, "count": v} for k, v in s["pois_by_class"].items()]
-    print_rows(by_class, ["class", "count"], fmt, title=f"{len(e.pois)} POIs in {len(by_class)} classes")
-    out(f"{len(s['nodes'])} nodes, {s['edges']} directed edges, {len(e.pois)} POIs; "
-        f"policy: {', '.join(e.policy.allowed_actions)}; max goal distance {e.policy.max_goal_distance_m} m")
+    print_rows(
+        by_class, ["class", "count"], fmt, title=f"{len(e.pois)} POIs in {len(by_class)} classes"
+    )
+    out(
+        f"{len(s['nodes'])} nodes, {s['edges']} directed edges, {len(e.pois)} POIs; "
+        f"policy: {', '.join(e.policy.allowed_actions)}; "
+        f"max goal distance {e.policy.max_goal_distance_m} m"
+    )

@@ -15,13 +15,25 @@ def show_validation(report: ValidationReport, fmt: Format) -> None:
         {
             "file": f.file,
             "valid": "yes" if f.valid else "NO",
-            **{k: f.records.get(k, 0) for k in ("session_start", "navigator_startup", "decision", "shutdown")},
+            **{
+                k: f.records.get(k, 0)
+                for k in ("session_start", "navigator_startup", "decision", "shutdown")
+            },
             "errors": len(f.errors),
             "warnings": len(f.warnings),
         }
         for f in report.files
     ]
-    cols = ["file", "valid", "session_start", "navigator_startup", "decision", "shutdown", "errors", "warnings"]
+    cols = [
+        "file",
+        "valid",
+        "session_start",
+        "navigator_startup",
+        "decision",
+        "shutdown",
+        "errors",
+        "warnings",
+    ]
     print_rows(rows, cols, fmt, title="audit logs")
     for f in report.files:
         for e in f.errors:
@@ -33,5 +45,7 @@ def show_validation(report: ValidationReport, fmt: Format) -> None:
     n_err = sum(len(f.errors) for f in report.files)
     n_warn = sum(len(f.warnings) for f in report.files)
     verdict = "valid" if report.valid else "INVALID"
-    out(f"{len(report.files)} files, {total or 'no records'}: {verdict} "
-        f"({n_err} errors, {n_warn} warnings)")
+    out(
+        f"{len(report.files)} files, {total or 'no records'}: {verdict} "
+        f"({n_err} errors, {n_warn} warnings)"
+    )
