@@ -18,6 +18,7 @@ import jsonschema
 import orjson
 
 SCHEMA_FILE = "audit_v2.json"
+MAX_MESSAGE = 160
 
 
 @dataclass(frozen=True, slots=True)
@@ -61,20 +62,40 @@ def violations(record: Any) -> list[SchemaViolation]:
         return []
     except fastjsonschema.JsonSchemaValueException:
         pass
-    found: dict[tuple[str, str], None] = {}
+    found: dict[str, list[jsonschema.ValidationError]] = {}
     for err in _full().iter_errors(record):
-        # if/then and $ref wrap the useful errors; report the leaves.
-        leaves = list(_leaves(err))
-        for leaf in leaves:
-            found[(_pointer(leaf.absolute_path), leaf.message)] = None
+        for leaf in _leaves(err):
+            found.setdefault(_pointer(leaf.absolute_path), []).append(leaf)
     if not found:  # the fast validator was stricter than the reference one: say so, never hide it
-        found[("", "rejected by the compiled validator")] = None
-    return [SchemaViolation(p, m) for p, m in sorted(found)]
+        return [SchemaViolation("", "rejected by the compiled validator")]
+    return [SchemaViolation(p, m) for p in sorted(found) for m in _messages(found[p])]
+
+
+def _is_null_branch(err: jsonschema.ValidationError) -> bool:
+    return err.validator == "type" and err.validator_value == "null"
+
+
+def _messages(errs: list[jsonschema.ValidationError]) -> list[str]:
+    """Useful messages at one pointer: no "is not null" from `anyOf [X, null]`, one type error."""
+    useful = [e for e in errs if not _is_null_branch(e)] or errs
+    out: list[str] = []
+    seen_type = False
+    for e in useful:
+        if e.validator == "type":
+            if seen_type:
+                continue
+            seen_type = True
+        msg = e.message if len(e.message) <= MAX_MESSAGE else e.message[: MAX_MESSAGE - 1] + "…"
+        if msg not in out:
+            out.append(msg)
+    return out
 
 
 def _leaves(err: jsonschema.ValidationError) -> Any:
+    """The innermost errors; in `anyOf [X, null]` the "is not null" branch is noise, drop it."""
     if not err.context:
         yield err
         return
-    for sub in err.context:
+    subs = [e for e in err.context if not _is_null_branch(e)] or list(err.context)
+    for sub in subs:
         yield from _leaves(sub)

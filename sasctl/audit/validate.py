@@ -19,8 +19,9 @@ class RecordError:
 
     file: str
     line: int | None
-    pointer: str
+    pointer: str | None  # JSON pointer of a schema error; None for a line that is no record
     message: str
+    kind: str = "schema"  # or the reader's issue kind: invalid_json, invalid_utf8, ...
 
     def as_dict(self) -> dict[str, Any]:
         """JSON-ready form."""
@@ -33,6 +34,8 @@ class RecordError:
 
     def __str__(self) -> str:
         where = self.file if self.line is None else f"{self.file}:{self.line}"
+        if self.pointer is None:
+            return f"{where}: {self.message}"
         return f"{where}: {self.pointer or '/'}: {self.message}"
 
 
@@ -97,7 +100,9 @@ def validate_file(path: Path) -> FileReport:
     for item in read_lines(path):
         if isinstance(item, Issue):
             if item.error:
-                report.errors.append(RecordError(item.file, item.line, "", item.message))
+                report.errors.append(
+                    RecordError(item.file, item.line, None, item.message, item.kind)
+                )
             else:
                 report.warnings.append(item)
             continue
