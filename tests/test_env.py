@@ -62,9 +62,7 @@ def test_shortest_path_uses_edge_length_when_cost_is_zero() -> None:
     e = default_env()
     path, length = e.shortest_path(0, 5)
     assert path[0] == 0 and path[-1] == 5
-    legs = sum(
-        e.distance(e.nodes[a].x, e.nodes[a].y, b) for a, b in zip(path, path[1:], strict=False)
-    )
+    legs = sum(e.distance(e.nodes[a].x, e.nodes[a].y, b) for a, b in itertools.pairwise(path))
     assert length == pytest.approx(legs)
     assert e.shortest_path(5, 5) == ([5], 0.0)
     assert e.nearest_node(2.3, 4.7) == 5
