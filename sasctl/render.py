@@ -78,12 +78,19 @@ def print_rows(
     if fmt in (Format.csv, Format.md):
         out(table_text(rows, columns, fmt, title))
         return
-    from rich.console import Console
     from rich.table import Table
 
     t = Table(title=title)
     for c in columns:
-        t.add_column(c)
+        t.add_column(c, overflow="fold")
     for r in rows:
         t.add_row(*(_cell(r.get(c)) for c in columns))
-    Console().print(t)
+    console().print(t)
+
+
+def console(stderr: bool = False) -> Any:
+    """A rich Console on stdout (or stderr); piped output is not squeezed to 80 columns."""
+    from rich.console import Console
+
+    c = Console(stderr=stderr)
+    return c if c.is_terminal else Console(stderr=stderr, width=160)
