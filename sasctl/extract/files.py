@@ -1,0 +1,128 @@
+"""Names of the memory files and their parquet schemas: the contract between extract and digest."""
+
+from __future__ import annotations
+
+import re
+from enum import StrEnum
+from pathlib import Path
+from typing import Any
+
+import polars as pl
+
+M1 = "M1_environment"
+M2 = "M2_temporal_patterns"
+M3 = "M3_operator_preferences"
+M4_ALL = "M4_platform_capabilities"
+M5 = "M5_task_history"
+M4_PREFIX = "M4_"
+LEDGER = "refresh_ledger.jsonl"
+DIGEST = "memory_digest.json"
+
+# A platform id becomes part of a file name (M4_<platform>); the audit schema's own pattern.
+PLATFORM_ID = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]*$")
+
+
+class MemoryFormat(StrEnum):
+    """`--format` of `sasctl extract`."""
+
+    jsonl = "jsonl"
+    parquet = "parquet"
+
+
+def m4_name(platform: str) -> str:
+    """The per-platform M4 file stem, e.g. `M4_xplorer-b`."""
+    return f"{M4_PREFIX}{platform}"
+
+
+def memory_path(directory: Path, stem: str, fmt: MemoryFormat) -> Path:
+    """`directory/stem.jsonl` or `directory/stem.parquet`."""
+    return directory / f"{stem}.{fmt.value}"
+
+
+def is_memory_file(path: Path) -> bool:
+    """True for a file this package writes (M1..M5 in either format)."""
+    if path.suffix not in (".jsonl", ".parquet"):
+        return False
+    stem = path.stem
+    return stem in (M1, M2, M3, M4_ALL, M5) or (
+        stem.startswith(M4_PREFIX) and PLATFORM_ID.match(stem[len(M4_PREFIX) :]) is not None
+    )
+
+
+# Parquet column types. Dict-valued fields (attributes, *_by_platform, method_distribution, ...)
+# have different keys per record, so parquet stores them as canonical JSON text.
+_F, _I, _S, _B = pl.Float64, pl.Int64, pl.String, pl.Boolean
+PARQUET_SCHEMAS: dict[str, dict[str, Any]] = {
+    M1: {
+        "obj_id": _S,
+        "class_name": _S,
+        "category": _S,
+        "visual_signature_type": _S,
+        "nearest_node_id": _I,
+        "coordinates": pl.List(_F),
+        "attributes": _S,
+        "visit_count": _I,
+        "success_rate": _F,
+        "mean_nav_time_s": _F,
+        "mean_confidence": _S,
+        "position_distribution": _S,
+        "last_observed": _F,
+        "unreliable": _B,
+        "visit_count_by_platform": _S,
+        "success_rate_by_platform": _S,
+    },
+    M2: {
+        "pattern_id": _S,
+        "node_id": _I,
+        "description": _S,
+        "keywords": pl.List(_S),
+        "sample_text": _S,
+        "confidence": _F,
+        "observations": _I,
+        "total_visits": _I,
+        "evidence_seqs": pl.List(_I),
+        "last_updated": _F,
+    },
+    M3: {
+        "instruction_key": pl.List(_S),
+        "instruction_examples": pl.List(_S),
+        "resolved_node_id": _I,
+        "frequency": _I,
+        "consistency": _F,
+        "method_distribution": _S,
+        "last_resolution_method": _S,
+        "last_seen": _F,
+        "ready_for_l3a_promotion": _B,
+    },
+    M4_ALL: {
+        "platform": _S,
+        "navigator_version": _S,
+        "audit_schema_version": _S,
+        "vlm_model": _S,
+        "pose_based_radius_m": _F,
+        "context_server": _S,
+        "static_objects_count": _I,
+        "pois_classified_count": _I,
+        "signature_distribution": _S,
+        "category_distribution": _S,
+        "memory_loaded": _B,
+        "m3_preferences_count": _I,
+        "last_startup": _F,
+    },
+    M5: {
+        "timestamp": _F,
+        "platform_id": _S,
+        "instruction": _S,
+        "resolution_method": _S,
+        "node_id": _I,
+        "node_name": _S,
+        "outcome": _S,
+        "duration_s": _F,
+        "vlm_ms": _F,
+        "confirmed": _B,
+        "confidence": _S,
+        "confirmation_method": _S,
+        "signature_type": _S,
+        "anomalies": pl.List(_S),
+    },
+}

@@ -1,0 +1,92 @@
+"""M3 operator preferences (§5.2): instruction key -> dominant node, and the promotion decision.
+
+The key is the resolver's own (sorted content tokens, `sasctl.navigate.text.instruction_key`),
+so a key computed here is the key Step 0 matches online. Only resolutions count: `escalated`
+attempts and negation-blocked clarifications name no node.
+
+Promotion needs frequency >= min_frequency, consistency >= min_consistency and at least
+min_l3b `L3b_vlm` resolutions *to the dominant node*: a VLM answer that went elsewhere is no
+evidence for the mapping being promoted. (The public logs' one L3b resolution of "It is too hot
+in here..." went to node 15 while its dominant node is 14, and the issue's golden facts say
+that instruction is not promoted from the public logs alone.)
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import polars as pl
+
+from sasctl.env import Promotion
+from sasctl.extract.frame import rounded
+from sasctl.navigate.text import instruction_key
+
+RESOLVED = ("L3a_deterministic", "L3a_m3_preference", "L3b_vlm")
+VLM = "L3b_vlm"
+MAX_EXAMPLES = 5  # distinct wordings kept per key, first seen first
+
+
+def _keys(instructions: list[str]) -> dict[str, str]:
+    return {text: " ".join(instruction_key(text)) for text in instructions}
+
+
+def extract_m3(d: pl.DataFrame, promotion: Promotion) -> list[dict[str, Any]]:
+    """One record per instruction key, most frequent first (then first seen, then key)."""
+    r = d.filter(
+        pl.col("node_id").is_not_null()
+        & (pl.col("node_id") >= 0)
+        & pl.col("instruction").is_not_null()
+        & pl.col("resolution_method").is_in(RESOLVED)
+    ).select("instruction", "resolution_method", "node_id", "timestamp")
+    if r.is_empty():
+        return []
+    texts = r["instruction"].unique(maintain_order=True).to_list()
+    r = r.with_columns(key=pl.col("instruction").replace_strict(_keys(texts))).filter(
+        pl.col("key") != ""
+    )
+    by_node = (
+        r.group_by("key", "node_id")
+        .agg(n=pl.len(), vlm=(pl.col("resolution_method") == VLM).sum())
+        .sort(["key", "n", "node_id"], descending=[False, True, False])
+        .group_by("key", maintain_order=True)
+        .first()
+        .rename({"node_id": "dominant", "n": "dominant_n", "vlm": "dominant_vlm"})
+    )
+    methods = r.group_by("key", "resolution_method").len().sort("key", "resolution_method")
+    distribution: dict[str, dict[str, int]] = {}
+    for key, method, n in methods.iter_rows():
+        distribution.setdefault(key, {})[method] = n
+    per_key = (
+        r.group_by("key")
+        .agg(
+            frequency=pl.len(),
+            first_seen=pl.col("timestamp").min(),
+            last_seen=pl.col("timestamp").max(),
+            last_method=pl.col("resolution_method").last(),
+            examples=pl.col("instruction").unique(maintain_order=True).head(MAX_EXAMPLES),
+        )
+        .join(by_node, on="key")
+        .sort(["frequency", "first_seen", "key"], descending=[True, False, False], nulls_last=True)
+    )
+    out: list[dict[str, Any]] = []
+    for row in per_key.iter_rows(named=True):
+        consistency = row["dominant_n"] / row["frequency"]
+        ready = (
+            row["frequency"] >= promotion.min_frequency
+            and consistency >= promotion.min_consistency
+            and row["dominant_vlm"] >= promotion.min_l3b
+        )
+        out.append(
+            {
+                "instruction_key": row["key"].split(),
+                "instruction_examples": row["examples"],
+                "resolved_node_id": row["dominant"],
+                "frequency": row["frequency"],
+                "consistency": rounded(consistency),
+                "method_distribution": distribution[row["key"]],
+                "last_resolution_method": row["last_method"],
+                "last_seen": row["last_seen"],
+                "ready_for_l3a_promotion": ready,
+            }
+        )
+    return out

@@ -1,0 +1,53 @@
+"""M5 task history (§5.2): one compact summary per decision, `platform_id` kept."""
+
+from __future__ import annotations
+
+import polars as pl
+
+# Anomaly flags, in the order they are listed: a VLM reply (navigation or confirmation) that did
+# not parse, a failed visual confirmation, a reroute, a contract block, a failed escalation
+# (schema 2.1 `escalated`: the L3b call returned no usable answer).
+ANOMALIES = (
+    "vlm_parse_error",
+    "confirmation_failed",
+    "rerouted",
+    "validation_blocked",
+    "escalation_failed",
+)
+
+
+def _not_ok(col: str) -> pl.Expr:
+    return pl.col(col).is_not_null() & (pl.col(col) != "ok")
+
+
+def anomaly_flags() -> pl.Expr:
+    """List of the anomaly names that apply to each decision."""
+    tests = (
+        _not_ok("vlm_parse_status") | _not_ok("confirmation_parse_status"),
+        pl.col("confirmed").eq_missing(False),
+        pl.col("reroute_count").fill_null(0) > 0,
+        pl.col("allowed").eq_missing(False),
+        pl.col("resolution_method").eq_missing("escalated"),
+    )
+    flags = [pl.when(t).then(pl.lit(name)) for t, name in zip(tests, ANOMALIES, strict=True)]
+    return pl.concat_list(flags).list.drop_nulls()
+
+
+def extract_m5(d: pl.DataFrame) -> pl.DataFrame:
+    """The M5 frame, in time order, with the published file's field names."""
+    return d.select(
+        "timestamp",
+        platform_id=pl.col("platform"),
+        instruction="instruction",
+        resolution_method="resolution_method",
+        node_id="node_id",
+        node_name="node_name",
+        outcome="nav_outcome",
+        duration_s="nav_total_s",
+        vlm_ms="vlm_ms",
+        confirmed="confirmed",
+        confidence="confirmation_confidence",
+        confirmation_method="confirmation_method",
+        signature_type="signature_type",
+        anomalies=anomaly_flags(),
+    )

@@ -1,0 +1,64 @@
+"""The extraction orchestrator: logs -> decision frame -> M1..M5 -> files."""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from sasctl.audit import AuditLog, read_logs
+from sasctl.env import Environment
+from sasctl.extract.files import MemoryFormat
+from sasctl.extract.frame import prepare
+from sasctl.extract.m1 import extract_m1
+from sasctl.extract.m2 import extract_m2
+from sasctl.extract.m3 import extract_m3
+from sasctl.extract.m4 import extract_m4
+from sasctl.extract.m5 import extract_m5
+from sasctl.extract.model import ExtractOptions, Memory
+from sasctl.extract.write import write_memory
+
+
+@dataclass(frozen=True)
+class ExtractResult:
+    """What `sasctl extract` did."""
+
+    out_dir: Path
+    files: list[Path]
+    removed: list[Path]
+    logs: int
+    decisions: int
+    counts: dict[str, int]
+    warnings: tuple[str, ...] = field(default=())
+
+
+def extract_memory(log: AuditLog, env: Environment, options: ExtractOptions) -> Memory:
+    """Compute the five memory categories from an AuditLog (snapshot rebuild, no I/O)."""
+    d = prepare(log.decisions)
+    m4, warnings = extract_m4(log.startups, env, options.platforms)
+    return Memory(
+        m1=extract_m1(d, env, by_platform=options.platforms is not None),
+        m2=extract_m2(d),
+        m3=extract_m3(d, options.promotion),
+        m4=m4,
+        m5=extract_m5(d),
+        warnings=tuple(warnings),
+    )
+
+
+def run_extract(
+    paths: Iterable[str | Path],
+    out_dir: Path,
+    env: Environment,
+    options: ExtractOptions,
+    fmt: MemoryFormat = MemoryFormat.jsonl,
+) -> ExtractResult:
+    """Read the logs under `paths`, extract M1..M5 and write them to `out_dir`."""
+    log = read_logs(paths)
+    memory = extract_memory(log, env, options)
+    files, removed = write_memory(memory, out_dir, fmt)
+    skipped = [str(i) for i in log.issues if i.error]
+    warnings = memory.warnings + tuple(f"skipped: {s}" for s in skipped)
+    return ExtractResult(
+        out_dir, files, removed, len(log.files), log.decisions.height, memory.counts(), warnings
+    )

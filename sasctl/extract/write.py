@@ -1,0 +1,91 @@
+"""Write a memory snapshot: canonical JSONL or parquet, each file atomically."""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from pathlib import Path
+from typing import Any
+
+import polars as pl
+
+from sasctl.extract.files import (
+    M1,
+    M2,
+    M3,
+    M4_ALL,
+    M5,
+    PARQUET_SCHEMAS,
+    MemoryFormat,
+    is_memory_file,
+    m4_name,
+    memory_path,
+)
+from sasctl.extract.model import Memory
+from sasctl.fileio import atomic_open, dumps_canonical, jsonl_bytes, write_atomic
+
+
+def _frame(stem: str, records: list[dict[str, Any]]) -> pl.DataFrame:
+    """Records as a typed frame; dict-valued fields become canonical JSON text."""
+    schema = PARQUET_SCHEMAS[stem]
+    cols: dict[str, list[Any]] = {name: [] for name in schema}
+    for rec in records:
+        for name in schema:
+            v = rec.get(name)
+            cols[name].append(dumps_canonical(v).decode() if isinstance(v, dict) else v)
+    present = [n for n in schema if any(n in r for r in records) or not records]
+    return pl.DataFrame({n: cols[n] for n in present}, schema={n: schema[n] for n in present})
+
+
+def _write_parquet(path: Path, frame: pl.DataFrame) -> None:
+    with atomic_open(path) as fh:
+        frame.write_parquet(fh, compression="zstd", statistics=False)
+
+
+def _write_m5_jsonl(path: Path, m5: pl.DataFrame) -> None:
+    # Keys in sorted order make polars' NDJSON the canonical form (tested against
+    # dumps_canonical); it is an order of magnitude faster than per-row dicts for 1M decisions.
+    with atomic_open(path) as fh:
+        m5.select(sorted(m5.columns)).write_ndjson(fh)
+
+
+def _write(directory: Path, stem: str, records: list[dict[str, Any]], fmt: MemoryFormat) -> Path:
+    path = memory_path(directory, stem, fmt)
+    if fmt is MemoryFormat.jsonl:
+        write_atomic(path, jsonl_bytes(records))
+    else:
+        _write_parquet(path, _frame(stem, records))
+    return path
+
+
+def write_memory(
+    memory: Memory, directory: Path, fmt: MemoryFormat
+) -> tuple[list[Path], list[Path]]:
+    """Write M1..M5; remove memory files of an earlier snapshot not rewritten now.
+
+    Returns (written, removed). Only file names this package writes are ever removed, so a
+    directory holds exactly one snapshot and `sasctl digest` never reads a stale M4 or format.
+    """
+    directory.mkdir(parents=True, exist_ok=True)
+    written = [
+        _write(directory, M1, memory.m1, fmt),
+        _write(directory, M2, memory.m2, fmt),
+        _write(directory, M3, memory.m3, fmt),
+        _write(directory, M4_ALL, list(memory.m4.values()), fmt),
+    ]
+    written += [_write(directory, m4_name(p), [rec], fmt) for p, rec in memory.m4.items()]
+    m5_path = memory_path(directory, M5, fmt)
+    if fmt is MemoryFormat.jsonl:
+        _write_m5_jsonl(m5_path, memory.m5)
+    else:
+        _write_parquet(m5_path, memory.m5)
+    written.append(m5_path)
+    removed = _remove_stale(directory, written)
+    return written, removed
+
+
+def _remove_stale(directory: Path, keep: Iterable[Path]) -> list[Path]:
+    keep_set = set(keep)
+    stale = [p for p in sorted(directory.iterdir()) if is_memory_file(p) and p not in keep_set]
+    for p in stale:
+        p.unlink()
+    return stale
