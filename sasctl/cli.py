@@ -72,6 +72,100 @@ def env_check(
     )
 
 
+# ── memory: extract, digest, refresh (§5.2-5.6) ──────────────────────────────────────────────
+PlatformsOpt = Annotated[
+    str | None,
+    typer.Option(
+        "--platforms", help="Per-platform breakdown and M4 files, e.g. xplorer-b,xplorer-c."
+    ),
+]
+MinFreqOpt = Annotated[
+    int | None, typer.Option("--min-frequency", help="Promotion: min frequency (policy: 3).")
+]
+MinConsOpt = Annotated[
+    float | None, typer.Option("--min-consistency", help="Promotion: min consistency (0.80).")
+]
+MinL3bOpt = Annotated[
+    int | None, typer.Option("--min-l3b", help="Promotion: min L3b resolutions to the node (1).")
+]
+
+
+@app.command()
+def extract(
+    paths: Annotated[list[str], typer.Argument(help="Audit logs: files, directories, globs.")],
+    out_dir: Annotated[Path, typer.Option("--out", help="Memory directory to write M1..M5 to.")],
+    platforms: PlatformsOpt = None,
+    env: EnvOpt = None,
+    memory_format: Annotated[
+        str, typer.Option("--format", help="jsonl (canonical) | parquet")
+    ] = "jsonl",
+    min_frequency: MinFreqOpt = None,
+    min_consistency: MinConsOpt = None,
+    min_l3b: MinL3bOpt = None,
+) -> None:
+    """Extract the memory files M1..M5 from audit logs (snapshot rebuild)."""
+    from sasctl.env import load_env
+    from sasctl.extract import MemoryFormat, run_extract
+    from sasctl.extract.model import options_from
+    from sasctl.views.memory import show_extract
+
+    e = load_env(env)
+    opts = options_from(e.policy.promotion, platforms, min_frequency, min_consistency, min_l3b)
+    fmt = MemoryFormat.parse(memory_format)
+    show_extract(run_extract(paths, out_dir, e, opts, fmt), Format.table)
+
+
+@app.command()
+def digest(
+    memory_dir: Annotated[
+        Path | None, typer.Argument(help="Memory directory holding M1..M5.")
+    ] = None,
+    out_file: Annotated[
+        Path | None, typer.Option("--out", help="Digest file (default MEMDIR/memory_digest.json).")
+    ] = None,
+    diff: Annotated[
+        tuple[Path, Path] | None, typer.Option("--diff", help="Compare two digests: OLD NEW.")
+    ] = None,
+    generated_at: Annotated[
+        str | None,
+        typer.Option("--generated-at", help="Timestamp to write (default: latest task)."),
+    ] = None,
+    budget: Annotated[int, typer.Option("--budget", help="Size budget in characters.")] = 2000,
+    fmt: FormatOpt = Format.table,
+) -> None:
+    """Compile the digest of a memory directory (prints MD5 and size), or diff two digests."""
+    from sasctl.digest.run import digest_or_diff
+    from sasctl.views.memory import show_diff, show_digest
+
+    result = digest_or_diff(memory_dir, out_file, diff, generated_at, budget)
+    if isinstance(result, tuple):
+        show_digest(*result, fmt)
+    else:
+        show_diff(result, fmt)
+
+
+@app.command()
+def refresh(
+    paths: Annotated[list[str], typer.Argument(help="Audit logs: files, directories, globs.")],
+    memory_dir: Annotated[Path, typer.Option("--memory", help="The memory directory to refresh.")],
+    skip_invalid: Annotated[
+        bool, typer.Option("--skip-invalid", help="Drop invalid records instead of stopping.")
+    ] = False,
+    platforms: PlatformsOpt = None,
+    env: EnvOpt = None,
+    fmt: FormatOpt = Format.table,
+) -> None:
+    """Validate, back up, extract, compile, diff and record in the ledger (§5.6)."""
+    from sasctl.env import load_env
+    from sasctl.extract.model import options_from
+    from sasctl.refresh import refresh as run_refresh
+    from sasctl.views.memory import show_refresh
+
+    e = load_env(env)
+    opts = options_from(e.policy.promotion, platforms)
+    show_refresh(run_refresh(paths, memory_dir, e, opts, skip_invalid), fmt)
+
+
 def main() -> None:
     """Console-script entry point: a SasctlError becomes one line on stderr and an exit code."""
     try:

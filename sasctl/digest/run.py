@@ -5,7 +5,9 @@ from __future__ import annotations
 from pathlib import Path
 
 from sasctl.digest.compile import BUDGET_CHARS, CompiledDigest, compile_digest
+from sasctl.digest.diff import DigestDiff, diff_files
 from sasctl.digest.memory import read_memory
+from sasctl.errors import UsageError
 from sasctl.extract.files import DIGEST
 from sasctl.fileio import write_atomic
 
@@ -21,3 +23,24 @@ def digest_memory(
     target = out if out is not None else memory_dir / DIGEST
     write_atomic(target, compiled.data)
     return target, compiled
+
+
+def digest_or_diff(
+    memory_dir: Path | None,
+    out: Path | None,
+    diff: tuple[Path, Path] | None,
+    generated_at: str | None,
+    budget: int,
+) -> tuple[Path, CompiledDigest] | DigestDiff:
+    """`sasctl digest`: compile MEMDIR, or with `--diff OLD NEW` compare two digest files."""
+    if diff is not None:
+        if memory_dir is not None or out is not None:
+            raise UsageError("--diff OLD NEW compares two files: give no MEMDIR and no --out")
+        return diff_files(*diff)
+    if memory_dir is None:
+        raise UsageError(
+            "give a memory directory (sasctl digest MEMDIR --out FILE) or --diff OLD NEW"
+        )
+    if budget <= 0:
+        raise UsageError(f"--budget {budget}: must be a positive number of characters")
+    return digest_memory(memory_dir, out, generated_at, budget)

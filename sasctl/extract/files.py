@@ -9,6 +9,8 @@ from typing import Any
 
 import polars as pl
 
+from sasctl.errors import UsageError
+
 M1 = "M1_environment"
 M2 = "M2_temporal_patterns"
 M3 = "M3_operator_preferences"
@@ -27,6 +29,14 @@ class MemoryFormat(StrEnum):
 
     jsonl = "jsonl"
     parquet = "parquet"
+
+    @classmethod
+    def parse(cls, text: str) -> MemoryFormat:
+        """The format named on the command line, or a UsageError listing the choices."""
+        try:
+            return cls(text.lower())
+        except ValueError:
+            raise UsageError(f"--format {text!r}: choose jsonl or parquet") from None
 
 
 def m4_name(platform: str) -> str:

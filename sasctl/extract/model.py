@@ -8,6 +8,7 @@ from typing import Any
 import polars as pl
 
 from sasctl.env import Promotion
+from sasctl.errors import UsageError
 
 
 @dataclass(frozen=True, slots=True)
@@ -39,3 +40,26 @@ class Memory:
             "M5": self.m5.height,
             "promotions": sum(1 for r in self.m3 if r["ready_for_l3a_promotion"]),
         }
+
+
+def options_from(
+    base: Promotion,
+    platforms: str | None = None,
+    min_frequency: int | None = None,
+    min_consistency: float | None = None,
+    min_l3b: int | None = None,
+) -> ExtractOptions:
+    """Options from the command line: `--platforms a,b`, overrides of the policy's criteria."""
+    names: tuple[str, ...] | None = None
+    if platforms is not None:
+        names = tuple(sorted({p.strip() for p in platforms.split(",") if p.strip()}))
+        if not names:
+            raise UsageError("--platforms: give platform ids separated by commas, e.g. xplorer-b")
+    if min_consistency is not None and not 0.0 <= min_consistency <= 1.0:
+        raise UsageError(f"--min-consistency {min_consistency}: must be between 0 and 1")
+    promotion = Promotion(
+        min_frequency=base.min_frequency if min_frequency is None else min_frequency,
+        min_consistency=base.min_consistency if min_consistency is None else min_consistency,
+        min_l3b=base.min_l3b if min_l3b is None else min_l3b,
+    )
+    return ExtractOptions(promotion=promotion, platforms=names)

@@ -48,12 +48,14 @@ def _write_m5_jsonl(path: Path, m5: pl.DataFrame) -> None:
         m5.select(sorted(m5.columns)).write_ndjson(fh)
 
 
-def _write(directory: Path, stem: str, records: list[dict[str, Any]], fmt: MemoryFormat) -> Path:
+def _write(
+    directory: Path, stem: str, records: list[dict[str, Any]], fmt: MemoryFormat, kind: str = ""
+) -> Path:
     path = memory_path(directory, stem, fmt)
     if fmt is MemoryFormat.jsonl:
         write_atomic(path, jsonl_bytes(records))
     else:
-        _write_parquet(path, _frame(stem, records))
+        _write_parquet(path, _frame(kind or stem, records))
     return path
 
 
@@ -72,7 +74,7 @@ def write_memory(
         _write(directory, M3, memory.m3, fmt),
         _write(directory, M4_ALL, list(memory.m4.values()), fmt),
     ]
-    written += [_write(directory, m4_name(p), [rec], fmt) for p, rec in memory.m4.items()]
+    written += [_write(directory, m4_name(p), [rec], fmt, M4_ALL) for p, rec in memory.m4.items()]
     m5_path = memory_path(directory, M5, fmt)
     if fmt is MemoryFormat.jsonl:
         _write_m5_jsonl(m5_path, memory.m5)
