@@ -14,6 +14,10 @@ import polars as pl
 Path_ = tuple[str | int, ...]
 Column = tuple[str, Any, Path_]
 
+# confirmation.payload.identified_objects: what the VLM saw, where in the frame, how salient.
+OBJECT_FIELDS = ("label", "position", "salience")
+OBJECTS = pl.List(pl.Struct({f: pl.String for f in OBJECT_FIELDS}))
+
 # Columns added by the reader rather than read from the decision record itself.
 CONTEXT: list[Column] = [
     ("file", pl.String, ()),
@@ -54,6 +58,7 @@ DECISION: list[Column] = [
     ("scene_description", pl.String, ("confirmation", "scene_description")),
     ("confirmation_parse_status", pl.String, ("confirmation", "parse_status")),
     ("objects_expected", pl.List(pl.String), ("confirmation", "objects_expected")),
+    ("identified_objects", OBJECTS, ("confirmation", "payload", "identified_objects")),
     ("vlm_node_id", pl.Int64, ("vlm_response", "node_id")),
     ("vlm_raw_reason", pl.String, ("vlm_response", "raw_reason")),
     ("vlm_parse_status", pl.String, ("vlm_response", "parse_status")),
@@ -132,8 +137,16 @@ def _as_strs(v: Any) -> list[str] | None:
     return [s for s in v if isinstance(s, str)] if isinstance(v, list) else None
 
 
+def _as_objects(v: Any) -> list[dict[str, str | None]] | None:
+    if not isinstance(v, list):
+        return None
+    return [{f: _as_str(o.get(f)) for f in OBJECT_FIELDS} for o in v if isinstance(o, dict)]
+
+
 def coercer(dtype: Any) -> Callable[[Any], Any]:
     """The function that turns a JSON value into this column's type, or None."""
+    if dtype == OBJECTS:
+        return _as_objects
     if dtype == pl.Float64:
         return _as_float
     if dtype == pl.Int64:

@@ -94,11 +94,37 @@ def _section(
     return changes
 
 
+def _promotions(old: LoadedDigest, new: LoadedDigest) -> list[Change]:
+    """Pair promotions that share an instruction example (the same operator preference even
+    when a new wording joined it); the rest were added or removed."""
+    unmatched = list(old.promotions)
+    changes: list[Change] = []
+    for p in new.promotions:
+        twin = next((o for o in unmatched if set(o.examples) & set(p.examples)), None)
+        if twin is None:
+            changes.append(Change("promotions", "added", repr(p.examples[0]), after=_promotion(p)))
+            continue
+        unmatched.remove(twin)
+        if twin != p:
+            changes.append(
+                Change(
+                    "promotions",
+                    "changed",
+                    repr(p.examples[0]),
+                    before=_promotion(twin),
+                    after=_promotion(p),
+                )
+            )
+    removed = [
+        Change("promotions", "removed", repr(o.examples[0]), before=_promotion(o))
+        for o in unmatched
+    ]
+    return removed + changes
+
+
 def _keyed(d: LoadedDigest) -> dict[str, dict[str, dict[str, Any]]]:
-    # A promotion is known by its first example (M3 keeps examples in first-seen order, so the
-    # first one is stable as logs accumulate); entities by obj_id; patterns by node + words.
+    # Entities are known by obj_id, patterns by node and description.
     return {
-        "promotions": {repr(p.examples[0]): _promotion(p) for p in d.promotions},
         "entities": {
             str(e.get("obj_id")): {k: v for k, v in e.items() if k != "obj_id"}
             for e in d.top_entities
@@ -114,8 +140,8 @@ def _keyed(d: LoadedDigest) -> dict[str, dict[str, dict[str, Any]]]:
 def diff_loaded(old: LoadedDigest, new: LoadedDigest) -> DigestDiff:
     """The differences between two loaded digests (an unloaded one counts as empty)."""
     a, b = _keyed(old), _keyed(new)
-    changes: list[Change] = []
-    for section in ("promotions", "entities", "patterns", "global_stats"):
+    changes = _promotions(old, new)
+    for section in ("entities", "patterns", "global_stats"):
         changes += _section(section, a[section], b[section])
     return DigestDiff(old.md5, new.md5, tuple(changes))
 

@@ -29,8 +29,7 @@ USED = [
     "scene_context",
     "confirmation_parse_status",
     "vlm_parse_status",
-    "end_x",
-    "end_y",
+    "identified_objects",
 ]
 
 

@@ -39,11 +39,6 @@ def _per_node(d: pl.DataFrame) -> dict[int, dict[str, Any]]:
             nav=pl.col("nav_total_s").filter(pl.col("nav_total_s") > 0).mean(),
             score=confidence_score().fill_null(0.0).mean(),
             last=pl.col("timestamp").max(),
-            n_pose=pl.col("end_x").is_not_null().and_(pl.col("end_y").is_not_null()).sum(),
-            mean_x=pl.col("end_x").filter(pl.col("end_y").is_not_null()).mean(),
-            mean_y=pl.col("end_y").filter(pl.col("end_x").is_not_null()).mean(),
-            sd_x=pl.col("end_x").filter(pl.col("end_y").is_not_null()).std(ddof=0),
-            sd_y=pl.col("end_y").filter(pl.col("end_x").is_not_null()).std(ddof=0),
         )
     )
     return {r["node_id"]: r for r in stats.iter_rows(named=True)}
@@ -62,22 +57,43 @@ def _per_platform(d: pl.DataFrame) -> dict[int, dict[str, tuple[int, int]]]:
     return out
 
 
-def _positions(s: dict[str, Any] | None) -> dict[str, Any]:
-    """Where the robot stopped on its visits (end poses); {} when none was logged."""
-    if not s or not s["n_pose"]:
-        return {}
-    return {
-        "n": s["n_pose"],
-        "mean_x": rounded(s["mean_x"], 3),
-        "mean_y": rounded(s["mean_y"], 3),
-        "sd_x": rounded(s["sd_x"], 3),
-        "sd_y": rounded(s["sd_y"], 3),
-    }
+def _sightings(d: pl.DataFrame) -> pl.DataFrame:
+    """(node_id, label, position, n): objects the confirmation VLM saw on visits to each node."""
+    return (
+        d.filter(pl.col("node_id").is_not_null())
+        .select("node_id", "identified_objects")
+        .explode("identified_objects")
+        .unnest("identified_objects")
+        .filter(pl.col("label").is_not_null() & pl.col("position").is_not_null())
+        .with_columns(pl.col("label").str.to_lowercase().str.strip_chars())
+        .filter(pl.col("label") != "")
+        .group_by("node_id", "label", "position")
+        .len("n")
+        .sort("node_id", "label", "position")
+    )
+
+
+def _positions(sightings: pl.DataFrame, node: int, class_name: str) -> dict[str, int]:
+    """Where in the frame this POI's kind of object was seen: position -> count.
+
+    An object counts for a POI when its label is part of the POI's class name ("plant" and
+    "pot" for a "potted plant", "lab" for a "laboratory"); fitted to the published M1, whose
+    distributions this reproduces from the public session-A logs.
+    """
+    cls = class_name.lower()
+    out: dict[str, int] = {}
+    for label, position, n in (
+        sightings.filter(pl.col("node_id") == node).select("label", "position", "n").iter_rows()
+    ):
+        if label in cls:
+            out[position] = out.get(position, 0) + n
+    return out
 
 
 def extract_m1(d: pl.DataFrame, env: Environment, by_platform: bool) -> list[dict[str, Any]]:
     """One record per static POI, in the POI file's order."""
     nodes = _per_node(d)
+    sightings = _sightings(d)
     platforms = _per_platform(d) if by_platform else {}
     records: list[dict[str, Any]] = []
     for poi in env.pois:
@@ -95,7 +111,7 @@ def extract_m1(d: pl.DataFrame, env: Environment, by_platform: bool) -> list[dic
             "success_rate": rounded(s["confirmed"] / visits) if s else None,
             "mean_nav_time_s": rounded(s["nav"]) if s else None,
             "mean_confidence": confidence_label(s["score"]) if s else None,
-            "position_distribution": _positions(s),
+            "position_distribution": _positions(sightings, poi.nearest_node_id, poi.class_name),
             "last_observed": s["last"] if s else None,
             "unreliable": visits < UNRELIABLE_BELOW,
         }

@@ -23,7 +23,7 @@ from sasctl.navigate.text import instruction_key
 
 RESOLVED = ("L3a_deterministic", "L3a_m3_preference", "L3b_vlm")
 VLM = "L3b_vlm"
-MAX_EXAMPLES = 5  # distinct wordings kept per key, first seen first
+MAX_EXAMPLES = 5  # distinct wordings kept per key: the shortest ones (the published order)
 
 
 def _keys(instructions: list[str]) -> dict[str, str]:
@@ -63,7 +63,7 @@ def extract_m3(d: pl.DataFrame, promotion: Promotion) -> list[dict[str, Any]]:
             first_seen=pl.col("timestamp").min(),
             last_seen=pl.col("timestamp").max(),
             last_method=pl.col("resolution_method").last(),
-            examples=pl.col("instruction").unique(maintain_order=True).head(MAX_EXAMPLES),
+            examples=pl.col("instruction").unique(),
         )
         .join(by_node, on="key")
         .sort(["frequency", "first_seen", "key"], descending=[True, False, False], nulls_last=True)
@@ -79,7 +79,9 @@ def extract_m3(d: pl.DataFrame, promotion: Promotion) -> list[dict[str, Any]]:
         out.append(
             {
                 "instruction_key": row["key"].split(),
-                "instruction_examples": row["examples"],
+                "instruction_examples": sorted(row["examples"], key=lambda t: (len(t), t))[
+                    :MAX_EXAMPLES
+                ],
                 "resolved_node_id": row["dominant"],
                 "frequency": row["frequency"],
                 "consistency": rounded(consistency),
