@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+from collections.abc import Collection, Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -11,6 +11,7 @@ import polars as pl
 
 from sasctl.audit.columns import CONTEXT, DECISION, STARTUP, Column, coercer, getter, schema
 from sasctl.audit.discover import discover
+from sasctl.audit.fastpath import read_fast
 from sasctl.audit.lines import KNOWN_TYPES, Issue, Record, read_lines
 
 
@@ -53,79 +54,131 @@ class _Columns:
         return pl.DataFrame(self.data, schema=schema(self.columns), strict=False)
 
 
-def read_logs(paths: Iterable[str | Path]) -> AuditLog:
-    """Read every audit log under `paths`; bad lines become issues, never exceptions."""
-    files = discover(paths)
-    decisions = _Columns(CONTEXT + DECISION)
+Frames = tuple[pl.DataFrame, pl.DataFrame, list[Issue], dict[str, int]]
+
+
+def _read_slow(path: Path, group: str, decision: tuple[Column, ...] = tuple(DECISION)) -> Frames:
+    """The reference path: one record at a time, in Python (the definition of the frames)."""
+    decisions = _Columns(CONTEXT + list(decision))
     startups = _Columns(STARTUP)
     issues: list[Issue] = []
     counts: dict[str, int] = {}
-    for path in files:
-        group = session_group(path)
-        ctx: dict[str, Any] = {
-            "file": str(path),
-            "line": 0,
-            "session_group": group,
-            "session_id": path.stem,
-            "schema_version": None,
-            "navigator_version": None,
-            "memory_digest_hash": None,
-            "memory_status": None,
-            "m3_preferences_count": None,
-        }
-        seen_startup = False
-        for item in read_lines(path):
-            if isinstance(item, Issue):
-                issues.append(item)
-                continue
-            rec: Record = item
-            kind = rec.data.get("_type")
-            if not isinstance(kind, str) or kind not in KNOWN_TYPES:
+    ctx: dict[str, Any] = {
+        "file": str(path),
+        "line": 0,
+        "session_group": group,
+        "session_id": path.stem,
+        "schema_version": None,
+        "navigator_version": None,
+        "memory_digest_hash": None,
+        "memory_status": None,
+        "m3_preferences_count": None,
+    }
+    seen_startup = False
+    for item in read_lines(path):
+        if isinstance(item, Issue):
+            issues.append(item)
+            continue
+        rec: Record = item
+        kind = rec.data.get("_type")
+        if not isinstance(kind, str) or kind not in KNOWN_TYPES:
+            issues.append(
+                Issue(
+                    rec.file,
+                    rec.line,
+                    "unknown_type",
+                    f"unknown record type {kind!r} skipped",
+                    False,
+                )
+            )
+            continue
+        counts[kind] = counts.get(kind, 0) + 1
+        if kind == "session_start":
+            sid = rec.data.get("session_id")
+            if isinstance(sid, str) and sid:
+                ctx["session_id"] = sid
+        elif kind == "navigator_startup":
+            seen_startup = True
+            d = rec.data
+            ctx.update(
+                schema_version=d.get("audit_schema_version"),
+                navigator_version=d.get("version"),
+                memory_digest_hash=d.get("memory_digest_hash"),
+                memory_status=d.get("memory_status"),
+                m3_preferences_count=d.get("m3_preferences_count"),
+            )
+            startups.append(
+                d,
+                {
+                    "file": rec.file,
+                    "line": rec.line,
+                    "session_group": group,
+                    "session_id": ctx["session_id"],
+                },
+            )
+        elif kind == "decision":
+            if not seen_startup:
                 issues.append(
                     Issue(
                         rec.file,
                         rec.line,
-                        "unknown_type",
-                        f"unknown record type {kind!r} skipped",
+                        "decision_before_startup",
+                        "decision before any navigator_startup record",
                         False,
                     )
                 )
-                continue
-            counts[kind] = counts.get(kind, 0) + 1
-            if kind == "session_start":
-                sid = rec.data.get("session_id")
-                if isinstance(sid, str) and sid:
-                    ctx["session_id"] = sid
-            elif kind == "navigator_startup":
-                seen_startup = True
-                d = rec.data
-                ctx.update(
-                    schema_version=d.get("audit_schema_version"),
-                    navigator_version=d.get("version"),
-                    memory_digest_hash=d.get("memory_digest_hash"),
-                    memory_status=d.get("memory_status"),
-                    m3_preferences_count=d.get("m3_preferences_count"),
-                )
-                startups.append(
-                    d,
-                    {
-                        "file": rec.file,
-                        "line": rec.line,
-                        "session_group": group,
-                        "session_id": ctx["session_id"],
-                    },
-                )
-            elif kind == "decision":
-                if not seen_startup:
-                    issues.append(
-                        Issue(
-                            rec.file,
-                            rec.line,
-                            "decision_before_startup",
-                            "decision before any navigator_startup record",
-                            False,
-                        )
-                    )
-                ctx["line"] = rec.line
-                decisions.append(rec.data, ctx)
-    return AuditLog(files, decisions.frame(), startups.frame(), issues, counts)
+            ctx["line"] = rec.line
+            decisions.append(rec.data, ctx)
+    return decisions.frame(), startups.frame(), issues, counts
+
+
+def _read_file(path: Path, decision: tuple[Column, ...]) -> Frames:
+    group = session_group(path)
+    try:
+        blob = path.read_bytes()
+    except OSError:
+        blob = b""  # the reference path reports the unreadable file
+    fast = read_fast(str(path), blob, group, path.stem, decision) if blob else None
+    if fast is not None:
+        return fast.decisions, fast.startups, fast.issues, fast.counts
+    return _read_slow(path, group, decision)
+
+
+def decision_columns(names: Collection[str] | None) -> tuple[Column, ...]:
+    """The DECISION columns named (all when None), in their documented order."""
+    if names is None:
+        return tuple(DECISION)
+    known = {n for n, _, _ in CONTEXT + DECISION}
+    unknown = sorted(set(names) - known)
+    if unknown:
+        raise ValueError(f"no such decision-frame column: {', '.join(unknown)}")
+    return tuple(c for c in DECISION if c[0] in names)
+
+
+def read_logs(paths: Iterable[str | Path], columns: Collection[str] | None = None) -> AuditLog:
+    """Read every audit log under `paths`; bad lines become issues, never exceptions.
+
+    Each file is read by the polars fast path when it is clean (sasctl/audit/fastpath.py),
+    else line by line; both give the same frames. `columns` limits the decision frame to the
+    context columns plus those named (a projection: less to parse, the same values).
+    """
+    files = discover(paths)
+    decision = decision_columns(columns)
+    decisions: list[pl.DataFrame] = [pl.DataFrame(schema=schema(CONTEXT + list(decision)))]
+    startups: list[pl.DataFrame] = [pl.DataFrame(schema=schema(STARTUP))]
+    issues: list[Issue] = []
+    counts: dict[str, int] = {}
+    for path in files:
+        d, s, i, c = _read_file(path, decision)
+        decisions.append(d)
+        startups.append(s)
+        issues += i
+        for k, n in c.items():
+            counts[k] = counts.get(k, 0) + n
+    return AuditLog(
+        files,
+        pl.concat(decisions, how="vertical", rechunk=True),
+        pl.concat(startups, how="vertical", rechunk=True),
+        issues,
+        counts,
+    )

@@ -9,7 +9,7 @@ from pathlib import Path
 from sasctl.audit import AuditLog, read_logs
 from sasctl.env import Environment
 from sasctl.extract.files import MemoryFormat
-from sasctl.extract.frame import prepare
+from sasctl.extract.frame import USED, prepare
 from sasctl.extract.m1 import extract_m1
 from sasctl.extract.m2 import extract_m2
 from sasctl.extract.m3 import extract_m3
@@ -54,7 +54,7 @@ def run_extract(
     fmt: MemoryFormat = MemoryFormat.jsonl,
 ) -> ExtractResult:
     """Read the logs under `paths`, extract M1..M5 and write them to `out_dir`."""
-    log = read_logs(paths)
+    log = read_logs(paths, columns=USED)
     memory = extract_memory(log, env, options)
     files, removed = write_memory(memory, out_dir, fmt)
     skipped = [str(i) for i in log.issues if i.error]
