@@ -5,7 +5,8 @@ what the frames hold. This path gives the same frames for a file it accepts, 10-
 for anything it is not sure about it returns None and the file goes the reference way:
 
 - text checks first: a file that is empty, does not end in a newline, has a blank line, a
-  carriage return, or an escaped UTF-16 surrogate (polars accepts lone ones, orjson does not);
+  carriage return, an escaped UTF-16 surrogate (polars accepts lone ones, orjson does not) or
+  an integer of 19 or more digits (polars reads one beyond 64 bits into a string column);
 - then polars with a *strict* schema: strings are read as Categorical and numbers as exact
   types, so a wrong JSON type is an error (polars would otherwise turn 5 into "5") and the
   file falls back, where a wrong type becomes null exactly as documented in columns.py.
@@ -27,7 +28,12 @@ import polars as pl
 from sasctl.audit.columns import CONTEXT, DECISION, STARTUP, Column, schema
 from sasctl.audit.lines import KNOWN_TYPES, Issue
 
-_UNSAFE = re.compile(rb"(?:^|\n)[ \t\f\v]*\n|\r|\\u[dD][89abAB]|\\u[dD][c-fC-F]")
+_UNSAFE = re.compile(
+    rb"(?:^|\n)[ \t\f\v]*\n"  # a blank line
+    rb"|\r"
+    rb"|\\u[dD][89a-fA-F]"  # an escaped UTF-16 surrogate
+    rb"|(?<![.\d])\d{19,}"  # an integer beyond 64 bits: polars would stringify it as a category
+)
 _ROW = "__line"
 _STARTUP_AT = "__startup_line"
 _SESSION = "__session"
@@ -95,6 +101,8 @@ def _expr(name: str, dtype: Any, path: tuple[str | int, ...]) -> pl.Expr:
     e = pl.col(str(path[0]))
     for step in path[1:]:
         e = e.list.get(step, null_on_oob=True) if isinstance(step, int) else e.struct.field(step)
+    if isinstance(dtype, pl.List):
+        e = e.list.drop_nulls()  # the reference path keeps only the strings (objects) of a list
     return e.cast(dtype).alias(name)
 
 

@@ -55,6 +55,8 @@ class _Columns:
 
 
 Frames = tuple[pl.DataFrame, pl.DataFrame, list[Issue], dict[str, int]]
+_str = coercer(pl.String)
+_int = coercer(pl.Int64)
 
 
 def _read_slow(path: Path, group: str, decision: tuple[Column, ...] = tuple(DECISION)) -> Frames:
@@ -100,12 +102,13 @@ def _read_slow(path: Path, group: str, decision: tuple[Column, ...] = tuple(DECI
         elif kind == "navigator_startup":
             seen_startup = True
             d = rec.data
+            # Coerced like every column: a wrong type is null (not polars' stringified value).
             ctx.update(
-                schema_version=d.get("audit_schema_version"),
-                navigator_version=d.get("version"),
-                memory_digest_hash=d.get("memory_digest_hash"),
-                memory_status=d.get("memory_status"),
-                m3_preferences_count=d.get("m3_preferences_count"),
+                schema_version=_str(d.get("audit_schema_version")),
+                navigator_version=_str(d.get("version")),
+                memory_digest_hash=_str(d.get("memory_digest_hash")),
+                memory_status=_str(d.get("memory_status")),
+                m3_preferences_count=_int(d.get("m3_preferences_count")),
             )
             startups.append(
                 d,

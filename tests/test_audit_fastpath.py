@@ -1,0 +1,152 @@
+"""The reader's polars fast path gives exactly the reference path's frames, or declines."""
+
+from __future__ import annotations
+
+import copy
+import json
+from pathlib import Path
+from typing import Any
+
+import orjson
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+from polars.testing import assert_frame_equal
+
+from sasctl.audit import read_logs
+from sasctl.audit.columns import CONTEXT
+from sasctl.audit.fastpath import read_fast
+from sasctl.audit.reader import _read_slow, session_group
+from tests.conftest import DATASET, FIXTURES, GOLDEN
+from tests.memory_logs import hand_logs
+
+AUDITS = sorted(DATASET.glob("session_*/audits/*.jsonl"))
+OTHERS = sorted((FIXTURES / "logs").rglob("*.jsonl")) + sorted(GOLDEN.rglob("*.jsonl"))
+
+
+def same_as_reference(path: Path) -> bool:
+    """True when the fast path read the file (and agreed); False when it declined."""
+    group = session_group(path)
+    fast = read_fast(str(path), path.read_bytes(), group, path.stem)
+    if fast is None:
+        return False
+    d, s, issues, counts = _read_slow(path, group)
+    assert_frame_equal(fast.decisions, d)
+    assert_frame_equal(fast.startups, s)
+    assert fast.issues == issues and fast.counts == counts
+    return True
+
+
+@pytest.mark.parametrize("path", AUDITS, ids=lambda p: p.name)
+def test_dataset_logs_take_the_fast_path(path: Path) -> None:
+    assert same_as_reference(path)
+
+
+@pytest.mark.parametrize("path", OTHERS, ids=lambda p: p.name)
+def test_fixture_files_agree_or_fall_back(path: Path) -> None:
+    same_as_reference(path)
+
+
+def test_bad_files_fall_back(tmp_path: Path) -> None:
+    broken = FIXTURES / "logs" / "broken"
+    declined = {p.name for p in broken.glob("*.jsonl") if not same_as_reference(p)}
+    assert {
+        "r01_array_line.jsonl",
+        "r02_blank_line.jsonl",
+        "r04_empty_file.jsonl",
+        "r05_garbage_line.jsonl",
+        "r06_invalid_utf8.jsonl",
+        "r07_truncated_last_line.jsonl",
+        "s14_node_id_string.jsonl",  # a wrong type: polars would not null it
+        "s19_timestamp_string.jsonl",
+    } <= declined
+    lone = tmp_path / "surrogate.jsonl"
+    lone.write_bytes(AUDITS[0].read_bytes().replace(b"toilet_m", b"toilet\\ud800m", 1))
+    assert not same_as_reference(lone)
+
+
+def test_hand_logs_and_projection(tmp_path: Path) -> None:
+    logs = hand_logs(tmp_path)
+    assert all(same_as_reference(p) for p in logs)
+    full = read_logs(logs).decisions
+    cols = ["node_id", "confirmed", "identified_objects"]
+    part = read_logs(logs, columns=cols).decisions
+    assert part.columns == [c for c, _, _ in CONTEXT] + cols
+    assert_frame_equal(part, full.select(part.columns))
+    with pytest.raises(ValueError, match="no such decision-frame column: nope"):
+        read_logs(logs, columns=["nope"])
+
+
+RECORD = orjson.loads(
+    next(
+        line
+        for line in (DATASET / "session_a" / "audits" / "audit_20260422_133920.jsonl")
+        .read_bytes()
+        .splitlines()
+        if b'"L3b_vlm"' in line
+    )
+)
+STARTUP = orjson.loads(AUDITS[0].read_bytes().splitlines()[1])
+
+
+def leaf_paths(obj: Any, prefix: tuple[Any, ...] = ()) -> list[tuple[Any, ...]]:
+    if isinstance(obj, dict):
+        out = [prefix] if prefix else []
+        for k, v in obj.items():
+            out += leaf_paths(v, (*prefix, k))
+        return out
+    if isinstance(obj, list):
+        out = [prefix]
+        for i, v in enumerate(obj):
+            out += leaf_paths(v, (*prefix, i))
+        return out
+    return [prefix]
+
+
+PATHS = leaf_paths(RECORD)
+JSON = st.recursive(
+    st.none()
+    | st.booleans()
+    | st.integers(-(2**70), 2**70)
+    | st.floats(allow_nan=False, allow_infinity=False)
+    | st.text(max_size=8),
+    lambda inner: st.lists(inner, max_size=3) | st.dictionaries(st.text(max_size=5), inner),
+    max_leaves=5,
+)
+
+
+def put(obj: Any, path: tuple[Any, ...], value: Any, delete: bool) -> None:
+    for step in path[:-1]:
+        obj = obj[step]
+    if delete and isinstance(obj, dict):
+        del obj[path[-1]]
+    else:
+        obj[path[-1]] = value
+
+
+STARTUP_PATHS = leaf_paths(STARTUP)
+
+
+@settings(
+    max_examples=80, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
+)
+@given(data=st.data(), on_startup=st.booleans())
+def test_mutated_records_agree_or_fall_back(
+    tmp_path: Path, data: st.DataObject, on_startup: bool
+) -> None:
+    """Random values of random JSON types at random places of a decision or a startup."""
+    target = copy.deepcopy(STARTUP if on_startup else RECORD)
+    paths = STARTUP_PATHS if on_startup else PATHS
+    edits = data.draw(
+        st.lists(st.tuples(st.sampled_from(paths), JSON, st.booleans()), min_size=1, max_size=3)
+    )
+    for path, value, delete in edits:
+        try:
+            put(target, path, value, delete)
+        except (KeyError, IndexError, TypeError):
+            continue  # an earlier edit removed the parent
+    lines = [target, RECORD, RECORD] if on_startup else [STARTUP, RECORD, target, RECORD]
+    path = tmp_path / "mutated.jsonl"
+    # json, not orjson: it writes integers beyond 64 bits, which the reader must survive
+    path.write_text("".join(json.dumps(r) + "\n" for r in lines))
+    same_as_reference(path)
