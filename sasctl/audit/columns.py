@@ -15,7 +15,7 @@ Path_ = tuple[str | int, ...]
 Column = tuple[str, Any, Path_]
 
 # confirmation.payload.identified_objects: what the VLM saw, where in the frame, how salient.
-OBJECT_FIELDS = ("label", "position", "salience")
+OBJECT_FIELDS = ("label", "position")
 OBJECTS = pl.List(pl.Struct({f: pl.String for f in OBJECT_FIELDS}))
 
 # Columns added by the reader rather than read from the decision record itself.

@@ -28,12 +28,28 @@ import polars as pl
 from sasctl.audit.columns import CONTEXT, DECISION, STARTUP, Column, schema
 from sasctl.audit.lines import KNOWN_TYPES, Issue
 
-_UNSAFE = re.compile(
-    rb"(?:^|\n)[ \t\f\v]*\n"  # a blank line
-    rb"|\r"
-    rb"|\\u[dD][89a-fA-F]"  # an escaped UTF-16 surrogate
-    rb"|(?<![.\d])\d{19,}"  # an integer beyond 64 bits: polars would stringify it as a category
+_BLANK_LINE = re.compile(rb"\n[ \t\f\v]*\n")  # a literal first byte: a fast scan
+_SURROGATE = re.compile(rb"\\u[dD][89a-fA-F]")
+# Digits -> "0", "." stays, everything else -> " ": a 19-digit integer becomes " 000...0".
+_DIGITS = bytes(
+    ord("0") if chr(b).isdigit() and b < 128 else b if b == ord(".") else ord(" ")
+    for b in range(256)
 )
+_BIG_INT = b" " + b"0" * 19
+
+
+def _unsafe(blob: bytes) -> bool:
+    """Text the polars reader would read differently from the reference path (cheap checks)."""
+    return (
+        b"\r" in blob
+        or not blob[: blob.find(b"\n")].strip()  # a blank first line
+        or _BLANK_LINE.search(blob) is not None
+        or (b"\\u" in blob and _SURROGATE.search(blob) is not None)
+        or _BIG_INT in blob.translate(_DIGITS)
+    )
+
+
+_OTHER_TYPES = tuple(t.encode() for t in sorted(KNOWN_TYPES - {"decision"}))
 _ROW = "__line"
 _STARTUP_AT = "__startup_line"
 _SESSION = "__session"
@@ -88,10 +104,10 @@ def _dtype(node: Any) -> Any:
 
 
 @cache
-def read_schema(decision: tuple[Column, ...]) -> dict[str, Any]:
-    """The strict polars schema of every field the frame columns read, for all record types."""
+def read_schema(decision: tuple[Column, ...], startup: bool = True) -> dict[str, Any]:
+    """The strict polars schema of the fields the frame columns read (startups' too, or not)."""
     tree: _Tree = {"_type": pl.String, "session_id": pl.String}
-    for _, dtype, path in (*decision, *STARTUP):
+    for _, dtype, path in (*decision, *(STARTUP if startup else ())):
         if path:
             _insert(tree, path, dtype)
     return {k: _dtype(v) for k, v in tree.items()}
@@ -110,6 +126,71 @@ def _columns(columns: list[Column]) -> list[pl.Expr]:
     return [_expr(n, t, p) for n, t, p in columns if p]
 
 
+def _read(blob: bytes, numbers: pl.Series, schema_: dict[str, Any]) -> pl.DataFrame:
+    """Parse some lines of a file (strictly); `numbers` are their 1-based line numbers."""
+    raw = pl.read_ndjson(io.BytesIO(blob), schema=schema_)
+    if raw.height != numbers.len():  # never seen; if polars ever split lines differently, decline
+        raise ValueError("line count mismatch")
+    return raw.with_columns(numbers.alias(_ROW), pl.col("_type").cast(pl.String))
+
+
+def _other_lines(blob: bytes) -> list[tuple[int, int, int]]:
+    """(line number, start, end) of every line naming a non-decision record type."""
+    spans: dict[int, int] = {}
+    for name in _OTHER_TYPES:
+        pos = blob.find(name)
+        while pos != -1:
+            begin = blob.rfind(b"\n", 0, pos) + 1
+            end = blob.find(b"\n", pos)
+            spans[begin] = end
+            pos = blob.find(name, end)
+    out: list[tuple[int, int, int]] = []
+    line, prev = 1, 0
+    for begin in sorted(spans):
+        line += blob.count(b"\n", prev, begin)
+        prev = begin
+        out.append((line, begin, spans[begin]))
+    return out
+
+
+def _parse(blob: bytes, decision: tuple[Column, ...]) -> pl.DataFrame | None:
+    """All lines, in order, with `_type` as text and their line numbers; None to decline.
+
+    Startup fields cost the reader time on every line even where absent, so only the lines that
+    name a non-decision record type are parsed with them (found by a byte search, not a loop
+    over lines); the rest must then be decisions, or of an unknown type.
+    """
+    n = blob.count(b"\n")
+    others = _other_lines(blob)
+    pieces, prev = [], 0
+    for _, begin, end in others:
+        pieces.append(blob[prev:begin])
+        prev = end + 1
+    pieces.append(blob[prev:])
+    rest = b"".join(pieces)
+    numbers = pl.Series(_ROW, [no for no, _, _ in others], dtype=pl.Int64)
+    all_lines = pl.int_range(1, n + 1, dtype=pl.Int64, eager=True)
+    parts = []
+    try:
+        if rest:
+            rest_numbers = all_lines.filter(~all_lines.is_in(numbers.implode()))
+            parts.append(_read(rest, rest_numbers, read_schema(decision, False)))
+            decisions_only = parts[0].filter(
+                pl.col("_type").is_in(sorted(KNOWN_TYPES - {"decision"}))
+            )
+            if not decisions_only.is_empty():
+                return None  # a record type written in a way the byte search missed (escaped)
+        if others:
+            other = b"".join(blob[b : e + 1] for _, b, e in others)
+            parts.append(_read(other, numbers, read_schema(decision)))
+    except (pl.exceptions.PolarsError, OverflowError, ValueError):
+        return None
+    template = pl.DataFrame(schema=read_schema(decision)).with_columns(
+        pl.col("_type").cast(pl.String), pl.lit(None, dtype=pl.Int64).alias(_ROW)
+    )
+    return pl.concat([template, *parts], how="diagonal").sort(_ROW)
+
+
 @dataclass(frozen=True)
 class FastFile:
     """One file's frames, issues and record counts."""
@@ -124,21 +205,13 @@ def read_fast(
     name: str, blob: bytes, group: str, stem: str, decision: tuple[Column, ...] = tuple(DECISION)
 ) -> FastFile | None:
     """Frames of one clean log, or None when the reference path must read it."""
-    if not blob.endswith(b"\n") or not blob.strip() or _UNSAFE.search(blob):
+    if not blob.endswith(b"\n") or _unsafe(blob):
         return None
-    try:
-        raw = pl.read_ndjson(io.BytesIO(blob), schema=read_schema(decision))
-    except (pl.exceptions.PolarsError, OverflowError, ValueError):
+    frame = _parse(blob, decision)
+    if frame is None:
         return None
-    n_lines = blob.count(b"\n")
-    if raw.height != n_lines:  # never seen; if polars ever split lines differently, be safe
-        return None
-    kind = pl.col("_type").cast(pl.String)
     sid = pl.col("session_id").cast(pl.String)
-    frame = raw.with_columns(
-        pl.int_range(1, pl.len() + 1, dtype=pl.Int64).alias(_ROW),
-        kind.alias("_type"),
-    ).with_columns(
+    frame = frame.with_columns(
         pl.when(pl.col("_type") == "navigator_startup")
         .then(pl.col(_ROW))
         .otherwise(None)
