@@ -150,3 +150,39 @@ def test_mutated_records_agree_or_fall_back(
     # json, not orjson: it writes integers beyond 64 bits, which the reader must survive
     path.write_text("".join(json.dumps(r) + "\n" for r in lines))
     same_as_reference(path)
+
+
+@pytest.mark.parametrize(
+    "edit",
+    [
+        (b'"platform_id": "xplorer-c"}', b'"platform_id": "xplorer-c", "z": NaN}'),
+        (b'"platform_id": "xplorer-c"}', b'"platform_id": "xplorer-c", "z": "\xff"}'),
+        (b'"node_id": 21,', b'"node_id": 21, "node_id": 22,'),
+        (b'"node_id": 21,', b'"node_id": 12345678901234567890,'),
+        (b'"node_name": "plant_1",', b'"node_name": 12345678901234567890123,'),
+        (b'"timestamp": 1776854848.8064106,', b'"timestamp": 12345678901234567890123,'),
+        (b'"_seq": 10,', b'"_seq": -0,'),
+        (b'"_type": "decision"', b'"_type": "navigator_\\u0073tartup"'),
+        (b'"platform_id": "xplorer-c"}', b'"platform_id": "xplorer-c"} {"_type": "decision"}'),
+    ],
+    ids=[
+        "nan",
+        "bad-utf8",
+        "dup-key",
+        "big-node",
+        "big-name",
+        "big-ts",
+        "neg-zero",
+        "escaped",
+        "two",
+    ],
+)
+def test_edge_lines(tmp_path: Path, edit: tuple[bytes, bytes]) -> None:
+    src = DATASET / "session_a" / "audits" / "audit_20260422_133920.jsonl"
+    lines = src.read_bytes().splitlines(keepends=True)
+    i = next(n for n, ln in enumerate(lines) if b'"Take me to the farthest plant"' in ln)
+    assert edit[0] in lines[i]
+    lines[i] = lines[i].replace(edit[0], edit[1], 1)
+    path = tmp_path / "edge.jsonl"
+    path.write_bytes(b"".join(lines))
+    same_as_reference(path)

@@ -1,18 +1,19 @@
-"""The reader's fast path: a clean file parsed by polars' native NDJSON reader.
+"""The reader's fast path: a clean file parsed by Arrow's JSON reader (pyarrow.json).
 
 The reference path (`reader._read_slow`) parses line by line in Python and is the definition of
-what the frames hold. This path gives the same frames for a file it accepts, 10-30x faster;
-for anything it is not sure about it returns None and the file goes the reference way:
+what the frames hold. This path gives the same frames for a file it accepts, several times
+faster; for anything it is not sure about it returns None and the file goes the reference way:
 
-- text checks first: a file that is empty, does not end in a newline, has a blank line, a
-  carriage return, an escaped UTF-16 surrogate (polars accepts lone ones, orjson does not) or
-  an integer of 19 or more digits (polars reads one beyond 64 bits into a string column);
-- then polars with a *strict* schema: strings are read as Categorical and numbers as exact
-  types, so a wrong JSON type is an error (polars would otherwise turn 5 into "5") and the
-  file falls back, where a wrong type becomes null exactly as documented in columns.py.
+- text checks first: a file that does not end in a newline, is not UTF-8, has a blank line, a
+  carriage return, NaN or Infinity (Arrow accepts them in fields it skips, JSON does not) or
+  an escaped UTF-16 surrogate;
+- then Arrow with an explicit schema of the fields the frame columns read: a value of the wrong
+  JSON type, a duplicated field, two objects on one line are errors, the file falls back, and
+  there a wrong type becomes null exactly as documented in columns.py.
 
-One known difference: for a duplicated key in one JSON object polars keeps the first value,
-orjson the last. Tests (tests/test_audit_fastpath.py) compare both paths on every fixture.
+Only the lines naming a non-decision record type are parsed with the startup fields (each
+schema field costs time on every line). tests/test_audit_fastpath.py compares both paths on
+every fixture and on randomly mutated records.
 """
 
 from __future__ import annotations
@@ -24,28 +25,29 @@ from functools import cache
 from typing import Any
 
 import polars as pl
+import pyarrow as pa
+import pyarrow.json as pj
 
 from sasctl.audit.columns import CONTEXT, DECISION, STARTUP, Column, schema
 from sasctl.audit.lines import KNOWN_TYPES, Issue
 
 _BLANK_LINE = re.compile(rb"\n[ \t\f\v]*\n")  # a literal first byte: a fast scan
 _SURROGATE = re.compile(rb"\\u[dD][89a-fA-F]")
-# Digits -> "0", "." stays, everything else -> " ": a 19-digit integer becomes " 000...0".
-_DIGITS = bytes(
-    ord("0") if chr(b).isdigit() and b < 128 else b if b == ord(".") else ord(" ")
-    for b in range(256)
-)
-_BIG_INT = b" " + b"0" * 19
 
 
 def _unsafe(blob: bytes) -> bool:
-    """Text the polars reader would read differently from the reference path (cheap checks)."""
+    """Text the Arrow reader would read differently from the reference path (cheap checks)."""
+    try:
+        blob.decode("utf-8")  # Arrow does not check fields it skips
+    except UnicodeDecodeError:
+        return True
     return (
-        b"\r" in blob
+        b"NaN" in blob  # Arrow accepts NaN and Infinity in fields it skips; JSON does not
+        or b"Infinity" in blob
+        or b"\r" in blob
         or not blob[: blob.find(b"\n")].strip()  # a blank first line
         or _BLANK_LINE.search(blob) is not None
         or (b"\\u" in blob and _SURROGATE.search(blob) is not None)
-        or _BIG_INT in blob.translate(_DIGITS)
     )
 
 
@@ -63,16 +65,6 @@ _GOVERNING = (
     ("memory_status", "memory_status", pl.String),
     ("m3_preferences_count", "m3_preferences_count", pl.Int64),
 )
-
-
-def _strict(dtype: Any) -> Any:
-    if dtype == pl.String:
-        return pl.Categorical
-    if isinstance(dtype, pl.List):
-        return pl.List(_strict(dtype.inner))
-    if isinstance(dtype, pl.Struct):
-        return pl.Struct({f.name: _strict(f.dtype) for f in dtype.fields})
-    return dtype
 
 
 def _insert(tree: _Tree, path: tuple[str | int, ...], dtype: Any) -> None:
@@ -100,7 +92,7 @@ def _insert(tree: _Tree, path: tuple[str | int, ...], dtype: Any) -> None:
 def _dtype(node: Any) -> Any:
     if isinstance(node, dict):
         return pl.Struct({k: _dtype(v) for k, v in node.items()})
-    return _strict(node)
+    return node
 
 
 @cache
@@ -126,12 +118,42 @@ def _columns(columns: list[Column]) -> list[pl.Expr]:
     return [_expr(n, t, p) for n, t, p in columns if p]
 
 
-def _read(blob: bytes, numbers: pl.Series, schema_: dict[str, Any]) -> pl.DataFrame:
+def _arrow(dtype: Any) -> pa.DataType:
+    if dtype == pl.String:
+        return pa.string()
+    if dtype == pl.Int64:
+        return pa.int64()
+    if dtype == pl.Float64:
+        return pa.float64()
+    if dtype == pl.Boolean:
+        return pa.bool_()
+    if isinstance(dtype, pl.List):
+        return pa.list_(_arrow(dtype.inner))
+    if isinstance(dtype, pl.Struct):
+        return pa.struct([(f.name, _arrow(f.dtype)) for f in dtype.fields])
+    raise TypeError(f"no Arrow type for {dtype}")
+
+
+@cache
+def _options(decision: tuple[Column, ...], startup: bool) -> pj.ParseOptions:
+    schema_ = pa.schema([(k, _arrow(v)) for k, v in read_schema(decision, startup).items()])
+    return pj.ParseOptions(explicit_schema=schema_, unexpected_field_behavior="ignore")
+
+
+def _read(
+    blob: bytes, numbers: pl.Series, decision: tuple[Column, ...], startup: bool
+) -> pl.DataFrame:
     """Parse some lines of a file (strictly); `numbers` are their 1-based line numbers."""
-    raw = pl.read_ndjson(io.BytesIO(blob), schema=schema_)
-    if raw.height != numbers.len():  # never seen; if polars ever split lines differently, decline
+    table = pj.read_json(
+        io.BytesIO(blob),
+        read_options=pj.ReadOptions(block_size=max(len(blob), 1 << 20)),
+        parse_options=_options(decision, startup),
+    )
+    raw = pl.from_arrow(table)
+    assert isinstance(raw, pl.DataFrame)
+    if raw.height != numbers.len():  # two objects on one line, say: decline
         raise ValueError("line count mismatch")
-    return raw.with_columns(numbers.alias(_ROW), pl.col("_type").cast(pl.String))
+    return raw.with_columns(numbers.alias(_ROW))
 
 
 def _other_lines(blob: bytes) -> list[tuple[int, int, int]]:
@@ -174,7 +196,7 @@ def _parse(blob: bytes, decision: tuple[Column, ...]) -> pl.DataFrame | None:
     try:
         if rest:
             rest_numbers = all_lines.filter(~all_lines.is_in(numbers.implode()))
-            parts.append(_read(rest, rest_numbers, read_schema(decision, False)))
+            parts.append(_read(rest, rest_numbers, decision, False))
             decisions_only = parts[0].filter(
                 pl.col("_type").is_in(sorted(KNOWN_TYPES - {"decision"}))
             )
@@ -182,11 +204,11 @@ def _parse(blob: bytes, decision: tuple[Column, ...]) -> pl.DataFrame | None:
                 return None  # a record type written in a way the byte search missed (escaped)
         if others:
             other = b"".join(blob[b : e + 1] for _, b, e in others)
-            parts.append(_read(other, numbers, read_schema(decision)))
-    except (pl.exceptions.PolarsError, OverflowError, ValueError):
+            parts.append(_read(other, numbers, decision, True))
+    except (pa.ArrowException, pl.exceptions.PolarsError, ValueError, UnicodeError):
         return None
     template = pl.DataFrame(schema=read_schema(decision)).with_columns(
-        pl.col("_type").cast(pl.String), pl.lit(None, dtype=pl.Int64).alias(_ROW)
+        pl.lit(None, dtype=pl.Int64).alias(_ROW)
     )
     return pl.concat([template, *parts], how="diagonal").sort(_ROW)
 
