@@ -186,3 +186,11 @@ def test_edge_lines(tmp_path: Path, edit: tuple[bytes, bytes]) -> None:
     path = tmp_path / "edge.jsonl"
     path.write_bytes(b"".join(lines))
     same_as_reference(path)
+
+
+def test_byte_search_covers_every_record_type() -> None:
+    from sasctl.audit.fastpath import _OTHER_TYPES
+    from sasctl.audit.lines import KNOWN_TYPES
+
+    for kind in KNOWN_TYPES - {"decision"}:
+        assert any(m.decode() in kind for m in _OTHER_TYPES), kind

@@ -32,11 +32,14 @@ from sasctl.audit.columns import CONTEXT, DECISION, STARTUP, Column, schema
 from sasctl.audit.lines import KNOWN_TYPES, Issue
 
 _BLANK_LINE = re.compile(rb"\n[ \t\f\v]*\n")  # a literal first byte: a fast scan
-_SURROGATE = re.compile(rb"\\u[dD][89a-fA-F]")
 
 
 def _unsafe(blob: bytes) -> bool:
-    """Text the Arrow reader would read differently from the reference path (cheap checks)."""
+    """Text the Arrow reader would read differently from the reference path (cheap checks).
+
+    (A carriage return or two objects on one line change the row count, a lone surrogate is an
+    Arrow error: those are caught after parsing.)
+    """
     try:
         blob.decode("utf-8")  # Arrow does not check fields it skips
     except UnicodeDecodeError:
@@ -44,14 +47,14 @@ def _unsafe(blob: bytes) -> bool:
     return (
         b"NaN" in blob  # Arrow accepts NaN and Infinity in fields it skips; JSON does not
         or b"Infinity" in blob
-        or b"\r" in blob
         or not blob[: blob.find(b"\n")].strip()  # a blank first line
         or _BLANK_LINE.search(blob) is not None
-        or (b"\\u" in blob and _SURROGATE.search(blob) is not None)
     )
 
 
-_OTHER_TYPES = tuple(t.encode() for t in sorted(KNOWN_TYPES - {"decision"}))
+# Byte strings that every non-decision record type's name contains ("session_start",
+# "navigator_startup", "shutdown"): two scans instead of three; a false hit is harmless.
+_OTHER_TYPES = (b"_start", b"shutdown")
 _ROW = "__line"
 _STARTUP_AT = "__startup_line"
 _SESSION = "__session"
@@ -146,7 +149,7 @@ def _read(
     """Parse some lines of a file (strictly); `numbers` are their 1-based line numbers."""
     table = pj.read_json(
         io.BytesIO(blob),
-        read_options=pj.ReadOptions(block_size=max(len(blob), 1 << 20)),
+        read_options=pj.ReadOptions(block_size=1 << 22),  # several blocks: threads can share
         parse_options=_options(decision, startup),
     )
     raw = pl.from_arrow(table)
@@ -176,32 +179,22 @@ def _other_lines(blob: bytes) -> list[tuple[int, int, int]]:
 
 
 def _parse(blob: bytes, decision: tuple[Column, ...]) -> pl.DataFrame | None:
-    """All lines, in order, with `_type` as text and their line numbers; None to decline.
+    """All lines, in order, with `_type` and their line numbers; None to decline.
 
-    Startup fields cost the reader time on every line even where absent, so only the lines that
-    name a non-decision record type are parsed with them (found by a byte search, not a loop
-    over lines); the rest must then be decisions, or of an unknown type.
+    Startup fields cost the reader time on every line even where absent, so the file is parsed
+    with the decision fields only, and the few lines that name another record type (found by a
+    byte search) again with the startup fields too, replacing their rows. Every other line must
+    then be a decision (or of an unknown type).
     """
     n = blob.count(b"\n")
     others = _other_lines(blob)
-    pieces, prev = [], 0
-    for _, begin, end in others:
-        pieces.append(blob[prev:begin])
-        prev = end + 1
-    pieces.append(blob[prev:])
-    rest = b"".join(pieces)
     numbers = pl.Series(_ROW, [no for no, _, _ in others], dtype=pl.Int64)
-    all_lines = pl.int_range(1, n + 1, dtype=pl.Int64, eager=True)
-    parts = []
     try:
-        if rest:
-            rest_numbers = all_lines.filter(~all_lines.is_in(numbers.implode()))
-            parts.append(_read(rest, rest_numbers, decision, False))
-            decisions_only = parts[0].filter(
-                pl.col("_type").is_in(sorted(KNOWN_TYPES - {"decision"}))
-            )
-            if not decisions_only.is_empty():
-                return None  # a record type written in a way the byte search missed (escaped)
+        rows = _read(blob, pl.int_range(1, n + 1, dtype=pl.Int64, eager=True), decision, False)
+        rest = rows.filter(~pl.col(_ROW).is_in(numbers.implode()))
+        if not rest.filter(pl.col("_type").is_in(sorted(KNOWN_TYPES - {"decision"}))).is_empty():
+            return None  # a record type written in a way the byte search missed (escaped)
+        parts = [rest]
         if others:
             other = b"".join(blob[b : e + 1] for _, b, e in others)
             parts.append(_read(other, numbers, decision, True))
