@@ -4,6 +4,9 @@ Both must agree token for token: an M3 key computed offline is matched online at
 The token rules reproduce the published `M3_operator_preferences.jsonl` keys: lower case,
 diacritics stripped, runs of word characters (so `lab_cb204` stays one token, `du-te` is two),
 English and Romanian stop words removed, duplicates dropped.
+
+Each function has an uncached twin (`*_nocache`): the literal baseline resolver in `bench/`
+uses those so that its timings are not flattered by the caches the compiled resolver enjoys.
 """
 
 from __future__ import annotations
@@ -30,22 +33,41 @@ _PUNCT = re.compile(r"[^\w\s]")
 
 def strip_diacritics(text: str) -> str:
     """Remove combining marks: ă â î ș ş ț ţ become a a i s s t t."""
+    if text.isascii():  # NFKD is the identity on ASCII; most instructions take this path
+        return text
     decomposed = unicodedata.normalize("NFKD", text)
     return "".join(c for c in decomposed if not unicodedata.combining(c))
+
+
+def fold_nocache(text: str) -> str:
+    """`fold` without the cache."""
+    s = strip_diacritics(text).lower()
+    # lower() can itself produce combining marks (e.g. U+0130 -> i + U+0307): strip them too.
+    return s if s.isascii() else strip_diacritics(s)
+
+
+def normalize_nocache(text: str) -> str:
+    """`normalize` without the cache."""
+    s = fold_nocache(text).replace("_", " ")
+    s = _PUNCT.sub(" ", s)
+    return _SPACE.sub(" ", s).strip()
+
+
+def tokenize_nocache(text: str) -> frozenset[str]:
+    """`tokenize` without the cache."""
+    return frozenset(t for t in _WORD.findall(fold_nocache(text)) if t not in STOPWORDS)
 
 
 @lru_cache(maxsize=4096)
 def fold(text: str) -> str:
     """Lower case and strip diacritics; the first stage of every text comparison."""
-    return strip_diacritics(text).lower()
+    return fold_nocache(text)
 
 
 @lru_cache(maxsize=4096)
 def normalize(text: str) -> str:
     """§4.2 normalisation: fold, `_` to space, punctuation to space, whitespace collapsed."""
-    s = fold(text).replace("_", " ")
-    s = _PUNCT.sub(" ", s)
-    return _SPACE.sub(" ", s).strip()
+    return normalize_nocache(text)
 
 
 def words(text: str) -> list[str]:
@@ -56,7 +78,7 @@ def words(text: str) -> list[str]:
 @lru_cache(maxsize=4096)
 def tokenize(text: str) -> frozenset[str]:
     """Content tokens: word tokens minus English and Romanian stop words."""
-    return frozenset(t for t in _WORD.findall(fold(text)) if t not in STOPWORDS)
+    return tokenize_nocache(text)
 
 
 def instruction_key(text: str) -> list[str]:

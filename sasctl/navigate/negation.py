@@ -1,0 +1,174 @@
+"""Negation and exclusion in English and Romanian: "don't take me to the restroom", "anywhere
+except cb204", "nu mă duce la toaletă", "oriunde în afară de cb204".
+
+Algorithm 1 has no notion of negation: its Step 0 drops "not" with the other short words and
+Jaccard-matches the rest, so "never go to a place to take a short break for personal needs"
+resolves to the toilet. The resolver asks this module first and escalates on any marker.
+
+Matching is on normalised words (diacritics stripped), so "fără", "fara", "FĂRĂ" are one marker.
+A marker's scope is the words after it up to the end of its clause (punctuation or a word such
+as "but", "instead", "dar", "ci"); postfix markers ("cb204 is off limits") scope backwards.
+Restrictive constructions ("nu ... decât X" = only X, "nowhere but X") are negations for safety
+(they still escalate) but name no excluded place.
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Sequence
+from dataclasses import dataclass
+from functools import lru_cache
+
+from sasctl.navigate.text import fold
+
+# Markers whose scope is what follows them. Multi-word markers are listed in full so the longest
+# one is reported ("nu ma duce" rather than "nu").
+_PREFIX_EN = (
+    "not", "no", "never", "nor", "neither", "none", "nowhere", "without", "except", "excepting",
+    "exclude", "excluding", "except for", "avoid", "avoiding", "skip", "skipping",
+    "anywhere but", "anywhere except", "anything but", "everywhere but", "everywhere except",
+    "anywhere other than", "somewhere other than", "other than", "rather than", "instead of",
+    "apart from", "aside from", "besides", "away from", "far from", "far away from",
+    "stay away from", "keep away from", "keep me away from", "steer clear of", "anywhere else",
+    "somewhere else", "elsewhere", "cannot", "dont", "doesnt", "didnt", "cant", "wont", "isnt",
+    "arent", "wasnt", "shouldnt", "wouldnt", "couldnt", "mustnt",
+    "don t", "doesn t", "didn t", "can t", "won t", "isn t", "aren t", "wasn t", "weren t",
+    "shouldn t", "wouldn t", "couldn t", "mustn t", "haven t", "hasn t", "needn t", "ain t",
+)  # fmt: skip
+_PREFIX_RO = (
+    "nu", "nici", "niciodata", "nicaieri", "fara", "in afara de", "in afara", "cu exceptia",
+    "exceptand", "excluzand", "evita", "eviti", "evitand", "evitati", "ocoleste", "ocolind",
+    "altundeva", "altundeva decat", "mai putin", "departe de", "in loc de", "nu ma duce",
+    "nu merge", "nu mergi", "nu vreau", "dar nu", "oriunde dar nu", "oricunde dar nu",
+    "oriunde in afara de", "oricunde in afara de", "oriunde cu exceptia", "sa nu",
+)  # fmt: skip
+# Markers whose scope is what precedes them in the clause.
+_POSTFIX = (
+    "off limits", "is off limits", "forbidden", "is forbidden", "prohibited", "out of bounds",
+    "interzis", "interzisa", "este interzis", "este interzisa", "e interzis", "e interzisa",
+)  # fmt: skip
+# "nu ... decat X" (only X) and "nowhere but X" restrict rather than exclude.
+_RESTRICTIVE_TAIL = frozenset({"decat"})
+_RESTRICTIVE_PREFIX = frozenset({"nowhere", "nicaieri"})
+_RESTRICTIVE_NEXT = frozenset({"but", "except", "else", "other", "decat"})
+# Words that end a marker's scope (the start of a new clause); punctuation does too.
+_BREAK_WORDS = frozenset(
+    "but instead rather then however though although whereas ci dar iar apoi insa ci".split()
+)
+_CLAUSE = re.compile(r"\w+|[,.;:!?()\[\]]")
+_PUNCT_BREAK = frozenset(",.;:!?()[]")
+
+
+def _index(phrases: Sequence[str]) -> dict[str, list[tuple[str, ...]]]:
+    out: dict[str, list[tuple[str, ...]]] = {}
+    for p in sorted(set(phrases), key=lambda s: (-len(s.split()), s)):  # longest first
+        ws = tuple(p.split())
+        out.setdefault(ws[0], []).append(ws)
+    return out
+
+
+_PREFIX_INDEX = _index(_PREFIX_EN + _PREFIX_RO)
+_POSTFIX_INDEX = _index(_POSTFIX)
+MARKER_WORDS = frozenset(_PREFIX_INDEX) | frozenset(_POSTFIX_INDEX)
+
+
+@dataclass(frozen=True, slots=True)
+class Marker:
+    """One negation marker found in an instruction: its words, position and scope."""
+
+    text: str
+    start: int
+    end: int  # exclusive word index
+    postfix: bool
+    scope: tuple[str, ...]  # the negated words (empty for restrictive markers)
+    scope_start: int  # index of scope[0] in the clause-word list
+
+
+@dataclass(frozen=True, slots=True)
+class Negation:
+    """All markers of an instruction; `markers` is what the decision logs as negation_markers."""
+
+    found: tuple[Marker, ...]
+
+    @property
+    def markers(self) -> tuple[str, ...]:
+        """Marker texts in order of appearance."""
+        return tuple(m.text for m in self.found)
+
+
+def _matches(
+    index: dict[str, list[tuple[str, ...]]], words: Sequence[str]
+) -> list[tuple[int, int, str]]:
+    """Non-overlapping (start, end, text) occurrences, longest first at each position."""
+    hits: list[tuple[int, int, str]] = []
+    i, n = 0, len(words)
+    while i < n:
+        for phrase in index.get(words[i], ()):
+            k = len(phrase)
+            if tuple(words[i : i + k]) == phrase:
+                hits.append((i, i + k, " ".join(phrase)))
+                i += k
+                break
+        else:
+            i += 1
+    return hits
+
+
+def has_marker(words: Sequence[str]) -> bool:
+    """Fast test on normalised words: does any negation marker occur?"""
+    if MARKER_WORDS.isdisjoint(words):
+        return False
+    return bool(_matches(_PREFIX_INDEX, words) or _matches(_POSTFIX_INDEX, words))
+
+
+def _clause_words(text: str) -> list[str]:
+    return _CLAUSE.findall(fold(text).replace("_", " "))
+
+
+def _is_break(token: str) -> bool:
+    return token in _PUNCT_BREAK or token in _BREAK_WORDS
+
+
+def _restrictive(tokens: list[str], start: int, end: int) -> bool:
+    first = tokens[start]
+    if first in _RESTRICTIVE_PREFIX and end < len(tokens) and tokens[end] in _RESTRICTIVE_NEXT:
+        return True
+    if first != "nu":
+        return False
+    for t in tokens[end:]:
+        if t in _PUNCT_BREAK:
+            return False
+        if t in _RESTRICTIVE_TAIL:
+            return True
+    return False
+
+
+@lru_cache(maxsize=1024)
+def analyse(text: str) -> Negation | None:
+    """Markers and their scopes, or None when the instruction negates nothing."""
+    tokens = _clause_words(text)
+    words = [t for t in tokens if t not in _PUNCT_BREAK]
+    if MARKER_WORDS.isdisjoint(words):
+        return None
+    found: list[Marker] = []
+    # Markers are matched clause-internally, so "no, go to cb204" still counts "no".
+    prefix_hits = _matches(_PREFIX_INDEX, tokens)
+    covered = {i for s, e, _ in prefix_hits for i in range(s, e)}
+    postfix_hits = [h for h in _matches(_POSTFIX_INDEX, tokens) if h[0] not in covered]
+    for start, end, phrase in prefix_hits:
+        if _restrictive(tokens, start, end):
+            found.append(Marker(phrase, start, end, False, (), end))
+            continue
+        stop = end
+        while stop < len(tokens) and not _is_break(tokens[stop]):
+            stop += 1
+        found.append(Marker(phrase, start, end, False, tuple(tokens[end:stop]), end))
+    for start, end, phrase in postfix_hits:
+        begin = start
+        while begin > 0 and not _is_break(tokens[begin - 1]):
+            begin -= 1
+        found.append(Marker(phrase, start, end, True, tuple(tokens[begin:start]), begin))
+    if not found:
+        return None
+    found.sort(key=lambda m: m.start)
+    return Negation(tuple(found))
