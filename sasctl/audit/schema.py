@@ -38,9 +38,15 @@ def audit_schema() -> dict[str, Any]:
 
 
 @cache
-def _fast() -> Callable[[Any], Any]:
-    validate: Callable[[Any], Any] = fastjsonschema.compile(audit_schema())
-    return validate
+def _fast() -> dict[str, Callable[[Any], Any]]:
+    """One compiled validator per record type: dispatching on `_type` in Python skips the
+    schema's if/then chain, whose failing branches cost an exception each."""
+    schema = audit_schema()
+    compiled: dict[str, Callable[[Any], Any]] = {}
+    for kind in schema["properties"]["_type"]["enum"]:
+        sub = {k: v for k, v in schema.items() if k not in ("allOf", "properties", "required")}
+        compiled[kind] = fastjsonschema.compile({**sub, "$ref": f"#/$defs/{kind}"})
+    return compiled
 
 
 @cache
@@ -57,11 +63,14 @@ def _pointer(path: Any) -> str:
 
 def violations(record: Any) -> list[SchemaViolation]:
     """Every schema error of a record (empty when valid), deepest first, in a stable order."""
-    try:
-        _fast()(record)
-        return []
-    except fastjsonschema.JsonSchemaValueException:
-        pass
+    kind = record.get("_type") if isinstance(record, dict) else None
+    fast = _fast().get(kind) if isinstance(kind, str) else None
+    if fast is not None:
+        try:
+            fast(record)
+            return []
+        except fastjsonschema.JsonSchemaValueException:
+            pass
     found: dict[str, list[jsonschema.ValidationError]] = {}
     for err in _full().iter_errors(record):
         for leaf in _leaves(err):
