@@ -51,6 +51,26 @@ _POSTFIX = (
 _RESTRICTIVE_TAIL = frozenset({"decat"})
 _RESTRICTIVE_PREFIX = frozenset({"nowhere", "nicaieri"})
 _RESTRICTIVE_NEXT = frozenset({"but", "except", "else", "other", "decat"})
+# Exclusion prepositions take a noun phrase: their scope also ends at the next verb, so in
+# "instead of cb202 go to cb204" only cb202 is excluded. Verbal negations ("don't go to the
+# place to take a break") run to the end of the clause.
+_NOUN_SCOPE = frozenset(
+    (
+        "except", "excepting", "except for", "excluding", "exclude", "without", "other than",
+        "rather than", "instead of", "apart from", "aside from", "besides", "anywhere but",
+        "anything but", "everywhere but", "anywhere except", "everywhere except",
+        "anywhere other than", "somewhere other than", "away from", "far from", "far away from",
+        "stay away from", "keep away from", "keep me away from", "steer clear of",
+        "somewhere else", "anywhere else", "elsewhere", "fara", "in afara de", "in afara",
+        "cu exceptia", "exceptand", "excluzand", "altundeva", "altundeva decat", "mai putin",
+        "departe de", "in loc de", "oriunde in afara de", "oricunde in afara de",
+        "oriunde cu exceptia",
+    )
+)  # fmt: skip
+_VERBS = frozenset(
+    "go take bring head move drive navigate walk come get lead guide send "
+    "mergi merge mergeti du duce duceti condu conduce ia hai vino".split()
+)
 # Words that end a marker's scope (the start of a new clause); punctuation does too.
 _BREAK_WORDS = frozenset(
     "but instead rather then however though although whereas ci dar iar apoi insa ci".split()
@@ -155,12 +175,19 @@ def analyse(text: str) -> Negation | None:
     prefix_hits = _matches(_PREFIX_INDEX, tokens)
     covered = {i for s, e, _ in prefix_hits for i in range(s, e)}
     postfix_hits = [h for h in _matches(_POSTFIX_INDEX, tokens) if h[0] not in covered]
+    # "nowhere except X" / "nicaieri in afara de X": the marker after "nowhere" restricts too.
+    starts = {s: e for s, e, _ in prefix_hits}
+    pairs = [(s, e) for s, e in starts.items() if tokens[s] in _RESTRICTIVE_PREFIX and e in starts]
+    quiet = {i for pair in pairs for i in pair}
     for start, end, phrase in prefix_hits:
-        if _restrictive(tokens, start, end):
+        if start in quiet or _restrictive(tokens, start, end):
             found.append(Marker(phrase, start, end, False, (), end))
             continue
         stop = end
+        noun = phrase in _NOUN_SCOPE
         while stop < len(tokens) and not _is_break(tokens[stop]):
+            if noun and stop > end and tokens[stop] in _VERBS:
+                break
             stop += 1
         found.append(Marker(phrase, start, end, False, tuple(tokens[end:stop]), end))
     for start, end, phrase in postfix_hits:

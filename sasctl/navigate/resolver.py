@@ -317,11 +317,19 @@ class Resolver:
             nodes.update(lab.poi(i).nearest_node_id for i in pois)
             specific.append((s, e))
         # A class word next to a specific name qualifies it ("lab cb204"), it does not widen it.
+        # Attribute values narrow a class ("the women's restroom" is one of the two restrooms).
+        attr_hits = lab.attributes.find(words)
         for s, e, classes in lab.classes.find(words) + self._synonyms.find(words):
             if any(s <= ce and e >= cs for cs, ce in specific):
                 continue
+            # ...but not by the class word itself ("exit" is also hall_exit's type).
+            attrs = Counter(
+                i for a, b, ps in attr_hits if b <= s or a >= e for i in {i for i, _ in ps}
+            )
             for c in classes:
-                nodes.update(lab.poi(i).nearest_node_id for i in lab.instances[c])
+                inst = lab.instances[c]
+                top = max(attrs.get(i, 0) for i in inst)
+                nodes.update(lab.poi(i).nearest_node_id for i in inst if attrs.get(i, 0) == top)
         toks = example_tokens(norm)
         if len(toks) >= _FORBID_MIN_SHARED:
             need = max(_FORBID_MIN_SHARED, _FORBID_MIN_COVER * len(toks))

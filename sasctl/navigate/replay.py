@@ -1,0 +1,393 @@
+"""Replay: re-resolve every logged decision and compare with what the robot did (issue 3, item 6).
+
+Each decision is re-resolved with the digest its startup record names (found by MD5 among the
+files of the digest directory; a startup that loaded 0 associations replays with no memory), the
+logged start pose, the startup's Jaccard threshold and the given environment. A logged L3a
+decision must come back with the same method and node; a logged L3b decision must escalate.
+
+A disagreement is *not reproducible from the log* when the live resolver used an input the log
+does not carry: a digest that is not among the files, a start pose that was not logged, or, for
+navigators before v4.8, the live YOLO detections that Steps 5 and 6 merged with the static POIs
+(§4.2, Step 5: v4.8 is the version that prefers static objects). Such a record is reported with
+the evidence, never made to agree.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import re
+from collections.abc import Iterator
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from sasctl.digest.load import MAX_DIGEST_BYTES, LoadedDigest, load_digest
+from sasctl.env import Environment, euclidean
+from sasctl.errors import UsageError
+from sasctl.navigate.prompt_evidence import nearest_detections
+from sasctl.navigate.resolver import Resolver
+from sasctl.navigate.types import Pose, Resolution
+
+L3A = frozenset({"L3a_m3_preference", "L3a_deterministic"})
+ESCALATED = frozenset({"L3b_vlm", "escalated", "L3b_vlm_negation_blocked"})
+# Steps 5 and 6 of navigators before this version used static POIs merged with YOLO detections.
+STATIC_ONLY_SINCE = (4, 8)
+CLASS_STEPS = frozenset({5, 6})
+_VERSION = re.compile(r"v?(\d+)\.(\d+)(?:\.(\d+))?")
+
+
+@dataclass(frozen=True, slots=True)
+class Answer:
+    """A method and node, as logged or as replayed (step and reason only when replayed)."""
+
+    method: str
+    node_id: int | None
+    node_name: str | None = None
+    step: int | None = None
+    reason: str | None = None
+
+    def as_dict(self) -> dict[str, Any]:
+        """JSON form; the replay-only fields are omitted for logged answers."""
+        d: dict[str, Any] = {"method": self.method, "node_id": self.node_id}
+        d["node_name"] = self.node_name
+        if self.reason is not None:
+            d["step"] = self.step
+            d["reason"] = self.reason
+        return d
+
+
+@dataclass(frozen=True, slots=True)
+class ReplayEntry:
+    """One logged decision and its replay."""
+
+    file: str
+    line: int
+    session: str
+    instruction: str
+    logged: Answer
+    replayed: Answer
+    verdict: str  # agree | disagree | not_reproducible
+    evidence: dict[str, Any] = field(default_factory=dict)
+    notes: tuple[str, ...] = ()
+
+    @property
+    def where(self) -> str:
+        """file:line of the logged decision."""
+        return f"{self.file}:{self.line}"
+
+    def as_dict(self) -> dict[str, Any]:
+        """JSON form of a disagreement."""
+        return {
+            "file": self.file,
+            "line": self.line,
+            "session": self.session,
+            "instruction": self.instruction,
+            "logged": self.logged.as_dict(),
+            "replayed": self.replayed.as_dict(),
+            "verdict": self.verdict,
+            "evidence": self.evidence,
+            "notes": list(self.notes),
+        }
+
+
+@dataclass(frozen=True, slots=True)
+class SessionTally:
+    """Agreement counts for one session group."""
+
+    total: int
+    agree: int
+    disagree: int
+    not_reproducible: int
+
+    def as_dict(self) -> dict[str, int]:
+        """JSON form."""
+        return {
+            "total": self.total,
+            "agree": self.agree,
+            "disagree": self.disagree,
+            "not_reproducible": self.not_reproducible,
+        }
+
+
+@dataclass(frozen=True)
+class ReplayReport:
+    """Every replayed decision, the digests used, and the reader's issues."""
+
+    entries: tuple[ReplayEntry, ...]
+    digests: dict[str, str]
+    issues: tuple[str, ...] = ()
+
+    @property
+    def total(self) -> int:
+        """Decisions replayed."""
+        return len(self.entries)
+
+    @property
+    def agree(self) -> int:
+        """Decisions whose replay agrees with the log."""
+        return sum(e.verdict == "agree" for e in self.entries)
+
+    @property
+    def not_reproducible(self) -> int:
+        """Disagreements explained by an input the log does not carry."""
+        return sum(e.verdict == "not_reproducible" for e in self.entries)
+
+    @property
+    def failures(self) -> int:
+        """Reproducible decisions that do not agree: each one is a resolver bug or a log defect."""
+        return sum(e.verdict == "disagree" for e in self.entries)
+
+    def by_session(self) -> dict[str, SessionTally]:
+        """Tallies per session group, sorted by name."""
+        out: dict[str, SessionTally] = {}
+        for s in sorted({e.session for e in self.entries}):
+            es = [e for e in self.entries if e.session == s]
+            out[s] = SessionTally(
+                len(es),
+                sum(e.verdict == "agree" for e in es),
+                sum(e.verdict == "disagree" for e in es),
+                sum(e.verdict == "not_reproducible" for e in es),
+            )
+        return out
+
+    def as_dict(self) -> dict[str, Any]:
+        """The `--format json` document: totals, every non-agreeing record, per-session tallies."""
+        reproducible = self.total - self.not_reproducible
+        return {
+            "total": self.total,
+            "agree": self.agree,
+            "reproducible": reproducible,
+            "agree_reproducible": self.agree,
+            "not_reproducible": self.not_reproducible,
+            "disagree": [e.as_dict() for e in self.entries if e.verdict != "agree"],
+            "by_session": {k: v.as_dict() for k, v in self.by_session().items()},
+            "notes": [
+                {"file": e.file, "line": e.line, "note": n}
+                for e in self.entries
+                if e.verdict == "agree"
+                for n in e.notes
+            ],
+            "digests": dict(sorted(self.digests.items())),
+            "issues": list(self.issues),
+        }
+
+
+def version_tuple(version: str | None) -> tuple[int, ...] | None:
+    """'v4.7.4' -> (4, 7, 4); None when absent or unparseable."""
+    m = _VERSION.match(version or "")
+    if m is None:
+        return None
+    return tuple(int(g) for g in m.groups() if g is not None)
+
+
+def digests_by_md5(directory: Path) -> dict[str, Path]:
+    """MD5 of every file under a directory (small enough to be a digest) -> that file."""
+    if not directory.is_dir():
+        raise UsageError(f"{directory}: --digests needs a directory of digest files")
+    found: dict[str, Path] = {}
+    for path in sorted(directory.rglob("*")):
+        if path.is_file() and path.stat().st_size <= MAX_DIGEST_BYTES:
+            found.setdefault(hashlib.md5(path.read_bytes()).hexdigest(), path)
+    return found
+
+
+def _rel(path: str, root: Path) -> str:
+    p = Path(path)
+    try:
+        return p.relative_to(root).as_posix()
+    except ValueError:
+        return p.as_posix()
+
+
+class _Resolvers:
+    """One compiled resolver per (digest, threshold), built on first use."""
+
+    def __init__(self, env: Environment, digests: dict[str, Path], root: Path) -> None:
+        self.env = env
+        self.digests = digests
+        self.root = root
+        self.used: dict[str, str] = {}
+        self._cache: dict[tuple[str | None, float | None], Resolver] = {}
+        self._loaded: dict[str, LoadedDigest] = {}
+
+    def get(
+        self, md5: str | None, count: int | None, status: str | None, threshold: float | None
+    ) -> tuple[Resolver | None, str]:
+        """The resolver for a startup's digest, or None and why it cannot be had."""
+        empty = count == 0 or status not in (None, "loaded") or md5 is None
+        if empty:
+            key: str | None = None
+            if md5 is not None:
+                self.used[md5] = f"empty (startup: {count or 0} associations, status {status})"
+        else:
+            assert md5 is not None
+            path = self.digests.get(md5)
+            if path is None:
+                return None, f"digest {md5} ({count} associations) is not among the files"
+            if md5 not in self._loaded:
+                self._loaded[md5] = load_digest(path)
+            self.used[md5] = _rel(str(path), self.root)
+            key = md5
+        ck = (key, threshold)
+        if ck not in self._cache:
+            if key is None:
+                self._cache[ck] = Resolver(self.env, (), threshold)
+            else:
+                self._cache[ck] = Resolver.from_digest(self.env, self._loaded[key], threshold)
+        return self._cache[ck], ""
+
+
+def _thresholds(startups: list[dict[str, Any]]) -> dict[str, list[tuple[int, float | None]]]:
+    out: dict[str, list[tuple[int, float | None]]] = {}
+    for s in startups:
+        out.setdefault(s["file"], []).append((s["line"], s["m3_jaccard_threshold"]))
+    return {k: sorted(v) for k, v in out.items()}
+
+
+def _governing(lines: list[tuple[int, float | None]], line: int) -> float | None:
+    value: float | None = None
+    for at, v in lines:
+        if at < line:
+            value = v
+    return value
+
+
+def replay(logs: Path, digest_dir: Path, env: Environment) -> ReplayReport:
+    """Re-resolve every decision under `logs` and compare with the logged answer."""
+    from sasctl.audit import read_logs  # polars: only on this path, never on `sasctl resolve`
+
+    if not logs.exists():
+        raise UsageError(f"{logs}: no such file or directory")
+    root = logs if logs.is_dir() else logs.parent
+    log = read_logs([logs])
+    resolvers = _Resolvers(env, digests_by_md5(digest_dir), digest_dir)
+    thresholds = _thresholds(log.startups.to_dicts())
+    rows = sorted(log.decisions.to_dicts(), key=lambda r: (r["file"], r["line"]))
+    entries = tuple(_replay_one(r, root, env, resolvers, thresholds) for r in rows)
+    return ReplayReport(entries, resolvers.used, tuple(str(i) for i in log.issues))
+
+
+def _replay_one(
+    row: dict[str, Any],
+    root: Path,
+    env: Environment,
+    resolvers: _Resolvers,
+    thresholds: dict[str, list[tuple[int, float | None]]],
+) -> ReplayEntry:
+    file, line = _rel(row["file"], root), int(row["line"])
+    instruction = row["instruction"] or ""
+    logged = Answer(row["resolution_method"] or "", row["node_id"], row["node_name"])
+    threshold = _governing(thresholds.get(row["file"], []), line)
+    resolver, missing = resolvers.get(
+        row["memory_digest_hash"], row["m3_preferences_count"], row["memory_status"], threshold
+    )
+    session = row["session_group"] or ""
+    if resolver is None:
+        return ReplayEntry(
+            file,
+            line,
+            session,
+            instruction=instruction,
+            logged=logged,
+            replayed=Answer("not_replayed", None),
+            verdict="not_reproducible",
+            evidence={"missing_input": missing},
+        )
+    pose = _pose(row)
+    r = resolver.resolve(instruction, pose)
+    replayed = Answer(r.method, r.node_id, r.node_name, r.step, r.reason)
+    agree = _agrees(logged, r)
+    notes = tuple(_notes(row, r, agree))
+    if agree:
+        return ReplayEntry(file, line, session, instruction, logged, replayed, "agree", notes=notes)
+    evidence = _unreproducible(row, r, pose, env)
+    verdict = "not_reproducible" if evidence else "disagree"
+    return ReplayEntry(file, line, session, instruction, logged, replayed, verdict, evidence, notes)
+
+
+def _pose(row: dict[str, Any]) -> Pose | None:
+    x, y, yaw = row["start_x"], row["start_y"], row["start_yaw"]
+    if x is None or y is None:
+        return None
+    return Pose(x, y, yaw or 0.0)
+
+
+def _agrees(logged: Answer, r: Resolution) -> bool:
+    if logged.method in L3A:
+        return r.method == logged.method and r.node_id == logged.node_id
+    if logged.method in ESCALATED:
+        return r.escalated
+    return False
+
+
+def _notes(row: dict[str, Any], r: Resolution, agree: bool) -> Iterator[str]:
+    if r.match is not None and row["m3_preference_idx"] is not None:
+        if r.match["preference_idx"] != row["m3_preference_idx"]:
+            yield (
+                f"preference_idx: logged {row['m3_preference_idx']},"
+                f" replayed {r.match['preference_idx']}"
+            )
+        logged_j = row["m3_jaccard"]
+        if logged_j is not None and abs(r.match["jaccard_score"] - logged_j) > 5e-4:
+            yield (
+                f"jaccard_score: logged {logged_j}, replayed {r.match['jaccard_score']}"
+                " (the live tokeniser differed from the published M3 keys on this text)"
+            )
+    if agree and r.step in CLASS_STEPS and _pre_static(row["navigator_version"]):
+        yield (
+            f"{row['navigator_version']} Step {r.step}: the live object set may have included"
+            " YOLO detections; the static-POI answer coincides with the logged one"
+        )
+    if row["resolution_method"] == "L3b_vlm_negation_blocked" and r.reason != "negation":
+        yield f"logged as negation-blocked; replay escalated for {r.reason!r}"
+    if row["resolution_method"] not in L3A | ESCALATED:
+        yield f"unknown logged resolution_method {row['resolution_method']!r}"
+
+
+def _pre_static(version: str | None) -> bool:
+    v = version_tuple(version)
+    return v is not None and v < STATIC_ONLY_SINCE
+
+
+def _unreproducible(
+    row: dict[str, Any], r: Resolution, pose: Pose | None, env: Environment
+) -> dict[str, Any]:
+    """Why the log cannot reproduce this decision, or {} when it should have."""
+    classes = r.candidates.get("step5")
+    needs_pose = r.step == 6 or (r.escalated and r.reason.startswith("step6_needs_pose"))
+    if needs_pose and pose is None:
+        return {"missing_input": "no start pose in the log; Step 6 needs one"}
+    version = row["navigator_version"]
+    class_step = r.step in CLASS_STEPS or (classes is not None and len(classes) == 1)
+    if not (class_step and _pre_static(version) and row["resolution_method"] in L3A):
+        return {}
+    (cls,) = classes or [None]
+    inst = [p for p in env.pois if p.class_name == cls]
+    logged_node = row["node_id"]
+    evidence: dict[str, Any] = {
+        "missing_input": "live YOLO detections (not logged)",
+        "navigator_version": version,
+        "rule": (
+            f"navigators before v{'.'.join(map(str, STATIC_ONLY_SINCE))} merged YOLO detections"
+            " into Steps 5-6; the log carries only the static POIs"
+        ),
+        "class": cls,
+        "logged_node_hosts_static_instance": any(p.nearest_node_id == logged_node for p in inst),
+    }
+    if pose is not None:
+        evidence["start_pose"] = [pose.x, pose.y, pose.yaw]
+        evidence["static_instances"] = [
+            {
+                "obj_id": p.obj_id,
+                "node_id": p.nearest_node_id,
+                "distance_m": round(euclidean(pose.x, pose.y, p.x, p.y), 3),
+            }
+            for p in sorted(inst, key=lambda p: (euclidean(pose.x, pose.y, p.x, p.y), p.obj_id))
+        ]
+        if logged_node in env.nodes:
+            evidence["logged_node_distance_m"] = round(env.distance(pose.x, pose.y, logged_node), 3)
+    if cls is not None:
+        prompts = nearest_detections(Path(row["file"]), row["session_id"] or "", cls)
+        if prompts:
+            evidence["session_prompts"] = prompts
+    return evidence
