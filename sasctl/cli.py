@@ -72,6 +72,57 @@ def env_check(
     )
 
 
+# -- resolve (issue 3) --------------------------------------------------------------------------
+
+
+@app.command()
+def resolve(
+    instruction: Annotated[
+        str | None, typer.Argument(help='The instruction, e.g. "go to lab_cb204".')
+    ] = None,
+    pose: Annotated[
+        str | None, typer.Option("--pose", help="Robot pose x,y[,yaw] (map frame), for Step 6.")
+    ] = None,
+    digest: Annotated[
+        Path | None, typer.Option("--digest", help="Compiled memory digest: enables Step 0.")
+    ] = None,
+    explain: Annotated[bool, typer.Option("--explain", help="Show what each step saw.")] = False,
+    file: Annotated[
+        Path | None, typer.Option("--file", help="Instructions, one per line ('#' comments).")
+    ] = None,
+    replay: Annotated[
+        Path | None, typer.Option("--replay", help="Re-resolve every decision of these logs.")
+    ] = None,
+    digests: Annotated[
+        Path | None, typer.Option("--digests", help="With --replay: directory of digest files.")
+    ] = None,
+    env: EnvOpt = None,
+    threshold: Annotated[
+        float | None, typer.Option("--threshold", help="Step 0 Jaccard threshold (policy: 0.6).")
+    ] = None,
+    fmt: FormatOpt = Format.table,
+) -> None:
+    """Resolve instructions with the L3a cascade (Algorithm 1), or replay logged decisions."""
+    from sasctl.navigate.batch import check_inputs
+
+    mode = check_inputs(instruction, file, replay, digests, pose, digest, explain)
+    if mode == "replay":
+        from sasctl.env import load_env
+        from sasctl.navigate.replay import replay as run_replay
+        from sasctl.views.replay import show_replay
+
+        assert replay is not None and digests is not None
+        report = run_replay(replay, digests, load_env(env))
+        show_replay(report, fmt)
+        raise typer.Exit(0 if report.failures == 0 else 1)
+    from sasctl.navigate.batch import parse_pose, read_instructions, run_resolve
+    from sasctl.views.resolve import show_resolutions
+
+    texts = read_instructions(file) if file is not None else [instruction or ""]
+    run = run_resolve(texts, parse_pose(pose) if pose else None, digest, env, threshold)
+    show_resolutions(run, fmt, explain)
+
+
 def main() -> None:
     """Console-script entry point: a SasctlError becomes one line on stderr and an exit code."""
     try:

@@ -1,0 +1,108 @@
+"""`sasctl resolve` without the typer layer: read instructions, build one resolver, resolve."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+from sasctl.digest.load import LoadedDigest, load_digest
+from sasctl.env import load_env
+from sasctl.errors import UsageError, located
+from sasctl.navigate.resolver import Resolver
+from sasctl.navigate.types import Pose, Resolution
+
+
+@dataclass(frozen=True, slots=True)
+class ResolveRun:
+    """The answers for a batch of instructions and the warnings met on the way."""
+
+    resolutions: tuple[Resolution, ...]
+    digest: LoadedDigest
+    warnings: tuple[str, ...]
+
+
+def parse_pose(text: str) -> Pose:
+    """`x,y` or `x,y,yaw` (metres, radians) -> Pose; anything else is a usage error."""
+    parts = [p.strip() for p in text.split(",")]
+    try:
+        values = [float(p) for p in parts]
+    except ValueError:
+        values = []
+    if len(values) not in (2, 3) or not all(math.isfinite(v) for v in values):
+        raise UsageError(f"--pose: expected x,y or x,y,yaw as numbers, got {text!r}")
+    return Pose(*values)
+
+
+def read_instructions(path: Path) -> list[str]:
+    """One instruction per line; blank lines and lines starting with '#' are skipped."""
+    try:
+        blob = path.read_bytes()
+    except FileNotFoundError:
+        raise UsageError(located(path, "no such file")) from None
+    except OSError as exc:
+        raise UsageError(located(path, f"cannot read ({exc.strerror})")) from None
+    out: list[str] = []
+    for no, raw in enumerate(blob.splitlines(), 1):
+        try:
+            line = raw.decode("utf-8").strip()
+        except UnicodeDecodeError as exc:
+            raise UsageError(
+                located(path, f"not UTF-8 (byte {exc.start}); save the file as UTF-8", line=no)
+            ) from None
+        if line and not line.startswith("#"):
+            out.append(line)
+    return out
+
+
+def check_threshold(threshold: float | None) -> float | None:
+    """A Jaccard threshold must lie in (0, 1]."""
+    if threshold is not None and not (0.0 < threshold <= 1.0):
+        raise UsageError(f"--threshold: {threshold} is not in (0, 1]")
+    return threshold
+
+
+def run_resolve(
+    instructions: list[str],
+    pose: Pose | None,
+    digest_path: Path | None,
+    env_dir: Path | None,
+    threshold: float | None,
+) -> ResolveRun:
+    """Resolve each instruction with one resolver over the environment and digest."""
+    env = load_env(env_dir)
+    digest = load_digest(digest_path)
+    resolver = Resolver.from_digest(env, digest, check_threshold(threshold))
+    warnings = (digest.warning,) if digest.warning else ()
+    return ResolveRun(tuple(resolver.resolve(i, pose) for i in instructions), digest, warnings)
+
+
+def check_inputs(
+    instruction: str | None,
+    file: Path | None,
+    replay: Path | None,
+    digests: Path | None,
+    pose: str | None,
+    digest: Path | None,
+    explain: bool,
+) -> str:
+    """Which mode the options ask for ('one', 'file', 'replay'); conflicting options are errors."""
+    given = [n for n, v in (("INSTRUCTION", instruction), ("--file", file), ("--replay", replay))
+             if v is not None]  # fmt: skip
+    if len(given) != 1:
+        raise UsageError(
+            "give exactly one of INSTRUCTION, --file or --replay"
+            + (f" (got {', '.join(given)})" if given else "")
+        )
+    if replay is not None:
+        if digests is None:
+            raise UsageError("--replay needs --digests DIR (the directory holding the digests)")
+        extra = [n for n, v in (("--pose", pose), ("--digest", digest)) if v is not None]
+        if explain:
+            extra.append("--explain")
+        if extra:
+            raise UsageError(f"--replay takes poses and digests from the logs; drop {extra[0]}")
+        return "replay"
+    if digests is not None:
+        raise UsageError("--digests goes with --replay; use --digest FILE to resolve")
+    return "file" if file is not None else "one"

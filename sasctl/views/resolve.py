@@ -1,0 +1,93 @@
+"""Renderers for `sasctl resolve`: one line (or JSON object) per instruction, replay reports."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from sasctl.fileio import dumps_canonical
+from sasctl.navigate.batch import ResolveRun
+from sasctl.navigate.types import Resolution
+from sasctl.render import Format, out, print_rows, warn
+
+COLUMNS = ("instruction", "node_id", "node_name", "method", "step", "reason", "resolve_ms")
+
+
+def resolution_record(r: Resolution, explain: bool = False) -> dict[str, Any]:
+    """The `--format json` object of one resolution."""
+    rec: dict[str, Any] = {
+        "instruction": r.instruction,
+        "node_id": r.node_id,
+        "node_name": r.node_name,
+        "method": r.method,
+        "step": r.step,
+        "reason": r.reason,
+        "resolve_ms": round(r.resolve_ms, 6),
+        "match": r.match,
+        "negation_markers": list(r.negation_markers),
+        "forbidden_nodes": list(r.forbidden_nodes),
+    }
+    if explain:
+        rec["candidates"] = r.candidates
+    return rec
+
+
+def _micro(ms: float) -> str:
+    return f"{ms * 1000:.1f} µs" if ms < 1 else f"{ms:.2f} ms"
+
+
+def resolution_line(r: Resolution) -> str:
+    """One human line: instruction -> node (method, step: reason) time."""
+    if r.escalated:
+        extra = ""
+        if r.negation_markers:
+            extra = f"; markers {', '.join(r.negation_markers)}"
+            if r.forbidden_nodes:
+                extra += f"; excludes nodes {', '.join(map(str, r.forbidden_nodes))}"
+        return f"{r.instruction} -> escalate to L3b ({r.reason}{extra})  {_micro(r.resolve_ms)}"
+    return (
+        f"{r.instruction} -> node {r.node_id} {r.node_name} "
+        f"({r.method}, step {r.step}: {r.reason})  {_micro(r.resolve_ms)}"
+    )
+
+
+def explain_lines(r: Resolution) -> list[str]:
+    """What each step saw, indented under the resolution line."""
+    lines = []
+    for step, seen in r.candidates.items():
+        if isinstance(seen, list) and seen and isinstance(seen[0], dict):
+            lines.append(f"    {step}:")
+            lines.extend(f"      {_kv(item)}" for item in seen)
+        else:
+            lines.append(f"    {step}: {_kv(seen) if isinstance(seen, dict) else seen}")
+    if r.match is not None:
+        lines.append(f"    match: {_kv(r.match)}")
+    return lines
+
+
+def _kv(d: Any) -> str:
+    if not isinstance(d, dict):
+        return str(d)
+    return ", ".join(f"{k}={v:.3f}" if isinstance(v, float) else f"{k}={v}" for k, v in d.items())
+
+
+def show_resolutions(run: ResolveRun, fmt: Format, explain: bool) -> None:
+    """Print the batch: one line or JSON object per instruction; warnings on stderr."""
+    for w in run.warnings:
+        warn(w)
+    if fmt is Format.json:
+        # One compact object per line: a single answer and a --file batch read the same way.
+        text = b"".join(
+            dumps_canonical(resolution_record(r, explain)) + b"\n" for r in run.resolutions
+        )
+        out(text.decode())
+        return
+    if fmt in (Format.csv, Format.md):
+        rows = [resolution_record(r) for r in run.resolutions]
+        print_rows(rows, COLUMNS, fmt)
+        return
+    lines = []
+    for r in run.resolutions:
+        lines.append(resolution_line(r))
+        if explain:
+            lines.extend(explain_lines(r))
+    out("\n".join(lines) if lines else "(no instructions)")
