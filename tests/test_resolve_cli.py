@@ -1,0 +1,102 @@
+"""`sasctl resolve` as a user runs it (issue 3, item 5)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import orjson
+
+from tests.conftest import DATASET, MEMORY, run_cli
+
+DIGEST = str(MEMORY / "memory_digest_97241265.json")
+KEYS = {"instruction", "node_id", "node_name", "method", "step", "reason", "resolve_ms", "match"}
+
+
+def test_one_instruction_as_json_without_digest() -> None:
+    p = run_cli("resolve", "go to lab_cb204", "--format", "json")
+    assert p.returncode == 0, p.stderr
+    (line,) = p.stdout.splitlines()
+    rec = orjson.loads(line)
+    assert KEYS <= set(rec)
+    assert (rec["node_id"], rec["node_name"], rec["method"], rec["step"]) == (
+        5,
+        "cb204",
+        "L3a_deterministic",
+        2,
+    )
+    assert rec["match"] is None and rec["resolve_ms"] > 0
+    assert "Step 0 (M3 preferences) is off" in p.stderr
+
+
+def test_file_gives_jsonl_one_per_instruction(tmp_path: Path) -> None:
+    src = tmp_path / "instructions.txt"
+    src.write_text(
+        "# operator script\n"
+        "go to a place to take a short break for personal needs\n\n"
+        "nu mă duce la toaletă\n"
+        "Take me to the closest plant\n",
+        encoding="utf-8",
+    )
+    before = src.read_bytes()
+    p = run_cli(
+        "resolve", "--file", str(src), "--digest", DIGEST, "--pose", "2.2,4.8", "-f", "json"
+    )
+    assert p.returncode == 0, p.stderr
+    recs = [orjson.loads(x) for x in p.stdout.splitlines()]
+    assert [(r["method"], r["node_id"], r["step"]) for r in recs] == [
+        ("L3a_m3_preference", 0, 0),
+        ("escalate", None, None),
+        ("L3a_deterministic", 14, 6),
+    ]
+    assert recs[0]["match"]["preference_idx"] == 1
+    assert (recs[1]["reason"], recs[1]["forbidden_nodes"]) == ("negation", [0, 4])
+    assert p.stderr == ""
+    assert src.read_bytes() == before
+
+
+def test_explain_shows_each_step() -> None:
+    p = run_cli("resolve", "go to cb203", "--explain")
+    assert p.returncode == 0
+    assert "escalate to L3b (ambiguous_step4: lab_cb203_entrance, lab_cb203_exit" in p.stdout
+    assert "step4: lab_cb203_entrance=1, lab_cb203_exit=1" in p.stdout
+
+
+def test_a_corrupt_digest_is_a_warning_not_a_crash(tmp_path: Path) -> None:
+    bad = tmp_path / "digest.json"
+    bad.write_text('{"l3a_promotions_ready": [')
+    p = run_cli("resolve", "go to a place to take a short break for personal needs",
+                "--digest", str(bad))  # fmt: skip
+    assert p.returncode == 0
+    assert "escalate to L3b" in p.stdout
+    assert p.stderr.startswith("warning: ") and "not valid JSON" in p.stderr
+
+
+def test_bad_input_is_one_line_and_exit_2(tmp_path: Path) -> None:
+    latin = tmp_path / "latin1.txt"
+    latin.write_bytes("go to cb204\nnu m\xe3 duce\n".encode("latin-1"))
+    for args, needle in [
+        (("resolve", "go", "--pose", "1,x"), "--pose"),
+        (("resolve", "go", "--threshold", "1.5"), "--threshold"),
+        (("resolve",), "exactly one of"),
+        (("resolve", "go", "--replay", str(DATASET)), "exactly one of"),
+        (("resolve", "--replay", str(DATASET)), "--digests"),
+        (("resolve", "--file", str(tmp_path / "none.txt")), "no such file"),
+        (("resolve", "--file", str(latin)), f"{latin}:2: not UTF-8"),
+    ]:
+        p = run_cli(*args)
+        assert p.returncode == 2, (args, p.stderr)
+        lines = p.stderr.strip().splitlines()
+        assert len(lines) == 1 and lines[0].startswith("sasctl: error: ") and needle in lines[0]
+
+
+def test_replay_json_and_table() -> None:
+    p = run_cli("resolve", "--replay", str(DATASET), "--digests", str(MEMORY), "-f", "json")
+    assert p.returncode == 0, p.stderr
+    doc = orjson.loads(p.stdout)
+    assert {"total", "agree", "disagree", "by_session"} <= set(doc)
+    assert (doc["total"], doc["agree"], len(doc["disagree"])) == (165, 160, 5)
+    p = run_cli("resolve", "--replay", str(DATASET), "--digests", str(MEMORY), "-f", "md")
+    assert "| session_b | 76 | 76 | 0 | 0 |" in p.stdout
+    p = run_cli("resolve", "--replay", str(DATASET), "--digests", str(MEMORY))
+    assert "160/160 reproducible decisions agree" in p.stdout
+    assert "session_a/audits/audit_20260422_133920.jsonl:9" in p.stdout
