@@ -17,7 +17,7 @@ def test_one_instruction_as_json_without_digest() -> None:
     assert p.returncode == 0, p.stderr
     (line,) = p.stdout.splitlines()
     rec = orjson.loads(line)
-    assert KEYS <= set(rec)
+    assert set(rec) >= KEYS
     assert (rec["node_id"], rec["node_name"], rec["method"], rec["step"]) == (
         5,
         "cb204",
