@@ -13,7 +13,6 @@ compiled resolver's addition, and the tests show what this baseline does without
 from __future__ import annotations
 
 import math
-import re
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -22,10 +21,9 @@ from sasctl.digest.load import PromotionEntry
 from sasctl.env import Environment
 from sasctl.navigate.labels import PROXIMITY, attribute_labels, class_aliases
 from sasctl.navigate.resolver import M3_NEAR_TIE, PROXIMITY_NEAR_TIE_M
+from sasctl.navigate.resolver_refs import NODE_REF
 from sasctl.navigate.text import normalize_nocache, tokenize_nocache
 from sasctl.navigate.types import Pose
-
-NODE_REF = re.compile(r"\b(?:node|nodul)\s+(\d+)\b")
 
 
 @dataclass(frozen=True, slots=True)

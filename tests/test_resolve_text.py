@@ -83,3 +83,11 @@ def test_normalisation_is_idempotent(text: str) -> None:
 def test_tokens_are_stable_under_normalisation_except_underscores(text: str) -> None:
     # normalize turns "_" into a space, the only way it can split a token.
     assert tokenize(normalize(text)) == tokenize(fold(text).replace("_", " "))
+
+
+@given(st.text(max_size=60))
+def test_resolver_step0_tokens_equal_example_tokens(text: str) -> None:
+    from sasctl.navigate.m3index import example_tokens
+    from sasctl.navigate.resolver import _prepare
+
+    assert _prepare(text)[2] == example_tokens(text)

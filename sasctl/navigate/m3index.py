@@ -17,9 +17,11 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 from sasctl.digest.load import PromotionEntry
-from sasctl.navigate.text import normalize, tokenize
+from sasctl.navigate.text import normalize_nocache, tokenize_nocache
 
 _EPS = 1e-9  # t*n is computed in floating point; 0.6*5 must count as 3, not 3.0000000000000004
+# Below this many postings, scoring them all is cheaper than ordering the instruction's tokens.
+_SHORT = 64
 
 
 @dataclass(frozen=True, slots=True)
@@ -36,7 +38,8 @@ class M3Match:
 
 def example_tokens(example: str) -> frozenset[str]:
     """Step 0 tokens of a text: normalised (§4.2) then content tokens, for examples and input."""
-    return tokenize(normalize(example))
+    # Uncached: a digest's examples are tokenised once, at load, and would only churn the caches.
+    return tokenize_nocache(normalize_nocache(example))
 
 
 def min_overlap(t: float, n: int) -> int:
@@ -57,55 +60,63 @@ class PreferenceIndex:
         self._sizes = [len(e[0]) for e in entries]
         self._matches = [M3Match(e[1], e[2], e[3], e[4], e[5], 0.0) for e in entries]
         df = Counter(t for toks in self._tokens for t in toks)
+        self._df = dict(df)
         postings: dict[str, list[int]] = {}
         for i, toks in enumerate(self._tokens):
             n = len(toks)
             keep = n - min_overlap(min_score, n) + 1
-            for tok in sorted(toks, key=lambda t: (df[t], t))[: max(1, keep)]:
+            for tok in sorted(toks, key=lambda t: (df[t], t))[:keep]:
                 postings.setdefault(tok, []).append(i)
         self._postings = {t: tuple(v) for t, v in postings.items()}
         self._full: dict[str, tuple[int, ...]] | None = None  # built on first negation
         self.size = len(entries)
 
-    def matches(self, tokens: frozenset[str]) -> list[M3Match]:
-        """Every example with Jaccard >= min_score (and > 0), best first, then digest order."""
+    def entry(self, i: int) -> M3Match:
+        """Example i (digest order) with score 0."""
+        return self._matches[i]
+
+    def scored(self, tokens: frozenset[str]) -> list[tuple[float, int]]:
+        """(Jaccard, example) for every example scoring >= min_score (and > 0), best first."""
         n = len(tokens)
         if not n or not self.size:
             return []
         postings = self._postings
-        cands: set[int] = set()
-        for tok in tokens:
-            hit = postings.get(tok)
-            if hit is not None:
-                cands.update(hit)
-        if not cands:
+        lists = [hit for tok in tokens if (hit := postings.get(tok)) is not None]
+        if not lists:
             return []
+        if sum(map(len, lists)) > _SHORT:
+            # Long lists: probe only the instruction's own prefix (its rarest tokens). Both
+            # prefixes are taken under the same order, so a pair reaching t still meets.
+            df = self._df
+            keep = n - min_overlap(self.min_score, n) + 1
+            rare = sorted(tokens, key=lambda t: (df.get(t, 0), t))[:keep]
+            lists = [hit for tok in rare if (hit := postings.get(tok)) is not None]
+        cands = set(lists[0]).union(*lists[1:]) if len(lists) > 1 else lists[0]
         t = self.min_score
         lo = min_overlap(t, n)
-        hi = n / t if t > 0 else math.inf
-        out: list[M3Match] = []
+        hi = n / t + _EPS if t > 0 else math.inf
+        out: list[tuple[float, int]] = []
         sizes, toks = self._sizes, self._tokens
         for i in cands:
             m = sizes[i]
-            if m < lo or m > hi + _EPS:
+            if m < lo or m > hi:
                 continue
             inter = len(tokens & toks[i])
-            if not inter:
-                continue
-            score = inter / (n + m - inter)
-            if score >= t:
-                base = self._matches[i]
-                out.append(
-                    M3Match(
-                        base.preference_idx,
-                        base.example_idx,
-                        base.example,
-                        base.node_id,
-                        base.frequency,
-                        score,
-                    )
-                )
-        out.sort(key=lambda x: (-x.score, x.preference_idx, x.example_idx))
+            if inter:
+                score = inter / (n + m - inter)
+                if score >= t:
+                    out.append((score, i))
+        out.sort(key=lambda si: (-si[0], si[1]))
+        return out
+
+    def matches(self, tokens: frozenset[str]) -> list[M3Match]:
+        """Every example with Jaccard >= min_score (and > 0), best first, then digest order."""
+        out = []
+        for score, i in self.scored(tokens):
+            b = self._matches[i]
+            out.append(
+                M3Match(b.preference_idx, b.example_idx, b.example, b.node_id, b.frequency, score)
+            )
         return out
 
     def nodes_sharing(self, tokens: frozenset[str], need: float) -> set[int]:

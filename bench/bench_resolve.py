@@ -1,0 +1,218 @@
+"""L3a resolve speed: the compiled resolver against the literal Algorithm 1 (issue 3, item 7).
+
+Run: `make bench` or `.venv/bin/python -m bench resolve` (`--quick` for a smoke run).
+
+Per call times come from perf_counter_ns around each call, with the garbage collector paused
+as timeit does. "distinct" calls use 10,000 different spellings of the instruction (random
+upper/lower case, runs of spaces and tabs, final punctuation) that all normalise to the same
+text, so every text cache misses; "repeated" calls reuse one string, as a robot given the same
+order does.
+"""
+
+from __future__ import annotations
+
+import gc
+import itertools
+import random
+import statistics
+import subprocess
+import sys
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+from bench import baseline_resolver
+from sasctl.digest.load import PromotionEntry, load_digest
+from sasctl.env import Environment, default_env
+from sasctl.navigate.resolver import Resolver
+from sasctl.navigate.types import Pose
+
+ROOT = Path(__file__).resolve().parents[1]
+DIGEST = ROOT / "fixtures" / "dataset" / "data" / "memory" / "memory_digest_97241265.json"
+POSE = Pose(2.38, 1.66, 0.0)
+CASES = (
+    ("M3 hit (step 0)", "go to a place to take a short break for personal needs", None),
+    ("step-2 hit", "go to cb204", None),
+    ("step-6 hit", "Take me to the closest plant", POSE),
+    ("escalation", "Take me to the farthest plant", POSE),
+)
+HEAVY = ("polars", "scipy", "matplotlib", "jsonschema", "numpy", "pyarrow")
+
+
+@dataclass(frozen=True, slots=True)
+class Timing:
+    """Median and 99th percentile of per-call times, in microseconds."""
+
+    calls: int
+    median_us: float
+    p99_us: float
+
+
+def timed(fn: Callable[[str], object], texts: Sequence[str]) -> Timing:
+    """Time fn over each text once."""
+    ns: list[int] = []
+    clock = time.perf_counter_ns
+    gc.collect()
+    gc.disable()
+    try:
+        for t in texts:
+            t0 = clock()
+            fn(t)
+            ns.append(clock() - t0)
+    finally:
+        gc.enable()
+    ns.sort()
+    return Timing(len(ns), statistics.median(ns) / 1000, ns[int(0.99 * (len(ns) - 1))] / 1000)
+
+
+def spellings(text: str, n: int, seed: int = 7) -> list[str]:
+    """n distinct spellings of text (case, spacing, final punctuation): one normalised form."""
+    rng = random.Random(seed)
+    seen: set[str] = set()
+    out: list[str] = []
+    words = text.split()
+    while len(out) < n:
+        flipped = [
+            "".join(c.upper() if rng.random() < 0.5 else c.lower() for c in w) for w in words
+        ]
+        gaps = ["".join(rng.choice(" \t") for _ in range(rng.randint(1, 4))) for _ in words]
+        s = "".join(w + g for w, g in zip(flipped, gaps, strict=True)).rstrip()
+        s += rng.choice(("", "!", ".", " !!", "?", " ."))
+        if s not in seen:
+            seen.add(s)
+            out.append(s)
+    return out
+
+
+def synthetic(n: int, seed: int = 11) -> list[PromotionEntry]:
+    """n promotions shaped like operator phrases: Zipf-distributed words over a 20k vocabulary,
+    with a few real corridor words mixed in so common tokens collide across examples."""
+    rng = random.Random(seed)
+    vocab = [f"w{i:05d}" for i in range(20_000)]
+    cum = list(itertools.accumulate(1.0 / (r + 1) for r in range(len(vocab))))
+    common = ["take", "me", "to", "the", "somewhere", "room", "door", "near", "go", "place"]
+    out = []
+    for _ in range(n):
+        k = rng.randint(3, 9)
+        ws = rng.choices(vocab, cum_weights=cum, k=k) + rng.sample(common, 2)
+        rng.shuffle(ws)
+        out.append(PromotionEntry((" ".join(ws),), rng.randrange(24), rng.randint(3, 30)))
+    return out
+
+
+def ratio(a: float, b: float) -> str:
+    """a / b as text."""
+    return f"{a / b:.1f}x" if b else "-"
+
+
+def bench_cases(env: Environment, promos: Sequence[PromotionEntry], calls: int) -> None:
+    """The four kinds of call, compiled (distinct and repeated) against the literal baseline."""
+    res = Resolver(env, promos)
+    print(f"\nper-call time, {calls} calls each, {len(promos)} promotions (session-B digest)")
+    head = (
+        f"{'case':16} {'answer':28} {'compiled distinct':>18} {'compiled repeated':>18}"
+        f" {'baseline':>16} {'speed-up':>9}"
+    )
+    print(head + "\n" + "-" * len(head))
+    for name, text, pose in CASES:
+        r = res.resolve(text, pose)
+        b = baseline_resolver.resolve(env, promos, text, pose)
+        assert (r.node_id, r.method, r.step) == (b.node_id, b.method, b.step), name
+        texts = spellings(text, calls)
+        assert all(res.resolve(t, pose).node_id == r.node_id for t in texts[:200])
+        cold = timed(lambda t, p=pose: res.resolve(t, p), texts)
+        hot = timed(lambda t, p=pose: res.resolve(t, p), [text] * calls)
+        base = timed(lambda t, p=pose: baseline_resolver.resolve(env, promos, t, p), texts)
+        answer = f"{r.method} {r.node_id} s{r.step}" if r.node_id is not None else r.reason[:28]
+        print(
+            f"{name:16} {answer:28} {_mp(cold):>18} {_mp(hot):>18} {_mp(base):>16}"
+            f" {ratio(base.median_us, cold.median_us):>9}"
+        )
+
+
+def _mp(t: Timing) -> str:
+    return f"{t.median_us:.1f}/{t.p99_us:.1f} µs"
+
+
+def bench_scaling(env: Environment, real: Sequence[PromotionEntry], calls: int) -> None:
+    """Compiled vs baseline as the digest grows to 100,000 promotions."""
+    print(f"\nscaling: median/p99 µs per call; compiled over {calls} distinct spellings")
+    head = (
+        f"{'promotions':>10} {'build s':>8} {'case':16} {'answer':24} {'compiled':>16}"
+        f" {'baseline':>18} {'speed-up':>9}"
+    )
+    print(head + "\n" + "-" * len(head))
+    medians: dict[tuple[str, int], float] = {}
+    for n in (10, 1_000, 100_000):
+        promos = list(real) + synthetic(n - len(real))
+        t0 = time.perf_counter()
+        res = Resolver(env, promos)
+        build = time.perf_counter() - t0
+        for name, text, pose in (CASES[0], CASES[3]):
+            r = res.resolve(text, pose)
+            cold = timed(lambda t, p=pose, rs=res: rs.resolve(t, p), spellings(text, calls))
+            medians[name, n] = cold.median_us
+            base_calls = {10: calls, 1_000: max(50, calls // 10), 100_000: 5}[n]
+            base = timed(
+                lambda t, p=pose, ps=promos: baseline_resolver.resolve(env, ps, t, p),
+                spellings(text, base_calls),
+            )
+            answer = f"{r.method} {r.node_id}" if r.node_id is not None else r.reason[:24]
+            based = f"{_mp(base)} (n={base.calls})"
+            print(
+                f"{n:>10} {build:>8.2f} {name:16} {answer:24} {_mp(cold):>16}"
+                f" {based:>18} {ratio(base.median_us, cold.median_us):>9}"
+            )
+    growth = ", ".join(
+        f"{name}: {ratio(medians[name, 100_000], medians[name, 10])}"
+        for name in (CASES[0][0], CASES[3][0])
+    )
+    print(f"  compiled median, 100,000 vs 10 promotions (target <= 2x): {growth}")
+
+
+def bench_process(runs: int) -> None:
+    """Whole-process wall time of `sasctl resolve "go to cb204"` and what it imports."""
+    exe = str(Path(sys.executable).with_name("sasctl"))
+
+    def wall(cmd: list[str]) -> float:
+        ts = []
+        for _ in range(runs):
+            t0 = time.perf_counter()
+            subprocess.run(cmd, capture_output=True, check=True)
+            ts.append(time.perf_counter() - t0)
+        return statistics.median(ts)
+
+    resolve = wall([exe, "resolve", "go to cb204"])
+    bare = wall([sys.executable, "-c", "pass"])
+    typer_only = wall([sys.executable, "-c", "import typer"])
+    helped = wall([exe, "--help"])
+    p = subprocess.run(
+        [sys.executable, "-X", "importtime", "-m", "sasctl", "resolve", "go to cb204"],
+        capture_output=True,
+        text=True,
+        check=True,
+    )
+    imported = {line.split("|")[-1].strip().split(".")[0] for line in p.stderr.splitlines()}
+    heavy = sorted(set(HEAVY) & imported)
+    print(f"\nwhole process, median of {runs} runs")
+    print(f'  sasctl resolve "go to cb204"   {resolve * 1000:7.1f} ms  (target <= 300 ms)')
+    print(f"  sasctl --help                  {helped * 1000:7.1f} ms")
+    print(f'  python -c "import typer"       {typer_only * 1000:7.1f} ms')
+    print(f"  python -c pass                 {bare * 1000:7.1f} ms")
+    print(f"  heavy modules imported on this path: {', '.join(heavy) if heavy else 'none'}")
+
+
+def main(argv: list[str]) -> None:
+    """`python -m bench resolve [--quick]`."""
+    quick = "--quick" in argv or "--quick" in sys.argv
+    calls = 1_000 if quick else 10_000
+    env = default_env()
+    real = load_digest(DIGEST).promotions
+    bench_cases(env, real, calls)
+    bench_scaling(env, real, calls)
+    bench_process(5 if quick else 15)
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])
