@@ -78,3 +78,25 @@ def test_identical_on_generated_instructions(text: str, pose: Pose | None, t: fl
     res = Resolver(env(), promotions(), threshold=t)
     b = baseline_resolver.resolve(env(), promotions(), text, pose, threshold=t)
     assert same(res.resolve(text, pose), b)
+
+
+def test_identical_with_a_large_digest_of_overlapping_examples() -> None:
+    # Enough promotions that common words' postings exceed the short-list cut-off, so the
+    # instruction-side prefix filter is exercised too.
+    from bench.bench_resolve import synthetic
+    from sasctl.navigate import m3index
+
+    promos = (*promotions(), *synthetic(600, seed=3))
+    res = Resolver(env(), promos)
+    queries = [p.examples[0] for p in promos[::7]]
+    queries += [" ".join(q.split()[:-1]) for q in queries]  # one word short: partial overlap
+    queries += [c["text"] for c in cases("resolve_cases.jsonl")]
+    postings = res._m3._postings
+    long_path = 0
+    for q in queries:
+        mine = frozenset(normalize(q).split())
+        if sum(len(postings.get(t, ())) for t in mine) > m3index._SHORT:
+            long_path += 1
+        pose = Pose(2.38, 1.66)
+        assert same(res.resolve(q, pose), baseline_resolver.resolve(env(), promos, q, pose)), q
+    assert long_path >= 20

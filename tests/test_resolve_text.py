@@ -91,3 +91,10 @@ def test_resolver_step0_tokens_equal_example_tokens(text: str) -> None:
     from sasctl.navigate.resolver import _prepare
 
     assert _prepare(text)[2] == example_tokens(text)
+
+
+@given(st.text(max_size=80) | st.text(st.characters(max_codepoint=127), max_size=80))
+def test_fast_normalisation_equals_the_regex_reference(text: str) -> None:
+    from sasctl.navigate.text import normalize_regex
+
+    assert normalize_nocache(text) == normalize_regex(text)

@@ -47,6 +47,10 @@ def min_overlap(t: float, n: int) -> int:
     return max(0, math.ceil(t * n - _EPS))
 
 
+def _best_first(si: tuple[float, int]) -> tuple[float, int]:
+    return -si[0], si[1]
+
+
 class PreferenceIndex:
     """Promoted examples, tokenised once, with prefix-filtered postings for Jaccard >= min_score."""
 
@@ -78,35 +82,37 @@ class PreferenceIndex:
     def scored(self, tokens: frozenset[str]) -> list[tuple[float, int]]:
         """(Jaccard, example) for every example scoring >= min_score (and > 0), best first."""
         n = len(tokens)
-        if not n or not self.size:
+        if not n:
             return []
-        postings = self._postings
-        lists = [hit for tok in tokens if (hit := postings.get(tok)) is not None]
+        get = self._postings.get
+        lists = [hit for hit in map(get, tokens) if hit]
         if not lists:
             return []
+        t = self.min_score
         if sum(map(len, lists)) > _SHORT:
             # Long lists: probe only the instruction's own prefix (its rarest tokens). Both
             # prefixes are taken under the same order, so a pair reaching t still meets.
             df = self._df
-            keep = n - min_overlap(self.min_score, n) + 1
-            rare = sorted(tokens, key=lambda t: (df.get(t, 0), t))[:keep]
-            lists = [hit for tok in rare if (hit := postings.get(tok)) is not None]
-        cands = set(lists[0]).union(*lists[1:]) if len(lists) > 1 else lists[0]
-        t = self.min_score
-        lo = min_overlap(t, n)
+            keep = n - min_overlap(t, n) + 1
+            rare = sorted(tokens, key=lambda tok: (df.get(tok, 0), tok))[:keep]
+            lists = [hit for hit in map(get, rare) if hit]
+            if not lists:
+                return []
+        cands = lists[0] if len(lists) == 1 else set().union(*lists)
+        lo = math.ceil(t * n - _EPS)
         hi = n / t + _EPS if t > 0 else math.inf
         out: list[tuple[float, int]] = []
         sizes, toks = self._sizes, self._tokens
         for i in cands:
             m = sizes[i]
-            if m < lo or m > hi:
-                continue
-            inter = len(tokens & toks[i])
-            if inter:
-                score = inter / (n + m - inter)
-                if score >= t:
-                    out.append((score, i))
-        out.sort(key=lambda si: (-si[0], si[1]))
+            if lo <= m <= hi:
+                inter = len(tokens & toks[i])
+                if inter:
+                    score = inter / (n + m - inter)
+                    if score >= t:
+                        out.append((score, i))
+        if len(out) > 1:
+            out.sort(key=_best_first)
         return out
 
     def matches(self, tokens: frozenset[str]) -> list[M3Match]:

@@ -30,7 +30,7 @@ from sasctl.navigate.exclusion import Exclusions
 from sasctl.navigate.labels import Labels
 from sasctl.navigate.m3index import PreferenceIndex
 from sasctl.navigate.resolver_refs import NODE_REF, node_refs
-from sasctl.navigate.text import STOPWORDS, normalize
+from sasctl.navigate.text import STOPWORDS, normalize_nocache
 from sasctl.navigate.types import Method, Pose, Resolution
 
 # A rival node scoring within this Jaccard of the best Step 0 match makes the match ambiguous,
@@ -50,7 +50,7 @@ _Hit = tuple[int, Method, int, str, dict[str, Any] | None]
 
 @lru_cache(maxsize=4096)
 def _prepare(instruction: str) -> tuple[str, tuple[str, ...], frozenset[str]]:
-    norm = normalize(instruction)
+    norm = normalize_nocache(instruction)  # this cache is the only one on the hot path
     words = tuple(norm.split())
     # The normalised text holds only word characters and single spaces, so its words are the
     # \w+ runs `tokenize` would find: Step 0 tokens are the words minus the stop words.
@@ -200,22 +200,22 @@ class Resolver:
             return None
         seen["step0"] = [_m3_seen(m3, s, i) for s, i in found]
         t = self.threshold
-        hits = [(s, i) for s, i in found if s >= t]
-        if not hits:
+        score, i = found[0]  # best first: if it misses the threshold, every match does
+        if score < t:
             return None
-        nodes = {m3.entry(i).node_id for _, i in hits}
-        if len(nodes) > 1:
-            ambiguity.append(f"ambiguous_step0: nodes {_ids(sorted(nodes))}")
-            return None
-        score, i = hits[0]
         best = m3.entry(i)
-        rival = next(((s, j) for s, j in found if m3.entry(j).node_id != best.node_id), None)
-        if rival is not None and score - rival[0] < M3_NEAR_TIE:
-            ambiguity.append(
-                f"near_tie_step0: node {best.node_id} {score:.3f}"
-                f" vs node {m3.entry(rival[1]).node_id} {rival[0]:.3f}"
-            )
-            return None
+        if len(found) > 1:
+            nodes = {m3.entry(j).node_id for s, j in found if s >= t}
+            if len(nodes) > 1:
+                ambiguity.append(f"ambiguous_step0: nodes {_ids(sorted(nodes))}")
+                return None
+            rival = next(((s, j) for s, j in found if m3.entry(j).node_id != best.node_id), None)
+            if rival is not None and score - rival[0] < M3_NEAR_TIE:
+                ambiguity.append(
+                    f"near_tie_step0: node {best.node_id} {score:.3f}"
+                    f" vs node {m3.entry(rival[1]).node_id} {rival[0]:.3f}"
+                )
+                return None
         match = {
             "preference_idx": best.preference_idx,
             "jaccard_score": round(score, 3),
