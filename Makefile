@@ -31,6 +31,14 @@ test: lint typecheck pytest
 demo: setup
 	@mkdir -p $(DEMO)
 	$(BIN)/sasctl validate $(DATA)
+	$(BIN)/sasctl resolve "go to lab_cb204"
+	$(BIN)/sasctl resolve "Take me to the closest plant" --pose 2.2,4.8,0
+	$(BIN)/sasctl resolve "go to a place to take a short break for personal needs" --digest $(DATA)/memory/memory_digest_97241265.json --explain
+	$(BIN)/sasctl resolve "nu mă duce la toaletă" --digest $(DATA)/memory/memory_digest_97241265.json
+	printf 'go to node 7\nanywhere except cb204\nTake me somewhere I can sit and relax\n' > $(DEMO)/instructions.txt
+	$(BIN)/sasctl resolve --file $(DEMO)/instructions.txt --digest $(DATA)/memory/memory_digest_97241265.json --format json > $(DEMO)/resolve.jsonl
+	$(BIN)/sasctl resolve --replay $(DATA) --digests $(DATA)/memory --format json > $(DEMO)/replay.json
+	$(BIN)/sasctl resolve --replay $(DATA) --digests $(DATA)/memory
 
 bench: setup
 	$(PY) -m bench
