@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import subprocess
+import sys
 from pathlib import Path
 
 import orjson
@@ -100,3 +102,39 @@ def test_replay_json_and_table() -> None:
     p = run_cli("resolve", "--replay", str(DATASET), "--digests", str(MEMORY))
     assert "160/160 reproducible decisions agree" in p.stdout
     assert "session_a/audits/audit_20260422_133920.jsonl:9" in p.stdout
+
+
+def test_env_option_uses_another_map(tmp_path: Path) -> None:
+    # Session E's map renamed the fire hydrant to a fire extinguisher (corrected ontology).
+    cfg = DATASET / "session_e" / "day1_20260820" / "config"
+    env_dir = tmp_path / "env"
+    env_dir.mkdir()
+    (env_dir / "route_graph.geojson").write_bytes((cfg / "route_graph_fiir.geojson").read_bytes())
+    (env_dir / "semantic_objects_static.geojson").write_bytes(
+        (cfg / "semantic_objects_static_v2.geojson").read_bytes()
+    )
+    (env_dir / "policy.yaml").write_bytes((DATASET.parent / "config" / "policy.yaml").read_bytes())
+    p = run_cli("resolve", "go to the fire extinguisher", "--env", str(env_dir), "-f", "json")
+    rec = orjson.loads(p.stdout)
+    assert (rec["node_id"], rec["step"]) == (8, 5)
+    p = run_cli("resolve", "go to the fire extinguisher", "-f", "json")  # bundled A-C map
+    assert orjson.loads(p.stdout)["method"] == "escalate"
+
+
+HEAVY = ("polars", "scipy", "matplotlib", "jsonschema", "numpy", "pyarrow", "statsmodels")
+
+
+def test_resolve_imports_no_heavy_library() -> None:
+    # `sasctl resolve` must start fast: run the real command in-process, then list modules.
+    code = (
+        "import sys\n"
+        "from sasctl.cli import app\n"
+        "try:\n"
+        "    app(['resolve', 'go to cb204'], standalone_mode=False)\n"
+        "finally:\n"
+        f"    print(sorted(m for m in sys.modules if m.split('.')[0] in {HEAVY!r}))\n"
+    )
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert p.returncode == 0, p.stderr
+    assert p.stdout.splitlines()[-1] == "[]"
+    assert "node 5 cb204" in p.stdout

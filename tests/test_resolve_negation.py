@@ -3,8 +3,12 @@
 from __future__ import annotations
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from bench import baseline_resolver
+from sasctl.navigate import negation
+from sasctl.navigate.text import normalize
 from sasctl.navigate.types import Pose
 from tests.resolve_support import cases, env, promotions, resolver
 
@@ -78,3 +82,21 @@ def test_restrictive_phrasings_escalate_without_forbidding_the_target() -> None:
 )
 def test_words_that_only_look_negative_are_not_negation(text: str) -> None:
     assert resolver().resolve(text, POSE).negation_markers == ()
+
+
+MARKER_TEXT = st.lists(
+    st.sampled_from(
+        "not no never except anywhere but other than nu ma duce la fara in afara de , . ! "
+        "cb204 restroom go to the take me plant off limits don t".split(" ")
+    ),
+    max_size=10,
+).map(" ".join)
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.one_of(MARKER_TEXT, st.text(max_size=40)))
+def test_whatever_the_fast_check_flags_escalates(text: str) -> None:
+    flagged = negation.has_marker(tuple(normalize(text).split()))
+    assert flagged == (negation.analyse(text) is not None)
+    if flagged:
+        assert resolver().resolve(text).reason == "negation"

@@ -170,8 +170,15 @@ def analyse(text: str) -> Negation | None:
     words = [t for t in tokens if t not in _PUNCT_BREAK]
     if MARKER_WORDS.isdisjoint(words):
         return None
+    # Markers are matched clause-internally, so "no, go to cb204" still counts "no". A marker
+    # split by punctuation ("anywhere, but ...") is still a marker: `has_marker` sees words
+    # only, and whatever it flags must escalate, so fall back to the bare words.
+    found = _markers(tokens) or _markers(words)
+    return Negation(tuple(sorted(found, key=lambda m: m.start))) if found else None
+
+
+def _markers(tokens: list[str]) -> list[Marker]:
     found: list[Marker] = []
-    # Markers are matched clause-internally, so "no, go to cb204" still counts "no".
     prefix_hits = _matches(_PREFIX_INDEX, tokens)
     covered = {i for s, e, _ in prefix_hits for i in range(s, e)}
     postfix_hits = [h for h in _matches(_POSTFIX_INDEX, tokens) if h[0] not in covered]
@@ -195,7 +202,4 @@ def analyse(text: str) -> Negation | None:
         while begin > 0 and not _is_break(tokens[begin - 1]):
             begin -= 1
         found.append(Marker(phrase, start, end, True, tuple(tokens[begin:start]), begin))
-    if not found:
-        return None
-    found.sort(key=lambda m: m.start)
-    return Negation(tuple(found))
+    return found

@@ -46,10 +46,11 @@ def fold_nocache(text: str) -> str:
     return s if s.isascii() else strip_diacritics(s)
 
 
-# ASCII characters that are neither word characters nor whitespace: exactly what _PUNCT
-# matches among them. translate + split is twice as fast as the two regex passes.
-_ASCII_PUNCT = str.maketrans(
-    {c: " " for c in map(chr, range(128)) if not (c.isalnum() or c == "_" or c.isspace())}
+# Byte table for ASCII text: "_" and every character that is neither a word character nor
+# whitespace (what _PUNCT matches) become a space. bytes.translate + split is about three times
+# faster than the two regex passes, and instructions are nearly always ASCII.
+_ASCII_TABLE = bytes(
+    32 if c == 95 or not (chr(c).isalnum() or chr(c).isspace()) else c for c in range(256)
 )
 
 
@@ -62,9 +63,8 @@ def normalize_regex(text: str) -> str:
 
 def normalize_nocache(text: str) -> str:
     """`normalize` without the cache."""
-    s = fold_nocache(text)
-    if s.isascii():
-        return " ".join(s.replace("_", " ").translate(_ASCII_PUNCT).split())
+    if text.isascii():  # then folding is lower(): NFKD changes nothing
+        return " ".join(text.encode().translate(_ASCII_TABLE).decode().lower().split())
     return normalize_regex(text)
 
 
