@@ -13,7 +13,7 @@ from sasctl.navigate.labels import Labels, PhraseIndex, phrase
 CLASS_SYNONYMS: dict[str, tuple[str, ...]] = {
     "restroom": (
         "restrooms", "toilet", "toilets", "washroom", "washrooms", "bathroom", "bathrooms",
-        "lavatory", "loo", "wc", "toaleta", "toaleta", "toalete", "toaletei", "toaletele",
+        "lavatory", "loo", "wc", "toaleta", "toalete", "toaletei", "toaletele",
         "baie", "baia", "baii", "grup sanitar", "grupul sanitar",
     ),
     "potted plant": (
@@ -23,14 +23,19 @@ CLASS_SYNONYMS: dict[str, tuple[str, ...]] = {
     "radiator": ("radiators", "heater", "calorifer", "caloriferul", "caloriferului", "radiatorul"),
     "laboratory": (
         "lab", "labs", "laboratories", "laborator", "laboratorul", "laboratorului",
-        "laboratoare", "sala", "sala de laborator",
+        "laboratoare", "sala de laborator",
     ),
-    "window": ("windows", "fereastra", "ferestre", "ferestrei", "fereastra", "geam", "geamul"),
+    "window": ("windows", "fereastra", "ferestre", "ferestrei", "geam", "geamul"),
     "chair": ("chairs", "seat", "scaun", "scaunul", "scaune", "scaunului"),
     "emergency_exit": ("exit", "exits", "iesire", "iesirea", "iesirii", "iesire de urgenta"),
     "fire hydrant": (
         "hydrant", "extinguisher", "fire extinguisher", "stingator", "stingatorul",
         "extinctor", "extinctorul", "hidrant", "hidrantul",
+    ),
+    # Session E's map names the same object correctly (AC_EVIDENCE_NOTES.md, section 5).
+    "fire extinguisher": (
+        "extinguisher", "hydrant", "fire hydrant", "stingator", "stingatorul", "extinctor",
+        "extinctorul", "hidrant", "hidrantul",
     ),
 }  # fmt: skip
 

@@ -1,9 +1,10 @@
 """Negation and exclusion in English and Romanian: "don't take me to the restroom", "anywhere
 except cb204", "nu mă duce la toaletă", "oriunde în afară de cb204".
 
-Algorithm 1 has no notion of negation: its Step 0 drops "not" with the other short words and
-Jaccard-matches the rest, so "never go to a place to take a short break for personal needs"
-resolves to the toilet. The resolver asks this module first and escalates on any marker.
+Algorithm 1 has no notion of negation: one extra "never" barely moves Step 0's Jaccard score
+(6/7 against the promoted example), so "never go to a place to take a short break for personal
+needs" resolves to the toilet, and Step 2 sends "anywhere except cb204" to cb204. The resolver
+asks this module first and escalates on any marker.
 
 Matching is on normalised words (diacritics stripped), so "fără", "fara", "FĂRĂ" are one marker.
 A marker's scope is the words after it up to the end of its clause (punctuation or a word such
@@ -73,7 +74,7 @@ _VERBS = frozenset(
 )
 # Words that end a marker's scope (the start of a new clause); punctuation does too.
 _BREAK_WORDS = frozenset(
-    "but instead rather then however though although whereas ci dar iar apoi insa ci".split()
+    "but instead rather then however though although whereas ci dar iar apoi insa".split()
 )
 _CLAUSE = re.compile(r"\w+|[,.;:!?()\[\]]")
 _PUNCT_BREAK = frozenset(",.;:!?()[]")
@@ -101,7 +102,6 @@ class Marker:
     end: int  # exclusive word index
     postfix: bool
     scope: tuple[str, ...]  # the negated words (empty for restrictive markers)
-    scope_start: int  # index of scope[0] in the clause-word list
 
 
 @dataclass(frozen=True, slots=True)
@@ -188,7 +188,7 @@ def _markers(tokens: list[str]) -> list[Marker]:
     quiet = {i for pair in pairs for i in pair}
     for start, end, phrase in prefix_hits:
         if start in quiet or _restrictive(tokens, start, end):
-            found.append(Marker(phrase, start, end, False, (), end))
+            found.append(Marker(phrase, start, end, False, ()))
             continue
         stop = end
         noun = phrase in _NOUN_SCOPE
@@ -196,10 +196,10 @@ def _markers(tokens: list[str]) -> list[Marker]:
             if noun and stop > end and tokens[stop] in _VERBS:
                 break
             stop += 1
-        found.append(Marker(phrase, start, end, False, tuple(tokens[end:stop]), end))
+        found.append(Marker(phrase, start, end, False, tuple(tokens[end:stop])))
     for start, end, phrase in postfix_hits:
         begin = start
         while begin > 0 and not _is_break(tokens[begin - 1]):
             begin -= 1
-        found.append(Marker(phrase, start, end, True, tuple(tokens[begin:start]), begin))
+        found.append(Marker(phrase, start, end, True, tuple(tokens[begin:start])))
     return found
