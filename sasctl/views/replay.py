@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from sasctl.navigate.replay import Answer, ReplayEntry, ReplayReport
+from sasctl.navigate.replay_report import Answer, ReplayEntry, ReplayReport
 from sasctl.render import Format, json_text, out, print_rows
 
 COLUMNS = ("session", "total", "agree", "disagree", "not_reproducible")
