@@ -1,0 +1,665 @@
+"""The paper's tables computed from the classified decision frame, each a frozen result.
+
+Every table carries the Selection it was computed on, so the denominator is always named.
+"""
+
+from __future__ import annotations
+
+import re
+from collections import Counter
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import TypeVar
+
+import polars as pl
+
+from sasctl.stats.data import Analysis, Selection, pick
+from sasctl.stats.scenarios import FAST_PATH_METHODS
+from sasctl.stats.tests import (
+    ClopperPearson,
+    CohenD,
+    Describe,
+    FisherExact,
+    InsufficientData,
+    MannWhitney,
+    ShapiroWilk,
+    clopper_pearson,
+    cohen_d,
+    describe,
+    fisher_exact,
+    mann_whitney,
+    shapiro_wilk,
+)
+
+T = TypeVar("T")
+
+M3 = "L3a_m3_preference"
+DET = "L3a_deterministic"
+L3B = "L3b_vlm"
+ESCALATED = "escalated"
+COMPLETE = "mission_complete"
+
+
+def _complete(frame: pl.DataFrame) -> int:
+    return int((frame["nav_outcome"] == COMPLETE).sum())
+
+
+def _correct(frame: pl.DataFrame) -> int:
+    return int(frame["correct"].fill_null(False).sum())
+
+
+def _values(frame: pl.DataFrame, column: str) -> list[float]:
+    return [float(v) for v in frame[column].drop_nulls().to_list()]
+
+
+def _dominant(values: list[object]) -> tuple[object, int]:
+    """Most frequent value and its count; ties go to the value seen first (stable)."""
+    counts = Counter(values)
+    best = max(counts.values())
+    return next(v for v in values if counts[v] == best), best
+
+
+# ---------------------------------------------------------------- funnel (docs/ac_inclusion_funnel)
+
+
+@dataclass(frozen=True, slots=True)
+class FunnelRow:
+    """One funnel line: a count per session group and the total."""
+
+    row_type: str
+    label: str
+    counts: tuple[int, ...]
+    total: int
+
+
+@dataclass(frozen=True, slots=True)
+class Funnel:
+    """Inclusion funnel: logged decisions → scenario-classified (per scenario) → outside."""
+
+    sessions: tuple[str, ...]
+    rows: tuple[FunnelRow, ...]
+
+
+def funnel(a: Analysis) -> Funnel:
+    """The inclusion funnel of the dataset's docs/ac_inclusion_funnel.csv, from the logs."""
+    d = a.decisions
+    sessions = a.sessions
+    labels = a.scenarios.funnel_labels
+
+    def row(row_type: str, label: str, frame: pl.DataFrame) -> FunnelRow:
+        per = frame.group_by("session_group").len()
+        counts = dict(zip(per["session_group"], per["len"], strict=True))
+        vals = tuple(int(counts.get(s, 0)) for s in sessions)
+        return FunnelRow(row_type, label, vals, sum(vals))
+
+    inside = d.filter(pl.col("scenario").is_not_null())
+    outside = d.filter(pl.col("scenario").is_null())
+    rows = [
+        row(
+            "logged_decisions",
+            labels.get("logged_decisions", "all decision records").format(files=len(a.files)),
+            d,
+        )
+    ]
+    # Scenario rows in id order, as the authors' CSV lists them; only scenarios that occur.
+    for sid in sorted(set(inside["scenario"].to_list())):
+        rows.append(row("scenario_classified", sid, inside.filter(pl.col("scenario") == sid)))
+    rows.append(row("scenario_subtotal", labels.get("scenario_subtotal", "classified"), inside))
+    outside_rows = [
+        row("outside_scenario_subset", ins, outside.filter(pl.col("instruction") == ins))
+        for ins in set(outside["instruction"].drop_nulls().to_list())
+    ]
+    outside_rows.sort(key=lambda r: (-r.total, r.label))
+    rows.extend(outside_rows)
+    rows.append(row("outside_subtotal", labels.get("outside_subtotal", "not classified"), outside))
+    return Funnel(sessions, tuple(rows))
+
+
+# ---------------------------------------------------------------- learning (Table 10)
+
+
+@dataclass(frozen=True, slots=True)
+class LearningRow:
+    """One decision of the learning cycle."""
+
+    decision: int
+    file: str
+    line: int
+    navigator_version: str | None
+    node_id: int | None
+    target: str
+    correct: bool
+    vlm_ms: float | None
+    nav_outcome: str | None
+
+
+@dataclass(frozen=True, slots=True)
+class Promotion:
+    """Whether the §5.2 criteria hold on the selected decisions alone."""
+
+    frequency: int
+    consistency: float
+    l3b: int
+    min_frequency: int
+    min_consistency: float
+    min_l3b: int
+
+    @property
+    def promoted(self) -> bool:
+        """All three criteria met."""
+        return (
+            self.frequency >= self.min_frequency
+            and self.consistency >= self.min_consistency
+            and self.l3b >= self.min_l3b
+        )
+
+
+@dataclass(frozen=True, slots=True)
+class Learning:
+    """Table 10: per decision of one instruction on one platform, with the summary."""
+
+    selection: Selection
+    instruction: str
+    rows: tuple[LearningRow, ...]
+    correct: int
+    vlm_ms: Describe
+    dominant_node: int | None
+    consistency: float
+    versions: tuple[str, ...]
+    promotion: Promotion
+
+
+def learning(a: Analysis, sel: Selection) -> Learning:
+    """Table 10 on the selection (the paper's: S3new, L3b_vlm, xplorer-c, session A)."""
+    d = pick(a, sel, "learning")
+    rows = tuple(
+        LearningRow(
+            i + 1,
+            r["file"],
+            r["line"],
+            r["navigator_version"],
+            r["node_id"],
+            a.target_label(r["node_id"]),
+            bool(r["correct"]),
+            r["vlm_ms"],
+            r["nav_outcome"],
+        )
+        for i, r in enumerate(d.iter_rows(named=True))
+    )
+    node, count = _dominant(d["node_id"].to_list())
+    instruction, _ = _dominant(d["instruction"].to_list())
+    consistency = count / d.height
+    crit = a.env.policy.promotion
+    promo = Promotion(
+        d.height,
+        consistency,
+        int((d["resolution_method"] == L3B).sum()),
+        crit.min_frequency,
+        crit.min_consistency,
+        crit.min_l3b,
+    )
+    versions = tuple(sorted(set(d["navigator_version"].drop_nulls().to_list())))
+    return Learning(
+        sel,
+        str(instruction),
+        rows,
+        _correct(d),
+        describe(_values(d, "vlm_ms")),
+        node if isinstance(node, int) else None,
+        consistency,
+        versions,
+        promo,
+    )
+
+
+# ---------------------------------------------------------------- transfer (Table 11)
+
+
+@dataclass(frozen=True, slots=True)
+class TransferRow:
+    """One line of Table 11: a scenario, or a total over a resolution method."""
+
+    category: str
+    scenario: str | None
+    instruction: str | None
+    n: int
+    method: str | None
+    node_id: int | None
+    target: str
+    correct: int
+    resolve_ms: Describe
+    nav_success: int
+
+
+@dataclass(frozen=True, slots=True)
+class Transfer:
+    """Table 11 plus the XY error of missed versus completed runs (§7.2, Fig. 11)."""
+
+    selection: Selection
+    rows: tuple[TransferRow, ...]
+    xy_complete: Describe | None
+    xy_missed: Describe | None
+
+
+def _transfer_row(
+    a: Analysis, category: str, scenario: str | None, g: pl.DataFrame, total: bool
+) -> TransferRow:
+    method, _ = _dominant(g["resolution_method"].to_list())
+    if len(set(g["resolution_method"].to_list())) > 1:
+        method = "mixed"
+    node: object | None = None
+    instruction: object | None = None
+    if not total:
+        node, _ = _dominant(g["node_id"].to_list())
+        instruction, _ = _dominant(g["instruction"].to_list())
+    node_id = node if isinstance(node, int) else None
+    return TransferRow(
+        category,
+        scenario,
+        instruction if isinstance(instruction, str) else None,
+        g.height,
+        method if isinstance(method, str) else None,
+        node_id,
+        a.target_label(node_id) if node_id is not None else "",
+        _correct(g),
+        describe(_values(g, "resolve_ms")),
+        _complete(g),
+    )
+
+
+def transfer(a: Analysis, sel: Selection) -> Transfer:
+    """Table 11 on the selection's scenario subset (the paper's: session B, xplorer-b)."""
+    d = pick(a, replace_subset(sel), "transfer")
+    rows = []
+    for s in a.scenarios.scenarios:
+        g = d.filter(pl.col("scenario") == s.id)
+        if g.height:
+            rows.append(_transfer_row(a, s.category, s.id, g, total=False))
+    for label, method in (("All M3", M3), ("All deterministic", DET), ("All L3b", L3B)):
+        g = d.filter(pl.col("resolution_method") == method)
+        if g.height:
+            rows.append(_transfer_row(a, label, None, g, total=True))
+    rows.append(_transfer_row(a, "Total", None, d, total=True))
+    done = d.filter(pl.col("nav_outcome") == COMPLETE)
+    missed = d.filter(pl.col("nav_outcome") != COMPLETE)
+    xy_c = _values(done, "xy_error_m")
+    xy_m = _values(missed, "xy_error_m")
+    return Transfer(
+        replace_subset(sel),
+        tuple(rows),
+        describe(xy_c) if xy_c else None,
+        describe(xy_m) if xy_m else None,
+    )
+
+
+def replace_subset(sel: Selection) -> Selection:
+    """The same selection restricted to scenario-classified decisions."""
+    return Selection(sel.session, sel.platform, sel.scenario, sel.method, subset=True)
+
+
+# ---------------------------------------------------------------- concurrent (Table 12)
+
+
+@dataclass(frozen=True, slots=True)
+class ConcurrentDecision:
+    """One robot's half of a concurrent pair."""
+
+    platform: str
+    scenario: str | None
+    instruction: str | None
+    method: str | None
+    node_id: int | None
+    correct: bool
+    nav_outcome: str | None
+    file: str
+    digest: str | None
+
+
+@dataclass(frozen=True, slots=True)
+class Pair:
+    """Decisions of different robots issued together."""
+
+    label: str
+    decisions: tuple[ConcurrentDecision, ...]
+
+
+@dataclass(frozen=True, slots=True)
+class Concurrent:
+    """Table 12 and its integrity checks (one digest, one platform per file)."""
+
+    selection: Selection
+    platforms: tuple[str, ...]
+    pairs: tuple[Pair, ...]
+    digests: tuple[str, ...]
+    single_platform_files: bool
+
+
+def concurrent(a: Analysis, sel: Selection, pair_label_pattern: str | None = None) -> Concurrent:
+    """Table 12: chronological pairs, one decision per platform (the paper's: session C)."""
+    d = pick(a, sel, "concurrent").sort(["timestamp", "file", "line"], nulls_last=True)
+    groups: list[list[dict[str, object]]] = []
+    for r in d.iter_rows(named=True):
+        # A robot already in the current pair starts the next pair.
+        if not groups or any(x["platform_id"] == r["platform_id"] for x in groups[-1]):
+            groups.append([])
+        groups[-1].append(r)
+    pattern = re.compile(pair_label_pattern) if pair_label_pattern else None
+    pairs = []
+    for i, g in enumerate(groups):
+        label = str(i + 1)
+        if pattern:
+            found = {m.group(1) for x in g if (m := pattern.search(str(x["file"])))}
+            if len(found) == 1:
+                label = found.pop()
+        halves = tuple(
+            ConcurrentDecision(
+                str(x["platform_id"]),
+                _opt_str(x["scenario"]),
+                _opt_str(x["instruction"]),
+                _opt_str(x["resolution_method"]),
+                x["node_id"] if isinstance(x["node_id"], int) else None,
+                bool(x["correct"]),
+                _opt_str(x["nav_outcome"]),
+                str(x["file"]),
+                _opt_str(x["memory_digest_hash"]),
+            )
+            for x in sorted(g, key=lambda x: str(x["platform_id"]))
+        )
+        pairs.append(Pair(label, halves))
+    pairs.sort(key=lambda p: (len(p.label), p.label))
+    per_file = d.group_by("file").agg(pl.col("platform_id").n_unique().alias("k"))
+    return Concurrent(
+        sel,
+        tuple(sorted(d["platform_id"].drop_nulls().unique().to_list())),
+        tuple(pairs),
+        tuple(sorted(d["memory_digest_hash"].drop_nulls().unique().to_list())),
+        bool((per_file["k"] == 1).all()),
+    )
+
+
+def _opt_str(v: object) -> str | None:
+    return v if isinstance(v, str) else None
+
+
+# ---------------------------------------------------------------- latency (Fig. 10)
+
+
+@dataclass(frozen=True, slots=True)
+class LatencyGroup:
+    """One side of the L3b-versus-L3a comparison."""
+
+    label: str
+    selection: Selection
+    column: str
+    stats: Describe
+
+
+@dataclass(frozen=True, slots=True)
+class Latency:
+    """The Fig. 10 table: L3b VLM time on the learning robot vs L3a M3 resolve on the other."""
+
+    l3b: LatencyGroup
+    l3a: LatencyGroup
+
+    @property
+    def speedup(self) -> float:
+        """Ratio of the means (the paper's 102,923×)."""
+        return self.l3b.stats.mean / self.l3a.stats.mean
+
+
+def latency_samples(a: Analysis, learn: Selection, xfer: Selection) -> tuple[list[float], list[float]]:
+    """The L3b VLM times (learning selection) and the L3a M3 resolve times (transfer robot)."""
+    vlm = _values(pick(a, learn, "latency (L3b)"), "vlm_ms")
+    m3 = _values(pick(a, replace_subset(xfer).override(method=M3), "latency (L3a M3)"), "resolve_ms")
+    return vlm, m3
+
+
+def latency(a: Analysis, learn: Selection, xfer: Selection) -> Latency:
+    """L3b VLM ms (learning selection) against L3a M3 resolve ms (transfer selection)."""
+    vlm, m3 = latency_samples(a, learn, xfer)
+    return Latency(
+        LatencyGroup(f"L3b VLM ({learn.platform or 'all'})", learn, "vlm_ms", describe(vlm)),
+        LatencyGroup(
+            f"L3a M3 ({xfer.platform or 'all'})",
+            replace_subset(xfer).override(method=M3),
+            "resolve_ms",
+            describe(m3),
+        ),
+    )
+
+
+# ---------------------------------------------------------------- fast path (SESSIONS.md)
+
+
+@dataclass(frozen=True, slots=True)
+class FastPathRow:
+    """Fast-path count over a named denominator."""
+
+    population: str
+    session: str
+    fast: int
+    l3b: int
+    escalated: int
+    n: int
+
+    @property
+    def rate(self) -> float:
+        """fast / n."""
+        return self.fast / self.n if self.n else 0.0
+
+    @property
+    def rate_excluding_escalated(self) -> float:
+        """fast / (n − failed L3b calls): the only convention schema 2.0 logs allow."""
+        k = self.n - self.escalated
+        return self.fast / k if k else 0.0
+
+
+@dataclass(frozen=True, slots=True)
+class FastPath:
+    """Fast-path rates per session and overall, for all records and the scenario subset."""
+
+    rows: tuple[FastPathRow, ...]
+
+
+def fastpath(a: Analysis) -> FastPath:
+    """L3a share of decisions, with each denominator named (SESSIONS.md)."""
+    d = a.decisions
+    rows = []
+    for population, frame in (
+        ("all records", d),
+        ("scenario subset", d.filter(pl.col("scenario").is_not_null())),
+    ):
+        scopes = [(s, frame.filter(pl.col("session_group") == s)) for s in a.sessions]
+        if len(a.sessions) > 1:
+            scopes.append(("+".join(a.sessions), frame))
+        for name, g in scopes:
+            methods = g["resolution_method"]
+            rows.append(
+                FastPathRow(
+                    population,
+                    name,
+                    int(methods.is_in(FAST_PATH_METHODS).sum()),
+                    int((methods == L3B).sum()),
+                    int((methods == ESCALATED).sum()),
+                    g.height,
+                )
+            )
+    return FastPath(tuple(rows))
+
+
+# ---------------------------------------------------------------- tests (Table 13)
+
+ALPHA = 0.05
+
+
+@dataclass(frozen=True, slots=True)
+class TestRow:
+    """One line of Table 13."""
+
+    test: str
+    variables: str
+    statistic_name: str | None
+    statistic: float | None
+    pvalue: float | None
+    n: int
+    method: str
+    interpretation: str
+
+
+@dataclass(frozen=True)
+class PaperTests:
+    """Table 13: the named results and their rows, in the paper's order."""
+
+    cp: ClopperPearson | None
+    mwu: MannWhitney | None
+    d: CohenD | None
+    sw_m3: ShapiroWilk | None
+    sw_det: ShapiroWilk | None
+    sw_vlm: ShapiroWilk | None
+    fisher: FisherExact | None
+    mwu_det: MannWhitney | None
+    rows: tuple[TestRow, ...]
+
+
+def _effect(d: float) -> str:
+    # Cohen's (1988) labels extended by Sawilowsky (2009): very large >= 1.2, huge >= 2.
+    for bound, word in ((0.2, "negligible"), (0.5, "small"), (0.8, "medium"), (1.2, "large")):
+        if abs(d) < bound:
+            return word
+    return "very large" if abs(d) < 2 else "huge (very large)"
+
+
+def _normality(sw: ShapiroWilk) -> str:
+    if sw.p < ALPHA:
+        return f"normality rejected at α = {ALPHA}"
+    return f"normality not rejected at α = {ALPHA}" + (" (n < 10: low power)" if sw.n < 10 else "")
+
+
+def _mwu_text(m: MannWhitney, what: str) -> str:
+    sep = " (complete separation: U = n_x·n_y)" if m.u == m.u_max else ""
+    if m.p < ALPHA:
+        return f"{what} significantly greater (one-sided, α = {ALPHA}){sep}"
+    return f"no significant difference (one-sided, α = {ALPHA})"
+
+
+def _mwu_method(m: MannWhitney) -> str:
+    if m.method == "exact":
+        return f"exact, {m.alternative}"
+    cc = "with" if m.continuity else "without"
+    return f"asymptotic normal, {cc} continuity correction, tie-corrected, {m.alternative}"
+
+
+def paper_tests(a: Analysis, learn: Selection, xfer: Selection) -> PaperTests:
+    """Table 13 on the learning and transfer selections."""
+    sub = replace_subset(xfer)
+    on_b = pick(a, sub, "tests")
+    m3 = on_b.filter(pl.col("resolution_method") == M3)
+    det = on_b.filter(pl.col("resolution_method") == DET)
+    vlm, m3_ms = latency_samples(a, learn, xfer)
+    det_ms = _values(det, "resolve_ms")
+    where = xfer.platform or "all"
+    rows: list[TestRow] = []
+
+    def attempt(fn: Callable[[], T]) -> T | None:
+        try:
+            return fn()
+        except InsufficientData as exc:
+            failures.append(str(exc))
+            return None
+
+    failures: list[str] = []
+    cp = attempt(lambda: clopper_pearson(_correct(m3), m3.height))
+    rows.append(
+        TestRow(
+            "Exact binomial (Clopper–Pearson)",
+            f"M3 transfer accuracy on {where}: {_correct(m3)}/{m3.height}",
+            "k/n" if cp else None,
+            cp.proportion if cp else None,
+            None,
+            m3.height,
+            "exact beta interval (statsmodels proportion_confint, method='beta'), 95%",
+            f"{cp.proportion:.0%}, 95% CI [{cp.low:.3f}, {cp.high:.3f}]" if cp else failures[-1],
+        )
+    )
+    mwu = attempt(lambda: mann_whitney(vlm, m3_ms, "greater", "asymptotic", True))
+    lv = f"L3b time ({learn.platform or 'all'}, n={len(vlm)}) vs L3a time ({where}, n={len(m3_ms)})"
+    rows.append(
+        TestRow(
+            "Mann–Whitney U",
+            lv,
+            "U" if mwu else None,
+            mwu.u if mwu else None,
+            mwu.p if mwu else None,
+            len(vlm) + len(m3_ms),
+            _mwu_method(mwu) if mwu else "",
+            _mwu_text(mwu, "L3b time") if mwu else failures[-1],
+        )
+    )
+    d = attempt(lambda: cohen_d(vlm, m3_ms, "pooled_sample"))
+    rows.append(
+        TestRow(
+            "Cohen's d",
+            "L3b vs L3a timing",
+            "d" if d else None,
+            d.d if d else None,
+            None,
+            len(vlm) + len(m3_ms),
+            "pooled SD with n−1 weights: sqrt(((n1−1)s1² + (n2−1)s2²)/(n1+n2−2))",
+            f"{_effect(d.d)} effect size" if d else failures[-1],
+        )
+    )
+    sws = []
+    for label, values in (
+        (f"M3 resolve times ({where}, n={len(m3_ms)})", m3_ms),
+        (f"Deterministic resolve ({where}, n={len(det_ms)})", det_ms),
+        (f"{learn.scenario or 'L3b'} VLM times ({learn.platform or 'all'}, n={len(vlm)})", vlm),
+    ):
+        sw = attempt(lambda v=values: shapiro_wilk(v))  # type: ignore[misc]
+        sws.append(sw)
+        rows.append(
+            TestRow(
+                "Shapiro–Wilk",
+                label,
+                "W" if sw else None,
+                sw.w if sw else None,
+                sw.p if sw else None,
+                len(values),
+                "scipy.stats.shapiro",
+                _normality(sw) if sw else failures[-1],
+            )
+        )
+    table = ((_complete(m3), m3.height - _complete(m3)), (_complete(det), det.height - _complete(det)))
+    fisher = attempt(lambda: fisher_exact(table))
+    rows.append(
+        TestRow(
+            "Fisher's exact",
+            f"M3 vs Det navigation success on {where}: "
+            f"{table[0][0]}/{m3.height} vs {table[1][0]}/{det.height}",
+            None,
+            None,
+            fisher.p if fisher else None,
+            m3.height + det.height,
+            "two-sided, 2×2 (method × complete/missed)",
+            (
+                "no significant association"
+                if fisher and fisher.p >= ALPHA
+                else "significant association"
+                if fisher
+                else failures[-1]
+            ),
+        )
+    )
+    mwu_det = attempt(lambda: mann_whitney(det_ms, m3_ms, "greater", "asymptotic", True))
+    rows.append(
+        TestRow(
+            "Mann–Whitney U",
+            f"Deterministic vs M3 resolve time on {where}",
+            "U" if mwu_det else None,
+            mwu_det.u if mwu_det else None,
+            mwu_det.p if mwu_det else None,
+            len(det_ms) + len(m3_ms),
+            _mwu_method(mwu_det) if mwu_det else "",
+            _mwu_text(mwu_det, "deterministic resolve time") if mwu_det else failures[-1],
+        )
+    )
+    return PaperTests(cp, mwu, d, sws[0], sws[1], sws[2], fisher, mwu_det, tuple(rows))

@@ -1,0 +1,186 @@
+"""The statistics of §6.6, each returning a named result (after scipy.stats' result objects).
+
+scipy and statsmodels do the arithmetic; these wrappers fix the conventions the paper leaves
+implicit and record them in the result, so a table can say which one produced a number.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+from scipy import stats as st
+from statsmodels.stats.proportion import proportion_confint
+
+Alternative = Literal["greater", "less", "two-sided"]
+MwuMethod = Literal["asymptotic", "exact"]
+SdConvention = Literal["pooled_sample", "pooled_population", "average_variance"]
+
+
+class InsufficientData(ValueError):
+    """A test cannot be computed on this many observations."""
+
+
+def _array(values: Sequence[float], name: str, minimum: int) -> np.ndarray:
+    arr = np.asarray([v for v in values if not math.isnan(v)], dtype=float)
+    if arr.size < minimum:
+        raise InsufficientData(f"{name}: needs at least {minimum} values, got {arr.size}")
+    return arr
+
+
+@dataclass(frozen=True, slots=True)
+class Describe:
+    """n, mean, both standard deviations (sample ddof=1, population ddof=0), min, median, max."""
+
+    n: int
+    mean: float
+    sd: float
+    sd_population: float
+    min: float
+    median: float
+    max: float
+
+
+def describe(values: Sequence[float]) -> Describe:
+    """Descriptive statistics; `sd` is the sample SD (n-1), `sd_population` divides by n."""
+    a = _array(values, "describe", 1)
+    sd = float(a.std(ddof=1)) if a.size > 1 else math.nan
+    return Describe(
+        int(a.size),
+        float(a.mean()),
+        sd,
+        float(a.std(ddof=0)),
+        float(a.min()),
+        float(np.median(a)),
+        float(a.max()),
+    )
+
+
+@dataclass(frozen=True, slots=True)
+class ClopperPearson:
+    """Exact binomial (Clopper–Pearson) interval for k successes in n trials."""
+
+    k: int
+    n: int
+    proportion: float
+    low: float
+    high: float
+    confidence: float = 0.95
+
+
+def clopper_pearson(k: int, n: int, confidence: float = 0.95) -> ClopperPearson:
+    """Clopper–Pearson exact interval (statsmodels `proportion_confint(method="beta")`)."""
+    if n <= 0 or not 0 <= k <= n:
+        raise InsufficientData(f"Clopper–Pearson: need 0 <= k <= n and n > 0, got {k}/{n}")
+    low, high = proportion_confint(k, n, alpha=1 - confidence, method="beta")
+    # statsmodels returns nan at the boundaries k=0 (low) and k=n (high); the exact bound is 0/1.
+    low = 0.0 if k == 0 else float(low)
+    high = 1.0 if k == n else float(high)
+    return ClopperPearson(k, n, k / n, low, high, confidence)
+
+
+@dataclass(frozen=True, slots=True)
+class MannWhitney:
+    """Mann–Whitney U of x against y; `u` is U of x (scipy's convention)."""
+
+    u: float
+    p: float
+    alternative: str
+    method: str
+    continuity: bool
+    n_x: int
+    n_y: int
+
+    @property
+    def u_max(self) -> int:
+        """n_x·n_y: U equals this when every x exceeds every y (complete separation)."""
+        return self.n_x * self.n_y
+
+
+def mann_whitney(
+    x: Sequence[float],
+    y: Sequence[float],
+    alternative: Alternative = "greater",
+    method: MwuMethod = "asymptotic",
+    continuity: bool = True,
+) -> MannWhitney:
+    """Mann–Whitney U; asymptotic uses the normal approximation with tie correction."""
+    a = _array(x, "Mann–Whitney x", 1)
+    b = _array(y, "Mann–Whitney y", 1)
+    r = st.mannwhitneyu(a, b, alternative=alternative, method=method, use_continuity=continuity)
+    return MannWhitney(
+        float(r.statistic),
+        float(r.pvalue),
+        alternative,
+        method,
+        continuity if method == "asymptotic" else False,
+        int(a.size),
+        int(b.size),
+    )
+
+
+@dataclass(frozen=True, slots=True)
+class CohenD:
+    """Cohen's d of x minus y over a standard deviation chosen by `convention`."""
+
+    d: float
+    mean_x: float
+    mean_y: float
+    sd: float
+    convention: str
+
+
+def cohen_d(
+    x: Sequence[float], y: Sequence[float], convention: SdConvention = "pooled_sample"
+) -> CohenD:
+    """Cohen's d; `pooled_sample` is sqrt(((nx-1)sx² + (ny-1)sy²) / (nx+ny-2))."""
+    a = _array(x, "Cohen's d x", 2)
+    b = _array(y, "Cohen's d y", 2)
+    nx, ny = a.size, b.size
+    if convention == "pooled_sample":
+        sd = math.sqrt(((nx - 1) * a.var(ddof=1) + (ny - 1) * b.var(ddof=1)) / (nx + ny - 2))
+    elif convention == "pooled_population":
+        sd = math.sqrt((nx * a.var(ddof=0) + ny * b.var(ddof=0)) / (nx + ny))
+    else:
+        sd = math.sqrt((a.var(ddof=1) + b.var(ddof=1)) / 2)
+    mx, my = float(a.mean()), float(b.mean())
+    return CohenD((mx - my) / sd if sd > 0 else math.inf, mx, my, sd, convention)
+
+
+@dataclass(frozen=True, slots=True)
+class ShapiroWilk:
+    """Shapiro–Wilk normality test."""
+
+    w: float
+    p: float
+    n: int
+
+
+def shapiro_wilk(values: Sequence[float]) -> ShapiroWilk:
+    """Shapiro–Wilk W and p (scipy); needs at least 3 values."""
+    a = _array(values, "Shapiro–Wilk", 3)
+    r = st.shapiro(a)
+    return ShapiroWilk(float(r.statistic), float(r.pvalue), int(a.size))
+
+
+@dataclass(frozen=True, slots=True)
+class FisherExact:
+    """Fisher's exact test on a 2×2 table ((a, b), (c, d)): rows are groups, columns yes/no."""
+
+    table: tuple[tuple[int, int], tuple[int, int]]
+    odds_ratio: float
+    p: float
+    alternative: str = "two-sided"
+
+
+def fisher_exact(
+    table: tuple[tuple[int, int], tuple[int, int]], alternative: Alternative = "two-sided"
+) -> FisherExact:
+    """Fisher's exact test (scipy), two-sided by default."""
+    if sum(sum(r) for r in table) == 0:
+        raise InsufficientData("Fisher's exact: the 2x2 table is empty")
+    r = st.fisher_exact([list(table[0]), list(table[1])], alternative=alternative)
+    return FisherExact(table, float(r.statistic), float(r.pvalue), alternative)
