@@ -72,7 +72,7 @@ class ScenarioSet:
 
 def _need(source: str, obj: dict[str, Any], key: str, kind: type, where: str) -> Any:
     value = obj.get(key)
-    if not isinstance(value, kind) or isinstance(value, bool) and kind is not bool:
+    if not isinstance(value, kind) or (isinstance(value, bool) and kind is not bool):
         raise UsageError(located(source, f"expected {kind.__name__}, got {value!r}", field=where))
     return value
 
@@ -105,7 +105,9 @@ def _scenario(source: str, i: int, raw: Any) -> Scenario:
         )
     if nearest is not None and not isinstance(nearest, str):
         raise UsageError(
-            located(source, f"expected str, got {nearest!r}", field=f"{where}.expected_nearest_class")
+            located(
+                source, f"expected str, got {nearest!r}", field=f"{where}.expected_nearest_class"
+            )
         )
     return Scenario(
         id=sid,
@@ -158,7 +160,9 @@ def load_scenarios(path: Path | None = None) -> ScenarioSet:
     return parse_scenarios(str(path), blob)
 
 
-def _nearest_node(env: Environment, class_name: str, x: float | None, y: float | None) -> int | None:
+def _nearest_node(
+    env: Environment, class_name: str, x: float | None, y: float | None
+) -> int | None:
     if x is None or y is None:
         return None
     pois = [p for p in env.pois if p.class_name == class_name]
@@ -169,8 +173,10 @@ def _nearest_node(env: Environment, class_name: str, x: float | None, y: float |
     return best.nearest_node_id
 
 
-def classify_frame(decisions: pl.DataFrame, scenarios: ScenarioSet, env: Environment) -> pl.DataFrame:
-    """Add `scenario`, `category`, `expected_node`, `correct` and `fast_path` to a decision frame."""
+def classify_frame(
+    decisions: pl.DataFrame, scenarios: ScenarioSet, env: Environment
+) -> pl.DataFrame:
+    """Add `scenario`, `category`, `expected_node`, `correct` and `fast_path` columns."""
     by_id = {s.id: s for s in scenarios.scenarios}
     ids: list[str | None] = []
     categories: list[str | None] = []

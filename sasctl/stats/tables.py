@@ -407,10 +407,14 @@ class Latency:
         return self.l3b.stats.mean / self.l3a.stats.mean
 
 
-def latency_samples(a: Analysis, learn: Selection, xfer: Selection) -> tuple[list[float], list[float]]:
+def latency_samples(
+    a: Analysis, learn: Selection, xfer: Selection
+) -> tuple[list[float], list[float]]:
     """The L3b VLM times (learning selection) and the L3a M3 resolve times (transfer robot)."""
     vlm = _values(pick(a, learn, "latency (L3b)"), "vlm_ms")
-    m3 = _values(pick(a, replace_subset(xfer).override(method=M3), "latency (L3a M3)"), "resolve_ms")
+    m3 = _values(
+        pick(a, replace_subset(xfer).override(method=M3), "latency (L3a M3)"), "resolve_ms"
+    )
     return vlm, m3
 
 
@@ -628,7 +632,10 @@ def paper_tests(a: Analysis, learn: Selection, xfer: Selection) -> PaperTests:
                 _normality(sw) if sw else failures[-1],
             )
         )
-    table = ((_complete(m3), m3.height - _complete(m3)), (_complete(det), det.height - _complete(det)))
+    table = (
+        (_complete(m3), m3.height - _complete(m3)),
+        (_complete(det), det.height - _complete(det)),
+    )
     fisher = attempt(lambda: fisher_exact(table))
     rows.append(
         TestRow(
