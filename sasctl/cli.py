@@ -72,6 +72,120 @@ def env_check(
     )
 
 
+# ---------------------------------------------------------------- sasctl stats (issue 5)
+stats_app = typer.Typer(
+    help="The paper's tables, statistical tests, figures and report, from the audit logs.",
+    no_args_is_help=True,
+)
+app.add_typer(stats_app, name="stats")
+LogsArg = Annotated[list[str], typer.Argument(help="Audit logs: files, directories, globs.")]
+ScenariosOpt = Annotated[
+    Path | None,
+    typer.Option("--scenarios", help="Scenario pattern file (default: the shipped one)."),
+]
+SessionOpt = Annotated[
+    str | None,
+    typer.Option("--session", help="Session group (e.g. session_b); `all` for every session."),
+]
+PlatformOpt = Annotated[
+    str | None, typer.Option("--platform", help="platform_id (e.g. xplorer-b); `all` for any.")
+]
+OutOpt = Annotated[Path, typer.Option("--out", help="Output directory.")]
+
+
+@stats_app.command("funnel")
+def stats_funnel(
+    logs: LogsArg, scenarios: ScenariosOpt = None, env: EnvOpt = None, fmt: FormatOpt = Format.table
+) -> None:
+    """Inclusion funnel: logged decisions, per-scenario and outside counts per session."""
+    from sasctl.stats import api
+    from sasctl.views.stats import emit, funnel_view
+
+    emit(funnel_view(api.funnel(api.Inputs(logs, scenarios, env))), fmt)
+
+
+@stats_app.command("learning")
+def stats_learning(
+    logs: LogsArg,
+    session: SessionOpt = None,
+    platform: PlatformOpt = None,
+    scenario: Annotated[str | None, typer.Option("--scenario", help="Scenario id.")] = None,
+    scenarios: ScenariosOpt = None,
+    env: EnvOpt = None,
+    fmt: FormatOpt = Format.table,
+) -> None:
+    """Table 10: each decision of one instruction on one platform; mean ± SD, consistency."""
+    from sasctl.stats import api
+    from sasctl.views.stats import emit, learning_view
+
+    result = api.learning(api.Inputs(logs, scenarios, env), session, platform, scenario)
+    emit(learning_view(result), fmt)
+
+
+@stats_app.command("transfer")
+def stats_transfer(
+    logs: LogsArg,
+    session: SessionOpt = None,
+    platform: PlatformOpt = None,
+    scenarios: ScenariosOpt = None,
+    env: EnvOpt = None,
+    fmt: FormatOpt = Format.table,
+) -> None:
+    """Table 11: per scenario N, method, target, accuracy, resolve ms, navigation success."""
+    from sasctl.stats import api
+    from sasctl.views.stats import emit, transfer_view
+
+    emit(transfer_view(api.transfer(api.Inputs(logs, scenarios, env), session, platform)), fmt)
+
+
+@stats_app.command("concurrent")
+def stats_concurrent(
+    logs: LogsArg,
+    session: SessionOpt = None,
+    scenarios: ScenariosOpt = None,
+    env: EnvOpt = None,
+    fmt: FormatOpt = Format.table,
+) -> None:
+    """Table 12: concurrent pairs, one decision per robot, and the shared-digest check."""
+    from sasctl.stats import api
+    from sasctl.views.stats import concurrent_view, emit
+
+    emit(concurrent_view(api.concurrent(api.Inputs(logs, scenarios, env), session)), fmt)
+
+
+@stats_app.command("latency")
+def stats_latency(
+    logs: LogsArg, scenarios: ScenariosOpt = None, env: EnvOpt = None, fmt: FormatOpt = Format.table
+) -> None:
+    """Fig. 10 table: L3b VLM time against L3a M3 resolve time, and the speedup."""
+    from sasctl.stats import api
+    from sasctl.views.stats import emit, latency_view
+
+    emit(latency_view(api.latency(api.Inputs(logs, scenarios, env))), fmt)
+
+
+@stats_app.command("fastpath")
+def stats_fastpath(
+    logs: LogsArg, scenarios: ScenariosOpt = None, env: EnvOpt = None, fmt: FormatOpt = Format.table
+) -> None:
+    """Fast-path (L3a) rate per session, over all records and over the scenario subset."""
+    from sasctl.stats import api
+    from sasctl.views.stats import emit, fastpath_view
+
+    emit(fastpath_view(api.fastpath(api.Inputs(logs, scenarios, env))), fmt)
+
+
+@stats_app.command("tests")
+def stats_tests(
+    logs: LogsArg, scenarios: ScenariosOpt = None, env: EnvOpt = None, fmt: FormatOpt = Format.table
+) -> None:
+    """Table 13: Clopper–Pearson, Mann–Whitney, Cohen's d, Shapiro–Wilk, Fisher."""
+    from sasctl.stats import api
+    from sasctl.views.stats import emit, tests_view
+
+    emit(tests_view(api.paper_tests(api.Inputs(logs, scenarios, env))), fmt)
+
+
 def main() -> None:
     """Console-script entry point: a SasctlError becomes one line on stderr and an exit code."""
     try:

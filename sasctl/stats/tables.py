@@ -577,7 +577,7 @@ def paper_tests(a: Analysis, learn: Selection, xfer: Selection) -> PaperTests:
         TestRow(
             "Exact binomial (Clopper–Pearson)",
             f"M3 transfer accuracy on {where}: {_correct(m3)}/{m3.height}",
-            "k/n" if cp else None,
+            "proportion" if cp else None,
             cp.proportion if cp else None,
             None,
             m3.height,

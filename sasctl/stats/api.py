@@ -1,0 +1,79 @@
+"""One call per `sasctl stats` command: read the logs, pick the paper's selection, build the table.
+
+The command line passes its options straight through; `None` keeps the protocol selection of
+the scenario file and `all` drops that filter.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+from sasctl.stats import tables
+from sasctl.stats.data import Analysis, Selection, analyse
+
+
+@dataclass(frozen=True, slots=True)
+class Inputs:
+    """What every stats command reads: logs, the scenario file, the environment."""
+
+    logs: Sequence[str]
+    scenarios: Path | None = None
+    env: Path | None = None
+
+    def analysis(self) -> Analysis:
+        """Read and classify the logs."""
+        return analyse(self.logs, self.scenarios, self.env)
+
+
+def selection(a: Analysis, table: str, **overrides: str | None) -> Selection:
+    """The protocol selection of `table`, with command-line overrides applied."""
+    return Selection.of(a.scenarios.selection(table)).override(**overrides)
+
+
+def funnel(i: Inputs) -> tables.Funnel:
+    """`sasctl stats funnel`."""
+    return tables.funnel(i.analysis())
+
+
+def learning(
+    i: Inputs, session: str | None, platform: str | None, scenario: str | None
+) -> tables.Learning:
+    """`sasctl stats learning`."""
+    a = i.analysis()
+    return tables.learning(
+        a, selection(a, "learning", session=session, platform=platform, scenario=scenario)
+    )
+
+
+def transfer(i: Inputs, session: str | None, platform: str | None) -> tables.Transfer:
+    """`sasctl stats transfer`."""
+    a = i.analysis()
+    return tables.transfer(a, selection(a, "transfer", session=session, platform=platform))
+
+
+def concurrent(i: Inputs, session: str | None) -> tables.Concurrent:
+    """`sasctl stats concurrent`."""
+    a = i.analysis()
+    spec = a.scenarios.selection("concurrent")
+    return tables.concurrent(
+        a, selection(a, "concurrent", session=session), spec.get("pair_label_pattern")
+    )
+
+
+def latency(i: Inputs) -> tables.Latency:
+    """`sasctl stats latency`."""
+    a = i.analysis()
+    return tables.latency(a, selection(a, "learning"), selection(a, "transfer"))
+
+
+def fastpath(i: Inputs) -> tables.FastPath:
+    """`sasctl stats fastpath`."""
+    return tables.fastpath(i.analysis())
+
+
+def paper_tests(i: Inputs) -> tables.PaperTests:
+    """`sasctl stats tests`."""
+    a = i.analysis()
+    return tables.paper_tests(a, selection(a, "learning"), selection(a, "transfer"))

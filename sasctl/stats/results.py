@@ -1,0 +1,62 @@
+"""Every table of the paper computed once on one Analysis (what the report and the checks use)."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import TypeVar
+
+from sasctl.errors import UsageError
+from sasctl.stats import tables
+from sasctl.stats.data import Analysis, Selection
+
+T = TypeVar("T")
+
+
+@dataclass(frozen=True)
+class Results:
+    """The tables; a table whose selection is empty in these logs is None, with the reason."""
+
+    analysis: Analysis
+    learn: Selection
+    xfer: Selection
+    funnel: tables.Funnel
+    fastpath: tables.FastPath
+    learning: tables.Learning | None
+    transfer: tables.Transfer | None
+    concurrent: tables.Concurrent | None
+    latency: tables.Latency | None
+    tests: tables.PaperTests | None
+    missing: dict[str, str] = field(default_factory=dict)
+
+
+def compute(a: Analysis) -> Results:
+    """Compute every table on the scenario file's protocol selections."""
+    learn = Selection.of(a.scenarios.selection("learning"))
+    xfer = Selection.of(a.scenarios.selection("transfer"))
+    conc = a.scenarios.selection("concurrent")
+    missing: dict[str, str] = {}
+
+    def attempt(name: str, fn: Callable[[], T]) -> T | None:
+        try:
+            return fn()
+        except UsageError as exc:
+            missing[name] = str(exc)
+            return None
+
+    return Results(
+        a,
+        learn,
+        xfer,
+        tables.funnel(a),
+        tables.fastpath(a),
+        attempt("learning", lambda: tables.learning(a, learn)),
+        attempt("transfer", lambda: tables.transfer(a, xfer)),
+        attempt(
+            "concurrent",
+            lambda: tables.concurrent(a, Selection.of(conc), conc.get("pair_label_pattern")),
+        ),
+        attempt("latency", lambda: tables.latency(a, learn, xfer)),
+        attempt("tests", lambda: tables.paper_tests(a, learn, xfer)),
+        missing,
+    )

@@ -1,0 +1,401 @@
+"""Render the stats results: rich tables on a terminal, JSON, CSV and Markdown.
+
+Each result becomes a View: raw rows (JSON, CSV), display rows (table, Markdown) and the notes
+that name the denominator and the conventions. The report reuses `markdown(view)`.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+from sasctl.render import Format, json_text, out, print_rows, table_text
+from sasctl.stats.tables import (
+    Concurrent,
+    FastPath,
+    Funnel,
+    Latency,
+    Learning,
+    PaperTests,
+    Transfer,
+)
+from sasctl.stats.tests import Describe
+
+
+@dataclass(frozen=True)
+class View:
+    """A table ready for any output format."""
+
+    title: str
+    columns: list[str]
+    raw: list[dict[str, Any]]
+    display: list[dict[str, Any]]
+    notes: list[str] = field(default_factory=list)
+    json: Any = None  # JSON document when it is not simply `raw`
+    csv_text: str | None = None  # exact CSV bytes when a published file fixes them
+    csv_columns: list[str] | None = None  # CSV/JSON-only columns (e.g. the test method)
+
+
+def num(v: float | None, digits: int = 3) -> str:
+    """Fixed decimals with thousands separators; empty for a missing value."""
+    if v is None or (isinstance(v, float) and math.isnan(v)):
+        return ""
+    return f"{v:,.{digits}f}"
+
+
+def pval(p: float | None) -> str:
+    """p-values: three significant digits, scientific below 0.001."""
+    if p is None:
+        return ""
+    return f"{p:.3g}" if p >= 1e-3 else f"{p:.3e}"
+
+
+def frac(k: int, n: int) -> str:
+    """`28/33 (85%)`."""
+    return f"{k}/{n} ({k / n:.0%})" if n else f"{k}/{n}"
+
+
+def mean_sd(s: Describe, digits: int = 3) -> str:
+    """`0.063 ± 0.008` (sample SD)."""
+    return f"{num(s.mean, digits)} ± {num(s.sd, digits)}"
+
+
+def describe_json(s: Describe | None) -> dict[str, Any] | None:
+    """A Describe as plain data."""
+    if s is None:
+        return None
+    return {
+        "n": s.n,
+        "mean": s.mean,
+        "sd": _finite(s.sd),
+        "sd_population": s.sd_population,
+        "min": s.min,
+        "median": s.median,
+        "max": s.max,
+    }
+
+
+def _finite(v: float | None) -> float | None:
+    return None if v is None or math.isnan(v) or math.isinf(v) else v
+
+
+# ---------------------------------------------------------------- builders
+
+
+def funnel_view(f: Funnel) -> View:
+    """The inclusion funnel; CSV is byte-identical to docs/ac_inclusion_funnel.csv (CRLF)."""
+    cols = ["row_type", "label", *f.sessions, "total"]
+    raw: list[dict[str, Any]] = [
+        {"row_type": r.row_type, "label": r.label, **dict(zip(f.sessions, r.counts, strict=True)),
+         "total": r.total}
+        for r in f.rows
+    ]  # fmt: skip
+    buf = io.StringIO()
+    w = csv.writer(buf)  # the csv module's default line ending is CRLF, as in the published file
+    w.writerow(cols)
+    for r in raw:
+        w.writerow([r[c] for c in cols])
+    return View("Inclusion funnel", cols, raw, raw, csv_text=buf.getvalue())
+
+
+def learning_view(le: Learning) -> View:
+    """Table 10 with its summary line and promotion verdict."""
+    cols = ["decision", "target", "correct", "vlm_ms", "nav_outcome", "navigator_version", "source"]
+    raw: list[dict[str, Any]] = [
+        {
+            "decision": r.decision,
+            "node_id": r.node_id,
+            "target": r.target,
+            "correct": r.correct,
+            "vlm_ms": r.vlm_ms,
+            "nav_outcome": r.nav_outcome,
+            "navigator_version": r.navigator_version,
+            "source": f"{r.file}:{r.line}",
+        }
+        for r in le.rows
+    ]
+    display = [
+        {**r, "correct": "✓" if r["correct"] else "✗", "vlm_ms": num(r["vlm_ms"], 0)} for r in raw
+    ]
+    s, p = le.vlm_ms, le.promotion
+    n = len(le.rows)
+    display.append(
+        {
+            "decision": "Summary",
+            "correct": frac(le.correct, n),
+            "vlm_ms": f"{num(s.mean, 0)} ± {num(s.sd_population, 0)} (pop.) / ± {num(s.sd, 0)}",
+        }
+    )
+    verdict = "promoted" if p.promoted else "NOT promoted"
+    notes = [
+        f"denominator: {le.selection.describe()} ({n} decisions); instruction: {le.instruction!r}",
+        f"VLM ms: mean {num(s.mean, 1)}, SD {num(s.sd_population, 1)} population (÷n, Table 10) "
+        f"or {num(s.sd, 1)} sample (÷n−1, Fig. 10); min {num(s.min, 1)}, max {num(s.max, 1)}",
+        f"consistency {le.consistency:.2f} to node {le.dominant_node}; navigator versions at "
+        f"startup: {', '.join(le.versions) or 'unknown'}",
+        f"§5.2 criteria on these decisions alone: frequency {p.frequency} ≥ {p.min_frequency}, "
+        f"consistency {p.consistency:.2f} ≥ {p.min_consistency:.2f}, L3b {p.l3b} ≥ {p.min_l3b}: "
+        f"{verdict}",
+    ]
+    doc = {
+        "selection": le.selection.describe(),
+        "instruction": le.instruction,
+        "decisions": raw,
+        "summary": {
+            "n": n,
+            "correct": le.correct,
+            "consistency": le.consistency,
+            "dominant_node": le.dominant_node,
+            "vlm_ms": describe_json(s),
+            "navigator_versions": list(le.versions),
+            "promotion": {
+                "frequency": p.frequency,
+                "consistency": p.consistency,
+                "l3b": p.l3b,
+                "promoted": p.promoted,
+            },
+        },
+    }
+    return View("Table 10 — learning cycle", cols, raw, display, notes, doc)
+
+
+TRANSFER_COLS = [
+    "category",
+    "instruction",
+    "n",
+    "method",
+    "node_id",
+    "correct",
+    "resolve_ms_mean",
+    "resolve_ms_sd",
+    "nav_success",
+]
+
+
+def transfer_view(t: Transfer) -> View:
+    """Table 11 plus the XY-error split of Fig. 11."""
+    raw: list[dict[str, Any]] = [
+        {
+            "category": r.category,
+            "scenario": r.scenario,
+            "instruction": r.instruction,
+            "n": r.n,
+            "method": r.method,
+            "node_id": r.node_id,
+            "target": r.target,
+            "correct": r.correct,
+            "resolve_ms_mean": r.resolve_ms.mean,
+            "resolve_ms_sd": _finite(r.resolve_ms.sd),
+            "resolve_ms_sd_population": r.resolve_ms.sd_population,
+            "nav_success": r.nav_success,
+        }
+        for r in t.rows
+    ]
+    display = [
+        {
+            "category": r.category,
+            "instruction": (f"{r.scenario}: {r.instruction}" if r.scenario else ""),
+            "n": r.n,
+            "method": r.method,
+            "node_id": r.target,
+            "correct": f"{r.correct}/{r.n}",
+            "resolve_ms_mean": num(r.resolve_ms.mean),
+            "resolve_ms_sd": f"{num(r.resolve_ms.sd)} ({num(r.resolve_ms.sd_population)})",
+            "nav_success": frac(r.nav_success, r.n),
+        }
+        for r in t.rows
+    ]
+    notes = [
+        f"denominator: {t.selection.describe()}",
+        "resolve_ms_sd: sample SD (÷n−1), in brackets the population SD (÷n); "
+        "the paper's Table 11 mixes the two (see the discrepancy list)",
+    ]
+    if t.xy_missed and t.xy_complete:
+        notes.append(
+            f"XY error: missed runs mean {num(t.xy_missed.mean, 2)} m (median "
+            f"{num(t.xy_missed.median, 2)} m, n={t.xy_missed.n}); completed runs mean "
+            f"{num(t.xy_complete.mean, 2)} m (median {num(t.xy_complete.median, 2)} m, "
+            f"n={t.xy_complete.n})"
+        )
+    return View("Table 11 — cross-robot transfer", TRANSFER_COLS, raw, display, notes, raw)
+
+
+def concurrent_view(c: Concurrent) -> View:
+    """Table 12: one row per pair, one column group per platform."""
+    cols = ["pair"]
+    for p in c.platforms:
+        cols += [f"{p} instruction", f"{p} node", f"{p} outcome"]
+    raw: list[dict[str, Any]] = []
+    display: list[dict[str, Any]] = []
+    for pair in c.pairs:
+        r: dict[str, Any] = {"pair": pair.label, "decisions": []}
+        disp: dict[str, Any] = {"pair": pair.label}
+        for h in pair.decisions:
+            r["decisions"].append(
+                {
+                    "platform_id": h.platform,
+                    "scenario": h.scenario,
+                    "instruction": h.instruction,
+                    "method": h.method,
+                    "node_id": h.node_id,
+                    "correct": h.correct,
+                    "nav_outcome": h.nav_outcome,
+                    "file": h.file,
+                    "memory_digest_hash": h.digest,
+                }
+            )
+            disp[f"{h.platform} instruction"] = f"{h.scenario or '-'}: {h.instruction}"
+            disp[f"{h.platform} node"] = f"{h.node_id} {'✓' if h.correct else '✗'}"
+            disp[f"{h.platform} outcome"] = h.nav_outcome
+        raw.append(r)
+        display.append(disp)
+    notes = [
+        f"denominator: {c.selection.describe()}; "
+        "pairs formed in time order, one decision per robot",
+        f"digests loaded: {', '.join(d[:8] for d in c.digests) or 'none recorded'} "
+        f"({'one shared digest' if len(c.digests) == 1 else 'NOT one digest'}); "
+        f"every file holds one platform: {'yes' if c.single_platform_files else 'NO'}",
+    ]
+    doc = {
+        "selection": c.selection.describe(),
+        "pairs": raw,
+        "digests": list(c.digests),
+        "single_platform_files": c.single_platform_files,
+    }
+    csv_text = table_text(display, cols, Format.csv)
+    return View("Table 12 — concurrent operation", cols, raw, display, notes, doc, csv_text)
+
+
+def latency_view(lat: Latency) -> View:
+    """The Fig. 10 statistics table: L3b against L3a M3."""
+    cols = ["group", "n", "mean_ms", "sd_ms", "sd_population_ms", "min_ms", "max_ms", "speedup"]
+    raw: list[dict[str, Any]] = []
+    for g, speed in ((lat.l3b, lat.speedup), (lat.l3a, None)):
+        s = g.stats
+        raw.append(
+            {
+                "group": g.label,
+                "selection": g.selection.describe(),
+                "column": g.column,
+                "n": s.n,
+                "mean_ms": s.mean,
+                "sd_ms": _finite(s.sd),
+                "sd_population_ms": s.sd_population,
+                "median_ms": s.median,
+                "min_ms": s.min,
+                "max_ms": s.max,
+                "speedup": speed,
+            }
+        )
+    digits = [0, 3]
+    display = [
+        {
+            "group": r["group"],
+            "n": r["n"],
+            **{
+                k: num(r[k], d)
+                for k in ("mean_ms", "sd_ms", "sd_population_ms", "min_ms", "max_ms")
+            },
+            "speedup": f"{num(r['speedup'], 0)}×" if r["speedup"] else "",
+        }
+        for r, d in zip(raw, digits, strict=True)
+    ]
+    notes = [f"{g.label}: {g.selection.describe()}, column {g.column}" for g in (lat.l3b, lat.l3a)]
+    notes.append("speedup = ratio of means; sd_ms is the sample SD (÷n−1)")
+    return View("Latency — L3b VLM versus L3a M3 (Fig. 10)", cols, raw, display, notes, raw)
+
+
+def fastpath_view(fp: FastPath) -> View:
+    """Fast-path rates with the denominator named on every row."""
+    cols = ["population", "session", "fast", "l3b", "escalated", "n", "rate"]
+    raw: list[dict[str, Any]] = [
+        {
+            "population": r.population,
+            "session": r.session,
+            "fast": r.fast,
+            "l3b": r.l3b,
+            "escalated": r.escalated,
+            "n": r.n,
+            "rate": r.rate,
+            "rate_excluding_escalated": r.rate_excluding_escalated,
+        }
+        for r in fp.rows
+    ]
+    display = [{**r, "rate": f"{r['fast']}/{r['n']} = {r['rate']:.1%}"} for r in raw]
+    notes = [
+        "fast path = resolution_method L3a_m3_preference or L3a_deterministic; "
+        "`escalated` = failed L3b calls (schema 2.1 only; schema 2.0 cannot record them)",
+        "scenario subset = decisions matching one of the scenario patterns; "
+        "all records = every decision record",
+    ]
+    return View("Fast-path rate", cols, raw, display, notes, raw)
+
+
+TESTS_COLS = ["test", "variables", "statistic", "pvalue", "n", "interpretation"]
+
+
+def tests_view(pt: PaperTests) -> View:
+    """Table 13 with the method (exact/asymptotic, SD convention) of each test."""
+    raw: list[dict[str, Any]] = [
+        {
+            "test": r.test,
+            "variables": r.variables,
+            "statistic_name": r.statistic_name,
+            "statistic": r.statistic,
+            "pvalue": r.pvalue,
+            "n": r.n,
+            "method": r.method,
+            "interpretation": r.interpretation,
+        }
+        for r in pt.rows
+    ]
+    display = [
+        {
+            **r,
+            "statistic": (
+                f"{r['statistic_name']} = {r['statistic']:.3f}".rstrip("0").rstrip(".")
+                if r["statistic"] is not None and r["statistic_name"]
+                else "–"
+            ),
+            "pvalue": pval(r["pvalue"]) or "–",
+        }
+        for r in raw
+    ]
+    notes = [f"{r.test} ({r.variables}): {r.method}" for r in pt.rows]
+    return View(
+        "Table 13 — statistical tests",
+        TESTS_COLS,
+        raw,
+        display,
+        notes,
+        raw,
+        csv_columns=[*TESTS_COLS, "method"],
+    )
+
+
+# ---------------------------------------------------------------- output
+
+
+def markdown(view: View, heading: str = "###") -> str:
+    """A View as a Markdown section: heading, table, notes as a list."""
+    body = table_text(view.display, view.columns, Format.md)
+    notes = "".join(f"- {n}\n" for n in view.notes)
+    return f"{heading} {view.title}\n\n{body}\n{notes}"
+
+
+def emit(view: View, fmt: Format) -> None:
+    """Print a View in the requested format."""
+    if fmt is Format.json:
+        out(json_text(view.raw if view.json is None else view.json))
+    elif fmt is Format.csv:
+        cols = view.csv_columns or view.columns
+        out(view.csv_text if view.csv_text is not None else table_text(view.raw, cols, fmt))
+    elif fmt is Format.md:
+        out(markdown(view))
+    else:
+        print_rows(view.display, view.columns, fmt, title=view.title)
+        for n in view.notes:
+            out(n)
