@@ -186,6 +186,42 @@ def stats_tests(
     emit(tests_view(api.paper_tests(api.Inputs(logs, scenarios, env))), fmt)
 
 
+@stats_app.command("discrepancies")
+def stats_discrepancies(
+    logs: LogsArg, scenarios: ScenariosOpt = None, env: EnvOpt = None, fmt: FormatOpt = Format.table
+) -> None:
+    """Every number of the paper recomputed from the logs: agrees or differs, and why."""
+    from sasctl.stats import api
+    from sasctl.views.stats import discrepancies_view, emit
+
+    emit(discrepancies_view(api.checks(api.Inputs(logs, scenarios, env))), fmt)
+
+
+@stats_app.command("figures")
+def stats_figures(
+    logs: LogsArg, out: OutOpt, scenarios: ScenariosOpt = None, env: EnvOpt = None
+) -> None:
+    """Figures 8–11 as PNG and SVG in --out."""
+    from sasctl.render import out as say
+    from sasctl.stats import api
+
+    for f in api.figures(api.Inputs(logs, scenarios, env), out):
+        say(f"{', '.join(str(p) for p in f.files)}: {f.caption}")
+
+
+@stats_app.command("report")
+def stats_report(
+    logs: LogsArg, out: OutOpt, scenarios: ScenariosOpt = None, env: EnvOpt = None
+) -> None:
+    """One Markdown report: every table, test, figure and the discrepancy list."""
+    from sasctl.render import out as say
+    from sasctl.stats import api
+
+    r = api.report(api.Inputs(logs, scenarios, env), out)
+    n_diff = sum(1 for c in r.checks if c.status == "differs")
+    say(f"{r.report}: {len(r.figures)} figures, {len(r.checks)} checks, {n_diff} discrepancies")
+
+
 def main() -> None:
     """Console-script entry point: a SasctlError becomes one line on stderr and an exit code."""
     try:

@@ -12,6 +12,10 @@ from pathlib import Path
 
 from sasctl.stats import tables
 from sasctl.stats.data import Analysis, Selection, analyse
+from sasctl.stats.discrepancies import Check, discrepancies
+from sasctl.stats.figures import FigureFile, write_figures
+from sasctl.stats.report import ReportFiles, write_report
+from sasctl.stats.results import compute
 
 
 @dataclass(frozen=True, slots=True)
@@ -77,3 +81,18 @@ def paper_tests(i: Inputs) -> tables.PaperTests:
     """`sasctl stats tests`."""
     a = i.analysis()
     return tables.paper_tests(a, selection(a, "learning"), selection(a, "transfer"))
+
+
+def checks(i: Inputs) -> tuple[Check, ...]:
+    """`sasctl stats discrepancies`."""
+    return discrepancies(compute(i.analysis()))
+
+
+def figures(i: Inputs, out: Path) -> tuple[FigureFile, ...]:
+    """`sasctl stats figures`."""
+    return write_figures(compute(i.analysis()), out)
+
+
+def report(i: Inputs, out: Path) -> ReportFiles:
+    """`sasctl stats report`."""
+    return write_report(compute(i.analysis()), out)

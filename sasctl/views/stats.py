@@ -9,10 +9,12 @@ from __future__ import annotations
 import csv
 import io
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
 from sasctl.render import Format, json_text, out, print_rows, table_text
+from sasctl.stats.discrepancies import DIFFERS, Check
 from sasctl.stats.tables import (
     Concurrent,
     FastPath,
@@ -98,7 +100,12 @@ def funnel_view(f: Funnel) -> View:
     w.writerow(cols)
     for r in raw:
         w.writerow([r[c] for c in cols])
-    return View("Inclusion funnel", cols, raw, raw, csv_text=buf.getvalue())
+    notes = [
+        "scenario rows: decisions whose instruction matches a pattern of the scenario file; "
+        "outside rows: every other instruction, by count; row labels come from the scenario file",
+        "`--format csv` writes CRLF line endings, like the published docs/ac_inclusion_funnel.csv",
+    ]
+    return View("Inclusion funnel", cols, raw, raw, notes, csv_text=buf.getvalue())
 
 
 def learning_view(le: Learning) -> View:
@@ -399,3 +406,28 @@ def emit(view: View, fmt: Format) -> None:
         print_rows(view.display, view.columns, fmt, title=view.title)
         for n in view.notes:
             out(n)
+
+
+DISCREPANCY_COLS = ["id", "where", "quantity", "paper", "logs", "status", "explanation"]
+
+
+def discrepancies_view(checks: Sequence[Check]) -> View:
+    """Paper versus logs: every check, differences first."""
+    raw: list[dict[str, Any]] = [
+        {
+            "id": c.id,
+            "where": c.where,
+            "quantity": c.quantity,
+            "paper": c.paper,
+            "logs": c.logs,
+            "status": c.status,
+            "explanation": c.explanation,
+        }
+        for c in checks
+    ]
+    n_diff = sum(1 for c in checks if c.status == DIFFERS)
+    notes = [
+        f"{len(checks)} checks: {n_diff} differ, {len(checks) - n_diff} agree at the printed "
+        "precision; the logs win — every table above is computed from them"
+    ]
+    return View("Paper versus logs", DISCREPANCY_COLS, raw, raw, notes, raw)

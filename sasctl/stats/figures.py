@@ -1,0 +1,285 @@
+"""Figures 8–11 (and the sensitivity heat map): headless matplotlib, PNG and SVG, byte-stable.
+
+Figures are built with the object API (`matplotlib.figure.Figure`), so no global pyplot state
+and no display are needed; `savefig` renders with Agg. Colours are the Okabe–Ito palette, and
+every colour distinction is doubled by a hatch or a marker so the figures survive greyscale.
+"""
+
+from __future__ import annotations
+
+import io
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import matplotlib as mpl
+import polars as pl
+from matplotlib.figure import Figure
+from matplotlib.patches import Patch
+
+from sasctl.fileio import write_atomic
+from sasctl.stats import tables as t
+from sasctl.stats.data import Analysis
+from sasctl.stats.results import Results
+
+# Okabe & Ito (2008), safe for the common colour-vision deficiencies.
+BLUE = "#0072B2"
+VERMILLION = "#D55E00"
+SKY = "#56B4E9"
+GREEN = "#009E73"
+ORANGE = "#E69F00"
+PURPLE = "#CC79A7"
+GREY = "#999999"
+BLACK = "#000000"
+
+MEDIAN = {"color": BLACK, "linewidth": 1.5}
+STYLE: Any = {  # typed Any: matplotlib types rcParams keys as a Literal union
+    "svg.hashsalt": "sasctl",  # stable element ids: same inputs, byte-identical SVG
+    "svg.fonttype": "path",
+    "font.size": 9,
+    "axes.titlesize": 10,
+    "axes.spines.top": False,
+    "axes.spines.right": False,
+}
+
+
+@dataclass(frozen=True, slots=True)
+class FigureFile:
+    """One written figure: its stem, caption and the files."""
+
+    name: str
+    caption: str
+    files: tuple[Path, ...]
+
+
+def save(fig: Figure, out_dir: Path, name: str, caption: str) -> FigureFile:
+    """Write `name.png` and `name.svg` atomically; no timestamps in either."""
+    paths = []
+    with mpl.rc_context(STYLE):
+        for ext, meta in (("png", {"Software": None}), ("svg", {"Date": None, "Creator": None})):
+            buf = io.BytesIO()
+            fig.savefig(buf, format=ext, dpi=150, metadata=meta, bbox_inches="tight")
+            path = out_dir / f"{name}.{ext}"
+            write_atomic(path, buf.getvalue())
+            paths.append(path)
+    return FigureFile(name, caption, tuple(paths))
+
+
+def _figure(width: float, height: float) -> Figure:
+    with mpl.rc_context(STYLE):
+        return Figure(figsize=(width, height), layout="constrained")
+
+
+def learning_figure(le: t.Learning) -> Figure:
+    """Fig. 8: VLM time per decision (correct/incorrect), running consistency vs threshold."""
+    with mpl.rc_context(STYLE):
+        fig = _figure(6.4, 3.4)
+        ax = fig.add_subplot()
+        xs = [r.decision for r in le.rows]
+        secs = [(r.vlm_ms or 0.0) / 1000 for r in le.rows]
+        colours = [BLUE if r.correct else VERMILLION for r in le.rows]
+        hatches = ["" if r.correct else "//" for r in le.rows]
+        bars = ax.bar(xs, secs, color=colours, edgecolor=BLACK, linewidth=0.6)
+        for bar, h in zip(bars, hatches, strict=True):
+            bar.set_hatch(h)
+        for x, s, r in zip(xs, secs, le.rows, strict=True):
+            ax.annotate(f"n{r.node_id}", (x, s), ha="center", va="bottom", fontsize=8)
+        ax.axhline(le.vlm_ms.mean / 1000, color=GREY, linestyle=":", linewidth=1)
+        ax.set_xticks(xs)
+        ax.set_xlabel("decision (log order)")
+        ax.set_ylabel("L3b VLM inference time (s)")
+        ax.set_ylim(0, max(secs) * 1.25 if secs else 1)
+        ax2 = ax.twinx()
+        ax2.spines["right"].set_visible(True)
+        running = []
+        hits = 0
+        for i, r in enumerate(le.rows):
+            hits += r.node_id == le.dominant_node
+            running.append(hits / (i + 1))
+        ax2.plot(xs, running, color=ORANGE, marker="o", linewidth=1.5)
+        p = le.promotion
+        ax2.axhline(p.min_consistency, color=ORANGE, linestyle="--", linewidth=1)
+        ax2.set_ylim(0, 1.05)
+        ax2.set_ylabel("running consistency (to the dominant node)")
+        if len(xs) >= p.min_frequency:
+            ax.axvline(p.min_frequency + 0.5, color=GREY, linestyle="-.", linewidth=0.8)
+        ax.legend(
+            handles=[
+                Patch(facecolor=BLUE, edgecolor=BLACK, label=f"node {le.dominant_node} (dominant)"),
+                Patch(facecolor=VERMILLION, edgecolor=BLACK, hatch="//", label="other node"),
+                mpl.lines.Line2D([], [], color=GREY, linestyle=":", label="mean VLM time"),
+                mpl.lines.Line2D(
+                    [], [], color=ORANGE, marker="o", label="running consistency (right axis)"
+                ),
+                mpl.lines.Line2D(
+                    [],
+                    [],
+                    color=ORANGE,
+                    linestyle="--",
+                    label=f"promotion threshold {p.min_consistency:.2f}",
+                ),
+                mpl.lines.Line2D(
+                    [], [], color=GREY, linestyle="-.", label=f"frequency ≥ {p.min_frequency}"
+                ),
+            ],
+            loc="lower left",
+            fontsize=7,
+            framealpha=0.9,
+        )
+        ax.set_title(f"Learning cycle: {le.instruction!r} ({le.selection.describe()})")
+        return fig
+
+
+def _per_scenario(
+    a: Analysis, frame: pl.DataFrame, column: str
+) -> tuple[list[str], list[list[float]]]:
+    labels, values = [], []
+    for s in a.scenarios.scenarios:
+        v = frame.filter(pl.col("scenario") == s.id)[column].drop_nulls().to_list()
+        if v:
+            labels.append(f"{s.id}\n{s.label}")
+            values.append([float(x) for x in v])
+    return labels, values
+
+
+def _strip(ax: object, values: Sequence[Sequence[float]], colour: str) -> None:
+    # Deterministic jitter (no RNG): points spread evenly across the box width.
+    for i, vs in enumerate(values, start=1):
+        k = len(vs)
+        xs = [i - 0.15 + 0.3 * j / max(k - 1, 1) for j in range(k)]
+        ax.scatter(xs, vs, s=10, color=colour, edgecolor=BLACK, linewidth=0.3, zorder=3)  # type: ignore[attr-defined]
+
+
+def resolve_figure(a: Analysis, r: t.Transfer) -> Figure:
+    """Fig. 9: L3a resolve-time box plots per scenario on the transfer robot."""
+    frame = r.selection.apply(a.decisions)
+    labels, values = _per_scenario(a, frame, "resolve_ms")
+    with mpl.rc_context(STYLE):
+        fig = _figure(6.4, 3.4)
+        ax = fig.add_subplot()
+        ax.boxplot(values, tick_labels=labels, widths=0.5, showfliers=False, medianprops=MEDIAN)
+        _strip(ax, values, SKY)
+        ax.set_ylabel("L3a resolve time (ms)")
+        ax.set_title(f"Transfer verification: resolve time per scenario ({r.selection.describe()})")
+        return fig
+
+
+def latency_figure(a: Analysis, lat: t.Latency) -> Figure:
+    """Fig. 10: (a) log-scale box plot of L3b VLM vs L3a M3 times, (b) the statistics table."""
+    vlm = lat.l3b.selection.apply(a.decisions)[lat.l3b.column].drop_nulls().to_list()
+    m3 = lat.l3a.selection.apply(a.decisions)[lat.l3a.column].drop_nulls().to_list()
+    with mpl.rc_context(STYLE):
+        fig = _figure(7.2, 3.4)
+        ax, tab = fig.subplots(1, 2, width_ratios=[1.1, 1])
+        ax.boxplot(
+            [vlm, m3],
+            tick_labels=[lat.l3b.label, lat.l3a.label],
+            widths=0.5,
+            showfliers=False,
+            medianprops=MEDIAN,
+        )
+        _strip(ax, [vlm, m3], PURPLE)
+        ax.set_yscale("log")
+        ax.set_ylabel("time per decision (ms, log scale)")
+        ax.set_title("(a) L3b VLM inference vs L3a M3 resolve")
+        b, m = lat.l3b.stats, lat.l3a.stats
+        cells = [
+            ["n", f"{b.n}", f"{m.n}"],
+            ["mean (ms)", f"{b.mean:,.0f}", f"{m.mean:.3f}"],
+            ["SD (ms, n−1)", f"{b.sd:,.0f}", f"{m.sd:.3f}"],
+            ["min (ms)", f"{b.min:,.0f}", f"{m.min:.3f}"],
+            ["max (ms)", f"{b.max:,.0f}", f"{m.max:.3f}"],
+            ["speedup", f"{lat.speedup:,.0f}×", ""],
+        ]
+        tab.axis("off")
+        table = tab.table(
+            cellText=cells,
+            colLabels=["", lat.l3b.label.replace(" (", "\n("), lat.l3a.label.replace(" (", "\n(")],
+            loc="center",
+        )
+        table.auto_set_font_size(False)
+        table.set_fontsize(8)
+        table.scale(1, 1.4)
+        tab.set_title("(b) statistics")
+        return fig
+
+
+def outcome_figure(r: t.Transfer) -> Figure:
+    """Fig. 11: navigation outcome per scenario (completed vs missed), stacked."""
+    rows = [x for x in r.rows if x.scenario]
+    labels = [x.scenario or "" for x in rows]
+    done = [x.nav_success for x in rows]
+    missed = [x.n - x.nav_success for x in rows]
+    total = next((x for x in r.rows if x.category == "Total"), None)
+    with mpl.rc_context(STYLE):
+        fig = _figure(6.4, 3.4)
+        ax = fig.add_subplot()
+        ax.bar(labels, done, color=GREEN, edgecolor=BLACK, linewidth=0.6, label="mission_complete")
+        ax.bar(
+            labels,
+            missed,
+            bottom=done,
+            color=VERMILLION,
+            edgecolor=BLACK,
+            hatch="//",
+            linewidth=0.6,
+            label="missed",
+        )
+        for i, (d, m) in enumerate(zip(done, missed, strict=True)):
+            ax.annotate(f"{d}/{d + m}", (i, d + m), ha="center", va="bottom", fontsize=8)
+        ax.set_ylabel("decisions")
+        ax.set_xlabel("scenario")
+        ax.legend(fontsize=8)
+        title = f"Navigation outcome per scenario ({r.selection.describe()})"
+        if total:
+            title += (
+                f"\nsemantic accuracy {total.correct}/{total.n}, "
+                f"navigation completion {total.nav_success}/{total.n}"
+            )
+        ax.set_title(title)
+        return fig
+
+
+def write_figures(res: Results, out_dir: Path) -> tuple[FigureFile, ...]:
+    """Write Figures 8–11 for whatever tables these logs support."""
+    a = res.analysis
+    done = []
+    if res.learning:
+        done.append(
+            save(
+                learning_figure(res.learning),
+                out_dir,
+                "fig08_learning_cycle",
+                "Fig. 8 — learning cycle: L3b VLM time per decision, running consistency and the "
+                "promotion threshold",
+            )
+        )
+    if res.transfer:
+        done.append(
+            save(
+                resolve_figure(a, res.transfer),
+                out_dir,
+                "fig09_resolve_times",
+                "Fig. 9 — L3a resolve time per scenario on the transfer robot",
+            )
+        )
+    if res.latency:
+        done.append(
+            save(
+                latency_figure(a, res.latency),
+                out_dir,
+                "fig10_latency",
+                "Fig. 10 — L3b VLM versus L3a M3 time (log scale) and statistics",
+            )
+        )
+    if res.transfer:
+        done.append(
+            save(
+                outcome_figure(res.transfer),
+                out_dir,
+                "fig11_navigation_outcomes",
+                "Fig. 11 — navigation outcome per scenario on the transfer robot",
+            )
+        )
+    return tuple(done)
