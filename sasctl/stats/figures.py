@@ -36,7 +36,7 @@ BLACK = "#000000"
 MEDIAN = {"color": BLACK, "linewidth": 1.5}
 STYLE: Any = {  # typed Any: matplotlib types rcParams keys as a Literal union
     "svg.hashsalt": "sasctl",  # stable element ids: same inputs, byte-identical SVG
-    "svg.fonttype": "path",
+    "svg.fonttype": "none",  # keep text as <text>: searchable, smaller, screen-reader friendly
     "font.size": 9,
     "axes.titlesize": 10,
     "axes.spines.top": False,
