@@ -31,6 +31,9 @@ test: lint typecheck pytest
 demo: setup
 	@mkdir -p $(DEMO)
 	$(BIN)/sasctl validate $(DATA)
+	$(BIN)/sasctl stats funnel $(DATA)
+	$(BIN)/sasctl stats report $(DATA) --out $(DEMO)/report
+	@echo "report: $(DEMO)/report/report.md (figures in $(DEMO)/report/figures/)"
 
 bench: setup
 	$(PY) -m bench
