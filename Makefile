@@ -32,7 +32,7 @@ demo: setup
 	@mkdir -p $(DEMO)
 	$(BIN)/sasctl validate $(DATA)
 	$(BIN)/sasctl stats funnel $(DATA)
-	$(BIN)/sasctl stats report $(DATA) --out $(DEMO)/report
+	$(BIN)/sasctl stats report $(DATA) --out $(DEMO)/report --digests $(DATA)/memory
 	@echo "report: $(DEMO)/report/report.md (figures in $(DEMO)/report/figures/)"
 
 bench: setup

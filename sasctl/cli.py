@@ -91,6 +91,10 @@ PlatformOpt = Annotated[
     str | None, typer.Option("--platform", help="platform_id (e.g. xplorer-b); `all` for any.")
 ]
 OutOpt = Annotated[Path, typer.Option("--out", help="Output directory.")]
+DigestsOpt = Annotated[
+    Path | None,
+    typer.Option("--digests", help="Directory of the digests the startups loaded (by MD5)."),
+]
 
 
 @stats_app.command("funnel")
@@ -209,15 +213,37 @@ def stats_figures(
         say(f"{', '.join(str(p) for p in f.files)}: {f.caption}")
 
 
+@stats_app.command("sensitivity")
+def stats_sensitivity(
+    logs: LogsArg,
+    digests: Annotated[
+        Path, typer.Option("--digests", help="Directory of the digests the startups loaded.")
+    ],
+    out: Annotated[Path | None, typer.Option("--out", help="Write the heat map here.")] = None,
+    scenarios: ScenariosOpt = None,
+    env: EnvOpt = None,
+    fmt: FormatOpt = Format.table,
+) -> None:
+    """Sweep the Step-0 threshold and the promotion criteria with the real resolver/extractor."""
+    from sasctl.stats import api
+    from sasctl.views.stats import emit_sensitivity
+
+    emit_sensitivity(api.sweep(api.Inputs(logs, scenarios, env), digests, out), fmt)
+
+
 @stats_app.command("report")
 def stats_report(
-    logs: LogsArg, out: OutOpt, scenarios: ScenariosOpt = None, env: EnvOpt = None
+    logs: LogsArg,
+    out: OutOpt,
+    digests: DigestsOpt = None,
+    scenarios: ScenariosOpt = None,
+    env: EnvOpt = None,
 ) -> None:
     """One Markdown report: every table, test, figure and the discrepancy list."""
     from sasctl.render import out as say
     from sasctl.stats import api
 
-    r = api.report(api.Inputs(logs, scenarios, env), out)
+    r = api.report(api.Inputs(logs, scenarios, env), out, digests)
     n_diff = sum(1 for c in r.checks if c.status == "differs")
     say(f"{r.report}: {len(r.figures)} figures, {len(r.checks)} checks, {n_diff} discrepancies")
 

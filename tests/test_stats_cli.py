@@ -11,7 +11,7 @@ import pytest
 from sasctl.stats.data import Selection, analyse
 from sasctl.stats.report import render_report
 from sasctl.stats.tables import fastpath, funnel, transfer
-from tests.conftest import DATASET, run_cli
+from tests.conftest import DATASET
 from tests.stats_helpers import cli, dataset_results, decision, write_log
 
 
@@ -157,23 +157,24 @@ def _tree_md5(root: Path) -> str:
 def test_report_writes_markdown_and_figures_and_leaves_inputs_alone(tmp_path: Path) -> None:
     before = _tree_md5(DATASET)
     out = tmp_path / "report"
-    p = run_cli("stats", "report", str(DATASET), "--out", str(out))
+    p = cli("stats", "report", str(DATASET), "--out", str(out), "--digests",
+            str(DATASET / "memory"))  # fmt: skip
     assert p.returncode == 0, p.stderr
     assert _tree_md5(DATASET) == before
     text = (out / "report.md").read_text()
     for heading in ("## Inclusion funnel", "## Fast-path rate", "## Table 10", "## Table 11",
                     "## Latency", "## Table 12", "## Table 13", "## Paper versus logs",
-                    "### Discrepancies"):  # fmt: skip
+                    "### Discrepancies", "## Sensitivity (beyond the paper)"):  # fmt: skip
         assert heading in text
     figs = sorted(f.name for f in (out / "figures").iterdir())
     stems = ["fig08_learning_cycle", "fig09_resolve_times", "fig10_latency",
-             "fig11_navigation_outcomes"]  # fmt: skip
+             "fig11_navigation_outcomes", "fig_sensitivity"]  # fmt: skip
     assert figs == sorted(f"{s}.{e}" for s in stems for e in ("png", "svg"))
     for s in stems:
         assert f"(figures/{s}.png)" in text
         assert (out / "figures" / f"{s}.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
         assert b"<svg" in (out / "figures" / f"{s}.svg").read_bytes()[:500]
-    assert "10 discrepancies" in p.stdout
+    assert "5 figures, 36 checks, 10 discrepancies" in p.stdout
     assert not list(out.rglob("*.tmp"))
 
 

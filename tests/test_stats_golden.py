@@ -15,6 +15,7 @@ NAMES = [
     "latency.json",
     "learning.json",
     "report.md",
+    "sensitivity.json",
     "tests.json",
     "transfer.json",
 ]

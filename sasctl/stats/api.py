@@ -13,9 +13,10 @@ from pathlib import Path
 from sasctl.stats import tables
 from sasctl.stats.data import Analysis, Selection, analyse
 from sasctl.stats.discrepancies import Check, discrepancies
-from sasctl.stats.figures import FigureFile, write_figures
+from sasctl.stats.figures import FigureFile, save, sensitivity_figure, write_figures
 from sasctl.stats.report import ReportFiles, write_report
 from sasctl.stats.results import compute
+from sasctl.stats.sensitivity import Sensitivity, sensitivity
 
 
 @dataclass(frozen=True, slots=True)
@@ -93,6 +94,15 @@ def figures(i: Inputs, out: Path) -> tuple[FigureFile, ...]:
     return write_figures(compute(i.analysis()), out)
 
 
-def report(i: Inputs, out: Path) -> ReportFiles:
-    """`sasctl stats report`."""
-    return write_report(compute(i.analysis()), out)
+def sweep(i: Inputs, digests: Path, out: Path | None = None) -> Sensitivity:
+    """`sasctl stats sensitivity`: both sweeps; the heat map goes to `out` when given."""
+    s = sensitivity(i.analysis(), digests)
+    if out is not None:
+        save(sensitivity_figure(s), out, "fig_sensitivity", "Sensitivity sweep")
+    return s
+
+
+def report(i: Inputs, out: Path, digests: Path | None = None) -> ReportFiles:
+    """`sasctl stats report`: with `digests`, the sensitivity sweep is included."""
+    a = i.analysis()
+    return write_report(compute(a), out, sensitivity(a, digests) if digests else None)

@@ -11,17 +11,20 @@ import io
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import matplotlib as mpl
 import polars as pl
 from matplotlib.figure import Figure
-from matplotlib.patches import Patch
+from matplotlib.patches import Patch, Rectangle
 
 from sasctl.fileio import write_atomic
 from sasctl.stats import tables as t
 from sasctl.stats.data import Analysis
 from sasctl.stats.results import Results
+
+if TYPE_CHECKING:  # types only: the sweep (and the resolver it runs) is not needed to draw
+    from sasctl.stats.sensitivity import Sensitivity
 
 # Okabe & Ito (2008), safe for the common colour-vision deficiencies.
 BLUE = "#0072B2"
@@ -241,8 +244,67 @@ def outcome_figure(r: t.Transfer) -> Figure:
         return fig
 
 
-def write_figures(res: Results, out_dir: Path) -> tuple[FigureFile, ...]:
-    """Write Figures 8–11 for whatever tables these logs support."""
+def sensitivity_figure(s: Sensitivity) -> Figure:
+    """Sensitivity: (a) fast path vs Step-0 threshold, (b) heat map over promotion criteria."""
+    with mpl.rc_context(STYLE):
+        fig = _figure(7.6, 3.6)
+        ax, hm = fig.subplots(1, 2, width_ratios=[1, 1.3])
+        ts = [r.threshold for r in s.thresholds]
+        ax.plot(ts, [r.rate for r in s.thresholds], color=BLUE, marker="o", label="all records")
+        ax.plot(
+            ts,
+            [r.subset_rate for r in s.thresholds],
+            color=ORANGE,
+            marker="s",
+            linestyle="--",
+            label="scenario subset",
+        )
+        ax.axvline(s.policy_threshold, color=GREY, linestyle=":", linewidth=1)
+        ax.set_ylim(0, 1.02)
+        ax.set_xlabel("Step-0 Jaccard threshold")
+        ax.set_ylabel("fast-path rate (L3a share)")
+        for r in s.thresholds:
+            if r.different_node:
+                ax.annotate(f"Δ{r.different_node}", (r.threshold, r.rate), fontsize=6,
+                            xytext=(0, 5), textcoords="offset points", ha="center")  # fmt: skip
+        ax.legend(fontsize=7, loc="lower left")
+        ax.set_title("(a) threshold (logged digests)")
+        cell = {
+            (r.min_frequency, r.min_consistency): (r.rate, r.different_node) for r in s.promotion
+        }
+        freqs = sorted({f for f, _ in cell if f is not None})
+        cons = sorted({c for _, c in cell if c is not None})
+        z = [[cell[(f, c)][0] for f in freqs] for c in cons]
+        rates = [x for row in z for x in row]
+        # Scale to the data (at least 10 points wide) so small differences stay visible.
+        lo, hi = min(rates), max(rates)
+        pad = max(0.0, 0.1 - (hi - lo)) / 2
+        lo, hi = max(0.0, lo - pad), min(1.0, hi + pad)
+        im = hm.imshow(z, cmap="cividis", vmin=lo, vmax=hi, aspect="auto", origin="lower")
+        pol = s.policy_promotion
+        if pol.min_frequency in freqs and pol.min_consistency in cons:
+            j, i = freqs.index(pol.min_frequency), cons.index(pol.min_consistency)
+            hm.add_patch(
+                Rectangle((j - 0.5, i - 0.5), 1, 1, fill=False, edgecolor=VERMILLION, linewidth=2)
+            )
+        hm.set_xticks(range(len(freqs)), [str(f) for f in freqs])
+        hm.set_yticks(range(len(cons)), [f"{c:.1f}" for c in cons])
+        hm.set_xlabel("min_frequency")
+        hm.set_ylabel("min_consistency")
+        for i, c in enumerate(cons):
+            for j, f in enumerate(freqs):
+                rate, diff = cell[(f, c)]
+                hm.text(j, i, f"{rate:.0%}\nΔ{diff}", ha="center", va="center", fontsize=5.5,
+                        color=BLACK if rate > (lo + hi) / 2 else "#FFFFFF")  # fmt: skip
+        fig.colorbar(im, ax=hm, label="fast-path rate (all records)")
+        hm.set_title("(b) promotion criteria (M3 re-extracted; box: policy)")
+        return fig
+
+
+def write_figures(
+    res: Results, out_dir: Path, sens: Sensitivity | None = None
+) -> tuple[FigureFile, ...]:
+    """Write Figures 8–11 for whatever tables these logs support (and the sensitivity map)."""
     a = res.analysis
     done = []
     if res.learning:
@@ -280,6 +342,16 @@ def write_figures(res: Results, out_dir: Path) -> tuple[FigureFile, ...]:
                 out_dir,
                 "fig11_navigation_outcomes",
                 "Fig. 11 — navigation outcome per scenario on the transfer robot",
+            )
+        )
+    if sens is not None:
+        done.append(
+            save(
+                sensitivity_figure(sens),
+                out_dir,
+                "fig_sensitivity",
+                "Sensitivity — fast-path rate against the Step-0 threshold and the promotion "
+                "criteria (Δ: decisions resolving to another node than logged)",
             )
         )
     return tuple(done)

@@ -16,6 +16,7 @@ from sasctl.render import Format, table_text
 from sasctl.stats.discrepancies import AGREES, DIFFERS, Check, discrepancies
 from sasctl.stats.figures import FigureFile, write_figures
 from sasctl.stats.results import Results
+from sasctl.stats.sensitivity import Sensitivity
 from sasctl.views import stats as v
 
 FIGURES = "figures"
@@ -73,8 +74,29 @@ def _sentence(text: str) -> str:
     return text[:1].upper() + text[1:]
 
 
+def sensitivity_md(sens: Sensitivity | None, figs: tuple[FigureFile, ...]) -> str:
+    """The sensitivity section, or how to get it."""
+    if sens is None:
+        return (
+            "## Sensitivity\n\nNot run: give `--digests DIR` (the directory holding the digests "
+            "the startups loaded) to sweep the Step-0 threshold and the promotion criteria.\n"
+        )
+    t, p = v.sensitivity_views(sens)
+    return (
+        "## Sensitivity (beyond the paper)\n\n"
+        + v.markdown(t, "###")
+        + "\n"
+        + v.markdown(p, "###")
+        + "\n"
+        + _figure_md({f.name: f for f in figs}, "fig_sensitivity")
+    )
+
+
 def render_report(
-    res: Results, figs: tuple[FigureFile, ...], checks: tuple[Check, ...], extra: str = ""
+    res: Results,
+    figs: tuple[FigureFile, ...],
+    checks: tuple[Check, ...],
+    sens: Sensitivity | None = None,
 ) -> str:
     """The report's Markdown text."""
     a = res.analysis
@@ -145,16 +167,15 @@ def render_report(
         body.append("## Not computed on these logs\n\n")
         body.extend(f"- {name}: {why}\n" for name, why in sorted(res.missing.items()))
         body.append("\n")
+    body.append(sensitivity_md(sens, figs) + "\n")
     body.append(_checks_md(checks))
-    if extra:
-        body.append("\n" + extra)
     return "".join(head + body)
 
 
-def write_report(res: Results, out_dir: Path, extra: str = "") -> ReportFiles:
-    """Write `out_dir/report.md` and `out_dir/figures/*`; `extra` is appended (sensitivity)."""
-    figs = write_figures(res, out_dir / FIGURES)
+def write_report(res: Results, out_dir: Path, sens: Sensitivity | None = None) -> ReportFiles:
+    """Write `out_dir/report.md` and `out_dir/figures/*` (with the sensitivity sweep if given)."""
+    figs = write_figures(res, out_dir / FIGURES, sens)
     checks = discrepancies(res)
     path = out_dir / "report.md"
-    write_atomic(path, render_report(res, figs, checks, extra).encode())
+    write_atomic(path, render_report(res, figs, checks, sens).encode())
     return ReportFiles(path, figs, checks)

@@ -11,7 +11,7 @@ import io
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from sasctl.render import Format, json_text, out, print_rows, table_text
 from sasctl.stats.discrepancies import DIFFERS, Check
@@ -25,6 +25,9 @@ from sasctl.stats.tables import (
     Transfer,
 )
 from sasctl.stats.tests import Describe
+
+if TYPE_CHECKING:  # types only: rendering never runs the sweep
+    from sasctl.stats.sensitivity import Sensitivity, SweepRow
 
 
 @dataclass(frozen=True)
@@ -431,3 +434,137 @@ def discrepancies_view(checks: Sequence[Check]) -> View:
         "precision; the logs win — every table above is computed from them"
     ]
     return View("Paper versus logs", DISCREPANCY_COLS, raw, raw, notes, raw)
+
+
+SWEEP_COLS = [
+    "threshold",
+    "min_frequency",
+    "min_consistency",
+    "promotions",
+    "fast",
+    "n",
+    "rate",
+    "subset_rate",
+    "different_node",
+    "escalated_from_l3a",
+    "resolved_from_l3b",
+]
+
+
+def _sweep_raw(r: SweepRow) -> dict[str, Any]:
+    return {
+        "threshold": r.threshold,
+        "min_frequency": r.min_frequency,
+        "min_consistency": r.min_consistency,
+        "promotions": r.promotions,
+        "fast": r.fast,
+        "n": r.n,
+        "rate": r.rate,
+        "subset_fast": r.subset_fast,
+        "subset_n": r.subset_n,
+        "subset_rate": r.subset_rate,
+        "different_node": r.different_node,
+        "escalated_from_l3a": r.escalated_from_l3a,
+        "resolved_from_l3b": r.resolved_from_l3b,
+    }
+
+
+def sensitivity_views(s: Sensitivity) -> tuple[View, View]:
+    """The threshold sweep (one row per threshold) and the promotion grid (pivoted for reading)."""
+    b = s.baseline
+    common = [
+        f"baseline (logged digests, threshold {s.policy_threshold}): fast path {b.fast}/{b.n} "
+        f"= {b.rate:.1%}; {b.different_node} decisions already resolve to a node other than the "
+        "logged one (inputs the logs do not carry, e.g. the pre-v4.8 YOLO detections of Step 6)",
+        "different_node: re-resolved at L3a to another node than logged; escalated_from_l3a / "
+        "resolved_from_l3b: decisions that change path",
+    ]
+    if s.skipped:
+        common.append(f"{len(s.skipped)} decisions not re-resolved (digest not found)")
+    t_raw = [_sweep_raw(r) for r in s.thresholds]
+    t_disp = [
+        {
+            "threshold": f"{r.threshold:.2f}",
+            "fast": r.fast,
+            "n": r.n,
+            "rate": f"{r.rate:.1%}",
+            "subset_rate": f"{r.subset_fast}/{r.subset_n} = {r.subset_rate:.1%}",
+            "different_node": r.different_node,
+            "escalated_from_l3a": r.escalated_from_l3a,
+            "resolved_from_l3b": r.resolved_from_l3b,
+        }
+        for r in s.thresholds
+    ]
+    t_cols = ["threshold", "fast", "n", "rate", "subset_rate", "different_node",
+              "escalated_from_l3a", "resolved_from_l3b"]  # fmt: skip
+    thresholds = View(
+        "Sensitivity — Step-0 Jaccard threshold (logged digests)",
+        t_cols,
+        t_raw,
+        t_disp,
+        [*common, "digests: " + ", ".join(f"{k[:8]} = {v}" for k, v in sorted(s.digests.items()))],
+        csv_columns=SWEEP_COLS,
+    )
+    p = s.policy_promotion
+    cons = sorted({r.min_consistency for r in s.promotion if r.min_consistency is not None})
+    freqs = sorted({r.min_frequency for r in s.promotion if r.min_frequency is not None})
+    cell = {(r.min_frequency, r.min_consistency): r for r in s.promotion}
+    p_disp = []
+    for f in freqs:
+        row: dict[str, Any] = {"min_frequency": f}
+        for c in cons:
+            r = cell[(f, c)]
+            row[f"consistency ≥ {c:.1f}"] = f"{r.rate:.1%} ({r.promotions}p, Δ{r.different_node})"
+        p_disp.append(row)
+    promotion = View(
+        "Sensitivity — promotion criteria (M3 re-extracted from these logs)",
+        ["min_frequency", *(f"consistency ≥ {c:.1f}" for c in cons)],
+        [_sweep_raw(r) for r in s.promotion],
+        p_disp,
+        [
+            f"cell: fast-path rate over all {s.baseline.n} records (promotions in use, Δ decisions "
+            f"resolving to another node than logged); min_l3b fixed at {p.min_l3b}, threshold "
+            f"{s.policy_threshold}; policy setting: frequency {p.min_frequency}, consistency "
+            f"{p.min_consistency}",
+            *(
+                [
+                    "not re-derivable from these logs at the policy criteria (their evidence is "
+                    "in sessions the logs do not hold): "
+                    + "; ".join(f"{e.examples[0]!r} → {e.node_id}" for e in s.not_rederived)
+                ]
+                if s.not_rederived
+                else []
+            ),
+        ],
+        csv_columns=SWEEP_COLS,
+    )
+    return thresholds, promotion
+
+
+def sensitivity_json(s: Sensitivity) -> dict[str, Any]:
+    """`sasctl stats sensitivity --format json`."""
+    return {
+        "baseline": _sweep_raw(s.baseline),
+        "thresholds": [_sweep_raw(r) for r in s.thresholds],
+        "promotion": [_sweep_raw(r) for r in s.promotion],
+        "policy": {
+            "threshold": s.policy_threshold,
+            "min_frequency": s.policy_promotion.min_frequency,
+            "min_consistency": s.policy_promotion.min_consistency,
+            "min_l3b": s.policy_promotion.min_l3b,
+        },
+        "digests": dict(sorted(s.digests.items())),
+        "skipped": list(s.skipped),
+        "not_rederived": [
+            {"examples": list(e.examples), "node_id": e.node_id} for e in s.not_rederived
+        ],
+    }
+
+
+def emit_sensitivity(s: Sensitivity, fmt: Format) -> None:
+    """Print both sweeps (one JSON document with --format json)."""
+    if fmt is Format.json:
+        out(json_text(sensitivity_json(s)))
+        return
+    for view in sensitivity_views(s):
+        emit(view, fmt)

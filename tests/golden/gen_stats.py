@@ -14,6 +14,7 @@ from sasctl.stats.data import analyse
 from sasctl.stats.discrepancies import discrepancies
 from sasctl.stats.report import render_report
 from sasctl.stats.results import compute
+from sasctl.stats.sensitivity import sensitivity
 from sasctl.views import stats as v
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -43,8 +44,10 @@ def outputs() -> dict[str, str]:
         f"{name}.json": json_text(view.raw if view.json is None else view.json) + "\n"
         for name, view in views.items()
     }
+    sens = sensitivity(r.analysis, DATASET / "memory")
+    files["sensitivity.json"] = json_text(v.sensitivity_json(sens)) + "\n"
     files["funnel.csv"] = v.funnel_view(r.funnel).csv_text or ""
-    files["report.md"] = render_report(r, (), checks)
+    files["report.md"] = render_report(r, (), checks, sens)
     return {k: _portable(text) for k, text in files.items()}
 
 
