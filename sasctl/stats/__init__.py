@@ -1,0 +1,1 @@
+"""`sasctl stats`: the paper's tables, statistical tests, figures, report and sensitivity sweeps."""
