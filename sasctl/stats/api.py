@@ -9,14 +9,20 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from sasctl.stats import tables
 from sasctl.stats.data import Analysis, Selection, analyse
 from sasctl.stats.discrepancies import Check, discrepancies
-from sasctl.stats.figures import FigureFile, save, sensitivity_figure, write_figures
-from sasctl.stats.report import ReportFiles, write_report
 from sasctl.stats.results import compute
-from sasctl.stats.sensitivity import Sensitivity, sensitivity
+
+if TYPE_CHECKING:
+    from sasctl.stats.figures import FigureFile
+    from sasctl.stats.report import ReportFiles
+    from sasctl.stats.sensitivity import Sensitivity
+
+# matplotlib (figures, report) and the resolver (sensitivity) are imported by the commands that
+# need them, so the table commands start without them.
 
 
 @dataclass(frozen=True, slots=True)
@@ -91,11 +97,16 @@ def checks(i: Inputs) -> tuple[Check, ...]:
 
 def figures(i: Inputs, out: Path) -> tuple[FigureFile, ...]:
     """`sasctl stats figures`."""
+    from sasctl.stats.figures import write_figures
+
     return write_figures(compute(i.analysis()), out)
 
 
 def sweep(i: Inputs, digests: Path, out: Path | None = None) -> Sensitivity:
     """`sasctl stats sensitivity`: both sweeps; the heat map goes to `out` when given."""
+    from sasctl.stats.figures import save, sensitivity_figure
+    from sasctl.stats.sensitivity import sensitivity
+
     s = sensitivity(i.analysis(), digests)
     if out is not None:
         save(sensitivity_figure(s), out, "fig_sensitivity", "Sensitivity sweep")
@@ -104,5 +115,8 @@ def sweep(i: Inputs, digests: Path, out: Path | None = None) -> Sensitivity:
 
 def report(i: Inputs, out: Path, digests: Path | None = None) -> ReportFiles:
     """`sasctl stats report`: with `digests`, the sensitivity sweep is included."""
+    from sasctl.stats.report import write_report
+    from sasctl.stats.sensitivity import sensitivity
+
     a = i.analysis()
     return write_report(compute(a), out, sensitivity(a, digests) if digests else None)
