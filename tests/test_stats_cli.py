@@ -184,3 +184,17 @@ def test_report_text_is_deterministic() -> None:
 
     checks = discrepancies(r)
     assert render_report(r, (), checks) == render_report(r, (), checks)
+
+
+def test_report_on_logs_without_the_learning_session_says_what_is_missing() -> None:
+    from sasctl.stats.discrepancies import discrepancies
+    from sasctl.stats.results import compute
+
+    r = compute(analyse([DATASET / "session_b"]))
+    assert r.learning is None and r.latency is None and r.tests is None
+    assert r.transfer is not None and r.transfer.rows[-1].n == 41
+    text = render_report(r, (), discrepancies(r))
+    assert "## Not computed on these logs" in text
+    assert "- learning: learning: no decisions match (session_a, xplorer-c" in text
+    assert "## Table 11" in text and "## Table 10" not in text
+    assert "Not run: give `--digests DIR`" in text
