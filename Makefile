@@ -39,6 +39,9 @@ demo: setup
 	$(BIN)/sasctl resolve --file $(DEMO)/instructions.txt --digest $(DATA)/memory/memory_digest_97241265.json --format json > $(DEMO)/resolve.jsonl
 	$(BIN)/sasctl resolve --replay $(DATA) --digests $(DATA)/memory --format json > $(DEMO)/replay.json
 	$(BIN)/sasctl resolve --replay $(DATA) --digests $(DATA)/memory
+	$(BIN)/sasctl stats funnel $(DATA)
+	$(BIN)/sasctl stats report $(DATA) --out $(DEMO)/report --digests $(DATA)/memory
+	@echo "report: $(DEMO)/report/report.md (figures in $(DEMO)/report/figures/)"
 
 bench: setup
 	$(PY) -m bench

@@ -72,6 +72,276 @@ def env_check(
     )
 
 
+# ---------------------------------------------------------------- sasctl stats (issue 5)
+stats_app = typer.Typer(
+    help="The paper's tables, statistical tests, figures and report, from the audit logs.",
+    no_args_is_help=True,
+)
+app.add_typer(stats_app, name="stats")
+LogsArg = Annotated[list[str], typer.Argument(help="Audit logs: files, directories, globs.")]
+ScenariosOpt = Annotated[
+    Path | None,
+    typer.Option("--scenarios", help="Scenario pattern file (default: the shipped one)."),
+]
+SessionOpt = Annotated[
+    str | None,
+    typer.Option("--session", help="Session group (e.g. session_b); `all` for every session."),
+]
+PlatformOpt = Annotated[
+    str | None, typer.Option("--platform", help="platform_id (e.g. xplorer-b); `all` for any.")
+]
+OutOpt = Annotated[Path, typer.Option("--out", help="Output directory.")]
+DigestsOpt = Annotated[
+    Path | None,
+    typer.Option("--digests", help="Directory of the digests the startups loaded (by MD5)."),
+]
+
+
+@stats_app.command("funnel")
+def stats_funnel(
+    logs: LogsArg, scenarios: ScenariosOpt = None, env: EnvOpt = None, fmt: FormatOpt = Format.table
+) -> None:
+    """Inclusion funnel: logged decisions, per-scenario and outside counts per session."""
+    from sasctl.stats import api
+    from sasctl.views.stats import emit, funnel_view
+
+    emit(funnel_view(api.funnel(api.Inputs(logs, scenarios, env))), fmt)
+
+
+@stats_app.command("learning")
+def stats_learning(
+    logs: LogsArg,
+    session: SessionOpt = None,
+    platform: PlatformOpt = None,
+    scenario: Annotated[str | None, typer.Option("--scenario", help="Scenario id.")] = None,
+    scenarios: ScenariosOpt = None,
+    env: EnvOpt = None,
+    fmt: FormatOpt = Format.table,
+) -> None:
+    """Table 10: each decision of one instruction on one platform; mean ± SD, consistency."""
+    from sasctl.stats import api
+    from sasctl.views.stats import emit, learning_view
+
+    result = api.learning(api.Inputs(logs, scenarios, env), session, platform, scenario)
+    emit(learning_view(result), fmt)
+
+
+@stats_app.command("transfer")
+def stats_transfer(
+    logs: LogsArg,
+    session: SessionOpt = None,
+    platform: PlatformOpt = None,
+    scenarios: ScenariosOpt = None,
+    env: EnvOpt = None,
+    fmt: FormatOpt = Format.table,
+) -> None:
+    """Table 11: per scenario N, method, target, accuracy, resolve ms, navigation success."""
+    from sasctl.stats import api
+    from sasctl.views.stats import emit, transfer_view
+
+    emit(transfer_view(api.transfer(api.Inputs(logs, scenarios, env), session, platform)), fmt)
+
+
+@stats_app.command("concurrent")
+def stats_concurrent(
+    logs: LogsArg,
+    session: SessionOpt = None,
+    scenarios: ScenariosOpt = None,
+    env: EnvOpt = None,
+    fmt: FormatOpt = Format.table,
+) -> None:
+    """Table 12: concurrent pairs, one decision per robot, and the shared-digest check."""
+    from sasctl.stats import api
+    from sasctl.views.stats import concurrent_view, emit
+
+    emit(concurrent_view(api.concurrent(api.Inputs(logs, scenarios, env), session)), fmt)
+
+
+@stats_app.command("latency")
+def stats_latency(
+    logs: LogsArg, scenarios: ScenariosOpt = None, env: EnvOpt = None, fmt: FormatOpt = Format.table
+) -> None:
+    """Fig. 10 table: L3b VLM time against L3a M3 resolve time, and the speedup."""
+    from sasctl.stats import api
+    from sasctl.views.stats import emit, latency_view
+
+    emit(latency_view(api.latency(api.Inputs(logs, scenarios, env))), fmt)
+
+
+@stats_app.command("fastpath")
+def stats_fastpath(
+    logs: LogsArg, scenarios: ScenariosOpt = None, env: EnvOpt = None, fmt: FormatOpt = Format.table
+) -> None:
+    """Fast-path (L3a) rate per session, over all records and over the scenario subset."""
+    from sasctl.stats import api
+    from sasctl.views.stats import emit, fastpath_view
+
+    emit(fastpath_view(api.fastpath(api.Inputs(logs, scenarios, env))), fmt)
+
+
+@stats_app.command("tests")
+def stats_tests(
+    logs: LogsArg, scenarios: ScenariosOpt = None, env: EnvOpt = None, fmt: FormatOpt = Format.table
+) -> None:
+    """Table 13: Clopper–Pearson, Mann–Whitney, Cohen's d, Shapiro–Wilk, Fisher."""
+    from sasctl.stats import api
+    from sasctl.views.stats import emit, tests_view
+
+    emit(tests_view(api.paper_tests(api.Inputs(logs, scenarios, env))), fmt)
+
+
+@stats_app.command("discrepancies")
+def stats_discrepancies(
+    logs: LogsArg, scenarios: ScenariosOpt = None, env: EnvOpt = None, fmt: FormatOpt = Format.table
+) -> None:
+    """Every number of the paper recomputed from the logs: agrees or differs, and why."""
+    from sasctl.stats import api
+    from sasctl.views.stats import discrepancies_view, emit
+
+    emit(discrepancies_view(api.checks(api.Inputs(logs, scenarios, env))), fmt)
+
+
+@stats_app.command("figures")
+def stats_figures(
+    logs: LogsArg, out: OutOpt, scenarios: ScenariosOpt = None, env: EnvOpt = None
+) -> None:
+    """Figures 8–11 as PNG and SVG in --out."""
+    from sasctl.render import out as say
+    from sasctl.stats import api
+
+    for f in api.figures(api.Inputs(logs, scenarios, env), out):
+        say(f"{', '.join(str(p) for p in f.files)}: {f.caption}")
+
+
+@stats_app.command("sensitivity")
+def stats_sensitivity(
+    logs: LogsArg,
+    digests: Annotated[
+        Path, typer.Option("--digests", help="Directory of the digests the startups loaded.")
+    ],
+    out: Annotated[Path | None, typer.Option("--out", help="Write the heat map here.")] = None,
+    scenarios: ScenariosOpt = None,
+    env: EnvOpt = None,
+    fmt: FormatOpt = Format.table,
+) -> None:
+    """Sweep the Step-0 threshold and the promotion criteria with the real resolver/extractor."""
+    from sasctl.stats import api
+    from sasctl.views.stats import emit_sensitivity
+
+    emit_sensitivity(api.sweep(api.Inputs(logs, scenarios, env), digests, out), fmt)
+
+
+@stats_app.command("report")
+def stats_report(
+    logs: LogsArg,
+    out: OutOpt,
+    digests: DigestsOpt = None,
+    scenarios: ScenariosOpt = None,
+    env: EnvOpt = None,
+) -> None:
+    """One Markdown report: every table, test, figure and the discrepancy list."""
+    from sasctl.render import out as say
+    from sasctl.stats import api
+
+    r = api.report(api.Inputs(logs, scenarios, env), out, digests)
+    n_diff = sum(1 for c in r.checks if c.status == "differs")
+    say(f"{r.report}: {len(r.figures)} figures, {len(r.checks)} checks, {n_diff} discrepancies")
+
+
+# ── memory: extract, digest, refresh (§5.2-5.6) ──────────────────────────────────────────────
+PlatformsOpt = Annotated[
+    str | None,
+    typer.Option(
+        "--platforms", help="Per-platform breakdown and M4 files, e.g. xplorer-b,xplorer-c."
+    ),
+]
+MinFreqOpt = Annotated[
+    int | None, typer.Option("--min-frequency", help="Promotion: min frequency (policy: 3).")
+]
+MinConsOpt = Annotated[
+    float | None, typer.Option("--min-consistency", help="Promotion: min consistency (0.80).")
+]
+MinL3bOpt = Annotated[
+    int | None, typer.Option("--min-l3b", help="Promotion: min L3b resolutions to the node (1).")
+]
+
+
+@app.command()
+def extract(
+    paths: Annotated[list[str], typer.Argument(help="Audit logs: files, directories, globs.")],
+    out_dir: Annotated[Path, typer.Option("--out", help="Memory directory to write M1..M5 to.")],
+    platforms: PlatformsOpt = None,
+    env: EnvOpt = None,
+    memory_format: Annotated[
+        str, typer.Option("--format", help="jsonl (canonical) | parquet")
+    ] = "jsonl",
+    min_frequency: MinFreqOpt = None,
+    min_consistency: MinConsOpt = None,
+    min_l3b: MinL3bOpt = None,
+) -> None:
+    """Extract the memory files M1..M5 from audit logs (snapshot rebuild)."""
+    from sasctl.env import load_env
+    from sasctl.extract import MemoryFormat, run_extract
+    from sasctl.extract.model import options_from
+    from sasctl.views.memory import show_extract
+
+    e = load_env(env)
+    opts = options_from(e.policy.promotion, platforms, min_frequency, min_consistency, min_l3b)
+    fmt = MemoryFormat.parse(memory_format)
+    show_extract(run_extract(paths, out_dir, e, opts, fmt), Format.table)
+
+
+@app.command()
+def digest(
+    memory_dir: Annotated[
+        Path | None, typer.Argument(help="Memory directory holding M1..M5.")
+    ] = None,
+    out_file: Annotated[
+        Path | None, typer.Option("--out", help="Digest file (default MEMDIR/memory_digest.json).")
+    ] = None,
+    diff: Annotated[
+        tuple[Path, Path] | None, typer.Option("--diff", help="Compare two digests: OLD NEW.")
+    ] = None,
+    generated_at: Annotated[
+        str | None,
+        typer.Option("--generated-at", help="Timestamp to write (default: latest task)."),
+    ] = None,
+    budget: Annotated[int, typer.Option("--budget", help="Size budget in characters.")] = 2000,
+    fmt: FormatOpt = Format.table,
+) -> None:
+    """Compile the digest of a memory directory (prints MD5 and size), or diff two digests."""
+    from sasctl.digest.run import digest_or_diff
+    from sasctl.views.memory import show_diff, show_digest
+
+    result = digest_or_diff(memory_dir, out_file, diff, generated_at, budget)
+    if isinstance(result, tuple):
+        show_digest(*result, fmt)
+    else:
+        show_diff(result, fmt)
+
+
+@app.command()
+def refresh(
+    paths: Annotated[list[str], typer.Argument(help="Audit logs: files, directories, globs.")],
+    memory_dir: Annotated[Path, typer.Option("--memory", help="The memory directory to refresh.")],
+    skip_invalid: Annotated[
+        bool, typer.Option("--skip-invalid", help="Drop invalid records instead of stopping.")
+    ] = False,
+    platforms: PlatformsOpt = None,
+    env: EnvOpt = None,
+    fmt: FormatOpt = Format.table,
+) -> None:
+    """Validate, back up, extract, compile, diff and record in the ledger (§5.6)."""
+    from sasctl.env import load_env
+    from sasctl.extract.model import options_from
+    from sasctl.refresh import refresh as run_refresh
+    from sasctl.views.memory import show_refresh
+
+    e = load_env(env)
+    opts = options_from(e.policy.promotion, platforms)
+    show_refresh(run_refresh(paths, memory_dir, e, opts, skip_invalid), fmt)
+
+
 # -- resolve (issue 3) --------------------------------------------------------------------------
 
 
