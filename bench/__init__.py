@@ -1,1 +1,1 @@
-"""Benchmarks (`make bench`): each `bench_*.py` module compares sasctl with a baseline in one run."""
+"""Benchmarks (`make bench`): each `bench_*.py` module compares sasctl with a baseline."""

@@ -21,10 +21,15 @@ def dataset() -> Path:
     return DATASET
 
 
-def run_cli(*args: str, stdin: str | None = None, cwd: Path | None = None,
-            timeout: float = 120) -> subprocess.CompletedProcess[str]:
+def run_cli(
+    *args: str, stdin: str | None = None, cwd: Path | None = None, timeout: float = 120
+) -> subprocess.CompletedProcess[str]:
     """Run `python -m sasctl ARGS` in a subprocess, as a user would."""
     return subprocess.run(
         [sys.executable, "-m", "sasctl", *args],
-        input=stdin, capture_output=True, text=True, cwd=cwd or ROOT, timeout=timeout,
+        input=stdin,
+        capture_output=True,
+        text=True,
+        cwd=cwd or ROOT,
+        timeout=timeout,
     )

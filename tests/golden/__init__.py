@@ -1,1 +1,1 @@
-"""Golden files: `make golden` regenerates fixtures/golden/ from the fixture logs; review the diff."""
+"""Golden files: `make golden` regenerates fixtures/golden/ from the fixture logs."""
