@@ -1,0 +1,111 @@
+"""Post-arrival confirmation routing (§4.4, Table 3) and the confirmations that need no VLM.
+
+The target node's POIs decide the method: all `none` → pose within the policy radius; any
+visual signature (landmark, contextual, architectural) → a VLM check, which is issue 7's seam;
+without a VLM it is logged as skipped, with the reason. A node hosting no POI has nothing to
+confirm (the v4.8 logs write `confirmation: null` there).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+from sasctl.env import euclidean
+from sasctl.navigate.contract import Manifest, Observation
+from sasctl.navigate.types import Confirmation
+
+AUDIT_SCHEMA_VERSION = "2.1"
+# When a node hosts POIs of several visual types, the most specific cue is the one to check.
+VISUAL_PRIORITY = ("landmark", "contextual", "architectural")
+
+ConfirmFn = Callable[[int, Observation], Confirmation]
+
+
+@dataclass(frozen=True, slots=True)
+class Signature:
+    """What arrival at a node can be confirmed by: a signature type and the objects expected."""
+
+    signature_type: str
+    objects_expected: tuple[str, ...]
+
+    @property
+    def visual(self) -> bool:
+        """True when confirming needs the camera and a VLM."""
+        return self.signature_type != "none"
+
+
+def signature_at(manifest: Manifest, node_id: int) -> Signature | None:
+    """The confirmation signature of a node, or None when no POI is attached to it."""
+    objs = manifest.objects_at(node_id)
+    if not objs:
+        return None
+    visual = [o for o in objs if o.visual_signature_type != "none"]
+    if not visual:
+        return Signature("none", ())
+    types = {o.visual_signature_type for o in visual}
+    kind = next((t for t in VISUAL_PRIORITY if t in types), sorted(types)[0])
+    return Signature(kind, tuple(o.obj_id for o in visual))
+
+
+def pose_confirmation(
+    manifest: Manifest, node_id: int, obs: Observation, radius_m: float
+) -> Confirmation:
+    """`none` signature: confirmed when the pose is within `radius_m` of the node (no VLM)."""
+    node = manifest.nodes[node_id]
+    dist = euclidean(obs.pose.x, obs.pose.y, node.x, node.y)
+    ok = dist <= radius_m
+    return Confirmation(
+        {
+            "audit_schema_version": AUDIT_SCHEMA_VERSION,
+            "confirmation_method": "pose_based",
+            "signature_type": "none",
+            "node_id": node_id,
+            "node_name": node.name,
+            "confirmed": ok,
+            "confidence": "HIGH" if ok else "LOW",
+            "distance_m": round(dist, 2),
+            "radius_m": radius_m,
+            "objects_expected": [],
+            "scene_context": f"pose-based confirmation at ({obs.pose.x:.2f}, {obs.pose.y:.2f})",
+            "timestamp": obs.timestamp,
+        }
+    )
+
+
+def skipped_confirmation(
+    manifest: Manifest, node_id: int, sig: Signature, obs: Observation, reason: str
+) -> Confirmation:
+    """A visual signature that could not be checked: logged, never counted as confirmed."""
+    return Confirmation(
+        {
+            "audit_schema_version": AUDIT_SCHEMA_VERSION,
+            "confirmation_method": "skipped",
+            "signature_type": sig.signature_type,
+            "node_id": node_id,
+            "node_name": manifest.nodes[node_id].name,
+            "confirmed": None,
+            "confidence": None,
+            "objects_expected": list(sig.objects_expected),
+            "scene_context": None,
+            "parse_status": "skipped",
+            "reason": reason,
+            "timestamp": obs.timestamp,
+        }
+    )
+
+
+NO_VLM_REASON = "no VLM configured (--vlm none): {kind} confirmation needs the camera and a VLM"
+
+
+def default_confirm(manifest: Manifest, radius_m: float) -> ConfirmFn:
+    """The confirmation used without a VLM: pose-based for `none`, skipped for visual types."""
+
+    def confirm(node_id: int, obs: Observation) -> Confirmation:
+        sig = signature_at(manifest, node_id) or Signature("none", ())
+        if not sig.visual:
+            return pose_confirmation(manifest, node_id, obs, radius_m)
+        why = NO_VLM_REASON.format(kind=sig.signature_type)
+        return skipped_confirmation(manifest, node_id, sig, obs, why)
+
+    return confirm

@@ -1,0 +1,407 @@
+"""The navigator loop (Fig. 2): resolve → validate → navigate → confirm → append the record.
+
+One `Navigator` drives one robot and writes one audit log. Per instruction:
+
+1. L3a: `resolver.resolve(instruction, pose)` (the digest was loaded once, at start-up).
+2. A negated instruction (`Resolution.reason == "negation"`) is never acted on: it is logged as
+   `L3b_vlm_negation_blocked`, node -1, `clarification_requested`; the robot does not move.
+3. An escalation goes to L3b through the `escalate` seam. An instruction that names a node id
+   explicitly ("go to node 99") is not reinterpreted by a model: the id is proposed as is and the
+   validator decides (it blocks a node the graph does not have).
+4. [V] every proposed node is validated (allowlist, node exists, goal distance, no Spin); a
+   blocked action is logged with the failed check and the robot does not move.
+5. The robot navigates; after `mission_complete` at a node with POIs, arrival is confirmed.
+6. [L] the decision record is appended and fsynced before the next instruction is taken.
+
+Seams — issue 7 (L3b, branch `vlm`) plugs into exactly these two shapes:
+
+``escalate: Callable[[str, Observation, Manifest], L3bDecision] | None``
+    Called when L3a escalates (never for negations). Arguments: the instruction, an
+    `Observation` whose `image_jpeg` holds the camera frame (fetched only on this path; None when
+    the robot has no camera), and this cycle's `Manifest` (the only admissible targets).
+    Return an `L3bDecision`: `node_id` set → the navigator validates it and, if allowed, drives
+    there (`L3b_vlm` record); `node_id` None → an `escalated` record carrying `parse_status`,
+    `raw_reply`, `reason` and `details` in `vlm_response`; the robot does not move. `vlm_ms`
+    and `queue_ms` go to `timing.vlm_ms` / `timing.vlm_queue_ms`. `None` (`--vlm none`):
+    every escalation is logged as `escalated` with its reason and the robot does not move.
+``confirm: Callable[[int, Observation], Confirmation] | None``
+    Called after `mission_complete` at a node that hosts POIs, with the node id and the
+    `Observation` at arrival (`image_jpeg` set when a POI there has a visual signature and the
+    robot has a camera). Return a `Confirmation` whose `record` is the logs' `confirmation`
+    object; it never changes `nav_outcome`. `None`: `confirm.default_confirm` (pose-based for
+    `none` signatures within `policy.pose_confirmation_radius_m`, a `skipped` record with the
+    reason for visual ones). `confirm.pose_confirmation` is there to reuse for `none`.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import re
+import time
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Any, Protocol
+
+from sasctl.audit.writer import AuditWriter
+from sasctl.digest import LoadedDigest
+from sasctl.env import Environment, euclidean
+from sasctl.fileio import write_atomic
+from sasctl.navigate.clock import Clock
+from sasctl.navigate.confirm import ConfirmFn, default_confirm, signature_at
+from sasctl.navigate.contract import Manifest, Observation, build_manifest, observe, validate_action
+from sasctl.navigate.interrupts import Abandon, Interrupts
+from sasctl.navigate.records import (
+    BLOCKED,
+    CLARIFICATION,
+    NOT_EXECUTED,
+    Decision,
+    RunInfo,
+    decision_record,
+    session_start_record,
+    shutdown_record,
+    startup_record,
+)
+from sasctl.navigate.text import normalize
+from sasctl.navigate.types import L3bDecision, NavResult, Pose, Resolution, RobotBackend
+
+EscalateFn = Callable[[str, Observation, Manifest], L3bDecision]
+NO_VLM = "L3b unavailable: no VLM configured (--vlm none)"
+STAGES = ("resolve", "escalate", "validate", "navigate", "confirm", "write")
+# An operator-level node reference, English and Romanian (Algorithm 1, Step 1).
+_NODE_REF = re.compile(r"\bnod(?:e|ul)\s+(\d+)\b")
+
+
+class Resolves(Protocol):
+    """L3a: the resolver of issue 3 (`Resolver.from_digest(env, digest)`)."""
+
+    def resolve(self, instruction: str, pose: Pose) -> Resolution: ...
+
+
+class Progress(Protocol):
+    """Where the loop reports what it is doing (the live status line)."""
+
+    def stage(self, instruction: str, stage: str) -> None: ...
+
+    def decided(self, decision: Decision) -> None: ...
+
+
+def explicit_node_reference(instruction: str) -> int | None:
+    """The node id an instruction names explicitly ("node 5", "nodul 14"), if any."""
+    m = _NODE_REF.search(normalize(instruction))
+    return int(m.group(1)) if m else None
+
+
+@dataclass
+class StageTimes:
+    """Cumulative wall time per stage (the benchmark reports the shares)."""
+
+    seconds: dict[str, float] = field(default_factory=lambda: dict.fromkeys(STAGES, 0.0))
+
+    def add(self, stage: str, since: float) -> float:
+        """Add the time since `since` (perf_counter) to `stage`; returns now."""
+        now = time.perf_counter()
+        self.seconds[stage] += now - since
+        return now
+
+
+@dataclass(frozen=True, slots=True)
+class _Proposal:
+    node_id: int
+    method: str
+    step: int | None
+    resolution: Resolution
+    l3b: L3bDecision | None = None
+    image: bytes | None = None
+
+
+class Navigator:
+    """Drives one robot through instructions and writes its audit log."""
+
+    def __init__(
+        self,
+        env: Environment,
+        resolver: Resolves,
+        robot: RobotBackend,
+        writer: AuditWriter,
+        run: RunInfo,
+        digest: LoadedDigest,
+        clock: Clock,
+        *,
+        escalate: EscalateFn | None = None,
+        confirm: ConfirmFn | None = None,
+        interrupts: Interrupts | None = None,
+        progress: Progress | None = None,
+        save_images: bool = True,
+    ) -> None:
+        self.env = env
+        self.resolver = resolver
+        self.robot = robot
+        self.writer = writer
+        self.run = run
+        self.digest = digest
+        self.clock = clock
+        self.escalate = escalate
+        self.manifest = build_manifest(env)
+        self.confirm = confirm or default_confirm(
+            self.manifest, env.policy.pose_confirmation_radius_m
+        )
+        self.interrupts = interrupts or Interrupts()
+        self.progress = progress
+        self.save_images = save_images
+        self.times = StageTimes()
+        self.decisions: list[Decision] = []
+        self._seq = 0
+        self._last_key: str | None = None
+        self._cycle = 0
+        self._started = 0.0
+
+    # -- records -------------------------------------------------------------------------
+
+    def _append(self, record: dict[str, Any]) -> None:
+        with self.interrupts.critical():
+            self.writer.append(record)
+
+    def start(self) -> None:
+        """Write `session_start` and `navigator_startup`."""
+        self._started = self.clock.now()
+        w = self.writer
+        self._append(
+            session_start_record(
+                w.session_id,
+                self.run.platform_id,
+                self._started,
+                str(w.path),
+                str(w.path.parent / w.session_id),
+            )
+        )
+        self._append(startup_record(self.run, self.env, self.digest, self.clock.now()))
+
+    def shutdown(self, reason: str) -> None:
+        """Write the `shutdown` record and close the log."""
+        self._seq += 1
+        now = self.clock.now()
+        rec = shutdown_record(
+            self.run.platform_id,
+            self.writer.session_id,
+            now,
+            self._seq,
+            reason,
+            len(self.decisions),
+            now - self._started,
+        )
+        # A third Ctrl-C during the last write: the line is complete anyway.
+        with contextlib.suppress(Abandon):
+            self._append(rec)
+        self.writer.close()
+
+    # -- the loop ------------------------------------------------------------------------
+
+    def run_all(self, instructions: Iterable[str]) -> str:
+        """Decide every instruction until input ends or a stop is requested; returns why."""
+        reason = "end_of_input"
+        try:
+            for instruction in instructions:
+                if self.interrupts.stop_requested:
+                    break
+                self.decide(instruction)
+                if self.interrupts.stop_requested:
+                    break
+        except Abandon:
+            pass
+        except (KeyboardInterrupt, EOFError):
+            reason = "interrupted"
+        if self.interrupts.stop_reason:
+            reason = self.interrupts.stop_reason
+        self.shutdown(reason)
+        return reason
+
+    def decide(self, instruction: str) -> Decision:
+        """One decision cycle, logged before it returns."""
+        self._seq += 1
+        t = time.perf_counter()
+        self._stage(instruction, "resolve")
+        pose = self.robot.pose()
+        res = self.resolver.resolve(instruction, pose)
+        t = self.times.add("resolve", t)
+        key = normalize(instruction)
+        self._cycle = self._cycle + 1 if key == self._last_key else 1
+        self._last_key = key
+        base = Decision(
+            timestamp=self.clock.now(),
+            seq=self._seq,
+            platform_id=self.run.platform_id,
+            instruction=instruction,
+            method="escalated",
+            node_id=None,
+            node_name=None,
+            nav_outcome=NOT_EXECUTED,
+            cycle_number=self._cycle,
+            start_pose=pose,
+            end_pose=pose,
+            timing={"resolve_ms": res.resolve_ms, "vlm_ms": 0.0, "nav_total_s": 0.0},
+            resolution_step=res.step,
+            escalation_reason=res.reason if res.escalated else None,
+            m3_match=res.match,
+            negation_markers=res.negation_markers,
+            forbidden_nodes=res.forbidden_nodes,
+        )
+        decision = self._decide(instruction, res, base, pose, t)
+        t = time.perf_counter()
+        self._append(decision_record(decision))
+        self.times.add("write", t)
+        self.decisions.append(decision)
+        if self.progress:
+            self.progress.decided(decision)
+        return decision
+
+    def _stage(self, instruction: str, stage: str) -> None:
+        if self.progress:
+            self.progress.stage(instruction, stage)
+
+    def _decide(
+        self, instruction: str, res: Resolution, base: Decision, pose: Pose, t: float
+    ) -> Decision:
+        if res.escalated and res.reason == "negation":
+            return replace(
+                base, method="L3b_vlm_negation_blocked", node_id=-1, nav_outcome=CLARIFICATION
+            )
+        if not res.escalated:
+            assert res.node_id is not None  # an L3a answer always names a node
+            return self._execute(_Proposal(res.node_id, res.method, res.step, res), base, pose, t)
+        explicit = explicit_node_reference(instruction)
+        if explicit is not None and explicit not in self.env.nodes:
+            # Step 1 refused an id the graph lacks; a model must not guess what was meant.
+            prop = _Proposal(explicit, "L3a_deterministic", 1, res)
+            return self._execute(prop, replace(base, escalation_reason=None), pose, t)
+        if self.escalate is None:
+            return replace(base, escalation_reason=f"{res.reason}; {NO_VLM}")
+        self._stage(instruction, "escalate")
+        image = self.robot.camera_jpeg()
+        obs = observe(self.manifest, pose, image, self.clock.now())
+        l3b = self.escalate(instruction, obs, self.manifest)
+        t = self.times.add("escalate", t)
+        timing = {**base.timing, "vlm_ms": l3b.vlm_ms, "vlm_queue_ms": l3b.queue_ms}
+        base = replace(base, timing=timing, vlm_response=_vlm_response(l3b))
+        if l3b.node_id is None:
+            return base
+        return self._execute(
+            _Proposal(l3b.node_id, "L3b_vlm", None, res, l3b, image), base, pose, t
+        )
+
+    def _execute(self, prop: _Proposal, base: Decision, pose: Pose, t: float) -> Decision:
+        node = self.env.nodes.get(prop.node_id)
+        self._stage(base.instruction, "validate")
+        verdict = validate_action(
+            self.manifest.nodes,
+            self.env.policy,
+            prop.node_id,
+            pose,
+            spin_active=self.robot.spinning(),
+        )
+        now = self.times.add("validate", t)
+        timing = {**base.timing, "validate_ms": (now - t) * 1000.0}
+        t = now
+        d = replace(
+            base,
+            method=prop.method,
+            node_id=prop.node_id,
+            node_name=node.name if node else None,
+            validation=verdict,
+            resolution_step=prop.step,
+            timing=timing,
+        )
+        if node is not None:
+            d = replace(d, xy_error_m=euclidean(pose.x, pose.y, node.x, node.y))
+        if not verdict.allowed:
+            attempt = {
+                "node_id": prop.node_id,
+                "action": "ComputeRoute",
+                "reason": verdict.reason,
+                "checks_failed": list(verdict.checks_failed),
+            }
+            return replace(d, nav_outcome=BLOCKED, blocked_attempts=(attempt,))
+        assert node is not None  # the validator allows existing nodes only
+        self._stage(base.instruction, "navigate")
+        images: dict[str, str | None] = {}
+        start_jpeg = prop.image if prop.image is not None else self._camera()
+        self._save(images, "start", start_jpeg, d)
+        nav = self._navigate(prop.node_id, pose)
+        t = self.times.add("navigate", t)
+        d = replace(
+            d,
+            nav_outcome=nav.outcome,
+            end_pose=nav.end_pose,
+            xy_error_m=nav.xy_error_m,
+            distance_traveled_m=nav.distance_traveled_m,
+            reroute_count=nav.reroute_count,
+            timing={**d.timing, "nav_total_s": nav.nav_total_s},
+            nav_extra=nav.extra,
+        )
+        if nav.outcome == "mission_complete":
+            self._stage(base.instruction, "confirm")
+            d = self._confirm(d, prop.node_id, images)
+            self.times.add("confirm", t)
+        return replace(d, images=images)
+
+    def _navigate(self, node_id: int, start: Pose) -> NavResult:
+        t0 = self.clock.now()
+        try:
+            return self.robot.navigate(node_id)
+        except Abandon:
+            cancel = getattr(self.robot, "cancel", None)
+            if callable(cancel):
+                cancel()
+            self.interrupts.request_stop("interrupted")
+            end = self.robot.pose()
+            node = self.env.nodes[node_id]
+            return NavResult(
+                outcome="aborted",
+                nav_total_s=round(self.clock.now() - t0, 2),
+                start_pose=start,
+                end_pose=end,
+                xy_error_m=euclidean(end.x, end.y, node.x, node.y),
+                # No odometry for an abandoned goal: the straight line is a lower bound.
+                distance_traveled_m=euclidean(start.x, start.y, end.x, end.y),
+            )
+
+    def _confirm(self, d: Decision, node_id: int, images: dict[str, str | None]) -> Decision:
+        sig = signature_at(self.manifest, node_id)
+        if sig is None:
+            return d
+        t = time.perf_counter()
+        jpeg = self._camera()
+        self._save(images, "finish", jpeg, d)
+        obs = observe(
+            self.manifest, self.robot.pose(), jpeg if sig.visual else None, self.clock.now()
+        )
+        conf = self.confirm(node_id, obs)
+        ms = (time.perf_counter() - t) * 1000.0
+        return replace(d, confirmation=conf.record, timing={**d.timing, "confirm_ms": ms})
+
+    # -- images --------------------------------------------------------------------------
+
+    def _camera(self) -> bytes | None:
+        return self.robot.camera_jpeg() if self.save_images else None
+
+    def _save(
+        self, images: dict[str, str | None], which: str, jpeg: bytes | None, d: Decision
+    ) -> None:
+        if jpeg is None or not self.save_images:
+            return
+        rel = Path(self.writer.session_id) / f"mission_{d.seq}_{d.node_name}" / f"{which}.jpg"
+        write_atomic(self.writer.path.parent / rel, jpeg)
+        images[which] = rel.as_posix()
+
+
+def _vlm_response(l3b: L3bDecision) -> dict[str, Any]:
+    """The logs' `vlm_response` object from an L3b decision."""
+    return {
+        "node_id": l3b.node_id,
+        "raw_reason": l3b.reason,
+        "parse_status": l3b.parse_status,
+        "raw_reply": l3b.raw_reply,
+        "model": l3b.model,
+        "vlm_ms": l3b.vlm_ms,
+        **l3b.details,
+    }
