@@ -75,11 +75,14 @@ class AuditWriter:
         if self._fd is None:
             raise ValueError(f"{self.path}: audit log already closed")
         data = memoryview(dumps_canonical(record) + b"\n")
-        while data:
-            n = os.write(self._fd, data)
-            data = data[n:]
-        if self.durable:
-            os.fsync(self._fd)
+        try:
+            while data:
+                n = os.write(self._fd, data)
+                data = data[n:]
+            if self.durable:
+                os.fsync(self._fd)
+        except OSError as exc:
+            raise UsageError(f"{self.path}: cannot write the audit log ({exc.strerror})") from None
         self.records += 1
 
     def close(self) -> None:

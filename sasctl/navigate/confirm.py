@@ -37,7 +37,8 @@ class Signature:
 
 def signature_at(manifest: Manifest, node_id: int) -> Signature | None:
     """The confirmation signature of a node, or None when no POI is attached to it."""
-    objs = manifest.objects_at(node_id)
+    # Signatures are surveyed properties of static POIs; a live detection carries none.
+    objs = manifest.objects_at(node_id, static_only=True)
     if not objs:
         return None
     visual = [o for o in objs if o.visual_signature_type != "none"]

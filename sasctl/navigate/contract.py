@@ -22,6 +22,8 @@ from sasctl.env import Environment, Node, Poi, Policy, euclidean
 from sasctl.navigate.types import Pose
 
 NAVIGATION_ACTION = "ComputeRoute"
+# POI `source` values of surveyed objects; anything else (e.g. "yolo") is a live detection.
+STATIC_SOURCES = frozenset({"manual", "static", "survey"})
 # Actions that move the base along a route; a Spin in progress blocks them (policy.yaml).
 NAVIGATION_ACTIONS = frozenset({"ComputeRoute", "FollowPath", "NavigateToPose"})
 
@@ -38,9 +40,13 @@ class Manifest:
         """The node with this id, or None when the graph has no such node."""
         return self.nodes.get(node_id)
 
-    def objects_at(self, node_id: int) -> tuple[Poi, ...]:
-        """Objects whose nearest node is `node_id` (what confirmation expects to see there)."""
-        return tuple(o for o in self.objects if o.nearest_node_id == node_id)
+    def objects_at(self, node_id: int, static_only: bool = False) -> tuple[Poi, ...]:
+        """Objects whose nearest node is `node_id`; `static_only` drops live detections."""
+        return tuple(
+            o
+            for o in self.objects
+            if o.nearest_node_id == node_id and (not static_only or o.source in STATIC_SOURCES)
+        )
 
 
 def build_manifest(env: Environment, dynamic: Iterable[Poi] = ()) -> Manifest:
@@ -71,7 +77,7 @@ class Observation:
     @property
     def counts(self) -> dict[str, int]:
         """Static (surveyed) and dynamic (detected) object counts."""
-        static = sum(1 for i in self.inventory if i.source in ("manual", "static"))
+        static = sum(1 for i in self.inventory if i.source in STATIC_SOURCES)
         return {"static": static, "dynamic": len(self.inventory) - static}
 
 

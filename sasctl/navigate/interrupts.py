@@ -27,6 +27,7 @@ class Interrupts:
         self.stop_reason: str | None = None
         self._notify = notify
         self._critical = 0
+        self._idle = False
         self._pending = False
         self._saved: dict[int, Any] = {}
 
@@ -41,6 +42,10 @@ class Interrupts:
             self.stop_reason = reason
 
     def _on_sigint(self, signum: int, frame: FrameType | None) -> None:
+        if self._idle:
+            # Waiting for the next instruction (a prompt, a pipe): nothing to finish, stop now.
+            self.request_stop("interrupted")
+            raise KeyboardInterrupt
         if self.stop_reason is None:
             self.stop_reason = "interrupted"
             if self._notify:
@@ -69,6 +74,15 @@ class Interrupts:
         finally:
             for sig, handler in self._saved.items():
                 signal.signal(sig, handler)
+
+    @contextlib.contextmanager
+    def idle(self) -> Iterator[None]:
+        """Between decisions, waiting for input: Ctrl-C ends the run at once."""
+        self._idle = True
+        try:
+            yield
+        finally:
+            self._idle = False
 
     @contextlib.contextmanager
     def critical(self) -> Iterator[None]:

@@ -47,6 +47,7 @@ from sasctl.audit.writer import AuditWriter
 from sasctl.digest import LoadedDigest
 from sasctl.env import Environment, euclidean
 from sasctl.fileio import write_atomic
+from sasctl.navigate.backends.base import Cancellable, ObjectSource
 from sasctl.navigate.clock import Clock
 from sasctl.navigate.confirm import ConfirmFn, default_confirm, signature_at
 from sasctl.navigate.contract import Manifest, Observation, build_manifest, observe, validate_action
@@ -200,13 +201,14 @@ class Navigator:
     def run_all(self, instructions: Iterable[str]) -> str:
         """Decide every instruction until input ends or a stop is requested; returns why."""
         reason = "end_of_input"
+        source = iter(instructions)
         try:
-            for instruction in instructions:
-                if self.interrupts.stop_requested:
+            while not self.interrupts.stop_requested:
+                with self.interrupts.idle():
+                    instruction = next(source, None)
+                if instruction is None or self.interrupts.stop_requested:
                     break
                 self.decide(instruction)
-                if self.interrupts.stop_requested:
-                    break
         except Abandon:
             pass
         except (KeyboardInterrupt, EOFError):
@@ -221,6 +223,9 @@ class Navigator:
         self._seq += 1
         t = time.perf_counter()
         self._stage(instruction, "resolve")
+        if isinstance(self.robot, ObjectSource):
+            # [A] is rebuilt per cycle when the robot reports live detections (§4.5).
+            self.manifest = build_manifest(self.env, self.robot.detections())
         pose = self.robot.pose()
         res = self.resolver.resolve(instruction, pose)
         t = self.times.add("resolve", t)
@@ -349,9 +354,8 @@ class Navigator:
         try:
             return self.robot.navigate(node_id)
         except Abandon:
-            cancel = getattr(self.robot, "cancel", None)
-            if callable(cancel):
-                cancel()
+            if isinstance(self.robot, Cancellable):
+                self.robot.cancel()
             self.interrupts.request_stop("interrupted")
             end = self.robot.pose()
             node = self.env.nodes[node_id]

@@ -1,0 +1,140 @@
+"""`sasctl run`: wire environment, digest, resolver, robot, VLM seams and writer; run the loop."""
+
+from __future__ import annotations
+
+import re
+from collections import Counter
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Any
+
+from sasctl.audit.writer import AuditWriter
+from sasctl.digest import load_digest
+from sasctl.env import load_env
+from sasctl.errors import SasctlError, UsageError
+from sasctl.navigate.backends import BackendOptions, close_robot, open_robot
+from sasctl.navigate.interrupts import Interrupts
+from sasctl.navigate.navigator import Navigator, Progress
+from sasctl.navigate.provenance import provenance
+from sasctl.navigate.records import RunInfo
+from sasctl.navigate.vlmspec import vlm_seams
+
+# The schema's platform_id pattern: the id also names the log file.
+PLATFORM_ID = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]*$")
+
+
+@dataclass(frozen=True, slots=True)
+class RunOptions:
+    """Everything `sasctl run` was asked to do."""
+
+    platform_id: str
+    logs_dir: Path
+    digest: Path | None = None
+    env_dir: Path | None = None
+    robot: BackendOptions = field(default_factory=BackendOptions)
+    vlm: str = "none"
+    save_images: bool = True
+
+
+@dataclass(frozen=True, slots=True)
+class RunSummary:
+    """What a run did, for the closing summary."""
+
+    log_path: Path
+    session_id: str
+    platform_id: str
+    backend: str
+    decisions: int
+    outcomes: dict[str, int]
+    methods: dict[str, int]
+    stop_reason: str
+    memory_status: str
+    memory_warning: str | None
+
+    def as_dict(self) -> dict[str, Any]:
+        """JSON form (`--format json`)."""
+        return {
+            "log": str(self.log_path),
+            "session_id": self.session_id,
+            "platform_id": self.platform_id,
+            "backend": self.backend,
+            "decisions": self.decisions,
+            "nav_outcomes": self.outcomes,
+            "resolution_methods": self.methods,
+            "stop_reason": self.stop_reason,
+            "memory_status": self.memory_status,
+            "memory_warning": self.memory_warning,
+        }
+
+
+def check_platform_id(platform_id: str) -> str:
+    """The id as given, or a usage error saying what an id may contain."""
+    if not PLATFORM_ID.match(platform_id):
+        raise UsageError(
+            f"--platform {platform_id!r}: use letters, digits, '.', '_' or '-', "
+            "starting with a letter or digit (it names the log file)"
+        )
+    return platform_id
+
+
+def run_session(
+    opts: RunOptions,
+    instructions: Iterable[str],
+    *,
+    progress: Progress | None = None,
+    notify: Callable[[str], None] | None = None,
+) -> RunSummary:
+    """Load once, connect, log start-up, decide every instruction, log shutdown."""
+    from sasctl.navigate.resolver import Resolver
+
+    check_platform_id(opts.platform_id)
+    env = load_env(opts.env_dir)
+    digest = load_digest(opts.digest)
+    if digest.warning and notify:
+        notify(digest.warning)
+    seams = vlm_seams(opts.vlm, env, digest)
+    resolver = Resolver.from_digest(env, digest)
+    robot_opts = opts.robot
+    if robot_opts.platform_id != opts.platform_id:
+        robot_opts = replace(robot_opts, platform_id=opts.platform_id)
+    # Connect before creating the log, so an unreachable robot leaves no empty log behind.
+    bot = open_robot(robot_opts, env)
+    try:
+        writer = AuditWriter.create(opts.logs_dir, opts.platform_id, bot.clock.now())
+        run = RunInfo(
+            platform_id=opts.platform_id,
+            backend=robot_opts.kind,
+            provenance=provenance(),
+            vlm_model=seams.model,
+            context_server=bot.context_server,
+            platform_profile=bot.profile,
+            settings=bot.settings,
+        )
+        interrupts = Interrupts(notify)
+        nav = Navigator(
+            env, resolver, bot.robot, writer, run, digest, bot.clock,
+            escalate=seams.escalate, confirm=seams.confirm, interrupts=interrupts,
+            progress=progress, save_images=opts.save_images,
+        )  # fmt: skip
+        with interrupts.installed():
+            nav.start()
+            try:
+                reason = nav.run_all(instructions)
+            except SasctlError as err:
+                nav.shutdown(f"error: {err}")
+                raise
+    finally:
+        close_robot(bot.robot)
+    return RunSummary(
+        log_path=writer.path,
+        session_id=writer.session_id,
+        platform_id=opts.platform_id,
+        backend=robot_opts.kind,
+        decisions=len(nav.decisions),
+        outcomes=dict(sorted(Counter(d.nav_outcome for d in nav.decisions).items())),
+        methods=dict(sorted(Counter(d.method for d in nav.decisions).items())),
+        stop_reason=reason,
+        memory_status=digest.status,
+        memory_warning=digest.warning,
+    )
