@@ -7,6 +7,7 @@ Heavy libraries (polars, scipy, matplotlib) are imported inside commands so that
 from __future__ import annotations
 
 import sys
+from enum import StrEnum
 from pathlib import Path
 from typing import Annotated
 
@@ -70,6 +71,95 @@ def env_check(
         f"{directory}: ok: {len(e.nodes)} nodes, {len(e.edges)} edges, "
         f"{len(e.pois)} POIs in {len(e.classes())} classes"
     )
+
+
+# -- run: the navigator (issue 6) ----------------------------------------------------------
+
+
+class Backend(StrEnum):
+    """`--backend` values."""
+
+    sim = "sim"
+    bridge = "bridge"
+    nav2 = "nav2"
+
+
+@app.command()
+def run(
+    platform: Annotated[str, typer.Option("--platform", help="Platform id, e.g. xplorer-b.")],
+    digest: Annotated[
+        Path | None, typer.Option("--digest", help="Compiled memory digest (read-only).")
+    ] = None,
+    logs: Annotated[Path, typer.Option("--logs", help="Directory for the audit log.")] = Path(
+        "logs"
+    ),
+    file: Annotated[
+        Path | None,
+        typer.Option("--file", help="Instructions, one per line ('-' = stdin)."),
+    ] = None,
+    backend: Annotated[Backend, typer.Option("--backend", help="sim | bridge | nav2")] = (
+        Backend.sim
+    ),
+    bridge_url: Annotated[
+        str | None, typer.Option("--bridge-url", help="Robot context server, http://HOST:8080.")
+    ] = None,
+    bridge_path: Annotated[
+        list[str] | None,
+        typer.Option("--bridge-path", help="Endpoint path, NAME=/path (pose, camera, ...)."),
+    ] = None,
+    timeout: Annotated[
+        float, typer.Option("--timeout", help="Seconds to wait for the robot per request.")
+    ] = 5.0,
+    vlm: Annotated[str, typer.Option("--vlm", help="L3b model: none.")] = "none",
+    seed: Annotated[int, typer.Option("--seed", help="Sim: random seed.")] = 0,
+    miss_prob: Annotated[
+        float | None,
+        typer.Option("--miss-prob", help="Sim: probability a run is missed (default: measured)."),
+    ] = None,
+    realtime: Annotated[
+        bool, typer.Option("--realtime", help="Sim: pace navigation in real time.")
+    ] = False,
+    start: Annotated[
+        str | None, typer.Option("--start", help="Sim: start pose X,Y[,YAW] (default 0,0,0).")
+    ] = None,
+    images: Annotated[
+        bool, typer.Option("--images/--no-images", help="Save start/finish camera frames.")
+    ] = True,
+    quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No per-decision lines.")] = False,
+    env: EnvOpt = None,
+    fmt: FormatOpt = Format.table,
+) -> None:
+    """Navigate: resolve, validate, drive, confirm and log each instruction (file, pipe, prompt)."""
+    from sasctl.navigate.backends import BackendOptions
+    from sasctl.navigate.instructions import instruction_source
+    from sasctl.navigate.session import RunOptions, bridge_paths, parse_pose, run_session
+    from sasctl.views.run import RunStatus, show_run_summary
+
+    status = RunStatus(quiet=quiet)
+    opts = RunOptions(
+        platform_id=platform,
+        logs_dir=logs,
+        digest=digest,
+        env_dir=env,
+        robot=BackendOptions(
+            kind=backend.value,
+            platform_id=platform,
+            seed=seed,
+            miss_prob=miss_prob,
+            realtime=realtime,
+            start=parse_pose(start) if start else None,
+            bridge_url=bridge_url,
+            bridge_paths=bridge_paths(bridge_path or []),
+            timeout_s=timeout,
+        ),
+        vlm=vlm,
+        save_images=images,
+    )
+    try:
+        summary = run_session(opts, instruction_source(file), progress=status, notify=status.note)
+    finally:
+        status.stop()
+    show_run_summary(summary, fmt)
 
 
 def main() -> None:

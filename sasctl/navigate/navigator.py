@@ -36,7 +36,6 @@ Seams — issue 7 (L3b, branch `vlm`) plugs into exactly these two shapes:
 from __future__ import annotations
 
 import contextlib
-import re
 import time
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field, replace
@@ -63,14 +62,13 @@ from sasctl.navigate.records import (
     shutdown_record,
     startup_record,
 )
+from sasctl.navigate.resolver import node_refs
 from sasctl.navigate.text import normalize
 from sasctl.navigate.types import L3bDecision, NavResult, Pose, Resolution, RobotBackend
 
 EscalateFn = Callable[[str, Observation, Manifest], L3bDecision]
 NO_VLM = "L3b unavailable: no VLM configured (--vlm none)"
 STAGES = ("resolve", "escalate", "validate", "navigate", "confirm", "write")
-# An operator-level node reference, English and Romanian (Algorithm 1, Step 1).
-_NODE_REF = re.compile(r"\bnod(?:e|ul)\s+(\d+)\b")
 
 
 class Resolves(Protocol):
@@ -88,9 +86,9 @@ class Progress(Protocol):
 
 
 def explicit_node_reference(instruction: str) -> int | None:
-    """The node id an instruction names explicitly ("node 5", "nodul 14"), if any."""
-    m = _NODE_REF.search(normalize(instruction))
-    return int(m.group(1)) if m else None
+    """The one node id an instruction names explicitly ("node 5", "nodul 14"), if exactly one."""
+    refs = node_refs(normalize(instruction))
+    return refs[0] if len(set(refs)) == 1 else None
 
 
 @dataclass
@@ -233,7 +231,7 @@ class Navigator:
         self._cycle = self._cycle + 1 if key == self._last_key else 1
         self._last_key = key
         base = Decision(
-            timestamp=self.clock.now(),
+            timestamp=0.0,
             seq=self._seq,
             platform_id=self.run.platform_id,
             instruction=instruction,
@@ -252,6 +250,8 @@ class Navigator:
             forbidden_nodes=res.forbidden_nodes,
         )
         decision = self._decide(instruction, res, base, pose, t)
+        # Like the v4.8 logs, a decision is stamped when it is logged, after confirmation.
+        decision = replace(decision, timestamp=self.clock.now())
         t = time.perf_counter()
         self._append(decision_record(decision))
         self.times.add("write", t)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import re
 from collections import Counter
 from collections.abc import Callable, Iterable
@@ -18,6 +19,7 @@ from sasctl.navigate.interrupts import Interrupts
 from sasctl.navigate.navigator import Navigator, Progress
 from sasctl.navigate.provenance import provenance
 from sasctl.navigate.records import RunInfo
+from sasctl.navigate.types import Pose
 from sasctl.navigate.vlmspec import vlm_seams
 
 # The schema's platform_id pattern: the id also names the log file.
@@ -66,6 +68,24 @@ class RunSummary:
             "memory_status": self.memory_status,
             "memory_warning": self.memory_warning,
         }
+
+
+def parse_pose(text: str) -> Pose:
+    """`X,Y[,YAW]` (metres, radians) as given to `--start`."""
+    try:
+        vals = [float(v) for v in text.split(",")]
+    except ValueError:
+        vals = []
+    if len(vals) not in (2, 3) or not all(math.isfinite(v) for v in vals):
+        raise UsageError(f"--start {text!r}: expected X,Y or X,Y,YAW in metres and radians")
+    return Pose(vals[0], vals[1], vals[2] if len(vals) == 3 else 0.0)
+
+
+def bridge_paths(items: list[str]) -> dict[str, str]:
+    """`--bridge-path NAME=/path` items over the bridge's default endpoint paths."""
+    from sasctl.navigate.backends.bridge import parse_paths
+
+    return parse_paths(items) if items else {}
 
 
 def check_platform_id(platform_id: str) -> str:

@@ -22,6 +22,7 @@ from typing import Any
 import httpx
 
 from sasctl.env import Environment, Poi, euclidean
+from sasctl.errors import UsageError
 from sasctl.navigate.backends.base import RobotError
 from sasctl.navigate.contract import STATIC_SOURCES
 from sasctl.navigate.types import NavResult, Pose
@@ -44,7 +45,7 @@ def parse_paths(items: list[str]) -> dict[str, str]:
     for item in items:
         name, sep, path = item.partition("=")
         if not sep or name not in DEFAULT_PATHS or not path.startswith("/"):
-            raise RobotError(
+            raise UsageError(
                 f"--bridge-path {item!r}: expected NAME=/path with NAME one of "
                 f"{', '.join(DEFAULT_PATHS)}"
             )
