@@ -48,6 +48,9 @@ def open_robot(opts: BackendOptions, env: Environment) -> OpenRobot:
     if opts.kind == "sim":
         from sasctl.navigate.backends.sim import SimRobot, profile_for
 
+        if opts.miss_prob is not None and not 0.0 <= opts.miss_prob <= 1.0:
+            raise UsageError(f"--miss-prob {opts.miss_prob:g}: a probability within [0, 1]")
+
         clock: Clock = WallClock() if opts.realtime else SimClock()
         prof = profile_for(opts.platform_id)
         sim = SimRobot(
