@@ -5,7 +5,7 @@ from __future__ import annotations
 import sys
 from collections.abc import Callable, Iterable, Iterator
 from pathlib import Path
-from typing import TextIO
+from typing import BinaryIO, TextIO
 
 from sasctl.errors import UsageError, located
 
@@ -20,20 +20,29 @@ def _clean(line: str) -> str | None:
 
 
 def from_file(path: Path) -> Iterator[str]:
-    """Instructions of a UTF-8 file, one per line; blank lines and `#` comments skipped."""
+    """Instructions of a UTF-8 file, one per line; blank lines and `#` comments skipped.
+
+    The file is opened now, so a missing file is an error before any log is created.
+    """
     try:
-        fh = path.open(encoding="utf-8")
+        fh = path.open("rb")  # decoded line by line, so a bad byte is reported on its line
     except OSError as exc:
         raise UsageError(located(path, f"cannot read instructions ({exc.strerror})")) from None
+    return _file_lines(path, fh)
+
+
+def _file_lines(path: Path, fh: BinaryIO) -> Iterator[str]:
     with fh:
-        no = 0
-        try:
-            for no, line in enumerate(fh, 1):  # noqa: B007 - `no` names the bad line below
-                text = _clean(line)
-                if text is not None:
-                    yield text
-        except UnicodeDecodeError as exc:
-            raise UsageError(located(path, f"not UTF-8 ({exc.reason})", line=no + 1)) from None
+        for no, raw in enumerate(fh, 1):
+            try:
+                line = raw.decode("utf-8")
+            except UnicodeDecodeError as exc:
+                raise UsageError(
+                    located(path, f"not UTF-8 (byte {exc.start + 1} of the line)", line=no)
+                ) from None
+            text = _clean(line)
+            if text is not None:
+                yield text
 
 
 def from_stream(stream: TextIO) -> Iterator[str]:
@@ -44,7 +53,17 @@ def from_stream(stream: TextIO) -> Iterator[str]:
             yield text
 
 
-def interactive(ask: Callable[[str], str] = input) -> Iterator[str]:
+def ask_on_stderr(prompt: str) -> str:
+    """Prompt on stderr (stdout carries results only) and read one line from stdin."""
+    sys.stderr.write(prompt)
+    sys.stderr.flush()
+    line = sys.stdin.readline()
+    if not line:
+        raise EOFError
+    return line
+
+
+def interactive(ask: Callable[[str], str] = ask_on_stderr) -> Iterator[str]:
     """Prompt until EOF (Ctrl-D) or `quit`."""
     while True:
         try:

@@ -111,8 +111,6 @@ def run_session(
     check_platform_id(opts.platform_id)
     env = load_env(opts.env_dir)
     digest = load_digest(opts.digest)
-    if digest.warning and notify:
-        notify(digest.warning)
     seams = vlm_seams(opts.vlm, env, digest)
     resolver = Resolver.from_digest(env, digest)
     robot_opts = opts.robot
@@ -120,6 +118,8 @@ def run_session(
         robot_opts = replace(robot_opts, platform_id=opts.platform_id)
     # Connect before creating the log, so an unreachable robot leaves no empty log behind.
     bot = open_robot(robot_opts, env)
+    if digest.warning and notify:  # said once the run is sure to start, not before an error
+        notify(digest.warning)
     try:
         writer = AuditWriter.create(opts.logs_dir, opts.platform_id, bot.clock.now())
         run = RunInfo(
