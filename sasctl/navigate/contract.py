@@ -16,6 +16,7 @@ from __future__ import annotations
 
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
+from math import hypot
 from typing import Any
 
 from sasctl.env import Environment, Node, Poi, Policy, euclidean
@@ -85,11 +86,14 @@ def observe(
     manifest: Manifest, pose: Pose, image_jpeg: bytes | None = None, timestamp: float = 0.0
 ) -> Observation:
     """Normalise pose + objects (+ image) into an Observation; distances from the pose."""
+    x, y = pose.x, pose.y
     inventory = tuple(
-        InventoryItem(
-            o.obj_id, o.class_name, o.nearest_node_id, o.source, euclidean(pose.x, pose.y, o.x, o.y)
-        )
-        for o in manifest.objects
+        [
+            InventoryItem(
+                o.obj_id, o.class_name, o.nearest_node_id, o.source, hypot(o.x - x, o.y - y)
+            )
+            for o in manifest.objects
+        ]
     )
     return Observation(pose, inventory, image_jpeg, timestamp)
 

@@ -38,7 +38,7 @@ from __future__ import annotations
 import contextlib
 import time
 from collections.abc import Callable, Iterable
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Protocol
 
@@ -149,6 +149,8 @@ class Navigator:
         self.progress = progress
         self.save_images = save_images
         self.times = StageTimes()
+        # Protocol isinstance checks cost microseconds: decide them once, not per decision.
+        self._live_objects = robot if isinstance(robot, ObjectSource) else None
         self.decisions: list[Decision] = []
         self._seq = 0
         self._last_key: str | None = None
@@ -221,37 +223,38 @@ class Navigator:
         self._seq += 1
         t = time.perf_counter()
         self._stage(instruction, "resolve")
-        if isinstance(self.robot, ObjectSource):
+        if self._live_objects is not None:
             # [A] is rebuilt per cycle when the robot reports live detections (§4.5).
-            self.manifest = build_manifest(self.env, self.robot.detections())
+            self.manifest = build_manifest(self.env, self._live_objects.detections())
         pose = self.robot.pose()
         res = self.resolver.resolve(instruction, pose)
         t = self.times.add("resolve", t)
         key = normalize(instruction)
         self._cycle = self._cycle + 1 if key == self._last_key else 1
         self._last_key = key
-        base = Decision(
-            timestamp=0.0,
-            seq=self._seq,
-            platform_id=self.run.platform_id,
-            instruction=instruction,
-            method="escalated",
-            node_id=None,
-            node_name=None,
-            nav_outcome=NOT_EXECUTED,
-            cycle_number=self._cycle,
-            start_pose=pose,
-            end_pose=pose,
-            timing={"resolve_ms": res.resolve_ms, "vlm_ms": 0.0, "nav_total_s": 0.0},
-            resolution_step=res.step,
-            escalation_reason=res.reason if res.escalated else None,
-            m3_match=res.match,
-            negation_markers=res.negation_markers,
-            forbidden_nodes=res.forbidden_nodes,
-        )
-        decision = self._decide(instruction, res, base, pose, t)
+        # One mutable draft per cycle, frozen once: dataclasses.replace per stage cost more
+        # than resolving and validating together.
+        draft: dict[str, Any] = {
+            "seq": self._seq,
+            "platform_id": self.run.platform_id,
+            "instruction": instruction,
+            "method": "escalated",
+            "node_id": None,
+            "node_name": None,
+            "nav_outcome": NOT_EXECUTED,
+            "cycle_number": self._cycle,
+            "start_pose": pose,
+            "end_pose": pose,
+            "timing": {"resolve_ms": res.resolve_ms, "vlm_ms": 0.0, "nav_total_s": 0.0},
+            "resolution_step": res.step,
+            "escalation_reason": res.reason if res.escalated else None,
+            "m3_match": res.match,
+            "negation_markers": res.negation_markers,
+            "forbidden_nodes": res.forbidden_nodes,
+        }
+        self._decide(instruction, res, draft, pose, t)
         # Like the v4.8 logs, a decision is stamped when it is logged, after confirmation.
-        decision = replace(decision, timestamp=self.clock.now())
+        decision = Decision(timestamp=self.clock.now(), **draft)
         t = time.perf_counter()
         self._append(decision_record(decision))
         self.times.add("write", t)
@@ -265,38 +268,38 @@ class Navigator:
             self.progress.stage(instruction, stage)
 
     def _decide(
-        self, instruction: str, res: Resolution, base: Decision, pose: Pose, t: float
-    ) -> Decision:
+        self, instruction: str, res: Resolution, draft: dict[str, Any], pose: Pose, t: float
+    ) -> None:
         if res.escalated and res.reason == "negation":
-            return replace(
-                base, method="L3b_vlm_negation_blocked", node_id=-1, nav_outcome=CLARIFICATION
-            )
+            draft.update(method="L3b_vlm_negation_blocked", node_id=-1, nav_outcome=CLARIFICATION)
+            return
         if not res.escalated:
             assert res.node_id is not None  # an L3a answer always names a node
-            return self._execute(_Proposal(res.node_id, res.method, res.step, res), base, pose, t)
+            self._execute(_Proposal(res.node_id, res.method, res.step, res), draft, pose, t)
+            return
         explicit = explicit_node_reference(instruction)
         if explicit is not None and explicit not in self.env.nodes:
             # Step 1 refused an id the graph lacks; a model must not guess what was meant.
-            prop = _Proposal(explicit, "L3a_deterministic", 1, res)
-            return self._execute(prop, replace(base, escalation_reason=None), pose, t)
+            draft["escalation_reason"] = None
+            self._execute(_Proposal(explicit, "L3a_deterministic", 1, res), draft, pose, t)
+            return
         if self.escalate is None:
-            return replace(base, escalation_reason=f"{res.reason}; {NO_VLM}")
+            draft["escalation_reason"] = f"{res.reason}; {NO_VLM}"
+            return
         self._stage(instruction, "escalate")
         image = self.robot.camera_jpeg()
         obs = observe(self.manifest, pose, image, self.clock.now())
         l3b = self.escalate(instruction, obs, self.manifest)
         t = self.times.add("escalate", t)
-        timing = {**base.timing, "vlm_ms": l3b.vlm_ms, "vlm_queue_ms": l3b.queue_ms}
-        base = replace(base, timing=timing, vlm_response=_vlm_response(l3b))
-        if l3b.node_id is None:
-            return base
-        return self._execute(
-            _Proposal(l3b.node_id, "L3b_vlm", None, res, l3b, image), base, pose, t
-        )
+        draft["timing"].update(vlm_ms=l3b.vlm_ms, vlm_queue_ms=l3b.queue_ms)
+        draft["vlm_response"] = _vlm_response(l3b)
+        if l3b.node_id is not None:
+            prop = _Proposal(l3b.node_id, "L3b_vlm", None, res, l3b, image)
+            self._execute(prop, draft, pose, t)
 
-    def _execute(self, prop: _Proposal, base: Decision, pose: Pose, t: float) -> Decision:
+    def _execute(self, prop: _Proposal, draft: dict[str, Any], pose: Pose, t: float) -> None:
         node = self.env.nodes.get(prop.node_id)
-        self._stage(base.instruction, "validate")
+        self._stage(draft["instruction"], "validate")
         verdict = validate_action(
             self.manifest.nodes,
             self.env.policy,
@@ -305,19 +308,17 @@ class Navigator:
             spin_active=self.robot.spinning(),
         )
         now = self.times.add("validate", t)
-        timing = {**base.timing, "validate_ms": (now - t) * 1000.0}
+        draft["timing"]["validate_ms"] = (now - t) * 1000.0
         t = now
-        d = replace(
-            base,
+        draft.update(
             method=prop.method,
             node_id=prop.node_id,
             node_name=node.name if node else None,
             validation=verdict,
             resolution_step=prop.step,
-            timing=timing,
         )
         if node is not None:
-            d = replace(d, xy_error_m=euclidean(pose.x, pose.y, node.x, node.y))
+            draft["xy_error_m"] = euclidean(pose.x, pose.y, node.x, node.y)
         if not verdict.allowed:
             attempt = {
                 "node_id": prop.node_id,
@@ -325,29 +326,29 @@ class Navigator:
                 "reason": verdict.reason,
                 "checks_failed": list(verdict.checks_failed),
             }
-            return replace(d, nav_outcome=BLOCKED, blocked_attempts=(attempt,))
+            draft.update(nav_outcome=BLOCKED, blocked_attempts=(attempt,))
+            return
         assert node is not None  # the validator allows existing nodes only
-        self._stage(base.instruction, "navigate")
+        self._stage(draft["instruction"], "navigate")
         images: dict[str, str | None] = {}
+        draft["images"] = images
         start_jpeg = prop.image if prop.image is not None else self._camera()
-        self._save(images, "start", start_jpeg, d)
+        self._save(images, "start", start_jpeg, draft)
         nav = self._navigate(prop.node_id, pose)
         t = self.times.add("navigate", t)
-        d = replace(
-            d,
+        draft.update(
             nav_outcome=nav.outcome,
             end_pose=nav.end_pose,
             xy_error_m=nav.xy_error_m,
             distance_traveled_m=nav.distance_traveled_m,
             reroute_count=nav.reroute_count,
-            timing={**d.timing, "nav_total_s": nav.nav_total_s},
             nav_extra=nav.extra,
         )
+        draft["timing"]["nav_total_s"] = nav.nav_total_s
         if nav.outcome == "mission_complete":
-            self._stage(base.instruction, "confirm")
-            d = self._confirm(d, prop.node_id, images)
+            self._stage(draft["instruction"], "confirm")
+            self._confirm(draft, prop.node_id, images)
             self.times.add("confirm", t)
-        return replace(d, images=images)
 
     def _navigate(self, node_id: int, start: Pose) -> NavResult:
         t0 = self.clock.now()
@@ -369,19 +370,18 @@ class Navigator:
                 distance_traveled_m=euclidean(start.x, start.y, end.x, end.y),
             )
 
-    def _confirm(self, d: Decision, node_id: int, images: dict[str, str | None]) -> Decision:
+    def _confirm(self, draft: dict[str, Any], node_id: int, images: dict[str, str | None]) -> None:
         sig = signature_at(self.manifest, node_id)
         if sig is None:
-            return d
+            return
         t = time.perf_counter()
         jpeg = self._camera()
-        self._save(images, "finish", jpeg, d)
+        self._save(images, "finish", jpeg, draft)
         obs = observe(
             self.manifest, self.robot.pose(), jpeg if sig.visual else None, self.clock.now()
         )
-        conf = self.confirm(node_id, obs)
-        ms = (time.perf_counter() - t) * 1000.0
-        return replace(d, confirmation=conf.record, timing={**d.timing, "confirm_ms": ms})
+        draft["confirmation"] = self.confirm(node_id, obs).record
+        draft["timing"]["confirm_ms"] = (time.perf_counter() - t) * 1000.0
 
     # -- images --------------------------------------------------------------------------
 
@@ -389,11 +389,12 @@ class Navigator:
         return self.robot.camera_jpeg() if self.save_images else None
 
     def _save(
-        self, images: dict[str, str | None], which: str, jpeg: bytes | None, d: Decision
+        self, images: dict[str, str | None], which: str, jpeg: bytes | None, draft: dict[str, Any]
     ) -> None:
         if jpeg is None or not self.save_images:
             return
-        rel = Path(self.writer.session_id) / f"mission_{d.seq}_{d.node_name}" / f"{which}.jpg"
+        mission = f"mission_{draft['seq']}_{draft['node_name']}"
+        rel = Path(self.writer.session_id) / mission / f"{which}.jpg"
         write_atomic(self.writer.path.parent / rel, jpeg)
         images[which] = rel.as_posix()
 

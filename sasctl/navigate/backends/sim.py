@@ -126,6 +126,7 @@ class SimRobot:
         # toilet_m at (0.5, 0)) shows the robots' pose there before their first goal.
         self._pose = start or Pose(0.0, 0.0, 0.0)
         self.seed = seed
+        self._routes: dict[tuple[int, int], tuple[list[int], list[tuple[float, float]]]] = {}
 
     def pose(self) -> Pose:
         """The current (localised) pose."""
@@ -166,9 +167,12 @@ class SimRobot:
 
     def _route(self, start: Pose, node_id: int) -> tuple[list[int], list[tuple[float, float]]]:
         entry = self.env.nearest_node(start.x, start.y)
-        path, _ = self.env.shortest_path(entry, node_id)
-        points = [(start.x, start.y)] + [(self.env.nodes[n].x, self.env.nodes[n].y) for n in path]
-        return path, points
+        key = (entry, node_id)
+        if key not in self._routes:  # the graph is fixed for a run: plan each pair once
+            path, _ = self.env.shortest_path(entry, node_id)
+            self._routes[key] = (path, [(self.env.nodes[n].x, self.env.nodes[n].y) for n in path])
+        path, nodes = self._routes[key]
+        return path, [(start.x, start.y), *nodes]
 
     def _plan(self, start: Pose, node_id: int) -> _Plan:
         p, rng = self.profile, self._rng
