@@ -298,3 +298,37 @@ def test_bad_options_are_one_line_each(tmp_path: Path) -> None:
     for extra, needle in cases:
         _one_line_error(run_cli(*base, *extra, stdin=""), 2, needle)
     assert not (tmp_path / "logs").exists() or not any((tmp_path / "logs").iterdir())
+
+
+def test_sim_logs_flow_through_extract_digest_and_stats(tmp_path: Path) -> None:
+    mission = tmp_path / "mission.txt"
+    mission.write_text("\n".join(MISSION * 3) + "\n")
+    logs, mem = tmp_path / "logs", tmp_path / "mem"
+    for seed, platform in enumerate(["xplorer-b", "xplorer-c"]):
+        done = run_cli(
+            "run", "--platform", platform, "--logs", str(logs), "--seed", str(seed),
+            "--digest", str(DIGEST_B), "--file", str(mission), "-q",
+        )  # fmt: skip
+        assert done.returncode == 0, done.stderr
+    assert run_cli("validate", str(logs)).returncode == 0
+    ext = run_cli("extract", str(logs), "--out", str(mem), "--platforms", "xplorer-b,xplorer-c")
+    assert ext.returncode == 0, ext.stderr
+    m5 = [orjson.loads(x) for x in (mem / "M5_task_history.jsonl").read_bytes().splitlines()]
+    assert len(m5) == 2 * 3 * len(MISSION)
+    assert {r["platform_id"] for r in m5} == {"xplorer-b", "xplorer-c"}
+    m1 = {
+        r["obj_id"]: r
+        for r in map(orjson.loads, (mem / "M1_environment.jsonl").read_bytes().splitlines())
+    }
+    assert m1["restroom_men"]["visit_count"] > 0  # "go to toilet m" and the M3 break preference
+    assert (mem / "M4_xplorer-b.jsonl").is_file() and (mem / "M4_xplorer-c.jsonl").is_file()
+    dig = run_cli("digest", str(mem), "--format", "json")
+    assert dig.returncode == 0, dig.stderr
+    assert orjson.loads(dig.stdout)["md5"]
+    funnel = run_cli("stats", "funnel", str(logs), "--format", "json")
+    assert funnel.returncode == 0, funnel.stderr
+    rows = orjson.loads(funnel.stdout)
+    logged = next(r for r in rows if r["row_type"] == "logged_decisions")
+    assert logged["total"] == 2 * 3 * len(MISSION)
+    classified = sum(r["total"] for r in rows if r["row_type"] == "scenario_classified")
+    assert 0 < classified < logged["total"]
