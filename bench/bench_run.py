@@ -16,7 +16,7 @@ import time
 from pathlib import Path
 
 from sasctl.audit.writer import AuditWriter
-from sasctl.digest import load_digest
+from sasctl.digest.load import load_digest
 from sasctl.env import default_env
 from sasctl.navigate.backends.sim import SimRobot, profile_for
 from sasctl.navigate.clock import SimClock

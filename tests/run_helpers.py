@@ -9,7 +9,7 @@ from typing import Any
 import orjson
 
 from sasctl.audit.writer import AuditWriter
-from sasctl.digest import LoadedDigest, load_digest
+from sasctl.digest.load import LoadedDigest, load_digest
 from sasctl.env import Environment, default_env, euclidean
 from sasctl.navigate.backends.sim import SimRobot
 from sasctl.navigate.clock import SimClock

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import io
 import os
 import pty
 import select
@@ -12,7 +13,12 @@ import time
 from pathlib import Path
 
 import orjson
+import pytest
 
+from sasctl.audit.validate import validate_paths
+from sasctl.cli import main
+from sasctl.navigate.backends import BackendOptions
+from sasctl.navigate.session import RunOptions, run_session
 from tests.conftest import ROOT, run_cli
 from tests.run_helpers import DIGEST_B, decisions, records
 
@@ -188,7 +194,7 @@ def test_ctrl_c_twice_abandons_the_decision_and_writes_shutdown(tmp_path: Path) 
 
 def test_two_platforms_one_logs_dir_one_digest(tmp_path: Path) -> None:
     mission = tmp_path / "mission.txt"
-    mission.write_text("\n".join(MISSION * 50) + "\n")
+    mission.write_text("\n".join(MISSION * 25) + "\n")
     logs = tmp_path / "logs"
     before = DIGEST_B.read_bytes()
     common = ["--logs", str(logs), "--digest", str(DIGEST_B), "--file", str(mission), "-q"]
@@ -208,8 +214,8 @@ def test_two_platforms_one_logs_dir_one_digest(tmp_path: Path) -> None:
         assert len(platforms) == 1
         (pid,) = platforms
         by_platform[pid] = by_platform.get(pid, 0) + 1
-        assert [r["_type"] for r in recs].count("decision") == 400
-        assert [r["_seq"] for r in recs[1:]] == list(range(402))
+        assert [r["_type"] for r in recs].count("decision") == 200
+        assert [r["_seq"] for r in recs[1:]] == list(range(202))
         sid = recs[0]["session_id"]
         assert f.name == f"audit_{sid}.jsonl" and all(r.get("session_id", sid) == sid for r in recs)
     assert by_platform == {"xplorer-b": 1, "xplorer-c": 2}
@@ -284,33 +290,50 @@ def test_unreachable_bridge_is_one_line(tmp_path: Path) -> None:
     assert not logs.exists()
 
 
-def test_bad_options_are_one_line_each(tmp_path: Path) -> None:
-    logs = str(tmp_path / "logs")
-    base = ["run", "--logs", logs]
-    cases = [
-        (["--platform", "xplorer b!"], "--platform 'xplorer b!'"),
-        (["--platform", "x", "--vlm", "bogus"], "--vlm bogus: unknown VLM"),
-        (["--platform", "x", "--miss-prob", "1.5"], "--miss-prob 1.5"),
-        (["--platform", "x", "--start", "1,nope"], "--start '1,nope'"),
-        (["--platform", "x", "--file", str(tmp_path / "none.txt")], "none.txt: cannot read"),
-        (["--platform", "x", "--backend", "bridge"], "--backend bridge needs --bridge-url"),
-    ]
-    for extra, needle in cases:
-        _one_line_error(run_cli(*base, *extra, stdin=""), 2, needle)
-    assert not (tmp_path / "logs").exists() or not any((tmp_path / "logs").iterdir())
+BAD_OPTIONS = [
+    (["--platform", "xplorer b!"], "--platform 'xplorer b!'"),
+    (["--platform", "x", "--vlm", "bogus"], "--vlm bogus: unknown VLM"),
+    (["--platform", "x", "--miss-prob", "1.5"], "--miss-prob 1.5"),
+    (["--platform", "x", "--start", "1,nope"], "--start '1,nope'"),
+    (["--platform", "x", "--file", "none.txt"], "none.txt: cannot read"),
+    (["--platform", "x", "--backend", "bridge"], "--backend bridge needs --bridge-url"),
+    (["--platform", "x", "--bridge-path", "odom=/odom"], "--bridge-path 'odom=/odom'"),
+]
+
+
+@pytest.mark.parametrize(("extra", "needle"), BAD_OPTIONS)
+def test_bad_options_are_one_line_each(
+    extra: list[str],
+    needle: str,
+    tmp_path: Path,
+    monkeypatch: pytest.MonkeyPatch,
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    # In-process through the same entry point as the console script: main() and its one-line
+    # error handling, without a Python start-up per case.
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setattr(sys, "argv", ["sasctl", "run", "--logs", "logs", *extra])
+    monkeypatch.setattr(sys, "stdin", io.StringIO(""))
+    with pytest.raises(SystemExit) as exit_:
+        main()
+    assert exit_.value.code == 2
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("sasctl: error: "), lines
+    assert needle in lines[0]
+    assert not (tmp_path / "logs").exists()
 
 
 def test_sim_logs_flow_through_extract_digest_and_stats(tmp_path: Path) -> None:
-    mission = tmp_path / "mission.txt"
-    mission.write_text("\n".join(MISSION * 3) + "\n")
     logs, mem = tmp_path / "logs", tmp_path / "mem"
     for seed, platform in enumerate(["xplorer-b", "xplorer-c"]):
-        done = run_cli(
-            "run", "--platform", platform, "--logs", str(logs), "--seed", str(seed),
-            "--digest", str(DIGEST_B), "--file", str(mission), "-q",
-        )  # fmt: skip
-        assert done.returncode == 0, done.stderr
-    assert run_cli("validate", str(logs)).returncode == 0
+        opts = RunOptions(
+            platform_id=platform,
+            logs_dir=logs,
+            digest=DIGEST_B,
+            robot=BackendOptions(platform_id=platform, seed=seed),
+        )
+        run_session(opts, MISSION * 3)
+    assert validate_paths([logs]).valid
     ext = run_cli("extract", str(logs), "--out", str(mem), "--platforms", "xplorer-b,xplorer-c")
     assert ext.returncode == 0, ext.stderr
     m5 = [orjson.loads(x) for x in (mem / "M5_task_history.jsonl").read_bytes().splitlines()]

@@ -11,7 +11,7 @@ import pytest
 
 from sasctl.audit import read_logs
 from sasctl.audit.validate import validate_paths
-from sasctl.digest import load_digest
+from sasctl.digest.load import load_digest
 from sasctl.env import default_env, load_env
 from sasctl.navigate.contract import Manifest, Observation
 from sasctl.navigate.interrupts import Abandon, Interrupts

@@ -43,7 +43,7 @@ from pathlib import Path
 from typing import Any, Protocol
 
 from sasctl.audit.writer import AuditWriter
-from sasctl.digest import LoadedDigest
+from sasctl.digest.load import LoadedDigest
 from sasctl.env import Environment, euclidean
 from sasctl.fileio import write_atomic
 from sasctl.navigate.backends.base import Cancellable, ObjectSource

@@ -10,7 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any
 
-from sasctl.digest import LoadedDigest
+from sasctl.digest.load import LoadedDigest
 from sasctl.env import Environment
 from sasctl.navigate.contract import Validation
 from sasctl.navigate.provenance import Provenance

@@ -11,7 +11,7 @@ from pathlib import Path
 from typing import Any
 
 from sasctl.audit.writer import AuditWriter
-from sasctl.digest import load_digest
+from sasctl.digest.load import load_digest
 from sasctl.env import load_env
 from sasctl.errors import SasctlError, UsageError
 from sasctl.navigate.backends import BackendOptions, close_robot, open_robot

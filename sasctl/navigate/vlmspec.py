@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from sasctl.digest import LoadedDigest
+from sasctl.digest.load import LoadedDigest
 from sasctl.env import Environment
 from sasctl.errors import UsageError
 from sasctl.navigate.confirm import ConfirmFn
