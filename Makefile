@@ -34,6 +34,13 @@ demo: setup
 	$(BIN)/sasctl stats funnel $(DATA)
 	$(BIN)/sasctl stats report $(DATA) --out $(DEMO)/report --digests $(DATA)/memory
 	@echo "report: $(DEMO)/report/report.md (figures in $(DEMO)/report/figures/)"
+	@rm -rf $(DEMO)/mission
+	$(BIN)/sasctl run --platform xplorer-c --seed 7 --digest $(DATA)/memory/memory_digest_97241265.json --logs $(DEMO)/mission/logs --file fixtures/missions/demo.txt
+	$(BIN)/sasctl run --platform xplorer-b --seed 8 --digest $(DATA)/memory/memory_digest_97241265.json --logs $(DEMO)/mission/logs --file fixtures/missions/demo.txt -q
+	$(BIN)/sasctl validate $(DEMO)/mission/logs
+	$(BIN)/sasctl extract $(DEMO)/mission/logs --out $(DEMO)/mission/memory --platforms xplorer-b,xplorer-c
+	$(BIN)/sasctl digest $(DEMO)/mission/memory
+	$(BIN)/sasctl stats funnel $(DEMO)/mission/logs
 
 bench: setup
 	$(PY) -m bench
