@@ -5,9 +5,12 @@ from __future__ import annotations
 
 import os
 import signal
+import tempfile
 from pathlib import Path
 
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 from sasctl.audit import read_logs
 from sasctl.audit.validate import validate_paths
@@ -321,3 +324,47 @@ def test_digest_file_is_never_written(tmp_path: Path) -> None:
     nav.start()
     nav.run_all(SCRIPT)
     assert DIGEST_B.read_bytes() == before
+
+
+def test_sigterm_stops_after_the_decision(tmp_path: Path) -> None:
+    robot = ScriptedRobot(ENV, on_navigate=lambda _: os.kill(os.getpid(), signal.SIGTERM))
+    nav = make_navigator(tmp_path, robot=robot)
+    with nav.interrupts.installed():
+        nav.start()
+        assert nav.run_all(["go to cb204", "go to toilet m"]) == "terminated"
+    assert robot.goals == [5]
+    assert records(nav.writer.path)[-1]["reason"] == "terminated"
+
+
+@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(
+    st.lists(
+        st.one_of(
+            st.text(min_size=1, max_size=60),
+            st.sampled_from(
+                [*SCRIPT, "nu mă duce la toaletă", "go to node 3 or node 4", "nodul 14"]
+            ),
+        ),
+        min_size=1,
+        max_size=4,
+    )
+)
+def test_any_instruction_gives_a_schema_valid_record(instructions: list[str]) -> None:
+    from sasctl.audit.schema import violations
+
+    with tempfile.TemporaryDirectory() as tmp:
+        robot = ScriptedRobot(ENV)
+        nav = make_navigator(Path(tmp), robot=robot)
+        nav.writer.durable = False  # the property is about content, not durability
+        nav.start()
+        nav.run_all(instructions)
+        recs = records(nav.writer.path)
+        for rec in recs:
+            assert violations(rec) == [], rec
+        got = [r for r in recs if r["_type"] == "decision"]
+        assert [d["instruction"] for d in got] == instructions
+        for d in got:
+            moved = d["extra"]["start_pose"] != d["extra"]["end_pose"]
+            if moved:
+                assert d["validation"]["allowed"] is True
+                assert d["node_id"] in ENV.nodes
