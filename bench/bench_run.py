@@ -1,12 +1,14 @@
 """`sasctl run` throughput: 10,000 instructions through the whole loop on the sim (issue 6).
 
-The loop is the real one (`Navigator.run_all`): resolve (L3a with the session B-C digest),
+The loop is the real one (`Navigator.decide`): resolve (L3a with the session B-C digest),
 validate, simulated navigation (simulated time), confirmation, and one fsynced append per
 record. The instruction mix is a scripted mission covering Steps 0, 1, 2, 6, a negation, an
 escalation and a blocked goal. Baselines in the same run:
   * the same loop with fsync off (what durability costs),
-  * write-only: the same number of decision records appended with fsync and nothing else
+  * write-only: the loop's own decision records appended with fsync and nothing else
     (the floor the disk sets for one-record-per-decision durability).
+fsync latency on a shared disk drifts by several times within a minute, so the three are
+interleaved in chunks of 500 decisions and each total is the sum over the same time windows.
 """
 
 from __future__ import annotations
@@ -22,13 +24,14 @@ from sasctl.navigate.backends.sim import SimRobot, profile_for
 from sasctl.navigate.clock import SimClock
 from sasctl.navigate.navigator import STAGES, Navigator
 from sasctl.navigate.provenance import provenance
-from sasctl.navigate.records import RunInfo
+from sasctl.navigate.records import RunInfo, decision_record
 from sasctl.navigate.resolver import Resolver
 
 ROOT = Path(__file__).resolve().parents[1]
 DATA = ROOT / "bench" / "_data" / "run"
 DIGEST = ROOT / "fixtures" / "dataset" / "data" / "memory" / "memory_digest_97241265.json"
 N = 10_000
+CHUNK = 500
 MISSION = [
     "go to cb204",
     "Take me to the closest plant",
@@ -51,51 +54,53 @@ def _navigator(logs: Path, durable: bool) -> Navigator:
     writer = AuditWriter.create(logs, "xplorer-b", clock.now())
     writer.durable = durable
     run = RunInfo("xplorer-b", "sim", provenance())
-    return Navigator(env, Resolver.from_digest(env, digest), robot, writer, run, digest, clock)
-
-
-def _loop(logs: Path, durable: bool) -> tuple[float, Navigator]:
-    nav = _navigator(logs, durable)
-    instructions = [MISSION[i % len(MISSION)] for i in range(N)]
+    nav = Navigator(env, Resolver.from_digest(env, digest), robot, writer, run, digest, clock)
     nav.start()
+    return nav
+
+
+def _timed_chunk(nav: Navigator, instructions: list[str]) -> float:
     t0 = time.perf_counter()
-    nav.run_all(instructions)
-    return time.perf_counter() - t0, nav
-
-
-def _write_only(logs: Path, nav: Navigator) -> float:
-    """Append the records the loop produced, fsync each: nothing but the disk."""
-    from sasctl.navigate.records import decision_record
-
-    recs = [decision_record(d) for d in nav.decisions]
-    writer = AuditWriter.create(logs, "write-only", time.time())
-    t0 = time.perf_counter()
-    for r in recs:
-        writer.append(r)
-    dt = time.perf_counter() - t0
-    writer.close()
-    return dt
+    for text in instructions:
+        nav.decide(text)
+    return time.perf_counter() - t0
 
 
 def main(argv: list[str]) -> None:
     """Print decisions/s through the loop, the share per stage, and the baselines' ratios."""
     shutil.rmtree(DATA, ignore_errors=True)
-    dt, nav = _loop(DATA / "durable", durable=True)
-    assert len(nav.decisions) == N
-    dt_nosync, _ = _loop(DATA / "no_fsync", durable=False)
-    dt_write = _write_only(DATA / "write_only", nav)
-    rate = N / dt
-    size = nav.writer.path.stat().st_size
+    durable = _navigator(DATA / "durable", durable=True)
+    nosync = _navigator(DATA / "no_fsync", durable=False)
+    floor = AuditWriter.create(DATA / "write_only", "write-only", time.time())
+    instructions = [MISSION[i % len(MISSION)] for i in range(N)]
+    dt = dt_nosync = dt_write = 0.0
+    for start in range(0, N, CHUNK):
+        chunk = instructions[start : start + CHUNK]
+        dt += _timed_chunk(durable, chunk)
+        dt_nosync += _timed_chunk(nosync, chunk)
+        recs = [decision_record(d) for d in durable.decisions[start : start + CHUNK]]
+        t0 = time.perf_counter()
+        for r in recs:
+            floor.append(r)
+        dt_write += time.perf_counter() - t0
+    for nav in (durable, nosync):
+        nav.shutdown("end_of_input")
+    floor.close()
+    assert len(durable.decisions) == N
+    size = durable.writer.path.stat().st_size
     print(f"{N} instructions, sim backend, digest 97241265, log {size / 1e6:.1f} MB")
-    print(f"whole loop (fsync per record) : {dt:6.2f} s  {rate:9,.0f} decisions/s")
+    print(f"whole loop (fsync per record) : {dt:6.2f} s  {N / dt:9,.0f} decisions/s")
     print(f"same loop without fsync       : {dt_nosync:6.2f} s  {N / dt_nosync:9,.0f} decisions/s")
     print(f"write-only, fsync per record  : {dt_write:6.2f} s  {N / dt_write:9,.0f} records/s")
     print(f"ratio loop / no-fsync loop    : {dt / dt_nosync:5.2f}x (the cost of durability)")
     print(f"ratio loop / write-only       : {dt / dt_write:5.2f}x (1.0 = the disk is the limit)")
-    total = sum(nav.times.seconds.values())
-    print("share of loop time per stage (fsync loop):")
-    for stage in STAGES:
-        s = nav.times.seconds[stage]
-        print(f"  {stage:9s} {s:7.3f} s  {100 * s / total:5.1f} %  {1e6 * s / N:8.1f} µs/decision")
-    other = dt - total
-    print(f"  {'other':9s} {other:7.3f} s  {100 * other / dt:5.1f} % of wall (record building)")
+    print("share of loop time per stage (fsync loop | no-fsync loop), µs per decision:")
+    for label, nav, total in (("fsync", durable, dt), ("no-fsync", nosync, dt_nosync)):
+        parts = ", ".join(
+            f"{stage} {100 * nav.times.seconds[stage] / total:.1f}% "
+            f"({1e6 * nav.times.seconds[stage] / N:.1f})"
+            for stage in STAGES
+            if stage != "escalate"  # --vlm none: escalations are logged, never sent
+        )
+        other = total - sum(nav.times.seconds.values())
+        print(f"  {label:8s}: {parts}, other {100 * other / total:.1f}% ({1e6 * other / N:.1f})")
