@@ -1,0 +1,183 @@
+"""The Ollama backend: one httpx client of `/api/chat` (non-streaming, JSON format, no thinking).
+
+Ollama's own timing fields (`total_duration`, `load_duration`, `prompt_eval_*`, `eval_*`, all
+nanoseconds) are returned with the reply. Ollama serialises requests to a loaded model and
+counts the wait inside `total_duration` but in none of the itemised durations, so the
+difference is this request's queueing delay at the server (`VlmReply.queue_ms`).
+"""
+
+from __future__ import annotations
+
+import base64
+import time
+from typing import Any
+
+import httpx
+
+from sasctl.navigate.types import VlmReply
+from sasctl.navigate.vlm.errors import VlmError
+
+DEFAULT_PORT = 11434
+DEFAULT_TIMEOUT_S = 120.0
+TIMING_FIELDS = (
+    "total_duration",
+    "load_duration",
+    "prompt_eval_count",
+    "prompt_eval_duration",
+    "eval_count",
+    "eval_duration",
+)
+# Connection-level failures where the request never reached the model: safe to send again.
+RETRYABLE = (httpx.ConnectError, httpx.ConnectTimeout, httpx.RemoteProtocolError)
+RETRY_PAUSE_S = 0.25
+
+
+def server_queue_ms(timing: dict[str, Any]) -> float:
+    """total_duration minus the itemised durations, in ms (0 when Ollama did not say)."""
+    total = timing.get("total_duration")
+    if not isinstance(total, int):
+        return 0.0
+    parts = sum(
+        v
+        for k in ("load_duration", "prompt_eval_duration", "eval_duration")
+        if isinstance(v := timing.get(k), int)
+    )
+    return max(0.0, (total - parts) / 1e6)
+
+
+def _error_text(resp: httpx.Response) -> str:
+    try:
+        body = resp.json()
+    except ValueError:
+        return resp.text.strip()[:200]
+    if isinstance(body, dict) and isinstance(body.get("error"), str):
+        return str(body["error"])
+    return resp.text.strip()[:200]
+
+
+class OllamaBackend:
+    """A VlmBackend speaking Ollama's HTTP API at `base_url` for one model."""
+
+    def __init__(
+        self,
+        base_url: str,
+        model: str,
+        *,
+        timeout_s: float = DEFAULT_TIMEOUT_S,
+        think: bool = False,
+        transport: httpx.BaseTransport | None = None,
+    ) -> None:
+        self.base_url = base_url.rstrip("/")
+        self.model = model
+        self.timeout_s = timeout_s
+        self.think = think
+        self._client = httpx.Client(
+            base_url=self.base_url,
+            timeout=httpx.Timeout(timeout_s, connect=min(timeout_s, 10.0)),
+            transport=transport,
+        )
+
+    def close(self) -> None:
+        """Close the connection pool."""
+        self._client.close()
+
+    def _send(self, method: str, path: str, body: dict[str, Any] | None = None) -> httpx.Response:
+        for attempt in (1, 2):
+            try:
+                return self._client.request(method, path, json=body)
+            except RETRYABLE as exc:
+                if attempt == 2:
+                    raise VlmError(
+                        f"cannot reach Ollama at {self.base_url} ({type(exc).__name__}: {exc}); "
+                        "is `ollama serve` running there? (--vlm ollama://host:port/model)"
+                    ) from None
+                time.sleep(RETRY_PAUSE_S)
+            except httpx.TimeoutException:
+                raise VlmError(
+                    f"Ollama at {self.base_url} did not answer within {self.timeout_s:g} s "
+                    "(raise --vlm-timeout, or check the server's load)"
+                ) from None
+            except httpx.HTTPError as exc:
+                raise VlmError(f"Ollama at {self.base_url}: {type(exc).__name__}: {exc}") from None
+        raise AssertionError("unreachable")
+
+    def _check(self, resp: httpx.Response) -> dict[str, Any]:
+        if resp.status_code == 404:
+            why = _error_text(resp)
+            if "not found" in why.lower():
+                raise VlmError(
+                    f"model {self.model!r} is not pulled on {self.base_url} ({why}); "
+                    f"run `ollama pull {self.model}` there"
+                )
+            raise VlmError(f"Ollama at {self.base_url} answered 404 ({why}); is this Ollama?")
+        if resp.status_code != 200:
+            raise VlmError(
+                f"Ollama at {self.base_url} answered HTTP {resp.status_code}: {_error_text(resp)}"
+            )
+        try:
+            body = resp.json()
+        except ValueError:
+            raise VlmError(f"Ollama at {self.base_url} sent a reply that is not JSON") from None
+        if not isinstance(body, dict):
+            raise VlmError(f"Ollama at {self.base_url} sent a reply that is not a JSON object")
+        return body
+
+    def request_body(
+        self, messages: list[dict[str, Any]], images: list[bytes], options: dict[str, Any]
+    ) -> dict[str, Any]:
+        """The exact /api/chat body: images (base64) ride on the last user message."""
+        msgs = [dict(m) for m in messages]
+        if images:
+            last = max(i for i, m in enumerate(msgs) if m.get("role") == "user")
+            msgs[last]["images"] = [base64.b64encode(img).decode("ascii") for img in images]
+        return {
+            "model": self.model,
+            "messages": msgs,
+            "format": "json",
+            "stream": False,
+            "think": self.think,
+            "options": dict(options),
+        }
+
+    def chat(
+        self, messages: list[dict[str, Any]], images: list[bytes], options: dict[str, Any]
+    ) -> VlmReply:
+        """One non-streaming chat turn; the reply text plus Ollama's timing fields."""
+        body = self._check(
+            self._send("POST", "/api/chat", self.request_body(messages, images, options))
+        )
+        msg = body.get("message")
+        content = msg.get("content") if isinstance(msg, dict) else None
+        if not isinstance(content, str):
+            raise VlmError(f"Ollama at {self.base_url} sent a reply with no message.content")
+        timing: dict[str, Any] = {k: body[k] for k in TIMING_FIELDS if isinstance(body.get(k), int)}
+        if isinstance(body.get("done_reason"), str):
+            timing["done_reason"] = body["done_reason"]
+        if isinstance(msg, dict) and isinstance(msg.get("thinking"), str) and msg["thinking"]:
+            timing["thinking_chars"] = len(msg["thinking"])
+        model = body.get("model") if isinstance(body.get("model"), str) else self.model
+        return VlmReply(
+            text=content, model=str(model), timing=timing, queue_ms=server_queue_ms(timing)
+        )
+
+    def preflight(self) -> dict[str, Any]:
+        """Check the server answers and the model is pulled; return 2.1 startup provenance."""
+        version = self._check(self._send("GET", "/api/version")).get("version")
+        show = self._check(self._send("POST", "/api/show", {"model": self.model}))
+        raw_details = show.get("details")
+        details: dict[str, Any] = raw_details if isinstance(raw_details, dict) else {}
+        digest = None
+        tags = self._check(self._send("GET", "/api/tags")).get("models")
+        if isinstance(tags, list):
+            wanted = {self.model, f"{self.model}:latest"}
+            for m in tags:
+                if isinstance(m, dict) and (m.get("name") in wanted or m.get("model") in wanted):
+                    digest = m.get("digest") if isinstance(m.get("digest"), str) else None
+        return {
+            "vlm_model": self.model,
+            "ollama_version": version if isinstance(version, str) else None,
+            "vlm_model_digest": digest,
+            "vlm_quantization": details.get("quantization_level")
+            if isinstance(details.get("quantization_level"), str)
+            else None,
+        }

@@ -1,0 +1,55 @@
+"""The replay backend: answers from recorded replies, for tests and demos without a GPU."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+from sasctl.navigate.types import VlmReply
+from sasctl.navigate.vlm.errors import VlmError
+from sasctl.navigate.vlm.prompt import confirm_node_of, instruction_of
+from sasctl.navigate.vlm.script import Script
+
+
+def prompt_text(messages: list[dict[str, Any]]) -> str:
+    """The text of the last user message: what the prompt builder produced."""
+    for m in reversed(messages):
+        if m.get("role") == "user" and isinstance(m.get("content"), str):
+            return str(m["content"])
+    return ""
+
+
+def describe_prompt(prompt: str) -> str:
+    """A short human name for a prompt, used in error messages."""
+    node = confirm_node_of(prompt)
+    if node is not None:
+        return f"confirmation of node {node}"
+    instruction = instruction_of(prompt)
+    return f"instruction {instruction!r}" if instruction is not None else "this prompt"
+
+
+class ReplayBackend:
+    """A VlmBackend that answers from a Script; no network, no timing of its own."""
+
+    def __init__(self, script: Script, name: str | None = None) -> None:
+        self.script = script
+        self.model = name or f"replay:{script.source}"
+        self.calls = 0
+
+    @classmethod
+    def from_file(cls, path: Path) -> ReplayBackend:
+        """Load a JSONL replay file (see `script.py` for the format)."""
+        return cls(Script.load(path))
+
+    def chat(
+        self, messages: list[dict[str, Any]], images: list[bytes], options: dict[str, Any]
+    ) -> VlmReply:
+        """The next recorded reply for this prompt; a VlmError when there is none."""
+        self.calls += 1
+        prompt = prompt_text(messages)
+        entry = self.script.answer(prompt)
+        if entry is None:
+            raise VlmError(f"{self.script.source}: no recorded reply for {describe_prompt(prompt)}")
+        if entry.error is not None:
+            raise VlmError(f"{self.script.source}: recorded error: {entry.error}")
+        return VlmReply(text=entry.reply, model=self.model)
