@@ -72,6 +72,73 @@ def env_check(
     )
 
 
+# ---- vlm: L3b prompts and endpoints (issue 7) ------------------------------------------------
+vlm_app = typer.Typer(
+    help="L3b vision-language model: show prompts, check an endpoint, serve a fake Ollama.",
+    no_args_is_help=True,
+)
+app.add_typer(vlm_app, name="vlm")
+
+
+@vlm_app.command("prompt")
+def vlm_prompt(
+    instruction: Annotated[str | None, typer.Argument(help="The operator's instruction.")] = None,
+    digest: Annotated[
+        Path | None, typer.Option("--digest", help="Compiled digest for the memory prefix.")
+    ] = None,
+    pose: Annotated[str, typer.Option("--pose", help="Robot pose X,Y[,YAW].")] = "0,0,0",
+    no_image: Annotated[
+        bool, typer.Option("--no-image", help="Word the task as if no camera frame is attached.")
+    ] = False,
+    confirm: Annotated[
+        int | None, typer.Option("--confirm", help="Show the confirmation prompt for this node.")
+    ] = None,
+    env: EnvOpt = None,
+    fmt: FormatOpt = Format.table,
+) -> None:
+    """Print the exact L3b prompt (six sections of §4.3) the model would be sent."""
+    from sasctl.navigate.vlm.inspect import show_prompt
+    from sasctl.views.vlm import show_prompt as render
+
+    render(
+        show_prompt(
+            instruction,
+            env_dir=env,
+            digest=digest,
+            pose=pose,
+            image=not no_image,
+            confirm_node=confirm,
+        ),
+        fmt,
+    )
+
+
+@vlm_app.command("check")
+def vlm_check(
+    spec: Annotated[str, typer.Argument(help="ollama://HOST:PORT/MODEL or replay:FILE")],
+    timeout: Annotated[float, typer.Option("--vlm-timeout", help="Seconds.")] = 10.0,
+    fmt: FormatOpt = Format.table,
+) -> None:
+    """Check that a VLM endpoint answers and has the model pulled."""
+    from sasctl.navigate.vlm.inspect import check_vlm
+    from sasctl.views.vlm import show_check
+
+    show_check(check_vlm(spec, timeout), fmt)
+
+
+@vlm_app.command("fake-ollama")
+def vlm_fake_ollama(
+    script: Annotated[Path, typer.Argument(help="JSONL replies (the replay format).")],
+    port: Annotated[int, typer.Option("--port", help="0 picks a free port.")] = 0,
+    model: Annotated[list[str] | None, typer.Option("--model", help="Models it has.")] = None,
+    parallel: Annotated[int, typer.Option("--parallel", help="Inference slots.")] = 1,
+) -> None:
+    """Serve a scripted Ollama on 127.0.0.1 until Ctrl-C (for demos and offline trials)."""
+    from sasctl.navigate.vlm.fake_ollama import serve
+
+    serve(script, port=port, models=tuple(model or ["qwen3.5:4b"]), parallel=parallel)
+
+
 def main() -> None:
     """Console-script entry point: a SasctlError becomes one line on stderr and an exit code."""
     try:

@@ -11,11 +11,13 @@ from __future__ import annotations
 
 import hashlib
 import json
+import sys
 import threading
 import time
 from dataclasses import dataclass, field
 from datetime import UTC, datetime
 from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
+from pathlib import Path
 from typing import Any
 
 from sasctl.navigate.vlm.prompt import confirm_node_of, instruction_of
@@ -88,7 +90,9 @@ class FakeOllama:
 
     def start(self) -> FakeOllama:
         """Serve in a background thread."""
-        self._thread = threading.Thread(target=self._server.serve_forever, daemon=True)
+        self._thread = threading.Thread(
+            target=self._server.serve_forever, kwargs={"poll_interval": 0.05}, daemon=True
+        )
         self._thread.start()
         return self
 
@@ -143,9 +147,9 @@ class FakeOllama:
     def handle(self, method: str, path: str, body: dict[str, Any] | None) -> tuple[int, Any]:
         """Answer one request: (status, JSON body or list of NDJSON chunks)."""
         seen = Seen(method, path, body)
+        self._record(seen)  # on arrival, so a request that never completes is still counted
         status, answer = self._route(seen)
         seen.status = status
-        self._record(seen)
         return status, answer
 
     def _route(self, seen: Seen) -> tuple[int, Any]:
@@ -263,3 +267,18 @@ class FakeOllama:
                 self._serve("POST")
 
         return Handler
+
+
+def serve(
+    script: Path, *, port: int = 0, models: tuple[str, ...] = ("qwen3.5:4b",), parallel: int = 1
+) -> None:
+    """Run a fake Ollama in the foreground until interrupted (for demos and manual tests)."""
+    fake = FakeOllama(Script.load(script), models, parallel=parallel, port=port).start()
+    sys.stdout.write(f"fake ollama on {fake.url}: use --vlm {fake.spec()}\n")
+    sys.stdout.flush()
+    try:
+        while True:
+            time.sleep(3600)
+    finally:
+        fake.stop()
+        sys.stderr.write(f"fake ollama: served {fake.count()} chat requests\n")
