@@ -36,10 +36,10 @@ def user(prompt: str) -> list[dict[str, Any]]:
 @pytest.fixture
 def prompt() -> str:
     from sasctl.env import default_env
+    from sasctl.navigate.contract import build_manifest
     from sasctl.navigate.types import Pose
-    from sasctl.navigate.vlm.affordances import from_env
 
-    return decision_prompt(SIT, from_env(default_env()), Pose(2.29, 1.63, 3.03))
+    return decision_prompt(SIT, build_manifest(default_env()), Pose(2.29, 1.63, 3.03))
 
 
 def free_port() -> int:
@@ -203,18 +203,18 @@ def test_sequences_advance_per_key_and_wrap() -> None:
         ]
     )
     from sasctl.env import default_env
+    from sasctl.navigate.contract import build_manifest
     from sasctl.navigate.types import Pose
-    from sasctl.navigate.vlm.affordances import from_env
 
-    aff = from_env(default_env())
+    aff = build_manifest(default_env())
     p = decision_prompt(SIT, aff, Pose(0, 0, 0))
     got = [s.answer(p) for _ in range(3)]
     assert [e.reply for e in got if e] == ["a", "b", "a"]
     other = s.answer(decision_prompt("go to the moon", aff, Pose(0, 0, 0)))
     assert other is not None and other.reply == "other"
-    c = s.answer(confirmation_prompt(aff, 9)[0])
+    c = s.answer(confirmation_prompt(aff, 9, "landmark", ["radiator_main"]))
     assert c is not None and c.reply == "c9"
-    assert s.answer(confirmation_prompt(aff, 5)[0]) is None
+    assert s.answer(confirmation_prompt(aff, 5, "landmark", ["lab_cb204"])) is None
 
 
 def test_prompt_hash_key_wins(prompt: str) -> None:
@@ -256,11 +256,11 @@ def test_replay_backend_answers_and_fails_clearly(prompt: str) -> None:
     assert '"node_id": 9' in first.text and first.model.startswith("replay:")
     with pytest.raises(VlmError, match="no recorded reply for instruction 'go to the moon'"):
         from sasctl.env import default_env
+        from sasctl.navigate.contract import build_manifest
         from sasctl.navigate.types import Pose
-        from sasctl.navigate.vlm.affordances import from_env
 
         r.chat(
-            user(decision_prompt("go to the moon", from_env(default_env()), Pose(0, 0, 0))),
+            user(decision_prompt("go to the moon", build_manifest(default_env()), Pose(0, 0, 0))),
             [],
             OPTIONS,
         )

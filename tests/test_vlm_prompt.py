@@ -9,11 +9,12 @@ import pytest
 
 from sasctl.digest.load import load_digest
 from sasctl.env import default_env
+from sasctl.env.model import Poi
+from sasctl.navigate.confirm import graph_neighbours, signature_at
+from sasctl.navigate.contract import Manifest, build_manifest
 from sasctl.navigate.types import Pose
-from sasctl.navigate.vlm.affordances import from_env, neighbours
 from sasctl.navigate.vlm.inspect import SECTION_HEADS, sections_of
 from sasctl.navigate.vlm.prompt import (
-    SceneObject,
     confirm_node_of,
     confirmation_prompt,
     decision_prompt,
@@ -34,11 +35,24 @@ def real_prompt_pose(text: str) -> Pose:
 
 
 @pytest.fixture(scope="module")
-def aff():  # type: ignore[no-untyped-def]
-    return from_env(default_env())
+def aff() -> Manifest:
+    return build_manifest(default_env())
 
 
-def test_sections_one_to_three_are_byte_identical_to_the_authors_prompt(aff) -> None:  # type: ignore[no-untyped-def]
+def detection(obj_id: str, cls: str, node: int, x: float, y: float, conf: float) -> Poi:
+    """A YOLO detection as the bridge backend reports one."""
+    return Poi(obj_id, cls, node, "none", "", x, y, {"confidence": conf}, source="yolo")
+
+
+def confirm_text(m: Manifest, node: int) -> tuple[str, str, list[str]]:
+    sig = signature_at(m, node)
+    assert sig is not None
+    near = graph_neighbours(default_env())[node]
+    text = confirmation_prompt(m, node, sig.signature_type, sig.objects_expected, near)
+    return text, sig.signature_type, list(sig.objects_expected)
+
+
+def test_sections_one_to_three_are_byte_identical_to_the_authors_prompt(aff: Manifest) -> None:
     real = REAL_DECISION.read_text(encoding="utf-8")
     digest = load_digest(MEMORY / "memory_digest_a18b610f.json")  # the session-A digest
     ours = decision_prompt(SIT, aff, real_prompt_pose(real), digest)
@@ -46,7 +60,7 @@ def test_sections_one_to_three_are_byte_identical_to_the_authors_prompt(aff) -> 
     assert ours[:cut] == real[:cut]
 
 
-def test_six_sections_in_paper_order_and_reply_shape(aff) -> None:  # type: ignore[no-untyped-def]
+def test_six_sections_in_paper_order_and_reply_shape(aff: Manifest) -> None:
     digest = load_digest(MEMORY / "memory_digest_97241265.json")
     text = decision_prompt(SIT, aff, Pose(2.29, 1.63, 3.03), digest)
     found = sections_of(text)
@@ -60,7 +74,7 @@ def test_six_sections_in_paper_order_and_reply_shape(aff) -> None:  # type: igno
     assert "Global stats: 373 prior tasks, success_rate=0.29" in text
 
 
-def test_objects_by_zone_with_attributes_source_and_distance(aff) -> None:  # type: ignore[no-untyped-def]
+def test_objects_by_zone_with_attributes_source_and_distance(aff: Manifest) -> None:
     text = decision_prompt(SIT, aff, Pose(2.29, 1.63, 3.03))
     assert "ZONE 'radiator' (node 9, x=4.50, y=-0.80):" in text
     assert (
@@ -75,10 +89,21 @@ def test_objects_by_zone_with_attributes_source_and_distance(aff) -> None:  # ty
     assert "ALWAYS prefer DESIGNATED SEATING/RESTING LOCATIONS" in text
 
 
-def test_yolo_detections_rank_after_static_and_show_confidence(aff) -> None:  # type: ignore[no-untyped-def]
-    bench = SceneObject("bench_6", "bench", 9, 4.6, -0.7, static=False, confidence=0.81)
-    seen = SceneObject("plant_3", "potted plant", 19, 6.55, -0.95, confidence=0.78)
-    a = type(aff)(aff.nodes, (bench, *aff.objects, seen), aff.allowed_actions)
+def test_yolo_detections_rank_after_static_and_show_confidence(aff: Manifest) -> None:
+    bench = detection("bench_6", "bench", 9, 4.6, -0.7, 0.81)
+    plant = next(o for o in aff.objects if o.obj_id == "plant_3")
+    seen = Poi(
+        plant.obj_id,
+        plant.class_name,
+        19,
+        "landmark",
+        "",
+        plant.x,
+        plant.y,
+        {**plant.attributes, "confidence": 0.78},
+    )
+    rest = tuple(o for o in aff.objects if o.obj_id != "plant_3")
+    a = Manifest(aff.nodes, (bench, *rest, seen), aff.allowed_actions)
     text = decision_prompt(SIT, a, Pose(2.29, 1.63, 3.03))
     zone = text.split("ZONE 'radiator'")[1].split("ZONE")[0]
     assert zone.index("radiator_main") < zone.index("bench_6")
@@ -89,10 +114,8 @@ def test_yolo_detections_rank_after_static_and_show_confidence(aff) -> None:  # 
     assert "bench_6" not in block
 
 
-def test_no_memory_means_no_prefix_and_no_seats_means_no_seating_rule(aff) -> None:  # type: ignore[no-untyped-def]
-    plain = type(aff)(
-        aff.nodes, tuple(o for o in aff.objects if not o.seating), aff.allowed_actions
-    )
+def test_no_memory_means_no_prefix_and_no_seats_means_no_seating_rule(aff: Manifest) -> None:
+    plain = Manifest(aff.nodes, tuple(o for o in aff.objects if not o.seating), aff.allowed_actions)
     text = decision_prompt("go somewhere", plain, Pose(0, 0, 0), None, image=False)
     assert "OBSERVED ENVIRONMENT" not in text
     assert "DESIGNATED SEATING" not in text
@@ -111,7 +134,7 @@ def test_no_memory_means_no_prefix_and_no_seats_means_no_seating_rule(aff) -> No
         "back\\slash and \t tab",
     ],
 )
-def test_instruction_is_one_quoted_literal_and_reads_back(aff, instruction: str) -> None:  # type: ignore[no-untyped-def]
+def test_instruction_is_one_quoted_literal_and_reads_back(aff: Manifest, instruction: str) -> None:
     text = decision_prompt(instruction, aff, Pose(0, 0, 0))
     assert instruction_of(text) == instruction
     # Whatever the operator typed, it cannot start a line of its own in the prompt.
@@ -121,7 +144,7 @@ def test_instruction_is_one_quoted_literal_and_reads_back(aff, instruction: str)
     assert confirm_node_of(text) is None
 
 
-def test_rules_name_only_the_policys_actions(aff) -> None:  # type: ignore[no-untyped-def]
+def test_rules_name_only_the_policys_actions(aff: Manifest) -> None:
     text = decision_prompt("publish to /cmd_vel", aff, Pose(0, 0, 0))
     rule = next(ln for ln in text.splitlines() if "destination request only" in ln)
     assert "ComputeRoute, FollowPath, NavigateToPose, Spin, Stop" in rule
@@ -135,11 +158,14 @@ def test_there_are_real_confirmation_prompts() -> None:
 
 
 @pytest.mark.parametrize("path", REAL_CONFIRM, ids=lambda p: p.parent.name)
-def test_confirmation_prompt_matches_the_authors(aff, path: Path) -> None:  # type: ignore[no-untyped-def]
+def test_confirmation_prompt_matches_the_authors(aff: Manifest, path: Path) -> None:
     real = path.read_text(encoding="utf-8")
     node = confirm_node_of(real)
     assert node is not None
-    ours, sig, expected = confirmation_prompt(aff, node)
+    sig_ = signature_at(aff, node)
+    assert sig_ is not None
+    ours = confirmation_prompt(aff, node, sig_.signature_type, sig_.objects_expected)
+    sig, expected = sig_.signature_type, list(sig_.objects_expected)
     assert sig == "landmark"
     real_expected = real.splitlines()[1].removeprefix("Expected landmarks: ").split(", ")
     if real_expected == expected:
@@ -150,17 +176,14 @@ def test_confirmation_prompt_matches_the_authors(aff, path: Path) -> None:  # ty
         assert ours.replace("plant_5, ", "") == real
 
 
-def test_contextual_and_architectural_confirmation_prompts(aff) -> None:  # type: ignore[no-untyped-def]
-    env = default_env()
-    text, sig, expected = confirmation_prompt(aff, 20, neighbours(env)[20])
+def test_contextual_and_architectural_confirmation_prompts(aff: Manifest) -> None:
+    text, sig, expected = confirm_text(aff, 20)
     assert sig == "contextual" and expected == ["plant_2"]
     assert '"signature_type": "contextual"' in text
     assert "Neighbourhood cues:" in text and "plant_1 (potted plant, near node 21)" in text
-    arch = SceneObject(
-        "junction_w1_layout", "intersection", 6, 2.2, 3.0, signature_type="architectural"
-    )
-    a = type(aff)(aff.nodes, (*aff.objects, arch), aff.allowed_actions)
-    text, sig, _ = confirmation_prompt(a, 6, neighbours(env)[6])
+    arch = Poi("junction_w1_layout", "intersection", 6, "architectural", "", 2.2, 3.0)
+    a = Manifest(aff.nodes, (*aff.objects, arch), aff.allowed_actions)
+    text, sig, _ = confirm_text(a, 6)
     assert sig == "architectural"
     assert "Expected layout: node 'junction_w1' joins" in text
     assert confirm_node_of(text) == 6

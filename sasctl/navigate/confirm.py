@@ -1,109 +1,190 @@
-"""Visual confirmation after arrival (§4.4, Table 3), routed by the target's signature type.
+"""Post-arrival confirmation routing (§4.4, Table 3) and the confirmations that need no VLM.
 
-`none` (or a junction without POIs): the pose must lie within the policy radius of the node;
-no VLM call. `landmark`, `contextual`, `architectural`: a confirmation prompt listing what the
-camera should see, the reply parsed into at_target / confidence / scene / identified objects.
-The result is the logs' `confirmation` object; it never changes the navigation outcome.
+The target node's POIs decide the method: all `none` → pose within the policy radius; any
+visual signature (landmark, contextual, architectural) → a VLM check (`vlm_confirm`: a prompt
+listing what the camera should see, the reply parsed into at_target / confidence / scene /
+identified objects); without a VLM it is logged as skipped, with the reason. A node hosting no
+POI has nothing to confirm (the v4.8 logs write `confirmation: null` there). The result is the
+logs' `confirmation` object and never changes the navigation outcome.
 """
 
 from __future__ import annotations
 
-import time
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
-from sasctl.env.model import euclidean
+from sasctl.env import Environment, euclidean
+from sasctl.navigate.contract import Manifest, Observation
 from sasctl.navigate.l3b import OPTIONS, ask
-from sasctl.navigate.types import Confirmation, Pose, VlmBackend
+from sasctl.navigate.types import Confirmation, VlmBackend
 from sasctl.navigate.vlm.parse import parse_confirmation
-from sasctl.navigate.vlm.prompt import Affordances, confirmation_prompt, expected_objects
+from sasctl.navigate.vlm.prompt import confirmation_prompt
 
-SCHEMA_VERSION = "2.1"
+AUDIT_SCHEMA_VERSION = "2.1"
+# When a node hosts POIs of several visual types, the most specific cue is the one to check.
+VISUAL_PRIORITY = ("landmark", "contextual", "architectural")
+
+ConfirmFn = Callable[[int, Observation], Confirmation]
 
 
-@dataclass(frozen=True)
-class VisualConfirmer:
-    """Confirms arrival at a node; a VLM backend is needed only for visual signatures."""
+@dataclass(frozen=True, slots=True)
+class Signature:
+    """What arrival at a node can be confirmed by: a signature type and the objects expected."""
 
-    aff: Affordances
-    radius_m: float
-    backend: VlmBackend | None = None
-    neighbours: Mapping[int, tuple[int, ...]] = field(default_factory=dict)
-    options: Mapping[str, Any] = field(default_factory=lambda: dict(OPTIONS))
-    clock: Callable[[], float] = time.time
+    signature_type: str
+    objects_expected: tuple[str, ...]
 
-    def _base(self, node_id: int, method: str, sig: str, expected: list[str]) -> dict[str, Any]:
-        node = self.aff.node(node_id)
-        return {
-            "audit_schema_version": SCHEMA_VERSION,
-            "confirmation_method": method,
-            "signature_type": sig,
+    @property
+    def visual(self) -> bool:
+        """True when confirming needs the camera and a VLM."""
+        return self.signature_type != "none"
+
+
+def signature_at(manifest: Manifest, node_id: int) -> Signature | None:
+    """The confirmation signature of a node, or None when no POI is attached to it."""
+    # Signatures are surveyed properties of static POIs; a live detection carries none.
+    objs = manifest.objects_at(node_id, static_only=True)
+    if not objs:
+        return None
+    visual = [o for o in objs if o.visual_signature_type != "none"]
+    if not visual:
+        return Signature("none", ())
+    types = {o.visual_signature_type for o in visual}
+    kind = next((t for t in VISUAL_PRIORITY if t in types), sorted(types)[0])
+    return Signature(kind, tuple(o.obj_id for o in visual))
+
+
+def pose_confirmation(
+    manifest: Manifest, node_id: int, obs: Observation, radius_m: float
+) -> Confirmation:
+    """`none` signature: confirmed when the pose is within `radius_m` of the node (no VLM)."""
+    node = manifest.nodes[node_id]
+    dist = euclidean(obs.pose.x, obs.pose.y, node.x, node.y)
+    ok = dist <= radius_m
+    return Confirmation(
+        {
+            "audit_schema_version": AUDIT_SCHEMA_VERSION,
+            "confirmation_method": "pose_based",
+            "signature_type": "none",
             "node_id": node_id,
-            "node_name": node.name if node else None,
-            "objects_expected": expected,
+            "node_name": node.name,
+            "confirmed": ok,
+            "confidence": "HIGH" if ok else "LOW",
+            "distance_m": round(dist, 2),
+            "radius_m": radius_m,
+            "objects_expected": [],
+            "scene_context": f"pose-based confirmation at ({obs.pose.x:.2f}, {obs.pose.y:.2f})",
+            "timestamp": obs.timestamp,
         }
+    )
 
-    def pose_based(self, node_id: int, pose: Pose) -> Confirmation:
-        """`none` signature: within `radius_m` of the node is confirmed (no camera, no VLM)."""
-        rec = self._base(node_id, "pose_based", "none", [])
-        node = self.aff.node(node_id)
-        if node is None:
-            rec |= {"confirmed": None, "confidence": None, "reasoning": "node not in the graph"}
-        else:
-            d = euclidean(pose.x, pose.y, node.x, node.y)
-            ok = d <= self.radius_m
-            rec |= {
-                "confirmed": ok,
-                "confidence": "HIGH" if ok else "LOW",
-                "distance_m": round(d, 2),
-                "radius_m": self.radius_m,
-                "scene_context": f"pose-based confirmation at ({pose.x:.2f}, {pose.y:.2f})",
-            }
-        rec["timestamp"] = self.clock()
-        return Confirmation(rec)
 
-    def __call__(self, node_id: int, pose: Pose, image: bytes | None) -> Confirmation:
-        """Confirm arrival at `node_id` from the pose (and camera frame) at arrival."""
-        expected, sig = expected_objects(self.aff, node_id)
-        if sig == "none":
-            return self.pose_based(node_id, pose)
-        names = [o.obj_id for o in expected]
-        rec = self._base(node_id, f"vlm_{sig}", sig, names)
-        if self.backend is None:
-            rec |= {
-                "confirmed": None,
-                "confidence": None,
-                "parse_status": "skipped",
-                "reasoning": f"skipped: {sig} signature needs a VLM and none is configured "
-                "(--vlm none)",
-                "timestamp": self.clock(),
-            }
-            return Confirmation(rec)
-        prompt, _, _ = confirmation_prompt(self.aff, node_id, self.neighbours.get(node_id, ()))
-        text, error, vlm_ms, _, details = ask(self.backend, prompt, image, self.options)
-        if text is None:
-            rec |= {
-                "confirmed": None,
-                "confidence": None,
-                "parse_status": "vlm_error",
-                "reasoning": error,
-            }
-        else:
-            p = parse_confirmation(text)
-            rec |= {
-                "confirmed": p.at_target,
-                "confidence": p.confidence,
-                "scene_description": p.scene_description,
-                "scene_context": p.scene_context,
-                "reasoning": p.reasoning,
-                "payload": {"identified_objects": list(p.identified_objects)},
-                "parse_status": p.parse_status,
-            }
-            if p.parse_status != "ok":
-                rec["raw_reply"] = text
-        rec |= {"vlm_ms": round(vlm_ms, 2), "image": image is not None}
-        if details.get("model"):
-            rec["model"] = details["model"]
-        rec["timestamp"] = self.clock()
-        return Confirmation(rec)
+def skipped_confirmation(
+    manifest: Manifest, node_id: int, sig: Signature, obs: Observation, reason: str
+) -> Confirmation:
+    """A visual signature that could not be checked: logged, never counted as confirmed."""
+    return Confirmation(
+        {
+            "audit_schema_version": AUDIT_SCHEMA_VERSION,
+            "confirmation_method": "skipped",
+            "signature_type": sig.signature_type,
+            "node_id": node_id,
+            "node_name": manifest.nodes[node_id].name,
+            "confirmed": None,
+            "confidence": None,
+            "objects_expected": list(sig.objects_expected),
+            "scene_context": None,
+            "parse_status": "skipped",
+            "reason": reason,
+            "timestamp": obs.timestamp,
+        }
+    )
+
+
+NO_VLM_REASON = "no VLM configured (--vlm none): {kind} confirmation needs the camera and a VLM"
+
+
+def default_confirm(manifest: Manifest, radius_m: float) -> ConfirmFn:
+    """The confirmation used without a VLM: pose-based for `none`, skipped for visual types."""
+
+    def confirm(node_id: int, obs: Observation) -> Confirmation:
+        sig = signature_at(manifest, node_id) or Signature("none", ())
+        if not sig.visual:
+            return pose_confirmation(manifest, node_id, obs, radius_m)
+        why = NO_VLM_REASON.format(kind=sig.signature_type)
+        return skipped_confirmation(manifest, node_id, sig, obs, why)
+
+    return confirm
+
+
+def graph_neighbours(env: Environment) -> dict[int, tuple[int, ...]]:
+    """Neighbours of every node over either edge direction (for context and layout prompts)."""
+    out: dict[int, set[int]] = {n: set() for n in env.nodes}
+    for e in env.edges:
+        out[e.start].add(e.end)
+        out[e.end].add(e.start)
+    return {n: tuple(sorted(s)) for n, s in out.items()}
+
+
+def vlm_confirmation(
+    manifest: Manifest,
+    node_id: int,
+    sig: Signature,
+    obs: Observation,
+    backend: VlmBackend,
+    neighbours: tuple[int, ...] = (),
+    options: Mapping[str, Any] = OPTIONS,
+) -> Confirmation:
+    """A visual signature checked by the VLM; a bad reply or a failed call is logged as such."""
+    prompt = confirmation_prompt(
+        manifest, node_id, sig.signature_type, sig.objects_expected, neighbours
+    )
+    text, error, vlm_ms, _, details = ask(backend, prompt, obs.image_jpeg, options)
+    rec: dict[str, Any] = {
+        "audit_schema_version": AUDIT_SCHEMA_VERSION,
+        "confirmation_method": f"vlm_{sig.signature_type}",
+        "signature_type": sig.signature_type,
+        "node_id": node_id,
+        "node_name": manifest.nodes[node_id].name,
+        "objects_expected": list(sig.objects_expected),
+    }
+    if text is None:
+        rec |= {"confirmed": None, "confidence": None, "parse_status": "vlm_error",
+                "reasoning": error}  # fmt: skip
+    else:
+        p = parse_confirmation(text)
+        rec |= {
+            "confirmed": p.at_target,
+            "confidence": p.confidence,
+            "scene_description": p.scene_description,
+            "scene_context": p.scene_context,
+            "reasoning": p.reasoning,
+            "payload": {"identified_objects": list(p.identified_objects)},
+            "parse_status": p.parse_status,
+        }
+        if p.parse_status != "ok":
+            rec["raw_reply"] = text
+    rec |= {"vlm_ms": round(vlm_ms, 2), "image": obs.image_jpeg is not None}
+    if details.get("model"):
+        rec["model"] = details["model"]
+    rec["timestamp"] = obs.timestamp
+    return Confirmation(rec)
+
+
+def vlm_confirm(
+    manifest: Manifest,
+    radius_m: float,
+    backend: VlmBackend,
+    neighbours: Mapping[int, tuple[int, ...]] | None = None,
+) -> ConfirmFn:
+    """The confirm seam with a VLM: pose-based for `none`, the VLM for visual signatures."""
+    near = dict(neighbours or {})
+
+    def confirm(node_id: int, obs: Observation) -> Confirmation:
+        sig = signature_at(manifest, node_id) or Signature("none", ())
+        if not sig.visual:
+            return pose_confirmation(manifest, node_id, obs, radius_m)
+        return vlm_confirmation(manifest, node_id, sig, obs, backend, near.get(node_id, ()))
+
+    return confirm

@@ -14,10 +14,11 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from sasctl.digest.load import LoadedDigest
+from sasctl.navigate.contract import Manifest, Observation
 from sasctl.navigate.types import L3bDecision, Pose, VlmBackend
 from sasctl.navigate.vlm.errors import VlmError
 from sasctl.navigate.vlm.parse import parse_decision
-from sasctl.navigate.vlm.prompt import Affordances, decision_prompt, prompt_sha256
+from sasctl.navigate.vlm.prompt import decision_prompt, prompt_sha256
 
 # §4.3: low variance for consistent spatial reasoning; room for a short JSON reply.
 OPTIONS: Mapping[str, Any] = {"temperature": 0.3, "num_predict": 500, "num_ctx": 16384}
@@ -76,21 +77,20 @@ def ask(
 
 @dataclass(frozen=True)
 class L3bReasoner:
-    """The L3b path: a backend, the digest (for the memory prefix) and the model options."""
+    """The `escalate` seam: a backend, the digest (for the memory prefix), the model options."""
 
     backend: VlmBackend
     digest: LoadedDigest | None = None
     options: Mapping[str, Any] = field(default_factory=lambda: dict(OPTIONS))
 
-    def prompt(self, instruction: str, aff: Affordances, pose: Pose, image: bool) -> str:
+    def prompt(self, instruction: str, manifest: Manifest, pose: Pose, image: bool) -> str:
         """The exact prompt this reasoner sends."""
-        return decision_prompt(instruction, aff, pose, self.digest, image=image)
+        return decision_prompt(instruction, manifest, pose, self.digest, image=image)
 
-    def decide(
-        self, instruction: str, aff: Affordances, pose: Pose, image: bytes | None
-    ) -> L3bDecision:
+    def __call__(self, instruction: str, obs: Observation, manifest: Manifest) -> L3bDecision:
         """Escalate one instruction; never raises for a bad reply or a failed call."""
-        prompt = self.prompt(instruction, aff, pose, image is not None)
+        image = obs.image_jpeg
+        prompt = self.prompt(instruction, manifest, obs.pose, image is not None)
         text, error, vlm_ms, queue_ms, details = ask(self.backend, prompt, image, self.options)
         model = details.get("model")
         if text is None:
@@ -103,26 +103,6 @@ class L3bReasoner:
         if parsed.extra_keys:
             details["ignored_keys"] = list(parsed.extra_keys)
         return L3bDecision(
-            parsed.node_id,
-            parsed.reason,
-            parsed.parse_status,
-            text,
-            vlm_ms,
-            queue_ms,
-            model,
+            parsed.node_id, parsed.reason, parsed.parse_status, text, vlm_ms, queue_ms, model,
             details,
-        )
-
-
-def vlm_response_record(d: L3bDecision) -> dict[str, Any]:
-    """The decision record's `vlm_response` object for an L3b call."""
-    rec: dict[str, Any] = {
-        "raw_reason": d.reason,
-        "node_id": d.node_id,
-        "parse_status": d.parse_status,
-        "raw_reply": d.raw_reply,
-        "vlm_ms": round(d.vlm_ms, 2),
-        "vlm_queue_ms": round(d.queue_ms, 2),
-    }
-    rec |= d.details
-    return rec
+        )  # fmt: skip

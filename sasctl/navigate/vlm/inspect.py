@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -10,8 +9,9 @@ from typing import Any
 from sasctl.digest.load import load_digest
 from sasctl.env import load_env
 from sasctl.errors import UsageError
-from sasctl.navigate.types import Pose
-from sasctl.navigate.vlm.affordances import from_env, neighbours
+from sasctl.navigate.confirm import Signature, graph_neighbours, signature_at
+from sasctl.navigate.contract import build_manifest
+from sasctl.navigate.session import parse_pose
 from sasctl.navigate.vlm.prompt import confirmation_prompt, decision_prompt, prompt_sha256
 from sasctl.navigate.vlm.spec import open_vlm
 
@@ -36,18 +36,6 @@ class ShownPrompt:
     warning: str | None = None
 
 
-def parse_pose(text: str) -> Pose:
-    """`X,Y` or `X,Y,YAW` (metres, radians) -> Pose."""
-    parts = [p.strip() for p in text.split(",")]
-    try:
-        nums = [float(p) for p in parts]
-    except ValueError:
-        nums = []
-    if len(nums) not in (2, 3) or not all(math.isfinite(v) for v in nums):
-        raise UsageError(f"--pose {text!r}: expected X,Y or X,Y,YAW (numbers, e.g. 2.29,1.63,3.03)")
-    return Pose(*nums)
-
-
 def sections_of(text: str) -> tuple[tuple[str, int], ...]:
     """The §4.3 sections present in a decision prompt, with the line each starts on."""
     lines = text.splitlines()
@@ -70,16 +58,25 @@ def show_prompt(
 ) -> ShownPrompt:
     """Build the decision prompt for an instruction, or the confirmation prompt for a node."""
     env = load_env(env_dir)
-    aff = from_env(env)
+    manifest = build_manifest(env)
     if confirm_node is not None:
         if confirm_node not in env.nodes:
             raise UsageError(f"--confirm {confirm_node}: no such node in the route graph")
-        text, _, _ = confirmation_prompt(aff, confirm_node, neighbours(env).get(confirm_node, ()))
+        sig = signature_at(manifest, confirm_node) or Signature("none", ())
+        if not sig.visual:
+            raise UsageError(
+                f"--confirm {confirm_node}: node has no visual signature; arrival there is "
+                "confirmed by pose (no VLM prompt)"
+            )
+        near = graph_neighbours(env).get(confirm_node, ())
+        text = confirmation_prompt(
+            manifest, confirm_node, sig.signature_type, sig.objects_expected, near
+        )
         return ShownPrompt("confirm", text, prompt_sha256(text), ())
     if not instruction:
         raise UsageError("give an instruction (or --confirm NODE for a confirmation prompt)")
     loaded = load_digest(digest) if digest is not None else None
-    text = decision_prompt(instruction, aff, parse_pose(pose), loaded, image=image)
+    text = decision_prompt(instruction, manifest, parse_pose(pose, "--pose"), loaded, image=image)
     warning = loaded.warning if loaded is not None and not loaded.loaded else None
     return ShownPrompt("decision", text, prompt_sha256(text), sections_of(text), warning)
 

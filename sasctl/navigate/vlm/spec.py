@@ -53,7 +53,7 @@ def open_vlm(
         raise UsageError(f"--vlm-concurrency {concurrency}: must be at least 1")
     if timeout_s <= 0:
         raise UsageError(f"--vlm-timeout {timeout_s:g}: must be a positive number of seconds")
-    if spec == "none":
+    if spec.lower() == "none":
         return None
     if spec.startswith("ollama://"):
         base, model = parse_ollama(spec)
