@@ -229,6 +229,9 @@ class FakeOllama:
 
         class Handler(BaseHTTPRequestHandler):
             protocol_version = "HTTP/1.1"
+            # Headers and body go out in two writes; without this, Nagle plus delayed ACK
+            # adds ~40 ms to every loopback reply and would masquerade as inference time.
+            disable_nagle_algorithm = True
 
             def log_message(self, format: str, *args: Any) -> None:
                 return  # quiet: tests read fake.seen instead
