@@ -55,6 +55,7 @@ from sasctl.navigate.records import (
     BLOCKED,
     CLARIFICATION,
     NOT_EXECUTED,
+    VLM_FAILED,
     Decision,
     RunInfo,
     decision_record,
@@ -289,7 +290,7 @@ class Navigator:
         timing = {**base.timing, "vlm_ms": l3b.vlm_ms, "vlm_queue_ms": l3b.queue_ms}
         base = replace(base, timing=timing, vlm_response=_vlm_response(l3b))
         if l3b.node_id is None:
-            return base
+            return replace(base, nav_outcome=VLM_FAILED)
         return self._execute(
             _Proposal(l3b.node_id, "L3b_vlm", None, res, l3b, image), base, pose, t
         )

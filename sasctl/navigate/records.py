@@ -20,6 +20,7 @@ AUDIT_SCHEMA_VERSION = "2.1"
 
 # Outcomes of decisions on which the robot did not move (the schema fixes only the negation one).
 NOT_EXECUTED = "not_executed"  # escalated and no L3b answer
+VLM_FAILED = "vlm_failed"  # an L3b call was made but gave no usable node (2.1 logs' value)
 BLOCKED = "blocked"  # the validator refused the proposed action
 CLARIFICATION = "clarification_requested"  # negated instruction
 

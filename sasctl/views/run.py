@@ -8,7 +8,7 @@ from rich.console import Console
 from rich.markup import escape
 from rich.status import Status
 
-from sasctl.navigate.records import BLOCKED, CLARIFICATION, NOT_EXECUTED, Decision
+from sasctl.navigate.records import BLOCKED, CLARIFICATION, NOT_EXECUTED, VLM_FAILED, Decision
 from sasctl.navigate.session import RunSummary
 from sasctl.render import Format, json_text, out, print_rows
 
@@ -28,6 +28,10 @@ def decision_line(d: Decision) -> str:
         return f"{head} -> refused: negated instruction, clarification requested (robot stays)"
     if d.nav_outcome == NOT_EXECUTED:
         return f"{head} -> escalated: {d.escalation_reason} (robot stays)"
+    if d.nav_outcome == VLM_FAILED:
+        vr = d.vlm_response or {}
+        why = vr.get("raw_reason") or vr.get("raw_reply") or ""
+        return f"{head} -> L3b failed ({vr.get('parse_status')}): {why[:80]!r} (robot stays)"
     if d.nav_outcome == BLOCKED:
         reason = d.validation.reason if d.validation else "blocked"
         return f"{head} -> node {d.node_id} {reason} (robot stays)"
