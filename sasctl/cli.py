@@ -235,11 +235,16 @@ def vlm_fake_ollama(
     port: Annotated[int, typer.Option("--port", help="0 picks a free port.")] = 0,
     model: Annotated[list[str] | None, typer.Option("--model", help="Models it has.")] = None,
     parallel: Annotated[int, typer.Option("--parallel", help="Inference slots.")] = 1,
+    delay: Annotated[
+        float, typer.Option("--delay", help="Seconds of 'inference' for entries without delay_s.")
+    ] = 0.0,
 ) -> None:
     """Serve a scripted Ollama on 127.0.0.1 until Ctrl-C (for demos and offline trials)."""
     from sasctl.navigate.vlm.fake_ollama import serve
 
-    serve(script, port=port, models=tuple(model or ["qwen3.5:4b"]), parallel=parallel)
+    serve(
+        script, port=port, models=tuple(model or ["qwen3.5:4b"]), parallel=parallel, delay_s=delay
+    )
 
 
 # ── memory: extract, digest, refresh (§5.2-5.6) ──────────────────────────────────────────────

@@ -345,3 +345,15 @@ def test_vlm_specs() -> None:
     setup = open_vlm(f"replay:{FIXTURES / 'vlm' / 'sit_and_relax.jsonl'}", concurrency=2)
     assert setup is not None and setup.backend.limit == 2
     assert setup.provenance["vlm_model"].startswith("replay:")
+
+
+def test_vlm_check_reports_what_the_endpoint_said() -> None:
+    from tests.conftest import run_cli
+
+    with FakeOllama(Script.from_items([{"kind": "decision", "reply": "{}"}])) as fake:
+        ok = run_cli("vlm", "check", fake.spec(), "--format", "json")
+        missing = run_cli("vlm", "check", fake.spec("llava:7b"))
+    assert ok.returncode == 0, ok.stderr
+    doc = __import__("json").loads(ok.stdout)
+    assert doc["ollama_version"] == "0.12.3-fake" and doc["vlm_model"] == "qwen3.5:4b"
+    assert missing.returncode == 2 and "'llava:7b' is not pulled" in missing.stderr

@@ -63,8 +63,10 @@ class FakeOllama:
         host: str = "127.0.0.1",
         port: int = 0,
         version: str = "0.12.3-fake",
+        default_delay_s: float = 0.0,
     ) -> None:
         self.script = script
+        self.default_delay_s = default_delay_s  # inference time of entries that set none
         self.models = models
         self.version = version
         self.seen: list[Seen] = []
@@ -197,7 +199,7 @@ class FakeOllama:
             with self._lock:
                 self._in_flight += 1
                 self.max_in_flight = max(self.max_in_flight, self._in_flight)
-            time.sleep(entry.delay_s)
+            time.sleep(entry.delay_s or self.default_delay_s)
             with self._lock:
                 self._in_flight -= 1
         finished = time.monotonic()
@@ -273,10 +275,17 @@ class FakeOllama:
 
 
 def serve(
-    script: Path, *, port: int = 0, models: tuple[str, ...] = ("qwen3.5:4b",), parallel: int = 1
+    script: Path,
+    *,
+    port: int = 0,
+    models: tuple[str, ...] = ("qwen3.5:4b",),
+    parallel: int = 1,
+    delay_s: float = 0.0,
 ) -> None:
     """Run a fake Ollama in the foreground until interrupted (for demos and manual tests)."""
-    fake = FakeOllama(Script.load(script), models, parallel=parallel, port=port).start()
+    fake = FakeOllama(
+        Script.load(script), models, parallel=parallel, port=port, default_delay_s=delay_s
+    ).start()
     sys.stdout.write(f"fake ollama on {fake.url}: use --vlm {fake.spec()}\n")
     sys.stdout.flush()
     try:
