@@ -32,7 +32,7 @@ demo: setup
 	@mkdir -p $(DEMO)
 	$(BIN)/sasctl validate $(DATA)
 	$(BIN)/sasctl stats funnel $(DATA)
-	$(BIN)/sasctl stats report $(DATA) --out $(DEMO)/report
+	$(BIN)/sasctl stats report $(DATA) --out $(DEMO)/report --digests $(DATA)/memory
 	@echo "report: $(DEMO)/report/report.md (figures in $(DEMO)/report/figures/)"
 	@# L3b and the learning cycle (issue 7): the exact prompt, then Table 10 against a
 	@# loopback fake Ollama answering with the authors' real replies (0.2 s per inference).

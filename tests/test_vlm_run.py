@@ -180,7 +180,8 @@ def test_unreachable_server_or_missing_model_stops_before_any_log(tmp_path: Path
     assert "ollama pull gemma-4-e4b" in r.stderr and not logs.exists()
     r = run_cli("run", "--platform", "xplorer-c", "--vlm", "gpt://x", "--logs", str(logs))
     assert (
-        r.returncode == 2 and "expected none, ollama://HOST:PORT/MODEL or replay:FILE" in r.stderr
+        r.returncode == 2
+        and "unknown VLM; accepted: none, ollama://HOST:PORT/MODEL, replay:FILE" in r.stderr
     )
 
 

@@ -114,8 +114,6 @@ def run_session(
     check_platform_id(opts.platform_id)
     env = load_env(opts.env_dir)
     digest = load_digest(opts.digest)
-    if digest.warning and notify:
-        notify(digest.warning)
     seams = vlm_seams(
         opts.vlm, env, digest, timeout_s=opts.vlm_timeout_s, concurrency=opts.vlm_concurrency
     )
@@ -125,6 +123,8 @@ def run_session(
         robot_opts = replace(robot_opts, platform_id=opts.platform_id)
     # Connect before creating the log, so an unreachable robot leaves no empty log behind.
     bot = open_robot(robot_opts, env)
+    if digest.warning and notify:  # said once the run is sure to start, not before an error
+        notify(digest.warning)
     try:
         writer = AuditWriter.create(opts.logs_dir, opts.platform_id, bot.clock.now())
         run = RunInfo(

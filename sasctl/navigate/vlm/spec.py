@@ -12,7 +12,7 @@ from sasctl.navigate.vlm.limiter import LimitedBackend
 from sasctl.navigate.vlm.ollama import DEFAULT_PORT, DEFAULT_TIMEOUT_S, OllamaBackend
 from sasctl.navigate.vlm.replay import ReplayBackend
 
-FORMS = "none, ollama://HOST:PORT/MODEL or replay:FILE"
+FORMS = "none, ollama://HOST:PORT/MODEL, replay:FILE"
 
 
 @dataclass(frozen=True)
@@ -66,4 +66,4 @@ def open_vlm(
         return VlmSetup(
             LimitedBackend(replay, concurrency), replay.model, {"vlm_model": replay.model}
         )
-    raise UsageError(f"--vlm {spec!r}: expected {FORMS}")
+    raise UsageError(f"--vlm {spec}: unknown VLM; accepted: {FORMS}")
