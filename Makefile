@@ -29,26 +29,45 @@ pytest: setup
 test: lint typecheck pytest
 
 demo: setup
-	@mkdir -p $(DEMO)
+	@rm -rf $(DEMO) && mkdir -p $(DEMO)
+	@echo "== 1. validate the public audit logs of sessions A-C"
 	$(BIN)/sasctl validate $(DATA)
+	@echo "== 2. resolve instructions without a language model (L3a)"
 	$(BIN)/sasctl resolve "go to lab_cb204"
 	$(BIN)/sasctl resolve "Take me to the closest plant" --pose 2.2,4.8,0
 	$(BIN)/sasctl resolve "go to a place to take a short break for personal needs" --digest $(DATA)/memory/memory_digest_97241265.json --explain
 	$(BIN)/sasctl resolve "nu mă duce la toaletă" --digest $(DATA)/memory/memory_digest_97241265.json
 	printf 'go to node 7\nanywhere except cb204\nTake me somewhere I can sit and relax\n' > $(DEMO)/instructions.txt
 	$(BIN)/sasctl resolve --file $(DEMO)/instructions.txt --digest $(DATA)/memory/memory_digest_97241265.json --format json > $(DEMO)/resolve.jsonl
+	@echo "== 3. replay the 165 logged decisions through the resolver"
 	$(BIN)/sasctl resolve --replay $(DATA) --digests $(DATA)/memory --format json > $(DEMO)/replay.json
 	$(BIN)/sasctl resolve --replay $(DATA) --digests $(DATA)/memory
-	$(BIN)/sasctl stats funnel $(DATA)
-	$(BIN)/sasctl stats report $(DATA) --out $(DEMO)/report --digests $(DATA)/memory
-	@echo "report: $(DEMO)/report/report.md (figures in $(DEMO)/report/figures/)"
-	@rm -rf $(DEMO)/mission
+	@echo "== 4. a simulated mission on both robots: run -> validate -> extract -> digest -> stats"
 	$(BIN)/sasctl run --platform xplorer-c --seed 7 --digest $(DATA)/memory/memory_digest_97241265.json --logs $(DEMO)/mission/logs --file fixtures/missions/demo.txt
 	$(BIN)/sasctl run --platform xplorer-b --seed 8 --digest $(DATA)/memory/memory_digest_97241265.json --logs $(DEMO)/mission/logs --file fixtures/missions/demo.txt -q
 	$(BIN)/sasctl validate $(DEMO)/mission/logs
 	$(BIN)/sasctl extract $(DEMO)/mission/logs --out $(DEMO)/mission/memory --platforms xplorer-b,xplorer-c
 	$(BIN)/sasctl digest $(DEMO)/mission/memory
 	$(BIN)/sasctl stats funnel $(DEMO)/mission/logs
+	@echo "== 5. the learning cycle (Table 10) against a loopback fake Ollama with the authors' real replies"
+	@mkdir -p $(DEMO)/vlm
+	$(BIN)/sasctl vlm prompt "Take me somewhere I can sit and relax" --digest $(DATA)/memory/memory_digest_97241265.json --pose 2.29,1.63,3.03 > $(DEMO)/vlm/prompt.txt
+	@echo "prompt: $(DEMO)/vlm/prompt.txt ($$(wc -l < $(DEMO)/vlm/prompt.txt) lines, six sections)"
+	@for i in 1 2 3 4 5 6 7; do echo "Take me somewhere I can sit and relax"; done > $(DEMO)/vlm/c.txt
+	@printf 'Take me somewhere I can sit and relax\nTake me somewhere quiet to sit and relax\n' > $(DEMO)/vlm/b.txt
+	@set -e; $(BIN)/sasctl vlm fake-ollama fixtures/vlm/sit_and_relax.jsonl --delay 0.2 > $(DEMO)/vlm/fake.out & pid=$$!; \
+	trap "kill $$pid" EXIT; until grep -q ollama:// $(DEMO)/vlm/fake.out 2>/dev/null; do sleep 0.1; done; \
+	vlm=$$(grep -o 'ollama://[^ ]*' $(DEMO)/vlm/fake.out); set -x; \
+	$(BIN)/sasctl run --platform xplorer-c --vlm $$vlm --logs $(DEMO)/vlm/session_a --file $(DEMO)/vlm/c.txt; \
+	$(BIN)/sasctl refresh $(DEMO)/vlm/session_a --memory $(DEMO)/vlm/memory; \
+	$(BIN)/sasctl run --platform xplorer-b --vlm $$vlm --digest $(DEMO)/vlm/memory/memory_digest.json --logs $(DEMO)/vlm/session_b --file $(DEMO)/vlm/b.txt
+	$(BIN)/sasctl stats latency $(DEMO)/vlm
+	@echo "== 6. memory from the public logs, then reproduce the paper"
+	$(BIN)/sasctl extract $(DATA) --platforms xplorer-b,xplorer-c --out $(DEMO)/memory
+	$(BIN)/sasctl digest $(DEMO)/memory --out $(DEMO)/memory/memory_digest.json
+	$(BIN)/sasctl stats funnel $(DATA)
+	$(BIN)/sasctl stats report $(DATA) --out $(DEMO)/report --digests $(DATA)/memory
+	@echo "report: $(DEMO)/report/report.md (figures in $(DEMO)/report/figures/)"
 
 bench: setup
 	$(PY) -m bench

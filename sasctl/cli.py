@@ -110,7 +110,18 @@ def run(
     timeout: Annotated[
         float, typer.Option("--timeout", help="Seconds to wait for the robot per request.")
     ] = 5.0,
-    vlm: Annotated[str, typer.Option("--vlm", help="L3b model: none.")] = "none",
+    vlm: Annotated[
+        str,
+        typer.Option(
+            "--vlm", help="L3b model: none | ollama://HOST:PORT/MODEL | replay:FILE (JSONL)."
+        ),
+    ] = "none",
+    vlm_timeout: Annotated[
+        float, typer.Option("--vlm-timeout", help="Seconds to wait for one VLM reply.")
+    ] = 120.0,
+    vlm_concurrency: Annotated[
+        int, typer.Option("--vlm-concurrency", help="VLM calls in flight in this process.")
+    ] = 1,
     seed: Annotated[int, typer.Option("--seed", help="Sim: random seed.")] = 0,
     miss_prob: Annotated[
         float | None,
@@ -153,6 +164,8 @@ def run(
             timeout_s=timeout,
         ),
         vlm=vlm,
+        vlm_timeout_s=vlm_timeout,
+        vlm_concurrency=vlm_concurrency,
         save_images=images,
     )
     try:
@@ -160,6 +173,78 @@ def run(
     finally:
         status.stop()
     show_run_summary(summary, fmt)
+
+
+# ---- vlm: L3b prompts and endpoints (issue 7) ------------------------------------------------
+vlm_app = typer.Typer(
+    help="L3b vision-language model: show prompts, check an endpoint, serve a fake Ollama.",
+    no_args_is_help=True,
+)
+app.add_typer(vlm_app, name="vlm")
+
+
+@vlm_app.command("prompt")
+def vlm_prompt(
+    instruction: Annotated[str | None, typer.Argument(help="The operator's instruction.")] = None,
+    digest: Annotated[
+        Path | None, typer.Option("--digest", help="Compiled digest for the memory prefix.")
+    ] = None,
+    pose: Annotated[str, typer.Option("--pose", help="Robot pose X,Y[,YAW].")] = "0,0,0",
+    no_image: Annotated[
+        bool, typer.Option("--no-image", help="Word the task as if no camera frame is attached.")
+    ] = False,
+    confirm: Annotated[
+        int | None, typer.Option("--confirm", help="Show the confirmation prompt for this node.")
+    ] = None,
+    env: EnvOpt = None,
+    fmt: FormatOpt = Format.table,
+) -> None:
+    """Print the exact L3b prompt (six sections of §4.3) the model would be sent."""
+    from sasctl.navigate.vlm.inspect import show_prompt
+    from sasctl.views.vlm import show_prompt as render
+
+    render(
+        show_prompt(
+            instruction,
+            env_dir=env,
+            digest=digest,
+            pose=pose,
+            image=not no_image,
+            confirm_node=confirm,
+        ),
+        fmt,
+    )
+
+
+@vlm_app.command("check")
+def vlm_check(
+    spec: Annotated[str, typer.Argument(help="ollama://HOST:PORT/MODEL or replay:FILE")],
+    timeout: Annotated[float, typer.Option("--vlm-timeout", help="Seconds.")] = 10.0,
+    fmt: FormatOpt = Format.table,
+) -> None:
+    """Check that a VLM endpoint answers and has the model pulled."""
+    from sasctl.navigate.vlm.inspect import check_vlm
+    from sasctl.views.vlm import show_check
+
+    show_check(check_vlm(spec, timeout), fmt)
+
+
+@vlm_app.command("fake-ollama")
+def vlm_fake_ollama(
+    script: Annotated[Path, typer.Argument(help="JSONL replies (the replay format).")],
+    port: Annotated[int, typer.Option("--port", help="0 picks a free port.")] = 0,
+    model: Annotated[list[str] | None, typer.Option("--model", help="Models it has.")] = None,
+    parallel: Annotated[int, typer.Option("--parallel", help="Inference slots.")] = 1,
+    delay: Annotated[
+        float, typer.Option("--delay", help="Seconds of 'inference' for entries without delay_s.")
+    ] = 0.0,
+) -> None:
+    """Serve a scripted Ollama on 127.0.0.1 until Ctrl-C (for demos and offline trials)."""
+    from sasctl.navigate.vlm.fake_ollama import serve
+
+    serve(
+        script, port=port, models=tuple(model or ["qwen3.5:4b"]), parallel=parallel, delay_s=delay
+    )
 
 
 # ---------------------------------------------------------------- sasctl stats (issue 5)

@@ -1,19 +1,25 @@
 """Post-arrival confirmation routing (§4.4, Table 3) and the confirmations that need no VLM.
 
 The target node's POIs decide the method: all `none` → pose within the policy radius; any
-visual signature (landmark, contextual, architectural) → a VLM check, which is issue 7's seam;
-without a VLM it is logged as skipped, with the reason. A node hosting no POI has nothing to
-confirm (the v4.8 logs write `confirmation: null` there).
+visual signature (landmark, contextual, architectural) → a VLM check (`vlm_confirm`: a prompt
+listing what the camera should see, the reply parsed into at_target / confidence / scene /
+identified objects); without a VLM it is logged as skipped, with the reason. A node hosting no
+POI has nothing to confirm (the v4.8 logs write `confirmation: null` there). The result is the
+logs' `confirmation` object and never changes the navigation outcome.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
+from typing import Any
 
-from sasctl.env import euclidean
+from sasctl.env import Environment, euclidean
 from sasctl.navigate.contract import Manifest, Observation
-from sasctl.navigate.types import Confirmation
+from sasctl.navigate.l3b import OPTIONS, ask
+from sasctl.navigate.types import Confirmation, VlmBackend
+from sasctl.navigate.vlm.parse import parse_confirmation
+from sasctl.navigate.vlm.prompt import confirmation_prompt
 
 AUDIT_SCHEMA_VERSION = "2.1"
 # When a node hosts POIs of several visual types, the most specific cue is the one to check.
@@ -108,5 +114,77 @@ def default_confirm(manifest: Manifest, radius_m: float) -> ConfirmFn:
             return pose_confirmation(manifest, node_id, obs, radius_m)
         why = NO_VLM_REASON.format(kind=sig.signature_type)
         return skipped_confirmation(manifest, node_id, sig, obs, why)
+
+    return confirm
+
+
+def graph_neighbours(env: Environment) -> dict[int, tuple[int, ...]]:
+    """Neighbours of every node over either edge direction (for context and layout prompts)."""
+    out: dict[int, set[int]] = {n: set() for n in env.nodes}
+    for e in env.edges:
+        out[e.start].add(e.end)
+        out[e.end].add(e.start)
+    return {n: tuple(sorted(s)) for n, s in out.items()}
+
+
+def vlm_confirmation(
+    manifest: Manifest,
+    node_id: int,
+    sig: Signature,
+    obs: Observation,
+    backend: VlmBackend,
+    neighbours: tuple[int, ...] = (),
+    options: Mapping[str, Any] = OPTIONS,
+) -> Confirmation:
+    """A visual signature checked by the VLM; a bad reply or a failed call is logged as such."""
+    prompt = confirmation_prompt(
+        manifest, node_id, sig.signature_type, sig.objects_expected, neighbours
+    )
+    text, error, vlm_ms, _, details = ask(backend, prompt, obs.image_jpeg, options)
+    rec: dict[str, Any] = {
+        "audit_schema_version": AUDIT_SCHEMA_VERSION,
+        "confirmation_method": f"vlm_{sig.signature_type}",
+        "signature_type": sig.signature_type,
+        "node_id": node_id,
+        "node_name": manifest.nodes[node_id].name,
+        "objects_expected": list(sig.objects_expected),
+    }
+    if text is None:
+        rec |= {"confirmed": None, "confidence": None, "parse_status": "vlm_error",
+                "reasoning": error}  # fmt: skip
+    else:
+        p = parse_confirmation(text)
+        rec |= {
+            "confirmed": p.at_target,
+            "confidence": p.confidence,
+            "scene_description": p.scene_description,
+            "scene_context": p.scene_context,
+            "reasoning": p.reasoning,
+            "payload": {"identified_objects": list(p.identified_objects)},
+            "parse_status": p.parse_status,
+        }
+        if p.parse_status != "ok":
+            rec["raw_reply"] = text
+    rec |= {"vlm_ms": round(vlm_ms, 2), "image": obs.image_jpeg is not None}
+    if details.get("model"):
+        rec["model"] = details["model"]
+    rec["timestamp"] = obs.timestamp
+    return Confirmation(rec)
+
+
+def vlm_confirm(
+    manifest: Manifest,
+    radius_m: float,
+    backend: VlmBackend,
+    neighbours: Mapping[int, tuple[int, ...]] | None = None,
+) -> ConfirmFn:
+    """The confirm seam with a VLM: pose-based for `none`, the VLM for visual signatures."""
+    near = dict(neighbours or {})
+
+    def confirm(node_id: int, obs: Observation) -> Confirmation:
+        sig = signature_at(manifest, node_id) or Signature("none", ())
+        if not sig.visual:
+            return pose_confirmation(manifest, node_id, obs, radius_m)
+        return vlm_confirmation(manifest, node_id, sig, obs, backend, near.get(node_id, ()))
 
     return confirm

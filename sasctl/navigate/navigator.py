@@ -55,6 +55,7 @@ from sasctl.navigate.records import (
     BLOCKED,
     CLARIFICATION,
     NOT_EXECUTED,
+    VLM_FAILED,
     Decision,
     RunInfo,
     decision_record,
@@ -293,9 +294,11 @@ class Navigator:
         t = self.times.add("escalate", t)
         draft["timing"].update(vlm_ms=l3b.vlm_ms, vlm_queue_ms=l3b.queue_ms)
         draft["vlm_response"] = _vlm_response(l3b)
-        if l3b.node_id is not None:
-            prop = _Proposal(l3b.node_id, "L3b_vlm", None, res, l3b, image)
-            self._execute(prop, draft, pose, t)
+        if l3b.node_id is None:
+            draft["nav_outcome"] = VLM_FAILED
+            return
+        prop = _Proposal(l3b.node_id, "L3b_vlm", None, res, l3b, image)
+        self._execute(prop, draft, pose, t)
 
     def _execute(self, prop: _Proposal, draft: dict[str, Any], pose: Pose, t: float) -> None:
         node = self.env.nodes.get(prop.node_id)

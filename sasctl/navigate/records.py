@@ -20,6 +20,7 @@ AUDIT_SCHEMA_VERSION = "2.1"
 
 # Outcomes of decisions on which the robot did not move (the schema fixes only the negation one).
 NOT_EXECUTED = "not_executed"  # escalated and no L3b answer
+VLM_FAILED = "vlm_failed"  # an L3b call was made but gave no usable node (2.1 logs' value)
 BLOCKED = "blocked"  # the validator refused the proposed action
 CLARIFICATION = "clarification_requested"  # negated instruction
 
@@ -35,6 +36,8 @@ class RunInfo:
     context_server: str | None = None
     platform_profile: dict[str, Any] = field(default_factory=dict)
     settings: dict[str, Any] = field(default_factory=dict)  # backend settings (seed, miss prob)
+    # 2.1 VLM provenance from the endpoint check: ollama_version, vlm_model_digest, ...
+    vlm_provenance: dict[str, Any] = field(default_factory=dict)
 
 
 @dataclass(frozen=True, slots=True)
@@ -125,6 +128,7 @@ def startup_record(
         "geojson_md5": md5["geojson_md5"],
         "route_graph_md5": md5["route_graph_md5"],
         "route_graph_source": str(env.files.graph),
+        **{k: v for k, v in run.vlm_provenance.items() if k != "vlm_model"},
     }
 
 

@@ -20,6 +20,7 @@ from sasctl.navigate.navigator import Navigator, Progress
 from sasctl.navigate.provenance import provenance
 from sasctl.navigate.records import RunInfo
 from sasctl.navigate.types import Pose
+from sasctl.navigate.vlm.ollama import DEFAULT_TIMEOUT_S
 from sasctl.navigate.vlmspec import vlm_seams
 
 # The schema's platform_id pattern: the id also names the log file.
@@ -36,6 +37,8 @@ class RunOptions:
     env_dir: Path | None = None
     robot: BackendOptions = field(default_factory=BackendOptions)
     vlm: str = "none"
+    vlm_timeout_s: float = DEFAULT_TIMEOUT_S
+    vlm_concurrency: int = 1
     save_images: bool = True
 
 
@@ -70,14 +73,14 @@ class RunSummary:
         }
 
 
-def parse_pose(text: str) -> Pose:
-    """`X,Y[,YAW]` (metres, radians) as given to `--start`."""
+def parse_pose(text: str, option: str = "--start") -> Pose:
+    """`X,Y[,YAW]` (metres, radians) as given to `--start` (or another pose option)."""
     try:
         vals = [float(v) for v in text.split(",")]
     except ValueError:
         vals = []
     if len(vals) not in (2, 3) or not all(math.isfinite(v) for v in vals):
-        raise UsageError(f"--start {text!r}: expected X,Y or X,Y,YAW in metres and radians")
+        raise UsageError(f"{option} {text!r}: expected X,Y or X,Y,YAW in metres and radians")
     return Pose(vals[0], vals[1], vals[2] if len(vals) == 3 else 0.0)
 
 
@@ -111,7 +114,9 @@ def run_session(
     check_platform_id(opts.platform_id)
     env = load_env(opts.env_dir)
     digest = load_digest(opts.digest)
-    seams = vlm_seams(opts.vlm, env, digest)
+    seams = vlm_seams(
+        opts.vlm, env, digest, timeout_s=opts.vlm_timeout_s, concurrency=opts.vlm_concurrency
+    )
     resolver = Resolver.from_digest(env, digest)
     robot_opts = opts.robot
     if robot_opts.platform_id != opts.platform_id:
@@ -127,6 +132,7 @@ def run_session(
             backend=robot_opts.kind,
             provenance=provenance(),
             vlm_model=seams.model,
+            vlm_provenance=seams.provenance,
             context_server=bot.context_server,
             platform_profile=bot.profile,
             settings=bot.settings,
