@@ -1,7 +1,38 @@
-"""Audit logs: JSON Schema validation, the reader (frames), the writer."""
+"""Audit logs: JSON Schema validation, the reader (frames), the writer.
 
-from sasctl.audit.discover import discover
-from sasctl.audit.lines import Issue, Record, read_lines
-from sasctl.audit.reader import AuditLog, read_logs
+The names below load on first use (PEP 562): `sasctl resolve` and `sasctl run` import
+`sasctl.audit.*` modules without paying for polars, which only the reader needs.
+"""
 
-__all__ = ["AuditLog", "Issue", "Record", "discover", "read_lines", "read_logs"]
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from sasctl.audit.discover import discover
+    from sasctl.audit.lines import Issue, Record, read_lines
+    from sasctl.audit.reader import AuditLog, read_logs
+
+_HOME = {
+    "discover": "discover",
+    "Issue": "lines",
+    "Record": "lines",
+    "read_lines": "lines",
+    "AuditLog": "reader",
+    "read_logs": "reader",
+}
+__all__ = [
+    "AuditLog",
+    "Issue",
+    "Record",
+    "discover",
+    "read_lines",
+    "read_logs",
+]
+
+
+def __getattr__(name: str) -> Any:
+    if name not in _HOME:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    return getattr(importlib.import_module(f"{__name__}.{_HOME[name]}"), name)

@@ -1,9 +1,30 @@
-"""The compiled digest: compile from M1..M5, load it fault-tolerantly, hash, diff."""
+"""The compiled digest: compile from M1..M5, load it fault-tolerantly, hash, diff.
 
-from sasctl.digest.compile import CompiledDigest, compile_digest, serialize
-from sasctl.digest.diff import DigestDiff, diff_files, diff_loaded
-from sasctl.digest.load import LoadedDigest, PromotionEntry, load_digest
+Names load on first use (PEP 562) so that `load_digest`, which every navigator start calls,
+does not import polars with the compiler.
+"""
 
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from sasctl.digest.compile import CompiledDigest, compile_digest, serialize
+    from sasctl.digest.diff import DigestDiff, diff_files, diff_loaded
+    from sasctl.digest.load import LoadedDigest, PromotionEntry, load_digest
+
+_HOME = {
+    "CompiledDigest": "compile",
+    "compile_digest": "compile",
+    "serialize": "compile",
+    "DigestDiff": "diff",
+    "diff_files": "diff",
+    "diff_loaded": "diff",
+    "LoadedDigest": "load",
+    "PromotionEntry": "load",
+    "load_digest": "load",
+}
 __all__ = [
     "CompiledDigest",
     "DigestDiff",
@@ -15,3 +36,9 @@ __all__ = [
     "load_digest",
     "serialize",
 ]
+
+
+def __getattr__(name: str) -> Any:
+    if name not in _HOME:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    return getattr(importlib.import_module(f"{__name__}.{_HOME[name]}"), name)
