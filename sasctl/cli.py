@@ -7,6 +7,7 @@ Heavy libraries (polars, scipy, matplotlib) are imported inside commands so that
 from __future__ import annotations
 
 import sys
+from enum import StrEnum
 from pathlib import Path
 from typing import Annotated
 
@@ -70,6 +71,356 @@ def env_check(
         f"{directory}: ok: {len(e.nodes)} nodes, {len(e.edges)} edges, "
         f"{len(e.pois)} POIs in {len(e.classes())} classes"
     )
+
+
+# -- run: the navigator (issue 6) ----------------------------------------------------------
+
+
+class Backend(StrEnum):
+    """`--backend` values."""
+
+    sim = "sim"
+    bridge = "bridge"
+    nav2 = "nav2"
+
+
+@app.command()
+def run(
+    platform: Annotated[str, typer.Option("--platform", help="Platform id, e.g. xplorer-b.")],
+    digest: Annotated[
+        Path | None, typer.Option("--digest", help="Compiled memory digest (read-only).")
+    ] = None,
+    logs: Annotated[Path, typer.Option("--logs", help="Directory for the audit log.")] = Path(
+        "logs"
+    ),
+    file: Annotated[
+        Path | None,
+        typer.Option("--file", help="Instructions, one per line ('-' = stdin)."),
+    ] = None,
+    backend: Annotated[Backend, typer.Option("--backend", help="sim | bridge | nav2")] = (
+        Backend.sim
+    ),
+    bridge_url: Annotated[
+        str | None, typer.Option("--bridge-url", help="Robot context server, http://HOST:8080.")
+    ] = None,
+    bridge_path: Annotated[
+        list[str] | None,
+        typer.Option("--bridge-path", help="Endpoint path, NAME=/path (pose, camera, ...)."),
+    ] = None,
+    timeout: Annotated[
+        float, typer.Option("--timeout", help="Seconds to wait for the robot per request.")
+    ] = 5.0,
+    vlm: Annotated[
+        str,
+        typer.Option(
+            "--vlm", help="L3b model: none | ollama://HOST:PORT/MODEL | replay:FILE (JSONL)."
+        ),
+    ] = "none",
+    vlm_timeout: Annotated[
+        float, typer.Option("--vlm-timeout", help="Seconds to wait for one VLM reply.")
+    ] = 120.0,
+    vlm_concurrency: Annotated[
+        int, typer.Option("--vlm-concurrency", help="VLM calls in flight in this process.")
+    ] = 1,
+    seed: Annotated[int, typer.Option("--seed", help="Sim: random seed.")] = 0,
+    miss_prob: Annotated[
+        float | None,
+        typer.Option("--miss-prob", help="Sim: probability a run is missed (default: measured)."),
+    ] = None,
+    realtime: Annotated[
+        bool, typer.Option("--realtime", help="Sim: pace navigation in real time.")
+    ] = False,
+    start: Annotated[
+        str | None, typer.Option("--start", help="Sim: start pose X,Y[,YAW] (default 0,0,0).")
+    ] = None,
+    images: Annotated[
+        bool, typer.Option("--images/--no-images", help="Save start/finish camera frames.")
+    ] = True,
+    quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No per-decision lines.")] = False,
+    env: EnvOpt = None,
+    fmt: FormatOpt = Format.table,
+) -> None:
+    """Navigate: resolve, validate, drive, confirm and log each instruction (file, pipe, prompt)."""
+    from sasctl.navigate.backends import BackendOptions
+    from sasctl.navigate.instructions import instruction_source
+    from sasctl.navigate.session import RunOptions, bridge_paths, parse_pose, run_session
+    from sasctl.views.run import RunStatus, show_run_summary
+
+    status = RunStatus(quiet=quiet)
+    opts = RunOptions(
+        platform_id=platform,
+        logs_dir=logs,
+        digest=digest,
+        env_dir=env,
+        robot=BackendOptions(
+            kind=backend.value,
+            platform_id=platform,
+            seed=seed,
+            miss_prob=miss_prob,
+            realtime=realtime,
+            start=parse_pose(start) if start else None,
+            bridge_url=bridge_url,
+            bridge_paths=bridge_paths(bridge_path or []),
+            timeout_s=timeout,
+        ),
+        vlm=vlm,
+        vlm_timeout_s=vlm_timeout,
+        vlm_concurrency=vlm_concurrency,
+        save_images=images,
+    )
+    try:
+        summary = run_session(opts, instruction_source(file), progress=status, notify=status.note)
+    finally:
+        status.stop()
+    show_run_summary(summary, fmt)
+
+
+# ---- vlm: L3b prompts and endpoints (issue 7) ------------------------------------------------
+vlm_app = typer.Typer(
+    help="L3b vision-language model: show prompts, check an endpoint, serve a fake Ollama.",
+    no_args_is_help=True,
+)
+app.add_typer(vlm_app, name="vlm")
+
+
+@vlm_app.command("prompt")
+def vlm_prompt(
+    instruction: Annotated[str | None, typer.Argument(help="The operator's instruction.")] = None,
+    digest: Annotated[
+        Path | None, typer.Option("--digest", help="Compiled digest for the memory prefix.")
+    ] = None,
+    pose: Annotated[str, typer.Option("--pose", help="Robot pose X,Y[,YAW].")] = "0,0,0",
+    no_image: Annotated[
+        bool, typer.Option("--no-image", help="Word the task as if no camera frame is attached.")
+    ] = False,
+    confirm: Annotated[
+        int | None, typer.Option("--confirm", help="Show the confirmation prompt for this node.")
+    ] = None,
+    env: EnvOpt = None,
+    fmt: FormatOpt = Format.table,
+) -> None:
+    """Print the exact L3b prompt (six sections of §4.3) the model would be sent."""
+    from sasctl.navigate.vlm.inspect import show_prompt
+    from sasctl.views.vlm import show_prompt as render
+
+    render(
+        show_prompt(
+            instruction,
+            env_dir=env,
+            digest=digest,
+            pose=pose,
+            image=not no_image,
+            confirm_node=confirm,
+        ),
+        fmt,
+    )
+
+
+@vlm_app.command("check")
+def vlm_check(
+    spec: Annotated[str, typer.Argument(help="ollama://HOST:PORT/MODEL or replay:FILE")],
+    timeout: Annotated[float, typer.Option("--vlm-timeout", help="Seconds.")] = 10.0,
+    fmt: FormatOpt = Format.table,
+) -> None:
+    """Check that a VLM endpoint answers and has the model pulled."""
+    from sasctl.navigate.vlm.inspect import check_vlm
+    from sasctl.views.vlm import show_check
+
+    show_check(check_vlm(spec, timeout), fmt)
+
+
+@vlm_app.command("fake-ollama")
+def vlm_fake_ollama(
+    script: Annotated[Path, typer.Argument(help="JSONL replies (the replay format).")],
+    port: Annotated[int, typer.Option("--port", help="0 picks a free port.")] = 0,
+    model: Annotated[list[str] | None, typer.Option("--model", help="Models it has.")] = None,
+    parallel: Annotated[int, typer.Option("--parallel", help="Inference slots.")] = 1,
+    delay: Annotated[
+        float, typer.Option("--delay", help="Seconds of 'inference' for entries without delay_s.")
+    ] = 0.0,
+) -> None:
+    """Serve a scripted Ollama on 127.0.0.1 until Ctrl-C (for demos and offline trials)."""
+    from sasctl.navigate.vlm.fake_ollama import serve
+
+    serve(
+        script, port=port, models=tuple(model or ["qwen3.5:4b"]), parallel=parallel, delay_s=delay
+    )
+
+
+# ---------------------------------------------------------------- sasctl stats (issue 5)
+stats_app = typer.Typer(
+    help="The paper's tables, statistical tests, figures and report, from the audit logs.",
+    no_args_is_help=True,
+)
+app.add_typer(stats_app, name="stats")
+LogsArg = Annotated[list[str], typer.Argument(help="Audit logs: files, directories, globs.")]
+ScenariosOpt = Annotated[
+    Path | None,
+    typer.Option("--scenarios", help="Scenario pattern file (default: the shipped one)."),
+]
+SessionOpt = Annotated[
+    str | None,
+    typer.Option("--session", help="Session group (e.g. session_b); `all` for every session."),
+]
+PlatformOpt = Annotated[
+    str | None, typer.Option("--platform", help="platform_id (e.g. xplorer-b); `all` for any.")
+]
+OutOpt = Annotated[Path, typer.Option("--out", help="Output directory.")]
+DigestsOpt = Annotated[
+    Path | None,
+    typer.Option("--digests", help="Directory of the digests the startups loaded (by MD5)."),
+]
+
+
+@stats_app.command("funnel")
+def stats_funnel(
+    logs: LogsArg, scenarios: ScenariosOpt = None, env: EnvOpt = None, fmt: FormatOpt = Format.table
+) -> None:
+    """Inclusion funnel: logged decisions, per-scenario and outside counts per session."""
+    from sasctl.stats import api
+    from sasctl.views.stats import emit, funnel_view
+
+    emit(funnel_view(api.funnel(api.Inputs(logs, scenarios, env))), fmt)
+
+
+@stats_app.command("learning")
+def stats_learning(
+    logs: LogsArg,
+    session: SessionOpt = None,
+    platform: PlatformOpt = None,
+    scenario: Annotated[str | None, typer.Option("--scenario", help="Scenario id.")] = None,
+    scenarios: ScenariosOpt = None,
+    env: EnvOpt = None,
+    fmt: FormatOpt = Format.table,
+) -> None:
+    """Table 10: each decision of one instruction on one platform; mean ± SD, consistency."""
+    from sasctl.stats import api
+    from sasctl.views.stats import emit, learning_view
+
+    result = api.learning(api.Inputs(logs, scenarios, env), session, platform, scenario)
+    emit(learning_view(result), fmt)
+
+
+@stats_app.command("transfer")
+def stats_transfer(
+    logs: LogsArg,
+    session: SessionOpt = None,
+    platform: PlatformOpt = None,
+    scenarios: ScenariosOpt = None,
+    env: EnvOpt = None,
+    fmt: FormatOpt = Format.table,
+) -> None:
+    """Table 11: per scenario N, method, target, accuracy, resolve ms, navigation success."""
+    from sasctl.stats import api
+    from sasctl.views.stats import emit, transfer_view
+
+    emit(transfer_view(api.transfer(api.Inputs(logs, scenarios, env), session, platform)), fmt)
+
+
+@stats_app.command("concurrent")
+def stats_concurrent(
+    logs: LogsArg,
+    session: SessionOpt = None,
+    scenarios: ScenariosOpt = None,
+    env: EnvOpt = None,
+    fmt: FormatOpt = Format.table,
+) -> None:
+    """Table 12: concurrent pairs, one decision per robot, and the shared-digest check."""
+    from sasctl.stats import api
+    from sasctl.views.stats import concurrent_view, emit
+
+    emit(concurrent_view(api.concurrent(api.Inputs(logs, scenarios, env), session)), fmt)
+
+
+@stats_app.command("latency")
+def stats_latency(
+    logs: LogsArg, scenarios: ScenariosOpt = None, env: EnvOpt = None, fmt: FormatOpt = Format.table
+) -> None:
+    """Fig. 10 table: L3b VLM time against L3a M3 resolve time, and the speedup."""
+    from sasctl.stats import api
+    from sasctl.views.stats import emit, latency_view
+
+    emit(latency_view(api.latency(api.Inputs(logs, scenarios, env))), fmt)
+
+
+@stats_app.command("fastpath")
+def stats_fastpath(
+    logs: LogsArg, scenarios: ScenariosOpt = None, env: EnvOpt = None, fmt: FormatOpt = Format.table
+) -> None:
+    """Fast-path (L3a) rate per session, over all records and over the scenario subset."""
+    from sasctl.stats import api
+    from sasctl.views.stats import emit, fastpath_view
+
+    emit(fastpath_view(api.fastpath(api.Inputs(logs, scenarios, env))), fmt)
+
+
+@stats_app.command("tests")
+def stats_tests(
+    logs: LogsArg, scenarios: ScenariosOpt = None, env: EnvOpt = None, fmt: FormatOpt = Format.table
+) -> None:
+    """Table 13: Clopper–Pearson, Mann–Whitney, Cohen's d, Shapiro–Wilk, Fisher."""
+    from sasctl.stats import api
+    from sasctl.views.stats import emit, tests_view
+
+    emit(tests_view(api.paper_tests(api.Inputs(logs, scenarios, env))), fmt)
+
+
+@stats_app.command("discrepancies")
+def stats_discrepancies(
+    logs: LogsArg, scenarios: ScenariosOpt = None, env: EnvOpt = None, fmt: FormatOpt = Format.table
+) -> None:
+    """Every number of the paper recomputed from the logs: agrees or differs, and why."""
+    from sasctl.stats import api
+    from sasctl.views.stats import discrepancies_view, emit
+
+    emit(discrepancies_view(api.checks(api.Inputs(logs, scenarios, env))), fmt)
+
+
+@stats_app.command("figures")
+def stats_figures(
+    logs: LogsArg, out: OutOpt, scenarios: ScenariosOpt = None, env: EnvOpt = None
+) -> None:
+    """Figures 8–11 as PNG and SVG in --out."""
+    from sasctl.render import out as say
+    from sasctl.stats import api
+
+    for f in api.figures(api.Inputs(logs, scenarios, env), out):
+        say(f"{', '.join(str(p) for p in f.files)}: {f.caption}")
+
+
+@stats_app.command("sensitivity")
+def stats_sensitivity(
+    logs: LogsArg,
+    digests: Annotated[
+        Path, typer.Option("--digests", help="Directory of the digests the startups loaded.")
+    ],
+    out: Annotated[Path | None, typer.Option("--out", help="Write the heat map here.")] = None,
+    scenarios: ScenariosOpt = None,
+    env: EnvOpt = None,
+    fmt: FormatOpt = Format.table,
+) -> None:
+    """Sweep the Step-0 threshold and the promotion criteria with the real resolver/extractor."""
+    from sasctl.stats import api
+    from sasctl.views.stats import emit_sensitivity
+
+    emit_sensitivity(api.sweep(api.Inputs(logs, scenarios, env), digests, out), fmt)
+
+
+@stats_app.command("report")
+def stats_report(
+    logs: LogsArg,
+    out: OutOpt,
+    digests: DigestsOpt = None,
+    scenarios: ScenariosOpt = None,
+    env: EnvOpt = None,
+) -> None:
+    """One Markdown report: every table, test, figure and the discrepancy list."""
+    from sasctl.render import out as say
+    from sasctl.stats import api
+
+    r = api.report(api.Inputs(logs, scenarios, env), out, digests)
+    n_diff = sum(1 for c in r.checks if c.status == "differs")
+    say(f"{r.report}: {len(r.figures)} figures, {len(r.checks)} checks, {n_diff} discrepancies")
 
 
 # ── memory: extract, digest, refresh (§5.2-5.6) ──────────────────────────────────────────────
@@ -164,6 +515,57 @@ def refresh(
     e = load_env(env)
     opts = options_from(e.policy.promotion, platforms)
     show_refresh(run_refresh(paths, memory_dir, e, opts, skip_invalid), fmt)
+
+
+# -- resolve (issue 3) --------------------------------------------------------------------------
+
+
+@app.command()
+def resolve(
+    instruction: Annotated[
+        str | None, typer.Argument(help='The instruction, e.g. "go to lab_cb204".')
+    ] = None,
+    pose: Annotated[
+        str | None, typer.Option("--pose", help="Robot pose x,y[,yaw] (map frame), for Step 6.")
+    ] = None,
+    digest: Annotated[
+        Path | None, typer.Option("--digest", help="Compiled memory digest: enables Step 0.")
+    ] = None,
+    explain: Annotated[bool, typer.Option("--explain", help="Show what each step saw.")] = False,
+    file: Annotated[
+        Path | None, typer.Option("--file", help="Instructions, one per line ('#' comments).")
+    ] = None,
+    replay: Annotated[
+        Path | None, typer.Option("--replay", help="Re-resolve every decision of these logs.")
+    ] = None,
+    digests: Annotated[
+        Path | None, typer.Option("--digests", help="With --replay: directory of digest files.")
+    ] = None,
+    env: EnvOpt = None,
+    threshold: Annotated[
+        float | None, typer.Option("--threshold", help="Step 0 Jaccard threshold (policy: 0.6).")
+    ] = None,
+    fmt: FormatOpt = Format.table,
+) -> None:
+    """Resolve instructions with the L3a cascade (Algorithm 1), or replay logged decisions."""
+    from sasctl.navigate.batch import check_inputs
+
+    mode = check_inputs(instruction, file, replay, digests, pose, digest, explain)
+    if mode == "replay":
+        from sasctl.env import load_env
+        from sasctl.navigate.replay import replay as run_replay
+        from sasctl.views.replay import show_replay
+
+        assert replay is not None and digests is not None
+        report = run_replay(replay, digests, load_env(env))
+        show_replay(report, fmt)
+        raise typer.Exit(0 if report.failures == 0 else 1)
+    from sasctl.navigate.batch import parse_pose, read_instructions, run_resolve
+    from sasctl.views.resolve import show_resolutions
+
+    texts = read_instructions(file) if file is not None else [instruction or ""]
+    run = run_resolve(texts, parse_pose(pose) if pose else None, digest, env, threshold)
+    show_resolutions(run, fmt, explain)
 
 
 def main() -> None:

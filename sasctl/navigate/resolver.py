@@ -1,0 +1,275 @@
+"""L3a: the seven-step deterministic resolver of Algorithm 1 (§4.2), compiled once per digest.
+
+Steps, in order; the first that gives one unambiguous answer wins, otherwise escalate to L3b:
+  0  M3 preference: Jaccard >= threshold against promoted examples, all matches on one node
+  1  "node N" / "nodul N" naming an existing node
+  2  a node name inside the instruction, or the instruction inside a node name: exactly one
+  3  an obj_id inside the instruction: exactly one object
+  4  attribute values inside the instruction: a single top-scoring object
+  5  one class mentioned, with exactly one static instance
+  6  a proximity word, one class with several instances: the instance nearest the pose
+
+Beyond the paper: a negated instruction ("don't take me to the restroom") always escalates,
+with the markers and the nodes it names; and near-ties never resolve (a rival node within
+`M3_NEAR_TIE` Jaccard at Step 0; two instances within `PROXIMITY_NEAR_TIE_M` at Step 6).
+`bench/baseline_resolver.py` transcribes the same cascade literally; results are identical.
+"""
+
+from __future__ import annotations
+
+import time
+from collections import Counter
+from collections.abc import Sequence
+from functools import lru_cache
+from typing import Any
+
+from sasctl.digest.load import LoadedDigest, PromotionEntry
+from sasctl.env import Environment, euclidean
+from sasctl.navigate import negation
+from sasctl.navigate.exclusion import Exclusions
+from sasctl.navigate.labels import Labels
+from sasctl.navigate.m3index import PreferenceIndex
+from sasctl.navigate.resolver_refs import NODE_REF, node_refs
+from sasctl.navigate.text import STOPWORDS, normalize_nocache
+from sasctl.navigate.types import Method, Pose, Resolution
+
+# A rival node scoring within this Jaccard of the best Step 0 match makes the match ambiguous,
+# even below the threshold: one token of paraphrase must not flip the destination.
+M3_NEAR_TIE = 0.1
+# POI coordinates are surveyed to 0.05 m (every value in the FIIR GeoJSON is a multiple of it):
+# two instances whose distances differ by less cannot be ordered.
+PROXIMITY_NEAR_TIE_M = 0.05
+
+M3: Method = "L3a_m3_preference"
+DET: Method = "L3a_deterministic"
+ESC: Method = "escalate"
+
+# What a step hands back: node, method, step, reason, match (the cascade adds the rest).
+_Hit = tuple[int, Method, int, str, dict[str, Any] | None]
+
+
+@lru_cache(maxsize=4096)
+def _prepare(instruction: str) -> tuple[str, tuple[str, ...], frozenset[str]]:
+    norm = normalize_nocache(instruction)  # this cache is the only one on the hot path
+    words = tuple(norm.split())
+    # The normalised text holds only word characters and single spaces, so its words are the
+    # \w+ runs `tokenize` would find: Step 0 tokens are the words minus the stop words.
+    return norm, words, frozenset(words).difference(STOPWORDS)
+
+
+class Resolver:
+    """Algorithm 1 over one environment and one set of promotions, compiled at construction."""
+
+    def __init__(
+        self,
+        env: Environment,
+        promotions: Sequence[PromotionEntry] = (),
+        threshold: float | None = None,
+    ) -> None:
+        self.env = env
+        self.threshold = env.policy.m3_jaccard_threshold if threshold is None else threshold
+        self.promotions = tuple(promotions)
+        self.labels = Labels(env)
+        self._m3 = PreferenceIndex(self.promotions, max(0.0, self.threshold - M3_NEAR_TIE))
+        self._exclusions = Exclusions(self.labels, self._m3)
+
+    @classmethod
+    def from_digest(
+        cls, env: Environment, digest: LoadedDigest, threshold: float | None = None
+    ) -> Resolver:
+        """A resolver over a loaded digest's promotions (none when the digest did not load)."""
+        return cls(env, digest.promotions if digest.loaded else (), threshold)
+
+    def resolve(self, instruction: str, pose: Pose | None = None) -> Resolution:
+        """Run the cascade on one instruction; `pose` is needed only by Step 6."""
+        t0 = time.perf_counter()
+        norm, words, tokens = _prepare(instruction)
+        seen: dict[str, Any] = {}
+        if negation.has_marker(words):
+            neg = negation.analyse(instruction)
+            if neg is not None:
+                forbidden: set[int] = set()
+                for m in neg.found:
+                    forbidden.update(self._exclusions.nodes_named(m.scope))
+                seen["negation"] = [
+                    {"marker": m.text, "scope": " ".join(m.scope)} for m in neg.found
+                ]
+                ms = (time.perf_counter() - t0) * 1000.0
+                return Resolution(instruction, None, None, ESC, None, "negation", ms, None,
+                                  seen, neg.markers, tuple(sorted(forbidden)))  # fmt: skip
+        ambiguity: list[str] = []
+        hit = self._cascade(norm, words, tokens, pose, seen, ambiguity)
+        ms = (time.perf_counter() - t0) * 1000.0
+        if hit is None:
+            reason = ambiguity[0] if ambiguity else "no_match"
+            return Resolution(instruction, None, None, ESC, None, reason, ms, None, seen)
+        node, method, step, why, match = hit
+        name = self.env.nodes[node].name
+        return Resolution(instruction, node, name, method, step, why, ms, match, seen)
+
+    # -- the cascade ---------------------------------------------------------------------------
+
+    def _cascade(
+        self,
+        norm: str,
+        words: tuple[str, ...],
+        tokens: frozenset[str],
+        pose: Pose | None,
+        seen: dict[str, Any],
+        ambiguity: list[str],
+    ) -> _Hit | None:
+        lab = self.labels
+        # Step 0: M3 preference.
+        if self._m3.size and tokens:
+            hit = self._step0(tokens, seen, ambiguity)
+            if hit is not None:
+                return hit
+
+        # Step 1: explicit node id.
+        if "nod" in norm:
+            refs = [int(m) for m in NODE_REF.findall(norm)]
+            if refs:
+                seen["step1"] = refs
+                existing = sorted({n for n in refs if n in self.env.nodes})
+                if len(existing) == 1:
+                    return existing[0], DET, 1, f"node {existing[0]}", None
+                if existing:
+                    ambiguity.append(f"ambiguous_step1: nodes {_ids(existing)}")
+                else:
+                    ambiguity.append(f"unknown_node: {_ids(refs)}")
+
+        # Step 2: node name containment, either direction.
+        named = lab.names.payloads(words)
+        reverse = lab.name_spans.get(norm)
+        if reverse:
+            named.update(reverse)
+        if named:
+            seen["step2"] = sorted(lab.node_name(n) for n in named)
+            if len(named) == 1:
+                (nid,) = named
+                return nid, DET, 2, f"node name {lab.node_name(nid)!r}", None
+            ambiguity.append("ambiguous_step2: " + ", ".join(seen["step2"]))
+
+        # Step 3: obj_id containment.
+        objs = lab.obj_ids.payloads(words)
+        if objs:
+            seen["step3"] = sorted(lab.poi(i).obj_id for i in objs)
+            if len(objs) == 1:
+                (i,) = objs
+                p = lab.poi(i)
+                return p.nearest_node_id, DET, 3, f"obj_id {p.obj_id!r}", None
+            ambiguity.append("ambiguous_step3: " + ", ".join(seen["step3"]))
+
+        # Step 4: attribute-value scoring; a single top scorer wins.
+        attrs = lab.attributes.payloads(words)
+        if attrs:
+            score = Counter(i for i, _ in attrs)
+            seen["step4"] = {lab.poi(i).obj_id: s for i, s in sorted(score.items())}
+            top = max(score.values())
+            best = sorted(i for i, s in score.items() if s == top)
+            if len(best) == 1:
+                p = lab.poi(best[0])
+                return p.nearest_node_id, DET, 4, f"attributes of {p.obj_id!r} (score {top})", None
+            names = ", ".join(lab.poi(i).obj_id for i in best)
+            ambiguity.append(f"ambiguous_step4: {names} (score {top})")
+
+        # Steps 5 and 6: one class mentioned.
+        classes = lab.classes.payloads(words)
+        if not classes:
+            return None
+        seen["step5"] = sorted(classes)
+        if len(classes) > 1:
+            ambiguity.append("ambiguous_step5: classes " + ", ".join(sorted(classes)))
+            return None
+        (cls,) = classes
+        inst = lab.instances[cls]
+        if len(inst) == 1:
+            p = lab.poi(inst[0])
+            return p.nearest_node_id, DET, 5, f"only {cls!r} is {p.obj_id!r}", None
+        if not lab.proximity.payloads(words):
+            ambiguity.append(f"ambiguous_step5: {len(inst)} instances of {cls!r}")
+            return None
+        return self._step6(cls, inst, pose, seen, ambiguity)
+
+    def _step0(
+        self, tokens: frozenset[str], seen: dict[str, Any], ambiguity: list[str]
+    ) -> _Hit | None:
+        m3 = self._m3
+        found = m3.scored(tokens)
+        if not found:
+            return None
+        seen["step0"] = [_m3_seen(m3, s, i) for s, i in found]
+        t = self.threshold
+        score, i = found[0]  # best first: if it misses the threshold, every match does
+        if score < t:
+            return None
+        best = m3.entry(i)
+        if len(found) > 1:
+            nodes = {m3.entry(j).node_id for s, j in found if s >= t}
+            if len(nodes) > 1:
+                ambiguity.append(f"ambiguous_step0: nodes {_ids(sorted(nodes))}")
+                return None
+            rival = next(((s, j) for s, j in found if m3.entry(j).node_id != best.node_id), None)
+            if rival is not None and score - rival[0] < M3_NEAR_TIE:
+                ambiguity.append(
+                    f"near_tie_step0: node {best.node_id} {score:.3f}"
+                    f" vs node {m3.entry(rival[1]).node_id} {rival[0]:.3f}"
+                )
+                return None
+        match = {
+            "preference_idx": best.preference_idx,
+            "jaccard_score": round(score, 3),
+            "matched_example": best.example,
+            "frequency": best.frequency,
+            "threshold": t,
+        }
+        why = f"Jaccard {score:.3f} with preference {best.preference_idx}"
+        return best.node_id, M3, 0, why, match
+
+    def _step6(
+        self,
+        cls: str,
+        inst: tuple[int, ...],
+        pose: Pose | None,
+        seen: dict[str, Any],
+        ambiguity: list[str],
+    ) -> _Hit | None:
+        lab = self.labels
+        if pose is None:
+            ambiguity.append(f"step6_needs_pose: nearest {cls!r} asked without a robot pose")
+            return None
+        ranked = sorted((euclidean(pose.x, pose.y, lab.poi(i).x, lab.poi(i).y), i) for i in inst)
+        seen["step6"] = [
+            {"obj_id": lab.poi(i).obj_id, "node_id": lab.poi(i).nearest_node_id, "distance_m": d}
+            for d, i in ranked
+        ]
+        (d1, i1), (d2, i2) = ranked[0], ranked[1]
+        if d2 - d1 < PROXIMITY_NEAR_TIE_M:
+            ambiguity.append(
+                f"near_tie_step6: {lab.poi(i1).obj_id} {d1:.2f} m"
+                f" vs {lab.poi(i2).obj_id} {d2:.2f} m"
+            )
+            return None
+        p = lab.poi(i1)
+        return p.nearest_node_id, DET, 6, f"nearest {cls!r} is {p.obj_id!r} at {d1:.2f} m", None
+
+    def nodes_named(self, scope: Sequence[str]) -> set[int]:
+        """Every node a phrase names (what a negation excludes); see `exclusion`."""
+        return self._exclusions.nodes_named(scope)
+
+
+def _m3_seen(m3: PreferenceIndex, score: float, i: int) -> dict[str, Any]:
+    e = m3.entry(i)
+    return {
+        "preference_idx": e.preference_idx,
+        "node_id": e.node_id,
+        "jaccard": round(score, 3),
+        "example": e.example,
+    }
+
+
+def _ids(ids: Sequence[int]) -> str:
+    return ", ".join(str(i) for i in ids)
+
+
+__all__ = ["M3_NEAR_TIE", "NODE_REF", "PROXIMITY_NEAR_TIE_M", "Resolver", "node_refs"]
