@@ -1,9 +1,11 @@
-"""The reader's polars fast path gives exactly the reference path's frames, or declines."""
+"""The reader's fast path (pyarrow) gives exactly the reference path's frames, or declines."""
 
 from __future__ import annotations
 
 import copy
 import json
+import subprocess
+import sys
 from pathlib import Path
 from typing import Any
 
@@ -194,3 +196,17 @@ def test_byte_search_covers_every_record_type() -> None:
 
     for kind in KNOWN_TYPES - {"decision"}:
         assert any(m.decode() in kind for m in _OTHER_TYPES), kind
+
+
+@pytest.mark.parametrize("first", [b"null", b" null", b"{} null", b"true", b'"x"', b"[]"])
+def test_non_object_lines_never_reach_arrow(tmp_path: Path, first: bytes) -> None:
+    """pyarrow 26 segfaults on a top-level `null` first row: such files must not reach it."""
+    path = tmp_path / "audit.jsonl"
+    path.write_bytes(first + b"\n" + AUDITS[0].read_bytes())
+    code = (
+        "import sys; from sasctl.audit import read_logs; "
+        "log = read_logs([sys.argv[1]]); print(log.decisions.height, len(log.issues))"
+    )
+    r = subprocess.run([sys.executable, "-c", code, str(path)], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr[-500:]
+    assert same_as_reference(path) is False

@@ -19,7 +19,6 @@ every fixture and on randomly mutated records.
 from __future__ import annotations
 
 import io
-import re
 from dataclasses import dataclass
 from functools import cache
 from typing import Any
@@ -31,24 +30,25 @@ import pyarrow.json as pj
 from sasctl.audit.columns import CONTEXT, DECISION, STARTUP, Column, schema
 from sasctl.audit.lines import KNOWN_TYPES, Issue
 
-_BLANK_LINE = re.compile(rb"\n[ \t\f\v]*\n")  # a literal first byte: a fast scan
-
 
 def _unsafe(blob: bytes) -> bool:
     """Text the Arrow reader would read differently from the reference path (cheap checks).
 
-    (A carriage return or two objects on one line change the row count, a lone surrogate is an
-    Arrow error: those are caught after parsing.)
+    (A blank line fails the every-line-opens-an-object test; a carriage return or two objects
+    on one line change the row count and a lone surrogate is an Arrow error, caught after.)
     """
     try:
         blob.decode("utf-8")  # Arrow does not check fields it skips
     except UnicodeDecodeError:
         return True
+    lines = blob.count(b"\n")
     return (
-        b"NaN" in blob  # Arrow accepts NaN and Infinity in fields it skips; JSON does not
+        # Every line must open an object: a top-level `null` first row crashes pyarrow 26
+        # (segfault), and any other non-object line is the reference path's to report.
+        not blob.startswith(b"{")
+        or blob.count(b"\n{") != lines - 1
+        or b"NaN" in blob  # Arrow accepts NaN and Infinity in fields it skips; JSON does not
         or b"Infinity" in blob
-        or not blob[: blob.find(b"\n")].strip()  # a blank first line
-        or _BLANK_LINE.search(blob) is not None
     )
 
 
