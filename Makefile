@@ -68,6 +68,12 @@ demo: setup
 	$(BIN)/sasctl stats funnel $(DATA)
 	$(BIN)/sasctl stats report $(DATA) --out $(DEMO)/report --digests $(DATA)/memory
 	@echo "report: $(DEMO)/report/report.md (figures in $(DEMO)/report/figures/)"
+	@echo "== 7. memory upkeep: refresh (validate, back up, extract, digest, diff, ledger), parquet"
+	$(BIN)/sasctl refresh $(DATA)/session_a --memory $(DEMO)/refresh
+	$(BIN)/sasctl refresh $(DATA) --memory $(DEMO)/refresh
+	$(BIN)/sasctl digest --diff $(DATA)/memory/memory_digest_97241265.json $(DEMO)/refresh/memory_digest.json
+	$(BIN)/sasctl extract $(DATA) --out $(DEMO)/memory-parquet --format parquet
+	$(BIN)/sasctl digest $(DEMO)/memory-parquet
 
 bench: setup
 	$(PY) -m bench

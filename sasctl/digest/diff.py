@@ -21,9 +21,11 @@ class Change:
     after: dict[str, Any] | None = None
 
     def describe(self) -> str:
-        """One line, e.g. `promotions changed: "go to ..." node 14 -> 15`."""
+        """One line, e.g. `promotions changed: 'go to ...': node_id 14 -> 15`."""
         if self.kind != "changed" or self.before is None or self.after is None:
-            return f"{self.section} {self.kind}: {self.key} {self.after or self.before}"
+            values = self.after or self.before or {}
+            shown = ", ".join(f"{k} {v!r}" for k, v in values.items() if k != "examples")
+            return f"{self.section} {self.kind}: {self.key}: {shown}"
         deltas = ", ".join(
             f"{k} {self.before.get(k)!r} -> {self.after.get(k)!r}"
             for k in sorted(set(self.before) | set(self.after))

@@ -86,7 +86,7 @@ def show_diff(diff: DigestDiff, fmt: Format) -> None:
     if fmt in (Format.csv, Format.md):
         print_rows(_diff_rows(diff), ["section", "change", "what"], fmt, title="digest diff")
         return
-    out(f"digest diff: {diff.old_md5} -> {diff.new_md5}")
+    out(f"digest diff: {diff.old_md5 or '(none)'} -> {diff.new_md5 or '(none)'}")
     for c in diff.changes:
         out(f"  {c.describe()}")
     if diff.identical:
