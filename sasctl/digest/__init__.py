@@ -6,8 +6,9 @@ does not import polars with the compiler.
 
 from __future__ import annotations
 
-import importlib
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
+
+from sasctl.lazy import lazy_exports
 
 if TYPE_CHECKING:
     from sasctl.digest.compile import CompiledDigest, compile_digest, serialize
@@ -37,8 +38,4 @@ __all__ = [
     "serialize",
 ]
 
-
-def __getattr__(name: str) -> Any:
-    if name not in _HOME:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    return getattr(importlib.import_module(f"{__name__}.{_HOME[name]}"), name)
+__getattr__ = lazy_exports(__name__, _HOME)

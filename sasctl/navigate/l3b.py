@@ -17,6 +17,7 @@ from sasctl.digest.load import LoadedDigest
 from sasctl.navigate.contract import Manifest, Observation
 from sasctl.navigate.types import L3bDecision, Pose, VlmBackend
 from sasctl.navigate.vlm.errors import VlmError
+from sasctl.navigate.vlm.ollama import TIMING_FIELDS
 from sasctl.navigate.vlm.parse import parse_decision
 from sasctl.navigate.vlm.prompt import decision_prompt, prompt_sha256
 
@@ -24,12 +25,7 @@ from sasctl.navigate.vlm.prompt import decision_prompt, prompt_sha256
 OPTIONS: Mapping[str, Any] = {"temperature": 0.3, "num_predict": 500, "num_ctx": 16384}
 # What the records keep of Ollama's reply metadata (flattened into `vlm_response`).
 KEPT_TIMING = (
-    "total_duration",
-    "load_duration",
-    "prompt_eval_count",
-    "prompt_eval_duration",
-    "eval_count",
-    "eval_duration",
+    *TIMING_FIELDS,
     "done_reason",
     "thinking_chars",
     "queue_local_ms",
