@@ -62,18 +62,18 @@ demo: setup
 	$(BIN)/sasctl refresh $(DEMO)/vlm/session_a --memory $(DEMO)/vlm/memory; \
 	$(BIN)/sasctl run --platform xplorer-b --vlm $$vlm --digest $(DEMO)/vlm/memory/memory_digest.json --logs $(DEMO)/vlm/session_b --file $(DEMO)/vlm/b.txt
 	$(BIN)/sasctl stats latency $(DEMO)/vlm
-	@echo "== 6. memory from the public logs, then reproduce the paper"
+	@echo "== 6. memory from the public logs: extract, digest, refresh (validate, back up, diff, ledger), parquet"
 	$(BIN)/sasctl extract $(DATA) --platforms xplorer-b,xplorer-c --out $(DEMO)/memory
 	$(BIN)/sasctl digest $(DEMO)/memory --out $(DEMO)/memory/memory_digest.json
-	$(BIN)/sasctl stats funnel $(DATA)
-	$(BIN)/sasctl stats report $(DATA) --out $(DEMO)/report --digests $(DATA)/memory
-	@echo "report: $(DEMO)/report/report.md (figures in $(DEMO)/report/figures/)"
-	@echo "== 7. memory upkeep: refresh (validate, back up, extract, digest, diff, ledger), parquet"
 	$(BIN)/sasctl refresh $(DATA)/session_a --memory $(DEMO)/refresh
 	$(BIN)/sasctl refresh $(DATA) --memory $(DEMO)/refresh
 	$(BIN)/sasctl digest --diff $(DATA)/memory/memory_digest_97241265.json $(DEMO)/refresh/memory_digest.json
 	$(BIN)/sasctl extract $(DATA) --out $(DEMO)/memory-parquet --format parquet
 	$(BIN)/sasctl digest $(DEMO)/memory-parquet
+	@echo "== 7. reproduce the paper: funnel, tables 10-13, tests, figures 8-11, discrepancies, sensitivity"
+	$(BIN)/sasctl stats funnel $(DATA)
+	$(BIN)/sasctl stats report $(DATA) --out $(DEMO)/report --digests $(DATA)/memory
+	@echo "report: $(DEMO)/report/report.md (figures in $(DEMO)/report/figures/)"
 
 bench: setup
 	$(PY) -m bench
