@@ -106,17 +106,6 @@ def test_m3_records(memory: Memory) -> None:
             "ready_for_l3a_promotion": False,  # 3 of 4 to node 9 < 0.80
         },
         {
-            "instruction_key": ["cb204"],
-            "instruction_examples": ["go to cb204"],
-            "resolved_node_id": 5,
-            "frequency": 3,
-            "consistency": 1.0,
-            "method_distribution": {"L3a_deterministic": 3},
-            "last_resolution_method": "L3a_deterministic",
-            "last_seen": 3070.0,
-            "ready_for_l3a_promotion": False,  # deterministic: no L3b resolution
-        },
-        {
             "instruction_key": ["male", "ward"],
             "instruction_examples": [MALE, "Go to the MALE ward!"],
             "resolved_node_id": 0,
@@ -126,6 +115,17 @@ def test_m3_records(memory: Memory) -> None:
             "last_resolution_method": "L3a_m3_preference",
             "last_seen": 3060.0,
             "ready_for_l3a_promotion": True,
+        },
+        {
+            "instruction_key": ["cb204"],
+            "instruction_examples": ["go to cb204"],
+            "resolved_node_id": 5,
+            "frequency": 2,  # the third was blocked by the validator: no evidence
+            "consistency": 1.0,
+            "method_distribution": {"L3a_deterministic": 2},
+            "last_resolution_method": "L3a_deterministic",
+            "last_seen": 3070.0,
+            "ready_for_l3a_promotion": False,  # deterministic: no L3b resolution
         },
         {
             "instruction_key": ["radiator"],
@@ -248,3 +248,26 @@ def test_digest_of_the_hand_set(tmp_path: Path) -> None:
         ],
     }  # fmt: skip
     assert d.md5 == hashlib.md5(path.read_bytes()).hexdigest() and d.size == path.stat().st_size
+
+
+def test_blocked_resolutions_never_build_a_preference(tmp_path: Path, env: Environment) -> None:
+    # A model that hallucinates node 99 three times: the validator blocks each one, so the
+    # mapping must not reach M3 (let alone be promoted to Step 0).
+    from tests.memory_logs import decision, startup, write_log
+
+    recs = [startup(1000.0, "xplorer-c")] + [
+        decision(
+            1001.0 + i,
+            i + 1,
+            "take me to the lounge",
+            "L3b_vlm",
+            99,
+            "xplorer-c",
+            allowed=False,
+            nav_s=None,
+        )
+        for i in range(3)
+    ]
+    log = write_log(tmp_path / "audit_blocked.jsonl", recs)
+    m3 = extract_memory(read_logs([log]), env, ExtractOptions(env.policy.promotion)).m3
+    assert m3 == []

@@ -2,7 +2,9 @@
 
 The key is the resolver's own (sorted content tokens, `sasctl.navigate.text.instruction_key`),
 so a key computed here is the key Step 0 matches online. Only resolutions count: `escalated`
-attempts and negation-blocked clarifications name no node.
+attempts and negation-blocked clarifications name no node, and a resolution the executive
+contract blocked (`validation.allowed` false, e.g. a hallucinated node id) is no evidence for a
+mapping: counting it could promote a node the validator refuses.
 
 Promotion needs frequency >= min_frequency, consistency >= min_consistency and at least
 min_l3b `L3b_vlm` resolutions *to the dominant node*: a VLM answer that went elsewhere is no
@@ -37,6 +39,7 @@ def extract_m3(d: pl.DataFrame, promotion: Promotion) -> list[dict[str, Any]]:
         & (pl.col("node_id") >= 0)
         & pl.col("instruction").is_not_null()
         & pl.col("resolution_method").is_in(RESOLVED)
+        & pl.col("allowed").fill_null(True)
     ).select("instruction", "resolution_method", "node_id", "timestamp")
     if r.is_empty():
         return []
