@@ -168,7 +168,13 @@ def m3(decisions: list[dict[str, Any]], promotion: Promotion) -> list[dict[str, 
     groups: dict[str, list[dict[str, Any]]] = defaultdict(list)
     for d in decisions:
         text, n = d["instruction"], d["node"]
-        if text is None or n is None or n < 0 or d["method"] not in RESOLVED:
+        if (
+            text is None
+            or n is None
+            or n < 0
+            or d["method"] not in RESOLVED
+            or d["allowed"] is False
+        ):
             continue
         key = keys.get(text)
         if key is None:
