@@ -83,7 +83,8 @@ def _patterns(m2: list[dict[str, Any]]) -> list[dict[str, Any]]:
     ]
 
 
-def _promotions(m3: list[dict[str, Any]]) -> list[dict[str, Any]]:
+def promotions(m3: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """`l3a_promotions_ready`: the ready M3 records, most frequent first (never trimmed)."""
     ready = [r for r in m3 if r["ready_for_l3a_promotion"]]
     ranked = sorted(ready, key=lambda r: -r["frequency"])
     return [
@@ -118,14 +119,14 @@ def compile_digest(
 ) -> CompiledDigest:
     """The digest of a snapshot; `generated_at` defaults to the latest decision's time."""
     head = _header(mem, generated_at)
-    entities, patterns, promotions = _entities(mem.m1), _patterns(mem.m2), _promotions(mem.m3)
+    entities, patterns, promoted = _entities(mem.m1), _patterns(mem.m2), promotions(mem.m3)
 
     def build(n_ent: int, n_pat: int) -> dict[str, Any]:
         return {
             **head,
             "top_entities": entities[:n_ent],
             "top_patterns": patterns[:n_pat],
-            "l3a_promotions_ready": promotions,
+            "l3a_promotions_ready": promoted,
         }
 
     steps = [(TOP_ENTITIES, TOP_PATTERNS), TRIMMED]
@@ -141,7 +142,7 @@ def compile_digest(
             break
     else:
         warnings.append(
-            f"the {len(promotions)} promotions alone take {len(data.decode())} characters, over "
+            f"the {len(promoted)} promotions alone take {len(data.decode())} characters, over "
             f"the {budget}-character budget; written in full (promotions are never trimmed)"
         )
     return CompiledDigest(
@@ -149,6 +150,6 @@ def compile_digest(
         data,
         len(doc["top_entities"]),
         len(doc["top_patterns"]),
-        len(promotions),
+        len(promoted),
         tuple(warnings),
     )

@@ -58,6 +58,11 @@ def _promotion(item: Any) -> PromotionEntry | None:
     return PromotionEntry(tuple(examples), node, freq if isinstance(freq, int) else 0)
 
 
+def startup_memory_empty(md5: str | None, count: int | None, status: str | None) -> bool:
+    """True when a startup ran with no memory: no digest, not loaded, or 0 associations."""
+    return md5 is None or count == 0 or status not in (None, "loaded")
+
+
 def load_digest(path: Path | None) -> LoadedDigest:
     """Read a digest; missing, empty, corrupt, wrongly shaped or over 1 MB gives no memory."""
     if path is None:

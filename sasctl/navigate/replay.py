@@ -20,7 +20,7 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
-from sasctl.digest.load import MAX_DIGEST_BYTES, LoadedDigest, load_digest
+from sasctl.digest.load import MAX_DIGEST_BYTES, LoadedDigest, load_digest, startup_memory_empty
 from sasctl.env import Environment, euclidean
 from sasctl.errors import UsageError
 from sasctl.navigate.prompt_evidence import nearest_detections
@@ -78,8 +78,7 @@ class _Resolvers:
         self, md5: str | None, count: int | None, status: str | None, threshold: float | None
     ) -> tuple[Resolver | None, str]:
         """The resolver for a startup's digest, or None and why it cannot be had."""
-        empty = count == 0 or status not in (None, "loaded") or md5 is None
-        if empty:
+        if startup_memory_empty(md5, count, status):
             key: str | None = None
             if md5 is not None:
                 self.used[md5] = f"empty (startup: {count or 0} associations, status {status})"

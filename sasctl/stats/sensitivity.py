@@ -21,7 +21,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from sasctl.digest.load import LoadedDigest, PromotionEntry, load_digest
+from sasctl.digest.compile import promotions
+from sasctl.digest.load import LoadedDigest, PromotionEntry, load_digest, startup_memory_empty
 from sasctl.env import Promotion
 from sasctl.extract.frame import prepare
 from sasctl.extract.m3 import extract_m3
@@ -94,7 +95,7 @@ def _cases(a: Analysis, found: dict[str, Path]) -> tuple[list[Case], list[str]]:
     cases, skipped = [], []
     for r in a.decisions.sort(["file", "line"]).iter_rows(named=True):
         md5, count, status = r["memory_digest_hash"], r["m3_preferences_count"], r["memory_status"]
-        empty = count == 0 or status not in (None, "loaded") or md5 is None
+        empty = startup_memory_empty(md5, count, status)
         if not empty and md5 not in found:
             skipped.append(
                 f"{r['file']}:{r['line']}: digest {md5} is not among the --digests files"
@@ -149,11 +150,10 @@ def _tally(
 
 
 def _entries(m3: list[dict[str, Any]]) -> tuple[PromotionEntry, ...]:
-    # The digest's promotion list: ready records, most frequent first (digest.compile's order).
-    ready = sorted((r for r in m3 if r["ready_for_l3a_promotion"]), key=lambda r: -r["frequency"])
+    # Exactly the promotion list a digest compiled from this M3 would carry.
     return tuple(
-        PromotionEntry(tuple(r["instruction_examples"]), r["resolved_node_id"], r["frequency"])
-        for r in ready
+        PromotionEntry(tuple(p["instruction_examples"]), p["node_id"], p["frequency"])
+        for p in promotions(m3)
     )
 
 
