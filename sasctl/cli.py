@@ -13,7 +13,7 @@ from typing import Annotated
 
 import typer
 
-from sasctl.errors import SasctlError
+from sasctl.errors import EXIT_USAGE, SasctlError
 from sasctl.render import Format
 
 app = typer.Typer(
@@ -575,6 +575,12 @@ def main() -> None:
     except SasctlError as err:
         sys.stderr.write(f"sasctl: error: {err}\n")
         sys.exit(err.exit_code)
+    except OSError as err:
+        # An output path that cannot be written (read-only, a file where a directory should
+        # be, a full disk): the path and the reason on one line, like any other bad input.
+        where = err.filename if err.filename is not None else "output"
+        sys.stderr.write(f"sasctl: error: {where}: {err.strerror or err}\n")
+        sys.exit(EXIT_USAGE)
     except KeyboardInterrupt:
         sys.stderr.write("sasctl: interrupted\n")
         sys.exit(130)

@@ -76,6 +76,9 @@ def test_cli_exit_codes_and_json_shape() -> None:
     files_with_errors = {Path(e["file"]).name for e in doc["errors"]}
     assert files_with_errors == {n for n, w in EXPECTED.items() if w["error"]}
 
+    empty = run_cli("validate", str(FIXTURES / "env"))
+    assert empty.returncode == 2 and "no audit logs found" in empty.stderr
+
     missing = run_cli("validate", "no/such/dir")
     assert missing.returncode == 2
     assert "no/such/dir" in missing.stderr and "Traceback" not in missing.stderr

@@ -108,6 +108,12 @@ def _dup_edge(doc: dict[str, Any]) -> None:
     edges[1]["properties"]["id"] = edges[0]["properties"]["id"]
 
 
+def _negative_cost(doc: dict[str, Any]) -> None:
+    next(f for f in doc["features"] if f["geometry"]["type"] == "MultiLineString")["properties"][
+        "cost"
+    ] = -2.5
+
+
 def _text_coord(doc: dict[str, Any]) -> None:
     doc["features"][3]["geometry"]["coordinates"] = ["0.5", 4.8]
 
@@ -130,6 +136,7 @@ BROKEN_MAPS: dict[str, tuple[Callable[[Path], None], str, str]] = {
     "edge to a missing node": (_edit(GRAPH, _edge_to_missing), GRAPH, "refers to missing node 99"),
     "duplicate node id": (_edit(GRAPH, _dup_node), GRAPH, "duplicate node id 0"),
     "duplicate edge id": (_edit(GRAPH, _dup_edge), GRAPH, "duplicate id 100"),
+    "negative edge cost": (_edit(GRAPH, _negative_cost), GRAPH, "edge 100 has negative cost -2.5"),
     "non-numeric coordinate": (_edit(GRAPH, _text_coord), GRAPH, "features[3].coordinates[0]"),
     "POI names a missing node": (
         _edit(POIS, _poi_bad_node),
@@ -142,6 +149,16 @@ BROKEN_MAPS: dict[str, tuple[Callable[[Path], None], str, str]] = {
         lambda d: (d / "policy.yaml").write_text("safety:\n  max_goal_distance_m: far\n"),
         "policy.yaml",
         "safety.max_goal_distance_m",
+    ),
+    "Jaccard threshold above 1": (
+        lambda d: (d / "policy.yaml").write_text("tunables:\n  m3_jaccard_threshold: 5\n"),
+        "policy.yaml",
+        "tunables.m3_jaccard_threshold: 5.0 must be in (0, 1]",
+    ),
+    "promotion without an L3b resolution": (
+        lambda d: (d / "policy.yaml").write_text("tunables:\n  promotion:\n    min_l3b: 0\n"),
+        "policy.yaml",
+        "tunables.promotion.min_l3b: 0 must be at least 1",
     ),
     "policy is not YAML": (
         lambda d: (d / "policy.yaml").write_text("a: [1,\n"),

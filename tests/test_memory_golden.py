@@ -171,7 +171,7 @@ def test_cli_extract_and_digest(tmp_path: Path) -> None:
         (["extract", "nope/", "--out", "x"], "nope/: no such file or directory"),
         (["extract", str(DATASET), "--out", "x", "--format", "xml"], "choose jsonl or parquet"),
         (["extract", str(DATASET), "--out", "x", "--platforms", ","], "--platforms"),
-        (["extract", str(DATASET), "--out", "x", "--min-consistency", "2"], "between 0 and 1"),
+        (["extract", str(DATASET), "--out", "x", "--min-consistency", "2"], "must be in (0, 1]"),
         (["digest"], "give a memory directory"),
         (["digest", "nope/"], "no such memory directory"),
     ],

@@ -355,3 +355,19 @@ def test_sim_logs_flow_through_extract_digest_and_stats(tmp_path: Path) -> None:
     assert logged["total"] == 2 * 3 * len(MISSION)
     classified = sum(r["total"] for r in rows if r["row_type"] == "scenario_classified")
     assert 0 < classified < logged["total"]
+
+
+def test_non_utf8_stdin_line_stops_cleanly_after_the_good_ones(tmp_path: Path) -> None:
+    logs = tmp_path / "logs"
+    res = subprocess.run(
+        [sys.executable, "-m", "sasctl", "run", "--platform", "xp", "--logs", str(logs), "-q"],
+        input=b"go to cb204\ngo to cb\xff204\ngo to node 7\n",
+        capture_output=True,
+        cwd=ROOT,
+        timeout=120,
+    )
+    assert res.returncode == 2
+    assert b"<stdin>:2: not UTF-8" in res.stderr and b"Traceback" not in res.stderr
+    report = validate_paths([logs])
+    assert report.valid
+    assert report.records["decision"] == 1 and report.records["shutdown"] == 1

@@ -91,7 +91,7 @@ REPLY = '{"node_id": 9, "reason": "radiator is a resting spot"}'
         ('{"node_id": "nodul 14", "reason": "r"}', 14, "ok", ("node_id_coerced",)),
         ('{"node_id": 9.0, "reason": "r"}', 9, "ok", ("node_id_coerced",)),
         ('{"node_id": 99, "reason": "made up"}', 99, "ok", ()),  # the validator blocks it
-        ('{"node_id": -1, "reason": "unsure"}', -1, "ok", ()),
+        ('{"node_id": -1, "reason": "unsure"}', None, "bad_node_id", ()),  # -1: no node
         ("I would go to the radiator, it is near.", None, "no_json", ()),
         ("", None, "empty", ()),
         ("   \n", None, "empty", ()),
@@ -138,6 +138,12 @@ def test_extra_fields_are_noted_and_ignored() -> None:
         (None, None),
         (False, None),
         ({"id": 9}, None),
+        (-1, None),  # -1 is the log's negation marker, never a node
+        ("node -3", None),
+        (99999999999999999999999, None),  # beyond the log's 64-bit integers
+        (1e300, None),
+        (float("inf"), None),
+        (2**31 - 1, 2**31 - 1),
     ],
 )
 def test_coerce_node_id(value: object, expected: int | None) -> None:
@@ -153,7 +159,7 @@ def test_parser_never_raises_and_never_invents_a_node(text: str) -> None:
     assert c.parse_status in ("ok", "empty", "no_json", "no_at_target")
 
 
-@given(st.integers(-(10**6), 10**6), st.text(alphabet=st.characters(blacklist_characters="{}")))
+@given(st.integers(0, 10**6), st.text(alphabet=st.characters(blacklist_characters="{}")))
 def test_any_node_in_any_prose_is_found(node: int, prose: str) -> None:
     r = parse_decision(f'{prose} {{"node_id": {node}, "reason": "x"}} {prose}')
     assert r.node_id == node and r.parse_status == "ok"

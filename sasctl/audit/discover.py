@@ -40,6 +40,7 @@ def discover(paths: Iterable[str | Path]) -> list[Path]:
     no `_type` (memory files M1-M5, refresh ledgers) are not audit logs and are passed over.
     """
     found: dict[Path, None] = {}
+    paths = list(paths)
     for raw in paths:
         text = str(raw)
         p = Path(text)
@@ -58,4 +59,7 @@ def discover(paths: Iterable[str | Path]) -> list[Path]:
                     found[h] = None
         else:
             raise UsageError(f"{text}: no such file or directory")
+    if not found:
+        named = ", ".join(str(p) for p in paths)
+        raise UsageError(f"{named}: no audit logs found (JSONL files of session/decision records)")
     return sorted(found)

@@ -10,7 +10,7 @@ from typing import Any
 import orjson
 import yaml
 
-from sasctl.env.model import Edge, Node, Poi, Policy, Promotion, euclidean
+from sasctl.env.model import Edge, Node, Poi, Policy, Promotion, euclidean, tunable_problems
 from sasctl.errors import EnvError, located
 
 
@@ -108,6 +108,12 @@ def load_graph(path: Path) -> tuple[dict[int, Node], list[Edge]]:
             ends.append(nid)
         cost = props.get("cost", 0)
         cost_f = 0.0 if cost is None else _number(path, f"{where}.properties.cost", cost)
+        if cost_f < 0:
+            raise EnvError(
+                located(
+                    path, f"edge {eid} has negative cost {cost_f}", field=f"{where}.properties.cost"
+                )
+            )
         a, b = nodes[ends[0]], nodes[ends[1]]
         length = (
             cost_f
@@ -213,7 +219,7 @@ def load_policy(path: Path) -> Policy:
         promo, "min_frequency", base.promotion.min_frequency, "tunables.promotion.min_frequency"
     )
     min_l3b = num(promo, "min_l3b", base.promotion.min_l3b, "tunables.promotion.min_l3b")
-    return Policy(
+    policy = Policy(
         allowed_actions=strs("allowed_actions", base.allowed_actions),
         allowed_node_types=strs("allowed_node_types", base.allowed_node_types),
         linear_max_ms=num(
@@ -252,3 +258,7 @@ def load_policy(path: Path) -> Policy:
             min_l3b=int(min_l3b),
         ),
     )
+    for name, problem in tunable_problems(policy.promotion, policy.m3_jaccard_threshold):
+        key = name if name == "m3_jaccard_threshold" else f"promotion.{name}"
+        raise EnvError(located(path, problem, field=f"tunables.{key}"))
+    return policy

@@ -81,6 +81,25 @@ class Policy:
     promotion: Promotion = Promotion()
 
 
+def tunable_problems(promotion: Promotion, threshold: float | None = None) -> list[tuple[str, str]]:
+    """(field, problem) for each tunable outside its meaningful range; empty when all are fine.
+
+    The ranges keep the paper's guarantees: a Jaccard threshold or a consistency of 0 would
+    accept anything, and `min_l3b` below 1 would promote instructions the VLM never reasoned
+    about (deterministic ones, which §5.2 condition 3 exists to keep out).
+    """
+    out: list[tuple[str, str]] = []
+    if threshold is not None and not 0.0 < threshold <= 1.0:
+        out.append(("m3_jaccard_threshold", f"{threshold} must be in (0, 1]"))
+    if promotion.min_frequency < 1:
+        out.append(("min_frequency", f"{promotion.min_frequency} must be at least 1"))
+    if not 0.0 < promotion.min_consistency <= 1.0:
+        out.append(("min_consistency", f"{promotion.min_consistency} must be in (0, 1]"))
+    if promotion.min_l3b < 1:
+        out.append(("min_l3b", f"{promotion.min_l3b} must be at least 1"))
+    return out
+
+
 def euclidean(ax: float, ay: float, bx: float, by: float) -> float:
     """Straight-line distance in metres."""
     return math.hypot(ax - bx, ay - by)

@@ -8,6 +8,7 @@ from typing import Any
 import polars as pl
 
 from sasctl.env import Promotion
+from sasctl.env.model import tunable_problems
 from sasctl.errors import UsageError
 
 
@@ -55,11 +56,11 @@ def options_from(
         names = tuple(sorted({p.strip() for p in platforms.split(",") if p.strip()}))
         if not names:
             raise UsageError("--platforms: give platform ids separated by commas, e.g. xplorer-b")
-    if min_consistency is not None and not 0.0 <= min_consistency <= 1.0:
-        raise UsageError(f"--min-consistency {min_consistency}: must be between 0 and 1")
     promotion = Promotion(
         min_frequency=base.min_frequency if min_frequency is None else min_frequency,
         min_consistency=base.min_consistency if min_consistency is None else min_consistency,
         min_l3b=base.min_l3b if min_l3b is None else min_l3b,
     )
+    for name, problem in tunable_problems(promotion):
+        raise UsageError(f"--{name.replace('_', '-')} {problem}")
     return ExtractOptions(promotion=promotion, platforms=names)

@@ -45,9 +45,15 @@ def _file_lines(path: Path, fh: BinaryIO) -> Iterator[str]:
                 yield text
 
 
-def from_stream(stream: TextIO) -> Iterator[str]:
-    """Instructions from a pipe, taken as they arrive."""
-    for line in stream:
+def from_stream(stream: TextIO, name: str = "<stdin>") -> Iterator[str]:
+    """Instructions from a pipe, taken as they arrive; a non-UTF-8 line stops with its number."""
+    for no, line in enumerate(stream, 1):
+        try:
+            line.encode("utf-8")  # stdin decodes bad bytes to lone surrogates (surrogateescape)
+        except UnicodeEncodeError as exc:
+            raise UsageError(
+                located(name, f"not UTF-8 (character {exc.start + 1})", line=no)
+            ) from None
         text = _clean(line)
         if text is not None:
             yield text

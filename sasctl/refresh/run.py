@@ -25,7 +25,7 @@ from sasctl.digest.diff import DigestDiff, diff_loaded
 from sasctl.digest.load import LoadedDigest, load_digest
 from sasctl.digest.memory import read_memory
 from sasctl.env import Environment
-from sasctl.errors import EXIT_INVALID, SasctlError
+from sasctl.errors import EXIT_INVALID, SasctlError, UsageError
 from sasctl.extract.files import DIGEST, LEDGER, MemoryFormat, is_memory_file
 from sasctl.extract.model import ExtractOptions
 from sasctl.extract.run import extract_memory
@@ -124,6 +124,8 @@ def refresh(
     skip_invalid: bool = False,
 ) -> RefreshResult:
     """Refresh `memory_dir` from the logs under `paths`; the old state survives any failure."""
+    if memory_dir.exists() and not memory_dir.is_dir():
+        raise UsageError(f"{memory_dir}: --memory must be a directory (it is a file)")
     paths = list(paths)
     errors = _validate(paths, skip_invalid)
     log = read_logs(paths)

@@ -105,18 +105,24 @@ def extract_json(reply: str, key: str) -> Extracted:
     return Extracted(best, "ok", tuple(repairs))
 
 
+# Route-graph ids are non-negative (-1 is the log's "negation refused" marker) and must survive
+# the audit log's 64-bit integers; anything else from a model is not a node id at all.
+MAX_NODE_ID = 2**31 - 1
+
+
 def coerce_node_id(value: Any) -> int | None:
     """An integer node id from 9, 9.0, "9", "node 9", "nodul 9"; None for anything else."""
+    node: int | None = None
     if isinstance(value, bool):
         return None
     if isinstance(value, int):
-        return value
-    if isinstance(value, float):
-        return int(value) if value.is_integer() else None
-    if isinstance(value, str):
+        node = value
+    elif isinstance(value, float) and value.is_integer():
+        node = int(value)
+    elif isinstance(value, str):
         m = _NODE_TEXT.match(value)
-        return int(m.group(1)) if m else None
-    return None
+        node = int(m.group(1)) if m else None
+    return node if node is not None and 0 <= node <= MAX_NODE_ID else None
 
 
 def _text(v: Any) -> str | None:

@@ -1,0 +1,46 @@
+"""Bad paths and bad bytes anywhere in the CLI: one line on stderr, exit 2, nothing lost."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from tests.conftest import DATASET, run_cli
+
+
+@pytest.mark.parametrize(
+    "args",
+    [
+        ["stats", "figures", str(DATASET), "--out", "/proc/sasctl-no"],
+        ["extract", str(DATASET), "--out", "{file}"],
+        ["digest", str(DATASET / "memory"), "--out", "/proc/sasctl-no/d.json"],
+        ["refresh", str(DATASET), "--memory", "{file}"],
+    ],
+)
+def test_unwritable_outputs_are_one_line_errors(args: list[str], tmp_path: Path) -> None:
+    blocker = tmp_path / "a-file"
+    blocker.write_text("keep me\n")
+    res = run_cli(*[a.replace("{file}", str(blocker)) for a in args])
+    assert res.returncode == 2, res.stderr
+    assert "Traceback" not in res.stderr
+    assert len(res.stderr.strip().splitlines()) == 1
+    assert res.stderr.startswith("sasctl: error: ")
+    assert blocker.read_text() == "keep me\n"  # the file in the way is untouched
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a-file"]  # no stray staging file
+
+
+@pytest.mark.parametrize(
+    ("flag", "value", "message"),
+    [
+        ("--min-l3b", "-2", "--min-l3b -2 must be at least 1"),
+        ("--min-frequency", "0", "--min-frequency 0 must be at least 1"),
+        ("--min-consistency", "1.5", "--min-consistency 1.5 must be in (0, 1]"),
+    ],
+)
+def test_promotion_flags_are_range_checked(
+    flag: str, value: str, message: str, tmp_path: Path
+) -> None:
+    res = run_cli("extract", str(DATASET), "--out", str(tmp_path / "m"), flag, value)
+    assert res.returncode == 2 and message in res.stderr
+    assert not (tmp_path / "m").exists()
