@@ -265,6 +265,25 @@ SessionOpt = Annotated[
 PlatformOpt = Annotated[
     str | None, typer.Option("--platform", help="platform_id (e.g. xplorer-b); `all` for any.")
 ]
+# The L3b-versus-L3a commands (latency, tests, discrepancies, figures, report) compare two
+# selections; these override the scenario file's `learning` (L3b) and `transfer` (L3a) entries,
+# so logs written by `sasctl run` into any directory can be analysed.
+L3bSessionOpt = Annotated[
+    str | None,
+    typer.Option("--l3b-session", help="L3b side's session group (default session_a); `all`."),
+]
+L3bPlatformOpt = Annotated[
+    str | None,
+    typer.Option("--l3b-platform", help="L3b side's platform_id (default xplorer-c); `all`."),
+]
+L3aSessionOpt = Annotated[
+    str | None,
+    typer.Option("--l3a-session", help="L3a side's session group (default session_b); `all`."),
+]
+L3aPlatformOpt = Annotated[
+    str | None,
+    typer.Option("--l3a-platform", help="L3a side's platform_id (default xplorer-b); `all`."),
+]
 OutOpt = Annotated[Path, typer.Option("--out", help="Output directory.")]
 DigestsOpt = Annotated[
     Path | None,
@@ -334,13 +353,21 @@ def stats_concurrent(
 
 @stats_app.command("latency")
 def stats_latency(
-    logs: LogsArg, scenarios: ScenariosOpt = None, env: EnvOpt = None, fmt: FormatOpt = Format.table
+    logs: LogsArg,
+    l3b_session: L3bSessionOpt = None,
+    l3b_platform: L3bPlatformOpt = None,
+    l3a_session: L3aSessionOpt = None,
+    l3a_platform: L3aPlatformOpt = None,
+    scenarios: ScenariosOpt = None,
+    env: EnvOpt = None,
+    fmt: FormatOpt = Format.table,
 ) -> None:
     """Fig. 10 table: L3b VLM time against L3a M3 resolve time, and the speedup."""
     from sasctl.stats import api
     from sasctl.views.stats import emit, latency_view
 
-    emit(latency_view(api.latency(api.Inputs(logs, scenarios, env))), fmt)
+    sides = api.Sides(l3b_session, l3b_platform, l3a_session, l3a_platform)
+    emit(latency_view(api.latency(api.Inputs(logs, scenarios, env), sides)), fmt)
 
 
 @stats_app.command("fastpath")
@@ -356,35 +383,59 @@ def stats_fastpath(
 
 @stats_app.command("tests")
 def stats_tests(
-    logs: LogsArg, scenarios: ScenariosOpt = None, env: EnvOpt = None, fmt: FormatOpt = Format.table
+    logs: LogsArg,
+    l3b_session: L3bSessionOpt = None,
+    l3b_platform: L3bPlatformOpt = None,
+    l3a_session: L3aSessionOpt = None,
+    l3a_platform: L3aPlatformOpt = None,
+    scenarios: ScenariosOpt = None,
+    env: EnvOpt = None,
+    fmt: FormatOpt = Format.table,
 ) -> None:
     """Table 13: Clopper–Pearson, Mann–Whitney, Cohen's d, Shapiro–Wilk, Fisher."""
     from sasctl.stats import api
     from sasctl.views.stats import emit, tests_view
 
-    emit(tests_view(api.paper_tests(api.Inputs(logs, scenarios, env))), fmt)
+    sides = api.Sides(l3b_session, l3b_platform, l3a_session, l3a_platform)
+    emit(tests_view(api.paper_tests(api.Inputs(logs, scenarios, env), sides)), fmt)
 
 
 @stats_app.command("discrepancies")
 def stats_discrepancies(
-    logs: LogsArg, scenarios: ScenariosOpt = None, env: EnvOpt = None, fmt: FormatOpt = Format.table
+    logs: LogsArg,
+    l3b_session: L3bSessionOpt = None,
+    l3b_platform: L3bPlatformOpt = None,
+    l3a_session: L3aSessionOpt = None,
+    l3a_platform: L3aPlatformOpt = None,
+    scenarios: ScenariosOpt = None,
+    env: EnvOpt = None,
+    fmt: FormatOpt = Format.table,
 ) -> None:
     """Every number of the paper recomputed from the logs: agrees or differs, and why."""
     from sasctl.stats import api
     from sasctl.views.stats import discrepancies_view, emit
 
-    emit(discrepancies_view(api.checks(api.Inputs(logs, scenarios, env))), fmt)
+    sides = api.Sides(l3b_session, l3b_platform, l3a_session, l3a_platform)
+    emit(discrepancies_view(api.checks(api.Inputs(logs, scenarios, env), sides)), fmt)
 
 
 @stats_app.command("figures")
 def stats_figures(
-    logs: LogsArg, out: OutOpt, scenarios: ScenariosOpt = None, env: EnvOpt = None
+    logs: LogsArg,
+    out: OutOpt,
+    l3b_session: L3bSessionOpt = None,
+    l3b_platform: L3bPlatformOpt = None,
+    l3a_session: L3aSessionOpt = None,
+    l3a_platform: L3aPlatformOpt = None,
+    scenarios: ScenariosOpt = None,
+    env: EnvOpt = None,
 ) -> None:
     """Figures 8–11 as PNG and SVG in --out."""
     from sasctl.render import out as say
     from sasctl.stats import api
 
-    for f in api.figures(api.Inputs(logs, scenarios, env), out):
+    sides = api.Sides(l3b_session, l3b_platform, l3a_session, l3a_platform)
+    for f in api.figures(api.Inputs(logs, scenarios, env), out, sides):
         say(f"{', '.join(str(p) for p in f.files)}: {f.caption}")
 
 
@@ -411,6 +462,10 @@ def stats_report(
     logs: LogsArg,
     out: OutOpt,
     digests: DigestsOpt = None,
+    l3b_session: L3bSessionOpt = None,
+    l3b_platform: L3bPlatformOpt = None,
+    l3a_session: L3aSessionOpt = None,
+    l3a_platform: L3aPlatformOpt = None,
     scenarios: ScenariosOpt = None,
     env: EnvOpt = None,
 ) -> None:
@@ -418,7 +473,8 @@ def stats_report(
     from sasctl.render import out as say
     from sasctl.stats import api
 
-    r = api.report(api.Inputs(logs, scenarios, env), out, digests)
+    sides = api.Sides(l3b_session, l3b_platform, l3a_session, l3a_platform)
+    r = api.report(api.Inputs(logs, scenarios, env), out, digests, sides)
     n_diff = sum(1 for c in r.checks if c.status == "differs")
     say(f"{r.report}: {len(r.figures)} figures, {len(r.checks)} checks, {n_diff} discrepancies")
 

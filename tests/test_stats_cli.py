@@ -198,3 +198,99 @@ def test_report_on_logs_without_the_learning_session_says_what_is_missing() -> N
     assert "- learning: learning: no decisions match (session_a, xplorer-c" in text
     assert "## Table 11" in text and "## Table 10" not in text
     assert "Not run: give `--digests DIR`" in text
+
+
+# -- logs outside `session_*` folders: the L3b/L3a sides chosen with --l3b-*/--l3a-* ------------
+
+SIT = "Take me somewhere I can sit and relax"
+SIDES = ("--l3b-session", "c_logs", "--l3b-platform", "xplorer-c",
+         "--l3a-session", "b_logs", "--l3a-platform", "xplorer-b")  # fmt: skip
+
+
+def plain_logs(root: Path) -> list[str]:
+    """Two robots' logs in plain folders, as `sasctl run --logs` writes them."""
+    c_times = (4000.0, 5000.0, 6000.0)
+    write_log(root / "c_logs" / "c.jsonl", "xplorer-c",
+              [decision(SIT, "L3b_vlm", 9, vlm_ms=t) for t in c_times])  # fmt: skip
+    write_log(root / "b_logs" / "b.jsonl", "xplorer-b", [
+        decision(SIT, "L3a_m3_preference", 9, resolve_ms=0.05),
+        decision(SIT, "L3a_m3_preference", 9, resolve_ms=0.07),
+        decision("go to lab_cb204", "L3a_deterministic", 5, resolve_ms=0.01),
+    ])  # fmt: skip
+    return [str(root / "c_logs"), str(root / "b_logs")]
+
+
+def test_latency_on_plain_folders_with_the_side_options(tmp_path: Path) -> None:
+    p = cli("stats", "latency", *plain_logs(tmp_path), *SIDES, "--format", "json")
+    assert p.returncode == 0, p.stderr
+    l3b, l3a = orjson.loads(p.stdout)
+    assert (l3b["n"], l3b["mean_ms"]) == (3, 5000.0)
+    assert l3a["n"] == 2 and l3a["mean_ms"] == pytest.approx(0.06)
+    assert l3b["speedup"] == pytest.approx(5000.0 / 0.06)
+    assert l3b["selection"] == "c_logs, xplorer-c, scenario S3new, L3b_vlm"
+    assert l3a["selection"] == "b_logs, xplorer-b, scenario subset, L3a_m3_preference"
+
+
+def test_tests_on_plain_folders_with_the_side_options(tmp_path: Path) -> None:
+    p = cli("stats", "tests", *plain_logs(tmp_path), *SIDES, "--format", "json")
+    assert p.returncode == 0, p.stderr
+    rows = orjson.loads(p.stdout)
+    assert rows[0]["variables"] == "M3 transfer accuracy on xplorer-b: 2/2"
+    mwu = rows[1]
+    assert (mwu["statistic"], mwu["n"]) == (6, 5)  # complete separation: U = 3·2
+
+
+@pytest.mark.parametrize(
+    ("command", "empty", "flags", "hint"),
+    [
+        ("latency", "latency (L3b): no decisions match (session_a, xplorer-c, scenario S3new,",
+         "--l3b-session/--l3b-platform", "--l3b-session c_logs"),
+        # Table 13 reads the L3a side first.
+        ("tests", "tests: no decisions match (session_b, xplorer-b, scenario subset)",
+         "--l3a-session/--l3a-platform", "--l3a-session b_logs"),
+    ],
+)  # fmt: skip
+def test_without_the_side_options_the_error_names_them_and_the_logs(
+    tmp_path: Path, command: str, empty: str, flags: str, hint: str
+) -> None:
+    p = cli("stats", command, *plain_logs(tmp_path))
+    assert p.returncode == 2 and p.stdout == "" and p.stderr.count("\n") == 1
+    assert empty in p.stderr
+    assert "sessions b_logs, c_logs and platforms xplorer-b, xplorer-c" in p.stderr
+    assert "(b_logs/xplorer-b: 3, c_logs/xplorer-c: 3)" in p.stderr
+    assert f"choose with {flags} (or `all`); these logs fit only with {hint}\n" in p.stderr
+
+
+def test_one_side_given_the_error_names_the_other_sides_options(tmp_path: Path) -> None:
+    p = cli("stats", "latency", *plain_logs(tmp_path), "--l3b-session", "c_logs")
+    assert p.returncode == 2
+    assert "latency (L3a M3): no decisions match (session_b, xplorer-b" in p.stderr
+    assert "choose with --l3a-session/--l3a-platform (or `all`)" in p.stderr
+    assert p.stderr.rstrip().endswith("these logs fit only with --l3a-session b_logs")
+
+
+def test_no_hint_when_the_session_is_not_the_only_missing_filter(tmp_path: Path) -> None:
+    p = cli("stats", "latency", *plain_logs(tmp_path), "--l3b-platform", "xplorer-b")
+    assert p.returncode == 2
+    assert p.stderr.rstrip().endswith("choose with --l3b-session/--l3b-platform (or `all`)")
+
+
+def test_concurrent_error_names_only_its_own_option(tmp_path: Path) -> None:
+    p = cli("stats", "concurrent", *plain_logs(tmp_path))
+    assert p.returncode == 2
+    assert "choose with --session (or `all`)" in p.stderr and "--platform" not in p.stderr
+
+
+def test_report_on_plain_folders_names_the_overrides(tmp_path: Path) -> None:
+    p = cli("stats", "report", *plain_logs(tmp_path), *SIDES, "--out", str(tmp_path / "r"))
+    assert p.returncode == 0, p.stderr
+    text = (tmp_path / "r" / "report.md").read_text()
+    assert (
+        "Protocol selections (the scenario file's, overridden by --l3b-session c_logs "
+        "--l3b-platform xplorer-c --l3a-session b_logs --l3a-platform xplorer-b): "
+        "learning = c_logs, xplorer-c, scenario S3new, L3b_vlm; "
+        "transfer = b_logs, xplorer-b."
+    ) in text
+    assert "## Table 10" in text and "## Table 11" in text
+    assert "- concurrent: concurrent: no decisions match (session_c" in text
+    assert "choose with `sasctl stats concurrent --session` (or `all`)" in text

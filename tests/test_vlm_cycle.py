@@ -2,8 +2,8 @@
 
 Robot C asks the model seven times (node 9 six times, node 15 once), `refresh` promotes the
 instruction, robot B resolves it and a paraphrase at Step 0 without asking the model, and
-`stats latency` reports the L3b-versus-L3a speedup. Logs go to `session_a/` and `session_b/`
-folders so that the stats protocol selections of the paper apply unchanged.
+`stats latency` reports the L3b-versus-L3a speedup. Logs go to plain `c_logs/` and `b_logs/`
+folders, as a user's would, so `stats latency` is told which is which with --l3b-*/--l3a-*.
 """
 
 from __future__ import annotations
@@ -42,21 +42,25 @@ def cycle(tmp_path_factory: pytest.TempPathFactory) -> Iterator[dict[str, Any]]:
         (work / "c.txt").write_text(f"{SIT}\n" * 7)
         run_c = run_cli(
             "run", "--platform", "xplorer-c", "--vlm", fake.spec(), "--seed", "3",
-            "--logs", str(work / "session_a"), "--file", str(work / "c.txt"), "-q",
+            "--logs", str(work / "c_logs"), "--file", str(work / "c.txt"), "-q",
         )  # fmt: skip
         decisions_after_c = fake.count(kind="decision")
         chats_after_c = len(fake.chats())
         refresh = run_cli(
-            "refresh", str(work / "session_a"), "--memory", str(work / "memory"), "-f", "json"
+            "refresh", str(work / "c_logs"), "--memory", str(work / "memory"), "-f", "json"
         )
         (work / "b.txt").write_text(f"{SIT}\n{PARAPHRASE}\n")
         run_b = run_cli(
             "run", "--platform", "xplorer-b", "--vlm", fake.spec(), "--seed", "4",
             "--digest", str(work / "memory" / "memory_digest.json"),
-            "--logs", str(work / "session_b"), "--file", str(work / "b.txt"), "-q",
+            "--logs", str(work / "b_logs"), "--file", str(work / "b.txt"), "-q",
         )  # fmt: skip
         chats_b = fake.chats()[chats_after_c:]
-        latency = run_cli("stats", "latency", str(work), "-f", "json")
+        latency = run_cli(
+            "stats", "latency", str(work), "--l3b-session", "c_logs", "--l3b-platform",
+            "xplorer-c", "--l3a-session", "b_logs", "--l3a-platform", "xplorer-b", "-f", "json",
+        )  # fmt: skip
+        unselected = run_cli("stats", "latency", str(work))
         yield {
             "work": work,
             "run_c": run_c,
@@ -66,13 +70,14 @@ def cycle(tmp_path_factory: pytest.TempPathFactory) -> Iterator[dict[str, Any]]:
             "chats_b": chats_b,
             "decisions_total": fake.count(kind="decision"),
             "latency": latency,
+            "unselected": unselected,
         }
 
 
 def test_robot_c_asks_the_model_seven_times(cycle: dict[str, Any]) -> None:
     assert cycle["run_c"].returncode == 0, cycle["run_c"].stderr
     assert cycle["decisions_after_c"] == 7
-    decs = records(cycle["work"] / "session_a")
+    decs = records(cycle["work"] / "c_logs")
     assert [d["resolution_method"] for d in decs] == ["L3b_vlm"] * 7
     assert [d["node_id"] for d in decs] == [9, 9, 9, 9, 15, 9, 9]  # Table 10
     for d in decs:
@@ -81,11 +86,11 @@ def test_robot_c_asks_the_model_seven_times(cycle: dict[str, Any]) -> None:
         assert d["vlm_response"]["options"]["num_ctx"] == 16384
         assert d["vlm_response"]["total_duration"] >= DELAY_S * 1e9
         assert d["timing"]["vlm_ms"] > 0 and d["timing"]["vlm_queue_ms"] >= 0
-    (startup,) = records(cycle["work"] / "session_a", "navigator_startup")
+    (startup,) = records(cycle["work"] / "c_logs", "navigator_startup")
     assert startup["vlm_model"] == "qwen3.5:4b"
     assert startup["ollama_version"] == "0.12.3-fake"
     assert startup["vlm_quantization"] == "Q4_K_M"
-    assert run_cli("validate", str(cycle["work"] / "session_a")).returncode == 0
+    assert run_cli("validate", str(cycle["work"] / "c_logs")).returncode == 0
 
 
 def test_refresh_promotes_the_instruction(cycle: dict[str, Any]) -> None:
@@ -103,7 +108,7 @@ def test_refresh_promotes_the_instruction(cycle: dict[str, Any]) -> None:
 
 def test_robot_b_resolves_both_at_step_0_without_asking_the_model(cycle: dict[str, Any]) -> None:
     assert cycle["run_b"].returncode == 0, cycle["run_b"].stderr
-    decs = records(cycle["work"] / "session_b")
+    decs = records(cycle["work"] / "b_logs")
     assert [d["resolution_method"] for d in decs] == ["L3a_m3_preference"] * 2
     assert [d["node_id"] for d in decs] == [9, 9]
     assert [d["extra"]["resolution_step"] for d in decs] == [0, 0]
@@ -113,7 +118,7 @@ def test_robot_b_resolves_both_at_step_0_without_asking_the_model(cycle: dict[st
     assert cycle["decisions_total"] == 7
     assert [c.kind for c in cycle["chats_b"]] == ["confirm", "confirm"]
     assert [d["confirmation"]["confirmation_method"] for d in decs] == ["vlm_landmark"] * 2
-    (startup,) = records(cycle["work"] / "session_b", "navigator_startup")
+    (startup,) = records(cycle["work"] / "b_logs", "navigator_startup")
     import hashlib
 
     blob = (cycle["work"] / "memory" / "memory_digest.json").read_bytes()
@@ -132,3 +137,17 @@ def test_stats_latency_reports_the_speedup_of_these_logs(cycle: dict[str, Any]) 
     assert l3b["speedup"] == pytest.approx(vlm / m3)
     assert l3b["mean_ms"] >= DELAY_S * 1000  # every inference slept at least the scripted delay
     assert l3b["speedup"] > 1
+
+
+def test_stats_latency_without_the_options_names_them_and_what_the_logs_hold(
+    cycle: dict[str, Any],
+) -> None:
+    p = cycle["unselected"]
+    assert p.returncode == 2 and p.stdout == ""
+    assert p.stderr.count("\n") == 1
+    assert "latency (L3b): no decisions match (session_a, xplorer-c, scenario S3new, L3b_vlm)" in (
+        p.stderr
+    )
+    assert "(b_logs/xplorer-b: 2, c_logs/xplorer-c: 7)" in p.stderr
+    assert "choose with --l3b-session/--l3b-platform (or `all`)" in p.stderr
+    assert p.stderr.rstrip().endswith("these logs fit only with --l3b-session c_logs")

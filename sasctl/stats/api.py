@@ -12,7 +12,8 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from sasctl.stats import tables
-from sasctl.stats.data import Analysis, Selection, analyse
+from sasctl.stats.data import SESSION_PLATFORM, Analysis, Flags, Selection, analyse
+from sasctl.stats.data import Sides as Sides  # re-exported: the CLI builds it from its options
 from sasctl.stats.discrepancies import Check, discrepancies
 from sasctl.stats.results import compute
 
@@ -38,9 +39,11 @@ class Inputs:
         return analyse(self.logs, self.scenarios, self.env)
 
 
-def selection(a: Analysis, table: str, **overrides: str | None) -> Selection:
-    """The protocol selection of `table`, with command-line overrides applied."""
-    return Selection.of(a.scenarios.selection(table)).override(**overrides)
+def selection(
+    a: Analysis, table: str, flags: Flags = SESSION_PLATFORM, **overrides: str | None
+) -> Selection:
+    """The protocol selection of `table`, with command-line overrides (set by `flags`) applied."""
+    return Selection.of(a.scenarios.selection(table), flags).override(**overrides)
 
 
 def funnel(i: Inputs) -> tables.Funnel:
@@ -69,14 +72,16 @@ def concurrent(i: Inputs, session: str | None) -> tables.Concurrent:
     a = i.analysis()
     spec = a.scenarios.selection("concurrent")
     return tables.concurrent(
-        a, selection(a, "concurrent", session=session), spec.get("pair_label_pattern")
+        a,
+        selection(a, "concurrent", ("--session", None), session=session),
+        spec.get("pair_label_pattern"),
     )
 
 
-def latency(i: Inputs) -> tables.Latency:
+def latency(i: Inputs, sides: Sides = Sides()) -> tables.Latency:
     """`sasctl stats latency`."""
     a = i.analysis()
-    return tables.latency(a, selection(a, "learning"), selection(a, "transfer"))
+    return tables.latency(a, *sides.selections(a.scenarios))
 
 
 def fastpath(i: Inputs) -> tables.FastPath:
@@ -84,22 +89,22 @@ def fastpath(i: Inputs) -> tables.FastPath:
     return tables.fastpath(i.analysis())
 
 
-def paper_tests(i: Inputs) -> tables.PaperTests:
+def paper_tests(i: Inputs, sides: Sides = Sides()) -> tables.PaperTests:
     """`sasctl stats tests`."""
     a = i.analysis()
-    return tables.paper_tests(a, selection(a, "learning"), selection(a, "transfer"))
+    return tables.paper_tests(a, *sides.selections(a.scenarios))
 
 
-def checks(i: Inputs) -> tuple[Check, ...]:
+def checks(i: Inputs, sides: Sides = Sides()) -> tuple[Check, ...]:
     """`sasctl stats discrepancies`."""
-    return discrepancies(compute(i.analysis()))
+    return discrepancies(compute(i.analysis(), sides))
 
 
-def figures(i: Inputs, out: Path) -> tuple[FigureFile, ...]:
+def figures(i: Inputs, out: Path, sides: Sides = Sides()) -> tuple[FigureFile, ...]:
     """`sasctl stats figures`."""
     from sasctl.stats.figures import write_figures
 
-    return write_figures(compute(i.analysis()), out)
+    return write_figures(compute(i.analysis(), sides), out)
 
 
 def sweep(i: Inputs, digests: Path, out: Path | None = None) -> Sensitivity:
@@ -113,10 +118,12 @@ def sweep(i: Inputs, digests: Path, out: Path | None = None) -> Sensitivity:
     return s
 
 
-def report(i: Inputs, out: Path, digests: Path | None = None) -> ReportFiles:
+def report(
+    i: Inputs, out: Path, digests: Path | None = None, sides: Sides = Sides()
+) -> ReportFiles:
     """`sasctl stats report`: with `digests`, the sensitivity sweep is included."""
     from sasctl.stats.report import write_report
     from sasctl.stats.sensitivity import sensitivity
 
     a = i.analysis()
-    return write_report(compute(a), out, sensitivity(a, digests) if digests else None)
+    return write_report(compute(a, sides), out, sensitivity(a, digests) if digests else None)

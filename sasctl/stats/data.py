@@ -14,6 +14,12 @@ from sasctl.errors import UsageError
 from sasctl.stats.scenarios import ScenarioSet, classify_frame, load_scenarios
 
 ALL = "all"
+# The command-line options that set a selection's session and platform, named in the error a
+# command prints when its selection is empty (so the message never names options it lacks).
+Flags = tuple[str, str | None]
+SESSION_PLATFORM: Flags = ("--session", "--platform")
+L3B_FLAGS: Flags = ("--l3b-session", "--l3b-platform")
+L3A_FLAGS: Flags = ("--l3a-session", "--l3a-platform")
 
 
 @dataclass(frozen=True)
@@ -71,12 +77,17 @@ class Selection:
     scenario: str | None = None
     method: str | None = None
     subset: bool = False  # True: only decisions classified into a scenario
+    flags: Flags = field(default=SESSION_PLATFORM, compare=False)
 
     @classmethod
-    def of(cls, spec: dict[str, str]) -> Selection:
-        """A selection from a protocol entry of the scenario file."""
+    def of(cls, spec: dict[str, str], flags: Flags = SESSION_PLATFORM) -> Selection:
+        """A selection from a protocol entry of the scenario file, set by `flags` on the CLI."""
         return cls(
-            spec.get("session"), spec.get("platform"), spec.get("scenario"), spec.get("method")
+            spec.get("session"),
+            spec.get("platform"),
+            spec.get("scenario"),
+            spec.get("method"),
+            flags=flags,
         )
 
     def override(self, **changes: str | None) -> Selection:
@@ -120,8 +131,54 @@ def pick(a: Analysis, sel: Selection, what: str) -> pl.DataFrame:
     if rows.height:
         return rows
     platforms = sorted(a.decisions["platform_id"].unique().drop_nulls().to_list())
+    session_flag, platform_flag = sel.flags
+    choose = f"{session_flag}/{platform_flag}" if platform_flag else session_flag
     raise UsageError(
         f"{what}: no decisions match ({sel.describe()}); the logs hold sessions "
-        f"{', '.join(a.sessions)} and platforms {', '.join(platforms)}; "
-        "choose with --session/--platform (or `all`)"
+        f"{', '.join(a.sessions)} and platforms {', '.join(platforms)} "
+        f"({_pairs(a.decisions)}); choose with {choose} (or `all`){_hint(a, sel)}"
     )
+
+
+def _pairs(frame: pl.DataFrame) -> str:
+    """`c_logs/xplorer-c: 7, b_logs/xplorer-b: 2`: decisions per session and platform."""
+    per = frame.group_by("session_group", "platform_id").len().sort("session_group", "platform_id")
+    return ", ".join(f"{s}/{p}: {n}" for s, p, n in per.iter_rows())
+
+
+def _hint(a: Analysis, sel: Selection) -> str:
+    """Name the session to pass when only the session filter fails and one session fits.
+
+    Only a suggestion: picking that session silently could mix up robots or runs the user
+    did not mean, so the command still fails until the option is given.
+    """
+    if sel.session is None:
+        return ""
+    fits = replace(sel, session=None).apply(a.decisions)["session_group"].unique().drop_nulls()
+    if fits.len() != 1:
+        return ""
+    return f"; these logs fit only with {sel.flags[0]} {fits[0]}"
+
+
+@dataclass(frozen=True, slots=True)
+class Sides:
+    """Command-line overrides of the two selections the L3b-versus-L3a commands compare.
+
+    The L3b side starts from the scenario file's `learning` protocol entry, the L3a side from
+    its `transfer` entry; None keeps the protocol value and `all` drops that filter. This is
+    what lets `latency`, `tests` and the report run on logs outside `session_*` folders.
+    """
+
+    l3b_session: str | None = None
+    l3b_platform: str | None = None
+    l3a_session: str | None = None
+    l3a_platform: str | None = None
+
+    def selections(self, scenarios: ScenarioSet) -> tuple[Selection, Selection]:
+        """The L3b (learning) and L3a (transfer) selections with these overrides applied."""
+        learn = Selection.of(scenarios.selection("learning"), L3B_FLAGS)
+        xfer = Selection.of(scenarios.selection("transfer"), L3A_FLAGS)
+        return (
+            learn.override(session=self.l3b_session, platform=self.l3b_platform),
+            xfer.override(session=self.l3a_session, platform=self.l3a_platform),
+        )

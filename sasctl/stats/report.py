@@ -7,12 +7,13 @@ bytes; the report and each figure are written atomically.
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 from pathlib import Path
 
 from sasctl import __version__
 from sasctl.fileio import write_atomic
 from sasctl.render import Format, table_text
+from sasctl.stats.data import Sides
 from sasctl.stats.discrepancies import AGREES, DIFFERS, Check, discrepancies
 from sasctl.stats.figures import FigureFile, write_figures
 from sasctl.stats.results import Results
@@ -108,7 +109,7 @@ def render_report(
         f"Inputs: {len(a.files)} audit logs, {a.decisions.height} decision records, sessions "
         f"{', '.join(a.sessions)}; scenario patterns `{a.scenarios.source}`; environment: "
         f"POIs md5 {env['geojson_md5'][:8]}, route graph md5 {env['route_graph_md5'][:8]}.\n\n",
-        f"Protocol selections (the scenario file's): learning = {res.learn.describe()}; "
+        f"Protocol selections ({_origin(res)}): learning = {res.learn.describe()}; "
         f"transfer = {res.xfer.describe()}.\n\n",
     ]
     if a.issues:
@@ -170,6 +171,14 @@ def render_report(
     body.append(sensitivity_md(sens, figs) + "\n")
     body.append(_checks_md(checks))
     return "".join(head + body)
+
+
+def _origin(res: Results) -> str:
+    """Where the learning/transfer selections came from, so a reader can re-run the report."""
+    if res.sides == Sides():
+        return "the scenario file's"
+    given = (f"--{k.replace('_', '-')} {v}" for k, v in asdict(res.sides).items() if v)
+    return f"the scenario file's, overridden by {' '.join(given)}"
 
 
 def write_report(res: Results, out_dir: Path, sens: Sensitivity | None = None) -> ReportFiles:

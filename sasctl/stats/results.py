@@ -8,7 +8,7 @@ from typing import TypeVar
 
 from sasctl.errors import UsageError
 from sasctl.stats import tables
-from sasctl.stats.data import Analysis, Selection
+from sasctl.stats.data import Analysis, Flags, Selection, Sides
 
 T = TypeVar("T")
 
@@ -28,12 +28,17 @@ class Results:
     latency: tables.Latency | None
     tests: tables.PaperTests | None
     missing: dict[str, str] = field(default_factory=dict)
+    sides: Sides = field(default_factory=Sides)  # the CLI overrides learn and xfer came from
 
 
-def compute(a: Analysis) -> Results:
-    """Compute every table on the scenario file's protocol selections."""
-    learn = Selection.of(a.scenarios.selection("learning"))
-    xfer = Selection.of(a.scenarios.selection("transfer"))
+# The report has no --session of its own: an empty concurrent selection points to the command
+# that has one.
+CONCURRENT_FLAGS: Flags = ("`sasctl stats concurrent --session`", None)
+
+
+def compute(a: Analysis, sides: Sides = Sides()) -> Results:
+    """Compute every table on the scenario file's protocol selections, `sides` overriding."""
+    learn, xfer = sides.selections(a.scenarios)
     conc = a.scenarios.selection("concurrent")
     missing: dict[str, str] = {}
 
@@ -54,9 +59,12 @@ def compute(a: Analysis) -> Results:
         attempt("transfer", lambda: tables.transfer(a, xfer)),
         attempt(
             "concurrent",
-            lambda: tables.concurrent(a, Selection.of(conc), conc.get("pair_label_pattern")),
+            lambda: tables.concurrent(
+                a, Selection.of(conc, CONCURRENT_FLAGS), conc.get("pair_label_pattern")
+            ),
         ),
         attempt("latency", lambda: tables.latency(a, learn, xfer)),
         attempt("tests", lambda: tables.paper_tests(a, learn, xfer)),
         missing,
+        sides,
     )

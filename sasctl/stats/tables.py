@@ -8,7 +8,7 @@ from __future__ import annotations
 import re
 from collections import Counter
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import TypeVar
 
 import polars as pl
@@ -294,7 +294,7 @@ def transfer(a: Analysis, sel: Selection) -> Transfer:
 
 def replace_subset(sel: Selection) -> Selection:
     """The same selection restricted to scenario-classified decisions."""
-    return Selection(sel.session, sel.platform, sel.scenario, sel.method, subset=True)
+    return replace(sel, subset=True)  # keeps the CLI flags for the error message
 
 
 # ---------------------------------------------------------------- concurrent (Table 12)
