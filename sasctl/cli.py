@@ -471,10 +471,13 @@ def stats_report(
 ) -> None:
     """One Markdown report: every table, test, figure and the discrepancy list."""
     from sasctl.render import out as say
+    from sasctl.render import warn
     from sasctl.stats import api
 
     sides = api.Sides(l3b_session, l3b_platform, l3a_session, l3a_platform)
     r = api.report(api.Inputs(logs, scenarios, env), out, digests, sides)
+    if r.warning:
+        warn(r.warning)
     n_diff = sum(1 for c in r.checks if c.status == "differs")
     say(f"{r.report}: {len(r.figures)} figures, {len(r.checks)} checks, {n_diff} discrepancies")
 

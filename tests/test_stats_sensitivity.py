@@ -8,6 +8,7 @@ from pathlib import Path
 import orjson
 import pytest
 
+from sasctl.errors import UsageError
 from sasctl.stats.data import analyse
 from sasctl.stats.sensitivity import Sensitivity, sensitivity
 from tests.conftest import MEMORY
@@ -52,14 +53,35 @@ def test_promotion_sweep_from_the_public_logs_alone() -> None:
     assert {e.node_id for e in swept().not_rederived} == {0, 4, 8, 14}
 
 
-def test_a_startup_digest_missing_from_the_directory_is_skipped(tmp_path: Path) -> None:
+def test_nothing_re_resolvable_is_a_usage_error_exit_2(tmp_path: Path) -> None:
     write_log(tmp_path / "logs" / "a.jsonl", "xplorer-b",
               [decision("go to lab_cb204", "L3a_deterministic", 5)])  # fmt: skip
     (tmp_path / "digests").mkdir()
-    s = sensitivity(analyse([tmp_path / "logs"]), tmp_path / "digests")
-    assert s.baseline.n == 0
-    assert len(s.skipped) == 1 and "97241265217eb4b08e26fb718eb21f40" in s.skipped[0]
-    assert "is not among the --digests files" in s.skipped[0]
+    with pytest.raises(UsageError) as err:
+        sensitivity(analyse([tmp_path / "logs"]), tmp_path / "digests")
+    assert str(err.value) == (
+        "sensitivity: 1 of 1 decisions cannot be re-resolved: their startups loaded digest(s) "
+        f"97241265217eb4b08e26fb718eb21f40, not found under --digests {tmp_path / 'digests'}; "
+        "point --digests at the directory holding them"
+    )
+    p = cli("stats", "sensitivity", str(tmp_path / "logs"), "--digests", str(tmp_path / "digests"))
+    assert p.returncode == 2 and p.stdout == "" and p.stderr.count("\n") == 1
+    assert p.stderr.startswith("sasctl: error: sensitivity: 1 of 1 decisions cannot be")
+
+
+def test_skipped_decisions_are_one_loud_stderr_line(tmp_path: Path) -> None:
+    # The public logs with no digest at hand: only the 2 startups without memory re-resolve.
+    p = cli("stats", "sensitivity", str(MEMORY.parent), "--digests", str(tmp_path), "-f", "json")
+    assert p.returncode == 0, p.stderr
+    assert p.stderr == (
+        "warning: sensitivity: 163 of 165 decisions cannot be re-resolved: their startups "
+        "loaded digest(s) 97241265217eb4b08e26fb718eb21f40, a18b610f06e9ded2e89f7d64bfc6357c, "
+        f"not found under --digests {tmp_path}; the sweep covers only the other 2\n"
+    )
+    doc = orjson.loads(p.stdout)
+    assert doc["baseline"]["n"] == 2 and len(doc["skipped"]) == 163
+    assert "is not among the --digests files" in doc["skipped"][0]
+    assert swept().warning is None  # every digest of the public logs is in memory/
 
 
 def test_cli_json_and_errors(tmp_path: Path) -> None:

@@ -30,6 +30,7 @@ class ReportFiles:
     report: Path
     figures: tuple[FigureFile, ...]
     checks: tuple[Check, ...]
+    warning: str | None = None  # the sensitivity sweep's, for stderr
 
 
 def _figure_md(figs: dict[str, FigureFile], name: str) -> str:
@@ -187,4 +188,4 @@ def write_report(res: Results, out_dir: Path, sens: Sensitivity | None = None) -
     checks = discrepancies(res)
     path = out_dir / "report.md"
     write_atomic(path, render_report(res, figs, checks, sens).encode())
-    return ReportFiles(path, figs, checks)
+    return ReportFiles(path, figs, checks, sens.warning if sens else None)

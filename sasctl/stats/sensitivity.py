@@ -24,6 +24,7 @@ from typing import Any
 from sasctl.digest.compile import promotions
 from sasctl.digest.load import LoadedDigest, PromotionEntry, load_digest, startup_memory_empty
 from sasctl.env import Promotion
+from sasctl.errors import UsageError
 from sasctl.extract.frame import prepare
 from sasctl.extract.m3 import extract_m3
 from sasctl.navigate.replay import digests_by_md5
@@ -89,10 +90,12 @@ class Sensitivity:
     skipped: tuple[str, ...]
     # Promotions of the loaded digests that M3 re-extracted at the policy criteria lacks.
     not_rederived: tuple[PromotionEntry, ...] = ()
+    # One line for stderr when decisions were skipped: the sweep then covers a smaller n.
+    warning: str | None = None
 
 
-def _cases(a: Analysis, found: dict[str, Path]) -> tuple[list[Case], list[str]]:
-    cases, skipped = [], []
+def _cases(a: Analysis, found: dict[str, Path]) -> tuple[list[Case], list[str], set[str]]:
+    cases, skipped, absent = [], [], set()
     for r in a.decisions.sort(["file", "line"]).iter_rows(named=True):
         md5, count, status = r["memory_digest_hash"], r["m3_preferences_count"], r["memory_status"]
         empty = startup_memory_empty(md5, count, status)
@@ -100,6 +103,7 @@ def _cases(a: Analysis, found: dict[str, Path]) -> tuple[list[Case], list[str]]:
             skipped.append(
                 f"{r['file']}:{r['line']}: digest {md5} is not among the --digests files"
             )
+            absent.add(md5)
             continue
         x, y = r["start_x"], r["start_y"]
         cases.append(
@@ -112,7 +116,20 @@ def _cases(a: Analysis, found: dict[str, Path]) -> tuple[list[Case], list[str]]:
                 None if empty else md5,
             )
         )
-    return cases, skipped
+    return cases, skipped, absent
+
+
+def _coverage(n: int, skipped: int, absent: set[str], digest_dir: Path) -> str | None:
+    """The stderr warning for skipped decisions; a UsageError when none can be re-resolved."""
+    if not skipped:
+        return None
+    what = (
+        f"{skipped} of {n + skipped} decisions cannot be re-resolved: their startups loaded "
+        f"digest(s) {', '.join(sorted(absent))}, not found under --digests {digest_dir}"
+    )
+    if n == 0:
+        raise UsageError(f"sensitivity: {what}; point --digests at the directory holding them")
+    return f"sensitivity: {what}; the sweep covers only the other {n}"
 
 
 def _tally(
@@ -176,7 +193,8 @@ def sensitivity(
 ) -> Sensitivity:
     """Run both sweeps over every decision of the analysis."""
     found = digests_by_md5(digest_dir)
-    cases, skipped = _cases(a, found)
+    cases, skipped, absent = _cases(a, found)
+    warning = _coverage(len(cases), len(skipped), absent, digest_dir)
     needed = sorted({c.digest for c in cases if c.digest is not None})
     loaded = {md5: load_digest(found[md5]) for md5 in needed}
     policy = a.env.policy
@@ -209,4 +227,5 @@ def sensitivity(
         {md5: str(found[md5]) for md5 in needed},
         tuple(skipped),
         tuple(missing[k] for k in sorted(missing)),
+        warning,
     )

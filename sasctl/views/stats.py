@@ -13,7 +13,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
-from sasctl.render import Format, json_text, out, print_rows, table_text
+from sasctl.render import Format, json_text, out, print_rows, table_text, warn
 from sasctl.stats.discrepancies import DIFFERS, Check
 from sasctl.stats.tables import (
     Concurrent,
@@ -563,6 +563,8 @@ def sensitivity_json(s: Sensitivity) -> dict[str, Any]:
 
 def emit_sensitivity(s: Sensitivity, fmt: Format) -> None:
     """Print both sweeps (one JSON document with --format json)."""
+    if s.warning:
+        warn(s.warning)
     if fmt is Format.json:
         out(json_text(sensitivity_json(s)))
         return
