@@ -11,7 +11,7 @@ from sasctl.digest.load import PromotionEntry, load_digest
 from sasctl.navigate.resolver import Resolver
 from sasctl.navigate.types import Pose
 from tests.conftest import DATASET
-from tests.resolve_support import DIGEST_B, cases, env, pose_of, resolver
+from tests.resolve_support import DIGEST_B, cases, env, pose_of, promotions, resolver
 
 M3_KEYS = {"preference_idx", "jaccard_score", "matched_example", "frequency", "threshold"}
 
@@ -150,3 +150,24 @@ def test_resolution_carries_timing_and_candidates() -> None:
     assert r.resolve_ms > 0
     assert r.candidates == {"step2": ["cb204"]}
     assert r.reason == "node name 'cb204'"
+
+
+@pytest.mark.parametrize("bad_node", [999, -1])
+def test_a_promotion_to_an_unknown_node_is_dropped_and_the_rest_keep_their_index(
+    bad_node: int,
+) -> None:
+    promos = list(load_digest(DIGEST_B).promotions)
+    fresh_air = promos[0]
+    promos[0] = PromotionEntry(fresh_air.examples, bad_node, fresh_air.frequency)
+    res = Resolver(env(), promos)
+    assert res.dropped == ((0, promos[0]),)
+    assert res.dropped_warning("d.json") == (
+        f"d.json: 1 promotion(s) ignored (preference_idx 0): node(s) {bad_node} not in the"
+        " route graph"
+    )
+    r = res.resolve(fresh_air.examples[0])
+    assert r.escalated and r.reason == "no_match"
+    kept = res.resolve("go to a place to take a short break for personal needs")
+    assert (kept.node_id, kept.step) == (0, 0)
+    assert kept.match is not None and kept.match["preference_idx"] == 1
+    assert Resolver(env(), promotions()).dropped_warning() is None

@@ -138,3 +138,19 @@ def test_resolve_imports_no_heavy_library() -> None:
     assert p.returncode == 0, p.stderr
     assert p.stdout.splitlines()[-1] == "[]"
     assert "node 5 cb204" in p.stdout
+
+
+def test_a_digest_promotion_to_an_unknown_node_is_one_warning(tmp_path: Path) -> None:
+    doc = orjson.loads(Path(DIGEST).read_bytes())
+    doc["l3a_promotions_ready"][0]["node_id"] = 999
+    bad = tmp_path / "d999.json"
+    bad.write_bytes(orjson.dumps(doc))
+    hot = "It is too hot in here, take me somewhere I can get some fresh air"
+    p = run_cli("resolve", hot, "--digest", str(bad), "--format", "json")
+    assert p.returncode == 0, p.stderr
+    rec = orjson.loads(p.stdout)
+    assert (rec["method"], rec["node_id"], rec["reason"]) == ("escalate", None, "no_match")
+    assert p.stderr == (
+        f"warning: {bad}: 1 promotion(s) ignored (preference_idx 0):"
+        " node(s) 999 not in the route graph\n"
+    )

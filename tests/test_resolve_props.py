@@ -30,12 +30,56 @@ def test_deterministic(text: str, pose: Pose | None) -> None:
     assert timeless(a) == timeless(b)
 
 
+# Promotions as a hand-edited or stale digest may hold them: some name nodes the map lacks.
+node_ids = st.one_of(st.sampled_from(sorted(env().nodes)), st.integers(-3, 1000))
+promotion_lists = st.lists(
+    st.builds(
+        PromotionEntry,
+        st.lists(words.filter(str.strip), min_size=1, max_size=3).map(tuple),
+        node_ids,
+        st.integers(1, 20),
+    ),
+    max_size=6,
+)
+
+
+@st.composite
+def digests_and_instructions(
+    draw: st.DrawFn,
+) -> tuple[tuple[PromotionEntry, ...], str]:
+    """Promotions and an instruction that is often one of their examples, so Step 0 answers."""
+    promos = tuple(draw(promotion_lists))
+    examples = [e for p in promos for e in p.examples]
+    text = draw(st.sampled_from(examples) if examples and draw(st.booleans()) else texts)
+    return promos, text
+
+
 @settings(max_examples=300, deadline=None)
 @given(texts, poses)
 def test_a_resolved_node_exists_and_an_escalation_names_no_node(
     text: str, pose: Pose | None
 ) -> None:
-    r = resolver().resolve(text, pose)
+    check_resolution(resolver().resolve(text, pose))
+
+
+@settings(max_examples=300, deadline=None)
+@given(digests_and_instructions(), poses)
+def test_a_resolved_node_exists_whatever_nodes_the_promotions_name(
+    case: tuple[tuple[PromotionEntry, ...], str], pose: Pose | None
+) -> None:
+    promos, text = case
+    res = Resolver(env(), promos)
+    assert [i for i, _ in res.dropped] == [
+        i for i, p in enumerate(promos) if p.node_id not in env().nodes
+    ]
+    r = res.resolve(text, pose)
+    check_resolution(r)
+    if r.match is not None:  # preference_idx is the position in the digest's own list
+        assert promos[r.match["preference_idx"]].node_id == r.node_id
+
+
+def check_resolution(r: Resolution) -> None:
+    """A resolution names an existing node with its step, or escalates naming none."""
     if r.escalated:
         assert (r.node_id, r.node_name, r.step, r.match) == (None, None, None, None)
         assert r.reason

@@ -95,6 +95,25 @@ def test_piped_mission_validates_and_reports(tmp_path: Path) -> None:
     assert report["errors"] == [] and report["warnings"] == []
 
 
+def test_a_digest_promotion_to_an_unknown_node_is_a_warning_not_a_crash(tmp_path: Path) -> None:
+    doc = orjson.loads(DIGEST_B.read_bytes())
+    doc["l3a_promotions_ready"][0]["node_id"] = -1
+    bad = tmp_path / "d-1.json"
+    bad.write_bytes(orjson.dumps(doc))
+    logs = tmp_path / "logs"
+    mission = "It is too hot in here, take me somewhere I can get some fresh air\ngo to cb204\n"
+    done = run_cli("run", "--platform", "xplorer-b", "--logs", str(logs), "--digest", str(bad),
+                   "-q", "--format", "json", stdin=mission)  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    warning = f"{bad}: 1 promotion(s) ignored (preference_idx 0): node(s) -1 not in the route graph"
+    assert done.stderr.splitlines() == [f"sasctl: {warning}"]
+    startup = records(_only_log(logs))[1]
+    assert (startup["memory_status"], startup["memory_warning"]) == ("loaded", warning)
+    hot, cb204 = decisions(_only_log(logs))
+    assert hot["resolution_method"] == "escalated" and hot["node_id"] is None
+    assert cb204["node_id"] == 5 and cb204["nav_outcome"] == "mission_complete"
+
+
 def test_same_seed_same_mission_same_robot_behaviour(tmp_path: Path) -> None:
     def trace(logs: Path) -> list[tuple[object, ...]]:
         done = run_cli(

@@ -9,7 +9,7 @@ from pathlib import Path
 from sasctl.digest.load import LoadedDigest, load_digest
 from sasctl.env import load_env
 from sasctl.errors import UsageError, located
-from sasctl.navigate.resolver import Resolver
+from sasctl.navigate.resolver import Resolver, memory_warnings
 from sasctl.navigate.types import Pose, Resolution
 
 
@@ -73,7 +73,7 @@ def run_resolve(
     env = load_env(env_dir)
     digest = load_digest(digest_path)
     resolver = Resolver.from_digest(env, digest, check_threshold(threshold))
-    warnings = (digest.warning,) if digest.warning else ()
+    warnings = memory_warnings(digest, resolver)
     return ResolveRun(tuple(resolver.resolve(i, pose) for i in instructions), digest, warnings)
 
 

@@ -54,10 +54,11 @@ def _best_first(si: tuple[float, int]) -> tuple[float, int]:
 class PreferenceIndex:
     """Promoted examples, tokenised once, with prefix-filtered postings for Jaccard >= min_score."""
 
-    def __init__(self, promotions: Sequence[PromotionEntry], min_score: float) -> None:
+    def __init__(self, promotions: Sequence[tuple[int, PromotionEntry]], min_score: float) -> None:
+        """`promotions` pairs each promotion with its 0-based position in the digest's list."""
         self.min_score = min_score
         entries: list[tuple[frozenset[str], int, int, str, int, int]] = []
-        for p_idx, p in enumerate(promotions):
+        for p_idx, p in promotions:
             for e_idx, ex in enumerate(p.examples):
                 entries.append((example_tokens(ex), p_idx, e_idx, ex, p.node_id, p.frequency))
         self._tokens = [e[0] for e in entries]

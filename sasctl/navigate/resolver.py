@@ -69,8 +69,14 @@ class Resolver:
         self.env = env
         self.threshold = env.policy.m3_jaccard_threshold if threshold is None else threshold
         self.promotions = tuple(promotions)
+        # A promotion naming a node the map lacks could only send the robot nowhere (§5.4: a
+        # wrongly shaped digest is a warning); the rest keep their digest positions, which
+        # are the preference_idx the logs' m3_match_info carries.
+        indexed = list(enumerate(self.promotions))
+        self.dropped = tuple((i, p) for i, p in indexed if p.node_id not in env.nodes)
+        kept = [(i, p) for i, p in indexed if p.node_id in env.nodes]
         self.labels = Labels(env)
-        self._m3 = PreferenceIndex(self.promotions, max(0.0, self.threshold - M3_NEAR_TIE))
+        self._m3 = PreferenceIndex(kept, max(0.0, self.threshold - M3_NEAR_TIE))
         self._exclusions = Exclusions(self.labels, self._m3)
 
     @classmethod
@@ -79,6 +85,17 @@ class Resolver:
     ) -> Resolver:
         """A resolver over a loaded digest's promotions (none when the digest did not load)."""
         return cls(env, digest.promotions if digest.loaded else (), threshold)
+
+    def dropped_warning(self, source: str = "digest") -> str | None:
+        """One line naming the promotions ignored for pointing at unknown nodes, if any."""
+        if not self.dropped:
+            return None
+        idx = _ids([i for i, _ in self.dropped])
+        nodes = _ids(sorted({p.node_id for _, p in self.dropped}))
+        return (
+            f"{source}: {len(self.dropped)} promotion(s) ignored (preference_idx {idx}):"
+            f" node(s) {nodes} not in the route graph"
+        )
 
     def resolve(self, instruction: str, pose: Pose | None = None) -> Resolution:
         """Run the cascade on one instruction; `pose` is needed only by Step 6."""
@@ -258,6 +275,12 @@ class Resolver:
         return self._exclusions.nodes_named(scope)
 
 
+def memory_warnings(digest: LoadedDigest, resolver: Resolver) -> tuple[str, ...]:
+    """What to tell the user about memory: the digest's load warning, then dropped promotions."""
+    source = "digest" if digest.path is None else str(digest.path)
+    return tuple(w for w in (digest.warning, resolver.dropped_warning(source)) if w)
+
+
 def _m3_seen(m3: PreferenceIndex, score: float, i: int) -> dict[str, Any]:
     e = m3.entry(i)
     return {
@@ -272,4 +295,11 @@ def _ids(ids: Sequence[int]) -> str:
     return ", ".join(str(i) for i in ids)
 
 
-__all__ = ["M3_NEAR_TIE", "NODE_REF", "PROXIMITY_NEAR_TIE_M", "Resolver", "node_refs"]
+__all__ = [
+    "M3_NEAR_TIE",
+    "NODE_REF",
+    "PROXIMITY_NEAR_TIE_M",
+    "Resolver",
+    "memory_warnings",
+    "node_refs",
+]

@@ -109,7 +109,7 @@ def run_session(
     notify: Callable[[str], None] | None = None,
 ) -> RunSummary:
     """Load once, connect, log start-up, decide every instruction, log shutdown."""
-    from sasctl.navigate.resolver import Resolver
+    from sasctl.navigate.resolver import Resolver, memory_warnings
 
     check_platform_id(opts.platform_id)
     env = load_env(opts.env_dir)
@@ -118,13 +118,17 @@ def run_session(
         opts.vlm, env, digest, timeout_s=opts.vlm_timeout_s, concurrency=opts.vlm_concurrency
     )
     resolver = Resolver.from_digest(env, digest)
+    warnings = memory_warnings(digest, resolver)
+    # The startup record has one memory_warning field: it carries every memory warning.
+    digest = replace(digest, warning="; ".join(warnings) or None)
     robot_opts = opts.robot
     if robot_opts.platform_id != opts.platform_id:
         robot_opts = replace(robot_opts, platform_id=opts.platform_id)
     # Connect before creating the log, so an unreachable robot leaves no empty log behind.
     bot = open_robot(robot_opts, env)
-    if digest.warning and notify:  # said once the run is sure to start, not before an error
-        notify(digest.warning)
+    if notify:  # said once the run is sure to start, not before an error
+        for w in warnings:
+            notify(w)
     try:
         writer = AuditWriter.create(opts.logs_dir, opts.platform_id, bot.clock.now())
         run = RunInfo(
