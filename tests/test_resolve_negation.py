@@ -67,6 +67,17 @@ def test_restrictive_phrasings_escalate_without_forbidding_the_target() -> None:
         assert r.reason == "negation" and r.forbidden_nodes == ()
 
 
+def test_an_infinitive_describing_the_place_stays_in_the_exclusion() -> None:
+    # "a place to take ..." is the excluded place; "I want to go to cb204" is where to go instead.
+    expect = {
+        "stay away from a place to take a short break for personal needs": (0,),
+        "hold off on going somewhere I can sit and relax": (9,),
+        "instead of cb202 I want to go to cb204": (8,),
+    }
+    for text, forbidden in expect.items():
+        assert resolver().resolve(text).forbidden_nodes == forbidden, text
+
+
 @pytest.mark.parametrize(
     "text",
     [
@@ -78,6 +89,10 @@ def test_restrictive_phrasings_escalate_without_forbidding_the_target() -> None:
         "Mergi la nodul 5",
         "nutrition lab",
         "go to the nearest restroom",
+        "stop at cb204",
+        "keep going to cb204",
+        "hold on, take me to cb204",
+        "lasă-mă la cb204",
     ],
 )
 def test_words_that_only_look_negative_are_not_negation(text: str) -> None:

@@ -20,6 +20,12 @@ from sasctl.navigate.resolver_refs import node_refs
 # Negated phrase -> promoted example: the phrase's tokens (at least two) lie mostly inside it.
 MIN_SHARED = 2
 MIN_COVER = 0.8
+# Words of motion say how to get there, not where: "hold off on going somewhere I can sit and
+# relax" names the "somewhere I can sit and relax" promotion, and "going" must not dilute it.
+MOTION = frozenset(
+    "go going goes take taking bring bringing head heading enter entering walk walking "
+    "move moving drive driving lead leading send sending visit visiting".split()
+)
 
 
 class Exclusions:
@@ -60,7 +66,7 @@ class Exclusions:
                 inst = lab.instances[c]
                 top = max(attrs.get(i, 0) for i in inst)
                 nodes.update(lab.poi(i).nearest_node_id for i in inst if attrs.get(i, 0) == top)
-        toks = example_tokens(norm)
+        toks = example_tokens(norm) - MOTION
         if len(toks) >= MIN_SHARED:
             nodes.update(self.m3.nodes_sharing(toks, max(MIN_SHARED, MIN_COVER * len(toks))))
         return nodes

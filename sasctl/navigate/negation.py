@@ -31,6 +31,9 @@ _PREFIX_EN = (
     "anywhere other than", "somewhere other than", "other than", "rather than", "instead of",
     "apart from", "aside from", "besides", "away from", "far from", "far away from",
     "stay away from", "keep away from", "keep me away from", "steer clear of", "anywhere else",
+    "stay out of", "keep out of", "keep me out of", "refrain from", "hold off on",
+    "keep clear of", "keep off", "stay off", "stop going", "forget", "forget about", "cancel",
+    "rule out", "leave out", "omit", "omitting", "bypass", "bypassing", "pass on",
     "somewhere else", "elsewhere", "cannot", "dont", "doesnt", "didnt", "cant", "wont", "isnt",
     "arent", "wasnt", "shouldnt", "wouldnt", "couldnt", "mustnt",
     "don t", "doesn t", "didn t", "can t", "won t", "isn t", "aren t", "wasn t", "weren t",
@@ -42,11 +45,14 @@ _PREFIX_RO = (
     "altundeva", "altundeva decat", "mai putin", "departe de", "in loc de", "nu ma duce",
     "nu merge", "nu mergi", "nu vreau", "dar nu", "oriunde dar nu", "oricunde dar nu",
     "oriunde in afara de", "oricunde in afara de", "oriunde cu exceptia", "sa nu",
+    "fereste ma de", "fereste te de", "fereste de", "nicidecum", "in niciun caz",
+    "sub nicio forma", "renunta la", "renuntam la", "renuntati la", "n as", "n am", "n ai",
 )  # fmt: skip
 # Markers whose scope is what precedes them in the clause.
 _POSTFIX = (
     "off limits", "is off limits", "forbidden", "is forbidden", "prohibited", "out of bounds",
     "interzis", "interzisa", "este interzis", "este interzisa", "e interzis", "e interzisa",
+    "is a no go", "no go", "a miss",
 )  # fmt: skip
 # "nu ... decat X" (only X) and "nowhere but X" restrict rather than exclude.
 _RESTRICTIVE_TAIL = frozenset({"decat"})
@@ -62,12 +68,19 @@ _NOUN_SCOPE = frozenset(
         "anything but", "everywhere but", "anywhere except", "everywhere except",
         "anywhere other than", "somewhere other than", "away from", "far from", "far away from",
         "stay away from", "keep away from", "keep me away from", "steer clear of",
-        "somewhere else", "anywhere else", "elsewhere", "fara", "in afara de", "in afara",
+        "stay out of", "keep out of", "keep me out of", "hold off on", "fereste ma de",
+        "fereste te de", "fereste de", "keep clear of", "keep off", "stay off", "rule out",
+        "leave out", "omit", "omitting", "bypass", "bypassing", "pass on", "renunta la",
+        "renuntam la", "renuntati la", "somewhere else", "anywhere else", "elsewhere", "fara",
+        "in afara de", "in afara",
         "cu exceptia", "exceptand", "excluzand", "altundeva", "altundeva decat", "mai putin",
         "departe de", "in loc de", "oriunde in afara de", "oricunde in afara de",
         "oriunde cu exceptia",
     )
 )  # fmt: skip
+# "a place to take a short break": an infinitive after a place word describes the excluded
+# place, so it does not end the noun phrase ("instead of cb202 I want to go to cb204" still does).
+_PLACE_WORDS = frozenset("place somewhere spot room area space".split())
 _VERBS = frozenset(
     "go take bring head move drive navigate walk come get lead guide send "
     "mergi merge mergeti du duce duceti condu conduce ia hai vino".split()
@@ -149,6 +162,10 @@ def _is_break(token: str) -> bool:
     return token in _PUNCT_BREAK or token in _BREAK_WORDS
 
 
+def _describes_place(tokens: list[str], i: int) -> bool:
+    return i >= 2 and tokens[i - 1] == "to" and tokens[i - 2] in _PLACE_WORDS
+
+
 def _restrictive(tokens: list[str], start: int, end: int) -> bool:
     first = tokens[start]
     if first in _RESTRICTIVE_PREFIX and end < len(tokens) and tokens[end] in _RESTRICTIVE_NEXT:
@@ -193,7 +210,12 @@ def _markers(tokens: list[str]) -> list[Marker]:
         stop = end
         noun = phrase in _NOUN_SCOPE
         while stop < len(tokens) and not _is_break(tokens[stop]):
-            if noun and stop > end and tokens[stop] in _VERBS:
+            if (
+                noun
+                and stop > end
+                and tokens[stop] in _VERBS
+                and not _describes_place(tokens, stop)
+            ):
                 break
             stop += 1
         found.append(Marker(phrase, start, end, False, tuple(tokens[end:stop])))
