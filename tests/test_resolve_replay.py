@@ -12,7 +12,7 @@ import pytest
 from sasctl.env import default_env
 from sasctl.errors import UsageError
 from sasctl.navigate.replay import replay, version_tuple
-from tests.conftest import DATASET, GOLDEN, MEMORY
+from tests.conftest import DATASET, GOLDEN, MEMORY, run_cli
 from tests.golden.gen_resolve import replay_json
 
 
@@ -113,3 +113,50 @@ def test_version_tuple() -> None:
     assert version_tuple("v4.8") == (4, 8)
     assert version_tuple("v4.8-review") == (4, 8)
     assert version_tuple(None) is None and version_tuple("dev") is None
+
+
+def test_run_and_replay_agree_on_a_blocked_reference_to_a_missing_node(tmp_path: Path) -> None:
+    logs = tmp_path / "logs"
+    done = run_cli("run", "--platform", "xplorer-b", "--logs", str(logs), "--seed", "3", "-q",
+                   stdin="go to node 99\ngo to cb204\n")  # fmt: skip
+    assert done.returncode == 0, done.stderr
+    (log,) = logs.glob("audit_*.jsonl")
+    blocked = orjson.loads(log.read_bytes().splitlines()[2])
+    assert (blocked["resolution_method"], blocked["node_id"], blocked["nav_outcome"]) == (
+        "L3a_deterministic",
+        99,
+        "blocked",
+    )
+    r = replay(logs, MEMORY, default_env()).as_dict()
+    assert (r["total"], r["agree"], r["disagree"]) == (2, 2, [])
+    assert r["notes"] == [
+        {
+            "file": log.name,
+            "line": 3,
+            "note": "logged L3a_deterministic to node 99, blocked on node_exists;"
+            " the resolver escalates it (unknown_node: 99): the same refusal",
+        }
+    ]
+    cli = run_cli("resolve", "--replay", str(logs), "--digests", str(MEMORY))
+    assert cli.returncode == 0, cli.stdout
+    # Only cb204 completed on the fast path: the blocked decision never ran.
+    stats = run_cli("stats", "fastpath", str(logs), "--format", "json")
+    assert stats.returncode == 0, stats.stderr
+    (everything, _) = orjson.loads(stats.stdout)
+    assert (everything["fast"], everything["n"]) == (1, 2)
+
+
+def test_a_logged_node_the_resolver_does_reach_is_still_compared(tmp_path: Path) -> None:
+    # The agreement is for a blocked missing node only: a log claiming the validator allowed
+    # "go to node 99" is a disagreement.
+    logs = tmp_path / "logs"
+    run_cli("run", "--platform", "xplorer-b", "--logs", str(logs), "-q", stdin="go to node 99\n")
+    (log,) = logs.glob("audit_*.jsonl")
+    lines = log.read_bytes().splitlines()
+    rec = orjson.loads(lines[2])
+    rec["validation"]["allowed"] = True
+    rec["validation"]["checks_failed"] = []
+    lines[2] = orjson.dumps(rec)
+    log.write_bytes(b"\n".join(lines) + b"\n")
+    r = replay(logs, MEMORY, default_env()).as_dict()
+    assert r["agree"] == 0 and len(r["disagree"]) == 1

@@ -159,7 +159,7 @@ def _replay_one(
     pose = _pose(row)
     r = resolver.resolve(instruction, pose)
     replayed = Answer(r.method, r.node_id, r.node_name, r.step, r.reason)
-    agree = _agrees(logged, r)
+    agree = _agrees(logged, r) or _blocked_unknown_node(row, r)
     notes = tuple(_notes(row, r, agree))
     if agree:
         return ReplayEntry(file, line, session, instruction, logged, replayed, "agree", notes=notes)
@@ -183,7 +183,28 @@ def _agrees(logged: Answer, r: Resolution) -> bool:
     return False
 
 
+def _blocked_unknown_node(row: dict[str, Any], r: Resolution) -> bool:
+    """A logged L3a "node N" that the validator blocked on node_exists, which Step 1 refuses.
+
+    `sasctl run` logs an explicit reference to a missing node as L3a_deterministic, step 1, node
+    N, blocked, so that no model guesses what was meant; the resolver alone escalates it as
+    `unknown_node: N`. Both say the same thing: N is not in the graph and the robot stays.
+    """
+    failed = row["checks_failed"] or []
+    if row["resolution_method"] not in L3A or row["allowed"] is not False:
+        return False
+    if not any(c.startswith("node_exists") for c in failed):
+        return False
+    head, _, ids = r.reason.partition(": ")
+    return r.escalated and head == "unknown_node" and ids.split(", ") == [str(row["node_id"])]
+
+
 def _notes(row: dict[str, Any], r: Resolution, agree: bool) -> Iterator[str]:
+    if agree and _blocked_unknown_node(row, r):
+        yield (
+            f"logged {row['resolution_method']} to node {row['node_id']}, blocked on node_exists;"
+            f" the resolver escalates it ({r.reason}): the same refusal"
+        )
     if r.match is not None and row["m3_preference_idx"] is not None:
         if r.match["preference_idx"] != row["m3_preference_idx"]:
             yield (

@@ -21,6 +21,16 @@ from sasctl.errors import UsageError, located
 from sasctl.navigate.text import normalize
 
 FAST_PATH_METHODS = ("L3a_m3_preference", "L3a_deterministic")
+
+
+def fast_path_expr() -> pl.Expr:
+    """True for a decision completed on the fast path: an L3a method the validator allowed."""
+    # "go to node 99" is logged as L3a_deterministic but blocked (node_exists): it never ran, so
+    # it is no fast-path answer. A record without a validation object (null) keeps its method.
+    fast = pl.col("resolution_method").is_in(FAST_PATH_METHODS).fill_null(False)
+    return fast & pl.col("allowed").fill_null(True)
+
+
 PROTOCOL_TABLES = ("learning", "transfer", "concurrent")
 
 
@@ -200,5 +210,5 @@ def classify_frame(
         pl.Series("expected_node", expected, dtype=pl.Int64),
     ).with_columns(
         (pl.col("node_id") == pl.col("expected_node")).alias("correct"),
-        pl.col("resolution_method").is_in(FAST_PATH_METHODS).fill_null(False).alias("fast_path"),
+        fast_path_expr().alias("fast_path"),
     )

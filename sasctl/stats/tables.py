@@ -14,7 +14,7 @@ from typing import TypeVar
 import polars as pl
 
 from sasctl.stats.data import Analysis, Selection, pick
-from sasctl.stats.scenarios import FAST_PATH_METHODS
+from sasctl.stats.scenarios import fast_path_expr
 from sasctl.stats.tests import (
     ClopperPearson,
     CohenD,
@@ -482,7 +482,7 @@ def fastpath(a: Analysis) -> FastPath:
                 FastPathRow(
                     population,
                     name,
-                    int(methods.is_in(FAST_PATH_METHODS).sum()),
+                    int(g.select(fast_path_expr().sum()).item()),
                     int((methods == L3B).sum()),
                     int((methods == ESCALATED).sum()),
                     g.height,
