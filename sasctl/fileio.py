@@ -11,10 +11,33 @@ from typing import IO, Any
 
 import orjson
 
+from sasctl.errors import SasctlError, located
+
 
 def dumps_canonical(obj: Any) -> bytes:
     """Serialise with sorted keys and no whitespace, so equal inputs give equal bytes."""
     return orjson.dumps(obj, option=orjson.OPT_SORT_KEYS)
+
+
+def read_jsonl(
+    path: Path, error: type[SasctlError], bad: str = "not valid JSON", missing: str = "no such file"
+) -> list[tuple[int, Any]]:
+    """(line number, value) of every non-blank JSONL line; a bad line raises `error` naming it."""
+    try:
+        blob = path.read_bytes()
+    except FileNotFoundError:
+        raise error(located(path, missing)) from None
+    except OSError as exc:
+        raise error(located(path, f"cannot read ({exc.strerror})")) from None
+    out: list[tuple[int, Any]] = []
+    for no, raw in enumerate(blob.splitlines(), 1):
+        if not raw.strip():
+            continue
+        try:
+            out.append((no, orjson.loads(raw)))
+        except orjson.JSONDecodeError as exc:
+            raise error(located(path, f"{bad} ({exc.msg})", no)) from None
+    return out
 
 
 def jsonl_bytes(records: Iterable[Any]) -> bytes:

@@ -9,11 +9,11 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import orjson
 import polars as pl
 
 from sasctl.errors import DigestError, located
 from sasctl.extract.files import M1, M2, M3, M4_ALL, M5, MemoryFormat, memory_path
+from sasctl.fileio import read_jsonl
 
 REQUIRED: dict[str, dict[str, tuple[type, ...]]] = {
     M1: {
@@ -82,16 +82,7 @@ def _check(path: Path, line: int, rec: Any, stem: str) -> dict[str, Any]:
 
 
 def _jsonl(path: Path, stem: str) -> list[dict[str, Any]]:
-    out: list[dict[str, Any]] = []
-    for no, raw in enumerate(path.read_bytes().splitlines(), 1):
-        if not raw.strip():
-            continue
-        try:
-            rec = orjson.loads(raw)
-        except orjson.JSONDecodeError as exc:
-            raise DigestError(located(path, f"not valid JSON ({exc.msg})", no)) from None
-        out.append(_check(path, no, rec, stem))
-    return out
+    return [_check(path, no, rec, stem) for no, rec in read_jsonl(path, DigestError)]
 
 
 def _parquet(path: Path, stem: str) -> list[dict[str, Any]]:

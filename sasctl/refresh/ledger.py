@@ -5,24 +5,15 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-import orjson
-
-from sasctl.errors import DigestError, located
-from sasctl.fileio import dumps_canonical, write_atomic
+from sasctl.errors import DigestError
+from sasctl.fileio import dumps_canonical, read_jsonl, write_atomic
 
 
 def read_ledger(path: Path) -> list[dict[str, Any]]:
     """Every entry of a ledger (none when it does not exist)."""
     if not path.is_file():
         return []
-    entries: list[dict[str, Any]] = []
-    for no, raw in enumerate(path.read_bytes().splitlines(), 1):
-        try:
-            entry = orjson.loads(raw)
-        except orjson.JSONDecodeError as exc:
-            raise DigestError(located(path, f"ledger line is not JSON ({exc.msg})", no)) from None
-        entries.append(entry)
-    return entries
+    return [entry for _, entry in read_jsonl(path, DigestError, "ledger line is not JSON")]
 
 
 def append_entry(path: Path, entry: dict[str, Any]) -> None:

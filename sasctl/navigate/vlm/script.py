@@ -21,6 +21,7 @@ from pathlib import Path
 from typing import Any
 
 from sasctl.errors import located
+from sasctl.fileio import read_jsonl
 from sasctl.navigate.text import normalize
 from sasctl.navigate.vlm.errors import VlmError
 from sasctl.navigate.vlm.prompt import confirm_node_of, instruction_of, prompt_sha256
@@ -110,20 +111,8 @@ class Script:
     @classmethod
     def load(cls, path: Path) -> Script:
         """Read a JSONL script; a defect names file, line and field."""
-        try:
-            text = path.read_text(encoding="utf-8")
-        except FileNotFoundError:
-            raise VlmError(located(path, "replay file not found")) from None
-        except (OSError, UnicodeDecodeError) as exc:
-            raise VlmError(located(path, f"cannot read replay file ({exc})")) from None
         pairs = []
-        for n, raw in enumerate(text.splitlines(), 1):
-            if not raw.strip():
-                continue
-            try:
-                item = json.loads(raw)
-            except json.JSONDecodeError as exc:
-                raise VlmError(located(path, f"not valid JSON ({exc.msg})", n)) from None
+        for n, item in read_jsonl(path, VlmError, missing="replay file not found"):
             if not isinstance(item, dict):
                 raise VlmError(located(path, "each line must be a JSON object", n))
             pairs.append((_key(item, "key", path, n), _entry(item, path, n)))
