@@ -18,7 +18,7 @@ from sasctl.env import Environment, Promotion
 from sasctl.extract import m2 as m2_rules
 from sasctl.extract.m1 import confidence_label
 from sasctl.extract.m3 import MAX_EXAMPLES, RESOLVED
-from sasctl.navigate.text import instruction_key
+from sasctl.text import instruction_key
 
 SCORE = {"HIGH": 1.0, "MEDIUM": 0.5}
 

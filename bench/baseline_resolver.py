@@ -22,8 +22,8 @@ from sasctl.env import Environment
 from sasctl.navigate.labels import PROXIMITY, attribute_labels, class_aliases
 from sasctl.navigate.resolver import M3_NEAR_TIE, PROXIMITY_NEAR_TIE_M
 from sasctl.navigate.resolver_refs import NODE_REF
-from sasctl.navigate.text import normalize_nocache, tokenize_nocache
 from sasctl.navigate.types import Pose
+from sasctl.text import normalize_nocache, tokenize_nocache
 
 
 @dataclass(frozen=True, slots=True)

@@ -13,8 +13,8 @@ from sasctl.digest.load import PromotionEntry, load_digest
 from sasctl.navigate import negation
 from sasctl.navigate.replay import digests_by_md5
 from sasctl.navigate.resolver import Resolver
-from sasctl.navigate.text import normalize
 from sasctl.navigate.types import Pose, Resolution
+from sasctl.text import normalize
 from tests.conftest import DATASET, MEMORY
 from tests.resolve_support import cases, env, pose_of, promotions, resolver
 

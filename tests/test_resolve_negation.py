@@ -8,8 +8,8 @@ from hypothesis import strategies as st
 
 from bench import baseline_resolver
 from sasctl.navigate import negation
-from sasctl.navigate.text import normalize
 from sasctl.navigate.types import Pose
+from sasctl.text import normalize
 from tests.resolve_support import cases, env, promotions, resolver
 
 NEGATED = cases("negation_cases.jsonl")

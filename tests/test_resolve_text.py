@@ -8,7 +8,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from sasctl.navigate.text import (
+from sasctl.text import (
     fold,
     instruction_key,
     normalize,
@@ -95,6 +95,6 @@ def test_resolver_step0_tokens_equal_example_tokens(text: str) -> None:
 
 @given(st.text(max_size=80) | st.text(st.characters(max_codepoint=127), max_size=80))
 def test_fast_normalisation_equals_the_regex_reference(text: str) -> None:
-    from sasctl.navigate.text import normalize_regex
+    from sasctl.text import normalize_regex
 
     assert normalize_nocache(text) == normalize_regex(text)

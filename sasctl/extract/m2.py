@@ -15,7 +15,7 @@ from typing import Any
 import polars as pl
 
 from sasctl.extract.frame import rounded
-from sasctl.navigate.text import jaccard, tokenize
+from sasctl.text import jaccard, tokenize
 
 CLUSTER_JACCARD = 0.5
 MIN_OBSERVATIONS = 3

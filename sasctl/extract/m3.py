@@ -1,6 +1,6 @@
 """M3 operator preferences (§5.2): instruction key -> dominant node, and the promotion decision.
 
-The key is the resolver's own (sorted content tokens, `sasctl.navigate.text.instruction_key`),
+The key is the resolver's own (sorted content tokens, `sasctl.text.instruction_key`),
 so a key computed here is the key Step 0 matches online. Only resolutions count: `escalated`
 attempts and negation-blocked clarifications name no node, and a resolution the executive
 contract blocked (`validation.allowed` false, e.g. a hallucinated node id) is no evidence for a
@@ -21,7 +21,7 @@ import polars as pl
 
 from sasctl.env import Promotion
 from sasctl.extract.frame import rounded
-from sasctl.navigate.text import instruction_key
+from sasctl.text import instruction_key
 
 RESOLVED = ("L3a_deterministic", "L3a_m3_preference", "L3b_vlm")
 VLM = "L3b_vlm"

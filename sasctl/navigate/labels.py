@@ -13,7 +13,7 @@ from collections.abc import Iterable, Sequence
 from typing import Generic, TypeVar
 
 from sasctl.env import Environment, Poi
-from sasctl.navigate.text import normalize
+from sasctl.text import normalize
 
 # Step 6 keywords (§4.2 names "closest", "nearest", "cel mai apropiat"); feminine and "aproape"
 # forms are the same request in Romanian.

@@ -17,7 +17,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 from sasctl.digest.load import PromotionEntry
-from sasctl.navigate.text import normalize_nocache, tokenize_nocache
+from sasctl.text import normalize_nocache, tokenize_nocache
 
 _EPS = 1e-9  # t*n is computed in floating point; 0.6*5 must count as 3, not 3.0000000000000004
 # Below this many postings, scoring them all is cheaper than ordering the instruction's tokens.

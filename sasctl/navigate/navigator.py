@@ -64,8 +64,8 @@ from sasctl.navigate.records import (
     startup_record,
 )
 from sasctl.navigate.resolver import node_refs
-from sasctl.navigate.text import normalize
 from sasctl.navigate.types import L3bDecision, NavResult, Pose, Resolution, RobotBackend
+from sasctl.text import normalize
 
 EscalateFn = Callable[[str, Observation, Manifest], L3bDecision]
 NO_VLM = "L3b unavailable: no VLM configured (--vlm none)"

@@ -20,7 +20,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import lru_cache
 
-from sasctl.navigate.text import fold
+from sasctl.text import fold
 
 # Markers whose scope is what follows them. Multi-word markers are listed in full so the longest
 # one is reported ("nu ma duce" rather than "nu").

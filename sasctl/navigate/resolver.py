@@ -30,8 +30,8 @@ from sasctl.navigate.exclusion import Exclusions
 from sasctl.navigate.labels import Labels
 from sasctl.navigate.m3index import PreferenceIndex
 from sasctl.navigate.resolver_refs import NODE_REF, node_refs
-from sasctl.navigate.text import STOPWORDS, normalize_nocache
 from sasctl.navigate.types import Method, Pose, Resolution
+from sasctl.text import STOPWORDS, normalize_nocache
 
 # A rival node scoring within this Jaccard of the best Step 0 match makes the match ambiguous,
 # even below the threshold: one token of paraphrase must not flip the destination.

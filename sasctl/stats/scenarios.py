@@ -18,7 +18,7 @@ import polars as pl
 
 from sasctl.env import Environment
 from sasctl.errors import UsageError, located
-from sasctl.navigate.text import normalize
+from sasctl.text import normalize
 
 FAST_PATH_METHODS = ("L3a_m3_preference", "L3a_deterministic")
 
