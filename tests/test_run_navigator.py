@@ -305,10 +305,11 @@ def test_abandoned_decision_is_logged_as_aborted(tmp_path: Path) -> None:
 def test_abandon_is_deferred_while_a_record_is_written() -> None:
     intr = Interrupts()
     intr.request_stop("interrupted")
+    written = False
     with pytest.raises(Abandon), intr.critical():
         intr._on_sigint(signal.SIGINT, None)  # deferred, not raised mid-write
-        done = True
-    assert done
+        written = True  # the record's write completes before the abandon is raised
+    assert written
 
 
 def test_same_instruction_in_a_row_counts_cycles(tmp_path: Path) -> None:

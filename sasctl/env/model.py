@@ -57,6 +57,14 @@ class Promotion:
     min_consistency: float = 0.80
     min_l3b: int = 1
 
+    def admits(self, frequency: int, consistency: float, l3b: int) -> bool:
+        """All three criteria met: given often enough, consistently enough, by the VLM."""
+        return (
+            frequency >= self.min_frequency
+            and consistency >= self.min_consistency
+            and l3b >= self.min_l3b
+        )
+
 
 @dataclass(frozen=True, slots=True)
 class Policy:

@@ -74,11 +74,7 @@ def extract_m3(d: pl.DataFrame, promotion: Promotion) -> list[dict[str, Any]]:
     out: list[dict[str, Any]] = []
     for row in per_key.iter_rows(named=True):
         consistency = row["dominant_n"] / row["frequency"]
-        ready = (
-            row["frequency"] >= promotion.min_frequency
-            and consistency >= promotion.min_consistency
-            and row["dominant_vlm"] >= promotion.min_l3b
-        )
+        ready = promotion.admits(row["frequency"], consistency, row["dominant_vlm"])
         out.append(
             {
                 "instruction_key": row["key"].split(),

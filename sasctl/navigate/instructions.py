@@ -33,26 +33,23 @@ def from_file(path: Path) -> Iterator[str]:
 
 def _file_lines(path: Path, fh: BinaryIO) -> Iterator[str]:
     with fh:
-        for no, raw in enumerate(fh, 1):
-            try:
-                line = raw.decode("utf-8")
-            except UnicodeDecodeError as exc:
-                raise UsageError(
-                    located(path, f"not UTF-8 (byte {exc.start + 1} of the line)", line=no)
-                ) from None
-            text = _clean(line)
-            if text is not None:
-                yield text
+        yield from _instructions(str(path), fh)
 
 
 def from_stream(stream: TextIO, name: str = "<stdin>") -> Iterator[str]:
     """Instructions from a pipe, taken as they arrive; a non-UTF-8 line stops with its number."""
-    for no, line in enumerate(stream, 1):
+    # stdin decodes bad bytes to lone surrogates (surrogateescape): back to the bytes read.
+    yield from _instructions(name, (line.encode("utf-8", "surrogateescape") for line in stream))
+
+
+def _instructions(name: str, raw_lines: Iterable[bytes]) -> Iterator[str]:
+    """Decode each line strictly (a bad byte names its line) and drop blanks and comments."""
+    for no, raw in enumerate(raw_lines, 1):
         try:
-            line.encode("utf-8")  # stdin decodes bad bytes to lone surrogates (surrogateescape)
-        except UnicodeEncodeError as exc:
+            line = raw.decode("utf-8")
+        except UnicodeDecodeError as exc:
             raise UsageError(
-                located(name, f"not UTF-8 (character {exc.start + 1})", line=no)
+                located(name, f"not UTF-8 (byte {exc.start + 1} of the line)", line=no)
             ) from None
         text = _clean(line)
         if text is not None:

@@ -13,6 +13,7 @@ from typing import TypeVar
 
 import polars as pl
 
+from sasctl.env import Promotion as Criteria
 from sasctl.stats.data import Analysis, Selection, pick
 from sasctl.stats.scenarios import fast_path_expr
 from sasctl.stats.tests import (
@@ -146,12 +147,9 @@ class Promotion:
 
     @property
     def promoted(self) -> bool:
-        """All three criteria met."""
-        return (
-            self.frequency >= self.min_frequency
-            and self.consistency >= self.min_consistency
-            and self.l3b >= self.min_l3b
-        )
+        """All three criteria met (the extractor's own rule, `env.Promotion.admits`)."""
+        criteria = Criteria(self.min_frequency, self.min_consistency, self.min_l3b)
+        return criteria.admits(self.frequency, self.consistency, self.l3b)
 
 
 @dataclass(frozen=True, slots=True)
