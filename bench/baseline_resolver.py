@@ -4,7 +4,7 @@ against, and the reference its answers are tested against.
 Per call it normalises and tokenises the instruction, every promoted example, every node name,
 obj_id, attribute value and class name, and scans all of them, exactly as the pseudo-code reads.
 It uses the uncached text functions so no cache flatters it. It shares with
-`sasctl.navigate.resolver` only the definitions of what a label is (which attribute values
+`sasctl.resolve.resolver` only the definitions of what a label is (which attribute values
 count, a class's aliases, the proximity words) and the two near-tie margins, so any difference
 in answers is a difference in the cascade itself. It has no negation guard: that is the
 compiled resolver's addition, and the tests show what this baseline does without it.
@@ -18,11 +18,10 @@ from dataclasses import dataclass
 from typing import Any
 
 from sasctl.digest.load import PromotionEntry
-from sasctl.env import Environment
-from sasctl.navigate.labels import PROXIMITY, attribute_labels, class_aliases
-from sasctl.navigate.resolver import M3_NEAR_TIE, PROXIMITY_NEAR_TIE_M
-from sasctl.navigate.resolver_refs import NODE_REF
-from sasctl.navigate.types import Pose
+from sasctl.env import Environment, Pose
+from sasctl.resolve.labels import PROXIMITY, attribute_labels, class_aliases
+from sasctl.resolve.refs import NODE_REF
+from sasctl.resolve.resolver import M3_NEAR_TIE, PROXIMITY_NEAR_TIE_M
 from sasctl.text import normalize_nocache, tokenize_nocache
 
 

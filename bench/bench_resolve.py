@@ -26,9 +26,8 @@ from pathlib import Path
 
 from bench import baseline_resolver
 from sasctl.digest.load import PromotionEntry, load_digest
-from sasctl.env import Environment, default_env
-from sasctl.navigate.resolver import Resolver
-from sasctl.navigate.types import Pose
+from sasctl.env import Environment, Pose, default_env
+from sasctl.resolve.resolver import Resolver
 
 ROOT = Path(__file__).resolve().parents[1]
 DIGEST = ROOT / "fixtures" / "dataset" / "data" / "memory" / "memory_digest_97241265.json"

@@ -25,7 +25,7 @@ from sasctl.navigate.clock import SimClock
 from sasctl.navigate.navigator import STAGES, Navigator
 from sasctl.navigate.provenance import provenance
 from sasctl.navigate.records import RunInfo, decision_record
-from sasctl.navigate.resolver import Resolver
+from sasctl.resolve.resolver import Resolver
 
 ROOT = Path(__file__).resolve().parents[1]
 DATA = ROOT / "bench" / "_data" / "run"

@@ -19,18 +19,18 @@ import time
 from collections.abc import Callable
 from pathlib import Path
 
+from sasctl.contract import build_manifest, observe
 from sasctl.digest.load import load_digest
-from sasctl.env import default_env
-from sasctl.navigate.contract import build_manifest, observe
+from sasctl.env import Pose, default_env
 from sasctl.navigate.l3b import L3bReasoner
-from sasctl.navigate.types import L3bDecision, Pose
-from sasctl.navigate.vlm.fake_ollama import FakeOllama
-from sasctl.navigate.vlm.limiter import LimitedBackend
-from sasctl.navigate.vlm.ollama import OllamaBackend
-from sasctl.navigate.vlm.parse import parse_decision
-from sasctl.navigate.vlm.prompt import decision_prompt
-from sasctl.navigate.vlm.replay import ReplayBackend
-from sasctl.navigate.vlm.script import Script
+from sasctl.vlm.fake_ollama import FakeOllama
+from sasctl.vlm.limiter import LimitedBackend
+from sasctl.vlm.ollama import OllamaBackend
+from sasctl.vlm.parse import parse_decision
+from sasctl.vlm.prompt import decision_prompt
+from sasctl.vlm.replay import ReplayBackend
+from sasctl.vlm.script import Script
+from sasctl.vlm.types import L3bDecision
 
 ROOT = Path(__file__).resolve().parents[1]
 DATA = ROOT / "fixtures" / "dataset" / "data"

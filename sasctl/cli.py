@@ -200,7 +200,7 @@ def vlm_prompt(
     fmt: FormatOpt = Format.table,
 ) -> None:
     """Print the exact L3b prompt (six sections of §4.3) the model would be sent."""
-    from sasctl.navigate.vlm.inspect import show_prompt
+    from sasctl.navigate.inspect import show_prompt
     from sasctl.views.vlm import show_prompt as render
 
     render(
@@ -223,7 +223,7 @@ def vlm_check(
     fmt: FormatOpt = Format.table,
 ) -> None:
     """Check that a VLM endpoint answers and has the model pulled."""
-    from sasctl.navigate.vlm.inspect import check_vlm
+    from sasctl.navigate.inspect import check_vlm
     from sasctl.views.vlm import show_check
 
     show_check(check_vlm(spec, timeout), fmt)
@@ -240,7 +240,7 @@ def vlm_fake_ollama(
     ] = 0.0,
 ) -> None:
     """Serve a scripted Ollama on 127.0.0.1 until Ctrl-C (for demos and offline trials)."""
-    from sasctl.navigate.vlm.fake_ollama import serve
+    from sasctl.vlm.fake_ollama import serve
 
     serve(
         script, port=port, models=tuple(model or ["qwen3.5:4b"]), parallel=parallel, delay_s=delay
@@ -607,19 +607,19 @@ def resolve(
     fmt: FormatOpt = Format.table,
 ) -> None:
     """Resolve instructions with the L3a cascade (Algorithm 1), or replay logged decisions."""
-    from sasctl.navigate.batch import check_inputs
+    from sasctl.resolve.batch import check_inputs
 
     mode = check_inputs(instruction, file, replay, digests, pose, digest, explain)
     if mode == "replay":
         from sasctl.env import load_env
-        from sasctl.navigate.replay import replay as run_replay
+        from sasctl.replay.run import replay as run_replay
         from sasctl.views.replay import show_replay
 
         assert replay is not None and digests is not None
         report = run_replay(replay, digests, load_env(env))
         show_replay(report, fmt)
         raise typer.Exit(0 if report.failures == 0 else 1)
-    from sasctl.navigate.batch import parse_pose, read_instructions, run_resolve
+    from sasctl.resolve.batch import parse_pose, read_instructions, run_resolve
     from sasctl.views.resolve import show_resolutions
 
     texts = read_instructions(file) if file is not None else [instruction or ""]

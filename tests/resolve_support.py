@@ -8,9 +8,8 @@ from pathlib import Path
 from typing import Any
 
 from sasctl.digest.load import PromotionEntry, load_digest
-from sasctl.env import Environment, default_env
-from sasctl.navigate.resolver import Resolver
-from sasctl.navigate.types import Pose
+from sasctl.env import Environment, Pose, default_env
+from sasctl.resolve.resolver import Resolver
 from tests.conftest import MEMORY
 
 DATA = Path(__file__).parent / "data"

@@ -10,15 +10,15 @@ import orjson
 
 from sasctl.audit.writer import AuditWriter
 from sasctl.digest.load import LoadedDigest, load_digest
-from sasctl.env import Environment, default_env, euclidean
+from sasctl.env import Environment, Pose, default_env, euclidean
 from sasctl.navigate.backends.sim import SimRobot
 from sasctl.navigate.clock import SimClock
 from sasctl.navigate.confirm import ConfirmFn
 from sasctl.navigate.navigator import EscalateFn, Navigator
 from sasctl.navigate.provenance import provenance
 from sasctl.navigate.records import RunInfo
-from sasctl.navigate.resolver import Resolver
-from sasctl.navigate.types import NavResult, Pose, RobotBackend
+from sasctl.navigate.types import NavResult, RobotBackend
+from sasctl.resolve.resolver import Resolver
 from tests.conftest import MEMORY
 
 DIGEST_B = MEMORY / "memory_digest_97241265.json"  # sessions B and C: 6 promotions

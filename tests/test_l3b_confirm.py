@@ -9,16 +9,16 @@ from typing import Any
 import pytest
 
 from sasctl.audit.schema import violations
-from sasctl.env import default_env
+from sasctl.contract import build_manifest, observe
+from sasctl.env import Pose, default_env
 from sasctl.navigate.confirm import ConfirmFn, default_confirm, graph_neighbours, vlm_confirm
-from sasctl.navigate.contract import build_manifest, observe
 from sasctl.navigate.l3b import L3bReasoner
 from sasctl.navigate.navigator import _vlm_response
-from sasctl.navigate.types import L3bDecision, Pose
-from sasctl.navigate.vlm.fake_ollama import FakeOllama
-from sasctl.navigate.vlm.ollama import OllamaBackend
-from sasctl.navigate.vlm.prompt import instruction_of
-from sasctl.navigate.vlm.script import Script
+from sasctl.vlm.fake_ollama import FakeOllama
+from sasctl.vlm.ollama import OllamaBackend
+from sasctl.vlm.prompt import instruction_of
+from sasctl.vlm.script import Script
+from sasctl.vlm.types import L3bDecision
 from tests.conftest import FIXTURES
 
 SIT = "Take me somewhere I can sit and relax"

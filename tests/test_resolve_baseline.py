@@ -10,10 +10,11 @@ from hypothesis import strategies as st
 from bench import baseline_resolver
 from sasctl.audit import read_logs
 from sasctl.digest.load import PromotionEntry, load_digest
-from sasctl.navigate import negation
-from sasctl.navigate.replay import digests_by_md5
-from sasctl.navigate.resolver import Resolver
-from sasctl.navigate.types import Pose, Resolution
+from sasctl.env import Pose
+from sasctl.replay.run import digests_by_md5
+from sasctl.resolve import negation
+from sasctl.resolve.resolver import Resolver
+from sasctl.resolve.types import Resolution
 from sasctl.text import normalize
 from tests.conftest import DATASET, MEMORY
 from tests.resolve_support import cases, env, pose_of, promotions, resolver
@@ -84,7 +85,7 @@ def test_identical_with_a_large_digest_of_overlapping_examples() -> None:
     # Enough promotions that common words' postings exceed the short-list cut-off, so the
     # instruction-side prefix filter is exercised too.
     from bench.bench_resolve import synthetic
-    from sasctl.navigate import m3index
+    from sasctl.resolve import m3index
 
     promos = (*promotions(), *synthetic(600, seed=3))
     res = Resolver(env(), promos)

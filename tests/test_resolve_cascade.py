@@ -8,8 +8,8 @@ import pytest
 
 from sasctl.audit import read_logs
 from sasctl.digest.load import PromotionEntry, load_digest
-from sasctl.navigate.resolver import Resolver
-from sasctl.navigate.types import Pose
+from sasctl.env import Pose
+from sasctl.resolve.resolver import Resolver
 from tests.conftest import DATASET
 from tests.resolve_support import DIGEST_B, cases, env, pose_of, promotions, resolver
 

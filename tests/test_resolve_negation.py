@@ -7,8 +7,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from bench import baseline_resolver
-from sasctl.navigate import negation
-from sasctl.navigate.types import Pose
+from sasctl.env import Pose
+from sasctl.resolve import negation
 from sasctl.text import normalize
 from tests.resolve_support import cases, env, promotions, resolver
 

@@ -8,9 +8,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from sasctl.digest.load import PromotionEntry
-from sasctl.env import euclidean
-from sasctl.navigate.resolver import PROXIMITY_NEAR_TIE_M, Resolver
-from sasctl.navigate.types import Pose, Resolution
+from sasctl.env import Pose, euclidean
+from sasctl.resolve.resolver import PROXIMITY_NEAR_TIE_M, Resolver
+from sasctl.resolve.types import Resolution
 from sasctl.text import normalize, tokenize
 from tests.resolve_support import env, promotions, resolver
 from tests.test_resolve_baseline import poses, words

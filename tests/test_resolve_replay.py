@@ -11,7 +11,7 @@ import pytest
 
 from sasctl.env import default_env
 from sasctl.errors import UsageError
-from sasctl.navigate.replay import replay, version_tuple
+from sasctl.replay.run import replay, version_tuple
 from tests.conftest import DATASET, GOLDEN, MEMORY, run_cli
 from tests.golden.gen_resolve import replay_json
 

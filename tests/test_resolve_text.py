@@ -87,8 +87,8 @@ def test_tokens_are_stable_under_normalisation_except_underscores(text: str) -> 
 
 @given(st.text(max_size=60))
 def test_resolver_step0_tokens_equal_example_tokens(text: str) -> None:
-    from sasctl.navigate.m3index import example_tokens
-    from sasctl.navigate.resolver import _prepare
+    from sasctl.resolve.m3index import example_tokens
+    from sasctl.resolve.resolver import _prepare
 
     assert _prepare(text)[2] == example_tokens(text)
 

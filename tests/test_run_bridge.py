@@ -13,14 +13,14 @@ from typing import Any
 import pytest
 
 from sasctl.audit.validate import validate_paths
-from sasctl.env import default_env
+from sasctl.contract import Manifest, Observation
+from sasctl.env import Pose, default_env
 from sasctl.errors import SasctlError, UsageError
 from sasctl.navigate.backends import BackendOptions
 from sasctl.navigate.backends.base import RobotError
 from sasctl.navigate.backends.bridge import BridgeRobot, parse_paths, pose_from_json
-from sasctl.navigate.contract import Manifest, Observation
 from sasctl.navigate.session import RunOptions, run_session
-from sasctl.navigate.types import L3bDecision, Pose
+from sasctl.vlm.types import L3bDecision
 from tests.run_helpers import decisions, make_navigator, records
 
 ENV = default_env()

@@ -9,14 +9,13 @@ import orjson
 import pytest
 
 from sasctl.audit import read_logs
-from sasctl.env import Policy, default_env, load_env
+from sasctl.contract import build_manifest, observe, validate_action
+from sasctl.env import Policy, Pose, default_env, load_env
 from sasctl.navigate.confirm import (
     default_confirm,
     pose_confirmation,
     signature_at,
 )
-from sasctl.navigate.contract import build_manifest, observe, validate_action
-from sasctl.navigate.types import Pose
 from tests.conftest import DATASET, FIXTURES
 
 ENV = default_env()

@@ -14,11 +14,12 @@ from hypothesis import strategies as st
 
 from sasctl.audit import read_logs
 from sasctl.audit.validate import validate_paths
+from sasctl.contract import Manifest, Observation
 from sasctl.digest.load import load_digest
-from sasctl.env import default_env, load_env
-from sasctl.navigate.contract import Manifest, Observation
+from sasctl.env import Pose, default_env, load_env
 from sasctl.navigate.interrupts import Abandon, Interrupts
-from sasctl.navigate.types import Confirmation, L3bDecision, Pose
+from sasctl.navigate.types import Confirmation
+from sasctl.vlm.types import L3bDecision
 from tests.conftest import FIXTURES
 from tests.run_helpers import DIGEST_B, ScriptedRobot, decisions, make_navigator, records
 

@@ -13,11 +13,10 @@ import pytest
 from scipy import stats
 
 from sasctl.audit import read_logs
-from sasctl.env import default_env, euclidean, load_env
+from sasctl.env import Pose, default_env, euclidean, load_env
 from sasctl.navigate.backends.sim import PROFILES, SimRobot, profile_for
 from sasctl.navigate.clock import SimClock
 from sasctl.navigate.interrupts import Abandon
-from sasctl.navigate.types import Pose
 from tests.conftest import DATASET
 
 ENV = default_env()

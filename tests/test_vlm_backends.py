@@ -12,15 +12,15 @@ import httpx
 import pytest
 
 from sasctl.errors import UsageError
-from sasctl.navigate.types import VlmReply
-from sasctl.navigate.vlm.errors import VlmError
-from sasctl.navigate.vlm.fake_ollama import FakeOllama
-from sasctl.navigate.vlm.limiter import LimitedBackend
-from sasctl.navigate.vlm.ollama import OllamaBackend, server_queue_ms
-from sasctl.navigate.vlm.prompt import confirmation_prompt, decision_prompt, prompt_sha256
-from sasctl.navigate.vlm.replay import ReplayBackend
-from sasctl.navigate.vlm.script import Script
-from sasctl.navigate.vlm.spec import open_vlm, parse_ollama
+from sasctl.vlm.errors import VlmError
+from sasctl.vlm.fake_ollama import FakeOllama
+from sasctl.vlm.limiter import LimitedBackend
+from sasctl.vlm.ollama import OllamaBackend, server_queue_ms
+from sasctl.vlm.prompt import confirmation_prompt, decision_prompt, prompt_sha256
+from sasctl.vlm.replay import ReplayBackend
+from sasctl.vlm.script import Script
+from sasctl.vlm.spec import open_vlm, parse_ollama
+from sasctl.vlm.types import VlmReply
 from tests import make_vlm_fixtures
 from tests.conftest import FIXTURES
 
@@ -35,9 +35,8 @@ def user(prompt: str) -> list[dict[str, Any]]:
 
 @pytest.fixture
 def prompt() -> str:
-    from sasctl.env import default_env
-    from sasctl.navigate.contract import build_manifest
-    from sasctl.navigate.types import Pose
+    from sasctl.contract import build_manifest
+    from sasctl.env import Pose, default_env
 
     return decision_prompt(SIT, build_manifest(default_env()), Pose(2.29, 1.63, 3.03))
 
@@ -202,9 +201,8 @@ def test_sequences_advance_per_key_and_wrap() -> None:
             {"confirm_node": 9, "reply": "c9"},
         ]
     )
-    from sasctl.env import default_env
-    from sasctl.navigate.contract import build_manifest
-    from sasctl.navigate.types import Pose
+    from sasctl.contract import build_manifest
+    from sasctl.env import Pose, default_env
 
     aff = build_manifest(default_env())
     p = decision_prompt(SIT, aff, Pose(0, 0, 0))
@@ -255,9 +253,8 @@ def test_replay_backend_answers_and_fails_clearly(prompt: str) -> None:
     first = r.chat(user(prompt), [], OPTIONS)
     assert '"node_id": 9' in first.text and first.model.startswith("replay:")
     with pytest.raises(VlmError, match="no recorded reply for instruction 'go to the moon'"):
-        from sasctl.env import default_env
-        from sasctl.navigate.contract import build_manifest
-        from sasctl.navigate.types import Pose
+        from sasctl.contract import build_manifest
+        from sasctl.env import Pose, default_env
 
         r.chat(
             user(decision_prompt("go to the moon", build_manifest(default_env()), Pose(0, 0, 0))),

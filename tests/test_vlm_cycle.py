@@ -16,8 +16,8 @@ from typing import Any
 import pytest
 
 from sasctl.audit import read_logs
-from sasctl.navigate.vlm.fake_ollama import FakeOllama
-from sasctl.navigate.vlm.script import Script
+from sasctl.vlm.fake_ollama import FakeOllama
+from sasctl.vlm.script import Script
 from tests.conftest import FIXTURES, run_cli
 
 SIT = "Take me somewhere I can sit and relax"

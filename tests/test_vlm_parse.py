@@ -11,7 +11,7 @@ from hypothesis import strategies as st
 
 from sasctl.audit import read_logs
 from sasctl.env import default_env
-from sasctl.navigate.vlm.parse import coerce_node_id, parse_confirmation, parse_decision
+from sasctl.vlm.parse import coerce_node_id, parse_confirmation, parse_decision
 from tests.conftest import DATASET
 
 DECISIONS = sorted(DATASET.glob("session_*/mission_folders/*/*/vlm_decision_response.txt"))

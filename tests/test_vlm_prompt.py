@@ -7,14 +7,13 @@ from pathlib import Path
 
 import pytest
 
+from sasctl.contract import Manifest, build_manifest
 from sasctl.digest.load import load_digest
-from sasctl.env import default_env
+from sasctl.env import Pose, default_env
 from sasctl.env.model import Poi
 from sasctl.navigate.confirm import graph_neighbours, signature_at
-from sasctl.navigate.contract import Manifest, build_manifest
-from sasctl.navigate.types import Pose
-from sasctl.navigate.vlm.inspect import SECTION_HEADS, sections_of
-from sasctl.navigate.vlm.prompt import (
+from sasctl.navigate.inspect import SECTION_HEADS, sections_of
+from sasctl.vlm.prompt import (
     confirm_node_of,
     confirmation_prompt,
     decision_prompt,

@@ -8,6 +8,19 @@ from typing import Any
 
 
 @dataclass(frozen=True, slots=True)
+class Pose:
+    """Robot pose in the map frame (metres, radians)."""
+
+    x: float
+    y: float
+    yaw: float = 0.0
+
+    def as_list(self) -> list[float]:
+        """[x, y, yaw] as the logs' start_pose / end_pose."""
+        return [self.x, self.y, self.yaw]
+
+
+@dataclass(frozen=True, slots=True)
 class Node:
     """A route-graph node (Nav2 Route Server Point feature)."""
 

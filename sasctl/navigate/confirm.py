@@ -14,12 +14,13 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any
 
+from sasctl.contract import Manifest, Observation
 from sasctl.env import Environment, euclidean
-from sasctl.navigate.contract import Manifest, Observation
-from sasctl.navigate.l3b import OPTIONS, ask
-from sasctl.navigate.types import Confirmation, VlmBackend
-from sasctl.navigate.vlm.parse import parse_confirmation
-from sasctl.navigate.vlm.prompt import confirmation_prompt
+from sasctl.navigate.types import Confirmation
+from sasctl.vlm.ask import OPTIONS, ask
+from sasctl.vlm.parse import parse_confirmation
+from sasctl.vlm.prompt import confirmation_prompt
+from sasctl.vlm.types import VlmBackend
 
 AUDIT_SCHEMA_VERSION = "2.1"
 # When a node hosts POIs of several visual types, the most specific cue is the one to check.

@@ -43,13 +43,13 @@ from pathlib import Path
 from typing import Any, Protocol
 
 from sasctl.audit.writer import AuditWriter
+from sasctl.contract import Manifest, Observation, build_manifest, observe, validate_action
 from sasctl.digest.load import LoadedDigest
-from sasctl.env import Environment, euclidean
+from sasctl.env import Environment, Pose, euclidean
 from sasctl.fileio import write_atomic
 from sasctl.navigate.backends.base import Cancellable, ObjectSource
 from sasctl.navigate.clock import Clock
 from sasctl.navigate.confirm import ConfirmFn, default_confirm, signature_at
-from sasctl.navigate.contract import Manifest, Observation, build_manifest, observe, validate_action
 from sasctl.navigate.interrupts import Abandon, Interrupts
 from sasctl.navigate.records import (
     BLOCKED,
@@ -63,9 +63,11 @@ from sasctl.navigate.records import (
     shutdown_record,
     startup_record,
 )
-from sasctl.navigate.resolver import node_refs
-from sasctl.navigate.types import L3bDecision, NavResult, Pose, Resolution, RobotBackend
+from sasctl.navigate.types import NavResult, RobotBackend
+from sasctl.resolve.resolver import node_refs
+from sasctl.resolve.types import Resolution
 from sasctl.text import normalize
+from sasctl.vlm.types import L3bDecision
 
 EscalateFn = Callable[[str, Observation, Manifest], L3bDecision]
 NO_VLM = "L3b unavailable: no VLM configured (--vlm none)"

@@ -10,11 +10,10 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any
 
+from sasctl.contract import Validation
 from sasctl.digest.load import LoadedDigest
-from sasctl.env import Environment
-from sasctl.navigate.contract import Validation
+from sasctl.env import Environment, Pose
 from sasctl.navigate.provenance import Provenance
-from sasctl.navigate.types import Pose
 
 AUDIT_SCHEMA_VERSION = "2.1"
 

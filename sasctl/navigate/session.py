@@ -12,16 +12,15 @@ from typing import Any
 
 from sasctl.audit.writer import AuditWriter
 from sasctl.digest.load import load_digest
-from sasctl.env import load_env
+from sasctl.env import Pose, load_env
 from sasctl.errors import SasctlError, UsageError
 from sasctl.navigate.backends import BackendOptions, close_robot, open_robot
 from sasctl.navigate.interrupts import Interrupts
+from sasctl.navigate.l3b import vlm_seams
 from sasctl.navigate.navigator import Navigator, Progress
 from sasctl.navigate.provenance import provenance
 from sasctl.navigate.records import RunInfo
-from sasctl.navigate.types import Pose
-from sasctl.navigate.vlm.ollama import DEFAULT_TIMEOUT_S
-from sasctl.navigate.vlmspec import vlm_seams
+from sasctl.vlm.ollama import DEFAULT_TIMEOUT_S
 
 # The schema's platform_id pattern: the id also names the log file.
 PLATFORM_ID = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]*$")
@@ -109,7 +108,7 @@ def run_session(
     notify: Callable[[str], None] | None = None,
 ) -> RunSummary:
     """Load once, connect, log start-up, decide every instruction, log shutdown."""
-    from sasctl.navigate.resolver import Resolver, memory_warnings
+    from sasctl.resolve.resolver import Resolver, memory_warnings
 
     check_platform_id(opts.platform_id)
     env = load_env(opts.env_dir)

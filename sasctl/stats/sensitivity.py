@@ -1,7 +1,7 @@
 """Sensitivity (beyond the paper): how the fast path moves with the Step-0 threshold and the
 promotion criteria, using the real resolver and the real extractor — neither is reimplemented.
 
-Threshold sweep: every logged decision is re-resolved (`sasctl.navigate.resolver.Resolver`) with
+Threshold sweep: every logged decision is re-resolved (`sasctl.resolve.resolver.Resolver`) with
 the digest its startup loaded (found by MD5 in `--digests`; a start that loaded 0 associations
 re-resolves with no memory), its logged start pose and the swept Jaccard threshold.
 
@@ -23,13 +23,12 @@ from typing import Any
 
 from sasctl.digest.compile import promotions
 from sasctl.digest.load import LoadedDigest, PromotionEntry, load_digest, startup_memory_empty
-from sasctl.env import Promotion
+from sasctl.env import Pose, Promotion
 from sasctl.errors import UsageError
 from sasctl.extract.frame import prepare
 from sasctl.extract.m3 import extract_m3
-from sasctl.navigate.replay import digests_by_md5
-from sasctl.navigate.resolver import Resolver
-from sasctl.navigate.types import Pose
+from sasctl.replay.run import digests_by_md5
+from sasctl.resolve.resolver import Resolver
 from sasctl.stats.data import Analysis
 from sasctl.stats.scenarios import FAST_PATH_METHODS
 

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 from typing import Any
 
-from sasctl.navigate.replay_report import Answer, ReplayEntry, ReplayReport
 from sasctl.render import Format, json_text, out, print_rows
+from sasctl.replay.report import Answer, ReplayEntry, ReplayReport
 
 COLUMNS = ("session", "total", "agree", "disagree", "not_reproducible")
 

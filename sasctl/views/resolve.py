@@ -5,9 +5,9 @@ from __future__ import annotations
 from typing import Any
 
 from sasctl.fileio import dumps_canonical
-from sasctl.navigate.batch import ResolveRun
-from sasctl.navigate.types import Resolution
 from sasctl.render import Format, out, print_rows, warn
+from sasctl.resolve.batch import ResolveRun
+from sasctl.resolve.types import Resolution
 
 COLUMNS = ("instruction", "node_id", "node_name", "method", "step", "reason", "resolve_ms")
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from sasctl.navigate.vlm.inspect import ShownPrompt
+from sasctl.navigate.inspect import ShownPrompt
 from sasctl.render import Format, json_text, out, print_rows, warn
 
 

@@ -6,8 +6,8 @@ from pathlib import Path
 
 from sasctl.env import default_env
 from sasctl.fileio import write_atomic
-from sasctl.navigate.replay import replay
 from sasctl.render import json_text
+from sasctl.replay.run import replay
 
 ROOT = Path(__file__).resolve().parents[2]
 DATA = ROOT / "fixtures" / "dataset" / "data"

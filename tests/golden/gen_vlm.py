@@ -9,7 +9,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from sasctl.fileio import write_atomic
-from sasctl.navigate.vlm.inspect import show_prompt
+from sasctl.navigate.inspect import show_prompt
 
 ROOT = Path(__file__).resolve().parents[2]
 DIGEST = ROOT / "fixtures" / "dataset" / "data" / "memory" / "memory_digest_97241265.json"

@@ -9,10 +9,10 @@ import contextlib
 from dataclasses import dataclass, field
 from typing import Any
 
-from sasctl.env import Environment
+from sasctl.env import Environment, Pose
 from sasctl.errors import UsageError
 from sasctl.navigate.clock import Clock, SimClock, WallClock
-from sasctl.navigate.types import Pose, RobotBackend
+from sasctl.navigate.types import RobotBackend
 
 KINDS = ("sim", "bridge", "nav2")
 

@@ -21,11 +21,11 @@ from typing import Any
 
 import httpx
 
-from sasctl.env import Environment, Poi, euclidean
+from sasctl.contract import STATIC_SOURCES
+from sasctl.env import Environment, Poi, Pose, euclidean
 from sasctl.errors import UsageError
 from sasctl.navigate.backends.base import RobotError
-from sasctl.navigate.contract import STATIC_SOURCES
-from sasctl.navigate.types import NavResult, Pose
+from sasctl.navigate.types import NavResult
 
 DEFAULT_PATHS: dict[str, str] = {
     "pose": "/pose",

@@ -20,10 +20,10 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
-from sasctl.env import Environment, euclidean
+from sasctl.env import Environment, Pose, euclidean
 from sasctl.errors import EnvError
 from sasctl.navigate.backends.base import RobotError
-from sasctl.navigate.types import NavResult, Pose
+from sasctl.navigate.types import NavResult
 
 INSTALL_HINT = (
     "--backend nav2 needs ROS 2 Jazzy's Python packages (rclpy, nav2_msgs, geometry_msgs), "

@@ -17,10 +17,10 @@ import math
 import random
 from dataclasses import dataclass
 
-from sasctl.env import Environment, euclidean
+from sasctl.env import Environment, Pose, euclidean
 from sasctl.errors import EnvError
 from sasctl.navigate.clock import Clock, SimClock
-from sasctl.navigate.types import NavResult, Pose
+from sasctl.navigate.types import NavResult
 
 
 @dataclass(frozen=True, slots=True)

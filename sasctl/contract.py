@@ -19,8 +19,7 @@ from dataclasses import dataclass, field
 from math import hypot
 from typing import Any
 
-from sasctl.env import Environment, Node, Poi, Policy, euclidean
-from sasctl.navigate.types import Pose
+from sasctl.env import Environment, Node, Poi, Policy, Pose, euclidean
 
 NAVIGATION_ACTION = "ComputeRoute"
 # POI `source` values of surveyed objects; anything else (e.g. "yolo") is a live detection.

@@ -22,9 +22,9 @@ from typing import Any
 
 from sasctl.errors import located
 from sasctl.fileio import read_jsonl
-from sasctl.navigate.vlm.errors import VlmError
-from sasctl.navigate.vlm.prompt import confirm_node_of, instruction_of, prompt_sha256
 from sasctl.text import normalize
+from sasctl.vlm.errors import VlmError
+from sasctl.vlm.prompt import confirm_node_of, instruction_of, prompt_sha256
 
 Key = tuple[str, str | int | None]
 KINDS = ("decision", "confirm")

@@ -21,12 +21,12 @@ from pathlib import Path
 from typing import Any
 
 from sasctl.digest.load import MAX_DIGEST_BYTES, LoadedDigest, load_digest, startup_memory_empty
-from sasctl.env import Environment, euclidean
+from sasctl.env import Environment, Pose, euclidean
 from sasctl.errors import UsageError
-from sasctl.navigate.prompt_evidence import nearest_detections
-from sasctl.navigate.replay_report import Answer, ReplayEntry, ReplayReport
-from sasctl.navigate.resolver import Resolver
-from sasctl.navigate.types import Pose, Resolution
+from sasctl.replay.evidence import nearest_detections
+from sasctl.replay.report import Answer, ReplayEntry, ReplayReport
+from sasctl.resolve.resolver import Resolver
+from sasctl.resolve.types import Resolution
 
 L3A = frozenset({"L3a_m3_preference", "L3a_deterministic"})
 ESCALATED = frozenset({"L3b_vlm", "escalated", "L3b_vlm_negation_blocked"})

@@ -7,7 +7,7 @@ broader mapping from words to places is L3b's job (§4.2 Step 4).
 
 from __future__ import annotations
 
-from sasctl.navigate.labels import Labels, PhraseIndex, phrase
+from sasctl.resolve.labels import Labels, PhraseIndex, phrase
 
 # class name (as in the POI GeoJSON) -> words that name it (normalised: no diacritics).
 CLASS_SYNONYMS: dict[str, tuple[str, ...]] = {

@@ -8,9 +8,9 @@ from typing import Any
 from urllib.parse import urlsplit
 
 from sasctl.errors import UsageError
-from sasctl.navigate.vlm.limiter import LimitedBackend
-from sasctl.navigate.vlm.ollama import DEFAULT_PORT, DEFAULT_TIMEOUT_S, OllamaBackend
-from sasctl.navigate.vlm.replay import ReplayBackend
+from sasctl.vlm.limiter import LimitedBackend
+from sasctl.vlm.ollama import DEFAULT_PORT, DEFAULT_TIMEOUT_S, OllamaBackend
+from sasctl.vlm.replay import ReplayBackend
 
 FORMS = "none, ollama://HOST:PORT/MODEL, replay:FILE"
 

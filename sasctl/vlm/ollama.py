@@ -14,8 +14,8 @@ from typing import Any
 
 import httpx
 
-from sasctl.navigate.types import VlmReply
-from sasctl.navigate.vlm.errors import VlmError
+from sasctl.vlm.errors import VlmError
+from sasctl.vlm.types import VlmReply
 
 DEFAULT_PORT = 11434
 DEFAULT_TIMEOUT_S = 120.0

@@ -5,10 +5,10 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-from sasctl.navigate.types import VlmReply
-from sasctl.navigate.vlm.errors import VlmError
-from sasctl.navigate.vlm.prompt import confirm_node_of, instruction_of
-from sasctl.navigate.vlm.script import Script
+from sasctl.vlm.errors import VlmError
+from sasctl.vlm.prompt import confirm_node_of, instruction_of
+from sasctl.vlm.script import Script
+from sasctl.vlm.types import VlmReply
 
 
 def prompt_text(messages: list[dict[str, Any]]) -> str:

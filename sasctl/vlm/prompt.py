@@ -16,10 +16,10 @@ import re
 from collections.abc import Sequence
 from typing import Any
 
+from sasctl.contract import STATIC_SOURCES, Manifest
 from sasctl.digest.load import LoadedDigest
+from sasctl.env import Pose
 from sasctl.env.model import Node, Poi, euclidean
-from sasctl.navigate.contract import STATIC_SOURCES, Manifest
-from sasctl.navigate.types import Pose
 
 HEADER = (
     "You are the navigation brain of SAIM Xplorer, "

@@ -7,7 +7,7 @@ import threading
 import time
 from typing import Any
 
-from sasctl.navigate.types import VlmBackend, VlmReply
+from sasctl.vlm.types import VlmBackend, VlmReply
 
 
 class LimitedBackend:

@@ -12,10 +12,10 @@ from __future__ import annotations
 from collections import Counter
 from collections.abc import Sequence
 
-from sasctl.navigate.labels import Labels
-from sasctl.navigate.lexicon import synonym_index
-from sasctl.navigate.m3index import PreferenceIndex, example_tokens
-from sasctl.navigate.resolver_refs import node_refs
+from sasctl.resolve.labels import Labels
+from sasctl.resolve.lexicon import synonym_index
+from sasctl.resolve.m3index import PreferenceIndex, example_tokens
+from sasctl.resolve.refs import node_refs
 
 # Negated phrase -> promoted example: the phrase's tokens (at least two) lie mostly inside it.
 MIN_SHARED = 2

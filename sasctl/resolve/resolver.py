@@ -24,13 +24,13 @@ from functools import lru_cache
 from typing import Any
 
 from sasctl.digest.load import LoadedDigest, PromotionEntry
-from sasctl.env import Environment, euclidean
-from sasctl.navigate import negation
-from sasctl.navigate.exclusion import Exclusions
-from sasctl.navigate.labels import Labels
-from sasctl.navigate.m3index import PreferenceIndex
-from sasctl.navigate.resolver_refs import NODE_REF, node_refs
-from sasctl.navigate.types import Method, Pose, Resolution
+from sasctl.env import Environment, Pose, euclidean
+from sasctl.resolve import negation
+from sasctl.resolve.exclusion import Exclusions
+from sasctl.resolve.labels import Labels
+from sasctl.resolve.m3index import PreferenceIndex
+from sasctl.resolve.refs import NODE_REF, node_refs
+from sasctl.resolve.types import Method, Resolution
 from sasctl.text import STOPWORDS, normalize_nocache
 
 # A rival node scoring within this Jaccard of the best Step 0 match makes the match ambiguous,

@@ -6,14 +6,14 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from sasctl.contract import build_manifest
 from sasctl.digest.load import load_digest
 from sasctl.env import load_env
 from sasctl.errors import UsageError
 from sasctl.navigate.confirm import Signature, graph_neighbours, signature_at
-from sasctl.navigate.contract import build_manifest
 from sasctl.navigate.session import parse_pose
-from sasctl.navigate.vlm.prompt import confirmation_prompt, decision_prompt, prompt_sha256
-from sasctl.navigate.vlm.spec import open_vlm
+from sasctl.vlm.prompt import confirmation_prompt, decision_prompt, prompt_sha256
+from sasctl.vlm.spec import open_vlm
 
 SECTION_HEADS = (
     ("memory prefix", "OBSERVED ENVIRONMENT (from cross-session memory):"),

@@ -20,9 +20,9 @@ from http.server import BaseHTTPRequestHandler, ThreadingHTTPServer
 from pathlib import Path
 from typing import Any
 
-from sasctl.navigate.vlm.prompt import confirm_node_of, instruction_of
-from sasctl.navigate.vlm.replay import describe_prompt, prompt_text
-from sasctl.navigate.vlm.script import Script, kind_of
+from sasctl.vlm.prompt import confirm_node_of, instruction_of
+from sasctl.vlm.replay import describe_prompt, prompt_text
+from sasctl.vlm.script import Script, kind_of
 
 HOLD_TIMEOUT_S = 30.0  # a held request is released anyway after this, so no test can hang
 

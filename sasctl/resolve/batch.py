@@ -7,10 +7,10 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from sasctl.digest.load import LoadedDigest, load_digest
-from sasctl.env import load_env
+from sasctl.env import Pose, load_env
 from sasctl.errors import UsageError, located
-from sasctl.navigate.resolver import Resolver, memory_warnings
-from sasctl.navigate.types import Pose, Resolution
+from sasctl.resolve.resolver import Resolver, memory_warnings
+from sasctl.resolve.types import Resolution
 
 
 @dataclass(frozen=True, slots=True)

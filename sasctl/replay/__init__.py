@@ -1,0 +1,1 @@
+"""Replay: re-resolve logged decisions with the digest their startup loaded and compare."""

@@ -1,0 +1,30 @@
+"""What L3a answers for one instruction: the Resolution and its method."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Literal
+
+Method = Literal["L3a_m3_preference", "L3a_deterministic", "escalate"]
+
+
+@dataclass(frozen=True, slots=True)
+class Resolution:
+    """What L3a answered for one instruction (or why it escalated)."""
+
+    instruction: str
+    node_id: int | None
+    node_name: str | None
+    method: Method
+    step: int | None
+    reason: str
+    resolve_ms: float
+    match: dict[str, Any] | None = None  # the logs' extra.m3_match_info shape
+    candidates: dict[str, Any] = field(default_factory=dict)  # per step, what it saw
+    negation_markers: tuple[str, ...] = ()
+    forbidden_nodes: tuple[int, ...] = ()
+
+    @property
+    def escalated(self) -> bool:
+        """True when L3a could not answer and L3b (or a refusal) must take over."""
+        return self.method == "escalate"
