@@ -12,6 +12,7 @@ import sys
 import time
 
 import bench
+from bench import table
 
 
 def main() -> None:
@@ -27,6 +28,9 @@ def main() -> None:
         t0 = time.perf_counter()
         importlib.import_module(f"bench.{name}").main([])
         print(f"--- {name}: {time.perf_counter() - t0:.1f} s wall", flush=True)
+    if table.ROWS:
+        print(f"\n=== summary (scale {table.scale()}, {table.rounds()} rounds) ===")
+        print(table.render(), flush=True)
 
 
 if __name__ == "__main__":

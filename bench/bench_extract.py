@@ -1,10 +1,20 @@
-"""Extract 1,000,000 synthetic decision records end to end: wall time, peak RSS, ratio.
+"""Extract on two fleet layouts: sasctl against DuckDB, polars and pure-Python baselines.
 
-`python -m bench extract [--n N] [--files F]`. Both contenders run in a fresh subprocess on the
-same files (bench/_data/, generated once by bench/synth.py and reused): `sasctl extract` (read
-the logs, M1..M5, write JSONL) and the pure-Python baseline (bench/baseline_extract.py, same
-outputs, json.loads per line). Targets on the 2-core reference machine: <= 30 s, <= 4 GB peak
-RSS, >= 10x the baseline.
+`python -m bench extract [--skip-python]`. Layouts (sizes times SASCTL_BENCH_SCALE, default
+0.1; 1.0 is the issue's): "big files" 1,000,000 decisions in 1,000 files, and "small files"
+100,000 decisions in 10,000 files of 3-48 lines (the real logs' spread). Every contender runs
+in a fresh subprocess on the same files (bench/_data/, generated once by bench/synth.py and
+reused), SASCTL_BENCH_ROUNDS times (default 3), timed as a whole process (interpreter start,
+imports, read, compute, write):
+
+- sasctl: `run_extract`, M1..M5 written as JSONL;
+- duckdb / polars: a query computing M3 and M5 only (bench/baseline_columnar.py); their files
+  are checked equal to sasctl's, record for record, in the first round;
+- python: the pure-Python extractor (bench/baseline_extract.py, json.loads per line).
+
+Reported: median process seconds (min-max) and peak RSS; per-file overhead is the small-file
+layout's sasctl time per file beyond the fixed cost (1 decision in 1 file) and the big
+layout's time per decision.
 """
 
 from __future__ import annotations
@@ -18,24 +28,38 @@ import sys
 import time
 from pathlib import Path
 
+import orjson
+
+from bench import table
 from bench.synth import write_synthetic_logs
 
 DATA = Path(__file__).resolve().parent / "_data"
 ROOT = DATA.parent.parent
-TARGET_S, TARGET_RSS_MB, TARGET_RATIO = 30.0, 4096.0, 10.0
 PLATFORMS = ("xplorer-b", "xplorer-c")
+CONTENDERS = ("sasctl", "duckdb", "polars", "python")
+CHECKED = ("M3_operator_preferences.jsonl", "M5_task_history.jsonl")
 
 
-def dataset(n: int, files: int, seed: int = 0) -> Path:
+def layouts(scale: float) -> list[tuple[str, int, int, bool]]:
+    """(name, decisions, files, uneven) of the two layouts at this scale."""
+    big = (max(1, round(1_000 * scale)), round(1_000_000 * scale))
+    small = (max(1, round(10_000 * scale)), round(100_000 * scale))
+    return [
+        (f"{big[1]:,} decisions in {big[0]:,} files", big[1], big[0], False),
+        (f"{small[1]:,} decisions in {small[0]:,} files of 3-48 lines", small[1], small[0], True),
+    ]
+
+
+def dataset(n: int, files: int, uneven: bool = False, seed: int = 0) -> Path:
     """The synthetic logs for this size, generated once."""
-    d = DATA / f"extract_{n}_{files}_{seed}"
+    d = DATA / f"extract_{n}_{files}_{seed}{'_uneven' if uneven else ''}"
     stamp = d / "MANIFEST.json"
-    want = {"n": n, "files": files, "seed": seed}
+    want = {"n": n, "files": files, "seed": seed, "uneven": uneven}
     if stamp.is_file() and json.loads(stamp.read_text()) == want:
         return d
     shutil.rmtree(d, ignore_errors=True)
     t0 = time.perf_counter()
-    paths = write_synthetic_logs(d, n, seed=seed, files=files)
+    paths = write_synthetic_logs(d, n, seed=seed, files=files, uneven=uneven)
     size = sum(p.stat().st_size for p in paths)
     print(
         f"generated {n} decisions in {files} files, {size / 1e9:.2f} GB, "
@@ -47,29 +71,32 @@ def dataset(n: int, files: int, seed: int = 0) -> Path:
 
 
 def child(which: str, logs: str, out: str) -> None:
-    """Run one contender in this process and print its wall time and peak RSS as JSON."""
-    t0 = time.perf_counter()
-    if which == "ours":
-        from sasctl.env import default_env
+    """Run one contender in this process and print its decisions and peak RSS as JSON."""
+    from sasctl.env import default_env
+
+    env = default_env()
+    if which == "sasctl":
         from sasctl.extract import ExtractOptions, run_extract
 
-        env = default_env()
         opts = ExtractOptions(env.policy.promotion, PLATFORMS)
-        r = run_extract([logs], Path(out), env, opts)
-        n = r.decisions
+        n = run_extract([logs], Path(out), env, opts).decisions
+    elif which in ("duckdb", "polars"):
+        from bench import baseline_columnar
+
+        fn = getattr(baseline_columnar, f"extract_{which}")
+        n = fn([logs], Path(out), env.policy.promotion)
     else:
         from bench.baseline_extract import extract_baseline, write_baseline
-        from sasctl.env import default_env
 
-        mem = extract_baseline([logs], default_env())
+        mem = extract_baseline([logs], env)
         write_baseline(mem, Path(out))
         n = len(mem["M5_task_history"])
-    wall = time.perf_counter() - t0
     rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
-    print(json.dumps({"which": which, "decisions": n, "wall_s": wall, "rss_mb": rss}))
+    print(json.dumps({"decisions": n, "rss_mb": rss}))
 
 
-def _run(which: str, logs: Path) -> dict[str, float]:
+def _run(which: str, logs: Path) -> tuple[float, float, int, Path]:
+    """(process seconds, peak RSS MB, decisions, output dir) of one fresh-process run."""
     out = DATA / f"out_{which}"
     shutil.rmtree(out, ignore_errors=True)
     code = f"from bench.bench_extract import child; child({which!r}, {str(logs)!r}, {str(out)!r})"
@@ -77,45 +104,67 @@ def _run(which: str, logs: Path) -> dict[str, float]:
     p = subprocess.run(
         [sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, check=True
     )
-    result: dict[str, float] = json.loads(p.stdout.strip().splitlines()[-1])
-    result["process_s"] = time.perf_counter() - t0  # with interpreter start and imports
-    return result
+    wall = time.perf_counter() - t0
+    result = json.loads(p.stdout.strip().splitlines()[-1])
+    return wall, float(result["rss_mb"]), int(result["decisions"]), out
+
+
+def _records(path: Path) -> list[object]:
+    return [orjson.loads(line) for line in path.read_bytes().splitlines()]
+
+
+def _same(ours: Path, theirs: Path) -> None:
+    for name in CHECKED:
+        if _records(ours / name) != _records(theirs / name):
+            raise AssertionError(f"{theirs / name} differs from sasctl's {ours / name}")
 
 
 def main(argv: list[str]) -> None:
-    """Measure both contenders and print the table and the ratio."""
+    """Measure every contender on both layouts; print per-layout tables and record rows."""
     ap = argparse.ArgumentParser(prog="bench_extract")
-    ap.add_argument("--n", type=int, default=1_000_000)
-    ap.add_argument("--files", type=int, default=200)
-    ap.add_argument("--skip-baseline", action="store_true")
+    ap.add_argument("--skip-python", action="store_true", help="leave out the slow baseline")
     a = ap.parse_args(argv)
-    logs = dataset(a.n, a.files)
-    ours = _run("ours", logs)
-    rows = [ours]
-    if not a.skip_baseline:
-        rows.append(_run("baseline", logs))
-    print(
-        f"{'contender':10} {'decisions':>10} {'wall s':>8} {'process s':>9} {'peak RSS MB':>11} "
-        f"{'records/s':>10}"
-    )
-    for r in rows:
-        print(
-            f"{r['which']:10} {int(r['decisions']):>10} {r['wall_s']:>8.1f} "
-            f"{r['process_s']:>9.1f} {r['rss_mb']:>11.0f} {r['decisions'] / r['wall_s']:>10.0f}"
+    scale, rounds = table.scale(), table.rounds()
+    contenders = [c for c in CONTENDERS if not (a.skip_python and c == "python")]
+    per_decision: float | None = None
+    # What a process costs before the first file (interpreter, imports, writing empty memory).
+    tiny = dataset(1, 1)
+    fixed = table.Stat.of([_run("sasctl", tiny)[0] for _ in range(rounds)]).median
+    print(f"sasctl on 1 decision in 1 file (fixed cost): {fixed:.2f} s")
+    for name, n, files, uneven in layouts(scale):
+        logs = dataset(n, files, uneven)
+        size = sum(p.stat().st_size for p in logs.glob("*.jsonl"))
+        print(f"\n{name} ({size / 1e6:.0f} MB), {rounds} rounds, scale {scale}")
+        walls: dict[str, list[float]] = {c: [] for c in contenders}
+        rss: dict[str, list[float]] = {c: [] for c in contenders}
+        for r in range(rounds):
+            for c in contenders:
+                wall, mb, got, out = _run(c, logs)
+                assert got == n, (c, got, n)
+                walls[c].append(wall)
+                rss[c].append(mb)
+                if r == 0 and c in ("duckdb", "polars"):
+                    _same(DATA / "out_sasctl", out)
+        print(f"{'contender':10} {'process s (min-max)':>24} {'peak RSS MB':>12} {'dec/s':>10}")
+        for c in contenders:
+            s = table.Stat.of(walls[c])
+            print(f"{c:10} {table.cell(s, 's'):>24} {max(rss[c]):>12.0f} {n / s.median:>10,.0f}")
+        ours = table.Stat.of(walls["sasctl"])
+        base = {c: table.Stat.of(walls[c]) for c in contenders if c != "sasctl"}
+        table.record(table.Row(f"extract: {name}", "s", ours, base))
+        table.record(
+            table.Row(
+                f"extract peak RSS: {name}",
+                "MB",
+                table.Stat.of(rss["sasctl"]),
+                {c: table.Stat.of(rss[c]) for c in contenders if c != "sasctl"},
+            )
         )
-    verdict = [
-        f"wall {ours['process_s']:.1f} s {'<=' if ours['process_s'] <= TARGET_S else '>'} "
-        f"{TARGET_S:.0f} s",
-        f"peak RSS {ours['rss_mb']:.0f} MB {'<=' if ours['rss_mb'] <= TARGET_RSS_MB else '>'} "
-        f"{TARGET_RSS_MB:.0f} MB",
-    ]
-    if not a.skip_baseline:
-        ratio = rows[1]["process_s"] / ours["process_s"]
-        verdict.append(
-            f"ratio {ratio:.1f}x the baseline {'>=' if ratio >= TARGET_RATIO else '<'} "
-            f"{TARGET_RATIO:.0f}x"
-        )
-    print("extract: " + "; ".join(verdict), flush=True)
+        if uneven and per_decision is not None:
+            over = (ours.median - fixed - per_decision * n) / files * 1000
+            print(f"sasctl per-file overhead: {over:.2f} ms (target <= 0.5 ms)")
+        elif not uneven:
+            per_decision = (ours.median - fixed) / n
 
 
 if __name__ == "__main__":

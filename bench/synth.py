@@ -352,16 +352,39 @@ class _Writer:
         }
 
 
+MAX_UNEVEN = 46  # decisions in the largest uneven file: 48 lines with the two startup records
+
+
+def file_sizes(n_decisions: int, files: int, seed: int, uneven: bool) -> list[int]:
+    """Decisions per file: an even split, or (uneven) sizes from 1 to MAX_UNEVEN as in the real
+    logs (3-48 lines a file), most files small, summing to n_decisions."""
+    base, extra = divmod(n_decisions, files)
+    sizes = [base + (1 if i < extra else 0) for i in range(files)]
+    if not uneven or not 1 <= base < MAX_UNEVEN:
+        return sizes
+    rng = random.Random(seed + 1_000_003)  # its own stream: the records stay those of `seed`
+    mean = n_decisions / files
+    sizes = [min(MAX_UNEVEN, 1 + int(rng.expovariate(1 / max(mean - 1, 0.5)))) for _ in sizes]
+    while (diff := n_decisions - sum(sizes)) != 0:
+        i = rng.randrange(files)
+        step = 1 if diff > 0 else -1
+        if 1 <= sizes[i] + step <= MAX_UNEVEN:
+            sizes[i] += step
+    return sizes
+
+
 def write_synthetic_logs(
-    out_dir: Path, n_decisions: int, seed: int = 0, files: int = 100
+    out_dir: Path, n_decisions: int, seed: int = 0, files: int = 100, uneven: bool = False
 ) -> list[Path]:
-    """Write `n_decisions` decision records spread over `files` audit logs; returns the paths."""
+    """Write `n_decisions` decision records spread over `files` audit logs; returns the paths.
+
+    `uneven` gives the files the real logs' spread of sizes (see `file_sizes`)."""
     env = default_env()
     rng = random.Random(seed)
     w = _Writer(env, rng)
     out_dir.mkdir(parents=True, exist_ok=True)
     files = max(1, min(files, max(n_decisions, 1)))
-    base, extra = divmod(n_decisions, files)
+    sizes = file_sizes(n_decisions, files, seed, uneven)
     paths: list[Path] = []
     ts = T0
     for i in range(files):
@@ -369,7 +392,7 @@ def write_synthetic_logs(
         schema = "2.1" if rng.random() < 0.25 else "2.0"
         session_id = f"synth_{seed}_{i:05d}"
         lines = w.startup(ts, platform, schema, session_id)
-        for seq in range(1, base + (1 if i < extra else 0) + 1):
+        for seq in range(1, sizes[i] + 1):
             ts += rng.uniform(20.0, 90.0)
             lines.append(orjson.dumps(w.decision(ts, seq, platform, session_id, schema)))
         ts += 600.0
