@@ -1,8 +1,14 @@
-"""`sasctl validate` throughput on 100,000 synthetic decision records (issue 2, item 6).
+"""`sasctl validate` throughput against the loops a user would write instead.
 
-sasctl: schema compiled once, fastjsonschema per record type, jsonschema only for the rejected.
-Baseline, same run: jsonschema Draft 2020-12, also compiled once, `iter_errors` on every record
-(the straightforward implementation), timed on the first files and reported as records/s.
+`python -m bench validate`. Corpus: 1,000,000 x SASCTL_BENCH_SCALE synthetic decisions (default
+100,000) in 1,000 x scale files. Contenders, SASCTL_BENCH_ROUNDS rounds each (median, min-max):
+
+- sasctl: `validate_paths` (the CLI's library call);
+- orjson + fastjsonschema: the whole schema compiled once, `orjson.loads` and the compiled
+  validator on every line (what a competent user writes; it answers valid/invalid only, while
+  sasctl also locates every error);
+- jsonschema: Draft 2020-12 compiled once, `iter_errors` on every record, timed on the first
+  2,000 records only (it is ~20x slower) and reported as records/s.
 """
 
 from __future__ import annotations
@@ -10,28 +16,46 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
+import fastjsonschema
 import jsonschema
 import orjson
 
+from bench import table
 from bench.synth import write_synthetic_logs
 from sasctl.audit.discover import discover
 from sasctl.audit.schema import audit_schema, violations
 from sasctl.audit.validate import validate_paths
 
-DATA = Path(__file__).resolve().parent / "_data" / "validate_100k"
-N = 100_000
-BASELINE_FILES = 10  # 10,000 records: enough for a stable rate, short enough to wait for
+DATA = Path(__file__).resolve().parent / "_data"
+JSONSCHEMA_RECORDS = 2_000  # enough for a stable rate, short enough to wait for
 
 
-def _corpus() -> list[Path]:
-    marker = DATA / f".n{N}"
+def _corpus(n: int, files: int) -> Path:
+    d = DATA / f"validate_{n}_{files}"
+    marker = d / ".complete"
     if not marker.exists():
-        write_synthetic_logs(DATA, N, seed=2, files=100)
+        write_synthetic_logs(d, n, seed=2, files=files)
         marker.touch()
-    return discover([DATA])
+    return d
 
 
-def _baseline(files: list[Path]) -> tuple[int, float]:
+def _fastjsonschema_loop(files: list[Path]) -> tuple[int, float]:
+    validate = fastjsonschema.compile(audit_schema())
+    n = bad = 0
+    t0 = time.perf_counter()
+    for f in files:
+        for line in f.read_bytes().splitlines():
+            if line.strip():
+                try:
+                    validate(orjson.loads(line))
+                except fastjsonschema.JsonSchemaValueException:
+                    bad += 1
+                n += 1
+    assert bad == 0, f"{bad} records rejected"
+    return n, time.perf_counter() - t0
+
+
+def _jsonschema_loop(files: list[Path], limit: int) -> tuple[int, float]:
     validator = jsonschema.Draft202012Validator(audit_schema())
     n = 0
     t0 = time.perf_counter()
@@ -40,23 +64,44 @@ def _baseline(files: list[Path]) -> tuple[int, float]:
             if line.strip():
                 list(validator.iter_errors(orjson.loads(line)))
                 n += 1
+                if n == limit:
+                    return n, time.perf_counter() - t0
     return n, time.perf_counter() - t0
 
 
 def main(argv: list[str]) -> None:
-    """Print records/s for sasctl and the baseline, and their ratio."""
-    files = _corpus()
+    """Print records/s for sasctl and each baseline, and record the summary row."""
+    n_dec = round(1_000_000 * table.scale())
+    d = _corpus(n_dec, max(1, round(1_000 * table.scale())))
+    files = discover([d])
     size = sum(f.stat().st_size for f in files)
     violations({"_type": "decision"})  # compile outside the timed region, as the CLI does once
-    t0 = time.perf_counter()
-    report = validate_paths([DATA])
-    dt = time.perf_counter() - t0
-    records = sum(report.records.values())
-    assert report.valid and report.records["decision"] == N
-    rate = records / dt
-    n_base, dt_base = _baseline(files[:BASELINE_FILES])
-    base_rate = n_base / dt_base
-    print(f"corpus: {len(files)} files, {records} records ({N} decisions), {size / 1e6:.0f} MB")
-    print(f"sasctl validate : {dt:6.2f} s  {rate:10,.0f} records/s  (target >= 20,000)")
-    print(f"baseline        : {dt_base:6.2f} s  {base_rate:10,.0f} records/s  ({n_base} records)")
-    print(f"ratio           : {rate / base_rate:.1f}x")
+    ours: list[float] = []
+    fast: list[float] = []
+    records = 0
+    for _ in range(table.rounds()):
+        t0 = time.perf_counter()
+        report = validate_paths([d])
+        dt = time.perf_counter() - t0
+        records = sum(report.records.values())
+        assert report.valid and report.records["decision"] == n_dec
+        ours.append(records / dt)
+        n_fast, dt_fast = _fastjsonschema_loop(files)
+        assert n_fast == records
+        fast.append(n_fast / dt_fast)
+    n_js, dt_js = _jsonschema_loop(files, JSONSCHEMA_RECORDS)
+    print(f"corpus: {len(files)} files, {records} records ({n_dec} decisions), {size / 1e6:.0f} MB")
+    row = table.record(
+        table.Row(
+            f"validate: {n_dec:,} decisions in {len(files):,} files",
+            "rec/s",
+            table.Stat.of(ours),
+            {
+                "orjson+fastjsonschema": table.Stat.of(fast),
+                f"jsonschema ({n_js:,} rec)": table.Stat.of([n_js / dt_js]),
+            },
+            higher_is_better=True,
+        )
+    )
+    print(table.render([row]))
+    print("targets: >= 60,000 rec/s and >= 2x orjson+fastjsonschema")
