@@ -3,8 +3,10 @@
 Run: `make bench` or `.venv/bin/python -m bench resolve` (`--quick` for a smoke run).
 
 Per call times come from perf_counter_ns around each call, with the garbage collector paused
-as timeit does. Each figure is the round with the lowest median out of ROUNDS rounds (the
-machine is shared and noisy; the least-disturbed round is the best estimate), with its p99.
+as timeit does. Each figure is the median round out of ROUNDS rounds, with its p99; the summary
+table gives the median of the rounds' medians with their min-max. Baselines: the literal
+transcription (re-normalises every label per call) and the prepared linear scan (labels and
+example tokens prepared once: what a competent user writes), both in bench/baseline_resolver.py.
 "distinct" calls use 10,000 different spellings of the instruction (random upper/lower case,
 runs of spaces and tabs, final punctuation) that all normalise to the same text, so every text
 cache misses; "repeated" calls reuse one string, as a robot given the same order does.
@@ -24,7 +26,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-from bench import baseline_resolver
+from bench import baseline_resolver, table
 from sasctl.digest.load import PromotionEntry, load_digest
 from sasctl.env import Environment, Pose, default_env
 from sasctl.resolve.resolver import Resolver
@@ -68,9 +70,19 @@ def timed(fn: Callable[[str], object], texts: Sequence[str]) -> Timing:
     return Timing(len(ns), statistics.median(ns) / 1000, ns[int(0.99 * (len(ns) - 1))] / 1000)
 
 
-def best_of(rounds: int, fn: Callable[[str], object], texts: Sequence[str]) -> Timing:
-    """The least-disturbed of several rounds (lowest median), as timeit reports its minimum."""
-    return min((timed(fn, texts) for _ in range(rounds)), key=lambda t: t.median_us)
+def over_rounds(rounds: int, fn: Callable[[str], object], texts: Sequence[str]) -> Timing:
+    """The median round (by its median per-call time); `rounds_of` keeps all of them."""
+    ts = sorted((timed(fn, texts) for _ in range(rounds)), key=lambda t: t.median_us)
+    _LAST[:] = [t.median_us for t in ts]
+    return ts[len(ts) // 2]
+
+
+_LAST: list[float] = []  # the per-round medians of the latest `over_rounds`
+
+
+def rounds_of() -> table.Stat:
+    """Median and min-max over the rounds of the latest `over_rounds` call."""
+    return table.Stat.of(_LAST)
 
 
 def spellings(text: str, n: int, seed: int = 7) -> list[str]:
@@ -118,13 +130,14 @@ def bench_cases(
 ) -> None:
     """The four kinds of call, compiled (distinct and repeated) against the literal baseline."""
     res = Resolver(env, promos)
+    prep = baseline_resolver.prepare(env, promos)
     print(
-        f"\nper-call time (median/p99), best of {rounds} rounds of {calls} calls,"
+        f"\nper-call time (median/p99), median of {rounds} rounds of {calls} calls,"
         f" {len(promos)} promotions (session-B digest)"
     )
     head = (
         f"{'case':16} {'answer':28} {'compiled distinct':>18} {'compiled repeated':>18}"
-        f" {'baseline':>16} {'speed-up':>9}"
+        f" {'prepared scan':>16} {'literal':>16} {'vs prepared':>11}"
     )
     print(head + "\n" + "-" * len(head))
     for name, text, pose in CASES:
@@ -133,15 +146,28 @@ def bench_cases(
         assert (r.node_id, r.method, r.step) == (b.node_id, b.method, b.step), name
         texts = spellings(text, calls)
         assert all(res.resolve(t, pose).node_id == r.node_id for t in texts[:200])
-        cold = best_of(rounds, lambda t, p=pose: res.resolve(t, p), texts)
-        hot = best_of(rounds, lambda t, p=pose: res.resolve(t, p), [text] * calls)
-        base = best_of(
+        cold = over_rounds(rounds, lambda t, p=pose: res.resolve(t, p), texts)
+        cold_rounds = rounds_of()
+        hot = over_rounds(rounds, lambda t, p=pose: res.resolve(t, p), [text] * calls)
+        pre = over_rounds(
+            rounds, lambda t, p=pose: baseline_resolver.resolve_prepared(prep, t, p), texts
+        )
+        pre_rounds = rounds_of()
+        base = over_rounds(
             rounds, lambda t, p=pose: baseline_resolver.resolve(env, promos, t, p), texts
         )
         answer = f"{r.method} {r.node_id} s{r.step}" if r.node_id is not None else r.reason[:28]
         print(
-            f"{name:16} {answer:28} {_mp(cold):>18} {_mp(hot):>18} {_mp(base):>16}"
-            f" {ratio(base.median_us, cold.median_us):>9}"
+            f"{name:16} {answer:28} {_mp(cold):>18} {_mp(hot):>18} {_mp(pre):>16}"
+            f" {_mp(base):>16} {ratio(pre.median_us, cold.median_us):>11}"
+        )
+        table.record(
+            table.Row(
+                f"resolve {name}, FIIR map",
+                "µs",
+                cold_rounds,
+                {"prepared scan": pre_rounds, "literal Alg. 1": rounds_of()},
+            )
         )
 
 
@@ -152,14 +178,14 @@ def _mp(t: Timing) -> str:
 def bench_scaling(
     env: Environment, real: Sequence[PromotionEntry], calls: int, rounds: int
 ) -> None:
-    """Compiled vs baseline as the digest grows to 100,000 promotions."""
+    """Compiled vs the prepared linear scan as the digest grows to 100,000 promotions."""
     print(
-        f"\nscaling: median/p99 per call; compiled: best of {rounds} rounds of {calls} distinct"
-        " spellings; baseline: n calls"
+        f"\nscaling: median/p99 per call; compiled: median of {rounds} rounds of {calls} distinct"
+        " spellings; prepared scan: n calls"
     )
     head = (
         f"{'promotions':>10} {'build s':>8} {'case':16} {'answer':24} {'compiled':>16}"
-        f" {'baseline':>18} {'speed-up':>9}"
+        f" {'prepared scan':>18} {'speed-up':>9}"
     )
     print(head + "\n" + "-" * len(head))
     medians: dict[tuple[str, int], float] = {}
@@ -168,15 +194,17 @@ def bench_scaling(
         t0 = time.perf_counter()
         res = Resolver(env, promos)
         build = time.perf_counter() - t0
+        prep = baseline_resolver.prepare(env, promos)
         for name, text, pose in (CASES[0], CASES[3]):
             r = res.resolve(text, pose)
             texts = spellings(text, calls)
-            cold = best_of(rounds, lambda t, p=pose, rs=res: rs.resolve(t, p), texts)
+            cold = over_rounds(rounds, lambda t, p=pose, rs=res: rs.resolve(t, p), texts)
+            cold_rounds = rounds_of()
             medians[name, n] = cold.median_us
-            base_calls = {10: calls, 1_000: max(50, calls // 50), 100_000: 5}[n]
-            base = best_of(
-                1 if n > 10 else rounds,
-                lambda t, p=pose, ps=promos: baseline_resolver.resolve(env, ps, t, p),
+            base_calls = {10: calls, 1_000: max(50, calls // 20), 100_000: 20}[n]
+            base = over_rounds(
+                rounds,
+                lambda t, p=pose, pp=prep: baseline_resolver.resolve_prepared(pp, t, p),
                 spellings(text, base_calls),
             )
             answer = f"{r.method} {r.node_id}" if r.node_id is not None else r.reason[:24]
@@ -185,6 +213,15 @@ def bench_scaling(
                 f"{n:>10} {build:>8.2f} {name:16} {answer:24} {_mp(cold):>16}"
                 f" {based:>18} {ratio(base.median_us, cold.median_us):>9}"
             )
+            if n == 100_000:
+                table.record(
+                    table.Row(
+                        f"resolve {name}, {n:,} promotions",
+                        "µs",
+                        cold_rounds,
+                        {"prepared scan": rounds_of()},
+                    )
+                )
     growth = ", ".join(
         f"{name}: {ratio(medians[name, 100_000], medians[name, 10])}"
         for name in (CASES[0][0], CASES[3][0])
@@ -193,21 +230,24 @@ def bench_scaling(
 
 
 def bench_process(runs: int) -> None:
-    """Whole-process wall time of `sasctl resolve "go to cb204"` and what it imports."""
-    exe = str(Path(sys.executable).with_name("sasctl"))
+    """Whole-process wall time of `sasctl resolve "go to cb204"` and what it imports.
 
-    def wall(cmd: list[str]) -> str:
-        ts = []
-        for _ in range(runs):
+    The commands are interleaved run by run, so a burst of load on the shared machine hits
+    all of them alike."""
+    exe = str(Path(sys.executable).with_name("sasctl"))
+    cmds = {
+        "resolve": [exe, "resolve", "go to cb204"],
+        "help": [exe, "--help"],
+        "typer": [sys.executable, "-c", "import typer"],
+        "pass": [sys.executable, "-c", "pass"],
+    }
+    ms: dict[str, list[float]] = {k: [] for k in cmds}
+    for _ in range(runs):
+        for k, cmd in cmds.items():
             t0 = time.perf_counter()
             subprocess.run(cmd, capture_output=True, check=True)
-            ts.append(time.perf_counter() - t0)
-        return f"median {statistics.median(ts) * 1000:6.1f} ms, min {min(ts) * 1000:6.1f} ms"
-
-    resolve = wall([exe, "resolve", "go to cb204"])
-    bare = wall([sys.executable, "-c", "pass"])
-    typer_only = wall([sys.executable, "-c", "import typer"])
-    helped = wall([exe, "--help"])
+            ms[k].append((time.perf_counter() - t0) * 1000)
+    st = {k: table.Stat.of(v) for k, v in ms.items()}
     p = subprocess.run(
         [sys.executable, "-X", "importtime", "-m", "sasctl", "resolve", "go to cb204"],
         capture_output=True,
@@ -216,12 +256,22 @@ def bench_process(runs: int) -> None:
     )
     imported = {line.split("|")[-1].strip().split(".")[0] for line in p.stderr.splitlines()}
     heavy = sorted(set(HEAVY) & imported)
-    print(f"\nwhole process, {runs} runs each")
-    print(f'  sasctl resolve "go to cb204"   {resolve}  (target <= 300 ms)')
-    print(f"  sasctl --help                  {helped}")
-    print(f'  python -c "import typer"       {typer_only}')
-    print(f"  python -c pass                 {bare}")
+    print(f"\nwhole process, {runs} interleaved runs each: median (min-max)")
+    print(f'  sasctl resolve "go to cb204"   {table.cell(st["resolve"], "ms")}  (target <= 120 ms)')
+    print(f"  sasctl --help                  {table.cell(st['help'], 'ms')}")
+    print(f'  python -c "import typer"       {table.cell(st["typer"], "ms")}')
+    print(f"  python -c pass                 {table.cell(st['pass'], 'ms')}")
     print(f"  heavy modules imported on this path: {', '.join(heavy) if heavy else 'none'}")
+    row = table.Row(
+        'start-up: sasctl resolve "go to cb204"',
+        "ms",
+        st["resolve"],
+        {'python -c "import typer"': st["typer"], "python -c pass": st["pass"]},
+        note="target <= 120 ms and ratio >= 0.4 vs import typer",
+    )
+    table.record(row)
+    print(f"  ratio to import typer: {ratio(st['resolve'].median, st['typer'].median)}"
+          " (target <= 2.5x)")  # fmt: skip
 
 
 def main(argv: list[str]) -> None:

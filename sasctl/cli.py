@@ -623,7 +623,7 @@ def resolve(
     from sasctl.views.resolve import show_resolutions
 
     texts = read_instructions(file) if file is not None else [instruction or ""]
-    run = run_resolve(texts, parse_pose(pose) if pose else None, digest, env, threshold)
+    run = run_resolve(texts, parse_pose(pose) if pose else None, digest, env, threshold, explain)
     show_resolutions(run, fmt, explain)
 
 

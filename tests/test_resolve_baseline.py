@@ -51,10 +51,13 @@ def test_identical_on_the_165_logged_decisions() -> None:
 
 
 def test_identical_on_the_negation_free_set() -> None:
+    prepared = baseline_resolver.prepare(env(), promotions())
     for case in cases("resolve_cases.jsonl"):
         r = resolver().resolve(case["text"], pose_of(case))
         b = baseline_resolver.resolve(env(), promotions(), case["text"], pose_of(case))
         assert same(r, b), case["text"]
+        # The prepared-scan baseline bench_resolve times is the same cascade.
+        assert baseline_resolver.resolve_prepared(prepared, case["text"], pose_of(case)) == b
 
 
 # Instructions assembled from the corridor's own vocabulary, so every step gets exercised.

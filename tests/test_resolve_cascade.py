@@ -81,7 +81,7 @@ def test_threshold_comes_from_policy_unless_given() -> None:
     typo = "the washroom got on fire, help me find something sto stop the fire"
     assert Resolver(env(), promos).threshold == env().policy.m3_jaccard_threshold == 0.6
     assert Resolver(env(), promos).resolve(typo).node_id == 8
-    strict = Resolver(env(), promos, threshold=0.9).resolve(typo)
+    strict = Resolver(env(), promos, threshold=0.9).resolve(typo, explain=True)
     assert strict.escalated and strict.reason == "no_match"
     assert strict.candidates["step0"][0]["jaccard"] == 0.875
 
@@ -95,7 +95,9 @@ def test_step1_unknown_and_ambiguous_node_ids() -> None:
 def test_step2_ambiguity_in_both_directions() -> None:
     r = resolver().resolve("toilet")  # inside two names
     assert r.escalated and r.reason == "ambiguous_step2: toilet_f, toilet_m"
-    r = resolver().resolve("from cb202 to cb204")  # two names inside it; Step 4 ties too
+    r = resolver().resolve(
+        "from cb202 to cb204", explain=True
+    )  # two names inside it; Step 4 ties too
     assert r.reason == "ambiguous_step2: cb202, cb204"
     assert r.candidates["step4"] == {"lab_cb202": 1, "lab_cb204": 1}
 
@@ -118,7 +120,7 @@ def test_step5_and_step6() -> None:
     assert r.reason == "ambiguous_step5: 2 instances of 'restroom'"
     r = resolver().resolve("Take me to the closest plant")
     assert r.escalated and r.reason.startswith("step6_needs_pose")
-    r = resolver().resolve("Take me to the closest plant", Pose(2.2, 4.8, 0.0))
+    r = resolver().resolve("Take me to the closest plant", Pose(2.2, 4.8, 0.0), explain=True)
     assert (r.node_id, r.step) == (14, 6)
     assert [c["obj_id"] for c in r.candidates["step6"]][:2] == ["plant_5", "plant_4"]
 
@@ -140,13 +142,13 @@ def test_a_bad_digest_means_no_step0(tmp_path: Path, content: bytes | None) -> N
     digest = load_digest(path)
     assert not digest.loaded and digest.warning
     r = Resolver.from_digest(env(), digest).resolve(
-        "go to a place to take a short break for personal needs"
+        "go to a place to take a short break for personal needs", explain=True
     )
     assert r.escalated and "step0" not in r.candidates
 
 
 def test_resolution_carries_timing_and_candidates() -> None:
-    r = resolver().resolve("go to cb204")
+    r = resolver().resolve("go to cb204", explain=True)
     assert r.resolve_ms > 0
     assert r.candidates == {"step2": ["cb204"]}
     assert r.reason == "node name 'cb204'"
@@ -171,3 +173,12 @@ def test_a_promotion_to_an_unknown_node_is_dropped_and_the_rest_keep_their_index
     assert (kept.node_id, kept.step) == (0, 0)
     assert kept.match is not None and kept.match["preference_idx"] == 1
     assert Resolver(env(), promotions()).dropped_warning() is None
+
+
+def test_candidates_only_when_explaining() -> None:
+    # The hot path does no diagnostic work; --explain sees every step.
+    r = resolver().resolve("Take me to the closest plant", Pose(2.2, 4.8, 0.0))
+    assert r.candidates == {} and r.step == 6
+    e = resolver().resolve("Take me to the closest plant", Pose(2.2, 4.8, 0.0), explain=True)
+    assert (e.node_id, e.step, e.reason) == (r.node_id, r.step, r.reason)
+    assert set(e.candidates) == {"step5", "step6"}

@@ -157,7 +157,7 @@ def _replay_one(
             evidence={"missing_input": missing},
         )
     pose = _pose(row)
-    r = resolver.resolve(instruction, pose)
+    r = resolver.resolve(instruction, pose, explain=True)  # _unreproducible reads step5
     replayed = Answer(r.method, r.node_id, r.node_name, r.step, r.reason)
     agree = _agrees(logged, r) or _blocked_unknown_node(row, r)
     notes = tuple(_notes(row, r, agree))

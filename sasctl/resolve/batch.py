@@ -68,13 +68,16 @@ def run_resolve(
     digest_path: Path | None,
     env_dir: Path | None,
     threshold: float | None,
+    explain: bool = False,
 ) -> ResolveRun:
     """Resolve each instruction with one resolver over the environment and digest."""
     env = load_env(env_dir)
     digest = load_digest(digest_path)
     resolver = Resolver.from_digest(env, digest, check_threshold(threshold))
     warnings = memory_warnings(digest, resolver)
-    return ResolveRun(tuple(resolver.resolve(i, pose) for i in instructions), digest, warnings)
+    return ResolveRun(
+        tuple(resolver.resolve(i, pose, explain) for i in instructions), digest, warnings
+    )
 
 
 def check_inputs(

@@ -13,6 +13,7 @@ from collections.abc import Iterable, Sequence
 from typing import Generic, TypeVar
 
 from sasctl.env import Environment, Poi
+from sasctl.resolve.spatial import NearestIndex, Ranked, rank_all
 from sasctl.text import normalize
 
 # Step 6 keywords (§4.2 names "closest", "nearest", "cel mai apropiat"); feminine and "aproape"
@@ -125,6 +126,18 @@ class Labels:
         for i, p in enumerate(pois):
             self.instances[p.class_name] = (*self.instances.get(p.class_name, ()), i)
         self.proximity = PhraseIndex((phrase(k), k) for k in PROXIMITY)
+        self._near = {
+            c: NearestIndex([(pois[i].x, pois[i].y, i) for i in inst])
+            for c, inst in self.instances.items()
+        }
+
+    def nearest_two(self, class_name: str, x: float, y: float) -> Ranked:
+        """(distance, POI index) of the two instances of a class nearest (x, y) (Step 6)."""
+        return self._near[class_name].nearest_two(x, y)
+
+    def ranked(self, class_name: str, x: float, y: float) -> Ranked:
+        """Every instance of a class by distance from (x, y) (what --explain lists)."""
+        return rank_all(self._near[class_name].points, x, y)
 
     def node_name(self, node_id: int) -> str:
         """The graph name of a node."""

@@ -24,7 +24,7 @@ from functools import lru_cache
 from typing import Any
 
 from sasctl.digest.load import LoadedDigest, PromotionEntry
-from sasctl.env import Environment, Pose, euclidean
+from sasctl.env import Environment, Pose
 from sasctl.resolve import negation
 from sasctl.resolve.exclusion import Exclusions
 from sasctl.resolve.labels import Labels
@@ -97,25 +97,32 @@ class Resolver:
             f" node(s) {nodes} not in the route graph"
         )
 
-    def resolve(self, instruction: str, pose: Pose | None = None) -> Resolution:
-        """Run the cascade on one instruction; `pose` is needed only by Step 6."""
+    def resolve(
+        self, instruction: str, pose: Pose | None = None, explain: bool = False
+    ) -> Resolution:
+        """Run the cascade on one instruction; `pose` is needed only by Step 6.
+
+        `explain` fills `Resolution.candidates` with what each step saw; without it the
+        cascade does no diagnostic work (Step 6 would otherwise list every instance)."""
         t0 = time.perf_counter()
         norm, words, tokens = _prepare(instruction)
         seen: dict[str, Any] = {}
+        note = seen if explain else None
         if negation.has_marker(words):
             neg = negation.analyse(instruction)
             if neg is not None:
                 forbidden: set[int] = set()
                 for m in neg.found:
                     forbidden.update(self._exclusions.nodes_named(m.scope))
-                seen["negation"] = [
-                    {"marker": m.text, "scope": " ".join(m.scope)} for m in neg.found
-                ]
+                if explain:
+                    seen["negation"] = [
+                        {"marker": m.text, "scope": " ".join(m.scope)} for m in neg.found
+                    ]
                 ms = (time.perf_counter() - t0) * 1000.0
                 return Resolution(instruction, None, None, ESC, None, "negation", ms, None,
                                   seen, neg.markers, tuple(sorted(forbidden)))  # fmt: skip
         ambiguity: list[str] = []
-        hit = self._cascade(norm, words, tokens, pose, seen, ambiguity)
+        hit = self._cascade(norm, words, tokens, pose, note, ambiguity)
         ms = (time.perf_counter() - t0) * 1000.0
         if hit is None:
             reason = ambiguity[0] if ambiguity else "no_match"
@@ -132,9 +139,10 @@ class Resolver:
         words: tuple[str, ...],
         tokens: frozenset[str],
         pose: Pose | None,
-        seen: dict[str, Any],
+        seen: dict[str, Any] | None,
         ambiguity: list[str],
     ) -> _Hit | None:
+        """Steps 0-6; `seen` (None unless explaining) collects what each step saw."""
         lab = self.labels
         # Step 0: M3 preference.
         if self._m3.size and tokens:
@@ -146,7 +154,8 @@ class Resolver:
         if "nod" in norm:
             refs = [int(m) for m in NODE_REF.findall(norm)]
             if refs:
-                seen["step1"] = refs
+                if seen is not None:
+                    seen["step1"] = refs
                 existing = sorted({n for n in refs if n in self.env.nodes})
                 if len(existing) == 1:
                     return existing[0], DET, 1, f"node {existing[0]}", None
@@ -161,40 +170,50 @@ class Resolver:
         if reverse:
             named.update(reverse)
         if named:
-            seen["step2"] = sorted(lab.node_name(n) for n in named)
             if len(named) == 1:
                 (nid,) = named
+                if seen is not None:
+                    seen["step2"] = [lab.node_name(nid)]
                 return nid, DET, 2, f"node name {lab.node_name(nid)!r}", None
-            ambiguity.append("ambiguous_step2: " + ", ".join(seen["step2"]))
+            names = sorted(lab.node_name(n) for n in named)
+            if seen is not None:
+                seen["step2"] = names
+            ambiguity.append("ambiguous_step2: " + ", ".join(names))
 
         # Step 3: obj_id containment.
         objs = lab.obj_ids.payloads(words)
         if objs:
-            seen["step3"] = sorted(lab.poi(i).obj_id for i in objs)
             if len(objs) == 1:
                 (i,) = objs
                 p = lab.poi(i)
+                if seen is not None:
+                    seen["step3"] = [p.obj_id]
                 return p.nearest_node_id, DET, 3, f"obj_id {p.obj_id!r}", None
-            ambiguity.append("ambiguous_step3: " + ", ".join(seen["step3"]))
+            ids = sorted(lab.poi(i).obj_id for i in objs)
+            if seen is not None:
+                seen["step3"] = ids
+            ambiguity.append("ambiguous_step3: " + ", ".join(ids))
 
         # Step 4: attribute-value scoring; a single top scorer wins.
         attrs = lab.attributes.payloads(words)
         if attrs:
             score = Counter(i for i, _ in attrs)
-            seen["step4"] = {lab.poi(i).obj_id: s for i, s in sorted(score.items())}
+            if seen is not None:
+                seen["step4"] = {lab.poi(i).obj_id: s for i, s in sorted(score.items())}
             top = max(score.values())
             best = sorted(i for i, s in score.items() if s == top)
             if len(best) == 1:
                 p = lab.poi(best[0])
                 return p.nearest_node_id, DET, 4, f"attributes of {p.obj_id!r} (score {top})", None
-            names = ", ".join(lab.poi(i).obj_id for i in best)
-            ambiguity.append(f"ambiguous_step4: {names} (score {top})")
+            tied = ", ".join(lab.poi(i).obj_id for i in best)
+            ambiguity.append(f"ambiguous_step4: {tied} (score {top})")
 
         # Steps 5 and 6: one class mentioned.
         classes = lab.classes.payloads(words)
         if not classes:
             return None
-        seen["step5"] = sorted(classes)
+        if seen is not None:
+            seen["step5"] = sorted(classes)
         if len(classes) > 1:
             ambiguity.append("ambiguous_step5: classes " + ", ".join(sorted(classes)))
             return None
@@ -206,16 +225,17 @@ class Resolver:
         if not lab.proximity.payloads(words):
             ambiguity.append(f"ambiguous_step5: {len(inst)} instances of {cls!r}")
             return None
-        return self._step6(cls, inst, pose, seen, ambiguity)
+        return self._step6(cls, pose, seen, ambiguity)
 
     def _step0(
-        self, tokens: frozenset[str], seen: dict[str, Any], ambiguity: list[str]
+        self, tokens: frozenset[str], seen: dict[str, Any] | None, ambiguity: list[str]
     ) -> _Hit | None:
         m3 = self._m3
         found = m3.scored(tokens)
         if not found:
             return None
-        seen["step0"] = [_m3_seen(m3, s, i) for s, i in found]
+        if seen is not None:
+            seen["step0"] = [_m3_seen(m3, s, i) for s, i in found]
         t = self.threshold
         score, i = found[0]  # best first: if it misses the threshold, every match does
         if score < t:
@@ -246,20 +266,22 @@ class Resolver:
     def _step6(
         self,
         cls: str,
-        inst: tuple[int, ...],
         pose: Pose | None,
-        seen: dict[str, Any],
+        seen: dict[str, Any] | None,
         ambiguity: list[str],
     ) -> _Hit | None:
         lab = self.labels
         if pose is None:
             ambiguity.append(f"step6_needs_pose: nearest {cls!r} asked without a robot pose")
             return None
-        ranked = sorted((euclidean(pose.x, pose.y, lab.poi(i).x, lab.poi(i).y), i) for i in inst)
-        seen["step6"] = [
-            {"obj_id": lab.poi(i).obj_id, "node_id": lab.poi(i).nearest_node_id, "distance_m": d}
-            for d, i in ranked
-        ]
+        if seen is not None:
+            ranked = lab.ranked(cls, pose.x, pose.y)
+            seen["step6"] = [
+                {"obj_id": p.obj_id, "node_id": p.nearest_node_id, "distance_m": d}
+                for d, p in ((d, lab.poi(i)) for d, i in ranked)
+            ]
+        else:
+            ranked = lab.nearest_two(cls, pose.x, pose.y)
         (d1, i1), (d2, i2) = ranked[0], ranked[1]
         if d2 - d1 < PROXIMITY_NEAR_TIE_M:
             ambiguity.append(
