@@ -9,12 +9,15 @@ from __future__ import annotations
 import sys
 from enum import StrEnum
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 
 from sasctl.errors import EXIT_USAGE, SasctlError
 from sasctl.render import Format
+
+if TYPE_CHECKING:
+    from sasctl.env import Pose
 
 app = typer.Typer(
     name="sasctl",
@@ -33,6 +36,18 @@ EnvOpt = Annotated[
     Path | None,
     typer.Option("--env", help="Environment directory (default: bundled FIIR corridor)."),
 ]
+
+
+def pose_option(text: str | None, flag: str) -> Pose | None:
+    """A pose option's value, or None when it was not given; errors name the flag."""
+    from sasctl.env import BadPose, Pose
+
+    if text is None:
+        return None
+    try:
+        return Pose.parse(text)
+    except BadPose as err:
+        raise BadPose(f"{flag} {err}") from None
 
 
 @app.command()
@@ -143,7 +158,7 @@ def run(
     """Navigate: resolve, validate, drive, confirm and log each instruction (file, pipe, prompt)."""
     from sasctl.navigate.backends import BackendOptions
     from sasctl.navigate.instructions import instruction_source
-    from sasctl.navigate.session import RunOptions, bridge_paths, parse_pose, run_session
+    from sasctl.navigate.session import RunOptions, bridge_paths, run_session
     from sasctl.views.run import RunStatus, show_run_summary
 
     status = RunStatus(quiet=quiet)
@@ -158,7 +173,7 @@ def run(
             seed=seed,
             miss_prob=miss_prob,
             realtime=realtime,
-            start=parse_pose(start) if start else None,
+            start=pose_option(start, "--start"),
             bridge_url=bridge_url,
             bridge_paths=bridge_paths(bridge_path or []),
             timeout_s=timeout,
@@ -208,7 +223,7 @@ def vlm_prompt(
             instruction,
             env_dir=env,
             digest=digest,
-            pose=pose,
+            pose=pose_option(pose, "--pose"),
             image=not no_image,
             confirm_node=confirm,
         ),
@@ -619,11 +634,11 @@ def resolve(
         report = run_replay(replay, digests, load_env(env))
         show_replay(report, fmt)
         raise typer.Exit(0 if report.failures == 0 else 1)
-    from sasctl.resolve.batch import parse_pose, read_instructions, run_resolve
+    from sasctl.resolve.batch import read_instructions, run_resolve
     from sasctl.views.resolve import show_resolutions
 
     texts = read_instructions(file) if file is not None else [instruction or ""]
-    run = run_resolve(texts, parse_pose(pose) if pose else None, digest, env, threshold)
+    run = run_resolve(texts, pose_option(pose, "--pose"), digest, env, threshold)
     show_resolutions(run, fmt, explain)
 
 

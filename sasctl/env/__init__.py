@@ -1,9 +1,10 @@
 """The world: route graph, static POIs, safety policy; shortest paths and distances."""
 
-from sasctl.env.model import Edge, Node, Poi, Policy, Pose, Promotion, euclidean
+from sasctl.env.model import BadPose, Edge, Node, Poi, Policy, Pose, Promotion, euclidean
 from sasctl.env.world import EnvFiles, Environment, default_env, env_files, load_env
 
 __all__ = [
+    "BadPose",
     "Edge",
     "EnvFiles",
     "Environment",

@@ -6,6 +6,12 @@ import math
 from dataclasses import dataclass, field
 from typing import Any
 
+from sasctl.errors import UsageError
+
+
+class BadPose(UsageError):
+    """A pose that is not X,Y[,YAW] in finite numbers; the CLI prefixes the option name."""
+
 
 @dataclass(frozen=True, slots=True)
 class Pose:
@@ -18,6 +24,17 @@ class Pose:
     def as_list(self) -> list[float]:
         """[x, y, yaw] as the logs' start_pose / end_pose."""
         return [self.x, self.y, self.yaw]
+
+    @classmethod
+    def parse(cls, text: str) -> Pose:
+        """`X,Y` or `X,Y,YAW` (metres, radians); anything else raises BadPose."""
+        try:
+            values = [float(v.strip()) for v in text.split(",")]
+        except ValueError:
+            values = []
+        if len(values) not in (2, 3) or not all(math.isfinite(v) for v in values):
+            raise BadPose(f"{text!r}: expected X,Y or X,Y,YAW in metres and radians")
+        return cls(*values)
 
 
 @dataclass(frozen=True, slots=True)

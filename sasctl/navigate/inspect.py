@@ -8,10 +8,9 @@ from typing import Any
 
 from sasctl.contract import build_manifest
 from sasctl.digest.load import load_digest
-from sasctl.env import load_env
+from sasctl.env import Pose, load_env
 from sasctl.errors import UsageError
 from sasctl.navigate.confirm import Signature, graph_neighbours, signature_at
-from sasctl.navigate.session import parse_pose
 from sasctl.vlm.prompt import confirmation_prompt, decision_prompt, prompt_sha256
 from sasctl.vlm.spec import open_vlm
 
@@ -52,7 +51,7 @@ def show_prompt(
     *,
     env_dir: Path | None = None,
     digest: Path | None = None,
-    pose: str = "0,0,0",
+    pose: Pose | None = None,
     image: bool = True,
     confirm_node: int | None = None,
 ) -> ShownPrompt:
@@ -76,7 +75,7 @@ def show_prompt(
     if not instruction:
         raise UsageError("give an instruction (or --confirm NODE for a confirmation prompt)")
     loaded = load_digest(digest) if digest is not None else None
-    text = decision_prompt(instruction, manifest, parse_pose(pose, "--pose"), loaded, image=image)
+    text = decision_prompt(instruction, manifest, pose or Pose(0.0, 0.0), loaded, image=image)
     warning = loaded.warning if loaded is not None and not loaded.loaded else None
     return ShownPrompt("decision", text, prompt_sha256(text), sections_of(text), warning)
 

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 import re
 from collections import Counter
 from collections.abc import Callable, Iterable
@@ -12,7 +11,7 @@ from typing import Any
 
 from sasctl.audit.writer import AuditWriter
 from sasctl.digest.load import load_digest
-from sasctl.env import Pose, load_env
+from sasctl.env import load_env
 from sasctl.errors import SasctlError, UsageError
 from sasctl.navigate.backends import BackendOptions, close_robot, open_robot
 from sasctl.navigate.interrupts import Interrupts
@@ -70,17 +69,6 @@ class RunSummary:
             "memory_status": self.memory_status,
             "memory_warning": self.memory_warning,
         }
-
-
-def parse_pose(text: str, option: str = "--start") -> Pose:
-    """`X,Y[,YAW]` (metres, radians) as given to `--start` (or another pose option)."""
-    try:
-        vals = [float(v) for v in text.split(",")]
-    except ValueError:
-        vals = []
-    if len(vals) not in (2, 3) or not all(math.isfinite(v) for v in vals):
-        raise UsageError(f"{option} {text!r}: expected X,Y or X,Y,YAW in metres and radians")
-    return Pose(vals[0], vals[1], vals[2] if len(vals) == 3 else 0.0)
 
 
 def bridge_paths(items: list[str]) -> dict[str, str]:

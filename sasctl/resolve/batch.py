@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -20,18 +19,6 @@ class ResolveRun:
     resolutions: tuple[Resolution, ...]
     digest: LoadedDigest
     warnings: tuple[str, ...]
-
-
-def parse_pose(text: str) -> Pose:
-    """`x,y` or `x,y,yaw` (metres, radians) -> Pose; anything else is a usage error."""
-    parts = [p.strip() for p in text.split(",")]
-    try:
-        values = [float(p) for p in parts]
-    except ValueError:
-        values = []
-    if len(values) not in (2, 3) or not all(math.isfinite(v) for v in values):
-        raise UsageError(f"--pose: expected x,y or x,y,yaw as numbers, got {text!r}")
-    return Pose(*values)
 
 
 def read_instructions(path: Path) -> list[str]:
