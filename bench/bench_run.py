@@ -17,6 +17,7 @@ import shutil
 import time
 from pathlib import Path
 
+from sasctl.audit.record import decision_record
 from sasctl.audit.writer import AuditWriter
 from sasctl.digest.load import load_digest
 from sasctl.env import default_env
@@ -24,7 +25,7 @@ from sasctl.navigate.backends.sim import SimRobot, profile_for
 from sasctl.navigate.clock import SimClock
 from sasctl.navigate.navigator import STAGES, Navigator
 from sasctl.navigate.provenance import provenance
-from sasctl.navigate.records import RunInfo, decision_record
+from sasctl.navigate.records import RunInfo
 from sasctl.resolve.resolver import Resolver
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -7,12 +7,13 @@ import json
 from pathlib import Path
 from typing import Any
 
+import polars as pl
 import pytest
 
 from sasctl.digest import compile_digest, serialize
-from sasctl.digest.memory import MemorySnapshot, TaskStats, read_memory
 from sasctl.errors import DigestError
-from sasctl.extract import MemoryFormat
+from sasctl.extract.model import Memory, TaskStats
+from sasctl.extract.read import read_memory
 from tests.conftest import MEMORY
 
 
@@ -54,15 +55,27 @@ def promotion(i: int, freq: int, ready: bool = True) -> dict[str, Any]:
     }
 
 
-def snapshot(n_ent: int, n_pat: int, n_pro: int, m5: TaskStats | None = None) -> MemorySnapshot:
-    return MemorySnapshot(
-        Path("mem"),
-        MemoryFormat.jsonl,
+def tasks(t: TaskStats) -> pl.DataFrame:
+    """An M5 frame with `t.total` tasks, `t.confirmed` of them confirmed, the last at `latest`."""
+    latest = t.latest if t.latest is not None else 0.0
+    return pl.DataFrame(
+        {
+            "timestamp": [latest - i for i in range(t.total)],
+            "confirmed": [i < t.confirmed for i in range(t.total)],
+        },
+        schema={"timestamp": pl.Float64, "confirmed": pl.Boolean},
+    )
+
+
+def snapshot(n_ent: int, n_pat: int, n_pro: int, m5: TaskStats | None = None) -> Memory:
+    return Memory(
         m1=[entity(i, 100 - i) for i in range(n_ent)] + [entity(99, 0)],
         m2=[pattern(i, (0.61, 0.62, 0.63, 0.64)[i]) for i in range(n_pat)],
         m3=[promotion(i, 3 + i) for i in range(n_pro)] + [promotion(50, 99, ready=False)],
-        m4=[{"platform": "xplorer-c", "navigator_version": "v4.8", "last_startup": 5.0}],
-        m5=m5 or TaskStats(10, 3, 1776938828.9310882),
+        m4={
+            "xplorer-c": {"platform": "xplorer-c", "navigator_version": "v4.8", "last_startup": 5.0}
+        },
+        m5=tasks(m5 or TaskStats(10, 3, 1776938828.9310882)),
     )
 
 

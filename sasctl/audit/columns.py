@@ -1,5 +1,7 @@
 """The documented columns of the decision and startup frames, and how each is read from a record.
 
+The decision columns derive from `audit/record.py`'s field table (the writer uses the same one).
+
 Each column is (name, dtype, path): `path` walks nested objects, so `("timing", "resolve_ms")`
 becomes column `resolve_ms`. A missing field, or one of the wrong type, is null, never a crash.
 """
@@ -10,6 +12,9 @@ from collections.abc import Callable
 from typing import Any
 
 import polars as pl
+
+from sasctl.audit.record import Kind
+from sasctl.audit.record import columns as record_columns
 
 Path_ = tuple[str | int, ...]
 Column = tuple[str, Any, Path_]
@@ -31,61 +36,16 @@ CONTEXT: list[Column] = [
     ("m3_preferences_count", pl.Int64, ()),
 ]
 
-DECISION: list[Column] = [
-    ("platform_id", pl.String, ("platform_id",)),
-    ("seq", pl.Int64, ("_seq",)),
-    ("timestamp", pl.Float64, ("timestamp",)),
-    ("instruction", pl.String, ("instruction",)),
-    ("resolution_method", pl.String, ("resolution_method",)),
-    ("node_id", pl.Int64, ("node_id",)),
-    ("node_name", pl.String, ("node_name",)),
-    ("nav_outcome", pl.String, ("nav_outcome",)),
-    ("cycle_number", pl.Int64, ("cycle_number",)),
-    ("reroute_count", pl.Int64, ("reroute_count",)),
-    ("allowed", pl.Boolean, ("validation", "allowed")),
-    ("validation_reason", pl.String, ("validation", "reason")),
-    ("checks_passed", pl.List(pl.String), ("validation", "checks_passed")),
-    ("checks_failed", pl.List(pl.String), ("validation", "checks_failed")),
-    ("resolve_ms", pl.Float64, ("timing", "resolve_ms")),
-    ("vlm_ms", pl.Float64, ("timing", "vlm_ms")),
-    ("vlm_queue_ms", pl.Float64, ("timing", "vlm_queue_ms")),
-    ("nav_total_s", pl.Float64, ("timing", "nav_total_s")),
-    ("confirmation_method", pl.String, ("confirmation", "confirmation_method")),
-    ("signature_type", pl.String, ("confirmation", "signature_type")),
-    ("confirmed", pl.Boolean, ("confirmation", "confirmed")),
-    ("confirmation_confidence", pl.String, ("confirmation", "confidence")),
-    ("scene_context", pl.String, ("confirmation", "scene_context")),
-    ("scene_description", pl.String, ("confirmation", "scene_description")),
-    ("confirmation_parse_status", pl.String, ("confirmation", "parse_status")),
-    ("objects_expected", pl.List(pl.String), ("confirmation", "objects_expected")),
-    ("identified_objects", OBJECTS, ("confirmation", "payload", "identified_objects")),
-    ("vlm_node_id", pl.Int64, ("vlm_response", "node_id")),
-    ("vlm_raw_reason", pl.String, ("vlm_response", "raw_reason")),
-    ("vlm_parse_status", pl.String, ("vlm_response", "parse_status")),
-    ("vlm_eval_count", pl.Int64, ("vlm_response", "eval_count")),
-    ("vlm_prompt_chars", pl.Int64, ("vlm_response", "prompt_chars")),
-    ("vlm_model", pl.String, ("vlm_response", "model")),
-    ("image_start", pl.String, ("images", "start")),
-    ("image_finish", pl.String, ("images", "finish")),
-    ("start_x", pl.Float64, ("extra", "start_pose", 0)),
-    ("start_y", pl.Float64, ("extra", "start_pose", 1)),
-    ("start_yaw", pl.Float64, ("extra", "start_pose", 2)),
-    ("end_x", pl.Float64, ("extra", "end_pose", 0)),
-    ("end_y", pl.Float64, ("extra", "end_pose", 1)),
-    ("end_yaw", pl.Float64, ("extra", "end_pose", 2)),
-    ("xy_error_m", pl.Float64, ("extra", "xy_error_m")),
-    ("distance_traveled_m", pl.Float64, ("extra", "distance_traveled_m")),
-    ("m3_promotion_triggered", pl.Boolean, ("extra", "m3_promotion_triggered")),
-    ("m3_preference_idx", pl.Int64, ("extra", "m3_match_info", "preference_idx")),
-    ("m3_jaccard", pl.Float64, ("extra", "m3_match_info", "jaccard_score")),
-    ("m3_matched_example", pl.String, ("extra", "m3_match_info", "matched_example")),
-    ("m3_frequency", pl.Int64, ("extra", "m3_match_info", "frequency")),
-    ("m3_threshold", pl.Float64, ("extra", "m3_match_info", "threshold")),
-    ("resolution_step", pl.Int64, ("extra", "resolution_step")),
-    ("escalation_reason", pl.String, ("extra", "escalation_reason")),
-    ("negation_markers", pl.List(pl.String), ("extra", "negation_markers")),
-    ("digest_content_md5", pl.String, ("extra", "digest_content_md5")),
-]
+# The decision columns are the fields of the one record table that name a column.
+DTYPES: dict[Kind, Any] = {
+    Kind.STR: pl.String,
+    Kind.INT: pl.Int64,
+    Kind.FLOAT: pl.Float64,
+    Kind.BOOL: pl.Boolean,
+    Kind.STRS: pl.List(pl.String),
+    Kind.OBJECTS: OBJECTS,
+}
+DECISION: list[Column] = [(name, DTYPES[kind], path) for name, kind, path in record_columns()]
 
 STARTUP: list[Column] = [
     ("file", pl.String, ()),

@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 from datetime import UTC, datetime
 from typing import Any
 
-from sasctl.digest.memory import MemorySnapshot
+from sasctl.extract.model import Memory
 
 BUDGET_CHARS = 2000
 TOP_ENTITIES = 5
@@ -97,10 +97,10 @@ def promotions(m3: list[dict[str, Any]]) -> list[dict[str, Any]]:
     ]
 
 
-def _header(mem: MemorySnapshot, generated_at: str | None) -> dict[str, Any]:
-    platforms = sorted(r["platform"] for r in mem.m4)
-    latest = max(mem.m4, key=lambda r: r.get("last_startup") or 0.0, default=None)
-    t = mem.m5
+def _header(mem: Memory, generated_at: str | None) -> dict[str, Any]:
+    platforms = sorted(r["platform"] for r in mem.m4.values())
+    latest = max(mem.m4.values(), key=lambda r: r.get("last_startup") or 0.0, default=None)
+    t = mem.tasks()
     if generated_at is None and t.latest is not None:
         generated_at = iso_utc(t.latest)
     return {
@@ -115,7 +115,7 @@ def _header(mem: MemorySnapshot, generated_at: str | None) -> dict[str, Any]:
 
 
 def compile_digest(
-    mem: MemorySnapshot, generated_at: str | None = None, budget: int = BUDGET_CHARS
+    mem: Memory, generated_at: str | None = None, budget: int = BUDGET_CHARS
 ) -> CompiledDigest:
     """The digest of a snapshot; `generated_at` defaults to the latest decision's time."""
     head = _header(mem, generated_at)

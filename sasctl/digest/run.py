@@ -6,9 +6,9 @@ from pathlib import Path
 
 from sasctl.digest.compile import BUDGET_CHARS, CompiledDigest, compile_digest
 from sasctl.digest.diff import DigestDiff, diff_files
-from sasctl.digest.memory import read_memory
 from sasctl.errors import UsageError
 from sasctl.extract.files import DIGEST
+from sasctl.extract.read import read_memory
 from sasctl.fileio import write_atomic
 
 

@@ -19,12 +19,13 @@ from typing import Any
 
 import polars as pl
 
+from sasctl.audit.record import Method
 from sasctl.env import Promotion
 from sasctl.extract.frame import rounded
 from sasctl.text import instruction_key
 
-RESOLVED = ("L3a_deterministic", "L3a_m3_preference", "L3b_vlm")
-VLM = "L3b_vlm"
+RESOLVED = (Method.DETERMINISTIC.value, Method.M3_PREFERENCE.value, Method.L3B_VLM.value)
+VLM = Method.L3B_VLM.value
 MAX_EXAMPLES = 5  # distinct wordings kept per key: the shortest ones (the published order)
 
 

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import polars as pl
 
+from sasctl.audit.record import Method
+
 # Anomaly flags, in the order they are listed: a VLM reply (navigation or confirmation) that did
 # not parse, a failed visual confirmation, a reroute, a contract block, a failed escalation
 # (schema 2.1 `escalated`: the L3b call returned no usable answer).
@@ -27,7 +29,7 @@ def anomaly_flags() -> pl.Expr:
         pl.col("confirmed").eq_missing(False),
         pl.col("reroute_count").fill_null(0) > 0,
         pl.col("allowed").eq_missing(False),
-        pl.col("resolution_method").eq_missing("escalated"),
+        pl.col("resolution_method").eq_missing(Method.ESCALATED.value),
     )
     flags = [pl.when(t).then(pl.lit(name)) for t, name in zip(tests, ANOMALIES, strict=True)]
     return pl.concat_list(flags).list.drop_nulls()

@@ -1,4 +1,8 @@
-"""The values extraction works with: its options and the in-memory snapshot M1..M5."""
+"""The values extraction works with: its options and the one in-memory snapshot M1..M5.
+
+`extract` computes a Memory, `write.write_memory` stores it, `read.read_memory` loads it back,
+and the digest compiles from it.
+"""
 
 from __future__ import annotations
 
@@ -21,6 +25,15 @@ class ExtractOptions:
 
 
 @dataclass(frozen=True)
+class TaskStats:
+    """What the digest needs from M5: task count, confirmed count, latest timestamp."""
+
+    total: int
+    confirmed: int
+    latest: float | None
+
+
+@dataclass(frozen=True)
 class Memory:
     """One snapshot of the five memory categories; M5 stays a frame (one row per decision)."""
 
@@ -30,6 +43,15 @@ class Memory:
     m4: dict[str, dict[str, Any]]  # platform -> capability record, sorted by platform
     m5: pl.DataFrame
     warnings: tuple[str, ...] = field(default=())
+
+    def tasks(self) -> TaskStats:
+        """What the digest needs from M5: task count, confirmed count, latest timestamp."""
+        m5 = self.m5
+        if m5.height == 0:
+            return TaskStats(0, 0, None)
+        confirmed = int(m5["confirmed"].eq_missing(True).sum()) if "confirmed" in m5.columns else 0
+        latest = m5["timestamp"].max() if "timestamp" in m5.columns else None
+        return TaskStats(m5.height, confirmed, None if latest is None else float(latest))  # type: ignore[arg-type]
 
     def counts(self) -> dict[str, int]:
         """Records per category (M4: platforms)."""

@@ -42,6 +42,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Protocol
 
+from sasctl.audit.record import Decision, Method, Outcome, decision_record
 from sasctl.audit.writer import AuditWriter
 from sasctl.contract import Manifest, Observation, build_manifest, observe, validate_action
 from sasctl.digest.load import LoadedDigest
@@ -52,19 +53,12 @@ from sasctl.navigate.clock import Clock
 from sasctl.navigate.confirm import ConfirmFn, default_confirm, signature_at
 from sasctl.navigate.interrupts import Abandon, Interrupts
 from sasctl.navigate.records import (
-    BLOCKED,
-    CLARIFICATION,
-    NOT_EXECUTED,
-    VLM_FAILED,
-    Decision,
     RunInfo,
-    decision_record,
     session_start_record,
     shutdown_record,
     startup_record,
 )
 from sasctl.navigate.types import NavResult, RobotBackend
-from sasctl.resolve.resolver import node_refs
 from sasctl.resolve.types import Resolution
 from sasctl.text import normalize
 from sasctl.vlm.types import L3bDecision
@@ -88,12 +82,6 @@ class Progress(Protocol):
     def decided(self, decision: Decision) -> None: ...
 
 
-def explicit_node_reference(instruction: str) -> int | None:
-    """The one node id an instruction names explicitly ("node 5", "nodul 14"), if exactly one."""
-    refs = node_refs(normalize(instruction))
-    return refs[0] if len(set(refs)) == 1 else None
-
-
 @dataclass
 class StageTimes:
     """Cumulative wall time per stage (the benchmark reports the shares)."""
@@ -110,7 +98,7 @@ class StageTimes:
 @dataclass(frozen=True, slots=True)
 class _Proposal:
     node_id: int
-    method: str
+    method: Method
     step: int | None
     resolution: Resolution
     l3b: L3bDecision | None = None
@@ -235,29 +223,25 @@ class Navigator:
         key = normalize(instruction)
         self._cycle = self._cycle + 1 if key == self._last_key else 1
         self._last_key = key
-        # One mutable draft per cycle, frozen once: dataclasses.replace per stage cost more
-        # than resolving and validating together.
-        draft: dict[str, Any] = {
-            "seq": self._seq,
-            "platform_id": self.run.platform_id,
-            "instruction": instruction,
-            "method": "escalated",
-            "node_id": None,
-            "node_name": None,
-            "nav_outcome": NOT_EXECUTED,
-            "cycle_number": self._cycle,
-            "start_pose": pose,
-            "end_pose": pose,
-            "timing": {"resolve_ms": res.resolve_ms, "vlm_ms": 0.0, "nav_total_s": 0.0},
-            "resolution_step": res.step,
-            "escalation_reason": res.reason if res.escalated else None,
-            "m3_match": res.match,
-            "negation_markers": res.negation_markers,
-            "forbidden_nodes": res.forbidden_nodes,
-        }
+        # One typed draft per cycle, filled stage by stage and logged once.
+        draft = Decision(
+            seq=self._seq,
+            platform_id=self.run.platform_id,
+            instruction=instruction,
+            cycle_number=self._cycle,
+            start_pose=pose,
+            end_pose=pose,
+            timing={"resolve_ms": res.resolve_ms, "vlm_ms": 0.0, "nav_total_s": 0.0},
+            resolution_step=res.step,
+            escalation_reason=res.reason if res.escalated else None,
+            m3_match_info=res.match,
+            negation_markers=res.negation_markers,
+            negation_forbidden_nodes=res.forbidden_nodes,
+        )
         self._decide(instruction, res, draft, pose, t)
         # Like the v4.8 logs, a decision is stamped when it is logged, after confirmation.
-        decision = Decision(timestamp=self.clock.now(), **draft)
+        decision = draft
+        decision.timestamp = self.clock.now()
         t = time.perf_counter()
         self._append(decision_record(decision))
         self.times.add("write", t)
@@ -271,40 +255,42 @@ class Navigator:
             self.progress.stage(instruction, stage)
 
     def _decide(
-        self, instruction: str, res: Resolution, draft: dict[str, Any], pose: Pose, t: float
+        self, instruction: str, res: Resolution, draft: Decision, pose: Pose, t: float
     ) -> None:
         if res.escalated and res.reason == "negation":
-            draft.update(method="L3b_vlm_negation_blocked", node_id=-1, nav_outcome=CLARIFICATION)
+            draft.resolution_method = Method.NEGATION_BLOCKED
+            draft.node_id = -1
+            draft.nav_outcome = Outcome.CLARIFICATION
             return
         if not res.escalated:
             assert res.node_id is not None  # an L3a answer always names a node
             self._execute(_Proposal(res.node_id, res.method, res.step, res), draft, pose, t)
             return
-        explicit = explicit_node_reference(instruction)
+        explicit = res.explicit_node
         if explicit is not None and explicit not in self.env.nodes:
             # Step 1 refused an id the graph lacks; a model must not guess what was meant.
-            draft["escalation_reason"] = None
-            self._execute(_Proposal(explicit, "L3a_deterministic", 1, res), draft, pose, t)
+            draft.escalation_reason = None
+            self._execute(_Proposal(explicit, Method.DETERMINISTIC, 1, res), draft, pose, t)
             return
         if self.escalate is None:
-            draft["escalation_reason"] = f"{res.reason}; {NO_VLM}"
+            draft.escalation_reason = f"{res.reason}; {NO_VLM}"
             return
         self._stage(instruction, "escalate")
         image = self.robot.camera_jpeg()
         obs = observe(self.manifest, pose, image, self.clock.now())
         l3b = self.escalate(instruction, obs, self.manifest)
         t = self.times.add("escalate", t)
-        draft["timing"].update(vlm_ms=l3b.vlm_ms, vlm_queue_ms=l3b.queue_ms)
-        draft["vlm_response"] = _vlm_response(l3b)
+        draft.timing.update(vlm_ms=l3b.vlm_ms, vlm_queue_ms=l3b.queue_ms)
+        draft.vlm_response = _vlm_response(l3b)
         if l3b.node_id is None:
-            draft["nav_outcome"] = VLM_FAILED
+            draft.nav_outcome = Outcome.VLM_FAILED
             return
-        prop = _Proposal(l3b.node_id, "L3b_vlm", None, res, l3b, image)
+        prop = _Proposal(l3b.node_id, Method.L3B_VLM, None, res, l3b, image)
         self._execute(prop, draft, pose, t)
 
-    def _execute(self, prop: _Proposal, draft: dict[str, Any], pose: Pose, t: float) -> None:
+    def _execute(self, prop: _Proposal, draft: Decision, pose: Pose, t: float) -> None:
         node = self.env.nodes.get(prop.node_id)
-        self._stage(draft["instruction"], "validate")
+        self._stage(draft.instruction, "validate")
         verdict = validate_action(
             self.manifest.nodes,
             self.env.policy,
@@ -313,17 +299,15 @@ class Navigator:
             spin_active=self.robot.spinning(),
         )
         now = self.times.add("validate", t)
-        draft["timing"]["validate_ms"] = (now - t) * 1000.0
+        draft.timing["validate_ms"] = (now - t) * 1000.0
         t = now
-        draft.update(
-            method=prop.method,
-            node_id=prop.node_id,
-            node_name=node.name if node else None,
-            validation=verdict,
-            resolution_step=prop.step,
-        )
+        draft.resolution_method = prop.method
+        draft.node_id = prop.node_id
+        draft.node_name = node.name if node else None
+        draft.validation = verdict
+        draft.resolution_step = prop.step
         if node is not None:
-            draft["xy_error_m"] = euclidean(pose.x, pose.y, node.x, node.y)
+            draft.xy_error_m = euclidean(pose.x, pose.y, node.x, node.y)
         if not verdict.allowed:
             attempt = {
                 "node_id": prop.node_id,
@@ -331,27 +315,26 @@ class Navigator:
                 "reason": verdict.reason,
                 "checks_failed": list(verdict.checks_failed),
             }
-            draft.update(nav_outcome=BLOCKED, blocked_attempts=(attempt,))
+            draft.nav_outcome = Outcome.BLOCKED
+            draft.blocked_attempts = (attempt,)
             return
         assert node is not None  # the validator allows existing nodes only
-        self._stage(draft["instruction"], "navigate")
+        self._stage(draft.instruction, "navigate")
         images: dict[str, str | None] = {}
-        draft["images"] = images
+        draft.images = images
         start_jpeg = prop.image if prop.image is not None else self._camera()
         self._save(images, "start", start_jpeg, draft)
         nav = self._navigate(prop.node_id, pose)
         t = self.times.add("navigate", t)
-        draft.update(
-            nav_outcome=nav.outcome,
-            end_pose=nav.end_pose,
-            xy_error_m=nav.xy_error_m,
-            distance_traveled_m=nav.distance_traveled_m,
-            reroute_count=nav.reroute_count,
-            nav_extra=nav.extra,
-        )
-        draft["timing"]["nav_total_s"] = nav.nav_total_s
-        if nav.outcome == "mission_complete":
-            self._stage(draft["instruction"], "confirm")
+        draft.nav_outcome = nav.outcome
+        draft.end_pose = nav.end_pose
+        draft.xy_error_m = nav.xy_error_m
+        draft.distance_traveled_m = nav.distance_traveled_m
+        draft.reroute_count = nav.reroute_count
+        draft.nav_extra = nav.extra
+        draft.timing["nav_total_s"] = nav.nav_total_s
+        if nav.outcome == Outcome.MISSION_COMPLETE:
+            self._stage(draft.instruction, "confirm")
             self._confirm(draft, prop.node_id, images)
             self.times.add("confirm", t)
 
@@ -366,7 +349,7 @@ class Navigator:
             end = self.robot.pose()
             node = self.env.nodes[node_id]
             return NavResult(
-                outcome="aborted",
+                outcome=Outcome.ABORTED,
                 nav_total_s=round(self.clock.now() - t0, 2),
                 start_pose=start,
                 end_pose=end,
@@ -375,7 +358,7 @@ class Navigator:
                 distance_traveled_m=euclidean(start.x, start.y, end.x, end.y),
             )
 
-    def _confirm(self, draft: dict[str, Any], node_id: int, images: dict[str, str | None]) -> None:
+    def _confirm(self, draft: Decision, node_id: int, images: dict[str, str | None]) -> None:
         sig = signature_at(self.manifest, node_id)
         if sig is None:
             return
@@ -385,8 +368,8 @@ class Navigator:
         obs = observe(
             self.manifest, self.robot.pose(), jpeg if sig.visual else None, self.clock.now()
         )
-        draft["confirmation"] = self.confirm(node_id, obs).record
-        draft["timing"]["confirm_ms"] = (time.perf_counter() - t) * 1000.0
+        draft.confirmation = self.confirm(node_id, obs).record
+        draft.timing["confirm_ms"] = (time.perf_counter() - t) * 1000.0
 
     # -- images --------------------------------------------------------------------------
 
@@ -394,11 +377,11 @@ class Navigator:
         return self.robot.camera_jpeg() if self.save_images else None
 
     def _save(
-        self, images: dict[str, str | None], which: str, jpeg: bytes | None, draft: dict[str, Any]
+        self, images: dict[str, str | None], which: str, jpeg: bytes | None, draft: Decision
     ) -> None:
         if jpeg is None or not self.save_images:
             return
-        mission = f"mission_{draft['seq']}_{draft['node_name']}"
+        mission = f"mission_{draft.seq}_{draft.node_name}"
         rel = Path(self.writer.session_id) / mission / f"{which}.jpg"
         write_atomic(self.writer.path.parent / rel, jpeg)
         images[which] = rel.as_posix()

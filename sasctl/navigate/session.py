@@ -150,7 +150,7 @@ def run_session(
         backend=robot_opts.kind,
         decisions=len(nav.decisions),
         outcomes=dict(sorted(Counter(d.nav_outcome for d in nav.decisions).items())),
-        methods=dict(sorted(Counter(d.method for d in nav.decisions).items())),
+        methods=dict(sorted(Counter(str(d.resolution_method) for d in nav.decisions).items())),
         stop_reason=reason,
         memory_status=digest.status,
         memory_warning=digest.warning,

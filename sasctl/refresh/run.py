@@ -23,7 +23,6 @@ from sasctl.audit.validate import RecordError, validate_paths
 from sasctl.digest.compile import CompiledDigest, compile_digest
 from sasctl.digest.diff import DigestDiff, diff_loaded
 from sasctl.digest.load import LoadedDigest, load_digest
-from sasctl.digest.memory import read_memory
 from sasctl.env import Environment
 from sasctl.errors import EXIT_INVALID, SasctlError, UsageError
 from sasctl.extract.files import DIGEST, LEDGER, MemoryFormat, is_memory_file
@@ -143,7 +142,7 @@ def refresh(
         opts = replace(options, platforms=_platforms(log, options.platforms))
         memory = extract_memory(log, env, opts)
         write_memory(memory, stage, MemoryFormat.jsonl)
-        compiled = compile_digest(read_memory(stage))
+        compiled = compile_digest(memory)
         write_atomic(stage / DIGEST, compiled.data)
         diff = diff_loaded(old, load_digest(stage / DIGEST))
         entry = {

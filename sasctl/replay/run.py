@@ -20,6 +20,7 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
+from sasctl.audit.record import ESCALATED_METHODS, L3A_METHODS, Method
 from sasctl.digest.load import MAX_DIGEST_BYTES, LoadedDigest, load_digest, startup_memory_empty
 from sasctl.env import Environment, Pose, euclidean
 from sasctl.errors import UsageError
@@ -28,8 +29,6 @@ from sasctl.replay.report import Answer, ReplayEntry, ReplayReport
 from sasctl.resolve.resolver import Resolver
 from sasctl.resolve.types import Resolution
 
-L3A = frozenset({"L3a_m3_preference", "L3a_deterministic"})
-ESCALATED = frozenset({"L3b_vlm", "escalated", "L3b_vlm_negation_blocked"})
 # Steps 5 and 6 of navigators before this version used static POIs merged with YOLO detections.
 STATIC_ONLY_SINCE = (4, 8)
 CLASS_STEPS = frozenset({5, 6})
@@ -176,9 +175,9 @@ def _pose(row: dict[str, Any]) -> Pose | None:
 
 
 def _agrees(logged: Answer, r: Resolution) -> bool:
-    if logged.method in L3A:
+    if logged.method in L3A_METHODS:
         return r.method == logged.method and r.node_id == logged.node_id
-    if logged.method in ESCALATED:
+    if logged.method in ESCALATED_METHODS:
         return r.escalated
     return False
 
@@ -191,7 +190,7 @@ def _blocked_unknown_node(row: dict[str, Any], r: Resolution) -> bool:
     `unknown_node: N`. Both say the same thing: N is not in the graph and the robot stays.
     """
     failed = row["checks_failed"] or []
-    if row["resolution_method"] not in L3A or row["allowed"] is not False:
+    if row["resolution_method"] not in L3A_METHODS or row["allowed"] is not False:
         return False
     if not any(c.startswith("node_exists") for c in failed):
         return False
@@ -222,9 +221,9 @@ def _notes(row: dict[str, Any], r: Resolution, agree: bool) -> Iterator[str]:
             f"{row['navigator_version']} Step {r.step}: the live object set may have included"
             " YOLO detections; the static-POI answer coincides with the logged one"
         )
-    if row["resolution_method"] == "L3b_vlm_negation_blocked" and r.reason != "negation":
+    if row["resolution_method"] == Method.NEGATION_BLOCKED and r.reason != "negation":
         yield f"logged as negation-blocked; replay escalated for {r.reason!r}"
-    if row["resolution_method"] not in L3A | ESCALATED:
+    if row["resolution_method"] not in L3A_METHODS | ESCALATED_METHODS:
         yield f"unknown logged resolution_method {row['resolution_method']!r}"
 
 
@@ -243,7 +242,7 @@ def _unreproducible(
         return {"missing_input": "no start pose in the log; Step 6 needs one"}
     version = row["navigator_version"]
     class_step = r.step in CLASS_STEPS or (classes is not None and len(classes) == 1)
-    if not (class_step and _pre_static(version) and row["resolution_method"] in L3A):
+    if not (class_step and _pre_static(version) and row["resolution_method"] in L3A_METHODS):
         return {}
     (cls,) = classes or [None]
     inst = [p for p in env.pois if p.class_name == cls]

@@ -23,6 +23,7 @@ from collections.abc import Sequence
 from functools import lru_cache
 from typing import Any
 
+from sasctl.audit.record import Method
 from sasctl.digest.load import LoadedDigest, PromotionEntry
 from sasctl.env import Environment, Pose, euclidean
 from sasctl.resolve import negation
@@ -30,7 +31,7 @@ from sasctl.resolve.exclusion import Exclusions
 from sasctl.resolve.labels import Labels
 from sasctl.resolve.m3index import PreferenceIndex
 from sasctl.resolve.refs import NODE_REF, node_refs
-from sasctl.resolve.types import Method, Resolution
+from sasctl.resolve.types import Resolution
 from sasctl.text import STOPWORDS, normalize_nocache
 
 # A rival node scoring within this Jaccard of the best Step 0 match makes the match ambiguous,
@@ -40,9 +41,7 @@ M3_NEAR_TIE = 0.1
 # two instances whose distances differ by less cannot be ordered.
 PROXIMITY_NEAR_TIE_M = 0.05
 
-M3: Method = "L3a_m3_preference"
-DET: Method = "L3a_deterministic"
-ESC: Method = "escalate"
+M3, DET, ESC = Method.M3_PREFERENCE, Method.DETERMINISTIC, Method.ESCALATE
 
 # What a step hands back: node, method, step, reason, match (the cascade adds the rest).
 _Hit = tuple[int, Method, int, str, dict[str, Any] | None]
@@ -115,14 +114,19 @@ class Resolver:
                 return Resolution(instruction, None, None, ESC, None, "negation", ms, None,
                                   seen, neg.markers, tuple(sorted(forbidden)))  # fmt: skip
         ambiguity: list[str] = []
-        hit = self._cascade(norm, words, tokens, pose, seen, ambiguity)
+        refs = tuple(node_refs(norm))
+        hit = self._cascade(norm, words, tokens, refs, pose, seen, ambiguity)
         ms = (time.perf_counter() - t0) * 1000.0
         if hit is None:
             reason = ambiguity[0] if ambiguity else "no_match"
-            return Resolution(instruction, None, None, ESC, None, reason, ms, None, seen)
+            return Resolution(
+                instruction, None, None, ESC, None, reason, ms, None, seen, node_refs=refs
+            )
         node, method, step, why, match = hit
         name = self.env.nodes[node].name
-        return Resolution(instruction, node, name, method, step, why, ms, match, seen)
+        return Resolution(
+            instruction, node, name, method, step, why, ms, match, seen, node_refs=refs
+        )
 
     # -- the cascade ---------------------------------------------------------------------------
 
@@ -131,6 +135,7 @@ class Resolver:
         norm: str,
         words: tuple[str, ...],
         tokens: frozenset[str],
+        refs: tuple[int, ...],
         pose: Pose | None,
         seen: dict[str, Any],
         ambiguity: list[str],
@@ -143,17 +148,15 @@ class Resolver:
                 return hit
 
         # Step 1: explicit node id.
-        if "nod" in norm:
-            refs = [int(m) for m in NODE_REF.findall(norm)]
-            if refs:
-                seen["step1"] = refs
-                existing = sorted({n for n in refs if n in self.env.nodes})
-                if len(existing) == 1:
-                    return existing[0], DET, 1, f"node {existing[0]}", None
-                if existing:
-                    ambiguity.append(f"ambiguous_step1: nodes {_ids(existing)}")
-                else:
-                    ambiguity.append(f"unknown_node: {_ids(refs)}")
+        if refs:
+            seen["step1"] = list(refs)
+            existing = sorted({n for n in refs if n in self.env.nodes})
+            if len(existing) == 1:
+                return existing[0], DET, 1, f"node {existing[0]}", None
+            if existing:
+                ambiguity.append(f"ambiguous_step1: nodes {_ids(existing)}")
+            else:
+                ambiguity.append(f"unknown_node: {_ids(refs)}")
 
         # Step 2: node name containment, either direction.
         named = lab.names.payloads(words)

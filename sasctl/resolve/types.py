@@ -3,9 +3,9 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, Literal
+from typing import Any
 
-Method = Literal["L3a_m3_preference", "L3a_deterministic", "escalate"]
+from sasctl.audit.record import Method
 
 
 @dataclass(frozen=True, slots=True)
@@ -23,8 +23,14 @@ class Resolution:
     candidates: dict[str, Any] = field(default_factory=dict)  # per step, what it saw
     negation_markers: tuple[str, ...] = ()
     forbidden_nodes: tuple[int, ...] = ()
+    node_refs: tuple[int, ...] = ()  # Step 1: every "node N" the instruction names, in order
+
+    @property
+    def explicit_node(self) -> int | None:
+        """The one node id the instruction names explicitly ("node 5", "nodul 14"), if one."""
+        return self.node_refs[0] if len(set(self.node_refs)) == 1 else None
 
     @property
     def escalated(self) -> bool:
         """True when L3a could not answer and L3b (or a refusal) must take over."""
-        return self.method == "escalate"
+        return self.method == Method.ESCALATE

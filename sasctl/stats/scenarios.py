@@ -16,11 +16,12 @@ from typing import Any
 import orjson
 import polars as pl
 
+from sasctl.audit.record import Method
 from sasctl.env import Environment
 from sasctl.errors import UsageError, located
 from sasctl.text import normalize
 
-FAST_PATH_METHODS = ("L3a_m3_preference", "L3a_deterministic")
+FAST_PATH_METHODS = (Method.M3_PREFERENCE.value, Method.DETERMINISTIC.value)
 
 
 def fast_path_expr() -> pl.Expr:

@@ -13,6 +13,7 @@ from typing import TypeVar
 
 import polars as pl
 
+from sasctl.audit.record import Method, Outcome
 from sasctl.env import Promotion as Criteria
 from sasctl.stats.data import Analysis, Selection, pick
 from sasctl.stats.scenarios import fast_path_expr
@@ -34,11 +35,11 @@ from sasctl.stats.tests import (
 
 T = TypeVar("T")
 
-M3 = "L3a_m3_preference"
-DET = "L3a_deterministic"
-L3B = "L3b_vlm"
-ESCALATED = "escalated"
-COMPLETE = "mission_complete"
+M3 = Method.M3_PREFERENCE.value
+DET = Method.DETERMINISTIC.value
+L3B = Method.L3B_VLM.value
+ESCALATED = Method.ESCALATED.value
+COMPLETE = Outcome.MISSION_COMPLETE.value
 
 
 def _complete(frame: pl.DataFrame) -> int:

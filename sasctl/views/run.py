@@ -8,7 +8,7 @@ from rich.console import Console
 from rich.markup import escape
 from rich.status import Status
 
-from sasctl.navigate.records import BLOCKED, CLARIFICATION, NOT_EXECUTED, VLM_FAILED, Decision
+from sasctl.audit.record import Decision, Outcome
 from sasctl.navigate.session import RunSummary
 from sasctl.render import Format, json_text, out, print_rows
 
@@ -24,15 +24,15 @@ STAGE_WORDS = {
 def decision_line(d: Decision) -> str:
     """One plain line saying what happened to an instruction."""
     head = f"[{d.seq}] {d.instruction!r}"
-    if d.nav_outcome == CLARIFICATION:
+    if d.nav_outcome == Outcome.CLARIFICATION:
         return f"{head} -> refused: negated instruction, clarification requested (robot stays)"
-    if d.nav_outcome == NOT_EXECUTED:
+    if d.nav_outcome == Outcome.NOT_EXECUTED:
         return f"{head} -> escalated: {d.escalation_reason} (robot stays)"
-    if d.nav_outcome == VLM_FAILED:
+    if d.nav_outcome == Outcome.VLM_FAILED:
         vr = d.vlm_response or {}
         why = vr.get("raw_reason") or vr.get("raw_reply") or ""
         return f"{head} -> L3b failed ({vr.get('parse_status')}): {why[:80]!r} (robot stays)"
-    if d.nav_outcome == BLOCKED:
+    if d.nav_outcome == Outcome.BLOCKED:
         reason = d.validation.reason if d.validation else "blocked"
         return f"{head} -> node {d.node_id} {reason} (robot stays)"
     step = f" step {d.resolution_step}" if d.resolution_step is not None else ""
@@ -43,7 +43,7 @@ def decision_line(d: Decision) -> str:
         state = {True: "confirmed", False: "NOT confirmed", None: "unconfirmed"}[c.get("confirmed")]
         conf = f", {c.get('confirmation_method')} {state}"
     return (
-        f"{head} -> {d.node_name} (node {d.node_id}) by {d.method}{step}: "
+        f"{head} -> {d.node_name} (node {d.node_id}) by {d.resolution_method}{step}: "
         f"{d.nav_outcome} in {d.timing.get('nav_total_s', 0.0):.1f} s{err}{conf}"
     )
 

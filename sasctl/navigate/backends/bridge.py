@@ -21,6 +21,7 @@ from typing import Any
 
 import httpx
 
+from sasctl.audit.record import Outcome
 from sasctl.contract import STATIC_SOURCES
 from sasctl.env import Environment, Poi, Pose, euclidean
 from sasctl.errors import UsageError
@@ -300,7 +301,7 @@ class BridgeRobot:
         dist = _num(doc.get("distance_traveled_m"))
         reroutes = doc.get("reroute_count")
         return NavResult(
-            outcome=outcome if isinstance(outcome, str) and outcome else "missed",
+            outcome=outcome if isinstance(outcome, str) and outcome else Outcome.MISSED,
             nav_total_s=round(nav_s if nav_s is not None else time.monotonic() - t0, 2),
             start_pose=start,
             end_pose=end,

@@ -20,6 +20,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
+from sasctl.audit.record import Outcome
 from sasctl.env import Environment, Pose, euclidean
 from sasctl.errors import EnvError
 from sasctl.navigate.backends.base import RobotError
@@ -260,18 +261,18 @@ class Nav2Robot:
         t0 = time.monotonic()
         node = self.env.nodes[node_id]
         entry = self.env.nearest_node(start.x, start.y)
-        outcome = "missed"
+        outcome = Outcome.MISSED
         routed, result = self._send(compute_route_goal(entry, node_id))
         if routed:
             ok, _ = self._send(follow_path_goal(result.path))
-            outcome = "mission_complete" if ok else "missed"
+            outcome = Outcome.MISSION_COMPLETE if ok else Outcome.MISSED
         else:
             try:
                 path, _ = self.env.shortest_path(entry, node_id)
             except EnvError:
                 path = [node_id]
             ok, _ = self._send(navigate_to_pose_goal(node.x, node.y, node_goal_yaw(self.env, path)))
-            outcome = "mission_complete" if ok else "fallback_missed"
+            outcome = Outcome.MISSION_COMPLETE if ok else Outcome.FALLBACK_MISSED
         end = self.pose()
         return NavResult(
             outcome=outcome,

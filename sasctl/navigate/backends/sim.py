@@ -17,6 +17,7 @@ import math
 import random
 from dataclasses import dataclass
 
+from sasctl.audit.record import Outcome
 from sasctl.env import Environment, Pose, euclidean
 from sasctl.errors import EnvError
 from sasctl.navigate.clock import Clock, SimClock
@@ -178,12 +179,12 @@ class SimRobot:
         p, rng = self.profile, self._rng
         goal = self.env.nodes[node_id]
         if euclidean(start.x, start.y, goal.x, goal.y) <= p.goal_tolerance_m:
-            return _Plan("mission_complete", 0.0, start, 0.0, 0.0, (node_id,))
+            return _Plan(Outcome.MISSION_COMPLETE, 0.0, start, 0.0, 0.0, (node_id,))
         try:
             path, points = self._route(start, node_id)
         except EnvError:
             t = max(0.0, rng.gauss(p.fallback_time_s, 0.4))
-            return _Plan("fallback_missed", t, start, 0.0, 0.0, ())
+            return _Plan(Outcome.FALLBACK_MISSED, t, start, 0.0, 0.0, ())
         length = _length(points)
         v_max = self.env.policy.linear_max_ms or 0.5
         if rng.random() < self.miss_prob:
@@ -192,7 +193,7 @@ class SimRobot:
             end = Pose(x + rng.gauss(0, 0.05), y + rng.gauss(0, 0.05), _wrap(heading + math.pi))
             t = max(driven / v_max, rng.gauss(p.miss_time_mean_s, p.miss_time_sd_s))
             odo = driven * max(0.0, rng.gauss(p.odometry_ratio, p.odometry_sd))
-            return _Plan("missed", t, end, driven, odo, tuple(path))
+            return _Plan(Outcome.MISSED, t, end, driven, odo, tuple(path))
         err = min(max(rng.gauss(p.error_mean_m, p.error_sd_m), 0.02), p.goal_tolerance_m + 0.15)
         bearing = rng.uniform(-math.pi, math.pi)
         _, _, heading = _along(points, length)
@@ -204,7 +205,7 @@ class SimRobot:
         t = p.planning_s + length / (v_max * p.speed_factor) + rng.gauss(0, p.time_sd_s)
         t = max(t, length / v_max)
         odo = length * max(0.0, rng.gauss(p.odometry_ratio, p.odometry_sd))
-        return _Plan("mission_complete", t, end, length, odo, tuple(path))
+        return _Plan(Outcome.MISSION_COMPLETE, t, end, length, odo, tuple(path))
 
     def _partial(self, start: Pose, plan: _Plan, share: float) -> Pose:
         if not plan.route or plan.driven_m == 0:

@@ -1,18 +1,28 @@
-"""Read a memory directory (M1..M5, JSONL or parquet) for the digest compiler.
+"""Read a memory directory (M1..M5, JSONL or parquet) back into a `Memory`.
 
-Only the fields the digest uses are read and checked; a defect names file, line and field.
+The inverse of `write.write_memory`. Only the fields the digest uses are checked; a defect
+names file, line and field.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import polars as pl
 
 from sasctl.errors import DigestError, located
-from sasctl.extract.files import M1, M2, M3, M4_ALL, M5, MemoryFormat, memory_path
+from sasctl.extract.files import (
+    M1,
+    M2,
+    M3,
+    M4_ALL,
+    M5,
+    PARQUET_SCHEMAS,
+    MemoryFormat,
+    memory_path,
+)
+from sasctl.extract.model import Memory
 from sasctl.fileio import read_jsonl
 
 REQUIRED: dict[str, dict[str, tuple[type, ...]]] = {
@@ -31,28 +41,6 @@ REQUIRED: dict[str, dict[str, tuple[type, ...]]] = {
     },
     M4_ALL: {"platform": (str,)},
 }
-
-
-@dataclass(frozen=True)
-class TaskStats:
-    """What the digest needs from M5: task count, confirmed count, latest timestamp."""
-
-    total: int
-    confirmed: int
-    latest: float | None
-
-
-@dataclass(frozen=True)
-class MemorySnapshot:
-    """The memory files the digest is compiled from."""
-
-    directory: Path
-    fmt: MemoryFormat
-    m1: list[dict[str, Any]]
-    m2: list[dict[str, Any]]
-    m3: list[dict[str, Any]]
-    m4: list[dict[str, Any]]
-    m5: TaskStats
 
 
 def detect_format(directory: Path) -> MemoryFormat:
@@ -100,32 +88,26 @@ def _records(directory: Path, stem: str, fmt: MemoryFormat) -> list[dict[str, An
     return _jsonl(path, stem) if fmt is MemoryFormat.jsonl else _parquet(path, stem)
 
 
-def _task_stats(directory: Path, fmt: MemoryFormat) -> TaskStats:
+def _tasks(directory: Path, fmt: MemoryFormat) -> pl.DataFrame:
     path = memory_path(directory, M5, fmt)
     try:
-        lf = pl.scan_ndjson(path) if fmt is MemoryFormat.jsonl else pl.scan_parquet(path)
         if path.stat().st_size == 0:
-            return TaskStats(0, 0, None)
-        row = lf.select(
-            total=pl.len(),
-            confirmed=pl.col("confirmed").eq_missing(True).sum(),
-            latest=pl.col("timestamp").max(),
-        ).collect()
+            return pl.DataFrame(schema=PARQUET_SCHEMAS[M5])
+        if fmt is MemoryFormat.jsonl:
+            return pl.read_ndjson(path, infer_schema_length=None)
+        return pl.read_parquet(path)
     except (OSError, pl.exceptions.PolarsError) as exc:
         raise DigestError(located(path, f"cannot read the task history ({exc})")) from None
-    total, confirmed, latest = row.row(0)
-    return TaskStats(int(total), int(confirmed), latest)
 
 
-def read_memory(directory: Path) -> MemorySnapshot:
-    """Load the snapshot in `directory`."""
+def read_memory(directory: Path) -> Memory:
+    """Load the snapshot in `directory` (the format it was written in)."""
     fmt = detect_format(directory)
-    return MemorySnapshot(
-        directory,
-        fmt,
-        _records(directory, M1, fmt),
-        _records(directory, M2, fmt),
-        _records(directory, M3, fmt),
-        _records(directory, M4_ALL, fmt),
-        _task_stats(directory, fmt),
+    m1, m2, m3, m4 = (_records(directory, s, fmt) for s in (M1, M2, M3, M4_ALL))
+    return Memory(
+        m1=m1,
+        m2=m2,
+        m3=m3,
+        m4={r["platform"]: r for r in sorted(m4, key=lambda r: str(r["platform"]))},
+        m5=_tasks(directory, fmt),
     )
