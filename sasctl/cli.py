@@ -490,7 +490,9 @@ def stats_report(
     from sasctl.stats import api
 
     sides = api.Sides(l3b_session, l3b_platform, l3a_session, l3a_platform)
-    r = api.report(api.Inputs(logs, scenarios, env), out, digests, sides)
+    from sasctl.views.stats import report_tables
+
+    r = api.report(api.Inputs(logs, scenarios, env), out, report_tables, digests, sides)
     if r.warning:
         warn(r.warning)
     n_diff = sum(1 for c in r.checks if c.status == "differs")

@@ -37,15 +37,5 @@ class EnvError(SasctlError):
     """A route graph, POI file or policy that cannot be used."""
 
 
-class ReaderError(SasctlError):
-    """An audit log that cannot be read at all."""
-
-    exit_code = EXIT_INVALID
-
-
-class SchemaError(SasctlError):
-    """The audit JSON Schema itself is unusable."""
-
-
 class DigestError(SasctlError):
     """A digest or memory directory that cannot be compiled or written."""

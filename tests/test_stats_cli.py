@@ -11,6 +11,7 @@ import pytest
 from sasctl.stats.data import Selection, analyse
 from sasctl.stats.report import render_report
 from sasctl.stats.tables import fastpath, funnel, transfer
+from sasctl.views.stats import report_tables
 from tests.conftest import DATASET
 from tests.stats_helpers import cli, dataset_results, decision, write_log
 
@@ -183,7 +184,8 @@ def test_report_text_is_deterministic() -> None:
     from sasctl.stats.discrepancies import discrepancies
 
     checks = discrepancies(r)
-    assert render_report(r, (), checks) == render_report(r, (), checks)
+    tables = report_tables(r, None)
+    assert render_report(r, (), checks, tables) == render_report(r, (), checks, tables)
 
 
 def test_report_on_logs_without_the_learning_session_says_what_is_missing() -> None:
@@ -193,7 +195,7 @@ def test_report_on_logs_without_the_learning_session_says_what_is_missing() -> N
     r = compute(analyse([DATASET / "session_b"]))
     assert r.learning is None and r.latency is None and r.tests is None
     assert r.transfer is not None and r.transfer.rows[-1].n == 41
-    text = render_report(r, (), discrepancies(r))
+    text = render_report(r, (), discrepancies(r), report_tables(r, None))
     assert "## Not computed on these logs" in text
     assert "- learning: learning: no decisions match (session_a, xplorer-c" in text
     assert "## Table 11" in text and "## Table 10" not in text

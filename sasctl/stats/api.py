@@ -19,7 +19,7 @@ from sasctl.stats.results import compute
 
 if TYPE_CHECKING:
     from sasctl.stats.figures import FigureFile
-    from sasctl.stats.report import ReportFiles
+    from sasctl.stats.report import ReportFiles, TableRenderer
     from sasctl.stats.sensitivity import Sensitivity
 
 # matplotlib (figures, report) and the resolver (sensitivity) are imported by the commands that
@@ -119,11 +119,16 @@ def sweep(i: Inputs, digests: Path, out: Path | None = None) -> Sensitivity:
 
 
 def report(
-    i: Inputs, out: Path, digests: Path | None = None, sides: Sides = Sides()
+    i: Inputs,
+    out: Path,
+    tables: TableRenderer,
+    digests: Path | None = None,
+    sides: Sides = Sides(),
 ) -> ReportFiles:
     """`sasctl stats report`: with `digests`, the sensitivity sweep is included."""
     from sasctl.stats.report import write_report
     from sasctl.stats.sensitivity import sensitivity
 
     a = i.analysis()
-    return write_report(compute(a, sides), out, sensitivity(a, digests) if digests else None)
+    sens = sensitivity(a, digests) if digests else None
+    return write_report(compute(a, sides), out, tables, sens)

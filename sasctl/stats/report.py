@@ -6,7 +6,7 @@ bytes; the report and each figure are written atomically.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
@@ -18,7 +18,6 @@ from sasctl.stats.discrepancies import AGREES, DIFFERS, Check, discrepancies
 from sasctl.stats.figures import FigureFile, write_figures
 from sasctl.stats.results import Results
 from sasctl.stats.sensitivity import Sensitivity
-from sasctl.views import stats as v
 
 FIGURES = "figures"
 
@@ -76,31 +75,39 @@ def _sentence(text: str) -> str:
     return text[:1].upper() + text[1:]
 
 
-def sensitivity_md(sens: Sensitivity | None, figs: tuple[FigureFile, ...]) -> str:
+def sensitivity_md(tables: Mapping[str, str], figs: tuple[FigureFile, ...]) -> str:
     """The sensitivity section, or how to get it."""
-    if sens is None:
+    if "sensitivity" not in tables:
         return (
             "## Sensitivity\n\nNot run: give `--digests DIR` (the directory holding the digests "
             "the startups loaded) to sweep the Step-0 threshold and the promotion criteria.\n"
         )
-    t, p = v.sensitivity_views(sens)
     return (
         "## Sensitivity (beyond the paper)\n\n"
-        + v.markdown(t, "###")
-        + "\n"
-        + v.markdown(p, "###")
-        + "\n"
+        + tables["sensitivity"]
         + _figure_md({f.name: f for f in figs}, "fig_sensitivity")
     )
+
+
+# Each section's rendered tables, then the figures that go with it, in the report's order.
+SECTIONS: tuple[tuple[str, tuple[str, ...]], ...] = (
+    ("funnel", ()),
+    ("fastpath", ()),
+    ("learning", ("fig08_learning_cycle",)),
+    ("transfer", ("fig09_resolve_times", "fig11_navigation_outcomes")),
+    ("latency", ("fig10_latency",)),
+    ("concurrent", ()),
+    ("tests", ()),
+)
 
 
 def render_report(
     res: Results,
     figs: tuple[FigureFile, ...],
     checks: tuple[Check, ...],
-    sens: Sensitivity | None = None,
+    tables: Mapping[str, str],
 ) -> str:
-    """The report's Markdown text."""
+    """The report's Markdown text around the rendered tables (section name -> Markdown)."""
     a = res.analysis
     by_name = {f.name: f for f in figs}
     env = a.env.md5()
@@ -117,59 +124,17 @@ def render_report(
         head.append(f"The reader reported {len(a.issues)} unreadable lines (skipped):\n\n")
         head.extend(f"- {i}\n" for i in a.issues)
         head.append("\n")
-    sections: list[tuple[str, Callable[[], str]]] = [
-        ("funnel", lambda: v.markdown(v.funnel_view(res.funnel), "##")),
-        ("fastpath", lambda: v.markdown(v.fastpath_view(res.fastpath), "##")),
-    ]
-    if res.learning:
-        le = res.learning
-        sections.append(
-            (
-                "learning",
-                lambda: (
-                    v.markdown(v.learning_view(le), "##")
-                    + "\n"
-                    + _figure_md(by_name, "fig08_learning_cycle")
-                ),
-            )
-        )
-    if res.transfer:
-        tr = res.transfer
-        sections.append(
-            (
-                "transfer",
-                lambda: (
-                    v.markdown(v.transfer_view(tr), "##")
-                    + "\n"
-                    + _figure_md(by_name, "fig09_resolve_times")
-                    + _figure_md(by_name, "fig11_navigation_outcomes")
-                ),
-            )
-        )
-    if res.latency:
-        lat = res.latency
-        sections.append(
-            (
-                "latency",
-                lambda: (
-                    v.markdown(v.latency_view(lat), "##")
-                    + "\n"
-                    + _figure_md(by_name, "fig10_latency")
-                ),
-            )
-        )
-    if res.concurrent:
-        conc = res.concurrent
-        sections.append(("concurrent", lambda: v.markdown(v.concurrent_view(conc), "##")))
-    if res.tests:
-        pt = res.tests
-        sections.append(("tests", lambda: v.markdown(v.tests_view(pt), "##")))
-    body = [fn() + "\n" for _, fn in sections]
+    body = []
+    for name, fig_names in SECTIONS:
+        if name not in tables:
+            continue
+        figures = "".join(_figure_md(by_name, f) for f in fig_names)
+        body.append(tables[name] + ("\n" + figures if fig_names else "") + "\n")
     if res.missing:
         body.append("## Not computed on these logs\n\n")
         body.extend(f"- {name}: {why}\n" for name, why in sorted(res.missing.items()))
         body.append("\n")
-    body.append(sensitivity_md(sens, figs) + "\n")
+    body.append(sensitivity_md(tables, figs) + "\n")
     body.append(_checks_md(checks))
     return "".join(head + body)
 
@@ -182,10 +147,17 @@ def _origin(res: Results) -> str:
     return f"the scenario file's, overridden by {' '.join(given)}"
 
 
-def write_report(res: Results, out_dir: Path, sens: Sensitivity | None = None) -> ReportFiles:
+# Renders the tables of the results (and of the sweep, as "sensitivity"): the views layer's job,
+# handed in by the caller so that stats never imports views.
+TableRenderer = Callable[[Results, "Sensitivity | None"], Mapping[str, str]]
+
+
+def write_report(
+    res: Results, out_dir: Path, tables: TableRenderer, sens: Sensitivity | None = None
+) -> ReportFiles:
     """Write `out_dir/report.md` and `out_dir/figures/*` (with the sensitivity sweep if given)."""
     figs = write_figures(res, out_dir / FIGURES, sens)
     checks = discrepancies(res)
     path = out_dir / "report.md"
-    write_atomic(path, render_report(res, figs, checks, sens).encode())
+    write_atomic(path, render_report(res, figs, checks, tables(res, sens)).encode())
     return ReportFiles(path, figs, checks, sens.warning if sens else None)

@@ -9,7 +9,7 @@ import re
 from collections import Counter
 from collections.abc import Callable
 from dataclasses import dataclass, replace
-from typing import TypeVar
+from typing import Any, Protocol
 
 import polars as pl
 
@@ -32,8 +32,6 @@ from sasctl.stats.tests import (
     mann_whitney,
     shapiro_wilk,
 )
-
-T = TypeVar("T")
 
 M3 = Method.M3_PREFERENCE.value
 DET = Method.DETERMINISTIC.value
@@ -552,8 +550,57 @@ def _mwu_method(m: MannWhitney) -> str:
     return f"asymptotic normal, {cc} continuity correction, tie-corrected, {m.alternative}"
 
 
+class TestResult(Protocol):
+    """What every result of `stats/tests.py` shares (scipy's names)."""
+
+    @property
+    def statistic(self) -> float: ...
+
+    @property
+    def pvalue(self) -> float | None: ...
+
+
+@dataclass(frozen=True)
+class TestSpec:
+    """One row of Table 13 before it is computed: what is tested, how, and how to read it."""
+
+    key: str  # the PaperTests field the result goes to
+    test: str
+    variables: str
+    symbol: str | None  # the statistic's name in the row (None: only p is reported)
+    n: int
+    run: Callable[[], TestResult]
+    method: str | Callable[[Any], str]  # a callable reads the result (no text on failure)
+    reading: Callable[[Any], str]
+
+
+def _fisher_reading(f: FisherExact) -> str:
+    return "no significant association" if f.pvalue >= ALPHA else "significant association"
+
+
+def _row(spec: TestSpec, results: dict[str, Any]) -> TestRow:
+    """Run one spec; a test the data cannot support gives a row saying why."""
+    try:
+        r = spec.run()
+    except InsufficientData as exc:
+        results[spec.key] = None
+        method = spec.method if isinstance(spec.method, str) else ""
+        return TestRow(spec.test, spec.variables, None, None, None, spec.n, method, str(exc))
+    results[spec.key] = r
+    return TestRow(
+        spec.test,
+        spec.variables,
+        spec.symbol,
+        r.statistic if spec.symbol else None,
+        r.pvalue,
+        spec.n,
+        spec.method if isinstance(spec.method, str) else spec.method(r),
+        spec.reading(r),
+    )
+
+
 def paper_tests(a: Analysis, learn: Selection, xfer: Selection) -> PaperTests:
-    """Table 13 on the learning and transfer selections."""
+    """Table 13 on the learning and transfer selections, one spec per row."""
     sub = replace_subset(xfer)
     on_b = pick(a, sub, "tests")
     m3 = on_b.filter(pl.col("resolution_method") == M3)
@@ -561,111 +608,56 @@ def paper_tests(a: Analysis, learn: Selection, xfer: Selection) -> PaperTests:
     vlm, m3_ms = latency_samples(a, learn, xfer)
     det_ms = _values(det, "resolve_ms")
     where = xfer.platform or "all"
-    rows: list[TestRow] = []
-
-    def attempt(fn: Callable[[], T]) -> T | None:
-        try:
-            return fn()
-        except InsufficientData as exc:
-            failures.append(str(exc))
-            return None
-
-    failures: list[str] = []
-    cp = attempt(lambda: clopper_pearson(_correct(m3), m3.height))
-    rows.append(
-        TestRow(
-            "Exact binomial (Clopper–Pearson)",
-            f"M3 transfer accuracy on {where}: {_correct(m3)}/{m3.height}",
-            "proportion" if cp else None,
-            cp.proportion if cp else None,
-            None,
-            m3.height,
-            "exact beta interval (statsmodels proportion_confint, method='beta'), 95%",
-            f"{cp.proportion:.0%}, 95% CI [{cp.low:.3f}, {cp.high:.3f}]" if cp else failures[-1],
-        )
-    )
-    mwu = attempt(lambda: mann_whitney(vlm, m3_ms, "greater", "asymptotic", True))
-    lv = f"L3b time ({learn.platform or 'all'}, n={len(vlm)}) vs L3a time ({where}, n={len(m3_ms)})"
-    rows.append(
-        TestRow(
-            "Mann–Whitney U",
-            lv,
-            "U" if mwu else None,
-            mwu.u if mwu else None,
-            mwu.p if mwu else None,
-            len(vlm) + len(m3_ms),
-            _mwu_method(mwu) if mwu else "",
-            _mwu_text(mwu, "L3b time") if mwu else failures[-1],
-        )
-    )
-    d = attempt(lambda: cohen_d(vlm, m3_ms, "pooled_sample"))
-    rows.append(
-        TestRow(
-            "Cohen's d",
-            "L3b vs L3a timing",
-            "d" if d else None,
-            d.d if d else None,
-            None,
-            len(vlm) + len(m3_ms),
-            "pooled SD with n−1 weights: sqrt(((n1−1)s1² + (n2−1)s2²)/(n1+n2−2))",
-            f"{_effect(d.d)} effect size" if d else failures[-1],
-        )
-    )
-    sws = []
-    for label, values in (
-        (f"M3 resolve times ({where}, n={len(m3_ms)})", m3_ms),
-        (f"Deterministic resolve ({where}, n={len(det_ms)})", det_ms),
-        (f"{learn.scenario or 'L3b'} VLM times ({learn.platform or 'all'}, n={len(vlm)})", vlm),
-    ):
-        sw = attempt(lambda v=values: shapiro_wilk(v))  # type: ignore[misc]
-        sws.append(sw)
-        rows.append(
-            TestRow(
-                "Shapiro–Wilk",
-                label,
-                "W" if sw else None,
-                sw.w if sw else None,
-                sw.p if sw else None,
-                len(values),
-                "scipy.stats.shapiro",
-                _normality(sw) if sw else failures[-1],
-            )
-        )
     table = (
         (_complete(m3), m3.height - _complete(m3)),
         (_complete(det), det.height - _complete(det)),
     )
-    fisher = attempt(lambda: fisher_exact(table))
-    rows.append(
-        TestRow(
-            "Fisher's exact",
+    n_t = len(vlm) + len(m3_ms)
+    specs = [
+        TestSpec(
+            "cp", "Exact binomial (Clopper–Pearson)",
+            f"M3 transfer accuracy on {where}: {_correct(m3)}/{m3.height}", "proportion",
+            m3.height, lambda: clopper_pearson(_correct(m3), m3.height),
+            "exact beta interval (statsmodels proportion_confint, method='beta'), 95%",
+            lambda cp: f"{cp.proportion:.0%}, 95% CI [{cp.low:.3f}, {cp.high:.3f}]",
+        ),
+        TestSpec(
+            "mwu", "Mann–Whitney U",
+            f"L3b time ({learn.platform or 'all'}, n={len(vlm)}) vs L3a time ({where}, "
+            f"n={len(m3_ms)})", "U", n_t,
+            lambda: mann_whitney(vlm, m3_ms, "greater", "asymptotic", True),
+            _mwu_method, lambda m: _mwu_text(m, "L3b time"),
+        ),
+        TestSpec(
+            "d", "Cohen's d", "L3b vs L3a timing", "d", n_t,
+            lambda: cohen_d(vlm, m3_ms, "pooled_sample"),
+            "pooled SD with n−1 weights: sqrt(((n1−1)s1² + (n2−1)s2²)/(n1+n2−2))",
+            lambda d: f"{_effect(d.d)} effect size",
+        ),
+        *(
+            TestSpec(key, "Shapiro–Wilk", label, "W", len(values),
+                     lambda v=values: shapiro_wilk(v), "scipy.stats.shapiro", _normality)  # type: ignore[misc]
+            for key, label, values in (
+                ("sw_m3", f"M3 resolve times ({where}, n={len(m3_ms)})", m3_ms),
+                ("sw_det", f"Deterministic resolve ({where}, n={len(det_ms)})", det_ms),
+                ("sw_vlm", f"{learn.scenario or 'L3b'} VLM times ({learn.platform or 'all'}, "
+                           f"n={len(vlm)})", vlm),
+            )
+        ),
+        TestSpec(
+            "fisher", "Fisher's exact",
             f"M3 vs Det navigation success on {where}: "
-            f"{table[0][0]}/{m3.height} vs {table[1][0]}/{det.height}",
-            None,
-            None,
-            fisher.p if fisher else None,
-            m3.height + det.height,
-            "two-sided, 2×2 (method × complete/missed)",
-            (
-                "no significant association"
-                if fisher and fisher.p >= ALPHA
-                else "significant association"
-                if fisher
-                else failures[-1]
-            ),
-        )
-    )
-    mwu_det = attempt(lambda: mann_whitney(det_ms, m3_ms, "greater", "asymptotic", True))
-    rows.append(
-        TestRow(
-            "Mann–Whitney U",
-            f"Deterministic vs M3 resolve time on {where}",
-            "U" if mwu_det else None,
-            mwu_det.u if mwu_det else None,
-            mwu_det.p if mwu_det else None,
+            f"{table[0][0]}/{m3.height} vs {table[1][0]}/{det.height}", None,
+            m3.height + det.height, lambda: fisher_exact(table),
+            "two-sided, 2×2 (method × complete/missed)", _fisher_reading,
+        ),
+        TestSpec(
+            "mwu_det", "Mann–Whitney U", f"Deterministic vs M3 resolve time on {where}", "U",
             len(det_ms) + len(m3_ms),
-            _mwu_method(mwu_det) if mwu_det else "",
-            _mwu_text(mwu_det, "deterministic resolve time") if mwu_det else failures[-1],
-        )
-    )
-    return PaperTests(cp, mwu, d, sws[0], sws[1], sws[2], fisher, mwu_det, tuple(rows))
+            lambda: mann_whitney(det_ms, m3_ms, "greater", "asymptotic", True),
+            _mwu_method, lambda m: _mwu_text(m, "deterministic resolve time"),
+        ),
+    ]  # fmt: skip
+    results: dict[str, Any] = {}
+    rows = tuple(_row(spec, results) for spec in specs)
+    return PaperTests(**results, rows=rows)

@@ -1,5 +1,8 @@
 """The statistics of §6.6, each returning a named result (after scipy.stats' result objects).
 
+Every test result has `statistic` and `pvalue` (None where the test gives no p), as scipy's do,
+plus the paper's own symbol for the statistic (`u`, `w`, `d`, `p`) as a read-only alias.
+
 scipy and statsmodels do the arithmetic; these wrappers fix the conventions the paper leaves
 implicit and record them in the result, so a table can say which one produced a number.
 """
@@ -15,13 +18,17 @@ import numpy as np
 from scipy import stats as st
 from statsmodels.stats.proportion import proportion_confint
 
+from sasctl.errors import EXIT_INVALID, SasctlError
+
 Alternative = Literal["greater", "less", "two-sided"]
 MwuMethod = Literal["asymptotic", "exact"]
 SdConvention = Literal["pooled_sample", "pooled_population", "average_variance"]
 
 
-class InsufficientData(ValueError):
+class InsufficientData(SasctlError, ValueError):
     """A test cannot be computed on this many observations."""
+
+    exit_code = EXIT_INVALID
 
 
 def _array(values: Sequence[float], name: str, minimum: int) -> np.ndarray:
@@ -70,6 +77,16 @@ class ClopperPearson:
     high: float
     confidence: float = 0.95
 
+    @property
+    def statistic(self) -> float:
+        """The observed proportion k/n."""
+        return self.proportion
+
+    @property
+    def pvalue(self) -> None:
+        """An interval, not a test: no p-value."""
+        return None
+
 
 def clopper_pearson(k: int, n: int, confidence: float = 0.95) -> ClopperPearson:
     """Clopper–Pearson exact interval (statsmodels `proportion_confint(method="beta")`)."""
@@ -84,15 +101,25 @@ def clopper_pearson(k: int, n: int, confidence: float = 0.95) -> ClopperPearson:
 
 @dataclass(frozen=True, slots=True)
 class MannWhitney:
-    """Mann–Whitney U of x against y; `u` is U of x (scipy's convention)."""
+    """Mann–Whitney U of x against y; the statistic is U of x (scipy's convention)."""
 
-    u: float
-    p: float
+    statistic: float
+    pvalue: float
     alternative: str
     method: str
     continuity: bool
     n_x: int
     n_y: int
+
+    @property
+    def u(self) -> float:
+        """U (the paper's symbol)."""
+        return self.statistic
+
+    @property
+    def p(self) -> float:
+        """The p-value."""
+        return self.pvalue
 
     @property
     def u_max(self) -> int:
@@ -126,11 +153,21 @@ def mann_whitney(
 class CohenD:
     """Cohen's d of x minus y over a standard deviation chosen by `convention`."""
 
-    d: float
+    statistic: float
     mean_x: float
     mean_y: float
     sd: float
     convention: str
+
+    @property
+    def d(self) -> float:
+        """d (the paper's symbol)."""
+        return self.statistic
+
+    @property
+    def pvalue(self) -> None:
+        """An effect size, not a test: no p-value."""
+        return None
 
 
 def cohen_d(
@@ -154,9 +191,19 @@ def cohen_d(
 class ShapiroWilk:
     """Shapiro–Wilk normality test."""
 
-    w: float
-    p: float
+    statistic: float
+    pvalue: float
     n: int
+
+    @property
+    def w(self) -> float:
+        """W (the paper's symbol)."""
+        return self.statistic
+
+    @property
+    def p(self) -> float:
+        """The p-value."""
+        return self.pvalue
 
 
 def shapiro_wilk(values: Sequence[float]) -> ShapiroWilk:
@@ -171,9 +218,19 @@ class FisherExact:
     """Fisher's exact test on a 2×2 table ((a, b), (c, d)): rows are groups, columns yes/no."""
 
     table: tuple[tuple[int, int], tuple[int, int]]
-    odds_ratio: float
-    p: float
+    statistic: float  # the odds ratio, as scipy reports it
+    pvalue: float
     alternative: str = "two-sided"
+
+    @property
+    def odds_ratio(self) -> float:
+        """The sample odds ratio (a·d)/(b·c)."""
+        return self.statistic
+
+    @property
+    def p(self) -> float:
+        """The p-value."""
+        return self.pvalue
 
 
 def fisher_exact(

@@ -27,6 +27,7 @@ from sasctl.stats.tables import (
 from sasctl.stats.tests import Describe
 
 if TYPE_CHECKING:  # types only: rendering never runs the sweep
+    from sasctl.stats.results import Results
     from sasctl.stats.sensitivity import Sensitivity, SweepRow
 
 
@@ -570,3 +571,25 @@ def emit_sensitivity(s: Sensitivity, fmt: Format) -> None:
         return
     for view in sensitivity_views(s):
         emit(view, fmt)
+
+
+def report_tables(res: Results, sens: Sensitivity | None) -> dict[str, str]:
+    """Every table of `stats report` as Markdown, by section (the report adds the figures)."""
+    md = {
+        "funnel": markdown(funnel_view(res.funnel), "##"),
+        "fastpath": markdown(fastpath_view(res.fastpath), "##"),
+    }
+    if res.learning:
+        md["learning"] = markdown(learning_view(res.learning), "##")
+    if res.transfer:
+        md["transfer"] = markdown(transfer_view(res.transfer), "##")
+    if res.latency:
+        md["latency"] = markdown(latency_view(res.latency), "##")
+    if res.concurrent:
+        md["concurrent"] = markdown(concurrent_view(res.concurrent), "##")
+    if res.tests:
+        md["tests"] = markdown(tests_view(res.tests), "##")
+    if sens is not None:
+        t, p = sensitivity_views(sens)
+        md["sensitivity"] = markdown(t, "###") + "\n" + markdown(p, "###") + "\n"
+    return md

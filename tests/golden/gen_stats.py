@@ -16,6 +16,7 @@ from sasctl.stats.report import render_report
 from sasctl.stats.results import compute
 from sasctl.stats.sensitivity import sensitivity
 from sasctl.views import stats as v
+from sasctl.views.stats import report_tables
 
 ROOT = Path(__file__).resolve().parents[2]
 DATASET = ROOT / "fixtures" / "dataset" / "data"
@@ -47,7 +48,7 @@ def outputs() -> dict[str, str]:
     sens = sensitivity(r.analysis, DATASET / "memory")
     files["sensitivity.json"] = json_text(v.sensitivity_json(sens)) + "\n"
     files["funnel.csv"] = v.funnel_view(r.funnel).csv_text or ""
-    files["report.md"] = render_report(r, (), checks, sens)
+    files["report.md"] = render_report(r, (), checks, report_tables(r, sens))
     return {k: _portable(text) for k, text in files.items()}
 
 
