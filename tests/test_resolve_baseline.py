@@ -11,7 +11,7 @@ from bench import baseline_resolver
 from sasctl.audit import read_logs
 from sasctl.digest.load import PromotionEntry, load_digest
 from sasctl.env import Pose
-from sasctl.replay.run import digests_by_md5
+from sasctl.replay.inputs import digests_by_md5
 from sasctl.resolve import negation
 from sasctl.resolve.resolver import Resolver
 from sasctl.resolve.types import Resolution

@@ -14,17 +14,17 @@ the evidence, never made to agree.
 
 from __future__ import annotations
 
-import hashlib
 import re
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
 from sasctl.audit.record import ESCALATED_METHODS, L3A_METHODS, Method
-from sasctl.digest.load import MAX_DIGEST_BYTES, LoadedDigest, load_digest, startup_memory_empty
+from sasctl.digest.load import LoadedDigest, load_digest
 from sasctl.env import Environment, Pose, euclidean
 from sasctl.errors import UsageError
 from sasctl.replay.evidence import nearest_detections
+from sasctl.replay.inputs import LoggedInput, digests_by_md5, logged_input
 from sasctl.replay.report import Answer, ReplayEntry, ReplayReport
 from sasctl.resolve.resolver import Resolver
 from sasctl.resolve.types import Resolution
@@ -41,17 +41,6 @@ def version_tuple(version: str | None) -> tuple[int, ...] | None:
     if m is None:
         return None
     return tuple(int(g) for g in m.groups() if g is not None)
-
-
-def digests_by_md5(directory: Path) -> dict[str, Path]:
-    """MD5 of every file under a directory (small enough to be a digest) -> that file."""
-    if not directory.is_dir():
-        raise UsageError(f"{directory}: --digests needs a directory of digest files")
-    found: dict[str, Path] = {}
-    for path in sorted(directory.rglob("*")):
-        if path.is_file() and path.stat().st_size <= MAX_DIGEST_BYTES:
-            found.setdefault(hashlib.md5(path.read_bytes()).hexdigest(), path)
-    return found
 
 
 def _rel(path: str, root: Path) -> str:
@@ -74,15 +63,17 @@ class _Resolvers:
         self._loaded: dict[str, LoadedDigest] = {}
 
     def get(
-        self, md5: str | None, count: int | None, status: str | None, threshold: float | None
+        self, row: dict[str, Any], inp: LoggedInput, threshold: float | None
     ) -> tuple[Resolver | None, str]:
         """The resolver for a startup's digest, or None and why it cannot be had."""
-        if startup_memory_empty(md5, count, status):
+        md5, count = row["memory_digest_hash"], row["m3_preferences_count"]
+        if inp.digest is None:
             key: str | None = None
             if md5 is not None:
+                status = row["memory_status"]
                 self.used[md5] = f"empty (startup: {count or 0} associations, status {status})"
         else:
-            assert md5 is not None
+            md5 = inp.digest
             path = self.digests.get(md5)
             if path is None:
                 return None, f"digest {md5} ({count} associations) is not among the files"
@@ -137,12 +128,11 @@ def _replay_one(
     thresholds: dict[str, list[tuple[int, float | None]]],
 ) -> ReplayEntry:
     file, line = _rel(row["file"], root), int(row["line"])
-    instruction = row["instruction"] or ""
+    inp = logged_input(row)
+    instruction = inp.instruction
     logged = Answer(row["resolution_method"] or "", row["node_id"], row["node_name"])
     threshold = _governing(thresholds.get(row["file"], []), line)
-    resolver, missing = resolvers.get(
-        row["memory_digest_hash"], row["m3_preferences_count"], row["memory_status"], threshold
-    )
+    resolver, missing = resolvers.get(row, inp, threshold)
     session = row["session_group"] or ""
     if resolver is None:
         return ReplayEntry(
@@ -155,7 +145,7 @@ def _replay_one(
             verdict="not_reproducible",
             evidence={"missing_input": missing},
         )
-    pose = _pose(row)
+    pose = inp.pose
     r = resolver.resolve(instruction, pose)
     replayed = Answer(r.method, r.node_id, r.node_name, r.step, r.reason)
     agree = _agrees(logged, r) or _blocked_unknown_node(row, r)
@@ -165,13 +155,6 @@ def _replay_one(
     evidence = _unreproducible(row, r, pose, env)
     verdict = "not_reproducible" if evidence else "disagree"
     return ReplayEntry(file, line, session, instruction, logged, replayed, verdict, evidence, notes)
-
-
-def _pose(row: dict[str, Any]) -> Pose | None:
-    x, y, yaw = row["start_x"], row["start_y"], row["start_yaw"]
-    if x is None or y is None:
-        return None
-    return Pose(x, y, yaw or 0.0)
 
 
 def _agrees(logged: Answer, r: Resolution) -> bool:

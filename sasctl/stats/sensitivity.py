@@ -22,12 +22,12 @@ from pathlib import Path
 from typing import Any
 
 from sasctl.digest.compile import promotions
-from sasctl.digest.load import LoadedDigest, PromotionEntry, load_digest, startup_memory_empty
+from sasctl.digest.load import LoadedDigest, PromotionEntry, load_digest
 from sasctl.env import Pose, Promotion
 from sasctl.errors import UsageError
 from sasctl.extract.frame import prepare
 from sasctl.extract.m3 import extract_m3
-from sasctl.replay.run import digests_by_md5
+from sasctl.replay.inputs import digests_by_md5, logged_input
 from sasctl.resolve.resolver import Resolver
 from sasctl.stats.data import Analysis
 from sasctl.stats.scenarios import FAST_PATH_METHODS
@@ -96,23 +96,21 @@ class Sensitivity:
 def _cases(a: Analysis, found: dict[str, Path]) -> tuple[list[Case], list[str], set[str]]:
     cases, skipped, absent = [], [], set()
     for r in a.decisions.sort(["file", "line"]).iter_rows(named=True):
-        md5, count, status = r["memory_digest_hash"], r["m3_preferences_count"], r["memory_status"]
-        empty = startup_memory_empty(md5, count, status)
-        if not empty and md5 not in found:
+        inp = logged_input(r)
+        if inp.digest is not None and inp.digest not in found:
             skipped.append(
-                f"{r['file']}:{r['line']}: digest {md5} is not among the --digests files"
+                f"{r['file']}:{r['line']}: digest {inp.digest} is not among the --digests files"
             )
-            absent.add(md5)
+            absent.add(inp.digest)
             continue
-        x, y = r["start_x"], r["start_y"]
         cases.append(
             Case(
-                r["instruction"] or "",
-                Pose(x, y, r["start_yaw"] or 0.0) if x is not None and y is not None else None,
+                inp.instruction,
+                inp.pose,
                 r["resolution_method"] or "",
                 r["node_id"],
                 r["scenario"] is not None,
-                None if empty else md5,
+                inp.digest,
             )
         )
     return cases, skipped, absent
