@@ -19,6 +19,7 @@ $(VENV)/.installed: pyproject.toml
 lint: setup
 	$(BIN)/ruff check sasctl tests bench
 	$(BIN)/ruff format --check sasctl tests bench
+	$(BIN)/lint-imports
 
 typecheck: setup
 	$(BIN)/mypy sasctl
