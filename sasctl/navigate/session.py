@@ -149,7 +149,7 @@ def run_session(
         platform_id=opts.platform_id,
         backend=robot_opts.kind,
         decisions=len(nav.decisions),
-        outcomes=dict(sorted(Counter(d.nav_outcome for d in nav.decisions).items())),
+        outcomes=dict(sorted(Counter(str(d.nav_outcome) for d in nav.decisions).items())),
         methods=dict(sorted(Counter(str(d.resolution_method) for d in nav.decisions).items())),
         stop_reason=reason,
         memory_status=digest.status,

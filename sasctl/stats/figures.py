@@ -18,6 +18,7 @@ import polars as pl
 from matplotlib.figure import Figure
 from matplotlib.patches import Patch, Rectangle
 
+from sasctl.audit.record import Outcome
 from sasctl.fileio import write_atomic
 from sasctl.stats import tables as t
 from sasctl.stats.data import Analysis
@@ -218,7 +219,14 @@ def outcome_figure(r: t.Transfer) -> Figure:
     with mpl.rc_context(STYLE):
         fig = _figure(6.4, 3.4)
         ax = fig.add_subplot()
-        ax.bar(labels, done, color=GREEN, edgecolor=BLACK, linewidth=0.6, label="mission_complete")
+        ax.bar(
+            labels,
+            done,
+            color=GREEN,
+            edgecolor=BLACK,
+            linewidth=0.6,
+            label=Outcome.MISSION_COMPLETE.value,
+        )
         ax.bar(
             labels,
             missed,
@@ -227,7 +235,7 @@ def outcome_figure(r: t.Transfer) -> Figure:
             edgecolor=BLACK,
             hatch="//",
             linewidth=0.6,
-            label="missed",
+            label=Outcome.MISSED.value,
         )
         for i, (d, m) in enumerate(zip(done, missed, strict=True)):
             ax.annotate(f"{d}/{d + m}", (i, d + m), ha="center", va="bottom", fontsize=8)

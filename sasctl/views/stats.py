@@ -13,6 +13,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
+from sasctl.audit.record import Method
 from sasctl.render import Format, json_text, out, print_rows, table_text, warn
 from sasctl.stats.discrepancies import DIFFERS, Check
 from sasctl.stats.tables import (
@@ -337,8 +338,8 @@ def fastpath_view(fp: FastPath) -> View:
     ]
     display = [{**r, "rate": f"{r['fast']}/{r['n']} = {r['rate']:.1%}"} for r in raw]
     notes = [
-        "fast path = resolution_method L3a_m3_preference or L3a_deterministic; "
-        "`escalated` = failed L3b calls (schema 2.1 only; schema 2.0 cannot record them)",
+        f"fast path = resolution_method {Method.M3_PREFERENCE} or {Method.DETERMINISTIC}; "
+        f"`{Method.ESCALATED}` = failed L3b calls (schema 2.1 only; schema 2.0 cannot record them)",
         "scenario subset = decisions matching one of the scenario patterns; "
         "all records = every decision record",
     ]
