@@ -14,7 +14,7 @@ from typing import Generic, TypeVar
 
 from sasctl.env import Environment, Poi
 from sasctl.resolve.spatial import NearestIndex, Ranked, rank_all
-from sasctl.text import normalize
+from sasctl.text import normalize, normalize_nocache
 
 # Step 6 keywords (§4.2 names "closest", "nearest", "cel mai apropiat"); feminine and "aproape"
 # forms are the same request in Romanian.
@@ -31,6 +31,11 @@ PROXIMITY = (
 def phrase(text: str) -> tuple[str, ...]:
     """The normalised word tuple of a label (empty for a label with no word characters)."""
     return tuple(normalize(text).split())
+
+
+def _label(text: str) -> tuple[str, ...]:
+    # Labels unique to one node or object (names, obj_ids) would only churn the text cache.
+    return tuple(normalize_nocache(text).split())
 
 
 def attribute_labels(poi: Poi) -> list[str]:
@@ -59,32 +64,34 @@ T = TypeVar("T")
 
 
 class PhraseIndex(Generic[T]):
-    """Labels keyed by their first word; `find` reports each label occurring in a word list."""
+    """Labels keyed by their whole word tuple; `find` reports each label occurring in a word list.
+
+    A lookup per (start word, label length) makes `find` cost the same on a 100,000-node map as
+    on the FIIR corridor: there are few distinct label lengths, however many labels share a
+    first word ("plant 1" ... "plant 20000").
+    """
 
     def __init__(self, entries: Iterable[tuple[tuple[str, ...], T]]) -> None:
-        by_first: dict[str, dict[tuple[str, ...], list[T]]] = {}
+        by_words: dict[tuple[str, ...], list[T]] = {}
         for words, payload in entries:
             if words:
-                by_first.setdefault(words[0], {}).setdefault(words, []).append(payload)
-        # Longest phrases first, so callers that want a maximal match see it first.
-        self._first: dict[str, list[tuple[tuple[str, ...], tuple[T, ...]]]] = {
-            w: sorted(((p, tuple(v)) for p, v in d.items()), key=lambda pv: (-len(pv[0]), pv[0]))
-            for w, d in by_first.items()
-        }
+                by_words.setdefault(words, []).append(payload)
+        self._phrases = {p: tuple(v) for p, v in by_words.items()}
+        # Longest first, so callers that want a maximal match see it first.
+        self._lengths = sorted({len(p) for p in by_words}, reverse=True)
 
     def find(self, words: Sequence[str]) -> list[tuple[int, int, tuple[T, ...]]]:
         """(start, end, payloads) for every occurrence of every label, in word order."""
-        first = self._first
+        get = self._phrases.get
         hits: list[tuple[int, int, tuple[T, ...]]] = []
         n = len(words)
-        for i, w in enumerate(words):
-            cands = first.get(w)
-            if cands is None:
-                continue
-            for p, payloads in cands:
-                k = len(p)
-                if k == 1 or (i + k <= n and tuple(words[i : i + k]) == p):
-                    hits.append((i, i + k, payloads))
+        ws = tuple(words)
+        for i in range(n):
+            for k in self._lengths:
+                if i + k <= n:
+                    payloads = get(ws[i : i + k])
+                    if payloads is not None:
+                        hits.append((i, i + k, payloads))
         return hits
 
     def payloads(self, words: Sequence[str]) -> set[T]:
@@ -101,16 +108,16 @@ class Labels:
     def __init__(self, env: Environment) -> None:
         self.env = env
         pois = env.pois
-        self.names = PhraseIndex((phrase(n.name), nid) for nid, n in sorted(env.nodes.items()))
+        name_words = {nid: _label(n.name) for nid, n in sorted(env.nodes.items())}
+        self.names = PhraseIndex((ws, nid) for nid, ws in name_words.items())
         # Reverse containment (instruction inside a name): every contiguous span of every name.
         spans: dict[str, set[int]] = {}
-        for nid, n in env.nodes.items():
-            ws = phrase(n.name)
+        for nid, ws in name_words.items():
             for i in range(len(ws)):
                 for j in range(i + 1, len(ws) + 1):
                     spans.setdefault(" ".join(ws[i:j]), set()).add(nid)
         self.name_spans = {k: tuple(sorted(v)) for k, v in spans.items()}
-        self.obj_ids = PhraseIndex((phrase(p.obj_id), i) for i, p in enumerate(pois))
+        self.obj_ids = PhraseIndex((_label(p.obj_id), i) for i, p in enumerate(pois))
         # An attribute counts once per (POI, attribute), so the payload is the attribute itself.
         self.attributes = PhraseIndex(
             (phrase(value), (i, k))
@@ -122,9 +129,10 @@ class Labels:
             for p in sorted({p.class_name: p for p in pois}.values(), key=lambda p: p.class_name)
             for alias in class_aliases(p.class_name)
         )
-        self.instances: dict[str, tuple[int, ...]] = {}
+        instances: dict[str, list[int]] = {}
         for i, p in enumerate(pois):
-            self.instances[p.class_name] = (*self.instances.get(p.class_name, ()), i)
+            instances.setdefault(p.class_name, []).append(i)
+        self.instances = {c: tuple(v) for c, v in instances.items()}
         self.proximity = PhraseIndex((phrase(k), k) for k in PROXIMITY)
         self._near = {
             c: NearestIndex([(pois[i].x, pois[i].y, i) for i in inst])

@@ -35,6 +35,8 @@ class NearestIndex:
         self.points = tuple(points)
         self._cells: dict[tuple[int, int], list[tuple[float, float, int]]] | None = None
         self._size = 1.0
+        if len(self.points) >= GRID_FROM:
+            self._grid()  # at index time, not on the first query
 
     def _grid(self) -> dict[tuple[int, int], list[tuple[float, float, int]]]:
         if self._cells is None:

@@ -1,0 +1,103 @@
+"""The resolver on a fleet-sized map: load + index time and per-call time, flat in map size.
+
+`python -m bench map`. A synthetic corridor grid (bench/synth_map.py) of SASCTL_BENCH_MAP_NODES
+nodes (default 100,000: 30,000 POIs, 20,000 of them plants) is generated once under
+bench/_data/. Measured, SASCTL_BENCH_ROUNDS rounds each (median, min-max):
+
+- load + index: `load_env` on the three files and `Resolver(env)` (every label, the Step 6
+  grid), against `load_env` + the prepared linear scan's `prepare`;
+- per call, distinct spellings (every text cache misses) and, for Step 6, a different pose on
+  each call: compiled against the prepared scan (bench/baseline_resolver.py).
+"""
+
+from __future__ import annotations
+
+import itertools
+import os
+import random
+import time
+from pathlib import Path
+
+from bench import baseline_resolver, table
+from bench.bench_resolve import over_rounds, rounds_of, spellings
+from bench.synth_map import write_map
+from sasctl.env import Pose, load_env
+from sasctl.resolve.resolver import Resolver
+
+DATA = Path(__file__).resolve().parent / "_data"
+CASES = (
+    ("step 1 id", "go to node 777"),
+    ("step 2 name", "go to room_5003"),
+    ("step 3 obj_id", "go to plant_54321"),
+    ("step 6 nearest", "take me to the closest plant"),
+    ("miss", "go to the kitchen sink"),
+)
+
+
+def _map(n: int) -> Path:
+    d = DATA / f"map_{n}"
+    marker = d / ".complete"
+    if not marker.exists():
+        t0 = time.perf_counter()
+        write_map(d, n)
+        marker.touch()
+        print(f"generated a {n:,}-node map in {time.perf_counter() - t0:.1f} s")
+    return d
+
+
+def main(argv: list[str]) -> None:
+    """Print and record load + index and per-call rows."""
+    n = int(os.environ.get("SASCTL_BENCH_MAP_NODES", "100000"))
+    d = _map(n)
+    rounds = table.rounds()
+    ours: list[float] = []
+    base: list[float] = []
+    for _ in range(rounds):
+        t0 = time.perf_counter()
+        env = load_env(d)
+        res = Resolver(env)
+        ours.append(time.perf_counter() - t0)
+        t0 = time.perf_counter()
+        prep = baseline_resolver.prepare(load_env(d), ())
+        base.append(time.perf_counter() - t0)
+    print(f"{n:,} nodes, {len(env.pois):,} POIs, {len(env.edges):,} edges")
+    rows = [
+        table.record(
+            table.Row(
+                f"map load + index, {n:,} nodes",
+                "s",
+                table.Stat.of(ours),
+                {"load + prepare scan": table.Stat.of(base)},
+                note="target <= 1 s",
+            )
+        )
+    ]
+    side = max(p.x for p in env.pois)
+    rng = random.Random(5)
+    for name, text in CASES:
+        poses = [Pose(rng.uniform(0, side), rng.uniform(0, side)) for _ in range(10_000)]
+        it = itertools.cycle(poses)
+        texts = spellings(text, 2_000)
+        r = res.resolve(text, poses[0])
+        b = baseline_resolver.resolve_prepared(prep, text, poses[0])
+        assert (r.node_id, r.step) == (b.node_id, b.step), (name, r, b)
+        over_rounds(rounds, lambda t, i=it, rs=res: rs.resolve(t, next(i)), texts)
+        compiled = rounds_of()
+        over_rounds(
+            rounds,
+            lambda t, i=it, p=prep: baseline_resolver.resolve_prepared(p, t, next(i)),
+            texts[:20],
+        )
+        answer = f"node {r.node_id}" if r.node_id is not None else r.reason[:30]
+        rows.append(
+            table.record(
+                table.Row(
+                    f"resolve {name} ({answer}), {n:,} nodes",
+                    "µs",
+                    compiled,
+                    {"prepared scan": rounds_of()},
+                    note="target <= 50 µs",
+                )
+            )
+        )
+    print(table.render(rows))
