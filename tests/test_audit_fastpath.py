@@ -210,3 +210,43 @@ def test_non_object_lines_never_reach_arrow(tmp_path: Path, first: bytes) -> Non
     r = subprocess.run([sys.executable, "-c", code, str(path)], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr[-500:]
     assert same_as_reference(path) is False
+
+
+def _reference(files: list[Path]) -> tuple[Any, Any, list[Any], dict[str, int]]:
+    import polars as pl
+
+    parts = [_read_slow(p, session_group(p)) for p in files]
+    counts: dict[str, int] = {}
+    for _, _, _, c in parts:
+        for k, n in c.items():
+            counts[k] = counts.get(k, 0) + n
+    return (
+        pl.concat([d for d, _, _, _ in parts], how="vertical"),
+        pl.concat([s for _, s, _, _ in parts], how="vertical"),
+        [i for _, _, issues, _ in parts for i in issues],
+        counts,
+    )
+
+
+def test_batched_files_read_as_each_alone(tmp_path: Path) -> None:
+    # Clean and unclean files interleaved, issues in several files (unknown types, decisions
+    # before a startup, session ids from session_start or the stem): one batched read_logs
+    # equals reading each file by the reference path, in order.
+    logs = hand_logs(tmp_path / "hand")
+    broken = sorted((FIXTURES / "logs" / "broken").glob("*.jsonl"))
+    odd = tmp_path / "odd"
+    odd.mkdir()
+    first = AUDITS[0].read_bytes().split(b"\n")
+    (odd / "a_orphan.jsonl").write_bytes(b"\n".join(first[2:6]) + b"\n")
+    (odd / "b_unknown.jsonl").write_bytes(
+        b"\n".join([*first[:4], b'{"_type": "mystery", "timestamp": 1.0}', *first[4:8]]) + b"\n"
+    )
+    files = [*AUDITS[:6], *broken, *logs, *sorted(odd.glob("*.jsonl")), *AUDITS[6:]]
+    got = read_logs(files)
+    d, s, issues, counts = _reference(got.files)
+    assert len(got.files) == len(files)
+    assert_frame_equal(got.decisions, d)
+    assert_frame_equal(got.startups, s)
+    assert got.issues == issues and got.counts == counts
+    assert any(i.kind == "decision_before_startup" for i in got.issues)
+    assert any(i.kind == "unknown_type" for i in got.issues)

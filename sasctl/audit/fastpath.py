@@ -19,6 +19,7 @@ every fixture and on randomly mutated records.
 from __future__ import annotations
 
 import io
+import itertools
 from dataclasses import dataclass
 from functools import cache
 from typing import Any
@@ -208,7 +209,7 @@ def _parse(blob: bytes, decision: tuple[Column, ...]) -> pl.DataFrame | None:
 
 @dataclass(frozen=True)
 class FastFile:
-    """One file's frames, issues and record counts."""
+    """One file's (or one batch of files') frames, issues and record counts."""
 
     decisions: pl.DataFrame
     startups: pl.DataFrame
@@ -216,44 +217,94 @@ class FastFile:
     counts: dict[str, int]
 
 
+@dataclass(frozen=True, slots=True)
+class Source:
+    """One log handed to the fast path: its name, bytes, session group and file stem."""
+
+    name: str
+    blob: bytes
+    group: str
+    stem: str
+
+
+_FILE = "__file"
+
+
+def clean(blob: bytes) -> bool:
+    """True when the fast path may try this file (the cheap text checks pass)."""
+    return bool(blob) and blob.endswith(b"\n") and not _unsafe(blob)
+
+
 def read_fast(
     name: str, blob: bytes, group: str, stem: str, decision: tuple[Column, ...] = tuple(DECISION)
 ) -> FastFile | None:
     """Frames of one clean log, or None when the reference path must read it."""
-    if not blob.endswith(b"\n") or _unsafe(blob):
+    if not clean(blob):
         return None
-    frame = _parse(blob, decision)
+    return read_fast_many([Source(name, blob, group, stem)], decision)
+
+
+def read_fast_many(
+    sources: list[Source], decision: tuple[Column, ...] = tuple(DECISION)
+) -> FastFile | None:
+    """Frames of several clean logs parsed as one (in order), or None to decline them all.
+
+    Small files cost the reader a dozen frame operations each, whatever their size; one parse
+    and one pass over a batch of files, with every per-file step (the governing startup, the
+    session id) a window over the file, makes the cost per line instead. Every source must be
+    `clean`. Line numbers, issues and frames are exactly those of reading each file alone.
+    """
+    lines = [src.blob.count(b"\n") for src in sources]
+    frame = _parse(b"".join(src.blob for src in sources), decision)
     if frame is None:
         return None
-    sid = pl.col("session_id").cast(pl.String)
-    frame = frame.with_columns(
-        pl.when(pl.col("_type") == "navigator_startup")
-        .then(pl.col(_ROW))
-        .otherwise(None)
-        .forward_fill()
-        .alias(_STARTUP_AT),
-        pl.when((pl.col("_type") == "session_start") & (sid.str.len_bytes() > 0))
-        .then(sid)
-        .otherwise(None)
-        .forward_fill()
-        .fill_null(stem)
-        .alias(_SESSION),
+    starts = list(itertools.accumulate([0, *lines[:-1]]))
+    meta = pl.DataFrame(
+        {
+            _FILE: pl.Series(range(len(sources)), dtype=pl.Int64),
+            "__first": pl.Series(starts, dtype=pl.Int64),
+            "__name": [src.name for src in sources],
+            "__group": [src.group for src in sources],
+            "__stem": [src.stem for src in sources],
+        }
     )
-    issues: list[Issue] = []
+    owner = pl.Series(_FILE, [i for i, n in enumerate(lines) for _ in range(n)], dtype=pl.Int64)
+    sid = pl.col("session_id").cast(pl.String)
+    frame = (
+        frame.with_columns(owner)
+        .join(meta, on=_FILE, how="left", maintain_order="left")
+        .with_columns((pl.col(_ROW) - pl.col("__first")).alias("__local"))
+        .with_columns(
+            pl.when(pl.col("_type") == "navigator_startup")
+            .then(pl.col(_ROW))
+            .otherwise(None)
+            .forward_fill()
+            .over(_FILE)
+            .alias(_STARTUP_AT),
+            pl.when((pl.col("_type") == "session_start") & (sid.str.len_bytes() > 0))
+            .then(sid)
+            .otherwise(None)
+            .forward_fill()
+            .over(_FILE)
+            .fill_null(pl.col("__stem"))
+            .alias(_SESSION),
+        )
+    )
+    issues: list[tuple[int, Issue]] = []
     counts: dict[str, int] = {}
     unknown = frame.filter(~pl.col("_type").is_in(sorted(KNOWN_TYPES)) | pl.col("_type").is_null())
-    for line, k in unknown.select(_ROW, "_type").iter_rows():
+    for f, name, line, k in unknown.select(_FILE, "__name", "__local", "_type").iter_rows():
         issues.append(
-            Issue(name, line, "unknown_type", f"unknown record type {k!r} skipped", False)
+            (f, Issue(name, line, "unknown_type", f"unknown record type {k!r} skipped", False))
         )
     for k, c in frame.group_by("_type").len().drop_nulls().iter_rows():
         if k in KNOWN_TYPES:
             counts[k] = c
     startups_raw = frame.filter(pl.col("_type") == "navigator_startup")
     startups = startups_raw.select(
-        pl.lit(name).alias("file"),
-        pl.col(_ROW).alias("line"),
-        pl.lit(group).alias("session_group"),
+        pl.col("__name").alias("file"),
+        pl.col("__local").alias("line"),
+        pl.col("__group").alias("session_group"),
         pl.col(_SESSION).alias("session_id"),
         *_columns(STARTUP),
     ).cast(schema(STARTUP))  # type: ignore[arg-type]
@@ -263,27 +314,31 @@ def read_fast(
         *(pl.col(src).cast(dtype).alias(f"__g_{ctx}") for ctx, src, dtype in _GOVERNING),
     )
     dec = frame.filter(pl.col("_type") == "decision")
-    for (line,) in dec.filter(pl.col(_STARTUP_AT).is_null()).select(_ROW).iter_rows():
+    orphans = dec.filter(pl.col(_STARTUP_AT).is_null())
+    for f, name, line in orphans.select(_FILE, "__name", "__local").iter_rows():
         issues.append(
-            Issue(
-                name,
-                line,
-                "decision_before_startup",
-                "decision before any navigator_startup record",
-                False,
+            (
+                f,
+                Issue(
+                    name,
+                    line,
+                    "decision_before_startup",
+                    "decision before any navigator_startup record",
+                    False,
+                ),
             )
         )
     decisions = (
         dec.join(governing, on=_STARTUP_AT, how="left", maintain_order="left")
         .select(
-            pl.lit(name).alias("file"),
-            pl.col(_ROW).alias("line"),
-            pl.lit(group).alias("session_group"),
+            pl.col("__name").alias("file"),
+            pl.col("__local").alias("line"),
+            pl.col("__group").alias("session_group"),
             pl.col(_SESSION).alias("session_id"),
             *(pl.col(f"__g_{ctx}").alias(ctx) for ctx, _, _ in _GOVERNING),
             *_columns(list(decision)),
         )
         .cast(schema(CONTEXT + list(decision)))  # type: ignore[arg-type]
     )
-    issues.sort(key=lambda i: i.line or 0)
-    return FastFile(decisions, startups, issues, counts)
+    issues.sort(key=lambda fi: (fi[0], fi[1].line or 0))
+    return FastFile(decisions, startups, [i for _, i in issues], counts)

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Collection, Iterable
+from collections.abc import Collection, Iterable, Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -11,7 +11,7 @@ import polars as pl
 
 from sasctl.audit.columns import CONTEXT, DECISION, STARTUP, Column, coercer, getter, schema
 from sasctl.audit.discover import discover
-from sasctl.audit.fastpath import read_fast
+from sasctl.audit.fastpath import FastFile, Source, clean, read_fast_many
 from sasctl.audit.lines import KNOWN_TYPES, Issue, Record, read_lines
 
 
@@ -135,16 +135,49 @@ def _read_slow(path: Path, group: str, decision: tuple[Column, ...] = tuple(DECI
     return decisions.frame(), startups.frame(), issues, counts
 
 
-def _read_file(path: Path, decision: tuple[Column, ...]) -> Frames:
-    group = session_group(path)
-    try:
-        blob = path.read_bytes()
-    except OSError:
-        blob = b""  # the reference path reports the unreadable file
-    fast = read_fast(str(path), blob, group, path.stem, decision) if blob else None
-    if fast is not None:
-        return fast.decisions, fast.startups, fast.issues, fast.counts
-    return _read_slow(path, group, decision)
+# Clean files are parsed together until a batch holds this many bytes: small files then cost
+# per line, not per file, and memory stays bounded by one batch (plus the frames kept).
+BATCH_BYTES = 32 << 20
+
+
+def _fast_frames(fast: FastFile) -> Frames:
+    return fast.decisions, fast.startups, fast.issues, fast.counts
+
+
+def _read_batch(batch: list[Source], decision: tuple[Column, ...]) -> Iterator[Frames]:
+    """A batch of clean files as one fast read; if it declines, each file on its own."""
+    if len(batch) > 1:
+        fast = read_fast_many(batch, decision)
+        if fast is not None:
+            yield _fast_frames(fast)
+            return
+    for src in batch:
+        one = read_fast_many([src], decision)
+        path = Path(src.name)
+        yield _fast_frames(one) if one is not None else _read_slow(path, src.group, decision)
+
+
+def _read_files(files: list[Path], decision: tuple[Column, ...]) -> Iterator[Frames]:
+    """Frames in file order: clean files in batches, the others by the reference path."""
+    batch: list[Source] = []
+    size = 0
+    for path in files:
+        group = session_group(path)
+        try:
+            blob = path.read_bytes()
+        except OSError:
+            blob = b""  # the reference path reports the unreadable file
+        if not clean(blob):
+            yield from _read_batch(batch, decision)
+            batch, size = [], 0
+            yield _read_slow(path, group, decision)
+            continue
+        batch.append(Source(str(path), blob, group, path.stem))
+        size += len(blob)
+        if size >= BATCH_BYTES:
+            yield from _read_batch(batch, decision)
+            batch, size = [], 0
+    yield from _read_batch(batch, decision)
 
 
 def decision_columns(names: Collection[str] | None) -> tuple[Column, ...]:
@@ -161,8 +194,8 @@ def decision_columns(names: Collection[str] | None) -> tuple[Column, ...]:
 def read_logs(paths: Iterable[str | Path], columns: Collection[str] | None = None) -> AuditLog:
     """Read every audit log under `paths`; bad lines become issues, never exceptions.
 
-    Each file is read by the polars fast path when it is clean (sasctl/audit/fastpath.py),
-    else line by line; both give the same frames. `columns` limits the decision frame to the
+    Clean files are read by the Arrow fast path, several at a time (sasctl/audit/fastpath.py),
+    the others line by line; both give the same frames. `columns` limits the decision frame to the
     context columns plus those named (a projection: less to parse, the same values).
     """
     files = discover(paths)
@@ -171,8 +204,7 @@ def read_logs(paths: Iterable[str | Path], columns: Collection[str] | None = Non
     startups: list[pl.DataFrame] = [pl.DataFrame(schema=schema(STARTUP))]
     issues: list[Issue] = []
     counts: dict[str, int] = {}
-    for path in files:
-        d, s, i, c = _read_file(path, decision)
+    for d, s, i, c in _read_files(files, decision):
         decisions.append(d)
         startups.append(s)
         issues += i
