@@ -91,8 +91,19 @@ def child(which: str, logs: str, out: str) -> None:
         mem = extract_baseline([logs], env)
         write_baseline(mem, Path(out))
         n = len(mem["M5_task_history"])
-    rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
-    print(json.dumps({"decisions": n, "rss_mb": rss}))
+    print(json.dumps({"decisions": n, "rss_mb": peak_rss_mb()}))
+
+
+def peak_rss_mb() -> float:
+    """This process's peak RSS. ru_maxrss survives exec (a child forked from a big parent
+    reports the parent's size), so Linux's VmHWM, which is per address space, comes first."""
+    try:
+        for line in Path("/proc/self/status").read_text().splitlines():
+            if line.startswith("VmHWM:"):
+                return int(line.split()[1]) / 1024
+    except OSError:
+        pass
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
 
 
 def _run(which: str, logs: Path) -> tuple[float, float, int, Path]:
