@@ -138,14 +138,22 @@ def _tally(
     promotions: int = 0,
 ) -> SweepRow:
     fast = subset_n = subset_fast = different = esc = gained = 0
+    # A fleet's logs repeat the same few instructions: each distinct (digest, instruction,
+    # pose) is resolved once for this setting.
+    answers: dict[tuple[str | None, str, Pose | None], tuple[str, int | None]] = {}
     for c in cases:
-        r = resolver_for[c.digest].resolve(c.instruction, c.pose)
-        is_fast = r.method in FAST_PATH_METHODS
+        key = (c.digest, c.instruction, c.pose)
+        answer = answers.get(key)
+        if answer is None:
+            r = resolver_for[c.digest].resolve(c.instruction, c.pose)
+            answer = answers[key] = (r.method, r.node_id)
+        method, node_id = answer
+        is_fast = method in FAST_PATH_METHODS
         was_fast = c.method in FAST_PATH_METHODS
         fast += is_fast
         subset_n += c.in_subset
         subset_fast += c.in_subset and is_fast
-        different += is_fast and r.node_id != c.node_id
+        different += is_fast and node_id != c.node_id
         esc += was_fast and not is_fast
         gained += is_fast and not was_fast
     return SweepRow(
