@@ -179,15 +179,14 @@ def _other_lines(blob: bytes) -> list[tuple[int, int, int]]:
     return out
 
 
-def _parse(blob: bytes, decision: tuple[Column, ...]) -> pl.DataFrame | None:
-    """All lines, in order, with `_type` and their line numbers; None to decline.
+def _parse(blob: bytes, decision: tuple[Column, ...], n: int) -> pl.DataFrame | None:
+    """All `n` lines, in order, with `_type` and their line numbers; None to decline.
 
     Startup fields cost the reader time on every line even where absent, so the file is parsed
     with the decision fields only, and the few lines that name another record type (found by a
     byte search) again with the startup fields too, replacing their rows. Every other line must
     then be a decision (or of an unknown type).
     """
-    n = blob.count(b"\n")
     others = _other_lines(blob)
     numbers = pl.Series(_ROW, [no for no, _, _ in others], dtype=pl.Int64)
     try:
@@ -255,7 +254,7 @@ def read_fast_many(
     `clean`. Line numbers, issues and frames are exactly those of reading each file alone.
     """
     lines = [src.blob.count(b"\n") for src in sources]
-    frame = _parse(b"".join(src.blob for src in sources), decision)
+    frame = _parse(b"".join(src.blob for src in sources), decision, sum(lines))
     if frame is None:
         return None
     starts = list(itertools.accumulate([0, *lines[:-1]]))
