@@ -642,10 +642,10 @@ def resolve(
     show_resolutions(run, fmt, explain)
 
 
-def main() -> None:
+def main(argv: list[str] | None = None) -> None:
     """Console-script entry point: a SasctlError becomes one line on stderr and an exit code."""
     try:
-        app(standalone_mode=True)
+        app(args=argv, prog_name="sasctl", standalone_mode=True)
     except SasctlError as err:
         sys.stderr.write(f"sasctl: error: {err}\n")
         sys.exit(err.exit_code)

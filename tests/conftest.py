@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import subprocess
 import sys
+from dataclasses import dataclass
 from pathlib import Path
 
 import pytest
@@ -21,10 +22,65 @@ def dataset() -> Path:
     return DATASET
 
 
-def run_cli(
+@dataclass(frozen=True)
+class Ran:
+    """What a CLI run produced (the attribute names of subprocess.CompletedProcess)."""
+
+    returncode: int
+    stdout: str
+    stderr: str
+
+
+def run_cli(*args: str, stdin: str | None = None, cwd: Path | None = None) -> Ran:
+    """Run the real `sasctl` entry point in-process (fast): exit code, stdout, stderr.
+
+    The streams are byte-backed text wrappers, as a pipe is (so `.buffer` exists and nothing
+    is a terminal); `cwd` is entered for the run. True end-to-end runs (signals, two
+    processes, start-up) use `run_process`.
+    """
+    import io
+    import os
+    from unittest import mock
+
+    from sasctl.cli import main
+
+    def stream(data: bytes = b"") -> io.TextIOWrapper:
+        return io.TextIOWrapper(io.BytesIO(data), encoding="utf-8", newline=None)
+
+    out, err = stream(), stream()
+    fin = stream((stdin or "").encode())
+    code = 0
+    here = Path.cwd()
+    os.chdir(cwd or ROOT)
+    try:
+        with (
+            mock.patch.object(sys, "stdout", out),
+            mock.patch.object(sys, "stderr", err),
+            mock.patch.object(sys, "stdin", fin),
+        ):
+            try:
+                main(list(args))
+            except SystemExit as exc:
+                code = exc.code if isinstance(exc.code, int) else 1
+    finally:
+        os.chdir(here)
+    return Ran(code, _text(out), _text(err))
+
+
+def _text(stream: object) -> str:
+    import io
+
+    assert isinstance(stream, io.TextIOWrapper)
+    stream.flush()
+    raw = stream.buffer
+    assert isinstance(raw, io.BytesIO)
+    return raw.getvalue().decode("utf-8", errors="replace")
+
+
+def run_process(
     *args: str, stdin: str | None = None, cwd: Path | None = None, timeout: float = 120
 ) -> subprocess.CompletedProcess[str]:
-    """Run `python -m sasctl ARGS` in a subprocess, as a user would."""
+    """Run `python -m sasctl ARGS` in a subprocess, as a user would (end-to-end tests)."""
     return subprocess.run(
         [sys.executable, "-m", "sasctl", *args],
         input=stdin,

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from functools import cache
 from pathlib import Path
 from typing import Any
@@ -11,7 +10,7 @@ import orjson
 
 from sasctl.stats.data import Analysis, analyse
 from sasctl.stats.results import Results, compute
-from tests.conftest import DATASET
+from tests.conftest import DATASET, Ran, run_cli
 
 
 @cache
@@ -78,33 +77,6 @@ def write_log(
     return path
 
 
-@dataclass(frozen=True)
-class Ran:
-    """What a CLI run produced (the attribute names of subprocess.CompletedProcess)."""
-
-    returncode: int
-    stdout: str
-    stderr: str
-
-
 def cli(*args: str) -> Ran:
     """Run the real `sasctl` entry point in-process (fast): exit code, stdout, stderr."""
-    import io
-    import sys
-    from contextlib import redirect_stderr, redirect_stdout
-    from unittest import mock
-
-    from sasctl.cli import main
-
-    out, err = io.StringIO(), io.StringIO()
-    code = 0
-    with (
-        redirect_stdout(out),
-        redirect_stderr(err),
-        mock.patch.object(sys, "argv", ["sasctl", *args]),
-    ):
-        try:
-            main()
-        except SystemExit as exc:
-            code = exc.code if isinstance(exc.code, int) else 1
-    return Ran(code, out.getvalue(), err.getvalue())
+    return run_cli(*args)

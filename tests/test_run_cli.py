@@ -19,7 +19,7 @@ from sasctl.audit.validate import validate_paths
 from sasctl.cli import main
 from sasctl.navigate.backends import BackendOptions
 from sasctl.navigate.session import RunOptions, run_session
-from tests.conftest import ROOT, run_cli
+from tests.conftest import ROOT, Ran, run_cli
 from tests.run_helpers import DIGEST_B, decisions, records
 
 MISSION = [
@@ -277,7 +277,7 @@ def test_interactive_prompt_on_a_terminal(tmp_path: Path) -> None:
     assert recs[2]["instruction"] == "go to cb204"
 
 
-def _one_line_error(done: subprocess.CompletedProcess[str], code: int, *needles: str) -> None:
+def _one_line_error(done: Ran, code: int, *needles: str) -> None:
     assert done.returncode == code, (done.stdout, done.stderr)
     lines = done.stderr.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("sasctl: error: "), done.stderr
