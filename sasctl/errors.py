@@ -2,8 +2,30 @@
 
 from __future__ import annotations
 
-EXIT_INVALID = 1
-EXIT_USAGE = 2
+import re
+from collections.abc import Callable
+
+# The exit codes of every command (README, "Exit codes").
+EXIT_OK = 0
+EXIT_INVALID = 1  # data found invalid, disagreements
+EXIT_USAGE = 2  # usage or configuration error
+EXIT_RUNTIME = 3  # a failure outside the program: robot or VLM unreachable, model not pulled
+EXIT_INTERRUPTED = 130
+
+# Library code names an option by its parameter name, wrapped by `opt()`; only the CLI knows
+# how the option is spelled on the command line (and a renamed flag changes in cli.py alone).
+_MARK = "\x1f"
+_OPTION = re.compile(f"{_MARK}([a-z0-9_]+){_MARK}")
+
+
+def opt(name: str) -> str:
+    """An option named inside an error message, by its parameter name (`vlm_timeout`)."""
+    return f"{_MARK}{name}{_MARK}"
+
+
+def default_spelling(name: str) -> str:
+    """`vlm_timeout` -> `--vlm-timeout`: how options are spelled unless the CLI says otherwise."""
+    return "--" + name.replace("_", "-")
 
 
 class SasctlError(Exception):
@@ -16,7 +38,11 @@ class SasctlError(Exception):
         self.message = message
 
     def __str__(self) -> str:
-        return self.message
+        return self.render()
+
+    def render(self, spell: Callable[[str], str] = default_spelling) -> str:
+        """The message with every option named by `opt()` spelled by `spell`."""
+        return _OPTION.sub(lambda m: spell(m[1]), self.message)
 
 
 def located(path: object, message: str, line: int | None = None, field: str | None = None) -> str:
@@ -33,18 +59,18 @@ class UsageError(SasctlError):
     """Bad command-line usage: a path that does not exist, conflicting options."""
 
 
+class EmptySelection(UsageError):
+    """A stats selection that keeps no decision of the logs given."""
+
+
+class Unavailable(SasctlError):
+    """Something outside the program failed: a robot or VLM that cannot be reached."""
+
+    exit_code = EXIT_RUNTIME
+
+
 class EnvError(SasctlError):
     """A route graph, POI file or policy that cannot be used."""
-
-
-class ReaderError(SasctlError):
-    """An audit log that cannot be read at all."""
-
-    exit_code = EXIT_INVALID
-
-
-class SchemaError(SasctlError):
-    """The audit JSON Schema itself is unusable."""
 
 
 class DigestError(SasctlError):

@@ -11,7 +11,7 @@ from typing import Any
 
 import polars as pl
 
-from sasctl.errors import DigestError, located
+from sasctl.errors import DigestError, located, opt
 from sasctl.extract.files import M1, M2, M3, M4_ALL, M5, MemoryFormat, memory_path
 from sasctl.fileio import read_jsonl
 
@@ -63,7 +63,8 @@ def detect_format(directory: Path) -> MemoryFormat:
     if not directory.is_dir():
         raise DigestError(f"{directory}: no such memory directory")
     raise DigestError(
-        f"{directory}: no {M5}.jsonl or {M5}.parquet (run `sasctl extract LOGS --out {directory}`)"
+        f"{directory}: no {M5}.jsonl or {M5}.parquet "
+        f"(run `sasctl extract LOGS {opt('memory')} {directory}`)"
     )
 
 

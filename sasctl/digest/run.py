@@ -7,7 +7,7 @@ from pathlib import Path
 from sasctl.digest.compile import BUDGET_CHARS, CompiledDigest, compile_digest
 from sasctl.digest.diff import DigestDiff, diff_files
 from sasctl.digest.memory import read_memory
-from sasctl.errors import UsageError
+from sasctl.errors import UsageError, opt
 from sasctl.extract.files import DIGEST
 from sasctl.fileio import write_atomic
 
@@ -35,12 +35,13 @@ def digest_or_diff(
     """`sasctl digest`: compile MEMDIR, or with `--diff OLD NEW` compare two digest files."""
     if diff is not None:
         if memory_dir is not None or out is not None:
-            raise UsageError("--diff OLD NEW compares two files: give no MEMDIR and no --out")
+            raise UsageError(
+                f"{opt('diff')} OLD NEW compares two files: "
+                f"give no {opt('memory')} and no {opt('out')}"
+            )
         return diff_files(*diff)
     if memory_dir is None:
-        raise UsageError(
-            "give a memory directory (sasctl digest MEMDIR --out FILE) or --diff OLD NEW"
-        )
+        raise UsageError(f"give a memory directory ({opt('memory')} DIR) or {opt('diff')} OLD NEW")
     if budget <= 0:
-        raise UsageError(f"--budget {budget}: must be a positive number of characters")
+        raise UsageError(f"{opt('budget')} {budget}: must be a positive number of characters")
     return digest_memory(memory_dir, out, generated_at, budget)

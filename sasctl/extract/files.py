@@ -9,7 +9,7 @@ from typing import Any
 
 import polars as pl
 
-from sasctl.errors import UsageError
+from sasctl.errors import UsageError, opt
 
 M1 = "M1_environment"
 M2 = "M2_temporal_patterns"
@@ -36,7 +36,7 @@ class MemoryFormat(StrEnum):
         try:
             return cls(text.lower())
         except ValueError:
-            raise UsageError(f"--format {text!r}: choose jsonl or parquet") from None
+            raise UsageError(f"{opt('memory_format')} {text!r}: choose jsonl or parquet") from None
 
 
 def m4_name(platform: str) -> str:

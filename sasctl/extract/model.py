@@ -9,7 +9,7 @@ import polars as pl
 
 from sasctl.env import Promotion
 from sasctl.env.model import tunable_problems
-from sasctl.errors import UsageError
+from sasctl.errors import UsageError, opt
 
 
 @dataclass(frozen=True, slots=True)
@@ -55,7 +55,9 @@ def options_from(
     if platforms is not None:
         names = tuple(sorted({p.strip() for p in platforms.split(",") if p.strip()}))
         if not names:
-            raise UsageError("--platforms: give platform ids separated by commas, e.g. xplorer-b")
+            raise UsageError(
+                f"{opt('platforms')}: give platform ids separated by commas, e.g. xplorer-b"
+            )
     promotion = Promotion(
         min_frequency=base.min_frequency if min_frequency is None else min_frequency,
         min_consistency=base.min_consistency if min_consistency is None else min_consistency,

@@ -9,7 +9,7 @@ from typing import Any
 from sasctl.contract import build_manifest
 from sasctl.digest.load import load_digest
 from sasctl.env import Pose, load_env
-from sasctl.errors import UsageError
+from sasctl.errors import UsageError, opt
 from sasctl.navigate.confirm import Signature, graph_neighbours, signature_at
 from sasctl.vlm.prompt import confirmation_prompt, decision_prompt, prompt_sha256
 from sasctl.vlm.spec import open_vlm
@@ -60,11 +60,11 @@ def show_prompt(
     manifest = build_manifest(env)
     if confirm_node is not None:
         if confirm_node not in env.nodes:
-            raise UsageError(f"--confirm {confirm_node}: no such node in the route graph")
+            raise UsageError(f"{opt('confirm')} {confirm_node}: no such node in the route graph")
         sig = signature_at(manifest, confirm_node) or Signature("none", ())
         if not sig.visual:
             raise UsageError(
-                f"--confirm {confirm_node}: node has no visual signature; arrival there is "
+                f"{opt('confirm')} {confirm_node}: node has no visual signature; arrival there is "
                 "confirmed by pose (no VLM prompt)"
             )
         near = graph_neighbours(env).get(confirm_node, ())
@@ -73,7 +73,9 @@ def show_prompt(
         )
         return ShownPrompt("confirm", text, prompt_sha256(text), ())
     if not instruction:
-        raise UsageError("give an instruction (or --confirm NODE for a confirmation prompt)")
+        raise UsageError(
+            f"give an instruction (or {opt('confirm')} NODE for a confirmation prompt)"
+        )
     loaded = load_digest(digest) if digest is not None else None
     text = decision_prompt(instruction, manifest, pose or Pose(0.0, 0.0), loaded, image=image)
     warning = loaded.warning if loaded is not None and not loaded.loaded else None
@@ -84,5 +86,5 @@ def check_vlm(spec: str, timeout_s: float) -> dict[str, Any]:
     """Ask a `--vlm` endpoint whether it is up and has the model; its startup provenance."""
     setup = open_vlm(spec, timeout_s=timeout_s)
     if setup is None:
-        raise UsageError("--vlm none: nothing to check")
+        raise UsageError(f"{opt('vlm')} none: nothing to check")
     return {"spec": spec, **setup.provenance}

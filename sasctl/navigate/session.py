@@ -12,7 +12,7 @@ from typing import Any
 from sasctl.audit.writer import AuditWriter
 from sasctl.digest.load import load_digest
 from sasctl.env import load_env
-from sasctl.errors import SasctlError, UsageError
+from sasctl.errors import SasctlError, UsageError, opt
 from sasctl.navigate.backends import BackendOptions, close_robot, open_robot
 from sasctl.navigate.interrupts import Interrupts
 from sasctl.navigate.l3b import vlm_seams
@@ -82,7 +82,7 @@ def check_platform_id(platform_id: str) -> str:
     """The id as given, or a usage error saying what an id may contain."""
     if not PLATFORM_ID.match(platform_id):
         raise UsageError(
-            f"--platform {platform_id!r}: use letters, digits, '.', '_' or '-', "
+            f"{opt('platform')} {platform_id!r}: use letters, digits, '.', '_' or '-', "
             "starting with a letter or digit (it names the log file)"
         )
     return platform_id

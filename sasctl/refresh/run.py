@@ -25,7 +25,7 @@ from sasctl.digest.diff import DigestDiff, diff_loaded
 from sasctl.digest.load import LoadedDigest, load_digest
 from sasctl.digest.memory import read_memory
 from sasctl.env import Environment
-from sasctl.errors import EXIT_INVALID, SasctlError, UsageError
+from sasctl.errors import EXIT_INVALID, SasctlError, UsageError, opt
 from sasctl.extract.files import DIGEST, LEDGER, MemoryFormat, is_memory_file
 from sasctl.extract.model import ExtractOptions
 from sasctl.extract.run import extract_memory
@@ -66,7 +66,7 @@ def _validate(paths: list[str | Path], skip_invalid: bool) -> list[RecordError]:
         more = f" (and {len(errors) - SHOW_ERRORS} more)" if len(errors) > SHOW_ERRORS else ""
         raise InvalidLogsError(
             f"{len(errors)} invalid record(s): {shown}{more}; memory left unchanged "
-            "(fix the logs, or pass --skip-invalid to refresh without those records)"
+            f"(fix the logs, or pass {opt('skip_invalid')} to refresh without those records)"
         )
     return errors
 
@@ -125,7 +125,7 @@ def refresh(
 ) -> RefreshResult:
     """Refresh `memory_dir` from the logs under `paths`; the old state survives any failure."""
     if memory_dir.exists() and not memory_dir.is_dir():
-        raise UsageError(f"{memory_dir}: --memory must be a directory (it is a file)")
+        raise UsageError(f"{memory_dir}: {opt('memory')} must be a directory (it is a file)")
     paths = list(paths)
     errors = _validate(paths, skip_invalid)
     log = read_logs(paths)

@@ -22,7 +22,7 @@ from typing import Any
 
 from sasctl.digest.load import MAX_DIGEST_BYTES, LoadedDigest, load_digest, startup_memory_empty
 from sasctl.env import Environment, Pose, euclidean
-from sasctl.errors import UsageError
+from sasctl.errors import UsageError, opt
 from sasctl.replay.evidence import nearest_detections
 from sasctl.replay.report import Answer, ReplayEntry, ReplayReport
 from sasctl.resolve.resolver import Resolver
@@ -47,7 +47,7 @@ def version_tuple(version: str | None) -> tuple[int, ...] | None:
 def digests_by_md5(directory: Path) -> dict[str, Path]:
     """MD5 of every file under a directory (small enough to be a digest) -> that file."""
     if not directory.is_dir():
-        raise UsageError(f"{directory}: --digests needs a directory of digest files")
+        raise UsageError(f"{directory}: {opt('digest_dir')} needs a directory of digest files")
     found: dict[str, Path] = {}
     for path in sorted(directory.rglob("*")):
         if path.is_file() and path.stat().st_size <= MAX_DIGEST_BYTES:

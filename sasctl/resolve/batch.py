@@ -7,7 +7,7 @@ from pathlib import Path
 
 from sasctl.digest.load import LoadedDigest, load_digest
 from sasctl.env import Pose, load_env
-from sasctl.errors import UsageError, located
+from sasctl.errors import UsageError, located, opt
 from sasctl.resolve.resolver import Resolver, memory_warnings
 from sasctl.resolve.types import Resolution
 
@@ -45,7 +45,7 @@ def read_instructions(path: Path) -> list[str]:
 def check_threshold(threshold: float | None) -> float | None:
     """A Jaccard threshold must lie in (0, 1]."""
     if threshold is not None and not (0.0 < threshold <= 1.0):
-        raise UsageError(f"--threshold: {threshold} is not in (0, 1]")
+        raise UsageError(f"{opt('threshold')}: {threshold} is not in (0, 1]")
     return threshold
 
 

@@ -11,6 +11,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from sasctl.errors import opt
 from sasctl.stats import tables
 from sasctl.stats.data import SESSION_PLATFORM, Analysis, Flags, Selection, analyse
 from sasctl.stats.data import Sides as Sides  # re-exported: the CLI builds it from its options
@@ -40,10 +41,10 @@ class Inputs:
 
 
 def selection(
-    a: Analysis, table: str, flags: Flags = SESSION_PLATFORM, **overrides: str | None
+    a: Analysis, table: str, options: Flags = SESSION_PLATFORM, **overrides: str | None
 ) -> Selection:
-    """The protocol selection of `table`, with command-line overrides (set by `flags`) applied."""
-    return Selection.of(a.scenarios.selection(table), flags).override(**overrides)
+    """The protocol selection of `table`, with the overrides (set by `options`) applied."""
+    return Selection.of(a.scenarios.selection(table), options).override(**overrides)
 
 
 def funnel(i: Inputs) -> tables.Funnel:
@@ -73,7 +74,7 @@ def concurrent(i: Inputs, session: str | None) -> tables.Concurrent:
     spec = a.scenarios.selection("concurrent")
     return tables.concurrent(
         a,
-        selection(a, "concurrent", ("--session", None), session=session),
+        selection(a, "concurrent", (opt("session"), None), session=session),
         spec.get("pair_label_pattern"),
     )
 

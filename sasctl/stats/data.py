@@ -10,16 +10,17 @@ import polars as pl
 
 from sasctl.audit import read_logs
 from sasctl.env import Environment, default_env, load_env
-from sasctl.errors import UsageError
+from sasctl.errors import EmptySelection, UsageError, opt
 from sasctl.stats.scenarios import ScenarioSet, classify_frame, load_scenarios
 
 ALL = "all"
-# The command-line options that set a selection's session and platform, named in the error a
-# command prints when its selection is empty (so the message never names options it lacks).
+# The options (by parameter name, see errors.opt) that set a selection's session and platform,
+# named in the error a command prints when its selection is empty (so the message never names
+# options the command lacks); the CLI spells them.
 Flags = tuple[str, str | None]
-SESSION_PLATFORM: Flags = ("--session", "--platform")
-L3B_FLAGS: Flags = ("--l3b-session", "--l3b-platform")
-L3A_FLAGS: Flags = ("--l3a-session", "--l3a-platform")
+SESSION_PLATFORM: Flags = (opt("session"), opt("platform"))
+L3B_FLAGS: Flags = (opt("l3b_session"), opt("l3b_platform"))
+L3A_FLAGS: Flags = (opt("l3a_session"), opt("l3a_platform"))
 
 
 @dataclass(frozen=True)
@@ -77,17 +78,17 @@ class Selection:
     scenario: str | None = None
     method: str | None = None
     subset: bool = False  # True: only decisions classified into a scenario
-    flags: Flags = field(default=SESSION_PLATFORM, compare=False)
+    options: Flags = field(default=SESSION_PLATFORM, compare=False)  # who sets it
 
     @classmethod
-    def of(cls, spec: dict[str, str], flags: Flags = SESSION_PLATFORM) -> Selection:
-        """A selection from a protocol entry of the scenario file, set by `flags` on the CLI."""
+    def of(cls, spec: dict[str, str], options: Flags = SESSION_PLATFORM) -> Selection:
+        """A selection from a protocol entry of the scenario file, set by `options`."""
         return cls(
             spec.get("session"),
             spec.get("platform"),
             spec.get("scenario"),
             spec.get("method"),
-            flags=flags,
+            options=options,
         )
 
     def override(self, **changes: str | None) -> Selection:
@@ -131,9 +132,9 @@ def pick(a: Analysis, sel: Selection, what: str) -> pl.DataFrame:
     if rows.height:
         return rows
     platforms = sorted(a.decisions["platform_id"].unique().drop_nulls().to_list())
-    session_flag, platform_flag = sel.flags
+    session_flag, platform_flag = sel.options
     choose = f"{session_flag}/{platform_flag}" if platform_flag else session_flag
-    raise UsageError(
+    raise EmptySelection(
         f"{what}: no decisions match ({sel.describe()}); the logs hold sessions "
         f"{', '.join(a.sessions)} and platforms {', '.join(platforms)} "
         f"({_pairs(a.decisions)}); choose with {choose} (or `all`){_hint(a, sel)}"
@@ -157,7 +158,7 @@ def _hint(a: Analysis, sel: Selection) -> str:
     fits = replace(sel, session=None).apply(a.decisions)["session_group"].unique().drop_nulls()
     if fits.len() != 1:
         return ""
-    return f"; these logs fit only with {sel.flags[0]} {fits[0]}"
+    return f"; these logs fit only with {sel.options[0]} {fits[0]}"
 
 
 @dataclass(frozen=True, slots=True)

@@ -6,7 +6,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import TypeVar
 
-from sasctl.errors import UsageError
+from sasctl.errors import UsageError, opt
 from sasctl.stats import tables
 from sasctl.stats.data import Analysis, Flags, Selection, Sides
 
@@ -33,7 +33,7 @@ class Results:
 
 # The report has no --session of its own: an empty concurrent selection points to the command
 # that has one.
-CONCURRENT_FLAGS: Flags = ("`sasctl stats concurrent --session`", None)
+CONCURRENT_FLAGS: Flags = (f"`sasctl stats concurrent {opt('session')}`", None)
 
 
 def compute(a: Analysis, sides: Sides = Sides()) -> Results:

@@ -24,7 +24,7 @@ from typing import Any
 from sasctl.digest.compile import promotions
 from sasctl.digest.load import LoadedDigest, PromotionEntry, load_digest, startup_memory_empty
 from sasctl.env import Pose, Promotion
-from sasctl.errors import UsageError
+from sasctl.errors import UsageError, opt
 from sasctl.extract.frame import prepare
 from sasctl.extract.m3 import extract_m3
 from sasctl.replay.run import digests_by_md5
@@ -100,7 +100,7 @@ def _cases(a: Analysis, found: dict[str, Path]) -> tuple[list[Case], list[str], 
         empty = startup_memory_empty(md5, count, status)
         if not empty and md5 not in found:
             skipped.append(
-                f"{r['file']}:{r['line']}: digest {md5} is not among the --digests files"
+                f"{r['file']}:{r['line']}: digest {md5} is not among the {opt('digest_dir')} files"
             )
             absent.add(md5)
             continue
@@ -124,10 +124,12 @@ def _coverage(n: int, skipped: int, absent: set[str], digest_dir: Path) -> str |
         return None
     what = (
         f"{skipped} of {n + skipped} decisions cannot be re-resolved: their startups loaded "
-        f"digest(s) {', '.join(sorted(absent))}, not found under --digests {digest_dir}"
+        f"digest(s) {', '.join(sorted(absent))}, not found under {opt('digest_dir')} {digest_dir}"
     )
     if n == 0:
-        raise UsageError(f"sensitivity: {what}; point --digests at the directory holding them")
+        raise UsageError(
+            f"sensitivity: {what}; point {opt('digest_dir')} at the directory holding them"
+        )
     return f"sensitivity: {what}; the sweep covers only the other {n}"
 
 

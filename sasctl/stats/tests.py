@@ -15,13 +15,17 @@ import numpy as np
 from scipy import stats as st
 from statsmodels.stats.proportion import proportion_confint
 
+from sasctl.errors import EXIT_INVALID, SasctlError
+
 Alternative = Literal["greater", "less", "two-sided"]
 MwuMethod = Literal["asymptotic", "exact"]
 SdConvention = Literal["pooled_sample", "pooled_population", "average_variance"]
 
 
-class InsufficientData(ValueError):
-    """A test cannot be computed on this many observations."""
+class InsufficientData(SasctlError, ValueError):
+    """A test cannot be computed on this many observations (exit 1: the data cannot carry it)."""
+
+    exit_code = EXIT_INVALID
 
 
 def _array(values: Sequence[float], name: str, minimum: int) -> np.ndarray:

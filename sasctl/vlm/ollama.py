@@ -14,7 +14,8 @@ from typing import Any
 
 import httpx
 
-from sasctl.vlm.errors import VlmError
+from sasctl.errors import opt
+from sasctl.vlm.errors import VlmError, VlmUnavailable
 from sasctl.vlm.types import VlmReply
 
 DEFAULT_PORT = 11434
@@ -87,15 +88,15 @@ class OllamaBackend:
                 return self._client.request(method, path, json=body)
             except RETRYABLE as exc:
                 if attempt == 2:
-                    raise VlmError(
+                    raise VlmUnavailable(
                         f"cannot reach Ollama at {self.base_url} ({type(exc).__name__}: {exc}); "
-                        "is `ollama serve` running there? (--vlm ollama://host:port/model)"
+                        f"is `ollama serve` running there? ({opt('vlm')} ollama://host:port/model)"
                     ) from None
                 time.sleep(RETRY_PAUSE_S)
             except httpx.TimeoutException:
-                raise VlmError(
+                raise VlmUnavailable(
                     f"Ollama at {self.base_url} did not answer within {self.timeout_s:g} s "
-                    "(raise --vlm-timeout, or check the server's load)"
+                    f"(raise {opt('vlm_timeout')}, or check the server's load)"
                 ) from None
             except httpx.HTTPError as exc:
                 raise VlmError(f"Ollama at {self.base_url}: {type(exc).__name__}: {exc}") from None
@@ -105,7 +106,7 @@ class OllamaBackend:
         if resp.status_code == 404:
             why = _error_text(resp)
             if "not found" in why.lower():
-                raise VlmError(
+                raise VlmUnavailable(
                     f"model {self.model!r} is not pulled on {self.base_url} ({why}); "
                     f"run `ollama pull {self.model}` there"
                 )

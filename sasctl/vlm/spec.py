@@ -7,7 +7,7 @@ from pathlib import Path
 from typing import Any
 from urllib.parse import urlsplit
 
-from sasctl.errors import UsageError
+from sasctl.errors import UsageError, opt
 from sasctl.vlm.limiter import LimitedBackend
 from sasctl.vlm.ollama import DEFAULT_PORT, DEFAULT_TIMEOUT_S, OllamaBackend
 from sasctl.vlm.replay import ReplayBackend
@@ -30,13 +30,13 @@ def parse_ollama(spec: str) -> tuple[str, str]:
     model = parts.path.lstrip("/")
     if not parts.hostname or not model:
         raise UsageError(
-            f"--vlm {spec!r}: expected ollama://HOST:PORT/MODEL, e.g. "
+            f"{opt('vlm')} {spec!r}: expected ollama://HOST:PORT/MODEL, e.g. "
             "ollama://localhost:11434/qwen3.5:4b"
         )
     try:
         port = parts.port or DEFAULT_PORT
     except ValueError:
-        raise UsageError(f"--vlm {spec!r}: the port is not a number") from None
+        raise UsageError(f"{opt('vlm')} {spec!r}: the port is not a number") from None
     host = f"[{parts.hostname}]" if ":" in parts.hostname else parts.hostname
     return f"http://{host}:{port}", model
 
@@ -50,9 +50,11 @@ def open_vlm(
 ) -> VlmSetup | None:
     """The backend a `--vlm` value names (None for `none`); Ollama is checked before use."""
     if concurrency < 1:
-        raise UsageError(f"--vlm-concurrency {concurrency}: must be at least 1")
+        raise UsageError(f"{opt('vlm_concurrency')} {concurrency}: must be at least 1")
     if timeout_s <= 0:
-        raise UsageError(f"--vlm-timeout {timeout_s:g}: must be a positive number of seconds")
+        raise UsageError(
+            f"{opt('vlm_timeout')} {timeout_s:g}: must be a positive number of seconds"
+        )
     if spec.lower() == "none":
         return None
     if spec.startswith("ollama://"):
@@ -66,4 +68,4 @@ def open_vlm(
         return VlmSetup(
             LimitedBackend(replay, concurrency), replay.model, {"vlm_model": replay.model}
         )
-    raise UsageError(f"--vlm {spec}: unknown VLM; accepted: {FORMS}")
+    raise UsageError(f"{opt('vlm')} {spec}: unknown VLM; accepted: {FORMS}")

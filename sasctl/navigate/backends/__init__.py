@@ -10,7 +10,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from sasctl.env import Environment, Pose
-from sasctl.errors import UsageError
+from sasctl.errors import UsageError, opt
 from sasctl.navigate.clock import Clock, SimClock, WallClock
 from sasctl.navigate.types import RobotBackend
 
@@ -49,7 +49,7 @@ def open_robot(opts: BackendOptions, env: Environment) -> OpenRobot:
         from sasctl.navigate.backends.sim import SimRobot, profile_for
 
         if opts.miss_prob is not None and not 0.0 <= opts.miss_prob <= 1.0:
-            raise UsageError(f"--miss-prob {opts.miss_prob:g}: a probability within [0, 1]")
+            raise UsageError(f"{opt('miss_prob')} {opts.miss_prob:g}: a probability within [0, 1]")
 
         clock: Clock = WallClock() if opts.realtime else SimClock()
         prof = profile_for(opts.platform_id)
@@ -70,7 +70,7 @@ def open_robot(opts: BackendOptions, env: Environment) -> OpenRobot:
         from sasctl.navigate.backends.bridge import BridgeRobot
 
         if not opts.bridge_url:
-            raise UsageError("--backend bridge needs --bridge-url http://ROBOT:8080")
+            raise UsageError(f"{opt('backend')} bridge needs {opt('bridge_url')} http://ROBOT:8080")
         bridge = BridgeRobot.connect(env, opts.bridge_url, opts.bridge_paths, opts.timeout_s)
         settings = {"paths": bridge.paths, "timeout_s": opts.timeout_s}
         return OpenRobot(bridge, WallClock(), settings, opts.bridge_url, {})
@@ -79,7 +79,9 @@ def open_robot(opts: BackendOptions, env: Environment) -> OpenRobot:
 
         nav2 = Nav2Robot.connect(env, opts.bridge_url, opts.bridge_paths, opts.timeout_s)
         return OpenRobot(nav2, WallClock(), {"timeout_s": opts.timeout_s}, opts.bridge_url, {})
-    raise UsageError(f"--backend {opts.kind}: unknown backend; choose one of {', '.join(KINDS)}")
+    raise UsageError(
+        f"{opt('backend')} {opts.kind}: unknown backend; choose one of {', '.join(KINDS)}"
+    )
 
 
 def close_robot(robot: RobotBackend) -> None:

@@ -5,11 +5,15 @@ from __future__ import annotations
 from typing import Protocol, runtime_checkable
 
 from sasctl.env import Poi
-from sasctl.errors import SasctlError
+from sasctl.errors import SasctlError, Unavailable
 
 
 class RobotError(SasctlError):
-    """The robot cannot be reached or refused a request; the message names endpoint and fix."""
+    """The robot refused a request or cannot be used; the message names endpoint and fix."""
+
+
+class RobotUnavailable(RobotError, Unavailable):
+    """The robot does not answer (exit 3)."""
 
 
 @runtime_checkable

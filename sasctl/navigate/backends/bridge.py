@@ -23,8 +23,8 @@ import httpx
 
 from sasctl.contract import STATIC_SOURCES
 from sasctl.env import Environment, Poi, Pose, euclidean
-from sasctl.errors import UsageError
-from sasctl.navigate.backends.base import RobotError
+from sasctl.errors import UsageError, opt
+from sasctl.navigate.backends.base import RobotError, RobotUnavailable
 from sasctl.navigate.types import NavResult
 
 DEFAULT_PATHS: dict[str, str] = {
@@ -46,7 +46,7 @@ def parse_paths(items: list[str]) -> dict[str, str]:
         name, sep, path = item.partition("=")
         if not sep or name not in DEFAULT_PATHS or not path.startswith("/"):
             raise UsageError(
-                f"--bridge-path {item!r}: expected NAME=/path with NAME one of "
+                f"{opt('bridge_path')} {item!r}: expected NAME=/path with NAME one of "
                 f"{', '.join(DEFAULT_PATHS)}"
             )
         paths[name] = path
@@ -154,7 +154,7 @@ class BridgeRobot:
     ) -> BridgeRobot:
         """Create a client and check the robot answers with a pose."""
         if not base_url.startswith(("http://", "https://")):
-            raise RobotError(f"--bridge-url {base_url!r}: expected http://HOST:PORT")
+            raise RobotError(f"{opt('bridge_url')} {base_url!r}: expected http://HOST:PORT")
         bot = cls(env, base_url, paths, timeout_s)
         bot.pose()
         ids = bot.graph_node_ids()
@@ -165,7 +165,7 @@ class BridgeRobot:
             raise RobotError(
                 f"robot at {bot.base_url}: its route graph differs from the environment's "
                 f"(robot-only nodes {only_robot}, env-only nodes {only_env}); "
-                "node ids would name different places: pass --env with the robot's map"
+                f"node ids would name different places: pass {opt('env')} with the robot's map"
             )
         return bot
 
@@ -181,14 +181,14 @@ class BridgeRobot:
                 method, path, json=json, timeout=timeout if timeout is not None else self.timeout_s
             )
         except httpx.TimeoutException:
-            raise RobotError(
+            raise RobotUnavailable(
                 f"{where}: no answer within {timeout or self.timeout_s:g} s "
-                "(is the context server up? check --bridge-url)"
+                f"(is the context server up? check {opt('bridge_url')})"
             ) from None
         except httpx.HTTPError as exc:
-            raise RobotError(
+            raise RobotUnavailable(
                 f"{where}: cannot connect ({exc.__class__.__name__}: {exc}); "
-                "is the context server running? check --bridge-url"
+                f"is the context server running? check {opt('bridge_url')}"
             ) from None
 
     def _json(self, method: str, name: str, **kw: Any) -> Any:
@@ -196,7 +196,7 @@ class BridgeRobot:
         if resp.status_code != 200:
             raise RobotError(
                 f"robot at {self.base_url}: {method} {self.paths[name]} answered HTTP "
-                f"{resp.status_code} (set the path with --bridge-path {name}=/...)"
+                f"{resp.status_code} (set the path with {opt('bridge_path')} {name}=/...)"
             )
         try:
             return resp.json()
@@ -281,8 +281,9 @@ class BridgeRobot:
         if resp.status_code in (404, 405):
             raise RobotError(
                 f"robot at {self.base_url}: the context server takes no goals "
-                f"(POST {self.paths['navigate']} answered {resp.status_code}); use --backend nav2 "
-                "to send Nav2 goals over DDS, or --bridge-path navigate=/..."
+                f"(POST {self.paths['navigate']} answered {resp.status_code}); "
+                f"use {opt('backend')} nav2 "
+                f"to send Nav2 goals over DDS, or {opt('bridge_path')} navigate=/..."
             )
         if resp.status_code != 200:
             raise RobotError(

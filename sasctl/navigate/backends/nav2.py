@@ -21,12 +21,12 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from sasctl.env import Environment, Pose, euclidean
-from sasctl.errors import EnvError
+from sasctl.errors import EnvError, opt
 from sasctl.navigate.backends.base import RobotError
 from sasctl.navigate.types import NavResult
 
 INSTALL_HINT = (
-    "--backend nav2 needs ROS 2 Jazzy's Python packages (rclpy, nav2_msgs, geometry_msgs), "
+    f"{opt('backend')} nav2 needs ROS 2 Jazzy's Python packages (rclpy, nav2_msgs, geometry_msgs), "
     "which pip cannot install: `sudo apt install ros-jazzy-rclpy ros-jazzy-nav2-msgs` and "
     "`source /opt/ros/jazzy/setup.bash` before running sasctl"
 )
