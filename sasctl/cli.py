@@ -1,40 +1,158 @@
 """The `sasctl` command line: parse options, call one function, render its result.
 
 Heavy libraries (polars, scipy, matplotlib) are imported inside commands so that
-`sasctl resolve` starts fast.
+`sasctl resolve` starts fast. Library errors name options by parameter (`errors.opt`); this
+module alone spells them as flags (`spell`), maps errors to exit codes and reads the config
+defaults (`sasctl.config`) into click's default map.
 """
 
 from __future__ import annotations
 
+import inspect
 import sys
+from collections.abc import Callable
+from dataclasses import dataclass
 from enum import StrEnum
 from pathlib import Path
-from typing import TYPE_CHECKING, Annotated
+from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
+from typer.core import TyperArgument, TyperCommand, TyperGroup, TyperOption
 
-from sasctl.errors import EXIT_USAGE, SasctlError
+from sasctl.config import KEYS as DEFAULTS
+from sasctl.errors import EXIT_INTERRUPTED, EXIT_USAGE, SasctlError, UsageError, default_spelling
 from sasctl.render import Format
 
 if TYPE_CHECKING:
+    from sasctl.config import Config
     from sasctl.env import Pose
+    from sasctl.stats import api
+
+
+class PlainArgument(TyperArgument):
+    """An argument shown by its metavar (`LOGS...`), without `{name}` or a Python type."""
+
+    def display_type_rich(self, ctx: Any) -> str | None:
+        return None
+
+    def _usage_display_name(self) -> str:
+        name = self.display_name_raw.upper()
+        return name if self.required else f"[{name}]"
+
+
+def _plain(params: list[Any]) -> list[Any]:
+    """Help without Python-ish metavars: arguments by name, flags (--help too) bare."""
+    for p in params:
+        if isinstance(p, TyperArgument) and not isinstance(p, PlainArgument):
+            p.__class__ = PlainArgument
+        elif isinstance(p, TyperOption) and p.is_flag and p.metavar is None:
+            p.metavar = ""
+    return params
+
+
+class PlainCommand(TyperCommand):
+    """A command whose help reads like git's and ruff's (see `_plain`)."""
+
+    def get_params(self, ctx: Any) -> list[Any]:
+        return _plain(super().get_params(ctx))
+
+
+class PlainGroup(TyperGroup):
+    """A group whose own options (--version, completion) are shown the same way."""
+
+    def get_params(self, ctx: Any) -> list[Any]:
+        return _plain(super().get_params(ctx))
+
 
 app = typer.Typer(
+    cls=PlainGroup,
     name="sasctl",
     help="The Semantic Autonomy Stack toolkit: resolve, run, validate, extract, digest, stats.",
     no_args_is_help=True,
-    add_completion=False,
     pretty_exceptions_enable=False,
+    context_settings={"help_option_names": ["-h", "--help"]},
 )
 env_app = typer.Typer(
-    help="The robot's world: route graph, POIs, safety policy.", no_args_is_help=True
+    cls=PlainGroup,
+    help="The robot's world: route graph, POIs, safety policy.",
+    no_args_is_help=True,
 )
 app.add_typer(env_app, name="env")
 
-FormatOpt = Annotated[Format, typer.Option("--format", "-f", help="table | json | csv | md")]
+# Options whose flag is not the parameter name with dashes (see errors.opt).
+FLAGS: dict[str, str] = {"fmt": "--format"}
+
+
+def spell(name: str) -> str:
+    """The flag of the option a library error names by its parameter name."""
+    return FLAGS.get(name, default_spelling(name))
+
+
+def _opt(*names: str, help: str, metavar: str | None = None, **kw: Any) -> Any:
+    """typer.Option with a plain metavar (`FILE`, `X,Y[,YAW]`) instead of a Python type."""
+    return typer.Option(*names, help=help, metavar=metavar, **kw)
+
+
+def _flag(*names: str, help: str, **kw: Any) -> Any:
+    """A boolean flag: no metavar at all."""
+    return typer.Option(*names, help=help, metavar="", **kw)
+
+
+def _hidden(name: str) -> Any:
+    """A deprecated spelling kept working (hidden from --help; a warning names the new one)."""
+    return typer.Option(name, hidden=True)
+
+
+def _deprecated(new: Any, old: Any, old_flag: str, new_flag: str) -> Any:
+    """The value of an option given under either name; the old name warns."""
+    if old is None:
+        return new
+    from sasctl.render import warn
+
+    warn(f"{old_flag} is deprecated: use {new_flag}")
+    if new is not None:
+        raise UsageError(f"give {new_flag} only once (not also {old_flag})")
+    return old
+
+
+FormatOpt = Annotated[
+    Format, _opt("--format", "-f", help="Output format.", metavar="table|json|csv|md")
+]
 EnvOpt = Annotated[
     Path | None,
-    typer.Option("--env", help="Environment directory (default: bundled FIIR corridor)."),
+    _opt("--env", help="Map directory (default: the bundled FIIR corridor).", metavar="DIR"),
+]
+DigestOpt = Annotated[
+    Path | None, _opt("--digest", help="Compiled memory digest (a file).", metavar="FILE")
+]
+DigestDirOpt = Annotated[
+    Path | None,
+    _opt(
+        "--digest-dir",
+        help="Directory of the digests the logged startups loaded (found by MD5).",
+        metavar="DIR",
+    ),
+]
+OldDigestsOpt = Annotated[Path | None, _hidden("--digests")]
+PoseOpt = Annotated[
+    str | None,
+    _opt(
+        "--pose", help="Robot pose in the map frame (default: none; 0,0,0 in prompts).",
+        metavar="X,Y[,YAW]",
+    ),
+]  # fmt: skip
+VlmTimeoutOpt = Annotated[
+    float, _opt("--vlm-timeout", help="Seconds to wait for one VLM reply.", metavar="SECONDS")
+]
+QuietOpt = Annotated[
+    bool, _flag("--quiet", "-q", help="No progress or per-decision lines on stderr.")
+]
+LOGS_HELP = "Audit logs: files, directories, globs; - reads one log from stdin."
+LogsArg = Annotated[list[str], typer.Argument(help=LOGS_HELP, metavar="LOGS...")]
+LogArg = Annotated[Path, typer.Argument(help="Audit logs: a file or a directory.", metavar="LOGS")]
+MemoryOpt = Annotated[
+    Path | None,
+    _opt("--memory", help="Memory directory (M1..M5 and the digest).", metavar="DIR"),
 ]
 
 
@@ -50,21 +168,44 @@ def pose_option(text: str | None, flag: str) -> Pose | None:
         raise BadPose(f"{flag} {err}") from None
 
 
-@app.command()
-def validate(
-    paths: Annotated[list[str], typer.Argument(help="Audit logs: files, directories, globs.")],
-    fmt: FormatOpt = Format.table,
-) -> None:
+def _version(value: bool) -> None:
+    if value:
+        from sasctl import __version__
+
+        sys.stdout.write(f"sasctl {__version__}\n")
+        raise typer.Exit(0)
+
+
+@app.callback()
+def _root(
+    version: Annotated[
+        bool,
+        _flag("--version", "-V", help="Print the version and exit.", callback=_version,
+              is_eager=True),
+    ] = False,
+) -> None:  # fmt: skip
+    """The Semantic Autonomy Stack toolkit: resolve, run, validate, extract, digest, stats.
+
+    Defaults come from ./sasctl.toml, ~/.config/sasctl/config.toml and SASCTL_* variables
+    (`sasctl config show`). Exit codes: 0 ok, 1 data invalid or disagreements, 2 usage or
+    configuration error, 3 robot or VLM unavailable, 130 interrupted.
+    """
+
+
+@app.command(cls=PlainCommand)
+def validate(logs: LogsArg, fmt: FormatOpt = Format.table) -> None:
     """Validate audit logs against schemas/audit_v2.json (exit 1 when any record is invalid)."""
     from sasctl.audit.validate import validate_paths
+    from sasctl.fileio import stdin_as_file
     from sasctl.views.validate import show_validation
 
-    report = validate_paths(paths)
-    show_validation(report, fmt)
+    with stdin_as_file(logs) as paths:
+        report = validate_paths(paths)
+        show_validation(report, fmt)
     raise typer.Exit(0 if report.valid else 1)
 
 
-@env_app.command("show")
+@env_app.command("show", cls=PlainCommand)
 def env_show(env: EnvOpt = None, fmt: FormatOpt = Format.table) -> None:
     """Nodes, edges and POIs by class of an environment."""
     from sasctl.env import load_env
@@ -73,19 +214,18 @@ def env_show(env: EnvOpt = None, fmt: FormatOpt = Format.table) -> None:
     show_env(load_env(env), fmt)
 
 
-@env_app.command("check")
+@env_app.command("check", cls=PlainCommand)
 def env_check(
-    directory: Annotated[Path, typer.Argument(help="route_graph.geojson + POIs + policy.yaml")],
+    env: EnvOpt = None,
+    directory: Annotated[Path | None, typer.Argument(hidden=True)] = None,
+    fmt: FormatOpt = Format.table,
 ) -> None:
-    """Load a user's map and report the first defect, or a one-line summary."""
+    """Load a map directory (route_graph + POIs + policy.yaml): the first defect, or a summary."""
     from sasctl.env import load_env
-    from sasctl.render import out
+    from sasctl.views.env import show_check
 
-    e = load_env(directory)
-    out(
-        f"{directory}: ok: {len(e.nodes)} nodes, {len(e.edges)} edges, "
-        f"{len(e.pois)} POIs in {len(e.classes())} classes"
-    )
+    where = _deprecated(env, directory, "env check DIR", "env check --env DIR")
+    show_check(where, load_env(where), fmt)
 
 
 # -- run: the navigator (issue 6) ----------------------------------------------------------
@@ -99,84 +239,94 @@ class Backend(StrEnum):
     nav2 = "nav2"
 
 
-@app.command()
+@app.command(cls=PlainCommand)
 def run(
-    platform: Annotated[str, typer.Option("--platform", help="Platform id, e.g. xplorer-b.")],
-    digest: Annotated[
-        Path | None, typer.Option("--digest", help="Compiled memory digest (read-only).")
-    ] = None,
-    logs: Annotated[Path, typer.Option("--logs", help="Directory for the audit log.")] = Path(
-        "logs"
-    ),
+    ctx: typer.Context,
+    platform: Annotated[
+        str, _opt("--platform", help="Platform id, e.g. xplorer-b.", metavar="ID")
+    ],
+    digest: DigestOpt = None,
+    logs: Annotated[
+        Path, _opt("--logs", help="Directory for the audit log.", metavar="DIR")
+    ] = Path("logs"),
     file: Annotated[
         Path | None,
-        typer.Option("--file", help="Instructions, one per line ('-' = stdin)."),
+        _opt("--file", help="Instructions, one per line ('-' = stdin).", metavar="FILE"),
     ] = None,
-    backend: Annotated[Backend, typer.Option("--backend", help="sim | bridge | nav2")] = (
+    backend: Annotated[Backend, _opt("--backend", help="Robot.", metavar="sim|bridge|nav2")] = (
         Backend.sim
     ),
     bridge_url: Annotated[
-        str | None, typer.Option("--bridge-url", help="Robot context server, http://HOST:8080.")
+        str | None,
+        _opt("--bridge-url", help="Robot context server.", metavar="http://HOST:8080"),
     ] = None,
     bridge_path: Annotated[
         list[str] | None,
-        typer.Option("--bridge-path", help="Endpoint path, NAME=/path (pose, camera, ...)."),
+        _opt("--bridge-path", help="Endpoint path (pose, camera, ...).", metavar="NAME=/PATH"),
     ] = None,
-    timeout: Annotated[
-        float, typer.Option("--timeout", help="Seconds to wait for the robot per request.")
-    ] = 5.0,
+    robot_timeout: Annotated[
+        float,
+        _opt("--robot-timeout", help="Seconds to wait for the robot per request.",
+             metavar="SECONDS"),
+    ] = DEFAULTS["robot_timeout"].default,
+    old_timeout: Annotated[float | None, _hidden("--timeout")] = None,
     vlm: Annotated[
         str,
-        typer.Option(
-            "--vlm", help="L3b model: none | ollama://HOST:PORT/MODEL | replay:FILE (JSONL)."
-        ),
-    ] = "none",
-    vlm_timeout: Annotated[
-        float, typer.Option("--vlm-timeout", help="Seconds to wait for one VLM reply.")
-    ] = 120.0,
+        _opt("--vlm", help="L3b model.", metavar="none|ollama://HOST:PORT/MODEL|replay:FILE"),
+    ] = DEFAULTS["vlm"].default,
+    vlm_timeout: VlmTimeoutOpt = DEFAULTS["vlm_timeout"].default,
     vlm_concurrency: Annotated[
-        int, typer.Option("--vlm-concurrency", help="VLM calls in flight in this process.")
+        int, _opt("--vlm-concurrency", help="VLM calls in flight in this process.", metavar="N")
     ] = 1,
-    seed: Annotated[int, typer.Option("--seed", help="Sim: random seed.")] = 0,
+    seed: Annotated[int, _opt("--seed", help="Sim: random seed.", metavar="N")] = 0,
     miss_prob: Annotated[
         float | None,
-        typer.Option("--miss-prob", help="Sim: probability a run is missed (default: measured)."),
+        _opt("--miss-prob", help="Sim: probability a run is missed (default: measured).",
+             metavar="P"),
     ] = None,
-    realtime: Annotated[
-        bool, typer.Option("--realtime", help="Sim: pace navigation in real time.")
-    ] = False,
+    realtime: Annotated[bool, _flag("--realtime", help="Sim: pace navigation in real time.")] = (
+        False
+    ),
     start: Annotated[
-        str | None, typer.Option("--start", help="Sim: start pose X,Y[,YAW] (default 0,0,0).")
+        str | None,
+        _opt("--start", help="Sim: start pose (default 0,0,0).", metavar="X,Y[,YAW]"),
     ] = None,
     images: Annotated[
-        bool, typer.Option("--images/--no-images", help="Save start/finish camera frames.")
+        bool, _flag("--images/--no-images", help="Save start/finish camera frames.")
     ] = True,
-    quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No per-decision lines.")] = False,
+    quiet: QuietOpt = False,
     env: EnvOpt = None,
     fmt: FormatOpt = Format.table,
-) -> None:
+) -> None:  # fmt: skip
     """Navigate: resolve, validate, drive, confirm and log each instruction (file, pipe, prompt)."""
     from sasctl.navigate.backends import BackendOptions
     from sasctl.navigate.instructions import instruction_source
     from sasctl.navigate.session import RunOptions, bridge_paths, run_session
     from sasctl.views.run import RunStatus, show_run_summary
 
-    status = RunStatus(quiet=quiet)
+    if old_timeout is not None:
+        given = robot_timeout if _set_by_user(ctx, "robot_timeout") else None
+        robot_timeout = _deprecated(given, old_timeout, "--timeout", "--robot-timeout")
+    prof = _profile(ctx, platform)
+    paths = list(bridge_path or [])
+    if "camera" in prof and not any(p.startswith("camera=") for p in paths):
+        paths.append(f"camera={prof['camera']}")
+    status = RunStatus(quiet=quiet or fmt is Format.json)
     opts = RunOptions(
         platform_id=platform,
         logs_dir=logs,
         digest=digest,
         env_dir=env,
         robot=BackendOptions(
-            kind=backend.value,
+            kind=str(prof.get("backend", backend.value)),
             platform_id=platform,
             seed=seed,
             miss_prob=miss_prob,
             realtime=realtime,
             start=pose_option(start, "--start"),
-            bridge_url=bridge_url,
-            bridge_paths=bridge_paths(bridge_path or []),
-            timeout_s=timeout,
+            bridge_url=prof.get("bridge_url", bridge_url),
+            bridge_paths=bridge_paths(paths),
+            timeout_s=float(prof.get("robot_timeout", robot_timeout)),
         ),
         vlm=vlm,
         vlm_timeout_s=vlm_timeout,
@@ -190,26 +340,46 @@ def run(
     show_run_summary(summary, fmt)
 
 
+def _set_by_user(ctx: typer.Context, name: str) -> bool:
+    """True when an option came from the command line or a SASCTL_* variable (not a file)."""
+    source = ctx.get_parameter_source(name)
+    if source is not None and source.name == "COMMANDLINE":
+        return True
+    value = _config().values.get(name)
+    return value is not None and value.source.startswith("env ")
+
+
+def _profile(ctx: typer.Context, platform: str) -> dict[str, Any]:
+    """The platform profile's values for the options neither flags nor environment set."""
+    return {
+        key: v.value
+        for key, v in _config().profile(platform).items()
+        if key == "camera" or not _set_by_user(ctx, key)
+    }
+
+
 # ---- vlm: L3b prompts and endpoints (issue 7) ------------------------------------------------
 vlm_app = typer.Typer(
+    cls=PlainGroup,
     help="L3b vision-language model: show prompts, check an endpoint, serve a fake Ollama.",
     no_args_is_help=True,
 )
 app.add_typer(vlm_app, name="vlm")
 
 
-@vlm_app.command("prompt")
+@vlm_app.command("prompt", cls=PlainCommand)
 def vlm_prompt(
-    instruction: Annotated[str | None, typer.Argument(help="The operator's instruction.")] = None,
-    digest: Annotated[
-        Path | None, typer.Option("--digest", help="Compiled digest for the memory prefix.")
+    instruction: Annotated[
+        str | None, typer.Argument(help="The operator's instruction.", metavar="INSTRUCTION")
     ] = None,
-    pose: Annotated[str, typer.Option("--pose", help="Robot pose X,Y[,YAW].")] = "0,0,0",
+    digest: DigestOpt = None,
+    pose: PoseOpt = None,
     no_image: Annotated[
-        bool, typer.Option("--no-image", help="Word the task as if no camera frame is attached.")
+        bool, _flag("--no-image", help="Word the task as if no camera frame is attached.")
     ] = False,
     confirm: Annotated[
-        int | None, typer.Option("--confirm", help="Show the confirmation prompt for this node.")
+        int | None,
+        _opt("--confirm", help="Show the confirmation prompt for this node.", metavar="NODE"),
     ] = None,
     env: EnvOpt = None,
     fmt: FormatOpt = Format.table,
@@ -231,30 +401,40 @@ def vlm_prompt(
     )
 
 
-@vlm_app.command("check")
+@vlm_app.command("check", cls=PlainCommand)
 def vlm_check(
-    spec: Annotated[str, typer.Argument(help="ollama://HOST:PORT/MODEL or replay:FILE")],
-    timeout: Annotated[float, typer.Option("--vlm-timeout", help="Seconds.")] = 10.0,
+    spec: Annotated[
+        str, typer.Argument(help="The endpoint.", metavar="ollama://HOST:PORT/MODEL|replay:FILE")
+    ],
+    vlm_timeout: VlmTimeoutOpt = DEFAULTS["vlm_timeout"].default,
     fmt: FormatOpt = Format.table,
 ) -> None:
-    """Check that a VLM endpoint answers and has the model pulled."""
+    """Check that a VLM endpoint answers and has the model pulled (exit 3 when not)."""
     from sasctl.navigate.inspect import check_vlm
     from sasctl.views.vlm import show_check
 
-    show_check(check_vlm(spec, timeout), fmt)
+    show_check(check_vlm(spec, vlm_timeout), fmt)
 
 
-@vlm_app.command("fake-ollama")
+@vlm_app.command("fake-ollama", cls=PlainCommand)
 def vlm_fake_ollama(
-    script: Annotated[Path, typer.Argument(help="JSONL replies (the replay format).")],
-    port: Annotated[int, typer.Option("--port", help="0 picks a free port.")] = 0,
-    model: Annotated[list[str] | None, typer.Option("--model", help="Models it has.")] = None,
-    parallel: Annotated[int, typer.Option("--parallel", help="Inference slots.")] = 1,
+    script: Annotated[
+        Path, typer.Argument(help="JSONL replies (the replay format).", metavar="SCRIPT")
+    ],
+    port: Annotated[
+        int, _opt("--port", help="Port on 127.0.0.1 (0 picks a free one).", metavar="N")
+    ] = 0,
+    model: Annotated[
+        list[str] | None, _opt("--model", help="Models it has.", metavar="NAME")
+    ] = None,
+    parallel: Annotated[int, _opt("--parallel", help="Inference slots.", metavar="N")] = 1,
     delay: Annotated[
-        float, typer.Option("--delay", help="Seconds of 'inference' for entries without delay_s.")
+        float,
+        _opt("--delay", help="Seconds of 'inference' for entries without delay_s.",
+             metavar="SECONDS"),
     ] = 0.0,
-) -> None:
-    """Serve a scripted Ollama on 127.0.0.1 until Ctrl-C (for demos and offline trials)."""
+) -> None:  # fmt: skip
+    """Serve a scripted Ollama on 127.0.0.1 until Ctrl-C (prints the --vlm value to use)."""
     from sasctl.vlm.fake_ollama import serve
 
     serve(
@@ -264,233 +444,233 @@ def vlm_fake_ollama(
 
 # ---------------------------------------------------------------- sasctl stats (issue 5)
 stats_app = typer.Typer(
+    cls=PlainGroup,
     help="The paper's tables, statistical tests, figures and report, from the audit logs.",
     no_args_is_help=True,
 )
 app.add_typer(stats_app, name="stats")
-LogsArg = Annotated[list[str], typer.Argument(help="Audit logs: files, directories, globs.")]
-ScenariosOpt = Annotated[
-    Path | None,
-    typer.Option("--scenarios", help="Scenario pattern file (default: the shipped one)."),
-]
-SessionOpt = Annotated[
-    str | None,
-    typer.Option("--session", help="Session group (e.g. session_b); `all` for every session."),
-]
-PlatformOpt = Annotated[
-    str | None, typer.Option("--platform", help="platform_id (e.g. xplorer-b); `all` for any.")
-]
-# The L3b-versus-L3a commands (latency, tests, discrepancies, figures, report) compare two
-# selections; these override the scenario file's `learning` (L3b) and `transfer` (L3a) entries,
-# so logs written by `sasctl run` into any directory can be analysed.
-L3bSessionOpt = Annotated[
-    str | None,
-    typer.Option("--l3b-session", help="L3b side's session group (default session_a); `all`."),
-]
-L3bPlatformOpt = Annotated[
-    str | None,
-    typer.Option("--l3b-platform", help="L3b side's platform_id (default xplorer-c); `all`."),
-]
-L3aSessionOpt = Annotated[
-    str | None,
-    typer.Option("--l3a-session", help="L3a side's session group (default session_b); `all`."),
-]
-L3aPlatformOpt = Annotated[
-    str | None,
-    typer.Option("--l3a-platform", help="L3a side's platform_id (default xplorer-b); `all`."),
-]
-OutOpt = Annotated[Path, typer.Option("--out", help="Output directory.")]
-DigestsOpt = Annotated[
-    Path | None,
-    typer.Option("--digests", help="Directory of the digests the startups loaded (by MD5)."),
-]
+OutOpt = Annotated[Path, _opt("--out", help="Output directory.", metavar="DIR")]
 
 
-@stats_app.command("funnel")
-def stats_funnel(
-    logs: LogsArg, scenarios: ScenariosOpt = None, env: EnvOpt = None, fmt: FormatOpt = Format.table
-) -> None:
+def _sel(name: str, help: str) -> Any:
+    return Annotated[str | None, _opt(name, help=help + "; `all` drops the filter.", metavar="ID")]
+
+
+# The selection options, defined once. `one`: the table's own selection (learning, transfer,
+# concurrent); `sides`: the two selections the L3b-versus-L3a commands compare (latency, tests,
+# discrepancies, figures, report), overriding the scenario file's `learning` (L3b) and
+# `transfer` (L3a) entries, so logs written by `sasctl run` into any directory can be analysed.
+SELECTION_OPTIONS: dict[str, dict[str, Any]] = {
+    "session": {"session": _sel("--session", "Session group (e.g. session_b)")},
+    "platform": {"platform": _sel("--platform", "platform_id (e.g. xplorer-b)")},
+    "sides": {
+        "l3b_session": _sel("--l3b-session", "L3b side's session group (default session_a)"),
+        "l3b_platform": _sel("--l3b-platform", "L3b side's platform_id (default xplorer-c)"),
+        "l3a_session": _sel("--l3a-session", "L3a side's session group (default session_b)"),
+        "l3a_platform": _sel("--l3a-platform", "L3a side's platform_id (default xplorer-b)"),
+    },
+}
+COMMON_OPTIONS: dict[str, Any] = {
+    "scenarios": Annotated[
+        Path | None,
+        _opt(
+            "--scenarios", help="Scenario pattern file (default: the shipped one).", metavar="FILE"
+        ),
+    ],
+    "env": EnvOpt,
+}
+
+
+@dataclass(frozen=True, slots=True)
+class StatsArgs:
+    """The logs and selection options of a stats command, gathered in one place."""
+
+    logs: list[str]
+    scenarios: Path | None = None
+    env: Path | None = None
+    session: str | None = None
+    platform: str | None = None
+    l3b_session: str | None = None
+    l3b_platform: str | None = None
+    l3a_session: str | None = None
+    l3a_platform: str | None = None
+
+    def inputs(self) -> api.Inputs:
+        """`stats.api.Inputs` for these logs."""
+        from sasctl.stats import api
+
+        return api.Inputs(self.logs, self.scenarios, self.env)
+
+    def sides(self) -> api.Sides:
+        """`stats.api.Sides` from the --l3b-*/--l3a-* options."""
+        from sasctl.stats import api
+
+        return api.Sides(self.l3b_session, self.l3b_platform, self.l3a_session, self.l3a_platform)
+
+
+def stats_command(name: str, *groups: str) -> Callable[[Callable[..., None]], Callable[..., None]]:
+    """Register `fn(args: StatsArgs, **own)` as `sasctl stats NAME` with the shared options.
+
+    Every stats command gets LOGS..., --scenarios and --env; `groups` add the selection options
+    above. The command's own options follow its LOGS; `-` among LOGS reads a log from stdin.
+    """
+
+    def register(fn: Callable[..., None]) -> Callable[..., None]:
+        own = [p for p in inspect.signature(fn, eval_str=True).parameters.values()][1:]
+        shared = {"logs": LogsArg, **COMMON_OPTIONS}
+        for g in groups:
+            shared.update(SELECTION_OPTIONS[g])
+        kw = inspect.Parameter.KEYWORD_ONLY
+        params = [inspect.Parameter("logs", inspect.Parameter.POSITIONAL_OR_KEYWORD,
+                                    annotation=LogsArg)]  # fmt: skip
+        params += [p.replace(kind=kw) for p in own]
+        params += [inspect.Parameter(k, kw, annotation=a, default=None)
+                   for k, a in shared.items() if k != "logs"]  # fmt: skip
+        taken = set(shared)
+
+        def command(**kwargs: Any) -> None:
+            from sasctl.fileio import stdin_as_file
+
+            with stdin_as_file(kwargs.pop("logs")) as logs:
+                args = StatsArgs(logs, **{k: kwargs.pop(k) for k in list(kwargs) if k in taken})
+                fn(args, **kwargs)
+
+        command.__signature__ = inspect.Signature(params)  # type: ignore[attr-defined]
+        command.__annotations__ = {p.name: p.annotation for p in params}
+        command.__doc__ = fn.__doc__
+        command.__name__ = fn.__name__
+        stats_app.command(name, cls=PlainCommand)(command)
+        return fn
+
+    return register
+
+
+@stats_command("funnel")
+def stats_funnel(a: StatsArgs, fmt: FormatOpt = Format.table) -> None:
     """Inclusion funnel: logged decisions, per-scenario and outside counts per session."""
     from sasctl.stats import api
     from sasctl.views.stats import emit, funnel_view
 
-    emit(funnel_view(api.funnel(api.Inputs(logs, scenarios, env))), fmt)
+    emit(funnel_view(api.funnel(a.inputs())), fmt)
 
 
-@stats_app.command("learning")
+@stats_command("learning", "session", "platform")
 def stats_learning(
-    logs: LogsArg,
-    session: SessionOpt = None,
-    platform: PlatformOpt = None,
-    scenario: Annotated[str | None, typer.Option("--scenario", help="Scenario id.")] = None,
-    scenarios: ScenariosOpt = None,
-    env: EnvOpt = None,
+    a: StatsArgs,
+    scenario: Annotated[str | None, _opt("--scenario", help="Scenario id.", metavar="ID")] = None,
     fmt: FormatOpt = Format.table,
 ) -> None:
     """Table 10: each decision of one instruction on one platform; mean ± SD, consistency."""
     from sasctl.stats import api
     from sasctl.views.stats import emit, learning_view
 
-    result = api.learning(api.Inputs(logs, scenarios, env), session, platform, scenario)
-    emit(learning_view(result), fmt)
+    emit(learning_view(api.learning(a.inputs(), a.session, a.platform, scenario)), fmt)
 
 
-@stats_app.command("transfer")
-def stats_transfer(
-    logs: LogsArg,
-    session: SessionOpt = None,
-    platform: PlatformOpt = None,
-    scenarios: ScenariosOpt = None,
-    env: EnvOpt = None,
-    fmt: FormatOpt = Format.table,
-) -> None:
+@stats_command("transfer", "session", "platform")
+def stats_transfer(a: StatsArgs, fmt: FormatOpt = Format.table) -> None:
     """Table 11: per scenario N, method, target, accuracy, resolve ms, navigation success."""
     from sasctl.stats import api
     from sasctl.views.stats import emit, transfer_view
 
-    emit(transfer_view(api.transfer(api.Inputs(logs, scenarios, env), session, platform)), fmt)
+    emit(transfer_view(api.transfer(a.inputs(), a.session, a.platform)), fmt)
 
 
-@stats_app.command("concurrent")
-def stats_concurrent(
-    logs: LogsArg,
-    session: SessionOpt = None,
-    scenarios: ScenariosOpt = None,
-    env: EnvOpt = None,
-    fmt: FormatOpt = Format.table,
-) -> None:
+@stats_command("concurrent", "session")
+def stats_concurrent(a: StatsArgs, fmt: FormatOpt = Format.table) -> None:
     """Table 12: concurrent pairs, one decision per robot, and the shared-digest check."""
     from sasctl.stats import api
     from sasctl.views.stats import concurrent_view, emit
 
-    emit(concurrent_view(api.concurrent(api.Inputs(logs, scenarios, env), session)), fmt)
+    emit(concurrent_view(api.concurrent(a.inputs(), a.session)), fmt)
 
 
-@stats_app.command("latency")
-def stats_latency(
-    logs: LogsArg,
-    l3b_session: L3bSessionOpt = None,
-    l3b_platform: L3bPlatformOpt = None,
-    l3a_session: L3aSessionOpt = None,
-    l3a_platform: L3aPlatformOpt = None,
-    scenarios: ScenariosOpt = None,
-    env: EnvOpt = None,
-    fmt: FormatOpt = Format.table,
-) -> None:
+@stats_command("latency", "sides")
+def stats_latency(a: StatsArgs, fmt: FormatOpt = Format.table) -> None:
     """Fig. 10 table: L3b VLM time against L3a M3 resolve time, and the speedup."""
     from sasctl.stats import api
     from sasctl.views.stats import emit, latency_view
 
-    sides = api.Sides(l3b_session, l3b_platform, l3a_session, l3a_platform)
-    emit(latency_view(api.latency(api.Inputs(logs, scenarios, env), sides)), fmt)
+    emit(latency_view(api.latency(a.inputs(), a.sides())), fmt)
 
 
-@stats_app.command("fastpath")
-def stats_fastpath(
-    logs: LogsArg, scenarios: ScenariosOpt = None, env: EnvOpt = None, fmt: FormatOpt = Format.table
-) -> None:
+@stats_command("fastpath")
+def stats_fastpath(a: StatsArgs, fmt: FormatOpt = Format.table) -> None:
     """Fast-path (L3a) rate per session, over all records and over the scenario subset."""
     from sasctl.stats import api
     from sasctl.views.stats import emit, fastpath_view
 
-    emit(fastpath_view(api.fastpath(api.Inputs(logs, scenarios, env))), fmt)
+    emit(fastpath_view(api.fastpath(a.inputs())), fmt)
 
 
-@stats_app.command("tests")
-def stats_tests(
-    logs: LogsArg,
-    l3b_session: L3bSessionOpt = None,
-    l3b_platform: L3bPlatformOpt = None,
-    l3a_session: L3aSessionOpt = None,
-    l3a_platform: L3aPlatformOpt = None,
-    scenarios: ScenariosOpt = None,
-    env: EnvOpt = None,
-    fmt: FormatOpt = Format.table,
-) -> None:
+@stats_command("tests", "sides")
+def stats_tests(a: StatsArgs, fmt: FormatOpt = Format.table) -> None:
     """Table 13: Clopper–Pearson, Mann–Whitney, Cohen's d, Shapiro–Wilk, Fisher."""
     from sasctl.stats import api
     from sasctl.views.stats import emit, tests_view
 
-    sides = api.Sides(l3b_session, l3b_platform, l3a_session, l3a_platform)
-    emit(tests_view(api.paper_tests(api.Inputs(logs, scenarios, env), sides)), fmt)
+    emit(tests_view(api.paper_tests(a.inputs(), a.sides())), fmt)
 
 
-@stats_app.command("discrepancies")
-def stats_discrepancies(
-    logs: LogsArg,
-    l3b_session: L3bSessionOpt = None,
-    l3b_platform: L3bPlatformOpt = None,
-    l3a_session: L3aSessionOpt = None,
-    l3a_platform: L3aPlatformOpt = None,
-    scenarios: ScenariosOpt = None,
-    env: EnvOpt = None,
-    fmt: FormatOpt = Format.table,
-) -> None:
+@stats_command("discrepancies", "sides")
+def stats_discrepancies(a: StatsArgs, fmt: FormatOpt = Format.table) -> None:
     """Every number of the paper recomputed from the logs: agrees or differs, and why."""
     from sasctl.stats import api
     from sasctl.views.stats import discrepancies_view, emit
 
-    sides = api.Sides(l3b_session, l3b_platform, l3a_session, l3a_platform)
-    emit(discrepancies_view(api.checks(api.Inputs(logs, scenarios, env), sides)), fmt)
+    emit(discrepancies_view(api.checks(a.inputs(), a.sides())), fmt)
 
 
-@stats_app.command("figures")
-def stats_figures(
-    logs: LogsArg,
-    out: OutOpt,
-    l3b_session: L3bSessionOpt = None,
-    l3b_platform: L3bPlatformOpt = None,
-    l3a_session: L3aSessionOpt = None,
-    l3a_platform: L3aPlatformOpt = None,
-    scenarios: ScenariosOpt = None,
-    env: EnvOpt = None,
-) -> None:
+@stats_command("figures", "sides")
+def stats_figures(a: StatsArgs, out: OutOpt) -> None:
     """Figures 8–11 as PNG and SVG in --out."""
     from sasctl.render import out as say
     from sasctl.stats import api
 
-    sides = api.Sides(l3b_session, l3b_platform, l3a_session, l3a_platform)
-    for f in api.figures(api.Inputs(logs, scenarios, env), out, sides):
+    for f in api.figures(a.inputs(), out, a.sides()):
         say(f"{', '.join(str(p) for p in f.files)}: {f.caption}")
 
 
-@stats_app.command("sensitivity")
+@stats_command("sensitivity")
 def stats_sensitivity(
-    logs: LogsArg,
-    digests: Annotated[
-        Path, typer.Option("--digests", help="Directory of the digests the startups loaded.")
-    ],
-    out: Annotated[Path | None, typer.Option("--out", help="Write the heat map here.")] = None,
-    scenarios: ScenariosOpt = None,
-    env: EnvOpt = None,
+    a: StatsArgs,
+    digest_dir: DigestDirOpt = None,
+    old_digests: OldDigestsOpt = None,
+    out: Annotated[
+        Path | None, _opt("--out", help="Write the heat map here.", metavar="DIR")
+    ] = None,
     fmt: FormatOpt = Format.table,
 ) -> None:
     """Sweep the Step-0 threshold and the promotion criteria with the real resolver/extractor."""
     from sasctl.stats import api
     from sasctl.views.stats import emit_sensitivity
 
-    emit_sensitivity(api.sweep(api.Inputs(logs, scenarios, env), digests, out), fmt)
+    digests = _digest_dir(digest_dir, old_digests, required=True)
+    emit_sensitivity(api.sweep(a.inputs(), digests, out), fmt)
 
 
-@stats_app.command("report")
+def _digest_dir(new: Path | None, old: Path | None, required: bool = False) -> Path:
+    """`--digest-dir` (or the deprecated `--digests`)."""
+    value: Path | None = _deprecated(new, old, "--digests", "--digest-dir")
+    if value is None and required:
+        raise UsageError("--digest-dir DIR is required (the directory holding the digests)")
+    return value  # type: ignore[return-value]
+
+
+@stats_command("report", "sides")
 def stats_report(
-    logs: LogsArg,
+    a: StatsArgs,
     out: OutOpt,
-    digests: DigestsOpt = None,
-    l3b_session: L3bSessionOpt = None,
-    l3b_platform: L3bPlatformOpt = None,
-    l3a_session: L3aSessionOpt = None,
-    l3a_platform: L3aPlatformOpt = None,
-    scenarios: ScenariosOpt = None,
-    env: EnvOpt = None,
+    digest_dir: DigestDirOpt = None,
+    old_digests: OldDigestsOpt = None,
 ) -> None:
     """One Markdown report: every table, test, figure and the discrepancy list."""
     from sasctl.render import out as say
     from sasctl.render import warn
     from sasctl.stats import api
 
-    sides = api.Sides(l3b_session, l3b_platform, l3a_session, l3a_platform)
-    r = api.report(api.Inputs(logs, scenarios, env), out, digests, sides)
+    digests = _deprecated(digest_dir, old_digests, "--digests", "--digest-dir")
+    r = api.report(a.inputs(), out, digests, a.sides())
     if r.warning:
         warn(r.warning)
     n_diff = sum(1 for c in r.checks if c.status == "differs")
@@ -500,81 +680,100 @@ def stats_report(
 # ── memory: extract, digest, refresh (§5.2-5.6) ──────────────────────────────────────────────
 PlatformsOpt = Annotated[
     str | None,
-    typer.Option(
-        "--platforms", help="Per-platform breakdown and M4 files, e.g. xplorer-b,xplorer-c."
-    ),
+    _opt("--platforms", help="Per-platform breakdown and M4 files.", metavar="ID,ID"),
 ]
 MinFreqOpt = Annotated[
-    int | None, typer.Option("--min-frequency", help="Promotion: min frequency (policy: 3).")
+    int | None,
+    _opt("--min-frequency", help="Promotion: min frequency (policy: 3).", metavar="N"),
 ]
 MinConsOpt = Annotated[
-    float | None, typer.Option("--min-consistency", help="Promotion: min consistency (0.80).")
+    float | None,
+    _opt("--min-consistency", help="Promotion: min consistency (0.80).", metavar="SHARE"),
 ]
 MinL3bOpt = Annotated[
-    int | None, typer.Option("--min-l3b", help="Promotion: min L3b resolutions to the node (1).")
+    int | None,
+    _opt("--min-l3b", help="Promotion: min L3b resolutions to the node (1).", metavar="N"),
 ]
 
 
-@app.command()
+def _memory_dir(memory: Path | None, old: Path | None, old_flag: str) -> Path:
+    value: Path | None = _deprecated(memory, old, old_flag, "--memory")
+    if value is None:
+        raise UsageError("--memory DIR is required (the memory directory)")
+    return value
+
+
+@app.command(cls=PlainCommand)
 def extract(
-    paths: Annotated[list[str], typer.Argument(help="Audit logs: files, directories, globs.")],
-    out_dir: Annotated[Path, typer.Option("--out", help="Memory directory to write M1..M5 to.")],
+    logs: LogsArg,
+    memory: MemoryOpt = None,
+    old_out: Annotated[Path | None, _hidden("--out")] = None,
     platforms: PlatformsOpt = None,
     env: EnvOpt = None,
     memory_format: Annotated[
-        str, typer.Option("--format", help="jsonl (canonical) | parquet")
+        str, _opt("--memory-format", help="How to store M1..M5.", metavar="jsonl|parquet")
     ] = "jsonl",
     min_frequency: MinFreqOpt = None,
     min_consistency: MinConsOpt = None,
     min_l3b: MinL3bOpt = None,
+    fmt: FormatOpt = Format.table,
 ) -> None:
     """Extract the memory files M1..M5 from audit logs (snapshot rebuild)."""
     from sasctl.env import load_env
     from sasctl.extract import MemoryFormat, run_extract
     from sasctl.extract.model import options_from
+    from sasctl.fileio import stdin_as_file
     from sasctl.views.memory import show_extract
 
+    out_dir = _memory_dir(memory, old_out, "extract --out")
     e = load_env(env)
     opts = options_from(e.policy.promotion, platforms, min_frequency, min_consistency, min_l3b)
-    fmt = MemoryFormat.parse(memory_format)
-    show_extract(run_extract(paths, out_dir, e, opts, fmt), Format.table)
+    stored = MemoryFormat.parse(memory_format)
+    with stdin_as_file(logs) as paths:
+        show_extract(run_extract(paths, out_dir, e, opts, stored), fmt)
 
 
-@app.command()
+@app.command(cls=PlainCommand)
 def digest(
-    memory_dir: Annotated[
-        Path | None, typer.Argument(help="Memory directory holding M1..M5.")
-    ] = None,
+    memory: MemoryOpt = None,
+    memory_dir: Annotated[Path | None, typer.Argument(hidden=True)] = None,
     out_file: Annotated[
-        Path | None, typer.Option("--out", help="Digest file (default MEMDIR/memory_digest.json).")
+        Path | None,
+        _opt("--out", help="Digest file (default DIR/memory_digest.json).", metavar="FILE"),
     ] = None,
     diff: Annotated[
-        tuple[Path, Path] | None, typer.Option("--diff", help="Compare two digests: OLD NEW.")
+        tuple[Path, Path] | None,
+        _opt("--diff", help="Compare two digest files.", metavar="OLD NEW"),
     ] = None,
     generated_at: Annotated[
         str | None,
-        typer.Option("--generated-at", help="Timestamp to write (default: latest task)."),
+        _opt("--generated-at", help="Timestamp to write (default: latest task).",
+             metavar="ISO8601"),
     ] = None,
-    budget: Annotated[int, typer.Option("--budget", help="Size budget in characters.")] = 2000,
+    budget: Annotated[
+        int, _opt("--budget", help="Size budget in characters.", metavar="N")
+    ] = 2000,
     fmt: FormatOpt = Format.table,
-) -> None:
+) -> None:  # fmt: skip
     """Compile the digest of a memory directory (prints MD5 and size), or diff two digests."""
     from sasctl.digest.run import digest_or_diff
     from sasctl.views.memory import show_diff, show_digest
 
-    result = digest_or_diff(memory_dir, out_file, diff, generated_at, budget)
+    where = memory if memory_dir is None else _deprecated(memory, memory_dir, "digest DIR",
+                                                          "digest --memory DIR")  # fmt: skip
+    result = digest_or_diff(where, out_file, diff, generated_at, budget)
     if isinstance(result, tuple):
         show_digest(*result, fmt)
     else:
         show_diff(result, fmt)
 
 
-@app.command()
+@app.command(cls=PlainCommand)
 def refresh(
-    paths: Annotated[list[str], typer.Argument(help="Audit logs: files, directories, globs.")],
-    memory_dir: Annotated[Path, typer.Option("--memory", help="The memory directory to refresh.")],
+    logs: LogsArg,
+    memory: MemoryOpt = None,
     skip_invalid: Annotated[
-        bool, typer.Option("--skip-invalid", help="Drop invalid records instead of stopping.")
+        bool, _flag("--skip-invalid", help="Drop invalid records instead of stopping.")
     ] = False,
     platforms: PlatformsOpt = None,
     env: EnvOpt = None,
@@ -583,78 +782,140 @@ def refresh(
     """Validate, back up, extract, compile, diff and record in the ledger (§5.6)."""
     from sasctl.env import load_env
     from sasctl.extract.model import options_from
+    from sasctl.fileio import stdin_as_file
     from sasctl.refresh import refresh as run_refresh
     from sasctl.views.memory import show_refresh
 
+    memory_dir = _memory_dir(memory, None, "")
     e = load_env(env)
     opts = options_from(e.policy.promotion, platforms)
-    show_refresh(run_refresh(paths, memory_dir, e, opts, skip_invalid), fmt)
+    with stdin_as_file(logs) as paths:
+        show_refresh(run_refresh(paths, memory_dir, e, opts, skip_invalid), fmt)
 
 
-# -- resolve (issue 3) --------------------------------------------------------------------------
+# -- resolve and replay (issue 3) ---------------------------------------------------------------
 
 
-@app.command()
+@app.command(cls=PlainCommand)
 def resolve(
     instruction: Annotated[
-        str | None, typer.Argument(help='The instruction, e.g. "go to lab_cb204".')
+        str | None,
+        typer.Argument(help='The instruction, e.g. "go to lab_cb204" (or a pipe).',
+                       metavar="INSTRUCTION"),
     ] = None,
-    pose: Annotated[
-        str | None, typer.Option("--pose", help="Robot pose x,y[,yaw] (map frame), for Step 6.")
-    ] = None,
+    pose: PoseOpt = None,
     digest: Annotated[
-        Path | None, typer.Option("--digest", help="Compiled memory digest: enables Step 0.")
+        Path | None,
+        _opt("--digest", help="Compiled memory digest: enables Step 0.", metavar="FILE"),
     ] = None,
-    explain: Annotated[bool, typer.Option("--explain", help="Show what each step saw.")] = False,
+    explain: Annotated[bool, _flag("--explain", help="Show what each step saw.")] = False,
     file: Annotated[
-        Path | None, typer.Option("--file", help="Instructions, one per line ('#' comments).")
-    ] = None,
-    replay: Annotated[
-        Path | None, typer.Option("--replay", help="Re-resolve every decision of these logs.")
-    ] = None,
-    digests: Annotated[
-        Path | None, typer.Option("--digests", help="With --replay: directory of digest files.")
+        Path | None,
+        _opt("--file", help="Instructions, one per line ('#' comments; '-' = stdin).",
+             metavar="FILE"),
     ] = None,
     env: EnvOpt = None,
     threshold: Annotated[
-        float | None, typer.Option("--threshold", help="Step 0 Jaccard threshold (policy: 0.6).")
+        float | None,
+        _opt("--threshold", help="Step 0 Jaccard threshold (policy: 0.6).", metavar="J"),
     ] = None,
     fmt: FormatOpt = Format.table,
-) -> None:
-    """Resolve instructions with the L3a cascade (Algorithm 1), or replay logged decisions."""
-    from sasctl.resolve.batch import check_inputs
-
-    mode = check_inputs(instruction, file, replay, digests, pose, digest, explain)
-    if mode == "replay":
-        from sasctl.env import load_env
-        from sasctl.replay.run import replay as run_replay
-        from sasctl.views.replay import show_replay
-
-        assert replay is not None and digests is not None
-        report = run_replay(replay, digests, load_env(env))
-        show_replay(report, fmt)
-        raise typer.Exit(0 if report.failures == 0 else 1)
+) -> None:  # fmt: skip
+    """Resolve instructions with the L3a cascade (Algorithm 1): one, a file, or a pipe."""
     from sasctl.resolve.batch import read_instructions, run_resolve
     from sasctl.views.resolve import show_resolutions
 
+    if instruction is not None and file is not None:
+        raise UsageError("give an INSTRUCTION or --file, not both")
+    ask = "give an INSTRUCTION, --file FILE, or pipe instructions in"
+    piped = instruction is None and file is None
+    if piped and sys.stdin.isatty():
+        raise UsageError(ask)
+    if piped:
+        file = Path("-")  # `cat instructions.txt | sasctl resolve` is `--file -`
     texts = read_instructions(file) if file is not None else [instruction or ""]
+    if piped and not texts:
+        raise UsageError(f"no instructions on stdin; {ask}")
     run = run_resolve(texts, pose_option(pose, "--pose"), digest, env, threshold)
     show_resolutions(run, fmt, explain)
 
 
+@app.command(cls=PlainCommand)
+def replay(
+    logs: LogArg,
+    digest_dir: DigestDirOpt = None,
+    old_digests: OldDigestsOpt = None,
+    env: EnvOpt = None,
+    fmt: FormatOpt = Format.table,
+) -> None:
+    """Re-resolve every logged decision with the digest its startup loaded (exit 1: disagree)."""
+    from sasctl.env import load_env
+    from sasctl.replay.run import replay as run_replay
+    from sasctl.views.replay import show_replay
+
+    digests = _digest_dir(digest_dir, old_digests, required=True)
+    report = run_replay(logs, digests, load_env(env))
+    show_replay(report, fmt)
+    raise typer.Exit(0 if report.failures == 0 else 1)
+
+
+# -- config ---------------------------------------------------------------------------------
+config_app = typer.Typer(
+    cls=PlainGroup,
+    help="Defaults from sasctl.toml, the user config and SASCTL_*.",
+    no_args_is_help=True,
+)
+app.add_typer(config_app, name="config")
+
+
+@config_app.command("show", cls=PlainCommand)
+def config_show(fmt: FormatOpt = Format.table) -> None:
+    """Every configurable value in effect and where it came from (flags override all of it)."""
+    from sasctl.views.config import show_config
+
+    show_config(_config(), fmt)
+
+
+_CONFIG: list[Config] = []
+
+
+def _config() -> Config:
+    """The config of this run (read once)."""
+    if not _CONFIG:
+        from sasctl.config import load_config
+
+        _CONFIG.append(load_config())
+    return _CONFIG[0]
+
+
 def main(argv: list[str] | None = None) -> None:
-    """Console-script entry point: a SasctlError becomes one line on stderr and an exit code."""
+    """Console-script entry point: every error is one line on stderr and an exit code."""
+    from typer._click.exceptions import ClickException  # typer's vendored click
+
     try:
-        app(args=argv, prog_name="sasctl", standalone_mode=True)
+        _CONFIG.clear()
+        defaults = _config().default_map()
+        code = app(args=argv, prog_name="sasctl", standalone_mode=False, default_map=defaults)
+    except ClickException as err:
+        # Usage mistakes (unknown option, missing argument) in the same one-line form as ours;
+        # `sasctl` or a group without a command printed its help already.
+        if err.__class__.__name__ != "NoArgsIsHelpError":
+            ctx = getattr(err, "ctx", None)
+            see = f" (see `{ctx.command_path} --help`)" if ctx is not None else ""
+            sys.stderr.write(f"error: {err.format_message()}{see}\n")
+        sys.exit(err.exit_code)
     except SasctlError as err:
-        sys.stderr.write(f"sasctl: error: {err}\n")
+        sys.stderr.write(f"error: {err.render(spell)}\n")
         sys.exit(err.exit_code)
     except OSError as err:
         # An output path that cannot be written (read-only, a file where a directory should
         # be, a full disk): the path and the reason on one line, like any other bad input.
         where = err.filename if err.filename is not None else "output"
-        sys.stderr.write(f"sasctl: error: {where}: {err.strerror or err}\n")
+        sys.stderr.write(f"error: {where}: {err.strerror or err}\n")
         sys.exit(EXIT_USAGE)
-    except KeyboardInterrupt:
-        sys.stderr.write("sasctl: interrupted\n")
-        sys.exit(130)
+    except (KeyboardInterrupt, typer.Abort):
+        sys.stderr.write("error: interrupted\n")
+        sys.exit(EXIT_INTERRUPTED)
+    if code == EXIT_INTERRUPTED:
+        sys.stderr.write("error: interrupted\n")
+    sys.exit(code or 0)

@@ -59,6 +59,10 @@ class UsageError(SasctlError):
     """Bad command-line usage: a path that does not exist, conflicting options."""
 
 
+class ConfigError(SasctlError):
+    """A config file or SASCTL_* variable that cannot be used (names file, key and fix)."""
+
+
 class EmptySelection(UsageError):
     """A stats selection that keeps no decision of the logs given."""
 

@@ -74,3 +74,28 @@ def write_atomic(path: Path, data: bytes) -> None:
     """Replace `path` with `data` atomically (temporary file + rename)."""
     with atomic_open(path) as fh:
         fh.write(data)
+
+
+STDIN = "-"
+
+
+@contextlib.contextmanager
+def stdin_as_file(paths: Iterable[str]) -> Iterator[list[str]]:
+    """`paths` with `-` replaced by a file holding stdin (readers may read a log twice).
+
+    The copy is `stdin/stdin.jsonl` in a private temporary directory, so the session group
+    (the folder name) is `stdin`, the same on every run; it is removed afterwards.
+    """
+    paths = list(paths)
+    if STDIN not in paths:
+        yield paths
+        return
+    import shutil
+    import sys
+
+    with tempfile.TemporaryDirectory(prefix="sasctl-") as tmp:
+        copy = Path(tmp) / "stdin" / "stdin.jsonl"
+        copy.parent.mkdir()
+        with copy.open("wb") as fh:
+            shutil.copyfileobj(sys.stdin.buffer, fh)
+        yield [str(copy) if p == STDIN else p for p in paths]

@@ -39,6 +39,11 @@ def warn(text: str) -> None:
     sys.stderr.write(f"warning: {text}\n")
 
 
+def error(text: str) -> None:
+    """Write an error (one line) to stderr; the command still decides the exit code."""
+    sys.stderr.write(f"error: {text}\n")
+
+
 def _cell(v: Any) -> str:
     if v is None:
         return ""

@@ -88,7 +88,9 @@ def test_cli_exit_codes_and_json_shape() -> None:
 def test_human_output_names_file_line_and_pointer() -> None:
     res = run_cli("validate", str(BROKEN / "s10_negative_resolve_ms.jsonl"))
     assert res.returncode == 1
-    assert "s10_negative_resolve_ms.jsonl:5: /timing/resolve_ms:" in res.stdout
+    # the table and summary on stdout, each error on stderr
+    assert "s10_negative_resolve_ms.jsonl:5: /timing/resolve_ms:" in res.stderr
+    assert "INVALID (1 errors, 0 warnings)" in res.stdout
 
 
 def test_validation_never_modifies_its_input(tmp_path: Path) -> None:

@@ -13,8 +13,8 @@ from tests.conftest import DATASET, run_cli
     "args",
     [
         ["stats", "figures", str(DATASET), "--out", "/proc/sasctl-no"],
-        ["extract", str(DATASET), "--out", "{file}"],
-        ["digest", str(DATASET / "memory"), "--out", "/proc/sasctl-no/d.json"],
+        ["extract", str(DATASET), "--memory", "{file}"],
+        ["digest", "--memory", str(DATASET / "memory"), "--out", "/proc/sasctl-no/d.json"],
         ["refresh", str(DATASET), "--memory", "{file}"],
     ],
 )
@@ -25,7 +25,7 @@ def test_unwritable_outputs_are_one_line_errors(args: list[str], tmp_path: Path)
     assert res.returncode == 2, res.stderr
     assert "Traceback" not in res.stderr
     assert len(res.stderr.strip().splitlines()) == 1
-    assert res.stderr.startswith("sasctl: error: ")
+    assert res.stderr.startswith("error: ")
     assert blocker.read_text() == "keep me\n"  # the file in the way is untouched
     assert sorted(p.name for p in tmp_path.iterdir()) == ["a-file"]  # no stray staging file
 
@@ -41,6 +41,6 @@ def test_unwritable_outputs_are_one_line_errors(args: list[str], tmp_path: Path)
 def test_promotion_flags_are_range_checked(
     flag: str, value: str, message: str, tmp_path: Path
 ) -> None:
-    res = run_cli("extract", str(DATASET), "--out", str(tmp_path / "m"), flag, value)
+    res = run_cli("extract", str(DATASET), "--memory", str(tmp_path / "m"), flag, value)
     assert res.returncode == 2 and message in res.stderr
     assert not (tmp_path / "m").exists()

@@ -73,7 +73,7 @@ def test_a_users_map_with_its_own_tunables() -> None:
     assert len(e.nodes) == 3 and e.policy.m3_jaccard_threshold == 0.7
     assert e.policy.promotion.min_frequency == 4 and e.policy.pose_confirmation_radius_m == 1.0
     assert e.shortest_path(0, 2) == ([0, 1, 2], 80.0)
-    res = run_cli("env", "check", str(TINY))
+    res = run_cli("env", "check", "--env", str(TINY))
     assert res.returncode == 0 and "3 nodes, 4 edges, 3 POIs in 3 classes" in res.stdout
 
 
@@ -179,7 +179,7 @@ def test_broken_maps_are_rejected_with_file_and_field(case: str, tmp_path: Path)
         load_env(d)
     msg = str(err.value)
     assert needle in msg and fname in msg and "\n" not in msg
-    res = run_cli("env", "check", str(d))
+    res = run_cli("env", "check", "--env", str(d))
     assert res.returncode == 2 and needle in res.stderr and "Traceback" not in res.stderr
 
 

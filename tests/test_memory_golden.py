@@ -157,7 +157,7 @@ def test_cli_extract_and_digest(tmp_path: Path) -> None:
     r = run_cli("extract", str(DATASET), "--platforms", "xplorer-b,xplorer-c", "--out", str(out))
     assert r.returncode == 0, r.stderr
     assert "17 logs, 165 decisions" in r.stdout and "1 ready for promotion" in r.stdout
-    d = run_cli("digest", str(out), "--out", str(out / "memory_digest.json"))
+    d = run_cli("digest", "--memory", str(out), "--out", str(out / "memory_digest.json"))
     assert d.returncode == 0, d.stderr
     data = (out / "memory_digest.json").read_bytes()
     md5 = hashlib.md5(data).hexdigest()
@@ -168,12 +168,15 @@ def test_cli_extract_and_digest(tmp_path: Path) -> None:
 @pytest.mark.parametrize(
     ("args", "message"),
     [
-        (["extract", "nope/", "--out", "x"], "nope/: no such file or directory"),
-        (["extract", str(DATASET), "--out", "x", "--format", "xml"], "choose jsonl or parquet"),
-        (["extract", str(DATASET), "--out", "x", "--platforms", ","], "--platforms"),
-        (["extract", str(DATASET), "--out", "x", "--min-consistency", "2"], "must be in (0, 1]"),
+        (["extract", "nope/", "--memory", "x"], "nope/: no such file or directory"),
+        (
+            ["extract", str(DATASET), "--memory", "x", "--memory-format", "xml"],
+            "choose jsonl or parquet",
+        ),
+        (["extract", str(DATASET), "--memory", "x", "--platforms", ","], "--platforms"),
+        (["extract", str(DATASET), "--memory", "x", "--min-consistency", "2"], "must be in (0, 1]"),
         (["digest"], "give a memory directory"),
-        (["digest", "nope/"], "no such memory directory"),
+        (["digest", "--memory", "nope/"], "no such memory directory"),
     ],
 )
 def test_cli_usage_errors(tmp_path: Path, args: list[str], message: str) -> None:

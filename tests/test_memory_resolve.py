@@ -67,8 +67,8 @@ def test_seed_digest_transfers_the_six(tmp_path: Path) -> None:
     seed = seed_log(tmp_path / "seed" / "audit_seed.jsonl")
     mem = tmp_path / "memory"
     assert run_cli("extract", str(GOLDEN.parent / "dataset" / "data"), str(seed),
-                   "--out", str(mem)).returncode == 0  # fmt: skip
-    assert run_cli("digest", str(mem)).returncode == 0
+                   "--memory", str(mem)).returncode == 0  # fmt: skip
+    assert run_cli("digest", "--memory", str(mem)).returncode == 0
     published = json.loads(PUBLISHED_DIGEST.read_bytes())["l3a_promotions_ready"]
     instructions = tmp_path / "six.txt"
     instructions.write_text("".join(p["instruction_examples"][0] + "\n" for p in published))

@@ -79,27 +79,28 @@ def test_bad_input_is_one_line_and_exit_2(tmp_path: Path) -> None:
     for args, needle in [
         (("resolve", "go", "--pose", "1,x"), "--pose"),
         (("resolve", "go", "--threshold", "1.5"), "--threshold"),
-        (("resolve",), "exactly one of"),
-        (("resolve", "go", "--replay", str(DATASET)), "exactly one of"),
-        (("resolve", "--replay", str(DATASET)), "--digests"),
+        (("resolve",), "no instructions"),  # an empty pipe
+        (("resolve", "go", "--replay", str(DATASET)), "No such option: --replay"),
+        (("resolve", "go", "--file", str(latin)), "not both"),
+        (("replay", str(DATASET)), "--digest-dir"),
         (("resolve", "--file", str(tmp_path / "none.txt")), "no such file"),
         (("resolve", "--file", str(latin)), f"{latin}:2: not UTF-8"),
     ]:
         p = run_cli(*args)
         assert p.returncode == 2, (args, p.stderr)
         lines = p.stderr.strip().splitlines()
-        assert len(lines) == 1 and lines[0].startswith("sasctl: error: ") and needle in lines[0]
+        assert len(lines) == 1 and lines[0].startswith("error: ") and needle in lines[0]
 
 
 def test_replay_json_and_table() -> None:
-    p = run_cli("resolve", "--replay", str(DATASET), "--digests", str(MEMORY), "-f", "json")
+    p = run_cli("replay", str(DATASET), "--digest-dir", str(MEMORY), "-f", "json")
     assert p.returncode == 0, p.stderr
     doc = orjson.loads(p.stdout)
     assert {"total", "agree", "disagree", "by_session"} <= set(doc)
     assert (doc["total"], doc["agree"], len(doc["disagree"])) == (165, 160, 5)
-    p = run_cli("resolve", "--replay", str(DATASET), "--digests", str(MEMORY), "-f", "md")
+    p = run_cli("replay", str(DATASET), "--digest-dir", str(MEMORY), "-f", "md")
     assert "| session_b | 76 | 76 | 0 | 0 |" in p.stdout
-    p = run_cli("resolve", "--replay", str(DATASET), "--digests", str(MEMORY))
+    p = run_cli("replay", str(DATASET), "--digest-dir", str(MEMORY))
     assert "160/160 reproducible decisions agree" in p.stdout
     assert "session_a/audits/audit_20260422_133920.jsonl:9" in p.stdout
 

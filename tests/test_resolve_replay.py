@@ -137,7 +137,7 @@ def test_run_and_replay_agree_on_a_blocked_reference_to_a_missing_node(tmp_path:
             " the resolver escalates it (unknown_node: 99): the same refusal",
         }
     ]
-    cli = run_cli("resolve", "--replay", str(logs), "--digests", str(MEMORY))
+    cli = run_cli("replay", str(logs), "--digest-dir", str(MEMORY))
     assert cli.returncode == 0, cli.stdout
     # Only cb204 completed on the fast path: the blocked decision never ran.
     stats = run_cli("stats", "fastpath", str(logs), "--format", "json")

@@ -148,9 +148,7 @@ def test_bad_byte_in_the_mission_file_stops_with_a_shutdown_record(tmp_path: Pat
     logs = tmp_path / "logs"
     done = run_cli("run", "--platform", "xplorer-b", "--logs", str(logs), "--file", str(mission))
     assert done.returncode == 2
-    assert done.stderr.splitlines()[-1] == (
-        f"sasctl: error: {mission}:3: not UTF-8 (byte 7 of the line)"
-    )
+    assert done.stderr.splitlines()[-1] == (f"error: {mission}:3: not UTF-8 (byte 7 of the line)")
     recs = records(_only_log(logs))
     assert [r["_type"] for r in recs].count("decision") == 2
     assert recs[-1]["_type"] == "shutdown"
@@ -280,7 +278,7 @@ def test_interactive_prompt_on_a_terminal(tmp_path: Path) -> None:
 def _one_line_error(done: Ran, code: int, *needles: str) -> None:
     assert done.returncode == code, (done.stdout, done.stderr)
     lines = done.stderr.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith("sasctl: error: "), done.stderr
+    assert len(lines) == 1 and lines[0].startswith("error: "), done.stderr
     for n in needles:
         assert n in lines[0], lines[0]
 
@@ -303,7 +301,7 @@ def test_unreachable_bridge_is_one_line(tmp_path: Path) -> None:
     logs = tmp_path / "logs"
     done = run_cli(
         "run", "--platform", "xplorer-b", "--backend", "bridge", "--logs", str(logs),
-        "--bridge-url", f"http://127.0.0.1:{port}", "--timeout", "1", stdin="go to cb204\n",
+        "--bridge-url", f"http://127.0.0.1:{port}", "--robot-timeout", "1", stdin="go to cb204\n",
     )  # fmt: skip
     _one_line_error(done, 2, f"robot at http://127.0.0.1:{port}: GET /pose", "cannot connect")
     assert not logs.exists()
@@ -337,7 +335,7 @@ def test_bad_options_are_one_line_each(
         main()
     assert exit_.value.code == 2
     lines = capsys.readouterr().err.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith("sasctl: error: "), lines
+    assert len(lines) == 1 and lines[0].startswith("error: "), lines
     assert needle in lines[0]
     assert not (tmp_path / "logs").exists()
 
@@ -364,7 +362,7 @@ def test_sim_logs_flow_through_extract_digest_and_stats(tmp_path: Path) -> None:
     }
     assert m1["restroom_men"]["visit_count"] > 0  # "go to toilet m" and the M3 break preference
     assert (mem / "M4_xplorer-b.jsonl").is_file() and (mem / "M4_xplorer-c.jsonl").is_file()
-    dig = run_cli("digest", str(mem), "--format", "json")
+    dig = run_cli("digest", "--memory", str(mem), "--format", "json")
     assert dig.returncode == 0, dig.stderr
     assert orjson.loads(dig.stdout)["md5"]
     funnel = run_cli("stats", "funnel", str(logs), "--format", "json")

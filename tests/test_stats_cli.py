@@ -157,7 +157,7 @@ def _tree_md5(root: Path) -> str:
 def test_report_writes_markdown_and_figures_and_leaves_inputs_alone(tmp_path: Path) -> None:
     before = _tree_md5(DATASET)
     out = tmp_path / "report"
-    p = cli("stats", "report", str(DATASET), "--out", str(out), "--digests",
+    p = cli("stats", "report", str(DATASET), "--out", str(out), "--digest-dir",
             str(DATASET / "memory"))  # fmt: skip
     assert p.returncode == 0, p.stderr
     assert _tree_md5(DATASET) == before

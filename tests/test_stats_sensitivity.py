@@ -64,14 +64,16 @@ def test_nothing_re_resolvable_is_a_usage_error_exit_2(tmp_path: Path) -> None:
         f"97241265217eb4b08e26fb718eb21f40, not found under --digests {tmp_path / 'digests'}; "
         "point --digests at the directory holding them"
     )
-    p = cli("stats", "sensitivity", str(tmp_path / "logs"), "--digests", str(tmp_path / "digests"))
+    p = cli(
+        "stats", "sensitivity", str(tmp_path / "logs"), "--digest-dir", str(tmp_path / "digests")
+    )
     assert p.returncode == 2 and p.stdout == "" and p.stderr.count("\n") == 1
-    assert p.stderr.startswith("sasctl: error: sensitivity: 1 of 1 decisions cannot be")
+    assert p.stderr.startswith("error: sensitivity: 1 of 1 decisions cannot be")
 
 
 def test_skipped_decisions_are_one_loud_stderr_line(tmp_path: Path) -> None:
     # The public logs with no digest at hand: only the 2 startups without memory re-resolve.
-    p = cli("stats", "sensitivity", str(MEMORY.parent), "--digests", str(tmp_path), "-f", "json")
+    p = cli("stats", "sensitivity", str(MEMORY.parent), "--digest-dir", str(tmp_path), "-f", "json")
     assert p.returncode == 0, p.stderr
     assert p.stderr == (
         "warning: sensitivity: 163 of 165 decisions cannot be re-resolved: their startups "
@@ -85,7 +87,7 @@ def test_skipped_decisions_are_one_loud_stderr_line(tmp_path: Path) -> None:
 
 
 def test_cli_json_and_errors(tmp_path: Path) -> None:
-    ran = cli("stats", "sensitivity", str(MEMORY.parent), "--digests", str(MEMORY), "--format",
+    ran = cli("stats", "sensitivity", str(MEMORY.parent), "--digest-dir", str(MEMORY), "--format",
               "json", "--out", str(tmp_path))  # fmt: skip
     assert ran.returncode == 0, ran.stderr
     doc = orjson.loads(ran.stdout)
@@ -93,5 +95,5 @@ def test_cli_json_and_errors(tmp_path: Path) -> None:
     assert doc["baseline"]["rate"] == pytest.approx(155 / 165)
     assert (tmp_path / "fig_sensitivity.png").stat().st_size > 0
     assert (tmp_path / "fig_sensitivity.svg").stat().st_size > 0
-    bad = cli("stats", "sensitivity", str(MEMORY.parent), "--digests", str(tmp_path / "no"))
+    bad = cli("stats", "sensitivity", str(MEMORY.parent), "--digest-dir", str(tmp_path / "no"))
     assert bad.returncode == 2 and "--digests needs a directory" in bad.stderr

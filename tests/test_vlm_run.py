@@ -161,9 +161,9 @@ def test_unreachable_server_or_missing_model_stops_before_any_log(tmp_path: Path
         stdin="x\n",
     )
     assert r.returncode == 2
-    errors = [ln for ln in r.stderr.splitlines() if ln.startswith("sasctl: error:")]
+    errors = [ln for ln in r.stderr.splitlines() if ln.startswith("error:")]
     assert len(errors) == 1 and "Traceback" not in r.stderr
-    assert errors[0].startswith("sasctl: error: cannot reach Ollama at http://127.0.0.1:")
+    assert errors[0].startswith("error: cannot reach Ollama at http://127.0.0.1:")
     assert not logs.exists()
     with FakeOllama(Script.from_items([{"kind": "decision", "reply": "{}"}])) as fake:
         r = run_cli(

@@ -64,5 +64,5 @@ def options_from(
         min_l3b=base.min_l3b if min_l3b is None else min_l3b,
     )
     for name, problem in tunable_problems(promotion):
-        raise UsageError(f"--{name.replace('_', '-')} {problem}")
+        raise UsageError(f"{opt(name)} {problem}")
     return ExtractOptions(promotion=promotion, platforms=names)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import sys
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -22,9 +23,9 @@ class ResolveRun:
 
 
 def read_instructions(path: Path) -> list[str]:
-    """One instruction per line; blank lines and lines starting with '#' are skipped."""
+    """One instruction per line (`-`: stdin); blank lines and lines starting with '#' skipped."""
     try:
-        blob = path.read_bytes()
+        blob = sys.stdin.buffer.read() if str(path) == "-" else path.read_bytes()
     except FileNotFoundError:
         raise UsageError(located(path, "no such file")) from None
     except OSError as exc:
@@ -62,34 +63,3 @@ def run_resolve(
     resolver = Resolver.from_digest(env, digest, check_threshold(threshold))
     warnings = memory_warnings(digest, resolver)
     return ResolveRun(tuple(resolver.resolve(i, pose) for i in instructions), digest, warnings)
-
-
-def check_inputs(
-    instruction: str | None,
-    file: Path | None,
-    replay: Path | None,
-    digests: Path | None,
-    pose: str | None,
-    digest: Path | None,
-    explain: bool,
-) -> str:
-    """Which mode the options ask for ('one', 'file', 'replay'); conflicting options are errors."""
-    given = [n for n, v in (("INSTRUCTION", instruction), ("--file", file), ("--replay", replay))
-             if v is not None]  # fmt: skip
-    if len(given) != 1:
-        raise UsageError(
-            "give exactly one of INSTRUCTION, --file or --replay"
-            + (f" (got {', '.join(given)})" if given else "")
-        )
-    if replay is not None:
-        if digests is None:
-            raise UsageError("--replay needs --digests DIR (the directory holding the digests)")
-        extra = [n for n, v in (("--pose", pose), ("--digest", digest)) if v is not None]
-        if explain:
-            extra.append("--explain")
-        if extra:
-            raise UsageError(f"--replay takes poses and digests from the logs; drop {extra[0]}")
-        return "replay"
-    if digests is not None:
-        raise UsageError("--digests goes with --replay; use --digest FILE to resolve")
-    return "file" if file is not None else "one"

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Any
 
 from sasctl.env import Environment
@@ -56,4 +57,24 @@ def show_env(e: Environment, fmt: Format) -> None:
         f"{len(s['nodes'])} nodes, {s['edges']} directed edges, {len(e.pois)} POIs; "
         f"policy: {', '.join(e.policy.allowed_actions)}; "
         f"max goal distance {e.policy.max_goal_distance_m} m"
+    )
+
+
+def show_check(where: Path | None, e: Environment, fmt: Format) -> None:
+    """`env check`: one line (or one JSON object) saying the map loads, and how big it is."""
+    name = str(where) if where is not None else "bundled FIIR corridor"
+    summary = {
+        "env": name,
+        "ok": True,
+        "nodes": len(e.nodes),
+        "edges": len(e.edges),
+        "pois": len(e.pois),
+        "classes": len(e.classes()),
+    }
+    if fmt is Format.json:
+        out(json_text(summary))
+        return
+    out(
+        f"{name}: ok: {len(e.nodes)} nodes, {len(e.edges)} edges, "
+        f"{len(e.pois)} POIs in {len(e.classes())} classes"
     )

@@ -8,7 +8,7 @@ from pathlib import Path
 
 from sasctl.audit.reader import session_group
 from sasctl.audit.validate import ValidationReport
-from sasctl.render import Format, json_text, out, print_rows
+from sasctl.render import Format, error, json_text, out, print_rows, warn
 
 COLUMNS = ["file", "valid", "start", "startup", "decision", "shutdown", "errors", "warnings"]
 
@@ -36,9 +36,9 @@ def show_validation(report: ValidationReport, fmt: Format) -> None:
     print_rows(rows, COLUMNS, fmt, title=f"audit logs under {base}" if base else "audit logs")
     for f in report.files:
         for e in f.errors:
-            out(f"error: {e}")
+            error(str(e))
         for w in f.warnings:
-            out(f"warning: {w}")
+            warn(str(w))
     by_group: Counter[str] = Counter()
     for f in report.files:
         by_group[session_group(Path(f.file))] += f.records.get("decision", 0)
