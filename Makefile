@@ -40,14 +40,14 @@ demo: setup
 	printf 'go to node 7\nanywhere except cb204\nTake me somewhere I can sit and relax\n' > $(DEMO)/instructions.txt
 	$(BIN)/sasctl resolve --file $(DEMO)/instructions.txt --digest $(DATA)/memory/memory_digest_97241265.json --format json > $(DEMO)/resolve.jsonl
 	@echo "== 3. replay the 165 logged decisions through the resolver"
-	$(BIN)/sasctl resolve --replay $(DATA) --digests $(DATA)/memory --format json > $(DEMO)/replay.json
-	$(BIN)/sasctl resolve --replay $(DATA) --digests $(DATA)/memory
+	$(BIN)/sasctl replay $(DATA) --digest-dir $(DATA)/memory --format json > $(DEMO)/replay.json
+	$(BIN)/sasctl replay $(DATA) --digest-dir $(DATA)/memory
 	@echo "== 4. a simulated mission on both robots: run -> validate -> extract -> digest -> stats"
 	$(BIN)/sasctl run --platform xplorer-c --seed 7 --digest $(DATA)/memory/memory_digest_97241265.json --logs $(DEMO)/mission/logs --file fixtures/missions/demo.txt
 	$(BIN)/sasctl run --platform xplorer-b --seed 8 --digest $(DATA)/memory/memory_digest_97241265.json --logs $(DEMO)/mission/logs --file fixtures/missions/demo.txt -q
 	$(BIN)/sasctl validate $(DEMO)/mission/logs
-	$(BIN)/sasctl extract $(DEMO)/mission/logs --out $(DEMO)/mission/memory --platforms xplorer-b,xplorer-c
-	$(BIN)/sasctl digest $(DEMO)/mission/memory
+	$(BIN)/sasctl extract $(DEMO)/mission/logs --memory $(DEMO)/mission/memory --platforms xplorer-b,xplorer-c
+	$(BIN)/sasctl digest --memory $(DEMO)/mission/memory
 	$(BIN)/sasctl stats funnel $(DEMO)/mission/logs
 	@echo "== 5. the learning cycle (Table 10) against a loopback fake Ollama with the authors' real replies"
 	@mkdir -p $(DEMO)/vlm
@@ -63,16 +63,16 @@ demo: setup
 	$(BIN)/sasctl run --platform xplorer-b --vlm $$vlm --digest $(DEMO)/vlm/memory/memory_digest.json --logs $(DEMO)/vlm/session_b --file $(DEMO)/vlm/b.txt
 	$(BIN)/sasctl stats latency $(DEMO)/vlm
 	@echo "== 6. memory from the public logs: extract, digest, refresh (validate, back up, diff, ledger), parquet"
-	$(BIN)/sasctl extract $(DATA) --platforms xplorer-b,xplorer-c --out $(DEMO)/memory
-	$(BIN)/sasctl digest $(DEMO)/memory --out $(DEMO)/memory/memory_digest.json
+	$(BIN)/sasctl extract $(DATA) --platforms xplorer-b,xplorer-c --memory $(DEMO)/memory
+	$(BIN)/sasctl digest --memory $(DEMO)/memory --out $(DEMO)/memory/memory_digest.json
 	$(BIN)/sasctl refresh $(DATA)/session_a --memory $(DEMO)/refresh
 	$(BIN)/sasctl refresh $(DATA) --memory $(DEMO)/refresh
 	$(BIN)/sasctl digest --diff $(DATA)/memory/memory_digest_97241265.json $(DEMO)/refresh/memory_digest.json
-	$(BIN)/sasctl extract $(DATA) --out $(DEMO)/memory-parquet --format parquet
-	$(BIN)/sasctl digest $(DEMO)/memory-parquet
+	$(BIN)/sasctl extract $(DATA) --memory $(DEMO)/memory-parquet --memory-format parquet
+	$(BIN)/sasctl digest --memory $(DEMO)/memory-parquet
 	@echo "== 7. reproduce the paper: funnel, tables 10-13, tests, figures 8-11, discrepancies, sensitivity"
 	$(BIN)/sasctl stats funnel $(DATA)
-	$(BIN)/sasctl stats report $(DATA) --out $(DEMO)/report --digests $(DATA)/memory
+	$(BIN)/sasctl stats report $(DATA) --out $(DEMO)/report --digest-dir $(DATA)/memory
 	@echo "report: $(DEMO)/report/report.md (figures in $(DEMO)/report/figures/)"
 
 bench: setup

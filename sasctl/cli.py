@@ -311,7 +311,7 @@ def run(
     paths = list(bridge_path or [])
     if "camera" in prof and not any(p.startswith("camera=") for p in paths):
         paths.append(f"camera={prof['camera']}")
-    status = RunStatus(quiet=quiet or fmt is Format.json)
+    status = RunStatus(quiet=quiet)
     opts = RunOptions(
         platform_id=platform,
         logs_dir=logs,

@@ -303,7 +303,8 @@ def test_unreachable_bridge_is_one_line(tmp_path: Path) -> None:
         "run", "--platform", "xplorer-b", "--backend", "bridge", "--logs", str(logs),
         "--bridge-url", f"http://127.0.0.1:{port}", "--robot-timeout", "1", stdin="go to cb204\n",
     )  # fmt: skip
-    _one_line_error(done, 2, f"robot at http://127.0.0.1:{port}: GET /pose", "cannot connect")
+    # exit 3: a failure outside the program (the robot is unreachable), not a usage error
+    _one_line_error(done, 3, f"robot at http://127.0.0.1:{port}: GET /pose", "cannot connect")
     assert not logs.exists()
 
 

@@ -86,7 +86,8 @@ def test_to_message_fills_nested_fields() -> None:
 def test_without_rclpy_the_error_says_what_to_install() -> None:
     with pytest.raises(RobotError) as err:
         Nav2Robot.connect(ENV, None, {}, 1.0)
-    assert str(err.value) == INSTALL_HINT
+    assert str(err.value) == str(RobotError(INSTALL_HINT))  # options spelled as flags
+    assert str(err.value).startswith("--backend nav2 needs ROS 2")
     assert "ros-jazzy-rclpy" in INSTALL_HINT and "source /opt/ros/jazzy/setup.bash" in INSTALL_HINT
 
 

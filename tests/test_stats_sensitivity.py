@@ -61,8 +61,8 @@ def test_nothing_re_resolvable_is_a_usage_error_exit_2(tmp_path: Path) -> None:
         sensitivity(analyse([tmp_path / "logs"]), tmp_path / "digests")
     assert str(err.value) == (
         "sensitivity: 1 of 1 decisions cannot be re-resolved: their startups loaded digest(s) "
-        f"97241265217eb4b08e26fb718eb21f40, not found under --digests {tmp_path / 'digests'}; "
-        "point --digests at the directory holding them"
+        f"97241265217eb4b08e26fb718eb21f40, not found under {tmp_path / 'digests'}; "
+        "point --digest-dir at the directory holding them"
     )
     p = cli(
         "stats", "sensitivity", str(tmp_path / "logs"), "--digest-dir", str(tmp_path / "digests")
@@ -78,11 +78,11 @@ def test_skipped_decisions_are_one_loud_stderr_line(tmp_path: Path) -> None:
     assert p.stderr == (
         "warning: sensitivity: 163 of 165 decisions cannot be re-resolved: their startups "
         "loaded digest(s) 97241265217eb4b08e26fb718eb21f40, a18b610f06e9ded2e89f7d64bfc6357c, "
-        f"not found under --digests {tmp_path}; the sweep covers only the other 2\n"
+        f"not found under {tmp_path}; the sweep covers only the other 2\n"
     )
     doc = orjson.loads(p.stdout)
     assert doc["baseline"]["n"] == 2 and len(doc["skipped"]) == 163
-    assert "is not among the --digests files" in doc["skipped"][0]
+    assert "is not in the digest directory" in doc["skipped"][0]
     assert swept().warning is None  # every digest of the public logs is in memory/
 
 
@@ -96,4 +96,4 @@ def test_cli_json_and_errors(tmp_path: Path) -> None:
     assert (tmp_path / "fig_sensitivity.png").stat().st_size > 0
     assert (tmp_path / "fig_sensitivity.svg").stat().st_size > 0
     bad = cli("stats", "sensitivity", str(MEMORY.parent), "--digest-dir", str(tmp_path / "no"))
-    assert bad.returncode == 2 and "--digests needs a directory" in bad.stderr
+    assert bad.returncode == 2 and "--digest-dir needs a directory" in bad.stderr

@@ -353,4 +353,4 @@ def test_vlm_check_reports_what_the_endpoint_said() -> None:
     assert ok.returncode == 0, ok.stderr
     doc = __import__("json").loads(ok.stdout)
     assert doc["ollama_version"] == "0.12.3-fake" and doc["vlm_model"] == "qwen3.5:4b"
-    assert missing.returncode == 2 and "'llava:7b' is not pulled" in missing.stderr
+    assert missing.returncode == 3 and "'llava:7b' is not pulled" in missing.stderr

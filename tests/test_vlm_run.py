@@ -160,7 +160,7 @@ def test_unreachable_server_or_missing_model_stops_before_any_log(tmp_path: Path
         str(logs),
         stdin="x\n",
     )
-    assert r.returncode == 2
+    assert r.returncode == 3  # a runtime failure outside the program
     errors = [ln for ln in r.stderr.splitlines() if ln.startswith("error:")]
     assert len(errors) == 1 and "Traceback" not in r.stderr
     assert errors[0].startswith("error: cannot reach Ollama at http://127.0.0.1:")
@@ -176,7 +176,7 @@ def test_unreachable_server_or_missing_model_stops_before_any_log(tmp_path: Path
             str(logs),
             stdin="x\n",
         )
-    assert r.returncode == 2 and "'gemma-4-e4b' is not pulled" in r.stderr
+    assert r.returncode == 3 and "'gemma-4-e4b' is not pulled" in r.stderr
     assert "ollama pull gemma-4-e4b" in r.stderr and not logs.exists()
     r = run_cli("run", "--platform", "xplorer-c", "--vlm", "gpt://x", "--logs", str(logs))
     assert (

@@ -99,9 +99,7 @@ def _cases(a: Analysis, found: dict[str, Path]) -> tuple[list[Case], list[str], 
         md5, count, status = r["memory_digest_hash"], r["m3_preferences_count"], r["memory_status"]
         empty = startup_memory_empty(md5, count, status)
         if not empty and md5 not in found:
-            skipped.append(
-                f"{r['file']}:{r['line']}: digest {md5} is not among the {opt('digest_dir')} files"
-            )
+            skipped.append(f"{r['file']}:{r['line']}: digest {md5} is not in the digest directory")
             absent.add(md5)
             continue
         x, y = r["start_x"], r["start_y"]
@@ -124,7 +122,7 @@ def _coverage(n: int, skipped: int, absent: set[str], digest_dir: Path) -> str |
         return None
     what = (
         f"{skipped} of {n + skipped} decisions cannot be re-resolved: their startups loaded "
-        f"digest(s) {', '.join(sorted(absent))}, not found under {opt('digest_dir')} {digest_dir}"
+        f"digest(s) {', '.join(sorted(absent))}, not found under {digest_dir}"
     )
     if n == 0:
         raise UsageError(
