@@ -670,7 +670,9 @@ def stats_report(
     from sasctl.stats import api
 
     digests = _deprecated(digest_dir, old_digests, "--digests", "--digest-dir")
-    r = api.report(a.inputs(), out, digests, a.sides())
+    from sasctl.views.stats import report_tables
+
+    r = api.report(a.inputs(), out, report_tables, digests, a.sides())
     if r.warning:
         warn(r.warning)
     n_diff = sum(1 for c in r.checks if c.status == "differs")

@@ -14,22 +14,21 @@ the evidence, never made to agree.
 
 from __future__ import annotations
 
-import hashlib
 import re
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
-from sasctl.digest.load import MAX_DIGEST_BYTES, LoadedDigest, load_digest, startup_memory_empty
+from sasctl.audit.record import ESCALATED_METHODS, L3A_METHODS, Method
+from sasctl.digest.load import LoadedDigest, load_digest
 from sasctl.env import Environment, Pose, euclidean
-from sasctl.errors import UsageError, opt
+from sasctl.errors import UsageError
 from sasctl.replay.evidence import nearest_detections
+from sasctl.replay.inputs import LoggedInput, digests_by_md5, logged_input
 from sasctl.replay.report import Answer, ReplayEntry, ReplayReport
 from sasctl.resolve.resolver import Resolver
 from sasctl.resolve.types import Resolution
 
-L3A = frozenset({"L3a_m3_preference", "L3a_deterministic"})
-ESCALATED = frozenset({"L3b_vlm", "escalated", "L3b_vlm_negation_blocked"})
 # Steps 5 and 6 of navigators before this version used static POIs merged with YOLO detections.
 STATIC_ONLY_SINCE = (4, 8)
 CLASS_STEPS = frozenset({5, 6})
@@ -42,17 +41,6 @@ def version_tuple(version: str | None) -> tuple[int, ...] | None:
     if m is None:
         return None
     return tuple(int(g) for g in m.groups() if g is not None)
-
-
-def digests_by_md5(directory: Path) -> dict[str, Path]:
-    """MD5 of every file under a directory (small enough to be a digest) -> that file."""
-    if not directory.is_dir():
-        raise UsageError(f"{directory}: {opt('digest_dir')} needs a directory of digest files")
-    found: dict[str, Path] = {}
-    for path in sorted(directory.rglob("*")):
-        if path.is_file() and path.stat().st_size <= MAX_DIGEST_BYTES:
-            found.setdefault(hashlib.md5(path.read_bytes()).hexdigest(), path)
-    return found
 
 
 def _rel(path: str, root: Path) -> str:
@@ -75,15 +63,17 @@ class _Resolvers:
         self._loaded: dict[str, LoadedDigest] = {}
 
     def get(
-        self, md5: str | None, count: int | None, status: str | None, threshold: float | None
+        self, row: dict[str, Any], inp: LoggedInput, threshold: float | None
     ) -> tuple[Resolver | None, str]:
         """The resolver for a startup's digest, or None and why it cannot be had."""
-        if startup_memory_empty(md5, count, status):
+        md5, count = row["memory_digest_hash"], row["m3_preferences_count"]
+        if inp.digest is None:
             key: str | None = None
             if md5 is not None:
+                status = row["memory_status"]
                 self.used[md5] = f"empty (startup: {count or 0} associations, status {status})"
         else:
-            assert md5 is not None
+            md5 = inp.digest
             path = self.digests.get(md5)
             if path is None:
                 return None, f"digest {md5} ({count} associations) is not among the files"
@@ -138,12 +128,11 @@ def _replay_one(
     thresholds: dict[str, list[tuple[int, float | None]]],
 ) -> ReplayEntry:
     file, line = _rel(row["file"], root), int(row["line"])
-    instruction = row["instruction"] or ""
+    inp = logged_input(row)
+    instruction = inp.instruction
     logged = Answer(row["resolution_method"] or "", row["node_id"], row["node_name"])
     threshold = _governing(thresholds.get(row["file"], []), line)
-    resolver, missing = resolvers.get(
-        row["memory_digest_hash"], row["m3_preferences_count"], row["memory_status"], threshold
-    )
+    resolver, missing = resolvers.get(row, inp, threshold)
     session = row["session_group"] or ""
     if resolver is None:
         return ReplayEntry(
@@ -156,7 +145,7 @@ def _replay_one(
             verdict="not_reproducible",
             evidence={"missing_input": missing},
         )
-    pose = _pose(row)
+    pose = inp.pose
     r = resolver.resolve(instruction, pose)
     replayed = Answer(r.method, r.node_id, r.node_name, r.step, r.reason)
     agree = _agrees(logged, r) or _blocked_unknown_node(row, r)
@@ -168,17 +157,10 @@ def _replay_one(
     return ReplayEntry(file, line, session, instruction, logged, replayed, verdict, evidence, notes)
 
 
-def _pose(row: dict[str, Any]) -> Pose | None:
-    x, y, yaw = row["start_x"], row["start_y"], row["start_yaw"]
-    if x is None or y is None:
-        return None
-    return Pose(x, y, yaw or 0.0)
-
-
 def _agrees(logged: Answer, r: Resolution) -> bool:
-    if logged.method in L3A:
+    if logged.method in L3A_METHODS:
         return r.method == logged.method and r.node_id == logged.node_id
-    if logged.method in ESCALATED:
+    if logged.method in ESCALATED_METHODS:
         return r.escalated
     return False
 
@@ -191,7 +173,7 @@ def _blocked_unknown_node(row: dict[str, Any], r: Resolution) -> bool:
     `unknown_node: N`. Both say the same thing: N is not in the graph and the robot stays.
     """
     failed = row["checks_failed"] or []
-    if row["resolution_method"] not in L3A or row["allowed"] is not False:
+    if row["resolution_method"] not in L3A_METHODS or row["allowed"] is not False:
         return False
     if not any(c.startswith("node_exists") for c in failed):
         return False
@@ -222,9 +204,9 @@ def _notes(row: dict[str, Any], r: Resolution, agree: bool) -> Iterator[str]:
             f"{row['navigator_version']} Step {r.step}: the live object set may have included"
             " YOLO detections; the static-POI answer coincides with the logged one"
         )
-    if row["resolution_method"] == "L3b_vlm_negation_blocked" and r.reason != "negation":
+    if row["resolution_method"] == Method.NEGATION_BLOCKED and r.reason != "negation":
         yield f"logged as negation-blocked; replay escalated for {r.reason!r}"
-    if row["resolution_method"] not in L3A | ESCALATED:
+    if row["resolution_method"] not in L3A_METHODS | ESCALATED_METHODS:
         yield f"unknown logged resolution_method {row['resolution_method']!r}"
 
 
@@ -243,7 +225,7 @@ def _unreproducible(
         return {"missing_input": "no start pose in the log; Step 6 needs one"}
     version = row["navigator_version"]
     class_step = r.step in CLASS_STEPS or (classes is not None and len(classes) == 1)
-    if not (class_step and _pre_static(version) and row["resolution_method"] in L3A):
+    if not (class_step and _pre_static(version) and row["resolution_method"] in L3A_METHODS):
         return {}
     (cls,) = classes or [None]
     inst = [p for p in env.pois if p.class_name == cls]

@@ -13,6 +13,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
+from sasctl.audit.record import Method
 from sasctl.render import Format, json_text, out, print_rows, table_text, warn
 from sasctl.stats.discrepancies import DIFFERS, Check
 from sasctl.stats.tables import (
@@ -27,6 +28,7 @@ from sasctl.stats.tables import (
 from sasctl.stats.tests import Describe
 
 if TYPE_CHECKING:  # types only: rendering never runs the sweep
+    from sasctl.stats.results import Results
     from sasctl.stats.sensitivity import Sensitivity, SweepRow
 
 
@@ -336,8 +338,8 @@ def fastpath_view(fp: FastPath) -> View:
     ]
     display = [{**r, "rate": f"{r['fast']}/{r['n']} = {r['rate']:.1%}"} for r in raw]
     notes = [
-        "fast path = resolution_method L3a_m3_preference or L3a_deterministic; "
-        "`escalated` = failed L3b calls (schema 2.1 only; schema 2.0 cannot record them)",
+        f"fast path = resolution_method {Method.M3_PREFERENCE} or {Method.DETERMINISTIC}; "
+        f"`{Method.ESCALATED}` = failed L3b calls (schema 2.1 only; schema 2.0 cannot record them)",
         "scenario subset = decisions matching one of the scenario patterns; "
         "all records = every decision record",
     ]
@@ -570,3 +572,25 @@ def emit_sensitivity(s: Sensitivity, fmt: Format) -> None:
         return
     for view in sensitivity_views(s):
         emit(view, fmt)
+
+
+def report_tables(res: Results, sens: Sensitivity | None) -> dict[str, str]:
+    """Every table of `stats report` as Markdown, by section (the report adds the figures)."""
+    md = {
+        "funnel": markdown(funnel_view(res.funnel), "##"),
+        "fastpath": markdown(fastpath_view(res.fastpath), "##"),
+    }
+    if res.learning:
+        md["learning"] = markdown(learning_view(res.learning), "##")
+    if res.transfer:
+        md["transfer"] = markdown(transfer_view(res.transfer), "##")
+    if res.latency:
+        md["latency"] = markdown(latency_view(res.latency), "##")
+    if res.concurrent:
+        md["concurrent"] = markdown(concurrent_view(res.concurrent), "##")
+    if res.tests:
+        md["tests"] = markdown(tests_view(res.tests), "##")
+    if sens is not None:
+        t, p = sensitivity_views(sens)
+        md["sensitivity"] = markdown(t, "###") + "\n" + markdown(p, "###") + "\n"
+    return md
