@@ -12,8 +12,9 @@ def test_the_tour_is_found() -> None:
     cmds = commands(ROOT / "README.md")
     assert len(cmds) > 25
     assert any(c.background for c in cmds) and any(c.fails for c in cmds)
-    assert all(c.text.startswith(("sasctl", "printf", "cat", "kill")) for c in cmds), [
-        c.text for c in cmds if not c.text.startswith(("sasctl", "printf", "cat", "kill"))
+    starts = ("sasctl", "printf", "cat", "SASCTL_")  # what a user types, nothing hidden
+    assert all(c.text.startswith(starts) for c in cmds), [
+        c.text for c in cmds if not c.text.startswith(starts)
     ]
 
 
