@@ -32,6 +32,7 @@ SMALL: dict[str, tuple[str, str, str]] = {
 }
 PORT = "11435"  # the README's fixed `--port`
 NUMBER = re.compile(r"\d+(?:[.,]\d+)*")
+DURATION = re.compile(r"\d+(?:[.,]\d+)*\s*(?:µs|ms|s)\b")  # 19.2 µs or 8.16 ms: a timing
 
 
 @dataclass
@@ -83,7 +84,7 @@ def commands(readme: Path) -> list[Command]:
 
 def mask(line: str) -> str:
     """A line with every number replaced, and trailing spaces dropped."""
-    return NUMBER.sub("0", line).rstrip()
+    return NUMBER.sub("0", DURATION.sub("0 s", line)).rstrip()
 
 
 def free_port() -> str:
@@ -171,7 +172,7 @@ def run_tour(readme: Path, fixtures: Path, work: Path) -> list[str]:
                 continue
             small = next((v for k, v in SMALL.items() if text.startswith(k)), None)
             if small is not None:
-                text = text.replace(small[0], small[1])
+                text = text.replace(small[0], small[1], 1)
             rc, printed = run_one(c, text, work, env)
             if (rc != 0) != c.fails:
                 problems.append(f"{where}: exit {rc}\n{printed}")

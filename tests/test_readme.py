@@ -20,6 +20,7 @@ def test_the_tour_is_found() -> None:
 
 def test_numbers_are_masked_and_failures_read_from_the_shown_output() -> None:
     assert mask("go to x -> node 5  19.2 µs") == mask("go to x -> node 5  7.0 µs")
+    assert mask("resolved in 8.16 ms") == mask("resolved in 34.0 µs")
     assert mask("node 5") != mask("node x")
     assert Command(1, "sasctl x", ["error: no"]).fails
     assert not Command(1, "sasctl x", ["warning: no"]).fails
