@@ -64,7 +64,49 @@ def run_cli(*args: str, stdin: str | None = None, cwd: Path | None = None) -> Ra
                 code = exc.code if isinstance(exc.code, int) else 1
     finally:
         os.chdir(here)
-    return Ran(code, _text(out), _text(err))
+    ran = Ran(code, _text(out), _text(err))
+    check_json_output(args, ran)
+    return ran
+
+
+GROUPS = ("env", "vlm", "stats", "config")
+
+
+def output_schema(args: tuple[str, ...]) -> str | None:
+    """The schemas/ name of what `sasctl ARGS --format json` prints (None: no JSON asked)."""
+    words = list(args)
+    json_asked = any(
+        a in ("--format", "-f") and i + 1 < len(words) and words[i + 1] == "json"
+        for i, a in enumerate(words)
+    )
+    if not json_asked or not words:
+        return None
+    name = words[0] if words[0] not in GROUPS else f"{words[0]}_{words[1]}"
+    if name == "digest" and "--diff" in words:
+        name = "digest_diff"
+    return name.replace("-", "_")
+
+
+def check_json_output(args: tuple[str, ...], ran: Ran) -> None:
+    """Every `--format json` output a test sees must fit its published schema (schemas/)."""
+    name = output_schema(args)
+    if name is None or ran.returncode not in (0, 1) or not ran.stdout.strip():
+        return
+    import json
+
+    from jsonschema import Draft202012Validator
+
+    path = ROOT / "schemas" / f"{name}.json"
+    assert path.exists(), f"no schema for `sasctl {' '.join(args)}`: add schemas/{name}.json"
+    validator = Draft202012Validator(json.loads(path.read_text()))
+    docs = (
+        [json.loads(line) for line in ran.stdout.splitlines() if line.strip()]
+        if name == "resolve"  # JSON Lines, one object per instruction
+        else [json.loads(ran.stdout)]
+    )
+    for doc in docs:
+        errors = sorted(validator.iter_errors(doc), key=lambda e: list(e.path))
+        assert not errors, f"schemas/{name}.json: {errors[0].json_path}: {errors[0].message}"
 
 
 def _text(stream: object) -> str:
