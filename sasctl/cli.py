@@ -156,6 +156,13 @@ MemoryOpt = Annotated[
 ]
 
 
+def _progress(quiet: bool, fmt: Format | None = None) -> None:
+    """Progress bars on stderr: only on a terminal, never with --quiet or --format json."""
+    from sasctl import progress
+
+    progress.enable(sys.stderr.isatty() and not quiet and fmt is not Format.json)
+
+
 def pose_option(text: str | None, flag: str) -> Pose | None:
     """A pose option's value, or None when it was not given; errors name the flag."""
     from sasctl.env import BadPose, Pose
@@ -193,8 +200,9 @@ def _root(
 
 
 @app.command(cls=PlainCommand)
-def validate(logs: LogsArg, fmt: FormatOpt = Format.table) -> None:
+def validate(logs: LogsArg, quiet: QuietOpt = False, fmt: FormatOpt = Format.table) -> None:
     """Validate audit logs against schemas/audit_v2.json (exit 1 when any record is invalid)."""
+    _progress(quiet, fmt)
     from sasctl.audit.validate import validate_paths
     from sasctl.fileio import stdin_as_file
     from sasctl.views.validate import show_validation
@@ -478,6 +486,7 @@ COMMON_OPTIONS: dict[str, Any] = {
         ),
     ],
     "env": EnvOpt,
+    "quiet": QuietOpt,
 }
 
 
@@ -494,6 +503,7 @@ class StatsArgs:
     l3b_platform: str | None = None
     l3a_session: str | None = None
     l3a_platform: str | None = None
+    quiet: bool = False
 
     def inputs(self) -> api.Inputs:
         """`stats.api.Inputs` for these logs."""
@@ -533,6 +543,7 @@ def stats_command(name: str, *groups: str) -> Callable[[Callable[..., None]], Ca
 
             with stdin_as_file(kwargs.pop("logs")) as logs:
                 args = StatsArgs(logs, **{k: kwargs.pop(k) for k in list(kwargs) if k in taken})
+                _progress(args.quiet, kwargs.get("fmt"))
                 fn(args, **kwargs)
 
         command.__signature__ = inspect.Signature(params)  # type: ignore[attr-defined]
@@ -718,9 +729,11 @@ def extract(
     min_frequency: MinFreqOpt = None,
     min_consistency: MinConsOpt = None,
     min_l3b: MinL3bOpt = None,
+    quiet: QuietOpt = False,
     fmt: FormatOpt = Format.table,
 ) -> None:
     """Extract the memory files M1..M5 from audit logs (snapshot rebuild)."""
+    _progress(quiet, fmt)
     from sasctl.env import load_env
     from sasctl.extract import MemoryFormat, run_extract
     from sasctl.extract.model import options_from
@@ -779,9 +792,11 @@ def refresh(
     ] = False,
     platforms: PlatformsOpt = None,
     env: EnvOpt = None,
+    quiet: QuietOpt = False,
     fmt: FormatOpt = Format.table,
 ) -> None:
     """Validate, back up, extract, compile, diff and record in the ledger (§5.6)."""
+    _progress(quiet, fmt)
     from sasctl.env import load_env
     from sasctl.extract.model import options_from
     from sasctl.fileio import stdin_as_file
@@ -848,9 +863,11 @@ def replay(
     digest_dir: DigestDirOpt = None,
     old_digests: OldDigestsOpt = None,
     env: EnvOpt = None,
+    quiet: QuietOpt = False,
     fmt: FormatOpt = Format.table,
 ) -> None:
     """Re-resolve every logged decision with the digest its startup loaded (exit 1: disagree)."""
+    _progress(quiet, fmt)
     from sasctl.env import load_env
     from sasctl.replay.run import replay as run_replay
     from sasctl.views.replay import show_replay
@@ -894,7 +911,10 @@ def main(argv: list[str] | None = None) -> None:
     """Console-script entry point: every error is one line on stderr and an exit code."""
     from typer._click.exceptions import ClickException  # typer's vendored click
 
+    from sasctl import progress
+
     try:
+        progress.enable(False)  # each command that shows progress turns it on (`_progress`)
         _CONFIG.clear()
         defaults = _config().default_map()
         code = app(args=argv, prog_name="sasctl", standalone_mode=False, default_map=defaults)

@@ -16,6 +16,16 @@ GOLDEN = FIXTURES / "golden"
 MEMORY = DATASET / "memory"
 
 
+@pytest.fixture(autouse=True)
+def _no_user_config(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Hermetic runs: no developer's ~/.config/sasctl or SASCTL_* leaks into a test."""
+    import os
+
+    for var in [v for v in os.environ if v.startswith("SASCTL_")]:
+        monkeypatch.delenv(var)
+    monkeypatch.setenv("SASCTL_CONFIG", "none")
+
+
 @pytest.fixture
 def dataset() -> Path:
     """The public dataset's data/ directory (sessions A-C, memory, digests)."""

@@ -106,7 +106,7 @@ def test_a_digest_promotion_to_an_unknown_node_is_a_warning_not_a_crash(tmp_path
                    "-q", "--format", "json", stdin=mission)  # fmt: skip
     assert done.returncode == 0, done.stderr
     warning = f"{bad}: 1 promotion(s) ignored (preference_idx 0): node(s) -1 not in the route graph"
-    assert done.stderr.splitlines() == [f"sasctl: {warning}"]
+    assert done.stderr.splitlines() == [f"warning: {warning}"]
     startup = records(_only_log(logs))[1]
     assert (startup["memory_status"], startup["memory_warning"]) == ("loaded", warning)
     hot, cb204 = decisions(_only_log(logs))

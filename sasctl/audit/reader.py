@@ -13,6 +13,7 @@ from sasctl.audit.columns import CONTEXT, DECISION, STARTUP, Column, coercer, ge
 from sasctl.audit.discover import discover
 from sasctl.audit.fastpath import read_fast
 from sasctl.audit.lines import KNOWN_TYPES, Issue, Record, read_lines
+from sasctl.progress import track
 
 
 @dataclass
@@ -171,8 +172,10 @@ def read_logs(paths: Iterable[str | Path], columns: Collection[str] | None = Non
     startups: list[pl.DataFrame] = [pl.DataFrame(schema=schema(STARTUP))]
     issues: list[Issue] = []
     counts: dict[str, int] = {}
-    for path in files:
+    read: dict[Path, int] = {}
+    for path in track(files, "reading audit logs", records=lambda p: read.get(p, 0)):
         d, s, i, c = _read_file(path, decision)
+        read[path] = sum(c.values())
         decisions.append(d)
         startups.append(s)
         issues += i

@@ -11,6 +11,7 @@ from typing import Any
 from sasctl.audit.discover import discover
 from sasctl.audit.lines import Issue, read_lines
 from sasctl.audit.schema import violations
+from sasctl.progress import track
 
 
 @dataclass(frozen=True, slots=True)
@@ -127,4 +128,10 @@ def validate_file(path: Path) -> FileReport:
 
 def validate_paths(paths: Iterable[str | Path]) -> ValidationReport:
     """Validate every audit log under `paths` (files, directories, globs)."""
-    return ValidationReport([validate_file(p) for p in discover(paths)])
+    done: list[FileReport] = []
+    files = discover(paths)
+    for p in track(
+        files, "validating audit logs", records=lambda _: sum(done[-1].records.values())
+    ):
+        done.append(validate_file(p))
+    return ValidationReport(done)

@@ -23,6 +23,7 @@ from sasctl.audit.record import ESCALATED_METHODS, L3A_METHODS, Method
 from sasctl.digest.load import LoadedDigest, load_digest
 from sasctl.env import Environment, Pose, euclidean
 from sasctl.errors import UsageError
+from sasctl.progress import track
 from sasctl.replay.evidence import nearest_detections
 from sasctl.replay.inputs import LoggedInput, digests_by_md5, logged_input
 from sasctl.replay.report import Answer, ReplayEntry, ReplayReport
@@ -116,7 +117,10 @@ def replay(logs: Path, digest_dir: Path, env: Environment) -> ReplayReport:
     resolvers = _Resolvers(env, digests_by_md5(digest_dir), digest_dir)
     thresholds = _thresholds(log.startups.to_dicts())
     rows = sorted(log.decisions.to_dicts(), key=lambda r: (r["file"], r["line"]))
-    entries = tuple(_replay_one(r, root, env, resolvers, thresholds) for r in rows)
+    entries = tuple(
+        _replay_one(r, root, env, resolvers, thresholds)
+        for r in track(rows, "replaying decisions", unit="decisions")
+    )
     return ReplayReport(entries, resolvers.used, tuple(str(i) for i in log.issues))
 
 

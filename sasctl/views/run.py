@@ -76,7 +76,7 @@ class RunStatus:
     def note(self, text: str) -> None:
         """A warning or notice on stderr."""
         self.stop()
-        self.console.print(escape(f"sasctl: {text}"), soft_wrap=True)
+        self.console.print(escape(f"warning: {text}"), soft_wrap=True)
 
     def stop(self) -> None:
         """Remove the spinner."""
