@@ -200,7 +200,11 @@ def _typed(where: object, key: str, raw: Any, kind: type, env: bool = False) -> 
         pass
     noun = {float: "a number", int: "an integer", str: "a string", Path: "a path string"}[kind]
     name = str(where) if env else f"{where}: {key}"
-    example = f"{key.upper()}=…" if env else f"{key.rsplit('.', 1)[-1]} = {_example(kind)}"
+    example = (
+        f"{where}={_example(kind).strip(chr(34))}"
+        if env
+        else f"{key.rsplit('.', 1)[-1]} = {_example(kind)}"
+    )
     return _raise(f"{name}: expected {noun}, got {raw!r}; e.g. {example}")
 
 

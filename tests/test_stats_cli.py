@@ -199,7 +199,7 @@ def test_report_on_logs_without_the_learning_session_says_what_is_missing() -> N
     assert "## Not computed on these logs" in text
     assert "- learning: learning: no decisions match (session_a, xplorer-c" in text
     assert "## Table 11" in text and "## Table 10" not in text
-    assert "Not run: give `--digests DIR`" in text
+    assert "Not run: give `--digest-dir DIR`" in text
 
 
 # -- logs outside `session_*` folders: the L3b/L3a sides chosen with --l3b-*/--l3a-* ------------

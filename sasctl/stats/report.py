@@ -79,7 +79,7 @@ def sensitivity_md(tables: Mapping[str, str], figs: tuple[FigureFile, ...]) -> s
     """The sensitivity section, or how to get it."""
     if "sensitivity" not in tables:
         return (
-            "## Sensitivity\n\nNot run: give `--digests DIR` (the directory holding the digests "
+            "## Sensitivity\n\nNot run: give `--digest-dir DIR` (the directory holding the digests "
             "the startups loaded) to sweep the Step-0 threshold and the promotion criteria.\n"
         )
     return (
