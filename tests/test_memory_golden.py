@@ -154,7 +154,7 @@ def test_snapshot_rebuild_removes_the_other_format(tmp_path: Path) -> None:
 
 def test_cli_extract_and_digest(tmp_path: Path) -> None:
     out = tmp_path / "memory"
-    r = run_cli("extract", str(DATASET), "--platforms", "xplorer-b,xplorer-c", "--out", str(out))
+    r = run_cli("extract", str(DATASET), "--platforms", "xplorer-b,xplorer-c", "--memory", str(out))
     assert r.returncode == 0, r.stderr
     assert "17 logs, 165 decisions" in r.stdout and "1 ready for promotion" in r.stdout
     d = run_cli("digest", "--memory", str(out), "--out", str(out / "memory_digest.json"))

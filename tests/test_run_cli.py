@@ -352,7 +352,7 @@ def test_sim_logs_flow_through_extract_digest_and_stats(tmp_path: Path) -> None:
         )
         run_session(opts, MISSION * 3)
     assert validate_paths([logs]).valid
-    ext = run_cli("extract", str(logs), "--out", str(mem), "--platforms", "xplorer-b,xplorer-c")
+    ext = run_cli("extract", str(logs), "--memory", str(mem), "--platforms", "xplorer-b,xplorer-c")
     assert ext.returncode == 0, ext.stderr
     m5 = [orjson.loads(x) for x in (mem / "M5_task_history.jsonl").read_bytes().splitlines()]
     assert len(m5) == 2 * 3 * len(MISSION)

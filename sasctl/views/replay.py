@@ -1,4 +1,4 @@
-"""Renderers for `sasctl resolve --replay`: agreement per session, every disagreement."""
+"""Renderers for `sasctl replay`: agreement per session, every disagreement."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Golden replay report: `sasctl resolve --replay` on the fixture dataset, as JSON."""
+"""Golden replay report: `sasctl replay` on the fixture dataset, as JSON."""
 
 from __future__ import annotations
 
