@@ -67,7 +67,6 @@ class PlainGroup(TyperGroup):
 app = typer.Typer(
     cls=PlainGroup,
     name="sasctl",
-    help="The Semantic Autonomy Stack toolkit: resolve, run, validate, extract, digest, stats.",
     no_args_is_help=True,
     pretty_exceptions_enable=False,
     context_settings={"help_option_names": ["-h", "--help"]},
@@ -193,9 +192,9 @@ def _root(
 ) -> None:  # fmt: skip
     """The Semantic Autonomy Stack toolkit: resolve, run, validate, extract, digest, stats.
 
-    Defaults come from ./sasctl.toml, ~/.config/sasctl/config.toml and SASCTL_* variables
-    (`sasctl config show`). Exit codes: 0 ok, 1 data invalid or disagreements, 2 usage or
-    configuration error, 3 robot or VLM unavailable, 130 interrupted.
+    Defaults: ./sasctl.toml, ~/.config/sasctl/config.toml, SASCTL_* (`sasctl config show`).
+
+    Exit: 0 ok, 1 invalid data/disagreement, 2 usage/config, 3 robot/VLM unavailable, 130 Ctrl-C.
     """
 
 
