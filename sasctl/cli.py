@@ -334,6 +334,7 @@ def run(
             bridge_url=prof.get("bridge_url", bridge_url),
             bridge_paths=bridge_paths(paths),
             timeout_s=float(prof.get("robot_timeout", robot_timeout)),
+            speed_ms=prof.get("speed"),
         ),
         vlm=vlm,
         vlm_timeout_s=vlm_timeout,
@@ -361,7 +362,7 @@ def _profile(ctx: typer.Context, platform: str) -> dict[str, Any]:
     return {
         key: v.value
         for key, v in _config().profile(platform).items()
-        if key == "camera" or not _set_by_user(ctx, key)
+        if key in ("camera", "speed") or not _set_by_user(ctx, key)
     }
 
 

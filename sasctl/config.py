@@ -4,7 +4,7 @@ Precedence is flag > environment > file > built-in default (the project file in 
 directory over the user's file). The keys are the options' parameter names; each key applies
 to the commands listed for it, so `platform` sets `run`'s robot but never a stats filter. A
 `[platforms.ID]` table is a platform profile (the paper's PLATFORM_PROFILES): `sasctl run
---platform ID` takes its backend, bridge URL, camera path and robot timeout from it.
+--platform ID` takes its backend, bridge URL, camera path, robot timeout and (sim) speed from it.
 
 Cheap on purpose (every command start reads it): stat two paths, and import tomllib only when a
 file exists.
@@ -81,6 +81,7 @@ PROFILE_KEYS: dict[str, type] = {
     "bridge_url": str,
     "camera": str,
     "robot_timeout": float,
+    "speed": float,  # sim: mean driving speed in m/s (the measured xplorer-b drives ~0.27)
 }
 
 
@@ -182,6 +183,8 @@ def _profiles(path: Path, raw: Any, into: dict[str, dict[str, Value]]) -> None:
                     f"(a profile sets {', '.join(PROFILE_KEYS)})"
                 )
             typed = _typed(path, where, value, PROFILE_KEYS[key])
+            if key in ("speed", "robot_timeout") and typed <= 0:
+                raise ConfigError(f"{path}: {where}: must be positive, e.g. {key} = 0.3")
             prof[key] = Value(typed, f"file {path} [platforms.{platform}]")
 
 

@@ -231,3 +231,19 @@ def test_a_platform_profile_sets_run_backend_and_bridge(
     sim = run_cli("run", "--platform", "xplorer-b", "--backend", "sim", "--logs",
                   str(tmp_path / "logs"), stdin="go to cb204\n")  # fmt: skip
     assert sim.returncode == 0, sim.stderr
+
+
+def test_a_profile_speed_drives_the_simulator_faster(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    def nav_s(logs: Path) -> float:
+        r = run_cli("run", "--platform", "xplorer-b", "--seed", "3", "--logs", str(logs),
+                    "--format", "json", stdin="go to cb204\n")  # fmt: skip
+        assert r.returncode == 0, r.stderr
+        recs = [json.loads(x) for x in Path(json.loads(r.stdout)["log"]).read_text().splitlines()]
+        return float(next(x for x in recs if x["_type"] == "decision")["timing"]["nav_total_s"])
+
+    measured = nav_s(tmp_path / "a")
+    for k, v in _config(tmp_path, "[platforms.xplorer-b]\nspeed = 2.0\n").items():
+        monkeypatch.setenv(k, v)
+    assert nav_s(tmp_path / "b") < measured

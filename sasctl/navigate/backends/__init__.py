@@ -6,7 +6,7 @@ Each backend module is imported only when chosen, so `nav2` costs nothing where 
 from __future__ import annotations
 
 import contextlib
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 from sasctl.env import Environment, Pose
@@ -30,6 +30,7 @@ class BackendOptions:
     bridge_url: str | None = None
     bridge_paths: dict[str, str] = field(default_factory=dict)
     timeout_s: float = 5.0
+    speed_ms: float | None = None  # sim: mean driving speed (a platform profile's `speed`)
 
 
 @dataclass(frozen=True, slots=True)
@@ -53,6 +54,10 @@ def open_robot(opts: BackendOptions, env: Environment) -> OpenRobot:
 
         clock: Clock = WallClock() if opts.realtime else SimClock()
         prof = profile_for(opts.platform_id)
+        if opts.speed_ms is not None:
+            # The sim drives at v_max * speed_factor: a profile's m/s becomes that share.
+            v_max = env.policy.linear_max_ms or 0.5
+            prof = replace(prof, speed_factor=opts.speed_ms / v_max)
         sim = SimRobot(
             env, seed=opts.seed, miss_prob=opts.miss_prob, profile=prof, clock=clock,
             start=opts.start,
@@ -64,6 +69,8 @@ def open_robot(opts: BackendOptions, env: Environment) -> OpenRobot:
             "realtime": opts.realtime,
             "start_pose": sim.pose().as_list(),
         }
+        if opts.speed_ms is not None:
+            settings["speed_ms"] = opts.speed_ms
         profile = {"architecture": "simulated", "description": f"sasctl sim ({prof.name})"}
         return OpenRobot(sim, clock, settings, None, profile)
     if opts.kind == "bridge":
