@@ -27,6 +27,7 @@ from sasctl.env import Pose, Promotion
 from sasctl.errors import UsageError, opt
 from sasctl.extract.frame import prepare
 from sasctl.extract.m3 import extract_m3
+from sasctl.progress import track
 from sasctl.replay.inputs import digests_by_md5, logged_input
 from sasctl.resolve.resolver import Resolver
 from sasctl.stats.data import Analysis
@@ -176,7 +177,7 @@ def _entries(m3: list[dict[str, Any]]) -> tuple[PromotionEntry, ...]:
 def _threshold_sweep(
     a: Analysis, cases: Sequence[Case], loaded: dict[str, LoadedDigest], grid: Sequence[float]
 ) -> Iterator[SweepRow]:
-    for t in grid:
+    for t in track(grid, "threshold sweep", unit="thresholds"):
         resolvers: dict[str | None, Resolver] = {None: Resolver(a.env, (), t)}
         for md5, digest in loaded.items():
             resolvers[md5] = Resolver.from_digest(a.env, digest, t)
@@ -209,7 +210,7 @@ def sensitivity(
         if (e.node_id, e.examples) not in at_policy
     }
     promo_rows = []
-    for f in frequencies:
+    for f in track(frequencies, "promotion sweep", unit="frequencies"):
         for c in consistencies:
             crit = Promotion(min_frequency=f, min_consistency=c, min_l3b=policy.promotion.min_l3b)
             entries = _entries(extract_m3(frame, crit))
