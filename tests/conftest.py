@@ -6,6 +6,7 @@ import subprocess
 import sys
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -64,8 +65,8 @@ def run_cli(*args: str, stdin: str | None = None, cwd: Path | None = None) -> Ra
     os.chdir(cwd or ROOT)
     try:
         with (
-            mock.patch.object(sys, "stdout", out),
-            mock.patch.object(sys, "stderr", err),
+            mock.patch.object(sys, "stdout", ThisThread(out, sys.stdout)),
+            mock.patch.object(sys, "stderr", ThisThread(err, sys.stderr)),
             mock.patch.object(sys, "stdin", fin),
         ):
             try:
@@ -117,6 +118,29 @@ def check_json_output(args: tuple[str, ...], ran: Ran) -> None:
     for doc in docs:
         errors = sorted(validator.iter_errors(doc), key=lambda e: list(e.path))
         assert not errors, f"schemas/{name}.json: {errors[0].json_path}: {errors[0].message}"
+
+
+class ThisThread:
+    """A stream that captures the writes of the thread that made it; other threads' (a test
+    server of an earlier test still finishing a request) go where they would have gone."""
+
+    def __init__(self, captured: Any, other: Any) -> None:
+        import threading
+
+        self._owner = threading.get_ident()
+        self._captured = captured
+        self._other = other
+
+    def _target(self) -> Any:
+        import threading
+
+        return self._captured if threading.get_ident() == self._owner else self._other
+
+    def write(self, text: str) -> int:
+        return int(self._target().write(text))
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self._target(), name)
 
 
 def _text(stream: object) -> str:
