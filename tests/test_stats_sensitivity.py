@@ -61,31 +61,33 @@ def test_nothing_re_resolvable_is_a_usage_error_exit_2(tmp_path: Path) -> None:
         sensitivity(analyse([tmp_path / "logs"]), tmp_path / "digests")
     assert str(err.value) == (
         "sensitivity: 1 of 1 decisions cannot be re-resolved: their startups loaded digest(s) "
-        f"97241265217eb4b08e26fb718eb21f40, not found under --digests {tmp_path / 'digests'}; "
-        "point --digests at the directory holding them"
+        f"97241265217eb4b08e26fb718eb21f40, not found under {tmp_path / 'digests'}; "
+        "point --digest-dir at the directory holding them"
     )
-    p = cli("stats", "sensitivity", str(tmp_path / "logs"), "--digests", str(tmp_path / "digests"))
+    p = cli(
+        "stats", "sensitivity", str(tmp_path / "logs"), "--digest-dir", str(tmp_path / "digests")
+    )
     assert p.returncode == 2 and p.stdout == "" and p.stderr.count("\n") == 1
-    assert p.stderr.startswith("sasctl: error: sensitivity: 1 of 1 decisions cannot be")
+    assert p.stderr.startswith("error: sensitivity: 1 of 1 decisions cannot be")
 
 
 def test_skipped_decisions_are_one_loud_stderr_line(tmp_path: Path) -> None:
     # The public logs with no digest at hand: only the 2 startups without memory re-resolve.
-    p = cli("stats", "sensitivity", str(MEMORY.parent), "--digests", str(tmp_path), "-f", "json")
+    p = cli("stats", "sensitivity", str(MEMORY.parent), "--digest-dir", str(tmp_path), "-f", "json")
     assert p.returncode == 0, p.stderr
     assert p.stderr == (
         "warning: sensitivity: 163 of 165 decisions cannot be re-resolved: their startups "
         "loaded digest(s) 97241265217eb4b08e26fb718eb21f40, a18b610f06e9ded2e89f7d64bfc6357c, "
-        f"not found under --digests {tmp_path}; the sweep covers only the other 2\n"
+        f"not found under {tmp_path}; the sweep covers only the other 2\n"
     )
     doc = orjson.loads(p.stdout)
     assert doc["baseline"]["n"] == 2 and len(doc["skipped"]) == 163
-    assert "is not among the --digests files" in doc["skipped"][0]
+    assert "is not in the digest directory" in doc["skipped"][0]
     assert swept().warning is None  # every digest of the public logs is in memory/
 
 
 def test_cli_json_and_errors(tmp_path: Path) -> None:
-    ran = cli("stats", "sensitivity", str(MEMORY.parent), "--digests", str(MEMORY), "--format",
+    ran = cli("stats", "sensitivity", str(MEMORY.parent), "--digest-dir", str(MEMORY), "--format",
               "json", "--out", str(tmp_path))  # fmt: skip
     assert ran.returncode == 0, ran.stderr
     doc = orjson.loads(ran.stdout)
@@ -93,5 +95,5 @@ def test_cli_json_and_errors(tmp_path: Path) -> None:
     assert doc["baseline"]["rate"] == pytest.approx(155 / 165)
     assert (tmp_path / "fig_sensitivity.png").stat().st_size > 0
     assert (tmp_path / "fig_sensitivity.svg").stat().st_size > 0
-    bad = cli("stats", "sensitivity", str(MEMORY.parent), "--digests", str(tmp_path / "no"))
-    assert bad.returncode == 2 and "--digests needs a directory" in bad.stderr
+    bad = cli("stats", "sensitivity", str(MEMORY.parent), "--digest-dir", str(tmp_path / "no"))
+    assert bad.returncode == 2 and "--digest-dir needs a directory" in bad.stderr

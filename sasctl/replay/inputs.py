@@ -14,7 +14,7 @@ from typing import Any
 
 from sasctl.digest.load import MAX_DIGEST_BYTES, startup_memory_empty
 from sasctl.env import Pose
-from sasctl.errors import UsageError
+from sasctl.errors import UsageError, opt
 
 
 @dataclass(frozen=True, slots=True)
@@ -48,7 +48,7 @@ def logged_input(row: dict[str, Any]) -> LoggedInput:
 def digests_by_md5(directory: Path) -> dict[str, Path]:
     """MD5 of every file under a directory (small enough to be a digest) -> that file."""
     if not directory.is_dir():
-        raise UsageError(f"{directory}: --digests needs a directory of digest files")
+        raise UsageError(f"{directory}: {opt('digest_dir')} needs a directory of digest files")
     found: dict[str, Path] = {}
     for path in sorted(directory.rglob("*")):
         if path.is_file() and path.stat().st_size <= MAX_DIGEST_BYTES:

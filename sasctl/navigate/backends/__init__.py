@@ -6,11 +6,11 @@ Each backend module is imported only when chosen, so `nav2` costs nothing where 
 from __future__ import annotations
 
 import contextlib
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 from sasctl.env import Environment, Pose
-from sasctl.errors import UsageError
+from sasctl.errors import UsageError, opt
 from sasctl.navigate.clock import Clock, SimClock, WallClock
 from sasctl.navigate.types import RobotBackend
 
@@ -30,6 +30,7 @@ class BackendOptions:
     bridge_url: str | None = None
     bridge_paths: dict[str, str] = field(default_factory=dict)
     timeout_s: float = 5.0
+    speed_ms: float | None = None  # sim: mean driving speed (a platform profile's `speed`)
 
 
 @dataclass(frozen=True, slots=True)
@@ -49,10 +50,14 @@ def open_robot(opts: BackendOptions, env: Environment) -> OpenRobot:
         from sasctl.navigate.backends.sim import SimRobot, profile_for
 
         if opts.miss_prob is not None and not 0.0 <= opts.miss_prob <= 1.0:
-            raise UsageError(f"--miss-prob {opts.miss_prob:g}: a probability within [0, 1]")
+            raise UsageError(f"{opt('miss_prob')} {opts.miss_prob:g}: a probability within [0, 1]")
 
         clock: Clock = WallClock() if opts.realtime else SimClock()
         prof = profile_for(opts.platform_id)
+        if opts.speed_ms is not None:
+            # The sim drives at v_max * speed_factor: a profile's m/s becomes that share.
+            v_max = env.policy.linear_max_ms or 0.5
+            prof = replace(prof, speed_factor=opts.speed_ms / v_max)
         sim = SimRobot(
             env, seed=opts.seed, miss_prob=opts.miss_prob, profile=prof, clock=clock,
             start=opts.start,
@@ -64,13 +69,15 @@ def open_robot(opts: BackendOptions, env: Environment) -> OpenRobot:
             "realtime": opts.realtime,
             "start_pose": sim.pose().as_list(),
         }
+        if opts.speed_ms is not None:
+            settings["speed_ms"] = opts.speed_ms
         profile = {"architecture": "simulated", "description": f"sasctl sim ({prof.name})"}
         return OpenRobot(sim, clock, settings, None, profile)
     if opts.kind == "bridge":
         from sasctl.navigate.backends.bridge import BridgeRobot
 
         if not opts.bridge_url:
-            raise UsageError("--backend bridge needs --bridge-url http://ROBOT:8080")
+            raise UsageError(f"{opt('backend')} bridge needs {opt('bridge_url')} http://ROBOT:8080")
         bridge = BridgeRobot.connect(env, opts.bridge_url, opts.bridge_paths, opts.timeout_s)
         settings = {"paths": bridge.paths, "timeout_s": opts.timeout_s}
         return OpenRobot(bridge, WallClock(), settings, opts.bridge_url, {})
@@ -79,7 +86,9 @@ def open_robot(opts: BackendOptions, env: Environment) -> OpenRobot:
 
         nav2 = Nav2Robot.connect(env, opts.bridge_url, opts.bridge_paths, opts.timeout_s)
         return OpenRobot(nav2, WallClock(), {"timeout_s": opts.timeout_s}, opts.bridge_url, {})
-    raise UsageError(f"--backend {opts.kind}: unknown backend; choose one of {', '.join(KINDS)}")
+    raise UsageError(
+        f"{opt('backend')} {opts.kind}: unknown backend; choose one of {', '.join(KINDS)}"
+    )
 
 
 def close_robot(robot: RobotBackend) -> None:
