@@ -51,6 +51,15 @@ def _tokens(text: str) -> int:
     return max(1, len(text) // 4)
 
 
+class _QuietServer(ThreadingHTTPServer):
+    """A client that hangs up (a timed-out or cancelled call) is normal here, not a traceback."""
+
+    def handle_error(self, request: Any, client_address: Any) -> None:
+        if isinstance(sys.exc_info()[1], ConnectionError):
+            return
+        super().handle_error(request, client_address)
+
+
 class FakeOllama:
     """A scripted Ollama on 127.0.0.1; use as a context manager or start()/stop()."""
 
@@ -76,7 +85,7 @@ class FakeOllama:
         self._chat_arrivals = 0
         self._in_flight = 0
         self.max_in_flight = 0
-        self._server = ThreadingHTTPServer((host, port), self._handler())
+        self._server = _QuietServer((host, port), self._handler())
         self._server.daemon_threads = True
         self._thread: threading.Thread | None = None
 
