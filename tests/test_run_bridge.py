@@ -38,6 +38,7 @@ class FakeRobot:
         self.requests: list[tuple[str, str]] = []
         self.graph = ENV.files.graph.read_bytes()
         self.goals: list[dict[str, Any]] = []
+        self.extra_objects: list[dict[str, Any]] = []
 
 
 def _handler(robot: FakeRobot) -> type[BaseHTTPRequestHandler]:
@@ -73,6 +74,7 @@ def _handler(robot: FakeRobot) -> type[BaseHTTPRequestHandler]:
                     {"obj_id": "chair_11", "class_name": "chair", "source": "yolo",
                      "x": 0.6, "y": 3.4, "confidence": 0.6},
                 ]  # fmt: skip
+                objs += robot.extra_objects
                 self._send(200, json.dumps({"objects": objs}).encode())
             elif name == "camera":
                 self._send(200, JPEG, "image/jpeg")
@@ -183,24 +185,42 @@ def test_run_over_the_bridge_logs_images_and_validates(
     assert [g["node_id"] for g in robot.goals] == [5, 0]
 
 
-def test_live_detections_reach_the_l3b_manifest(
+def test_live_detections_reach_the_l3b_manifest_through_the_v48_filter(
     server: tuple[str, FakeRobot, ThreadingHTTPServer], tmp_path: Path
 ) -> None:
-    url, _, _ = server
+    url, robot, _ = server
+    robot.extra_objects = [
+        {"obj_id": "bench_2", "class_name": "bench", "x": 4.4, "y": 3.3, "confidence": 0.7}
+    ]
     seen: list[Manifest] = []
+    counts: list[dict[str, int]] = []
 
     def escalate(instruction: str, obs: Observation, manifest: Manifest) -> L3bDecision:
         seen.append(manifest)
         assert obs.image_jpeg == JPEG
-        assert obs.counts == {"static": 18, "dynamic": 1}
+        counts.append(obs.counts)
         return L3bDecision(None, "", "no_json", "", 1.0)
 
     bot = BridgeRobot.connect(ENV, url)
     nav = make_navigator(tmp_path, robot=bot, escalate=escalate)
     nav.start()
-    nav.run_all(["Take me somewhere pretty"])
-    assert [o.obj_id for o in seen[0].objects_at(2)] == ["hall_exit", "chair_11"]
+    nav.run_all(["Take me somewhere pretty"] * 3)
     bot.close()
+    # The bench enters on its third sighting; the chair never: lab_chair is a static chair.
+    assert [c["dynamic"] for c in counts] == [0, 0, 1]
+    assert [o.obj_id for o in seen[2].objects if o.source == "yolo"] == ["bench_2"]
+    log = next(tmp_path.glob("*.jsonl"))
+    assert records(log)[1]["perception_filter"]["admit_observations"] == 3
+    first, _, third = (d["perception"] for d in decisions(log))
+    assert first["dropped"] == [
+        {"obj_id": "chair_11", "class_name": "chair", "x": 0.6, "y": 3.4,
+         "reason": "static_precedence: 'chair'"},
+        {"obj_id": "bench_2", "class_name": "bench", "x": 4.4, "y": 3.3,
+         "reason": "pending: seen in 1 of 3 observations"},
+    ]  # fmt: skip
+    (bench,) = third["admitted"]
+    assert bench["observations"] == 3 and bench["confidence"] == 0.7
+    assert validate_paths([log]).valid
 
 
 def test_custom_endpoint_paths(tmp_path: Path) -> None:

@@ -17,6 +17,22 @@ Column = tuple[str, Any, Path_]
 # confirmation.payload.identified_objects: what the VLM saw, where in the frame, how salient.
 OBJECT_FIELDS = ("label", "position")
 OBJECTS = pl.List(pl.Struct({f: pl.String for f in OBJECT_FIELDS}))
+# perception.admitted: the live objects the v4.8 filter let into the manifest and the resolver.
+ADMITTED = pl.List(
+    pl.Struct(
+        {
+            "obj_id": pl.String,
+            "class_name": pl.String,
+            "category": pl.String,
+            "source": pl.String,
+            "x": pl.Float64,
+            "y": pl.Float64,
+            "nearest_node_id": pl.Int64,
+            "confidence": pl.Float64,
+            "observations": pl.Int64,
+        }
+    )
+)
 
 # Columns added by the reader rather than read from the decision record itself.
 CONTEXT: list[Column] = [
@@ -85,6 +101,7 @@ DECISION: list[Column] = [
     ("escalation_reason", pl.String, ("extra", "escalation_reason")),
     ("negation_markers", pl.List(pl.String), ("extra", "negation_markers")),
     ("digest_content_md5", pl.String, ("extra", "digest_content_md5")),
+    ("perception_admitted", ADMITTED, ("perception", "admitted")),
 ]
 
 STARTUP: list[Column] = [
@@ -137,16 +154,21 @@ def _as_strs(v: Any) -> list[str] | None:
     return [s for s in v if isinstance(s, str)] if isinstance(v, list) else None
 
 
-def _as_objects(v: Any) -> list[dict[str, str | None]] | None:
-    if not isinstance(v, list):
-        return None
-    return [{f: _as_str(o.get(f)) for f in OBJECT_FIELDS} for o in v if isinstance(o, dict)]
+def _as_structs(dtype: Any) -> Callable[[Any], list[dict[str, Any]] | None]:
+    fields = [(f.name, coercer(f.dtype)) for f in dtype.inner.fields]
+
+    def coerce(v: Any) -> list[dict[str, Any]] | None:
+        if not isinstance(v, list):
+            return None
+        return [{name: c(o.get(name)) for name, c in fields} for o in v if isinstance(o, dict)]
+
+    return coerce
 
 
 def coercer(dtype: Any) -> Callable[[Any], Any]:
     """The function that turns a JSON value into this column's type, or None."""
-    if dtype == OBJECTS:
-        return _as_objects
+    if isinstance(dtype, pl.List) and isinstance(dtype.inner, pl.Struct):
+        return _as_structs(dtype)
     if dtype == pl.Float64:
         return _as_float
     if dtype == pl.Int64:

@@ -1,6 +1,16 @@
 """The world: route graph, static POIs, safety policy; shortest paths and distances."""
 
-from sasctl.env.model import BadPose, Edge, Node, Poi, Policy, Pose, Promotion, euclidean
+from sasctl.env.model import (
+    BadPose,
+    Edge,
+    Node,
+    Perception,
+    Poi,
+    Policy,
+    Pose,
+    Promotion,
+    euclidean,
+)
 from sasctl.env.world import EnvFiles, Environment, default_env, env_files, load_env
 
 __all__ = [
@@ -9,6 +19,7 @@ __all__ = [
     "EnvFiles",
     "Environment",
     "Node",
+    "Perception",
     "Poi",
     "Policy",
     "Pose",

@@ -4,13 +4,23 @@ from __future__ import annotations
 
 import itertools
 import math
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
 import orjson
 import yaml
 
-from sasctl.env.model import Edge, Node, Poi, Policy, Promotion, euclidean, tunable_problems
+from sasctl.env.model import (
+    Edge,
+    Node,
+    Perception,
+    Poi,
+    Policy,
+    Promotion,
+    euclidean,
+    tunable_problems,
+)
 from sasctl.errors import EnvError, located
 
 
@@ -173,6 +183,33 @@ def load_pois(path: Path, nodes: dict[int, Node]) -> list[Poi]:
     return pois
 
 
+def _perception(
+    path: Path,
+    tun: dict[str, Any],
+    num: Callable[[dict[str, Any], str, float, str], float],
+    flag: Callable[[dict[str, Any], str, bool, str], bool],
+) -> Perception:
+    """`tunables.perception`: the v4.8 detection filter's three numbers."""
+    where = "tunables.perception"
+    sec = tun.get("perception") or {}
+    if not isinstance(sec, dict):
+        raise EnvError(located(path, "must be a mapping", field=where))
+    base = Perception()
+    admit = num(sec, "admit_observations", base.admit_observations, f"{where}.admit_observations")
+    if admit < 1 or admit != int(admit):
+        raise EnvError(
+            located(path, f"{admit:g} must be a whole number of at least 1",
+                    field=f"{where}.admit_observations")
+        )  # fmt: skip
+    return Perception(
+        static_precedence=flag(
+            sec, "static_precedence", base.static_precedence, f"{where}.static_precedence"
+        ),
+        merge_radius_m=num(sec, "merge_radius_m", base.merge_radius_m, f"{where}.merge_radius_m"),
+        admit_observations=int(admit),
+    )
+
+
 def load_policy(path: Path) -> Policy:
     """policy.yaml; unknown keys are ignored, a wrong type is an error naming the key."""
     try:
@@ -257,6 +294,7 @@ def load_policy(path: Path) -> Policy:
             ),
             min_l3b=int(min_l3b),
         ),
+        perception=_perception(path, tun, num, flag),
     )
     for name, problem in tunable_problems(policy.promotion, policy.m3_jaccard_threshold):
         key = name if name == "m3_jaccard_threshold" else f"promotion.{name}"

@@ -97,6 +97,15 @@ class Promotion:
 
 
 @dataclass(frozen=True, slots=True)
+class Perception:
+    """The v4.8 detection filter's tunables (§4.2 Step 5, §7.1; `sasctl.perception`)."""
+
+    static_precedence: bool = True  # a static POI of a class outranks detections of that class
+    merge_radius_m: float = 1.5  # detections of one class this close are one object
+    admit_observations: int = 3  # sightings before a detection enters the manifest
+
+
+@dataclass(frozen=True, slots=True)
 class Policy:
     """policy.yaml (executive-contract safety policy) plus the tunables the paper fixes."""
 
@@ -117,6 +126,7 @@ class Policy:
     pose_confirmation_radius_m: float = 1.5
     m3_jaccard_threshold: float = 0.6
     promotion: Promotion = Promotion()
+    perception: Perception = Perception()
 
 
 def tunable_problems(promotion: Promotion, threshold: float | None = None) -> list[tuple[str, str]]:

@@ -82,6 +82,10 @@ class Environment:
             path.append(prev[path[-1]])
         return path[::-1], dist[goal]
 
+    def with_objects(self, objects: tuple[Poi, ...]) -> Environment:
+        """The same world with live objects beside the static POIs (the v4.8 admitted ones)."""
+        return Environment(self.files, self.nodes, self.edges, self.pois + objects, self.policy)
+
     def classes(self) -> Counter[str]:
         """POI count by class name."""
         return Counter(p.class_name for p in self.pois)

@@ -45,7 +45,7 @@ from typing import Any, Protocol
 from sasctl.audit.writer import AuditWriter
 from sasctl.contract import Manifest, Observation, build_manifest, observe, validate_action
 from sasctl.digest.load import LoadedDigest
-from sasctl.env import Environment, Pose, euclidean
+from sasctl.env import Environment, Poi, Pose, euclidean
 from sasctl.fileio import write_atomic
 from sasctl.navigate.backends.base import Cancellable, ObjectSource
 from sasctl.navigate.clock import Clock
@@ -64,6 +64,7 @@ from sasctl.navigate.records import (
     startup_record,
 )
 from sasctl.navigate.types import NavResult, RobotBackend
+from sasctl.perception import PerceptionFilter, settings
 from sasctl.resolve.resolver import node_refs
 from sasctl.resolve.types import Resolution
 from sasctl.text import normalize
@@ -78,6 +79,8 @@ class Resolves(Protocol):
     """L3a: the resolver of issue 3 (`Resolver.from_digest(env, digest)`)."""
 
     def resolve(self, instruction: str, pose: Pose) -> Resolution: ...
+
+    def with_objects(self, objects: tuple[Poi, ...]) -> Resolves: ...
 
 
 class Progress(Protocol):
@@ -154,6 +157,10 @@ class Navigator:
         self.times = StageTimes()
         # Protocol isinstance checks cost microseconds: decide them once, not per decision.
         self._live_objects = robot if isinstance(robot, ObjectSource) else None
+        # Live detections reach the manifest and the resolver only through the v4.8 filter.
+        self._perception = (
+            None if self._live_objects is None else PerceptionFilter(env, env.policy.perception)
+        )
         self.decisions: list[Decision] = []
         self._seq = 0
         self._last_key: str | None = None
@@ -179,7 +186,10 @@ class Navigator:
                 str(w.path.parent / w.session_id),
             )
         )
-        self._append(startup_record(self.run, self.env, self.digest, self.clock.now()))
+        startup = startup_record(self.run, self.env, self.digest, self.clock.now())
+        if self._perception is not None:
+            startup["perception_filter"] = settings(self._perception.tunables)
+        self._append(startup)
 
     def shutdown(self, reason: str) -> None:
         """Write the `shutdown` record and close the log."""
@@ -226,11 +236,16 @@ class Navigator:
         self._seq += 1
         t = time.perf_counter()
         self._stage(instruction, "resolve")
-        if self._live_objects is not None:
-            # [A] is rebuilt per cycle when the robot reports live detections (§4.5).
-            self.manifest = build_manifest(self.env, self._live_objects.detections())
+        resolver, perception = self.resolver, None
+        if self._live_objects is not None and self._perception is not None:
+            # [A] is rebuilt per cycle when the robot reports live detections (§4.5), from
+            # what the filter admits; the resolver sees the same objects (Steps 3-6).
+            seen = self._perception.observe(self._live_objects.detections())
+            self.manifest = build_manifest(self.env, seen.admitted)
+            resolver = resolver.with_objects(seen.admitted)
+            perception = seen.record()
         pose = self.robot.pose()
-        res = self.resolver.resolve(instruction, pose)
+        res = resolver.resolve(instruction, pose)
         t = self.times.add("resolve", t)
         key = normalize(instruction)
         self._cycle = self._cycle + 1 if key == self._last_key else 1
@@ -254,6 +269,7 @@ class Navigator:
             "m3_match": res.match,
             "negation_markers": res.negation_markers,
             "forbidden_nodes": res.forbidden_nodes,
+            "perception": perception,
         }
         self._decide(instruction, res, draft, pose, t)
         # Like the v4.8 logs, a decision is stamped when it is logged, after confirmation.

@@ -69,6 +69,7 @@ class Decision:
     images: dict[str, str | None] = field(default_factory=dict)
     blocked_attempts: tuple[dict[str, Any], ...] = ()
     nav_extra: dict[str, Any] = field(default_factory=dict)  # backend-specific (yolo, battery)
+    perception: dict[str, Any] | None = None  # the v4.8 filter's verdicts (live robots only)
 
     @property
     def moved(self) -> bool:
@@ -147,6 +148,8 @@ def decision_record(d: Decision) -> dict[str, Any]:
     }
     if d.xy_error_m is not None:
         extra["xy_error_m"] = round(d.xy_error_m, 3)
+    # Present only where live detections exist, so simulated records keep the published shape.
+    live = {} if d.perception is None else {"perception": d.perception}
     return {
         "_type": "decision",
         "_seq": d.seq,
@@ -166,6 +169,7 @@ def decision_record(d: Decision) -> dict[str, Any]:
         "vlm_response": d.vlm_response,
         "images": d.images,
         "extra": extra,
+        **live,
     }
 
 

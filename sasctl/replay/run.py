@@ -9,7 +9,8 @@ A disagreement is *not reproducible from the log* when the live resolver used an
 does not carry: a digest that is not among the files, a start pose that was not logged, or, for
 navigators before v4.8, the live YOLO detections that Steps 5 and 6 merged with the static POIs
 (§4.2, Step 5: v4.8 is the version that prefers static objects). Such a record is reported with
-the evidence, never made to agree.
+the evidence, never made to agree. A decision that logged the v4.8 filter's admitted live
+objects (`perception.admitted`) is re-resolved over the static POIs plus exactly those.
 """
 
 from __future__ import annotations
@@ -23,6 +24,7 @@ from typing import Any
 from sasctl.digest.load import MAX_DIGEST_BYTES, LoadedDigest, load_digest, startup_memory_empty
 from sasctl.env import Environment, Pose, euclidean
 from sasctl.errors import UsageError
+from sasctl.perception import admitted_from_record
 from sasctl.replay.evidence import nearest_detections
 from sasctl.replay.report import Answer, ReplayEntry, ReplayReport
 from sasctl.resolve.resolver import Resolver
@@ -157,7 +159,9 @@ def _replay_one(
             evidence={"missing_input": missing},
         )
     pose = _pose(row)
-    r = resolver.resolve(instruction, pose)
+    # A v4.8 log names the live objects the filter admitted; the resolver had exactly those.
+    live = admitted_from_record(row.get("perception_admitted") or ())
+    r = resolver.with_objects(live).resolve(instruction, pose)
     replayed = Answer(r.method, r.node_id, r.node_name, r.step, r.reason)
     agree = _agrees(logged, r) or _blocked_unknown_node(row, r)
     notes = tuple(_notes(row, r, agree))

@@ -24,7 +24,7 @@ from functools import lru_cache
 from typing import Any
 
 from sasctl.digest.load import LoadedDigest, PromotionEntry
-from sasctl.env import Environment, Pose, euclidean
+from sasctl.env import Environment, Poi, Pose, euclidean
 from sasctl.resolve import negation
 from sasctl.resolve.exclusion import Exclusions
 from sasctl.resolve.labels import Labels
@@ -78,6 +78,7 @@ class Resolver:
         self.labels = Labels(env)
         self._m3 = PreferenceIndex(kept, max(0.0, self.threshold - M3_NEAR_TIE))
         self._exclusions = Exclusions(self.labels, self._m3)
+        self._live: tuple[tuple[tuple[Poi, Any], ...], Resolver] | None = None
 
     @classmethod
     def from_digest(
@@ -85,6 +86,19 @@ class Resolver:
     ) -> Resolver:
         """A resolver over a loaded digest's promotions (none when the digest did not load)."""
         return cls(env, digest.promotions if digest.loaded else (), threshold)
+
+    def with_objects(self, objects: tuple[Poi, ...]) -> Resolver:
+        """This resolver over the static POIs plus live objects (the v4.8 filter's admitted ones).
+
+        The admitted set rarely changes between decisions, so the last compiled one is kept.
+        """
+        if not objects:
+            return self
+        key = tuple((p, p.attributes.get("confidence")) for p in objects)
+        if self._live is None or self._live[0] != key:
+            self._live = (key, Resolver(self.env.with_objects(objects), self.promotions,
+                                        self.threshold))  # fmt: skip
+        return self._live[1]
 
     def dropped_warning(self, source: str = "digest") -> str | None:
         """One line naming the promotions ignored for pointing at unknown nodes, if any."""
