@@ -595,6 +595,45 @@ def refresh(
 
 
 @app.command()
+def monitor(
+    logdir: Annotated[Path, typer.Argument(help="Directory of audit logs (or one log).")],
+    once: Annotated[
+        bool, typer.Option("--once", help="Print the current state and exit (cron, CI).")
+    ] = False,
+    csv_file: Annotated[
+        Path | None, typer.Option("--csv", help="Append one row per decision to this CSV file.")
+    ] = None,
+    interval: Annotated[
+        float, typer.Option("--interval", help="Poll interval in seconds where inotify is absent.")
+    ] = 1.0,
+    vlm_timeout: Annotated[
+        float, typer.Option("--vlm-timeout", help="Flag VLM calls longer than this (seconds).")
+    ] = 120.0,
+    scenarios: Annotated[
+        Path | None, typer.Option("--scenarios", help="Scenario patterns (default: bundled).")
+    ] = None,
+    fmt: Annotated[
+        Format, typer.Option("--format", "-f", help="table (live view) | json (JSON Lines)")
+    ] = Format.table,
+) -> None:
+    """Follow growing audit logs: per-platform decisions, fast path, latency, anomalies."""
+    from sasctl.errors import UsageError
+    from sasctl.views.monitor import show_monitor
+
+    if fmt not in (Format.table, Format.json):
+        raise UsageError(f"--format {fmt.value}: monitor prints table or json (use --csv FILE)")
+    show_monitor(
+        logdir,
+        once=once,
+        as_json=fmt is Format.json,
+        csv_path=csv_file,
+        interval=interval,
+        vlm_timeout_s=vlm_timeout,
+        scenarios=scenarios,
+    )
+
+
+@app.command()
 def resolve(
     instruction: Annotated[
         str | None, typer.Argument(help='The instruction, e.g. "go to lab_cb204".')

@@ -57,41 +57,37 @@ def read_lines(path: Path) -> Iterator[Record | Issue]:
         lines.pop()
     last = len(lines)
     for no, raw in enumerate(lines, 1):
-        if not raw.strip():
-            yield Issue(name, no, "blank_line", "blank line skipped", False)
-            continue
-        try:
-            obj = orjson.loads(raw)
-        except orjson.JSONDecodeError as exc:
-            if no == last and not ends_clean:
-                yield Issue(
-                    name,
-                    no,
-                    "truncated_line",
-                    "truncated last line (a write interrupted mid-record?) skipped",
-                    False,
-                )
-            else:
-                try:
-                    raw.decode("utf-8")
-                except UnicodeDecodeError as uexc:
-                    yield Issue(
-                        name,
-                        no,
-                        "invalid_utf8",
-                        f"invalid UTF-8 at byte {uexc.start} of the line",
-                        True,
-                    )
-                    continue
-                yield Issue(name, no, "invalid_json", f"not valid JSON ({exc.msg})", True)
-            continue
-        if not isinstance(obj, dict):
-            yield Issue(
+        yield decode_line(name, no, raw, torn=no == last and not ends_clean)
+
+
+def decode_line(name: str, no: int, raw: bytes, *, torn: bool = False) -> Record | Issue:
+    """One line (without its newline) as a Record, or the Issue that says why it is not one.
+
+    `torn`: the line is the file's last and has no newline, so a failed parse is a write cut
+    short (a warning), not corruption. The live monitor decodes complete lines with this too.
+    """
+    if not raw.strip():
+        return Issue(name, no, "blank_line", "blank line skipped", False)
+    try:
+        obj = orjson.loads(raw)
+    except orjson.JSONDecodeError as exc:
+        if torn:
+            return Issue(
                 name,
                 no,
-                "not_an_object",
-                f"line is a JSON {type(obj).__name__}, not an object",
-                True,
+                "truncated_line",
+                "truncated last line (a write interrupted mid-record?) skipped",
+                False,
             )
-            continue
-        yield Record(name, no, obj)
+        try:
+            raw.decode("utf-8")
+        except UnicodeDecodeError as uexc:
+            return Issue(
+                name, no, "invalid_utf8", f"invalid UTF-8 at byte {uexc.start} of the line", True
+            )
+        return Issue(name, no, "invalid_json", f"not valid JSON ({exc.msg})", True)
+    if not isinstance(obj, dict):
+        return Issue(
+            name, no, "not_an_object", f"line is a JSON {type(obj).__name__}, not an object", True
+        )
+    return Record(name, no, obj)

@@ -31,6 +31,11 @@ def fast_path_expr() -> pl.Expr:
     return fast & pl.col("allowed").fill_null(True)
 
 
+def is_fast_path(method: str | None, allowed: bool | None) -> bool:
+    """`fast_path_expr` for one decision (the live monitor counts as it reads)."""
+    return method in FAST_PATH_METHODS and allowed is not False
+
+
 PROTOCOL_TABLES = ("learning", "transfer", "concurrent")
 
 
