@@ -1,0 +1,1 @@
+"""`sasctl monitor`: follow growing audit logs and show what the robots are doing, live."""
