@@ -152,10 +152,26 @@ def run(
         bool, typer.Option("--images/--no-images", help="Save start/finish camera frames.")
     ] = True,
     quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No per-decision lines.")] = False,
+    listen: Annotated[
+        str | None,
+        typer.Option("--listen", help="Take missions over HTTP on HOST:PORT (127.0.0.1:8765)."),
+    ] = None,
+    token: Annotated[
+        str | None,
+        typer.Option(
+            "--token", envvar="SASCTL_TOKEN", help="--listen: bearer token clients must send."
+        ),
+    ] = None,
+    queue_size: Annotated[
+        int, typer.Option("--queue-size", help="--listen: missions that may wait in the queue.")
+    ] = 16,
     env: EnvOpt = None,
     fmt: FormatOpt = Format.table,
 ) -> None:
-    """Navigate: resolve, validate, drive, confirm and log each instruction (file, pipe, prompt)."""
+    """Navigate: resolve, validate, drive, confirm and log each instruction (file, pipe, prompt).
+
+    With --listen, instructions come from HTTP clients instead (POST /missions).
+    """
     from sasctl.navigate.backends import BackendOptions
     from sasctl.navigate.instructions import instruction_source
     from sasctl.navigate.session import RunOptions, bridge_paths, run_session
@@ -184,7 +200,17 @@ def run(
         save_images=images,
     )
     try:
-        summary = run_session(opts, instruction_source(file), progress=status, notify=status.note)
+        if listen is not None:
+            from sasctl.errors import UsageError
+            from sasctl.navigate.listen import parse_listen, serve_missions
+
+            if file is not None:
+                raise UsageError("--listen takes missions over HTTP; it cannot be used with --file")
+            where = parse_listen(listen, token, queue_size)
+            summary = serve_missions(opts, where, progress=status, notify=status.note)
+        else:
+            source = instruction_source(file)
+            summary = run_session(opts, source, progress=status, notify=status.note)
     finally:
         status.stop()
     show_run_summary(summary, fmt)

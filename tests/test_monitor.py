@@ -15,12 +15,13 @@ from typer.testing import CliRunner
 
 from sasctl.audit.lines import Issue, Record
 from sasctl.cli import app
+from sasctl.errors import UsageError
 from sasctl.monitor.follow import Follower, Rotated
 from sasctl.monitor.run import Monitor, json_sink, new_state, request_stop
 from sasctl.monitor.state import Event, percentile
 from sasctl.monitor.watch import open_waiter
 from sasctl.stats.scenarios import load_scenarios
-from tests.conftest import DATASET, run_cli
+from tests.conftest import DATASET
 
 LOG_A = DATASET / "session_a" / "audits" / "audit_20260423_111403.jsonl"
 LINES = LOG_A.read_bytes().splitlines(keepends=True)
@@ -220,10 +221,11 @@ def test_json_sink_and_bad_options(tmp_path: Path) -> None:
     assert orjson.loads(buf.getvalue()) == {
         "event": "rotated", "file": "a.jsonl", "line": None, "how": "rotated"
     }  # fmt: skip
-    res = run_cli("monitor", str(tmp_path / "nope"), "--once")
-    assert res.returncode == 2 and res.stderr.endswith("nope: no such file or directory\n")
-    res = run_cli("monitor", str(tmp_path), "--once", "--format", "csv")
-    assert res.returncode == 2 and "(use --csv FILE)" in res.stderr
+    res = runner.invoke(app, ["monitor", str(tmp_path / "nope"), "--once"])
+    assert isinstance(res.exception, UsageError)
+    assert str(res.exception).endswith("nope: no such file or directory")
+    res = runner.invoke(app, ["monitor", str(tmp_path), "--once", "--format", "csv"])
+    assert isinstance(res.exception, UsageError) and "(use --csv FILE)" in str(res.exception)
     assert percentile([5.0, 1.0, 3.0, 2.0, 4.0], 95) == 5.0
     assert percentile([1.0] * 19 + [9.0], 95) == 1.0 and percentile([], 50) is None
 

@@ -94,8 +94,15 @@ def run_session(
     *,
     progress: Progress | None = None,
     notify: Callable[[str], None] | None = None,
+    interrupts: Interrupts | None = None,
+    started: Callable[[Navigator], None] | None = None,
 ) -> RunSummary:
-    """Load once, connect, log start-up, decide every instruction, log shutdown."""
+    """Load once, connect, log start-up, decide every instruction, log shutdown.
+
+    `started` is called once the startup records are written, before the first instruction
+    is taken (the mission endpoint starts serving then); `interrupts` lets the caller share
+    the run's stop state.
+    """
     from sasctl.resolve.resolver import Resolver, memory_warnings
 
     check_platform_id(opts.platform_id)
@@ -128,7 +135,7 @@ def run_session(
             platform_profile=bot.profile,
             settings=bot.settings,
         )
-        interrupts = Interrupts(notify)
+        interrupts = interrupts or Interrupts(notify)
         nav = Navigator(
             env, resolver, bot.robot, writer, run, digest, bot.clock,
             escalate=seams.escalate, confirm=seams.confirm, interrupts=interrupts,
@@ -137,6 +144,8 @@ def run_session(
         with interrupts.installed():
             nav.start()
             try:
+                if started is not None:
+                    started(nav)
                 reason = nav.run_all(instructions)
             except SasctlError as err:
                 nav.shutdown(f"error: {err}")
