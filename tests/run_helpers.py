@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import time
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -111,3 +112,12 @@ def records(path: Path) -> list[dict[str, Any]]:
 def decisions(path: Path) -> list[dict[str, Any]]:
     """The decision records of a log."""
     return [r for r in records(path) if r["_type"] == "decision"]
+
+
+def wait_until(cond: Callable[[], bool], what: str, limit: float = 30.0) -> None:
+    """Poll `cond` until it holds; fail naming `what` after `limit` seconds."""
+    deadline = time.monotonic() + limit
+    while not cond():
+        if time.monotonic() > deadline:
+            raise AssertionError(f"timed out waiting for {what}")
+        time.sleep(0.02)

@@ -8,8 +8,7 @@ import socket
 import subprocess
 import sys
 import threading
-import time
-from collections.abc import Callable, Iterator
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -35,15 +34,7 @@ from sasctl.navigate.listen import (
 from sasctl.navigate.missions import MissionBook
 from sasctl.navigate.session import RunOptions, RunSummary
 from tests.conftest import ROOT
-from tests.run_helpers import DIGEST_B, decisions, records
-
-
-def _until(cond: Callable[[], bool], what: str, limit: float = 30.0) -> None:
-    deadline = time.monotonic() + limit
-    while not cond():
-        if time.monotonic() > deadline:
-            raise AssertionError(f"timed out waiting for {what}")
-        time.sleep(0.02)
+from tests.run_helpers import DIGEST_B, decisions, records, wait_until
 
 
 class Running:
@@ -70,7 +61,7 @@ class Running:
 
         self.thread = threading.Thread(target=target)
         self.thread.start()
-        _until(lambda: self.url is not None or self.error is not None, "the server")
+        wait_until(lambda: self.url is not None or self.error is not None, "the server")
         assert self.error is None, self.error
 
     def finish(self) -> RunSummary:
@@ -98,7 +89,7 @@ def _done(client: httpx.Client, mission_id: str) -> dict[str, Any]:
         found.update(client.get(f"/missions/{mission_id}").json())
         return found["status"] == "done"
 
-    _until(check, f"mission {mission_id}")
+    wait_until(check, f"mission {mission_id}")
     return found
 
 
@@ -162,14 +153,14 @@ def test_stream_survives_a_client_that_disconnects(running: Running) -> None:
         quitter = httpx.Client(base_url=url, timeout=30)
         opened = quitter.stream("GET", "/decisions/stream")  # held: its exit would close it
         gone = opened.__enter__()
-        _until(lambda: post.get("/health").json()["subscribers"] == 2, "2 subscribers")
+        wait_until(lambda: post.get("/health").json()["subscribers"] == 2, "2 subscribers")
         post.post("/missions", json={"instruction": "go to cb204"})
         (first,) = _sse_events(gone.iter_lines(), 1)
         assert first["mission"] == "m1"
         quitter.close()  # the client hangs up mid-stream; the server notices and forgets it
         for ins in ("go to toilet m", "go to node 7"):
             post.post("/missions", json={"instruction": ins})
-        _until(lambda: post.get("/health").json()["subscribers"] == 1, "the quitter to go")
+        wait_until(lambda: post.get("/health").json()["subscribers"] == 1, "the quitter to go")
         got = _sse_events(kept.iter_lines(), 3)
         assert [e["mission"] for e in got] == ["m1", "m2", "m3"]
         assert [e["decision"]["instruction"] for e in got][1:] == ["go to toilet m", "go to node 7"]

@@ -6,7 +6,6 @@ import csv
 import os
 import threading
 import time
-from collections.abc import Callable
 from pathlib import Path
 
 import orjson
@@ -22,6 +21,7 @@ from sasctl.monitor.state import Event, percentile
 from sasctl.monitor.watch import open_waiter
 from sasctl.stats.scenarios import load_scenarios
 from tests.conftest import DATASET
+from tests.run_helpers import wait_until
 
 LOG_A = DATASET / "session_a" / "audits" / "audit_20260423_111403.jsonl"
 LINES = LOG_A.read_bytes().splitlines(keepends=True)
@@ -92,14 +92,6 @@ def _writer(path: Path, chunks: list[bytes], rotate_at: int | None, pause: float
         time.sleep(pause)
 
 
-def _wait_for(cond: Callable[[], bool], what: str, limit: float = 20.0) -> None:
-    deadline = time.monotonic() + limit
-    while not cond():
-        if time.monotonic() > deadline:
-            raise AssertionError(f"monitor never saw {what}")
-        time.sleep(0.02)
-
-
 @pytest.mark.parametrize("inotify", [True, False], ids=["inotify", "poll"])
 def test_following_a_writer_with_rotation_and_a_crash(tmp_path: Path, inotify: bool) -> None:
     logs = tmp_path / "logs"
@@ -136,7 +128,7 @@ def test_following_a_writer_with_rotation_and_a_crash(tmp_path: Path, inotify: b
             with lock:
                 return sum(1 for e in seen if e.event == kind)
 
-        _wait_for(lambda: count("decision") == 11, "11 decisions")
+        wait_until(lambda: count("decision") == 11, "11 decisions")
     finally:
         request_stop(stop, waiter)
         t.join(10)

@@ -23,7 +23,7 @@ from typing import Any
 
 from sasctl.digest.compile import promotions
 from sasctl.digest.load import LoadedDigest, PromotionEntry, load_digest
-from sasctl.env import Pose, Promotion
+from sasctl.env import Poi, Pose, Promotion
 from sasctl.errors import UsageError
 from sasctl.extract.frame import prepare
 from sasctl.extract.m3 import extract_m3
@@ -47,6 +47,7 @@ class Case:
     node_id: int | None
     in_subset: bool
     digest: str | None  # md5 of the digest to use; None = no memory
+    objects: tuple[Poi, ...] = ()  # live objects a v4.8 record's filter admitted
 
 
 @dataclass(frozen=True, slots=True)
@@ -111,6 +112,7 @@ def _cases(a: Analysis, found: dict[str, Path]) -> tuple[list[Case], list[str], 
                 r["node_id"],
                 r["scenario"] is not None,
                 inp.digest,
+                inp.objects,
             )
         )
     return cases, skipped, absent
@@ -139,7 +141,7 @@ def _tally(
 ) -> SweepRow:
     fast = subset_n = subset_fast = different = esc = gained = 0
     for c in cases:
-        r = resolver_for[c.digest].resolve(c.instruction, c.pose)
+        r = resolver_for[c.digest].with_objects(c.objects).resolve(c.instruction, c.pose)
         is_fast = r.method in FAST_PATH_METHODS
         was_fast = c.method in FAST_PATH_METHODS
         fast += is_fast
