@@ -151,6 +151,10 @@ def run(
     images: Annotated[
         bool, typer.Option("--images/--no-images", help="Save start/finish camera frames.")
     ] = True,
+    detections: Annotated[
+        Path | None,
+        typer.Option("--detections", help="Sim: scripted live detections, one JSONL line each."),
+    ] = None,
     quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No per-decision lines.")] = False,
     listen: Annotated[
         str | None,
@@ -193,6 +197,7 @@ def run(
             bridge_url=bridge_url,
             bridge_paths=bridge_paths(bridge_path or []),
             timeout_s=timeout,
+            detections=detections,
         ),
         vlm=vlm,
         vlm_timeout_s=vlm_timeout,

@@ -11,7 +11,7 @@ from sasctl.audit import read_logs
 from sasctl.audit.validate import validate_paths
 from sasctl.digest.load import load_digest
 from sasctl.env import Environment, Perception, Poi, Pose, default_env, load_env
-from sasctl.errors import EnvError
+from sasctl.errors import EnvError, UsageError
 from sasctl.perception import PerceptionFilter, admitted_from_record
 from sasctl.replay.run import replay
 from tests.conftest import MEMORY
@@ -174,3 +174,48 @@ def test_admitted_objects_reach_the_resolver_and_replay_reproduces_them(tmp_path
     verdicts = [e.verdict for e in replay(stripped.parent, MEMORY, ENV).entries]
     assert verdicts[2] == "disagree"
     assert len(records(log)) == 7
+
+
+def test_run_with_a_detection_script_and_replay(tmp_path: Path) -> None:
+    from typer.testing import CliRunner
+
+    from sasctl.cli import app
+
+    fixtures = Path(__file__).parent.parent / "fixtures" / "perception"
+    logs = tmp_path / "session_p"
+    args = ["run", "--platform", "xplorer-c", "--seed", "7", "--logs", str(logs),
+            "--detections", str(fixtures / "corridor.jsonl"),
+            "--file", str(fixtures / "bench.txt"), "-q"]  # fmt: skip
+    res = CliRunner().invoke(app, args)
+    assert res.exit_code == 0, res.output
+    (log,) = logs.glob("*.jsonl")
+    got = decisions(log)
+    assert [d["resolution_method"] for d in got] == ["escalated"] * 2 + ["L3a_deterministic"] * 2
+    assert [d["node_id"] for d in got[2:]] == [12, 15]  # the admitted bench, the static chair
+    p1, p2, p3, _ = (d["perception"] for d in got)
+    assert p1["merged"][0]["into"] == "plant_5"  # a YOLO plant on top of the surveyed one
+    assert p2["merged"][0]["obj_id"] == "yolo_bench_2"  # a duplicate 0.7 m away
+    assert [a["obj_id"] for a in p3["admitted"]] == ["yolo_bench_1"]
+    assert records(log)[1]["backend_settings"]["detections"].endswith("corridor.jsonl")
+    assert [e.verdict for e in replay(logs, MEMORY, ENV).entries] == ["agree"] * 4
+    bad = tmp_path / "bad.jsonl"
+    bad.write_text('{"objects": []}\n"nope"\n')
+    res = CliRunner().invoke(app, ["run", "--platform", "x", "--logs", str(tmp_path / "l"),
+                                   "--detections", str(bad)])  # fmt: skip
+    assert isinstance(res.exception, UsageError)
+    assert str(res.exception).startswith(f"{bad}:2:")
+    res = CliRunner().invoke(
+        app,
+        [
+            "run",
+            "--platform",
+            "x",
+            "--backend",
+            "bridge",
+            "--bridge-url",
+            "http://127.0.0.1:9",
+            "--detections",
+            str(bad),
+        ],
+    )
+    assert isinstance(res.exception, UsageError) and "--backend sim" in str(res.exception)

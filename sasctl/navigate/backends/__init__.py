@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import contextlib
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 from sasctl.env import Environment, Pose
@@ -30,6 +31,7 @@ class BackendOptions:
     bridge_url: str | None = None
     bridge_paths: dict[str, str] = field(default_factory=dict)
     timeout_s: float = 5.0
+    detections: Path | None = None  # sim: a scripted detector (one JSONL observation per cycle)
 
 
 @dataclass(frozen=True, slots=True)
@@ -46,17 +48,24 @@ class OpenRobot:
 def open_robot(opts: BackendOptions, env: Environment) -> OpenRobot:
     """Create (and for real robots, connect to) the backend `opts.kind` names."""
     if opts.kind == "sim":
-        from sasctl.navigate.backends.sim import SimRobot, profile_for
+        from sasctl.navigate.backends.sim import (
+            SeeingSimRobot,
+            SimRobot,
+            load_detections,
+            profile_for,
+        )
 
         if opts.miss_prob is not None and not 0.0 <= opts.miss_prob <= 1.0:
             raise UsageError(f"--miss-prob {opts.miss_prob:g}: a probability within [0, 1]")
 
         clock: Clock = WallClock() if opts.realtime else SimClock()
         prof = profile_for(opts.platform_id)
-        sim = SimRobot(
-            env, seed=opts.seed, miss_prob=opts.miss_prob, profile=prof, clock=clock,
-            start=opts.start,
-        )  # fmt: skip
+        kw: dict[str, Any] = {"seed": opts.seed, "miss_prob": opts.miss_prob, "profile": prof,
+                              "clock": clock, "start": opts.start}  # fmt: skip
+        if opts.detections is not None:
+            sim: SimRobot = SeeingSimRobot(env, load_detections(opts.detections, env), **kw)
+        else:
+            sim = SimRobot(env, **kw)
         settings = {
             "seed": opts.seed,
             "miss_prob": sim.miss_prob,
@@ -64,8 +73,12 @@ def open_robot(opts: BackendOptions, env: Environment) -> OpenRobot:
             "realtime": opts.realtime,
             "start_pose": sim.pose().as_list(),
         }
+        if opts.detections is not None:
+            settings["detections"] = str(opts.detections)
         profile = {"architecture": "simulated", "description": f"sasctl sim ({prof.name})"}
         return OpenRobot(sim, clock, settings, None, profile)
+    if opts.detections is not None:
+        raise UsageError("--detections scripts the simulator's detector; use it with --backend sim")
     if opts.kind == "bridge":
         from sasctl.navigate.backends.bridge import BridgeRobot
 

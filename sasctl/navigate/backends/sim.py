@@ -15,11 +15,15 @@ from __future__ import annotations
 import itertools
 import math
 import random
+from collections.abc import Sequence
 from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
 
 from sasctl.audit.record import Outcome
-from sasctl.env import Environment, Pose, euclidean
-from sasctl.errors import EnvError
+from sasctl.env import Environment, Poi, Pose, euclidean
+from sasctl.errors import EnvError, UsageError, located
+from sasctl.fileio import read_jsonl
 from sasctl.navigate.clock import Clock, SimClock
 from sasctl.navigate.types import NavResult
 
@@ -213,3 +217,39 @@ class SimRobot:
         _, points = self._route(start, plan.route[-1])
         x, y, heading = _along(points, plan.driven_m * share)
         return Pose(x, y, heading)
+
+
+class SeeingSimRobot(SimRobot):
+    """The simulated robot with a scripted detector: one observation per `detections()` call.
+
+    It exercises the v4.8 filter exactly as a bridge robot's `/objects` does; the script is
+    what YOLO would have reported at each decision (flicker, drift, duplicates included).
+    """
+
+    def __init__(
+        self, env: Environment, observations: Sequence[tuple[Poi, ...]], **kw: Any
+    ) -> None:
+        super().__init__(env, **kw)
+        self._observations = list(observations)
+        self._taken = 0
+
+    def detections(self) -> tuple[Poi, ...]:
+        """The next scripted observation; nothing once the script is used up."""
+        if self._taken >= len(self._observations):
+            return ()
+        self._taken += 1
+        return self._observations[self._taken - 1]
+
+
+def load_detections(path: Path, env: Environment) -> list[tuple[Poi, ...]]:
+    """A detection script: one JSONL line per observation, shaped like the bridge's `/objects`
+    answer (`{"objects": [...]}` or a bare list); items lacking an id or a position are skipped
+    as the bridge skips them."""
+    from sasctl.navigate.backends.bridge import detections_from_json
+
+    out: list[tuple[Poi, ...]] = []
+    for no, doc in read_jsonl(path, UsageError, missing="no such detection script"):
+        if not isinstance(doc, dict | list):
+            raise UsageError(located(path, 'an observation is {"objects": [...]} or a list', no))
+        out.append(detections_from_json(doc, env))
+    return out
