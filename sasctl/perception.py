@@ -34,7 +34,7 @@ FILTER_NAME = "v4.8"
 _T = TypeVar("_T", Poi, "_Track")
 
 
-@dataclass(slots=True)
+@dataclass(slots=True, eq=False)  # identity: two tracks may hold equal values
 class _Track:
     """One live object across observations: its latest sighting and how often it was seen."""
 

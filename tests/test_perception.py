@@ -219,3 +219,19 @@ def test_run_with_a_detection_script_and_replay(tmp_path: Path) -> None:
         ],
     )
     assert isinstance(res.exception, UsageError) and "--backend sim" in str(res.exception)
+
+
+def test_two_objects_that_drift_together_become_one() -> None:
+    f = PerceptionFilter(ENV, Perception())
+    a, b = det("bench_a", "bench", 3.0, 3.0), det("bench_b", "bench", 5.0, 3.0)
+    for _ in range(3):
+        got = f.observe([a, b])
+    assert [p.obj_id for p in got.admitted] == ["bench_a", "bench_b"]  # 2.0 m apart: two
+    got = f.observe([a, det("bench_b", "bench", 4.2, 3.0)])  # now 1.2 m apart: one object
+    assert [p.obj_id for p in got.admitted] == ["bench_a"]
+    assert got.merged == ({"obj_id": "bench_b", "class_name": "bench", "x": 4.2, "y": 3.0,
+                           "into": "bench_a"},)  # fmt: skip
+    # an exact duplicate in one observation is one object even with a zero merge radius
+    twin = PerceptionFilter(ENV, Perception(merge_radius_m=0.0))
+    same = det("cart_1", "cart", 2.0, 2.0)
+    assert len(twin.observe([same, same]).merged) == 1
