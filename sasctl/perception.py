@@ -178,17 +178,21 @@ class PerceptionFilter:
     def _merge_tracks(self, merged: list[dict[str, Any]]) -> None:
         """Two tracks of one class that drifted within the radius are one object: keep the older."""
         radius = self.tunables.merge_radius_m
-        for t in sorted(self._tracks, key=lambda t: t.order):
-            if t not in self._tracks:
+        ordered = sorted(self._tracks, key=lambda t: t.order)
+        gone: set[int] = set()
+        for i, t in enumerate(ordered):
+            if id(t) in gone:
                 continue
-            for u in sorted(self._tracks, key=lambda t: t.order):
-                if u is t or u.order < t.order or u.class_name != t.class_name:
+            for u in ordered[i + 1 :]:
+                if id(u) in gone or u.class_name != t.class_name:
                     continue
                 if euclidean(t.x, t.y, u.x, u.y) <= radius:
                     t.seen = max(t.seen, u.seen)
                     t.missed = min(t.missed, u.missed)
-                    self._tracks.remove(u)
+                    gone.add(id(u))
                     merged.append(_track_entry(u, into=t.obj_id))
+        if gone:
+            self._tracks = [t for t in self._tracks if id(t) not in gone]
 
 
 def admitted_from_record(entries: Iterable[Mapping[str, Any] | None]) -> tuple[Poi, ...]:
