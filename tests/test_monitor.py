@@ -154,6 +154,7 @@ def test_once_table_json_and_csv_on_the_dataset(tmp_path: Path) -> None:
     assert res.exit_code == 0, res.output
     assert "xplorer-b" in res.output and "xplorer-c" in res.output
     assert "97241265" in res.output
+    assert "latest decisions" in res.output and "pair2_C" in res.output  # session_c comes last
     rows = list(csv.DictReader(csv_path.open()))
     assert len(rows) == 165
     assert {r["platform_id"] for r in rows} == {"xplorer-b", "xplorer-c"}

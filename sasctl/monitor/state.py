@@ -34,6 +34,7 @@ _FLAT = tuple(
 )
 MISSES = frozenset({"missed", "fallback_missed", "aborted"})
 RECENT = 12  # anomalies kept for the live view
+LATEST = 8  # decisions kept for the live view
 
 
 def percentile(values: list[float], q: float) -> float | None:
@@ -124,6 +125,7 @@ class MonitorState:
     vlm_timeout_s: float
     platforms: dict[str, PlatformTally] = field(default_factory=dict)
     recent: deque[Event] = field(default_factory=lambda: deque(maxlen=RECENT))
+    latest: deque[Event] = field(default_factory=lambda: deque(maxlen=LATEST))
     issues: int = 0
     _files: dict[str, _FileContext] = field(default_factory=dict)
 
@@ -134,6 +136,8 @@ class MonitorState:
         for e in events:
             if e.anomalies:
                 self.recent.append(e)
+            if e.event == "decision":
+                self.latest.append(e)
         return events
 
     def summary(self) -> dict[str, Any]:

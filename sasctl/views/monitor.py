@@ -71,14 +71,39 @@ def _anomaly(e: Event) -> Text:
     return line
 
 
+def _latest(events: list[Event]) -> Table:
+    t = Table(title="latest decisions", title_justify="left")
+    for c in ("where", "platform", "scenario", "instruction", "method", "node", "outcome",
+              "resolve ms", "VLM ms"):  # fmt: skip
+        t.add_column(c, overflow="fold")
+    for e in events:
+        d = e.data
+        style = "bold red" if e.anomalies else ""
+        t.add_row(
+            f"{e.file}:{e.line}",
+            str(d.get("platform_id") or ""),
+            str(d.get("scenario") or "–"),
+            str(d.get("instruction") or ""),
+            str(d.get("resolution_method") or ""),
+            "" if d.get("node_id") is None else str(d["node_id"]),
+            Text(str(d.get("nav_outcome") or ""), style=style),
+            _num(d.get("resolve_ms")),
+            _num(d.get("vlm_ms") or None),
+        )
+    return t
+
+
 def monitor_view(state: MonitorState, title: str) -> Group:
-    """The live view: one row per platform (● = a session still open), then recent anomalies."""
+    """The live view: a row per platform (● = a session still open), the latest decisions
+    with their scenario, then recent anomalies."""
     table = Table(title=title, title_justify="left")
     for c in COLUMNS:
         table.add_column(c, overflow="fold")
     for pid in sorted(state.platforms):
         table.add_row(*_row(state.platforms[pid]))
     parts: list[Any] = [table]
+    if state.latest:
+        parts.append(_latest(list(state.latest)))
     if state.recent:
         parts.append(Text("recent anomalies:", style="bold"))
         parts.extend(_anomaly(e) for e in state.recent)
