@@ -48,10 +48,12 @@ def test_a_torn_line_waits_for_its_end(tmp_path: Path) -> None:
     f = Follower(tmp_path)
     assert kinds(f.poll()) == ["session_start"]
     assert f.poll() == []  # nothing new; the half line is held back
+    assert f.unfinished() == [("a.jsonl", 40)]
     with log.open("ab") as fh:
         fh.write(second[40:])
     (rec,) = f.poll()
     assert isinstance(rec, Record) and rec.line == 2 and rec.data["_type"] == "navigator_startup"
+    assert f.unfinished() == []
     f.close()
 
 
@@ -204,6 +206,13 @@ def test_anomalies_are_flagged(tmp_path: Path) -> None:
     assert (t.blocked, t.failed_escalations, t.decisions) == (1, 1, 4)
     res = runner.invoke(app, ["monitor", str(tmp_path), "--once"])
     assert "recent anomalies" in res.output and "vlm_failed" in res.output
+    from rich.console import Console
+
+    from sasctl.views.monitor import monitor_view
+
+    con = Console(record=True, width=240)
+    con.print(monitor_view(state, "t", [("x.jsonl", 12)]))
+    assert "x.jsonl: last line unfinished (12 bytes so far)" in con.export_text()
 
 
 def test_json_sink_and_bad_options(tmp_path: Path) -> None:

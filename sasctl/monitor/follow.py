@@ -136,6 +136,11 @@ class Follower:
         self._files[path] = f
         return f
 
+    def unfinished(self) -> list[tuple[str, int]]:
+        """(file, bytes) of every last line still waiting for its newline (a writer mid-record,
+        or one that crashed there: the live view shows them, `--once` reports them)."""
+        return [(f.name, len(f.tail)) for _, f in sorted(self._files.items()) if f.tail]
+
     def finish(self) -> list[Item]:
         """Tails that never got their newline, reported as truncated last lines."""
         out: list[Item] = []

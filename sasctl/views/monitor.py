@@ -93,9 +93,11 @@ def _latest(events: list[Event]) -> Table:
     return t
 
 
-def monitor_view(state: MonitorState, title: str) -> Group:
+def monitor_view(
+    state: MonitorState, title: str, unfinished: list[tuple[str, int]] | None = None
+) -> Group:
     """The live view: a row per platform (● = a session still open), the latest decisions
-    with their scenario, then recent anomalies."""
+    with their scenario, recent anomalies and last lines still waiting for their end."""
     table = Table(title=title, title_justify="left")
     for c in COLUMNS:
         table.add_column(c, overflow="fold")
@@ -111,6 +113,8 @@ def monitor_view(state: MonitorState, title: str) -> Group:
         parts.append(Text("no anomalies", style="green"))
     else:
         parts.append(Text("no decisions yet", style="dim"))
+    for name, size in unfinished or ():
+        parts.append(Text(f"{name}: last line unfinished ({size} bytes so far)", style="yellow"))
     return Group(*parts)
 
 
@@ -162,7 +166,8 @@ def show_monitor(
                 ) as live:
 
                     def redraw(_: list[Event]) -> None:
-                        live.update(monitor_view(state, title), refresh=True)
+                        view = monitor_view(state, title, mon.follower.unfinished())
+                        live.update(view, refresh=True)
 
                     mon.sinks.append(redraw)
                     mon.follow(stop, interval=interval, waiter=waiter)
