@@ -148,7 +148,8 @@ def _replay_one(
         )
     pose = inp.pose
     # A v4.8 log names the live objects the filter admitted; the resolver had exactly those.
-    r = resolver.with_objects(inp.objects).resolve(instruction, pose)
+    live = resolver.with_objects(inp.objects)
+    r = live.resolve(instruction, pose, explain=True)  # _unreproducible reads step5
     replayed = Answer(r.method, r.node_id, r.node_name, r.step, r.reason)
     agree = _agrees(logged, r) or _blocked_unknown_node(row, r)
     notes = tuple(_notes(row, r, agree))
