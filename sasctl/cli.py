@@ -95,7 +95,7 @@ env_app = typer.Typer(
 app.add_typer(env_app, name="env")
 
 # Options whose flag is not the parameter name with dashes (see errors.opt).
-FLAGS: dict[str, str] = {"fmt": "--format"}
+FLAGS: dict[str, str] = {"fmt": "--format", "csv_file": "--csv"}
 
 
 def spell(name: str) -> str:
@@ -317,11 +317,33 @@ def run(
     images: Annotated[
         bool, _flag("--images/--no-images", help="Save start/finish camera frames.")
     ] = True,
+    detections: Annotated[
+        Path | None,
+        _opt("--detections", help="Sim: scripted live detections, one JSONL line each.",
+             metavar="FILE"),
+    ] = None,
     quiet: QuietOpt = False,
+    listen: Annotated[
+        str | None,
+        _opt("--listen", help="Take missions over HTTP (e.g. 127.0.0.1:8765).",
+             metavar="HOST:PORT"),
+    ] = None,
+    token: Annotated[
+        str | None,
+        _opt("--token", envvar="SASCTL_TOKEN", help="--listen: bearer token clients must send.",
+             metavar="TOKEN"),
+    ] = None,
+    queue_size: Annotated[
+        int, _opt("--queue-size", help="--listen: missions that may wait in the queue.",
+                  metavar="N")
+    ] = 16,
     env: EnvOpt = None,
     fmt: FormatOpt = Format.table,
 ) -> None:  # fmt: skip
-    """Navigate: resolve, validate, drive, confirm and log each instruction (file, pipe, prompt)."""
+    """Navigate: resolve, validate, drive, confirm and log each instruction (file, pipe, prompt).
+
+    With --listen, instructions come from HTTP clients instead (POST /missions).
+    """
     from sasctl.navigate.backends import BackendOptions
     from sasctl.navigate.instructions import instruction_source
     from sasctl.navigate.session import RunOptions, bridge_paths, run_session
@@ -351,6 +373,7 @@ def run(
             bridge_paths=bridge_paths(paths),
             timeout_s=float(prof.get("robot_timeout", robot_timeout)),
             speed_ms=prof.get("speed"),
+            detections=detections,
         ),
         vlm=vlm,
         vlm_timeout_s=vlm_timeout,
@@ -358,7 +381,17 @@ def run(
         save_images=images,
     )
     try:
-        summary = run_session(opts, instruction_source(file), progress=status, notify=status.note)
+        if listen is not None:
+            from sasctl.errors import UsageError
+            from sasctl.navigate.listen import parse_listen, serve_missions
+
+            if file is not None:
+                raise UsageError("--listen takes missions over HTTP; it cannot be used with --file")
+            where = parse_listen(listen, token, queue_size)
+            summary = serve_missions(opts, where, progress=status, notify=status.note)
+        else:
+            source = instruction_source(file)
+            summary = run_session(opts, source, progress=status, notify=status.note)
     finally:
         status.stop()
     show_run_summary(summary, fmt)
@@ -827,6 +860,45 @@ def refresh(
 
 
 # -- resolve and replay (issue 3) ---------------------------------------------------------------
+
+
+@app.command(cls=PlainCommand)
+def monitor(
+    logdir: Annotated[Path, typer.Argument(help="Directory of audit logs (or one log).")],
+    once: Annotated[
+        bool, typer.Option("--once", help="Print the current state and exit (cron, CI).")
+    ] = False,
+    csv_file: Annotated[
+        Path | None, typer.Option("--csv", help="Append one row per decision to this CSV file.")
+    ] = None,
+    interval: Annotated[
+        float, typer.Option("--interval", help="Poll interval in seconds where inotify is absent.")
+    ] = 1.0,
+    vlm_timeout: Annotated[
+        float, typer.Option("--vlm-timeout", help="Flag VLM calls longer than this (seconds).")
+    ] = 120.0,
+    scenarios: Annotated[
+        Path | None, typer.Option("--scenarios", help="Scenario patterns (default: bundled).")
+    ] = None,
+    fmt: Annotated[
+        Format, typer.Option("--format", "-f", help="table (live view) | json (JSON Lines)")
+    ] = Format.table,
+) -> None:
+    """Follow growing audit logs: per-platform decisions, fast path, latency, anomalies."""
+    from sasctl.errors import UsageError
+    from sasctl.views.monitor import show_monitor
+
+    if fmt not in (Format.table, Format.json):
+        raise UsageError(f"--format {fmt.value}: monitor prints table or json (use --csv FILE)")
+    show_monitor(
+        logdir,
+        once=once,
+        as_json=fmt is Format.json,
+        csv_path=csv_file,
+        interval=interval,
+        vlm_timeout_s=vlm_timeout,
+        scenarios=scenarios,
+    )
 
 
 @app.command(cls=PlainCommand)

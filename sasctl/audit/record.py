@@ -56,6 +56,7 @@ class Kind(StrEnum):
     BOOL = "bool"
     STRS = "strs"  # list of strings
     OBJECTS = "objects"  # list of {label, position}
+    DETECTIONS = "detections"  # list of admitted live objects (perception.admitted)
     OBJECT = "object"  # written whole from the draft
     LIST = "list"  # written whole from the draft (a tuple becomes a list)
     POSE = "pose"  # [x, y, yaw]
@@ -150,6 +151,9 @@ DECISION_FIELDS: tuple[Field, ...] = (
     _f("extra", Kind.OBJECT, attr="nav_extra"),
     _f("extra.xy_error_m", F, "xy_error_m", attr="xy_error_m", digits=3, omit_none=True),
     _f("extra.digest_content_md5", S, "digest_content_md5"),
+    # The v4.8 perception filter's verdicts: only where a robot reports live detections.
+    _f("perception", Kind.OBJECT, attr="perception", omit_none=True),
+    _f("perception.admitted", Kind.DETECTIONS, "perception_admitted", required=True),
 )
 
 
@@ -195,6 +199,7 @@ class Decision:
     images: dict[str, str | None] = field(default_factory=dict)
     blocked_attempts: tuple[dict[str, Any], ...] = ()
     nav_extra: dict[str, Any] = field(default_factory=dict)  # backend-specific (yolo, battery)
+    perception: dict[str, Any] | None = None  # the v4.8 filter's verdicts (live robots only)
     record_type: str = "decision"
 
     @property

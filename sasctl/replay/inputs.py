@@ -1,8 +1,8 @@
 """A logged decision as the resolver's input: instruction, start pose and governing digest.
 
 Replay and `stats sensitivity` both re-resolve logged decisions with the digest their startup
-loaded; this is the one place that reads those inputs off a decision-frame row and finds the
-digest files by MD5.
+loaded (and over the live objects a v4.8 record says its filter admitted); this is the one
+place that reads those inputs off a decision-frame row and finds the digest files by MD5.
 """
 
 from __future__ import annotations
@@ -13,8 +13,9 @@ from pathlib import Path
 from typing import Any
 
 from sasctl.digest.load import MAX_DIGEST_BYTES, startup_memory_empty
-from sasctl.env import Pose
+from sasctl.env import Poi, Pose
 from sasctl.errors import UsageError, opt
+from sasctl.perception import admitted_from_record
 
 
 @dataclass(frozen=True, slots=True)
@@ -24,6 +25,7 @@ class LoggedInput:
     instruction: str
     pose: Pose | None  # None when the log has no start pose
     digest: str | None  # MD5 of the digest its startup loaded; None: it ran without memory
+    objects: tuple[Poi, ...] = ()  # live objects the v4.8 filter admitted (perception.admitted)
 
 
 def start_pose(row: dict[str, Any]) -> Pose | None:
@@ -42,7 +44,8 @@ def logged_input(row: dict[str, Any]) -> LoggedInput:
         row["memory_status"],
     )
     empty = startup_memory_empty(md5, count, status)
-    return LoggedInput(row["instruction"] or "", start_pose(row), None if empty else md5)
+    live = admitted_from_record(row.get("perception_admitted") or ())
+    return LoggedInput(row["instruction"] or "", start_pose(row), None if empty else md5, live)
 
 
 def digests_by_md5(directory: Path) -> dict[str, Path]:

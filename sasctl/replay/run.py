@@ -9,7 +9,8 @@ A disagreement is *not reproducible from the log* when the live resolver used an
 does not carry: a digest that is not among the files, a start pose that was not logged, or, for
 navigators before v4.8, the live YOLO detections that Steps 5 and 6 merged with the static POIs
 (§4.2, Step 5: v4.8 is the version that prefers static objects). Such a record is reported with
-the evidence, never made to agree.
+the evidence, never made to agree. A decision that logged the v4.8 filter's admitted live
+objects (`perception.admitted`) is re-resolved over the static POIs plus exactly those.
 """
 
 from __future__ import annotations
@@ -150,7 +151,9 @@ def _replay_one(
             evidence={"missing_input": missing},
         )
     pose = inp.pose
-    r = resolver.resolve(instruction, pose, explain=True)  # _unreproducible reads step5
+    # A v4.8 log names the live objects the filter admitted; the resolver had exactly those.
+    live = resolver.with_objects(inp.objects)
+    r = live.resolve(instruction, pose, explain=True)  # _unreproducible reads step5
     replayed = Answer(r.method, r.node_id, r.node_name, r.step, r.reason)
     agree = _agrees(logged, r) or _blocked_unknown_node(row, r)
     notes = tuple(_notes(row, r, agree))

@@ -23,7 +23,7 @@ from typing import Any
 
 from sasctl.digest.compile import promotions
 from sasctl.digest.load import LoadedDigest, PromotionEntry, load_digest
-from sasctl.env import Pose, Promotion
+from sasctl.env import Poi, Pose, Promotion
 from sasctl.errors import UsageError, opt
 from sasctl.extract.frame import prepare
 from sasctl.extract.m3 import extract_m3
@@ -48,6 +48,7 @@ class Case:
     node_id: int | None
     in_subset: bool
     digest: str | None  # md5 of the digest to use; None = no memory
+    objects: tuple[Poi, ...] = ()  # live objects a v4.8 record's filter admitted
 
 
 @dataclass(frozen=True, slots=True)
@@ -112,6 +113,7 @@ def _cases(a: Analysis, found: dict[str, Path]) -> tuple[list[Case], list[str], 
                 r["node_id"],
                 r["scenario"] is not None,
                 inp.digest,
+                inp.objects,
             )
         )
     return cases, skipped, absent
@@ -142,13 +144,13 @@ def _tally(
 ) -> SweepRow:
     fast = subset_n = subset_fast = different = esc = gained = 0
     # A fleet's logs repeat the same few instructions: each distinct (digest, instruction,
-    # pose) is resolved once for this setting.
-    answers: dict[tuple[str | None, str, Pose | None], tuple[str, int | None]] = {}
+    # pose, admitted live objects) is resolved once for this setting.
+    answers: dict[tuple[str | None, str, Pose | None, tuple[Poi, ...]], tuple[str, int | None]] = {}
     for c in cases:
-        key = (c.digest, c.instruction, c.pose)
+        key = (c.digest, c.instruction, c.pose, c.objects)
         answer = answers.get(key)
         if answer is None:
-            r = resolver_for[c.digest].resolve(c.instruction, c.pose)
+            r = resolver_for[c.digest].with_objects(c.objects).resolve(c.instruction, c.pose)
             answer = answers[key] = (r.method, r.node_id)
         method, node_id = answer
         is_fast = method in FAST_PATH_METHODS

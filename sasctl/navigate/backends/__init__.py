@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import contextlib
 from dataclasses import dataclass, field, replace
+from pathlib import Path
 from typing import Any
 
 from sasctl.env import Environment, Pose
@@ -31,6 +32,7 @@ class BackendOptions:
     bridge_paths: dict[str, str] = field(default_factory=dict)
     timeout_s: float = 5.0
     speed_ms: float | None = None  # sim: mean driving speed (a platform profile's `speed`)
+    detections: Path | None = None  # sim: a scripted detector (one JSONL observation per cycle)
 
 
 @dataclass(frozen=True, slots=True)
@@ -47,7 +49,12 @@ class OpenRobot:
 def open_robot(opts: BackendOptions, env: Environment) -> OpenRobot:
     """Create (and for real robots, connect to) the backend `opts.kind` names."""
     if opts.kind == "sim":
-        from sasctl.navigate.backends.sim import SimRobot, profile_for
+        from sasctl.navigate.backends.sim import (
+            SeeingSimRobot,
+            SimRobot,
+            load_detections,
+            profile_for,
+        )
 
         if opts.miss_prob is not None and not 0.0 <= opts.miss_prob <= 1.0:
             raise UsageError(f"{opt('miss_prob')} {opts.miss_prob:g}: a probability within [0, 1]")
@@ -58,10 +65,12 @@ def open_robot(opts: BackendOptions, env: Environment) -> OpenRobot:
             # The sim drives at v_max * speed_factor: a profile's m/s becomes that share.
             v_max = env.policy.linear_max_ms or 0.5
             prof = replace(prof, speed_factor=opts.speed_ms / v_max)
-        sim = SimRobot(
-            env, seed=opts.seed, miss_prob=opts.miss_prob, profile=prof, clock=clock,
-            start=opts.start,
-        )  # fmt: skip
+        kw: dict[str, Any] = {"seed": opts.seed, "miss_prob": opts.miss_prob, "profile": prof,
+                              "clock": clock, "start": opts.start}  # fmt: skip
+        if opts.detections is not None:
+            sim: SimRobot = SeeingSimRobot(env, load_detections(opts.detections, env), **kw)
+        else:
+            sim = SimRobot(env, **kw)
         settings = {
             "seed": opts.seed,
             "miss_prob": sim.miss_prob,
@@ -71,8 +80,15 @@ def open_robot(opts: BackendOptions, env: Environment) -> OpenRobot:
         }
         if opts.speed_ms is not None:
             settings["speed_ms"] = opts.speed_ms
+        if opts.detections is not None:
+            settings["detections"] = str(opts.detections)
         profile = {"architecture": "simulated", "description": f"sasctl sim ({prof.name})"}
         return OpenRobot(sim, clock, settings, None, profile)
+    if opts.detections is not None:
+        raise UsageError(
+            f"{opt('detections')} scripts the simulator's detector; "
+            f"use it with {opt('backend')} sim"
+        )
     if opts.kind == "bridge":
         from sasctl.navigate.backends.bridge import BridgeRobot
 
