@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import subprocess
 import sys
 from dataclasses import dataclass
 from pathlib import Path
@@ -47,7 +46,7 @@ def run_cli(*args: str, stdin: str | None = None, cwd: Path | None = None) -> Ra
 
     The streams are byte-backed text wrappers, as a pipe is (so `.buffer` exists and nothing
     is a terminal); `cwd` is entered for the run. True end-to-end runs (signals, two
-    processes, start-up) use `run_process`.
+    processes, a terminal) spawn `python -m sasctl` themselves.
     """
     import io
     import os
@@ -151,17 +150,3 @@ def _text(stream: object) -> str:
     raw = stream.buffer
     assert isinstance(raw, io.BytesIO)
     return raw.getvalue().decode("utf-8", errors="replace")
-
-
-def run_process(
-    *args: str, stdin: str | None = None, cwd: Path | None = None, timeout: float = 120
-) -> subprocess.CompletedProcess[str]:
-    """Run `python -m sasctl ARGS` in a subprocess, as a user would (end-to-end tests)."""
-    return subprocess.run(
-        [sys.executable, "-m", "sasctl", *args],
-        input=stdin,
-        capture_output=True,
-        text=True,
-        cwd=cwd or ROOT,
-        timeout=timeout,
-    )
