@@ -853,7 +853,7 @@ def resolve(
     texts = read_instructions(file) if file is not None else [instruction or ""]
     if piped and not texts:
         raise UsageError(f"no instructions on stdin; {ask}")
-    run = run_resolve(texts, pose_option(pose, "--pose"), digest, env, threshold)
+    run = run_resolve(texts, pose_option(pose, "--pose"), digest, env, threshold, explain)
     show_resolutions(run, fmt, explain)
 
 

@@ -30,6 +30,7 @@ def track(
     what: str,
     unit: str = "files",
     records: Callable[[T], int] | None = None,
+    total: int | None = None,
 ) -> Iterator[T]:
     """Yield `items`, advancing a bar `what` (and a records/s counter when `records` is given).
 
@@ -48,7 +49,8 @@ def track(
 
     from sasctl.render import console
 
-    total = len(items) if isinstance(items, Sized) else None
+    if total is None and isinstance(items, Sized):
+        total = len(items)
     columns: list[Any] = [
         TextColumn("{task.description}"),
         BarColumn(),
