@@ -8,6 +8,7 @@ defaults (`sasctl.config`) into click's default map.
 
 from __future__ import annotations
 
+import copy
 import inspect
 import sys
 from collections.abc import Callable
@@ -32,12 +33,20 @@ if TYPE_CHECKING:
 class PlainArgument(TyperArgument):
     """An argument shown by its metavar (`LOGS...`), without `{name}` or a Python type."""
 
-    def display_type_rich(self, ctx: Any) -> str | None:
-        return None
+    def make_metavar(self, ctx: Any, *, usage: bool = False) -> str:
+        name = self.metavar or (self.name or "").upper()
+        return f"[{name}]" if usage and not self.required else name
 
-    def _usage_display_name(self) -> str:
-        name = self.display_name_raw.upper()
-        return name if self.required else f"[{name}]"
+    def get_usage_pieces(self, ctx: Any) -> list[str]:
+        return [] if self.hidden else [self.make_metavar(ctx, usage=True)]  # old spellings
+
+
+def _untyped(t: Any) -> Any:
+    """A copy of a click type that names no type in the help (`<str>`), converting the same."""
+    shown = type(f"Untyped{type(t).__name__}", (type(t),), {"get_metavar": lambda *_a, **_k: ""})
+    plain = copy.copy(t)
+    plain.__class__ = shown
+    return plain
 
 
 def _plain(params: list[Any]) -> list[Any]:
@@ -45,6 +54,7 @@ def _plain(params: list[Any]) -> list[Any]:
     for p in params:
         if isinstance(p, TyperArgument) and not isinstance(p, PlainArgument):
             p.__class__ = PlainArgument
+            p.type = _untyped(p.type)
         elif isinstance(p, TyperOption) and p.is_flag and p.metavar is None:
             p.metavar = ""
     return params
