@@ -8,6 +8,7 @@ defaults (`sasctl.config`) into click's default map.
 
 from __future__ import annotations
 
+import copy
 import inspect
 import sys
 from collections.abc import Callable
@@ -17,7 +18,6 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
-from typer._click.types import ParamType  # typer's vendored click
 from typer.core import TyperArgument, TyperCommand, TyperGroup, TyperOption
 
 from sasctl.config import KEYS as DEFAULTS
@@ -34,25 +34,19 @@ class PlainArgument(TyperArgument):
     """An argument shown by its metavar (`LOGS...`), without `{name}` or a Python type."""
 
     def make_metavar(self, ctx: Any, *, usage: bool = False) -> str:
-        name = self.metavar or (self.name or "").upper() + ("..." if self.nargs != 1 else "")
-        return name if self.required or not usage else f"[{name}]"
+        name = self.metavar or (self.name or "").upper()
+        return f"[{name}]" if usage and not self.required else name
+
+    def get_usage_pieces(self, ctx: Any) -> list[str]:
+        return [] if self.hidden else [self.make_metavar(ctx, usage=True)]  # old spellings
 
 
-class _Untyped(ParamType):
-    """An argument's own type, minus the `<str>` typer 0.28's help prints beside its name."""
-
-    def __init__(self, inner: ParamType) -> None:
-        self.inner = inner
-        self.name = inner.name
-
-    def get_metavar(self, param: Any, ctx: Any = None) -> str:
-        return ""
-
-    def convert(self, value: Any, param: Any, ctx: Any) -> Any:
-        return self.inner.convert(value, param, ctx)
-
-    def shell_complete(self, ctx: Any, param: Any, incomplete: str) -> Any:
-        return self.inner.shell_complete(ctx, param, incomplete)
+def _untyped(t: Any) -> Any:
+    """A copy of a click type that names no type in the help (`<str>`), converting the same."""
+    shown = type(f"Untyped{type(t).__name__}", (type(t),), {"get_metavar": lambda *_a, **_k: ""})
+    plain = copy.copy(t)
+    plain.__class__ = shown
+    return plain
 
 
 def _plain(params: list[Any]) -> list[Any]:
@@ -60,7 +54,7 @@ def _plain(params: list[Any]) -> list[Any]:
     for p in params:
         if isinstance(p, TyperArgument) and not isinstance(p, PlainArgument):
             p.__class__ = PlainArgument
-            p.type = _Untyped(p.type)
+            p.type = _untyped(p.type)
         elif isinstance(p, TyperOption) and p.is_flag and p.metavar is None:
             p.metavar = ""
     return params

@@ -206,10 +206,9 @@ def read_logs(paths: Iterable[str | Path], columns: Collection[str] | None = Non
     issues: list[Issue] = []
     counts: dict[str, int] = {}
     frames = _read_files(files, decision)
-    progress = track(
-        frames, "reading audit logs", records=lambda f: sum(f[3].values()), total=len(files)
-    )
-    for d, s, i, c in progress:
+    # one Frames per file, in file order: the bar counts files and their records
+    for d, s, i, c in track(frames, "reading audit logs", total=len(files),
+                            records=lambda f: sum(f[3].values())):  # fmt: skip
         decisions.append(d)
         startups.append(s)
         issues += i
