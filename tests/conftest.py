@@ -97,6 +97,9 @@ def output_schema(args: tuple[str, ...]) -> str | None:
     return name.replace("-", "_")
 
 
+JSON_LINES = frozenset({"resolve", "monitor"})  # the documented JSON Lines outputs
+
+
 def check_json_output(args: tuple[str, ...], ran: Ran) -> None:
     """Every `--format json` output a test sees must fit its published schema (schemas/)."""
     name = output_schema(args)
@@ -111,7 +114,7 @@ def check_json_output(args: tuple[str, ...], ran: Ran) -> None:
     validator = Draft202012Validator(json.loads(path.read_text()))
     docs = (
         [json.loads(line) for line in ran.stdout.splitlines() if line.strip()]
-        if name == "resolve"  # JSON Lines, one object per instruction
+        if name in JSON_LINES  # one object per instruction / per event
         else [json.loads(ran.stdout)]
     )
     for doc in docs:

@@ -35,6 +35,8 @@ SHAPES: dict[str, tuple[str, frozenset[str]]] = {
     "vlm_prompt": ("sasctl vlm prompt --format json", frozenset()),
     "vlm_check": ("sasctl vlm check --format json", frozenset()),
     "resolve": ("sasctl resolve --format json: one object per line (JSON Lines)", frozenset()),
+    "monitor": ("sasctl monitor --format json: one event object per line (JSON Lines)",
+                frozenset()),
     "replay": ("sasctl replay --format json", frozenset({"/by_session", "/digests"})),
     "run": ("sasctl run --format json (the summary)",
             frozenset({"/nav_outcomes", "/resolution_methods"})),
@@ -110,6 +112,8 @@ def samples() -> dict[str, list[Any]]:
         r = run_cli("resolve", "go to a place to take a short break for personal needs",
                     "--digest", str(DIGEST_B), "--explain", "-f", "json")  # fmt: skip
         out["resolve"] += [json.loads(line) for line in r.stdout.splitlines()]
+        r = run_cli("monitor", data, "--once", "-f", "json")
+        out["monitor"] += [json.loads(line) for line in r.stdout.splitlines()]
         add("replay", _json("replay", data, "--digest-dir", str(MEMORY)))
         add("run", _json("run", "--platform", "xplorer-b", "--logs", str(tmp / "logs"),
                          "--digest", str(DIGEST_B), stdin=text))  # fmt: skip
