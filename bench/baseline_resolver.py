@@ -20,7 +20,7 @@ from typing import Any
 from sasctl.digest.load import PromotionEntry
 from sasctl.env import Environment, Pose
 from sasctl.resolve.labels import PROXIMITY, attribute_labels, class_aliases
-from sasctl.resolve.refs import NODE_REF
+from sasctl.resolve.refs import node_refs
 from sasctl.resolve.resolver import M3_NEAR_TIE, PROXIMITY_NEAR_TIE_M
 from sasctl.text import normalize_nocache, tokenize_nocache
 
@@ -78,7 +78,7 @@ def resolve(
             return Answer(best[4], "L3a_m3_preference", 0, match)
 
     # Step 1 - Explicit node ID
-    ids = {int(n) for n in NODE_REF.findall(text)}
+    ids = set(node_refs(instruction))
     existing = [n for n in ids if n in env.nodes]
     if len(existing) == 1:
         return Answer(existing[0], "L3a_deterministic", 1)

@@ -142,8 +142,9 @@ def validate_action(
     node = nodes.get(node_id)
     distance: float | None = None
     if node is None:
-        if policy.require_node_exists:
-            failed.append(f"node_exists: {node_id} is not in the route graph")
+        # Checked whatever `require_node_exists` says: a node the graph lacks has no pose to
+        # send the robot to, so the flag can only relax what is logged, never what is allowed.
+        failed.append(f"node_exists: {node_id} is not in the route graph")
     else:
         if policy.require_node_exists:
             passed.append(f"node_exists: {node_id}")

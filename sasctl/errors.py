@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 EXIT_INVALID = 1
 EXIT_USAGE = 2
 
@@ -19,6 +21,12 @@ class SasctlError(Exception):
         return self.message
 
 
+def first_line(exc: BaseException, limit: int = 200) -> str:
+    """An exception's message cut to its first line (polars appends its whole query plan)."""
+    text = str(exc).strip().split("\n", 1)[0].strip() or type(exc).__name__
+    return text if len(text) <= limit else text[: limit - 1] + "…"
+
+
 def located(path: object, message: str, line: int | None = None, field: str | None = None) -> str:
     """Format `file:line: field: message`, omitting the parts that are unknown."""
     where = str(path)
@@ -31,6 +39,16 @@ def located(path: object, message: str, line: int | None = None, field: str | No
 
 class UsageError(SasctlError):
     """Bad command-line usage: a path that does not exist, conflicting options."""
+
+
+def check_seconds(flag: str, value: float) -> float:
+    """`value` when it is a positive, finite number of seconds; else a UsageError naming `flag`.
+
+    (`nan <= 0` is false, so a plain comparison lets NaN through to a timer that then fails.)
+    """
+    if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
+        raise UsageError(f"{flag} {value!r}: must be a positive, finite number of seconds")
+    return float(value)
 
 
 class EnvError(SasctlError):

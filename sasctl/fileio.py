@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import contextlib
 import os
+import stat
 import tempfile
 from collections.abc import Iterable, Iterator
 from pathlib import Path
@@ -74,3 +75,58 @@ def write_atomic(path: Path, data: bytes) -> None:
     """Replace `path` with `data` atomically (temporary file + rename)."""
     with atomic_open(path) as fh:
         fh.write(data)
+
+
+_SLUG_KEEP = frozenset("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-.")
+MAX_SLUG = 64
+
+
+def slug(text: str) -> str:
+    """A file-name component made from data (a node name, an id): `[A-Za-z0-9_.-]`, no `..`.
+
+    Anything else becomes `_`, so `../../tmp/x` is `.._.._tmp_x`, which cannot climb; a result
+    that would be empty or only dots gets a `_` prefix.
+    """
+    out = "".join(c if c in _SLUG_KEEP else "_" for c in text[:MAX_SLUG])
+    return out if out.strip(".") else "_" + out
+
+
+def inside(base: Path, *parts: str) -> Path:
+    """`base / parts...`, checked to stay inside `base` (symlinks resolved) before any write."""
+    target = base.joinpath(*parts)
+    root = base.resolve()
+    if not target.resolve().is_relative_to(root):
+        raise SasctlError(f"{target}: refusing to write outside {base}")
+    return target
+
+
+class InputRefused(Exception):
+    """An input file `read_capped` will not read: not a regular file, or over its budget."""
+
+    def __init__(self, reason: str, size: int | None = None) -> None:
+        super().__init__(reason)
+        self.reason = reason
+        self.size = size  # the regular file's size, when it is over the budget
+
+
+def read_capped(path: Path, limit: int) -> bytes:
+    """The bytes of a regular file of at most `limit` bytes; InputRefused otherwise.
+
+    `st_size` is not trusted (a device or a growing file lies about it): at most `limit + 1`
+    bytes are read. Opening never blocks (O_NONBLOCK: a FIFO without a writer would wait
+    forever) and anything but a regular file is refused. OSError is left to the caller.
+    """
+    flags = os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_CLOEXEC", 0)
+    fd = os.open(path, flags)
+    try:
+        info = os.fstat(fd)
+        if not stat.S_ISREG(info.st_mode):
+            raise InputRefused("not a regular file")
+        with os.fdopen(fd, "rb", closefd=False) as fh:
+            data = fh.read(limit + 1)
+    finally:
+        os.close(fd)
+    if len(data) > limit:
+        size = max(info.st_size, len(data))
+        raise InputRefused(f"{size} bytes, over the {limit} byte limit", size)
+    return data

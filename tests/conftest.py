@@ -13,6 +13,10 @@ FIXTURES = ROOT / "fixtures"
 DATASET = FIXTURES / "dataset" / "data"
 GOLDEN = FIXTURES / "golden"
 MEMORY = DATASET / "memory"
+# Sessions A-C, the logs the paper's numbers and the published memory files come from; data/
+# also holds session E (schema 2.1, August 2026), which those tests must not silently absorb.
+AC_LOGS = str(DATASET / "session_[abc]")
+SESSION_E = DATASET / "session_e"
 
 
 @pytest.fixture

@@ -11,13 +11,13 @@ import orjson
 
 from sasctl.stats.data import Analysis, analyse
 from sasctl.stats.results import Results, compute
-from tests.conftest import DATASET
+from tests.conftest import AC_LOGS
 
 
 @cache
 def dataset_analysis() -> Analysis:
     """The 17 public audit logs, classified (read once per test session)."""
-    return analyse([DATASET])
+    return analyse([AC_LOGS])
 
 
 @cache

@@ -8,13 +8,13 @@ import polars as pl
 
 from sasctl.audit import read_logs
 from sasctl.audit.columns import CONTEXT, DECISION, STARTUP
-from tests.conftest import DATASET, FIXTURES
+from tests.conftest import AC_LOGS, DATASET, FIXTURES
 
 BROKEN = FIXTURES / "logs" / "broken"
 
 
 def test_dataset_frames() -> None:
-    log = read_logs([DATASET])
+    log = read_logs([AC_LOGS])
     d = log.decisions
     assert d.height == 165 and log.startups.height == 17
     assert d.columns == [c for c, _, _ in CONTEXT + DECISION]
@@ -27,7 +27,7 @@ def test_dataset_frames() -> None:
 
 
 def test_each_decision_carries_its_governing_digest() -> None:
-    d = read_logs([DATASET]).decisions
+    d = read_logs([AC_LOGS]).decisions
     zero = d.filter(pl.col("file").str.ends_with("audit_20260423_125344.jsonl"))
     assert zero.height == 2
     assert set(zero["memory_digest_hash"]) == {"41c0a9e7c78a34df6c0fb4f07f43f1e0"}

@@ -21,14 +21,15 @@ AUDITS = sorted(DATASET.glob("session_*/audits/*.jsonl"))
 
 def test_dataset_validates_with_the_funnel_counts() -> None:
     report = validate_paths([DATASET])
-    assert report.valid
-    assert len(report.files) == 17
-    assert report.records == {"session_start": 17, "navigator_startup": 17, "decision": 165}
+    assert report.valid, [str(e) for f in report.files for e in f.errors][:5]
+    # Sessions A-C (17 logs, 165 decisions) and the 115 real schema-2.1 logs of session E.
+    assert len(report.files) == 17 + 115
+    assert report.records == {"session_start": 132, "navigator_startup": 132, "decision": 286}
     by_session: dict[str, int] = {}
     for f in report.files:
-        session = Path(f.file).parts[-3]
+        session = next(p for p in Path(f.file).parts if p.startswith("session_"))
         by_session[session] = by_session.get(session, 0) + f.records["decision"]
-    assert by_session == {"session_a": 85, "session_b": 76, "session_c": 4}
+    assert by_session == {"session_a": 85, "session_b": 76, "session_c": 4, "session_e": 121}
     assert all(not f.warnings for f in report.files)
 
 
@@ -66,7 +67,7 @@ def test_cli_exit_codes_and_json_shape() -> None:
     assert ok.returncode == 0, ok.stderr
     doc = json.loads(ok.stdout)
     assert set(doc) == {"valid", "files", "records", "errors", "warnings"}
-    assert doc["valid"] is True and doc["records"]["decision"] == 165
+    assert doc["valid"] is True and doc["records"]["decision"] == 165 + 121
 
     bad = run_cli("validate", str(BROKEN), "--format", "json")
     assert bad.returncode == 1

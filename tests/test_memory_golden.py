@@ -14,7 +14,7 @@ from sasctl.digest import load_digest
 from sasctl.digest.run import digest_memory
 from sasctl.env import default_env
 from sasctl.extract import ExtractOptions, MemoryFormat, extract_memory, run_extract
-from tests.conftest import DATASET, GOLDEN, MEMORY, run_cli
+from tests.conftest import AC_LOGS, GOLDEN, MEMORY, run_cli
 from tests.golden.gen_memory import build
 from tests.memory_logs import decision, startup, write_log
 
@@ -40,7 +40,7 @@ def ready(m3: list[dict[str, Any]]) -> dict[str, int]:
 @pytest.fixture(scope="module")
 def public_m3() -> list[dict[str, Any]]:
     env = default_env()
-    return extract_memory(read_logs([DATASET]), env, ExtractOptions(env.policy.promotion)).m3
+    return extract_memory(read_logs([AC_LOGS]), env, ExtractOptions(env.policy.promotion)).m3
 
 
 def test_public_logs_promote_only_sit_and_relax(public_m3: list[dict[str, Any]]) -> None:
@@ -89,7 +89,7 @@ def seed_log(path: Path) -> Path:
 
 def test_public_logs_plus_seed_promote_the_digests_six(tmp_path: Path) -> None:
     env = default_env()
-    logs = [DATASET, seed_log(tmp_path / "seed" / "audit_seed.jsonl")]
+    logs = [AC_LOGS, seed_log(tmp_path / "seed" / "audit_seed.jsonl")]
     m3 = extract_memory(read_logs(logs), env, ExtractOptions(env.policy.promotion)).m3
     published = load_digest(PUBLISHED_DIGEST)
     expected = {p.examples[0]: p.node_id for p in published.promotions}
@@ -99,7 +99,7 @@ def test_public_logs_plus_seed_promote_the_digests_six(tmp_path: Path) -> None:
 
 def test_seed_digest_carries_the_same_promotions(tmp_path: Path) -> None:
     env = default_env()
-    logs = [DATASET, seed_log(tmp_path / "seed" / "audit_seed.jsonl")]
+    logs = [AC_LOGS, seed_log(tmp_path / "seed" / "audit_seed.jsonl")]
     run_extract(logs, tmp_path / "mem", env, ExtractOptions(platforms=("xplorer-b", "xplorer-c")))
     _, d = digest_memory(tmp_path / "mem")
     ours = {(tuple(p["instruction_examples"]), p["node_id"]) for p in d.doc["l3a_promotions_ready"]}
@@ -123,7 +123,7 @@ def test_rerun_is_byte_identical(tmp_path: Path, fmt: MemoryFormat) -> None:
     opts = ExtractOptions(env.policy.promotion, ("xplorer-b", "xplorer-c"))
     digests = []
     for run in ("one", "two"):
-        r = run_extract([DATASET], tmp_path / run, env, opts, fmt)
+        r = run_extract([AC_LOGS], tmp_path / run, env, opts, fmt)
         assert all(p.suffix == f".{fmt.value}" for p in r.files)
         digests.append(digest_memory(tmp_path / run)[1].data)
     one = {p.name: p.read_bytes() for p in (tmp_path / "one").iterdir()}
@@ -144,9 +144,9 @@ def test_jsonl_is_canonical(tmp_path: Path) -> None:
 
 def test_snapshot_rebuild_removes_the_other_format(tmp_path: Path) -> None:
     env = default_env()
-    run_extract([DATASET], tmp_path, env, ExtractOptions(), MemoryFormat.parquet)
+    run_extract([AC_LOGS], tmp_path, env, ExtractOptions(), MemoryFormat.parquet)
     (tmp_path / "notes.txt").write_text("mine")
-    r = run_extract([DATASET], tmp_path, env, ExtractOptions(), MemoryFormat.jsonl)
+    r = run_extract([AC_LOGS], tmp_path, env, ExtractOptions(), MemoryFormat.jsonl)
     assert sorted(p.suffix for p in r.removed) == [".parquet"] * 7
     assert sorted(p.name for p in tmp_path.iterdir() if p.suffix == ".parquet") == []
     assert (tmp_path / "notes.txt").read_text() == "mine"
@@ -154,7 +154,7 @@ def test_snapshot_rebuild_removes_the_other_format(tmp_path: Path) -> None:
 
 def test_cli_extract_and_digest(tmp_path: Path) -> None:
     out = tmp_path / "memory"
-    r = run_cli("extract", str(DATASET), "--platforms", "xplorer-b,xplorer-c", "--out", str(out))
+    r = run_cli("extract", AC_LOGS, "--platforms", "xplorer-b,xplorer-c", "--out", str(out))
     assert r.returncode == 0, r.stderr
     assert "17 logs, 165 decisions" in r.stdout and "1 ready for promotion" in r.stdout
     d = run_cli("digest", str(out), "--out", str(out / "memory_digest.json"))
@@ -169,9 +169,9 @@ def test_cli_extract_and_digest(tmp_path: Path) -> None:
     ("args", "message"),
     [
         (["extract", "nope/", "--out", "x"], "nope/: no such file or directory"),
-        (["extract", str(DATASET), "--out", "x", "--format", "xml"], "choose jsonl or parquet"),
-        (["extract", str(DATASET), "--out", "x", "--platforms", ","], "--platforms"),
-        (["extract", str(DATASET), "--out", "x", "--min-consistency", "2"], "must be in (0, 1]"),
+        (["extract", AC_LOGS, "--out", "x", "--format", "xml"], "choose jsonl or parquet"),
+        (["extract", AC_LOGS, "--out", "x", "--platforms", ","], "--platforms"),
+        (["extract", AC_LOGS, "--out", "x", "--min-consistency", "2"], "must be in (0, 1]"),
         (["digest"], "give a memory directory"),
         (["digest", "nope/"], "no such memory directory"),
     ],

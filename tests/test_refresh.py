@@ -23,7 +23,7 @@ from sasctl.refresh import refresh
 from sasctl.refresh.ledger import read_ledger
 from sasctl.refresh.run import InvalidLogsError
 from sasctl.refresh.swap import leftovers
-from tests.conftest import DATASET, FIXTURES, ROOT, run_cli
+from tests.conftest import AC_LOGS, FIXTURES, ROOT, run_cli
 from tests.memory_logs import hand_logs
 
 BROKEN = FIXTURES / "logs" / "broken" / "s14_node_id_string.jsonl"
@@ -213,7 +213,7 @@ def test_hard_kill_then_next_refresh_cleans_up(memory: Path, logs: list[Path], s
 
 def test_cli_refresh(tmp_path: Path, logs: list[Path]) -> None:
     mem = tmp_path / "cli-memory"
-    r = run_cli("refresh", str(DATASET), "--memory", str(mem))
+    r = run_cli("refresh", AC_LOGS, "--memory", str(mem))
     assert r.returncode == 0, r.stderr
     entry = orjson.loads((mem / "refresh_ledger.jsonl").read_bytes())
     assert f"digest {entry['md5']}" in r.stdout and "ledger: appended" in r.stdout

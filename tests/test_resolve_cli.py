@@ -96,11 +96,12 @@ def test_replay_json_and_table() -> None:
     assert p.returncode == 0, p.stderr
     doc = orjson.loads(p.stdout)
     assert {"total", "agree", "disagree", "by_session"} <= set(doc)
-    assert (doc["total"], doc["agree"], len(doc["disagree"])) == (165, 160, 5)
+    # Sessions A-C and E; E's three unreproducible decisions ran on an unpublished digest.
+    assert (doc["total"], doc["agree"], len(doc["disagree"])) == (286, 278, 8)
     p = run_cli("resolve", "--replay", str(DATASET), "--digests", str(MEMORY), "-f", "md")
     assert "| session_b | 76 | 76 | 0 | 0 |" in p.stdout
     p = run_cli("resolve", "--replay", str(DATASET), "--digests", str(MEMORY))
-    assert "160/160 reproducible decisions agree" in p.stdout
+    assert "278/278 reproducible decisions agree" in p.stdout
     assert "session_a/audits/audit_20260422_133920.jsonl:9" in p.stdout
 
 

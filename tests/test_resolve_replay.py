@@ -23,16 +23,26 @@ def report_json() -> dict[str, object]:
 
 def test_every_reproducible_decision_agrees(report_json: dict[str, object]) -> None:
     r = report_json
-    assert (r["total"], r["agree"], r["reproducible"], r["not_reproducible"]) == (165, 160, 160, 5)
+    assert (r["total"], r["agree"], r["reproducible"], r["not_reproducible"]) == (286, 278, 278, 8)
     assert r["by_session"] == {
         "session_a": {"total": 85, "agree": 80, "disagree": 0, "not_reproducible": 5},
         "session_b": {"total": 76, "agree": 76, "disagree": 0, "not_reproducible": 0},
         "session_c": {"total": 4, "agree": 4, "disagree": 0, "not_reproducible": 0},
+        # Session E's three unreproducible decisions ran on digest aba2b031, not published.
+        "session_e": {"total": 121, "agree": 118, "disagree": 0, "not_reproducible": 3},
     }
 
 
+def test_session_e_unreproducible_name_the_missing_digest(report_json: dict[str, object]) -> None:
+    bad = [e for e in report_json["disagree"] if e["file"].startswith("session_e/")]  # type: ignore[attr-defined]
+    assert len(bad) == 3
+    for e in bad:
+        assert e["verdict"] == "not_reproducible"
+        assert "aba2b031774e8479ce8c9d9262c0cb34" in e["evidence"]["missing_input"]
+
+
 def test_the_unreproducible_ones_carry_their_evidence(report_json: dict[str, object]) -> None:
-    bad = report_json["disagree"]
+    bad = [e for e in report_json["disagree"] if e["file"].startswith("session_a/")]  # type: ignore[attr-defined]
     assert isinstance(bad, list) and len(bad) == 5
     for e in bad:
         assert e["verdict"] == "not_reproducible"

@@ -16,14 +16,14 @@ from sasctl.navigate.confirm import (
     pose_confirmation,
     signature_at,
 )
-from tests.conftest import DATASET, FIXTURES
+from tests.conftest import AC_LOGS, DATASET, FIXTURES
 
 ENV = default_env()
 ORIGIN = Pose(0.0, 0.0, 0.0)
 
 
 def test_validator_reproduces_every_logged_validation_object() -> None:
-    frame = read_logs([DATASET]).decisions
+    frame = read_logs([AC_LOGS]).decisions
     assert len(frame) == 165
     reproduced = 0
     from_origin = []

@@ -17,14 +17,14 @@ from sasctl.env import Pose, default_env, euclidean, load_env
 from sasctl.navigate.backends.sim import PROFILES, SimRobot, profile_for
 from sasctl.navigate.clock import SimClock
 from sasctl.navigate.interrupts import Abandon
-from tests.conftest import DATASET
+from tests.conftest import AC_LOGS
 
 ENV = default_env()
 REPEATS = 6  # simulated runs per logged (start pose, goal) pair
 
 
 def _real() -> pl.DataFrame:
-    d = read_logs([DATASET]).decisions
+    d = read_logs([AC_LOGS]).decisions
     return d.filter(pl.col("nav_outcome").is_in(["mission_complete", "missed"]))
 
 

@@ -13,7 +13,7 @@ from sasctl.errors import UsageError
 from sasctl.stats.scenarios import load_scenarios, parse_scenarios
 from sasctl.stats.tables import funnel
 from sasctl.views.stats import funnel_view
-from tests.conftest import DATASET, ROOT
+from tests.conftest import AC_LOGS, DATASET, ROOT
 from tests.stats_helpers import dataset_analysis
 
 FUNNEL_CSV = DATASET.parent / "docs" / "ac_inclusion_funnel.csv"
@@ -54,7 +54,7 @@ def test_funnel_reproduces_the_published_csv_byte_for_byte() -> None:
 def test_funnel_cli_csv_is_byte_identical() -> None:
     # Binary capture: text mode would translate the file's CRLF line endings.
     proc = subprocess.run(
-        [sys.executable, "-m", "sasctl", "stats", "funnel", str(DATASET), "--format", "csv"],
+        [sys.executable, "-m", "sasctl", "stats", "funnel", AC_LOGS, "--format", "csv"],
         capture_output=True,
         cwd=ROOT,
         timeout=120,

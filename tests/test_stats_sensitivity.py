@@ -11,7 +11,7 @@ import pytest
 from sasctl.errors import UsageError
 from sasctl.stats.data import analyse
 from sasctl.stats.sensitivity import Sensitivity, sensitivity
-from tests.conftest import MEMORY
+from tests.conftest import AC_LOGS, MEMORY
 from tests.stats_helpers import cli, dataset_analysis, decision, write_log
 
 
@@ -71,7 +71,7 @@ def test_nothing_re_resolvable_is_a_usage_error_exit_2(tmp_path: Path) -> None:
 
 def test_skipped_decisions_are_one_loud_stderr_line(tmp_path: Path) -> None:
     # The public logs with no digest at hand: only the 2 startups without memory re-resolve.
-    p = cli("stats", "sensitivity", str(MEMORY.parent), "--digests", str(tmp_path), "-f", "json")
+    p = cli("stats", "sensitivity", AC_LOGS, "--digests", str(tmp_path), "-f", "json")
     assert p.returncode == 0, p.stderr
     assert p.stderr == (
         "warning: sensitivity: 163 of 165 decisions cannot be re-resolved: their startups "
@@ -85,7 +85,7 @@ def test_skipped_decisions_are_one_loud_stderr_line(tmp_path: Path) -> None:
 
 
 def test_cli_json_and_errors(tmp_path: Path) -> None:
-    ran = cli("stats", "sensitivity", str(MEMORY.parent), "--digests", str(MEMORY), "--format",
+    ran = cli("stats", "sensitivity", AC_LOGS, "--digests", str(MEMORY), "--format",
               "json", "--out", str(tmp_path))  # fmt: skip
     assert ran.returncode == 0, ran.stderr
     doc = orjson.loads(ran.stdout)
@@ -93,5 +93,5 @@ def test_cli_json_and_errors(tmp_path: Path) -> None:
     assert doc["baseline"]["rate"] == pytest.approx(155 / 165)
     assert (tmp_path / "fig_sensitivity.png").stat().st_size > 0
     assert (tmp_path / "fig_sensitivity.svg").stat().st_size > 0
-    bad = cli("stats", "sensitivity", str(MEMORY.parent), "--digests", str(tmp_path / "no"))
+    bad = cli("stats", "sensitivity", AC_LOGS, "--digests", str(tmp_path / "no"))
     assert bad.returncode == 2 and "--digests needs a directory" in bad.stderr

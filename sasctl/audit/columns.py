@@ -121,8 +121,17 @@ def _as_float(v: Any) -> float | None:
     return float(v) if isinstance(v, int | float) and not isinstance(v, bool) else None
 
 
+INT64_MIN, INT64_MAX = -(2**63), 2**63 - 1
+
+
 def _as_int(v: Any) -> int | None:
-    return v if isinstance(v, int) and not isinstance(v, bool) else None
+    # JSON Schema's rule, which `validate` applies: 5.0 is the integer 5. A value outside
+    # Int64 cannot be held by the column; the schema bounds every id well inside it.
+    if isinstance(v, float) and v.is_integer():
+        v = int(v)
+    if isinstance(v, int) and not isinstance(v, bool) and INT64_MIN <= v <= INT64_MAX:
+        return v
+    return None
 
 
 def _as_str(v: Any) -> str | None:

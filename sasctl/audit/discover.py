@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import glob
+import os
 from collections.abc import Iterable
 from pathlib import Path
 
@@ -28,9 +29,26 @@ def looks_like_audit_log(path: Path) -> bool:
 
 
 def _under(directory: Path) -> list[Path]:
-    return [
-        f for f in sorted(directory.rglob("*.jsonl")) if f.is_file() and looks_like_audit_log(f)
-    ]
+    """Audit logs below `directory`, plus every subdirectory that could not be listed.
+
+    `Path.rglob` passes over a directory it cannot read without a word; here such a directory
+    is returned like a log, so that reading it fails where every unreadable input is reported
+    (an `unreadable_file` error naming it) instead of its logs silently going missing.
+    """
+    found: list[Path] = []
+    unreadable: list[Path] = []
+
+    def refused(err: OSError) -> None:
+        if err.filename is not None:
+            unreadable.append(Path(err.filename))
+
+    for root, dirs, files in os.walk(directory, onerror=refused):
+        dirs.sort()
+        for name in files:
+            f = Path(root) / name
+            if name.endswith(".jsonl") and f.is_file() and looks_like_audit_log(f):
+                found.append(f)
+    return sorted(found + unreadable)
 
 
 def discover(paths: Iterable[str | Path]) -> list[Path]:

@@ -46,7 +46,8 @@ def read_lines(path: Path) -> Iterator[Record | Issue]:
     try:
         blob = path.read_bytes()
     except OSError as exc:
-        yield Issue(name, None, "unreadable_file", f"cannot read file ({exc.strerror})", True)
+        what = "directory" if path.is_dir() else "file"
+        yield Issue(name, None, "unreadable_file", f"cannot read {what} ({exc.strerror})", True)
         return
     if not blob.strip():
         yield Issue(name, None, "empty_file", "file holds no records", False)

@@ -14,8 +14,9 @@ import time
 from pathlib import Path
 from typing import Any
 
+from sasctl.audit.loggable import loggable
 from sasctl.errors import UsageError
-from sasctl.fileio import dumps_canonical
+from sasctl.fileio import dumps_canonical, inside, slug
 
 MAX_NAME_ATTEMPTS = 1000
 
@@ -59,7 +60,7 @@ class AuditWriter:
         flags = os.O_WRONLY | os.O_CREAT | os.O_EXCL | os.O_APPEND | getattr(os, "O_CLOEXEC", 0)
         for n in range(1, MAX_NAME_ATTEMPTS + 1):
             session_id = base if n == 1 else f"{base}_{n}"
-            path = logs_dir / f"audit_{session_id}.jsonl"
+            path = inside(logs_dir, f"audit_{slug(session_id)}.jsonl")
             try:
                 fd = os.open(path, flags, 0o644)
             except FileExistsError:
@@ -74,7 +75,12 @@ class AuditWriter:
         """Write one record as one line, then fsync: durable before the next action."""
         if self._fd is None:
             raise ValueError(f"{self.path}: audit log already closed")
-        data = memoryview(dumps_canonical(record) + b"\n")
+        # Every record is written, whatever it holds: values JSON cannot carry are replaced
+        # and named in `_unrepresentable` (a walk costs microseconds; the fsync, milliseconds).
+        clean, changed = loggable(record)
+        if changed:
+            clean["_unrepresentable"] = changed
+        data = memoryview(dumps_canonical(clean) + b"\n")
         try:
             while data:
                 n = os.write(self._fd, data)

@@ -9,6 +9,8 @@ from typing import Any
 
 import orjson
 
+from sasctl.fileio import InputRefused, read_capped
+
 MAX_DIGEST_BYTES = 1_000_000
 
 
@@ -72,14 +74,11 @@ def load_digest(path: Path | None) -> LoadedDigest:
         return LoadedDigest(path, status, warning=f"{path}: {why}; continuing without memory", **kw)
 
     try:
-        size = path.stat().st_size
-        if size > MAX_DIGEST_BYTES:
-            return fail(
-                "too_large",
-                f"digest is {size} bytes, over the {MAX_DIGEST_BYTES} byte limit",
-                size_bytes=size,
-            )
-        blob = path.read_bytes()
+        blob = read_capped(path, MAX_DIGEST_BYTES)
+    except InputRefused as exc:
+        if exc.size is not None:
+            return fail("too_large", f"digest is {exc.reason}", size_bytes=exc.size)
+        return fail("invalid", f"digest is {exc.reason}")
     except FileNotFoundError:
         return fail("missing", "digest file not found")
     except OSError as exc:

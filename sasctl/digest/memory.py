@@ -11,9 +11,12 @@ from typing import Any
 
 import polars as pl
 
-from sasctl.errors import DigestError, located
+from sasctl.errors import DigestError, first_line, located
 from sasctl.extract.files import M1, M2, M3, M4_ALL, M5, MemoryFormat, memory_path
 from sasctl.fileio import read_jsonl
+
+# 9999-12-31T23:59:59Z, the last instant a digest's ISO timestamp can name.
+MAX_UNIX_S = 253402300799
 
 REQUIRED: dict[str, dict[str, tuple[type, ...]]] = {
     M1: {
@@ -89,7 +92,7 @@ def _parquet(path: Path, stem: str) -> list[dict[str, Any]]:
     try:
         rows = pl.read_parquet(path).to_dicts()
     except (OSError, pl.exceptions.PolarsError) as exc:
-        raise DigestError(located(path, f"unreadable parquet ({exc})")) from None
+        raise DigestError(located(path, f"unreadable parquet ({first_line(exc)})")) from None
     return [_check(path, i, r, stem) for i, r in enumerate(rows, 1)]
 
 
@@ -112,8 +115,21 @@ def _task_stats(directory: Path, fmt: MemoryFormat) -> TaskStats:
             latest=pl.col("timestamp").max(),
         ).collect()
     except (OSError, pl.exceptions.PolarsError) as exc:
-        raise DigestError(located(path, f"cannot read the task history ({exc})")) from None
+        raise DigestError(
+            located(path, f"cannot read the task history ({first_line(exc)})")
+        ) from None
     total, confirmed, latest = row.row(0)
+    if latest is not None and not (
+        isinstance(latest, int | float)
+        and not isinstance(latest, bool)
+        and 0 <= latest <= MAX_UNIX_S
+    ):
+        # The digest's generated_at is this time as a date: a string, or 1e20, has none.
+        raise DigestError(
+            located(
+                path, f"latest value {latest!r} is not a Unix time in seconds", field="timestamp"
+            )
+        )
     return TaskStats(int(total), int(confirmed), latest)
 
 

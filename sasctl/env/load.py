@@ -10,15 +10,42 @@ from typing import Any
 import orjson
 import yaml
 
-from sasctl.env.model import Edge, Node, Poi, Policy, Promotion, euclidean, tunable_problems
+from sasctl.env.model import (
+    MAX_COORDINATE_M,
+    MAX_NODE_ID,
+    Edge,
+    Node,
+    Poi,
+    Policy,
+    Promotion,
+    euclidean,
+    tunable_problems,
+)
 from sasctl.errors import EnvError, located
+from sasctl.fileio import InputRefused, read_capped
+
+# Map and policy files are small (the FIIR map is 20 kB); a larger file is not one of them, and
+# reading it whole (a FIFO, /dev/zero) would never end.
+MAX_MAP_BYTES = 64 << 20
+MAX_POLICY_BYTES = 1 << 20
+MAX_YAML_DEPTH = 32
+
+
+def read_input(path: Path, limit: int) -> bytes:
+    """A map or policy file's bytes (regular file, at most `limit`), or an EnvError naming it."""
+    try:
+        return read_capped(path, limit)
+    except FileNotFoundError:
+        raise EnvError(located(path, "no such file")) from None
+    except OSError as exc:
+        raise EnvError(located(path, f"cannot read ({exc.strerror})")) from None
+    except InputRefused as exc:
+        raise EnvError(located(path, f"{exc.reason}; not a map or policy file")) from None
 
 
 def _read_json(path: Path) -> Any:
     try:
-        return orjson.loads(path.read_bytes())
-    except FileNotFoundError:
-        raise EnvError(located(path, "no such file")) from None
+        return orjson.loads(read_input(path, MAX_MAP_BYTES))
     except orjson.JSONDecodeError as exc:
         raise EnvError(located(path, f"not valid JSON ({exc})")) from None
 
@@ -26,23 +53,59 @@ def _read_json(path: Path) -> Any:
 def _features(path: Path, doc: Any) -> list[dict[str, Any]]:
     if not isinstance(doc, dict) or not isinstance(doc.get("features"), list):
         raise EnvError(located(path, "not a GeoJSON FeatureCollection", field="features"))
-    return [f for f in doc["features"] if isinstance(f, dict)]
+    feats: list[dict[str, Any]] = doc["features"]
+    for i, f in enumerate(feats):
+        if not isinstance(f, dict):
+            raise EnvError(located(path, "a feature must be an object", field=f"features[{i}]"))
+    return feats
 
 
-def _number(path: Path, where: str, value: Any) -> float:
-    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
-        raise EnvError(located(path, f"coordinate {value!r} is not a finite number", field=where))
+def _object(path: Path, where: str, value: Any) -> dict[str, Any]:
+    """A JSON object field (missing or null is empty); a list or a string is an error."""
+    if value is None:
+        return {}
+    if not isinstance(value, dict):
+        raise EnvError(located(path, f"must be an object, not {type(value).__name__}", field=where))
+    return value
+
+
+def _text(path: Path, where: str, value: Any, default: str) -> str:
+    if value is None:
+        return default
+    if not isinstance(value, str):
+        raise EnvError(located(path, f"{_show(value)} is not a string", field=where))
+    return value
+
+
+def _show(value: Any) -> str:
+    text = repr(value)
+    return text if len(text) <= 40 else text[:39] + "…"
+
+
+def _number(path: Path, where: str, value: Any, limit: float = MAX_COORDINATE_M) -> float:
+    if (
+        isinstance(value, bool)
+        or not isinstance(value, int | float)
+        or not math.isfinite(value)
+        or abs(value) > limit
+    ):
+        raise EnvError(
+            located(path, f"{_show(value)} is not a finite number within ±{limit:g}", field=where)
+        )
     return float(value)
 
 
 def _int(path: Path, where: str, value: Any) -> int:
-    if isinstance(value, bool) or not isinstance(value, int):
-        raise EnvError(located(path, f"{value!r} is not an integer id", field=where))
+    if isinstance(value, bool) or not isinstance(value, int) or not 0 <= value <= MAX_NODE_ID:
+        raise EnvError(
+            located(path, f"{_show(value)} is not an integer id in 0..{MAX_NODE_ID}", field=where)
+        )
     return value
 
 
 def _point(path: Path, where: str, feature: dict[str, Any]) -> tuple[float, float]:
-    coords = (feature.get("geometry") or {}).get("coordinates")
+    geometry = _object(path, f"{where}.geometry", feature.get("geometry"))
+    coords = geometry.get("coordinates")
     if not isinstance(coords, list) or len(coords) < 2:
         raise EnvError(located(path, "Point geometry needs [x, y]", field=f"{where}.coordinates"))
     return _number(path, f"{where}.coordinates[0]", coords[0]), _number(
@@ -54,8 +117,14 @@ def _polyline_length(path: Path, where: str, geometry: dict[str, Any]) -> float 
     lines = geometry.get("coordinates")
     if not isinstance(lines, list):
         return None
+    if geometry.get("type") == "LineString":
+        lines = [lines]
     total = 0.0
     for li, line in enumerate(lines):
+        if not isinstance(line, list):
+            raise EnvError(
+                located(path, "must be a list of [x, y] points", field=f"{where}.coordinates[{li}]")
+            )
         pts = [
             (
                 _number(path, f"{where}.coordinates[{li}][{pi}][0]", p[0]),
@@ -74,9 +143,10 @@ def load_graph(path: Path) -> tuple[dict[int, Node], list[Edge]]:
     nodes: dict[int, Node] = {}
     raw_edges: list[tuple[str, dict[str, Any], dict[str, Any]]] = []
     for i, f in enumerate(feats):
-        props = f.get("properties") or {}
-        gtype = (f.get("geometry") or {}).get("type")
         where = f"features[{i}]"
+        props = _object(path, f"{where}.properties", f.get("properties"))
+        geometry = _object(path, f"{where}.geometry", f.get("geometry"))
+        gtype = geometry.get("type")
         if gtype == "Point":
             nid = _int(path, f"{where}.properties.id", props.get("id"))
             if nid in nodes:
@@ -84,9 +154,10 @@ def load_graph(path: Path) -> tuple[dict[int, Node], list[Edge]]:
                     located(path, f"duplicate node id {nid}", field=f"{where}.properties.id")
                 )
             x, y = _point(path, where, f)
-            nodes[nid] = Node(nid, str(props.get("name", f"node_{nid}")), x, y)
+            name = _text(path, f"{where}.properties.name", props.get("name"), f"node_{nid}")
+            nodes[nid] = Node(nid, name, x, y)
         elif gtype in ("MultiLineString", "LineString"):
-            raw_edges.append((where, props, f.get("geometry") or {}))
+            raw_edges.append((where, props, geometry))
     edges: list[Edge] = []
     seen: set[int] = set()
     for where, props, geom in raw_edges:
@@ -107,7 +178,7 @@ def load_graph(path: Path) -> tuple[dict[int, Node], list[Edge]]:
                 )
             ends.append(nid)
         cost = props.get("cost", 0)
-        cost_f = 0.0 if cost is None else _number(path, f"{where}.properties.cost", cost)
+        cost_f = 0.0 if cost is None else _number(path, f"{where}.properties.cost", cost, 1e9)
         if cost_f < 0:
             raise EnvError(
                 located(
@@ -134,8 +205,8 @@ def load_pois(path: Path, nodes: dict[int, Node]) -> list[Poi]:
     pois: list[Poi] = []
     seen: set[str] = set()
     for i, f in enumerate(feats):
-        props = f.get("properties") or {}
         where = f"features[{i}].properties"
+        props = _object(path, where, f.get("properties"))
         obj_id = props.get("obj_id")
         if not isinstance(obj_id, str) or not obj_id:
             raise EnvError(located(path, "missing obj_id", field=f"{where}.obj_id"))
@@ -152,35 +223,85 @@ def load_pois(path: Path, nodes: dict[int, Node]) -> list[Poi]:
                 )
             )
         x, y = _point(path, f"features[{i}]", f)
-        attrs = props.get("attributes") or {}
-        if not isinstance(attrs, dict):
-            raise EnvError(
-                located(path, "attributes must be an object", field=f"{where}.attributes")
-            )
+        attrs = _object(path, f"{where}.attributes", props.get("attributes"))
+
+        def text(key: str, default: str, props: dict[str, Any] = props, at: str = where) -> str:
+            return _text(path, f"{at}.{key}", props.get(key), default)
+
         pois.append(
             Poi(
                 obj_id=obj_id,
-                class_name=str(props.get("class_name", "")),
+                class_name=text("class_name", ""),
                 nearest_node_id=nn,
-                visual_signature_type=str(props.get("visual_signature_type", "none")),
-                category=str(props.get("category", "")),
+                visual_signature_type=text("visual_signature_type", "none"),
+                category=text("category", ""),
                 x=x,
                 y=y,
                 attributes=dict(attrs),
-                source=str(props.get("source", "manual")),
+                source=text("source", "manual"),
             )
         )
     return pois
 
 
+# Upper bounds of the policy's numbers (beyond them the value is a typo, not a policy): speeds
+# in m/s and rad/s, distances in metres, counts; the [0, 1] tunables are checked again below.
+POLICY_LIMITS = {
+    "linear_max_ms": 10.0,
+    "angular_max_rads": 10.0,
+    "max_goal_distance_m": MAX_COORDINATE_M,
+    "pose_confirmation_radius_m": 1000.0,
+    "m3_jaccard_threshold": 1.0,
+    "min_frequency": 1e6,
+    "min_l3b": 1e6,
+    "min_consistency": 1.0,
+}
+
+
+class _StrictLoader(yaml.SafeLoader):
+    """SafeLoader without aliases (a 376-byte "billion laughs" expands to gigabytes) and with
+    bounded nesting (50,000 `[` exhaust the composer's recursion): a policy needs neither."""
+
+    _depth = 0
+
+    def compose_node(self, parent: Any, index: Any) -> Any:
+        if self.check_event(yaml.AliasEvent):
+            event = self.peek_event()  # type: ignore[no-untyped-call]
+            raise yaml.composer.ComposerError(
+                None, None, "aliases (*name) are not allowed in a policy", event.start_mark
+            )
+        self._depth += 1
+        try:
+            if self._depth > MAX_YAML_DEPTH:
+                raise yaml.composer.ComposerError(
+                    None,
+                    None,
+                    f"nested deeper than {MAX_YAML_DEPTH} levels",
+                    self.peek_event().start_mark,  # type: ignore[no-untyped-call]
+                )
+            return super().compose_node(parent, index)
+        finally:
+            self._depth -= 1
+
+
+def load_yaml(path: Path, data: bytes) -> Any:
+    """Parse YAML without aliases and with bounded depth; errors name the file on one line."""
+    try:
+        text = data.decode("utf-8")
+        return yaml.load(text, Loader=_StrictLoader)
+    except UnicodeDecodeError as exc:
+        raise EnvError(located(path, f"not UTF-8 ({exc.reason} at byte {exc.start})")) from None
+    except yaml.YAMLError as exc:
+        raise EnvError(
+            located(path, "not valid YAML (" + " ".join(str(exc).split()) + ")")
+        ) from None
+    except RecursionError:
+        raise EnvError(located(path, f"nested deeper than {MAX_YAML_DEPTH} levels")) from None
+
+
 def load_policy(path: Path) -> Policy:
     """policy.yaml; unknown keys are ignored, a wrong type is an error naming the key."""
-    try:
-        doc = yaml.safe_load(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise EnvError(located(path, "no such file")) from None
-    except (yaml.YAMLError, UnicodeDecodeError) as exc:
-        raise EnvError(located(path, f"not valid YAML ({exc})".replace("\n", " "))) from None
+    doc = load_yaml(path, read_input(path, MAX_POLICY_BYTES))
     if doc is None:
         doc = {}
     if not isinstance(doc, dict):
@@ -189,8 +310,16 @@ def load_policy(path: Path) -> Policy:
 
     def num(section: dict[str, Any], key: str, default: float, where: str) -> float:
         v = section.get(key, default)
-        if isinstance(v, bool) or not isinstance(v, int | float) or v < 0:
-            raise EnvError(located(path, f"{v!r} is not a non-negative number", field=where))
+        limit = POLICY_LIMITS.get(key, MAX_COORDINATE_M)
+        if (
+            isinstance(v, bool)
+            or not isinstance(v, int | float)
+            or not math.isfinite(v)
+            or not 0 <= v <= limit
+        ):
+            raise EnvError(
+                located(path, f"{_show(v)} is not a number in [0, {limit:g}]", field=where)
+            )
         return float(v)
 
     def flag(section: dict[str, Any], key: str, default: bool, where: str) -> bool:

@@ -6,6 +6,12 @@ import math
 from dataclasses import dataclass, field
 from typing import Any
 
+# Route-graph ids are non-negative (-1 is the log's "negation refused" marker) and must survive
+# the audit log's 64-bit integers and ComputeRoute's messages: anything else is not a node id.
+MAX_NODE_ID = 2**31 - 1
+# Map coordinates are metres in a building's frame; beyond this a number is a corrupt file.
+MAX_COORDINATE_M = 1e6
+
 
 @dataclass(frozen=True, slots=True)
 class Pose:

@@ -8,6 +8,7 @@ from pathlib import Path
 
 from sasctl.audit import AuditLog, read_logs
 from sasctl.env import Environment
+from sasctl.errors import ReaderError
 from sasctl.extract.files import MemoryFormat
 from sasctl.extract.frame import USED, prepare
 from sasctl.extract.m1 import extract_m1
@@ -46,6 +47,24 @@ def extract_memory(log: AuditLog, env: Environment, options: ExtractOptions) -> 
     )
 
 
+def require_readable(log: AuditLog, out_dir: Path) -> None:
+    """Refuse to rebuild memory from inputs none of which could be read.
+
+    Extraction is a snapshot rebuild: the output replaces what `out_dir` held. When every log
+    was unreadable (permissions, not UTF-8, not JSON) the "snapshot" would be empty, and writing
+    it would destroy the memory that was there for no reason but a bad input.
+    """
+    if log.counts or not log.files:
+        return
+    errors = [i for i in log.issues if i.error]
+    if not errors:
+        return  # readable logs that simply hold no records: an empty snapshot is the truth
+    raise ReaderError(
+        f"none of the {len(log.files)} input log(s) could be read (first: {errors[0]}); "
+        f"{out_dir} left unchanged"
+    )
+
+
 def run_extract(
     paths: Iterable[str | Path],
     out_dir: Path,
@@ -55,6 +74,7 @@ def run_extract(
 ) -> ExtractResult:
     """Read the logs under `paths`, extract M1..M5 and write them to `out_dir`."""
     log = read_logs(paths, columns=USED)
+    require_readable(log, out_dir)
     memory = extract_memory(log, env, options)
     files, removed = write_memory(memory, out_dir, fmt)
     skipped = [str(i) for i in log.issues if i.error]

@@ -14,6 +14,7 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any
 
+from sasctl.audit.loggable import clip_text
 from sasctl.contract import Manifest, Observation
 from sasctl.env import Environment, euclidean
 from sasctl.navigate.types import Confirmation
@@ -165,7 +166,7 @@ def vlm_confirmation(
             "parse_status": p.parse_status,
         }
         if p.parse_status != "ok":
-            rec["raw_reply"] = text
+            rec |= clip_text("raw_reply", text)
     rec |= {"vlm_ms": round(vlm_ms, 2), "image": obs.image_jpeg is not None}
     if details.get("model"):
         rec["model"] = details["model"]

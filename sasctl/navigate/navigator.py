@@ -42,11 +42,13 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Protocol
 
+from sasctl.audit.loggable import clip_text
 from sasctl.audit.writer import AuditWriter
 from sasctl.contract import Manifest, Observation, build_manifest, observe, validate_action
 from sasctl.digest.load import LoadedDigest
 from sasctl.env import Environment, Pose, euclidean
-from sasctl.fileio import write_atomic
+from sasctl.env.model import MAX_NODE_ID
+from sasctl.fileio import inside, slug, write_atomic
 from sasctl.navigate.backends.base import Cancellable, ObjectSource
 from sasctl.navigate.clock import Clock
 from sasctl.navigate.confirm import ConfirmFn, default_confirm, signature_at
@@ -64,7 +66,7 @@ from sasctl.navigate.records import (
     startup_record,
 )
 from sasctl.navigate.types import NavResult, RobotBackend
-from sasctl.resolve.resolver import node_refs
+from sasctl.resolve.refs import is_node_id, node_refs
 from sasctl.resolve.types import Resolution
 from sasctl.text import normalize
 from sasctl.vlm.types import L3bDecision
@@ -90,7 +92,7 @@ class Progress(Protocol):
 
 def explicit_node_reference(instruction: str) -> int | None:
     """The one node id an instruction names explicitly ("node 5", "nodul 14"), if exactly one."""
-    refs = node_refs(normalize(instruction))
+    refs = node_refs(instruction)
     return refs[0] if len(set(refs)) == 1 else None
 
 
@@ -281,6 +283,14 @@ class Navigator:
             self._execute(_Proposal(res.node_id, res.method, res.step, res), draft, pose, t)
             return
         explicit = explicit_node_reference(instruction)
+        if explicit is not None and not is_node_id(explicit):
+            # "node -5", "node 10^30": no graph has it and no record field can carry it as a
+            # node id; refused like a missing node, and a model is not asked to guess.
+            draft.update(
+                nav_outcome=BLOCKED,
+                escalation_reason=f"{res.reason}; not a node id (0..{MAX_NODE_ID})",
+            )
+            return
         if explicit is not None and explicit not in self.env.nodes:
             # Step 1 refused an id the graph lacks; a model must not guess what was meant.
             draft["escalation_reason"] = None
@@ -398,9 +408,10 @@ class Navigator:
     ) -> None:
         if jpeg is None or not self.save_images:
             return
-        mission = f"mission_{draft['seq']}_{draft['node_name']}"
-        rel = Path(self.writer.session_id) / mission / f"{which}.jpg"
-        write_atomic(self.writer.path.parent / rel, jpeg)
+        # Node names come from the map file: only a slug of one may name a folder.
+        mission = slug(f"mission_{draft['seq']}_{draft['node_name']}")
+        rel = Path(slug(self.writer.session_id)) / mission / f"{which}.jpg"
+        write_atomic(inside(self.writer.path.parent, *rel.parts), jpeg)
         images[which] = rel.as_posix()
 
 
@@ -408,9 +419,9 @@ def _vlm_response(l3b: L3bDecision) -> dict[str, Any]:
     """The logs' `vlm_response` object from an L3b decision."""
     return {
         "node_id": l3b.node_id,
-        "raw_reason": l3b.reason,
         "parse_status": l3b.parse_status,
-        "raw_reply": l3b.raw_reply,
+        **clip_text("raw_reason", l3b.reason),
+        **clip_text("raw_reply", l3b.raw_reply),
         "model": l3b.model,
         "vlm_ms": l3b.vlm_ms,
         **l3b.details,

@@ -13,7 +13,7 @@ from typing import Any
 from sasctl.audit.writer import AuditWriter
 from sasctl.digest.load import load_digest
 from sasctl.env import Pose, load_env
-from sasctl.errors import SasctlError, UsageError
+from sasctl.errors import SasctlError, UsageError, check_seconds
 from sasctl.navigate.backends import BackendOptions, close_robot, open_robot
 from sasctl.navigate.interrupts import Interrupts
 from sasctl.navigate.l3b import vlm_seams
@@ -22,8 +22,9 @@ from sasctl.navigate.provenance import provenance
 from sasctl.navigate.records import RunInfo
 from sasctl.vlm.ollama import DEFAULT_TIMEOUT_S
 
-# The schema's platform_id pattern: the id also names the log file.
-PLATFORM_ID = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]*$")
+# The schema's platform_id pattern (there `(?![\s\S])`, the end of the string: `$` would let a
+# trailing newline through, and the id names the log file). At most 64 characters.
+PLATFORM_ID = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.-]{0,63}")
 
 
 @dataclass(frozen=True, slots=True)
@@ -92,7 +93,7 @@ def bridge_paths(items: list[str]) -> dict[str, str]:
 
 def check_platform_id(platform_id: str) -> str:
     """The id as given, or a usage error saying what an id may contain."""
-    if not PLATFORM_ID.match(platform_id):
+    if not PLATFORM_ID.fullmatch(platform_id):
         raise UsageError(
             f"--platform {platform_id!r}: use letters, digits, '.', '_' or '-', "
             "starting with a letter or digit (it names the log file)"
@@ -111,6 +112,11 @@ def run_session(
     from sasctl.resolve.resolver import Resolver, memory_warnings
 
     check_platform_id(opts.platform_id)
+    check_seconds("--timeout", opts.robot.timeout_s)
+    check_seconds("--vlm-timeout", opts.vlm_timeout_s)
+    miss = opts.robot.miss_prob
+    if miss is not None and not 0.0 <= miss <= 1.0:  # also false for NaN
+        raise UsageError(f"--miss-prob {miss!r}: must be a probability in [0, 1]")
     env = load_env(opts.env_dir)
     digest = load_digest(opts.digest)
     seams = vlm_seams(

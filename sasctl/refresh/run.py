@@ -28,11 +28,11 @@ from sasctl.env import Environment
 from sasctl.errors import EXIT_INVALID, SasctlError, UsageError
 from sasctl.extract.files import DIGEST, LEDGER, MemoryFormat, is_memory_file
 from sasctl.extract.model import ExtractOptions
-from sasctl.extract.run import extract_memory
+from sasctl.extract.run import extract_memory, require_readable
 from sasctl.extract.write import write_memory
 from sasctl.fileio import write_atomic
 from sasctl.refresh.ledger import append_entry
-from sasctl.refresh.swap import leftovers, staging_dir, swap_dirs
+from sasctl.refresh.swap import leftovers, refresh_lock, staging_dir, swap_dirs
 
 BACKUPS = "backups"
 SHOW_ERRORS = 3
@@ -127,10 +127,23 @@ def refresh(
     if memory_dir.exists() and not memory_dir.is_dir():
         raise UsageError(f"{memory_dir}: --memory must be a directory (it is a file)")
     paths = list(paths)
+    with refresh_lock(memory_dir):
+        return _refresh(paths, memory_dir, env, options, skip_invalid)
+
+
+def _refresh(
+    paths: list[str | Path],
+    memory_dir: Path,
+    env: Environment,
+    options: ExtractOptions,
+    skip_invalid: bool,
+) -> RefreshResult:
     errors = _validate(paths, skip_invalid)
     log = read_logs(paths)
+    require_readable(log, memory_dir)
     if errors:
         log = _without(log, errors)
+    # Safe only under the lock: a staging directory is otherwise another run's work in progress.
     cleaned = tuple(leftovers(memory_dir))
     for p in cleaned:
         shutil.rmtree(p, ignore_errors=True)

@@ -10,16 +10,21 @@ from __future__ import annotations
 import contextlib
 import ctypes
 import errno
+import fcntl
 import os
 import shutil
 import stat
 import tempfile
+from collections.abc import Iterator
 from pathlib import Path
+
+from sasctl.errors import SasctlError
 
 AT_FDCWD = -100
 RENAME_EXCHANGE = 2
 STAGING = ".refresh-"
 RETIRED = ".retired-"
+LOCK = ".lock"
 
 
 def _exchange(a: Path, b: Path) -> bool:
@@ -53,6 +58,32 @@ def staging_dir(target: Path) -> Path:
         mode = 0o777 & ~umask
     stage.chmod(mode)
     return stage
+
+
+class Busy(SasctlError):
+    """Another process holds the refresh lock of this memory directory."""
+
+
+@contextlib.contextmanager
+def refresh_lock(target: Path) -> Iterator[None]:
+    """Hold an exclusive lock on `target`'s refresh for the duration (released on any exit,
+    including SIGKILL: it is an flock on a sibling file, which the kernel drops with the
+    process). A second refresh of the same directory fails at once instead of deleting the
+    first one's staging directory as a leftover."""
+    target.parent.mkdir(parents=True, exist_ok=True)
+    lock = target.with_name(f".{target.name}{LOCK}")
+    fd = os.open(lock, os.O_RDWR | os.O_CREAT | getattr(os, "O_CLOEXEC", 0), 0o644)
+    try:
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            raise Busy(
+                f"{target}: another `sasctl refresh` of this memory directory is running "
+                f"(lock {lock}); memory left unchanged, try again when it has finished"
+            ) from None
+        yield
+    finally:
+        os.close(fd)
 
 
 def leftovers(target: Path) -> list[Path]:

@@ -38,6 +38,8 @@ _PREFIX_EN = (
     "arent", "wasnt", "shouldnt", "wouldnt", "couldnt", "mustnt",
     "don t", "doesn t", "didn t", "can t", "won t", "isn t", "aren t", "wasn t", "weren t",
     "shouldn t", "wouldn t", "couldn t", "mustn t", "haven t", "hasn t", "needn t", "ain t",
+    # "n't" typed (or tokenised) apart from its verb: "do n't", "ca n't", "is n't".
+    "n t",
 )  # fmt: skip
 _PREFIX_RO = (
     "nu", "nici", "niciodata", "nicaieri", "fara", "in afara de", "in afara", "cu exceptia",

@@ -115,7 +115,7 @@ class Resolver:
                 return Resolution(instruction, None, None, ESC, None, "negation", ms, None,
                                   seen, neg.markers, tuple(sorted(forbidden)))  # fmt: skip
         ambiguity: list[str] = []
-        hit = self._cascade(norm, words, tokens, pose, seen, ambiguity)
+        hit = self._cascade(instruction, norm, words, tokens, pose, seen, ambiguity)
         ms = (time.perf_counter() - t0) * 1000.0
         if hit is None:
             reason = ambiguity[0] if ambiguity else "no_match"
@@ -128,6 +128,7 @@ class Resolver:
 
     def _cascade(
         self,
+        instruction: str,
         norm: str,
         words: tuple[str, ...],
         tokens: frozenset[str],
@@ -144,7 +145,7 @@ class Resolver:
 
         # Step 1: explicit node id.
         if "nod" in norm:
-            refs = [int(m) for m in NODE_REF.findall(norm)]
+            refs = node_refs(instruction)
             if refs:
                 seen["step1"] = refs
                 existing = sorted({n for n in refs if n in self.env.nodes})

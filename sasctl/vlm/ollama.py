@@ -9,8 +9,12 @@ difference is this request's queueing delay at the server (`VlmReply.queue_ms`).
 from __future__ import annotations
 
 import base64
+import json
+import math
+import threading
 import time
-from typing import Any
+from collections.abc import Callable
+from typing import Any, TypeVar
 
 import httpx
 
@@ -30,6 +34,10 @@ TIMING_FIELDS = (
 # Connection-level failures where the request never reached the model: safe to send again.
 RETRYABLE = (httpx.ConnectError, httpx.ConnectTimeout, httpx.RemoteProtocolError)
 RETRY_PAUSE_S = 0.25
+# A reply to "which node?" is a few hundred bytes; anything near this is a broken or hostile
+# server, and reading it whole would cost the robot's memory.
+MAX_REPLY_BYTES = 16 << 20
+T = TypeVar("T")
 
 
 def server_queue_ms(timing: dict[str, Any]) -> float:
@@ -45,18 +53,54 @@ def server_queue_ms(timing: dict[str, Any]) -> float:
     return max(0.0, (total - parts) / 1e6)
 
 
-def _error_text(resp: httpx.Response) -> str:
+def _error_text(body: bytes) -> str:
     try:
-        body = resp.json()
-    except ValueError:
-        return resp.text.strip()[:200]
-    if isinstance(body, dict) and isinstance(body.get("error"), str):
-        return str(body["error"])
-    return resp.text.strip()[:200]
+        obj = json.loads(body)
+    except (ValueError, RecursionError):
+        return body.decode("utf-8", "replace").strip()[:200]
+    if isinstance(obj, dict) and isinstance(obj.get("error"), str):
+        return str(obj["error"])[:200]
+    return body.decode("utf-8", "replace").strip()[:200]
+
+
+def within(seconds: float, call: Callable[[], T], expired: Callable[[], None]) -> T:
+    """Run `call` and return its result, or call `expired` and raise _Expired at the deadline.
+
+    httpx's timeouts are per read: a server that trickles a byte a second, or streams chunks
+    forever, never trips them. The call runs in a worker thread and the caller waits for it
+    only until the deadline; `expired` then closes the worker's connection, so its next read
+    fails and the thread ends instead of lingering.
+    """
+    box: list[Any] = []
+
+    def work() -> None:
+        try:
+            box.append((True, call()))
+        except BaseException as exc:  # handed to the caller's thread, never lost
+            box.append((False, exc))
+
+    worker = threading.Thread(target=work, name="sasctl-vlm-call", daemon=True)
+    worker.start()
+    worker.join(seconds)
+    if worker.is_alive() or not box:
+        expired()
+        raise _Expired
+    ok, value = box[0]
+    if not ok:
+        raise value
+    result: T = value
+    return result
+
+
+class _Expired(Exception):
+    """The whole-call deadline passed."""
 
 
 class OllamaBackend:
-    """A VlmBackend speaking Ollama's HTTP API at `base_url` for one model."""
+    """A VlmBackend speaking Ollama's HTTP API at `base_url` for one model.
+
+    `timeout_s` is a deadline for each whole call (connect, headers, body), not per read.
+    """
 
     def __init__(
         self,
@@ -67,56 +111,93 @@ class OllamaBackend:
         think: bool = False,
         transport: httpx.BaseTransport | None = None,
     ) -> None:
+        if not (math.isfinite(timeout_s) and timeout_s > 0):
+            raise VlmError(f"VLM timeout {timeout_s!r} s must be a positive number of seconds")
         self.base_url = base_url.rstrip("/")
         self.model = model
         self.timeout_s = timeout_s
         self.think = think
-        self._client = httpx.Client(
-            base_url=self.base_url,
-            timeout=httpx.Timeout(timeout_s, connect=min(timeout_s, 10.0)),
-            transport=transport,
-        )
+        self._transport = transport
 
     def close(self) -> None:
-        """Close the connection pool."""
-        self._client.close()
+        """Nothing is pooled between calls (each call owns its connection)."""
 
-    def _send(self, method: str, path: str, body: dict[str, Any] | None = None) -> httpx.Response:
+    def _client(self) -> httpx.Client:
+        return httpx.Client(
+            base_url=self.base_url,
+            timeout=httpx.Timeout(self.timeout_s, connect=min(self.timeout_s, 10.0)),
+            transport=self._transport,
+            trust_env=False,
+        )
+
+    def _exchange(
+        self, client: httpx.Client, method: str, path: str, body: dict[str, Any] | None
+    ) -> tuple[int, bytes]:
+        """One request, the body read in chunks against the deadline and the size cap."""
+        deadline = time.monotonic() + self.timeout_s
         for attempt in (1, 2):
             try:
-                return self._client.request(method, path, json=body)
+                with client.stream(method, path, json=body) as resp:
+                    chunks: list[bytes] = []
+                    size = 0
+                    for chunk in resp.iter_bytes():
+                        size += len(chunk)
+                        if size > MAX_REPLY_BYTES:
+                            raise VlmError(
+                                f"Ollama at {self.base_url} sent more than "
+                                f"{MAX_REPLY_BYTES >> 20} MiB; not a reply to a node question"
+                            )
+                        if time.monotonic() > deadline:
+                            raise _Expired
+                        chunks.append(chunk)
+                    return resp.status_code, b"".join(chunks)
             except RETRYABLE as exc:
-                if attempt == 2:
+                if attempt == 2 or time.monotonic() + RETRY_PAUSE_S > deadline:
                     raise VlmError(
                         f"cannot reach Ollama at {self.base_url} ({type(exc).__name__}: {exc}); "
                         "is `ollama serve` running there? (--vlm ollama://host:port/model)"
                     ) from None
                 time.sleep(RETRY_PAUSE_S)
             except httpx.TimeoutException:
-                raise VlmError(
-                    f"Ollama at {self.base_url} did not answer within {self.timeout_s:g} s "
-                    "(raise --vlm-timeout, or check the server's load)"
-                ) from None
+                raise _Expired from None
             except httpx.HTTPError as exc:
                 raise VlmError(f"Ollama at {self.base_url}: {type(exc).__name__}: {exc}") from None
         raise AssertionError("unreachable")
 
-    def _check(self, resp: httpx.Response) -> dict[str, Any]:
-        if resp.status_code == 404:
-            why = _error_text(resp)
+    def _send(
+        self, method: str, path: str, body: dict[str, Any] | None = None
+    ) -> tuple[int, bytes]:
+        client = self._client()
+        try:
+            return within(
+                self.timeout_s, lambda: self._exchange(client, method, path, body), client.close
+            )
+        except _Expired:
+            raise VlmError(
+                f"Ollama at {self.base_url} did not answer within {self.timeout_s:g} s "
+                "(the deadline covers the whole call; raise --vlm-timeout, or check the "
+                "server's load)"
+            ) from None
+        finally:
+            client.close()
+
+    def _check(self, reply: tuple[int, bytes]) -> dict[str, Any]:
+        status, raw = reply
+        if status == 404:
+            why = _error_text(raw)
             if "not found" in why.lower():
                 raise VlmError(
                     f"model {self.model!r} is not pulled on {self.base_url} ({why}); "
                     f"run `ollama pull {self.model}` there"
                 )
             raise VlmError(f"Ollama at {self.base_url} answered 404 ({why}); is this Ollama?")
-        if resp.status_code != 200:
-            raise VlmError(
-                f"Ollama at {self.base_url} answered HTTP {resp.status_code}: {_error_text(resp)}"
-            )
+        if status != 200:
+            raise VlmError(f"Ollama at {self.base_url} answered HTTP {status}: {_error_text(raw)}")
         try:
-            body = resp.json()
-        except ValueError:
+            # The standard library's parser, so an absurd number (eval_count 10^30) arrives as
+            # what it is and the audit writer flags it; nesting too deep is a bad reply.
+            body = json.loads(raw)
+        except (ValueError, RecursionError):
             raise VlmError(f"Ollama at {self.base_url} sent a reply that is not JSON") from None
         if not isinstance(body, dict):
             raise VlmError(f"Ollama at {self.base_url} sent a reply that is not a JSON object")

@@ -12,6 +12,8 @@ import re
 from dataclasses import dataclass
 from typing import Any
 
+from sasctl.resolve.refs import is_node_id
+
 _THINK_END = "</think>"
 _THINK_OPEN = re.compile(r"<think>.*", re.S)
 _FENCE = re.compile(r"```[a-zA-Z0-9_-]*[ \t]*\n?(.*?)```", re.S)
@@ -105,11 +107,6 @@ def extract_json(reply: str, key: str) -> Extracted:
     return Extracted(best, "ok", tuple(repairs))
 
 
-# Route-graph ids are non-negative (-1 is the log's "negation refused" marker) and must survive
-# the audit log's 64-bit integers; anything else from a model is not a node id at all.
-MAX_NODE_ID = 2**31 - 1
-
-
 def coerce_node_id(value: Any) -> int | None:
     """An integer node id from 9, 9.0, "9", "node 9", "nodul 9"; None for anything else."""
     node: int | None = None
@@ -121,8 +118,8 @@ def coerce_node_id(value: Any) -> int | None:
         node = int(value)
     elif isinstance(value, str):
         m = _NODE_TEXT.match(value)
-        node = int(m.group(1)) if m else None
-    return node if node is not None and 0 <= node <= MAX_NODE_ID else None
+        node = int(m.group(1)) if m and len(m.group(1)) <= 18 else None
+    return node if node is not None and is_node_id(node) else None
 
 
 def _text(v: Any) -> str | None:

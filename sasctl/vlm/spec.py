@@ -7,7 +7,7 @@ from pathlib import Path
 from typing import Any
 from urllib.parse import urlsplit
 
-from sasctl.errors import UsageError
+from sasctl.errors import UsageError, check_seconds
 from sasctl.vlm.limiter import LimitedBackend
 from sasctl.vlm.ollama import DEFAULT_PORT, DEFAULT_TIMEOUT_S, OllamaBackend
 from sasctl.vlm.replay import ReplayBackend
@@ -51,8 +51,7 @@ def open_vlm(
     """The backend a `--vlm` value names (None for `none`); Ollama is checked before use."""
     if concurrency < 1:
         raise UsageError(f"--vlm-concurrency {concurrency}: must be at least 1")
-    if timeout_s <= 0:
-        raise UsageError(f"--vlm-timeout {timeout_s:g}: must be a positive number of seconds")
+    check_seconds("--vlm-timeout", timeout_s)
     if spec.lower() == "none":
         return None
     if spec.startswith("ollama://"):

@@ -8,7 +8,7 @@ from pathlib import Path
 from sasctl.digest.run import digest_memory
 from sasctl.env import default_env
 from sasctl.extract import ExtractOptions, run_extract
-from tests.conftest import DATASET
+from tests.conftest import AC_LOGS
 
 PLATFORMS = ("xplorer-b", "xplorer-c")
 
@@ -16,7 +16,7 @@ PLATFORMS = ("xplorer-b", "xplorer-c")
 def build(out: Path) -> None:
     """`sasctl extract DATASET --platforms xplorer-b,xplorer-c --out OUT` + `sasctl digest OUT`."""
     env = default_env()
-    run_extract([DATASET], out, env, ExtractOptions(env.policy.promotion, PLATFORMS))
+    run_extract([AC_LOGS], out, env, ExtractOptions(env.policy.promotion, PLATFORMS))
     digest_memory(out)
 
 

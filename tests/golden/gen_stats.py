@@ -19,6 +19,7 @@ from sasctl.views import stats as v
 
 ROOT = Path(__file__).resolve().parents[2]
 DATASET = ROOT / "fixtures" / "dataset" / "data"
+AC_LOGS = str(DATASET / "session_[abc]")  # the paper's sessions; data/ also holds session E
 
 
 def _portable(text: str) -> str:
@@ -28,7 +29,7 @@ def _portable(text: str) -> str:
 
 def outputs() -> dict[str, str]:
     """File name -> content of every golden output."""
-    r = compute(analyse([DATASET]))
+    r = compute(analyse([AC_LOGS]))
     assert r.learning and r.transfer and r.concurrent and r.latency and r.tests
     checks = discrepancies(r)
     views = {
