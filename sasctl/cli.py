@@ -522,7 +522,7 @@ def extract(
     e = load_env(env)
     opts = options_from(e.policy.promotion, platforms, min_frequency, min_consistency, min_l3b)
     fmt = MemoryFormat.parse(memory_format)
-    show_extract(run_extract(paths, out_dir, e, opts, fmt), Format.table)
+    show_extract(run_extract(paths, out_dir, e, opts, fmt, bundled=env is None), Format.table)
 
 
 @app.command()

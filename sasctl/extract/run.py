@@ -31,6 +31,27 @@ class ExtractResult:
     decisions: int
     counts: dict[str, int]
     warnings: tuple[str, ...] = field(default=())
+    map_note: str = ""  # which POI map M1 was built from
+
+
+def map_check(log: AuditLog, env: Environment, bundled: bool) -> tuple[str, str | None]:
+    """(which map M1 comes from, a warning when the logs say they used another one).
+
+    2.1 startups carry the MD5 of the POI file the robot ran with (`geojson_md5`); session E's
+    is the v2 file, where `fire_hydrant_cb202` became `fire_extinguisher_cb202`.
+    """
+    ours = env.md5()["geojson_md5"]
+    name = "the bundled FIIR map" if bundled else str(env.files.pois)
+    note = f"M1 from {name} (POIs md5 {ours[:8]})"
+    recorded = log.startups["geojson_md5"].drop_nulls().unique().sort().to_list()
+    other = [m for m in recorded if m != ours]
+    if not other:
+        return note, None
+    n = log.startups.filter(log.startups["geojson_md5"].is_in(other)).height
+    return note, (
+        f"{n} start(s) of these logs ran with POI file md5 {', '.join(m[:8] for m in other)}, "
+        f"not {name} ({ours[:8]}): pass --env DIR with the map they were recorded with"
+    )
 
 
 def extract_memory(log: AuditLog, env: Environment, options: ExtractOptions) -> Memory:
@@ -71,14 +92,26 @@ def run_extract(
     env: Environment,
     options: ExtractOptions,
     fmt: MemoryFormat = MemoryFormat.jsonl,
+    bundled: bool = False,
 ) -> ExtractResult:
-    """Read the logs under `paths`, extract M1..M5 and write them to `out_dir`."""
+    """Read the logs under `paths`, extract M1..M5 and write them to `out_dir`.
+
+    `bundled` says `env` is the default map (for the note saying where M1 comes from)."""
     log = read_logs(paths, columns=USED)
     require_readable(log, out_dir)
     memory = extract_memory(log, env, options)
     files, removed = write_memory(memory, out_dir, fmt)
     skipped = [str(i) for i in log.issues if i.error]
+    note, mismatch = map_check(log, env, bundled)
     warnings = memory.warnings + tuple(f"skipped: {s}" for s in skipped)
+    warnings += (mismatch,) if mismatch else ()
     return ExtractResult(
-        out_dir, files, removed, len(log.files), log.decisions.height, memory.counts(), warnings
+        out_dir,
+        files,
+        removed,
+        len(log.files),
+        log.decisions.height,
+        memory.counts(),
+        warnings,
+        note,
     )

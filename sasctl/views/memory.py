@@ -31,6 +31,7 @@ def show_extract(r: ExtractResult, fmt: Format) -> None:
                     "files": [str(p) for p in r.files],
                     "removed": [str(p) for p in r.removed],
                     "warnings": list(r.warnings),
+                    "map": r.map_note,
                 }
             )
         )
@@ -45,6 +46,7 @@ def show_extract(r: ExtractResult, fmt: Format) -> None:
         f"M3 {c['M3']} instructions ({c['promotions']} ready for promotion), "
         f"M4 {c['M4']} platforms, M5 {c['M5']} tasks"
     )
+    out(r.map_note)
 
 
 def digest_summary(path: Path | None, d: CompiledDigest) -> dict[str, Any]:
