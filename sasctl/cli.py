@@ -14,7 +14,7 @@ from typing import Annotated
 import typer
 
 from sasctl.errors import EXIT_USAGE, SasctlError
-from sasctl.render import Format
+from sasctl.render import Format, visible
 
 app = typer.Typer(
     name="sasctl",
@@ -632,13 +632,13 @@ def main() -> None:
     try:
         app(standalone_mode=True)
     except SasctlError as err:
-        sys.stderr.write(f"sasctl: error: {err}\n")
+        sys.stderr.write(f"sasctl: error: {visible(str(err))}\n")
         sys.exit(err.exit_code)
     except OSError as err:
         # An output path that cannot be written (read-only, a file where a directory should
         # be, a full disk): the path and the reason on one line, like any other bad input.
         where = err.filename if err.filename is not None else "output"
-        sys.stderr.write(f"sasctl: error: {where}: {err.strerror or err}\n")
+        sys.stderr.write(f"sasctl: error: {visible(f'{where}: {err.strerror or err}')}\n")
         sys.exit(EXIT_USAGE)
     except KeyboardInterrupt:
         sys.stderr.write("sasctl: interrupted\n")

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import csv
 import io
+import re
 import sys
 from collections.abc import Sequence
 from enum import StrEnum
@@ -24,6 +25,20 @@ class Format(StrEnum):
     md = "md"
 
 
+# What a terminal would act on rather than show: C0 controls but tab and newline (ESC starts a
+# colour, cursor or title sequence, CR overwrites the line), DEL, C1 controls, and the bidi
+# overrides that display text in another order than it is stored ("Trojan source").
+_CONTROL = re.compile("[\x00-\x08\x0b-\x1f\x7f-\x9f\u061c\u200e\u200f\u202a-\u202e\u2066-\u2069]")
+
+
+def visible(text: str) -> str:
+    """Text safe to print: every control character shown as its escape (`\x1b`, `\u202e`).
+
+    For human output only; logs and `--format json` keep the exact text (JSON escapes them).
+    """
+    return _CONTROL.sub(lambda m: m.group().encode("unicode_escape").decode("ascii"), text)
+
+
 def json_text(obj: Any) -> str:
     """Indented JSON with sorted keys (deterministic)."""
     return orjson.dumps(obj, option=orjson.OPT_INDENT_2 | orjson.OPT_SORT_KEYS).decode()
@@ -31,12 +46,13 @@ def json_text(obj: Any) -> str:
 
 def out(text: str) -> None:
     """Write a result to stdout."""
+    text = visible(text)
     sys.stdout.write(text if text.endswith("\n") else text + "\n")
 
 
 def warn(text: str) -> None:
     """Write a warning (one line) to stderr."""
-    sys.stderr.write(f"warning: {text}\n")
+    sys.stderr.write(f"warning: {visible(text)}\n")
 
 
 def _cell(v: Any) -> str:
@@ -46,7 +62,7 @@ def _cell(v: Any) -> str:
         return f"{v:.6g}"
     if isinstance(v, list | tuple):
         return ", ".join(_cell(x) for x in v)
-    return str(v)
+    return visible(str(v))
 
 
 def table_text(
@@ -79,12 +95,14 @@ def print_rows(
         out(table_text(rows, columns, fmt, title))
         return
     from rich.table import Table
+    from rich.text import Text
 
     t = Table(title=title)
     for c in columns:
         t.add_column(c, overflow="fold")
     for r in rows:
-        t.add_row(*(_cell(r.get(c)) for c in columns))
+        # Cells are data: a "[red]" in an instruction is text, not rich markup.
+        t.add_row(*(Text(_cell(r.get(c))) for c in columns))
     console().print(t)
 
 

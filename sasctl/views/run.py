@@ -10,7 +10,7 @@ from rich.status import Status
 
 from sasctl.navigate.records import BLOCKED, CLARIFICATION, NOT_EXECUTED, VLM_FAILED, Decision
 from sasctl.navigate.session import RunSummary
-from sasctl.render import Format, json_text, out, print_rows
+from sasctl.render import Format, json_text, out, print_rows, visible
 
 STAGE_WORDS = {
     "resolve": "resolving",
@@ -60,7 +60,7 @@ class RunStatus:
         """Show what the current decision is doing (terminal only)."""
         if self.quiet or not self.console.is_terminal:
             return
-        text = f"{escape(instruction)} · {STAGE_WORDS.get(stage, stage)}…"
+        text = f"{escape(visible(instruction))} · {STAGE_WORDS.get(stage, stage)}…"
         if self._status is None:
             self._status = self.console.status(text)
             self._status.start()
@@ -71,12 +71,12 @@ class RunStatus:
         """Replace the spinner with the decision's line."""
         self.stop()
         if not self.quiet:
-            self.console.print(escape(decision_line(decision)), soft_wrap=True)
+            self.console.print(escape(visible(decision_line(decision))), soft_wrap=True)
 
     def note(self, text: str) -> None:
         """A warning or notice on stderr."""
         self.stop()
-        self.console.print(escape(f"sasctl: {text}"), soft_wrap=True)
+        self.console.print(escape(visible(f"sasctl: {text}")), soft_wrap=True)
 
     def stop(self) -> None:
         """Remove the spinner."""

@@ -28,7 +28,7 @@ class Extracted:
     """The JSON object found in a reply (or None) and the repairs it took to find it."""
 
     obj: dict[str, Any] | None
-    status: str  # ok | empty | no_json
+    status: str  # ok | empty | no_json | too_long
     repairs: tuple[str, ...]
 
 
@@ -38,7 +38,7 @@ class DecisionReply:
 
     node_id: int | None
     reason: str
-    parse_status: str  # ok | empty | no_json | no_node_id | bad_node_id
+    parse_status: str  # ok | empty | no_json | too_long | no_node_id | bad_node_id
     repairs: tuple[str, ...] = ()
     extra_keys: tuple[str, ...] = ()  # fields the model added; logged, never acted on
 
@@ -53,31 +53,46 @@ class ConfirmationReply:
     scene_context: str | None
     reasoning: str | None
     identified_objects: tuple[dict[str, str], ...]
-    parse_status: str  # ok | empty | no_json | no_at_target
+    parse_status: str  # ok | empty | no_json | too_long | no_at_target
     repairs: tuple[str, ...] = ()
 
 
+# A reply to "which node?" under num_predict 500 is a few hundred characters: past this it is
+# not an answer, and every repair below would cost time in proportion to it.
+MAX_REPLY_CHARS = 1 << 16
+# At most this many `{` are tried as the start of an object: each try is a linear scan, so
+# trying every one of 100,000 `{` was quadratic.
+MAX_OBJECT_STARTS = 16
+
+
+def _decode(text: str, start: int = 0) -> tuple[Any, int] | None:
+    try:
+        return json.JSONDecoder().raw_decode(text, start)
+    except (json.JSONDecodeError, RecursionError):  # 100,000 `[` exhaust the C decoder's stack
+        return None
+
+
 def _objects_in(text: str) -> list[dict[str, Any]]:
-    """Every JSON object that starts at some `{` of the text, outermost first."""
-    dec = json.JSONDecoder()
+    """JSON objects starting at the first few `{` of the text (outside earlier objects)."""
     found: list[dict[str, Any]] = []
-    end = -1
-    for i, ch in enumerate(text):
-        if ch != "{" or i < end:
-            continue
-        try:
-            obj, stop = dec.raw_decode(text, i)
-        except json.JSONDecodeError:
-            continue
-        if isinstance(obj, dict):
-            found.append(obj)
-            end = stop
+    i = text.find("{")
+    tries = 0
+    while i != -1 and tries < MAX_OBJECT_STARTS:
+        tries += 1
+        hit = _decode(text, i)
+        if hit is not None and isinstance(hit[0], dict):
+            found.append(hit[0])
+            i = text.find("{", hit[1])
+        else:
+            i = text.find("{", i + 1)
     return found
 
 
 def extract_json(reply: str, key: str) -> Extracted:
     """Find the reply's JSON object, preferring one that has `key`."""
     repairs: list[str] = []
+    if len(reply) > MAX_REPLY_CHARS:  # checked first: every repair costs time in its length
+        return Extracted(None, "too_long", ())
     text = reply
     if _THINK_END in text:
         text = text.rsplit(_THINK_END, 1)[1]
@@ -93,10 +108,8 @@ def extract_json(reply: str, key: str) -> Extracted:
     text = text.strip()
     if not text:
         return Extracted(None, "empty", tuple(repairs))
-    try:
-        whole = json.loads(text)
-    except json.JSONDecodeError:
-        whole = None
+    hit = _decode(text)
+    whole = hit[0] if hit is not None and hit[1] == len(text) else None
     if isinstance(whole, dict):
         return Extracted(whole, "ok", tuple(repairs))
     objs = _objects_in(text)
