@@ -82,13 +82,16 @@ def _show(value: Any) -> str:
     return text if len(text) <= 40 else text[:39] + "…"
 
 
+def _finite(value: Any) -> bool:
+    """A real number: not a bool, not NaN or infinite (an int of 400 digits is finite, but
+    math.isfinite() cannot convert it: the range checks that follow refuse it)."""
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        return False
+    return isinstance(value, int) or math.isfinite(value)
+
+
 def _number(path: Path, where: str, value: Any, limit: float = MAX_COORDINATE_M) -> float:
-    if (
-        isinstance(value, bool)
-        or not isinstance(value, int | float)
-        or not math.isfinite(value)
-        or abs(value) > limit
-    ):
+    if not _finite(value) or abs(value) > limit:
         raise EnvError(
             located(path, f"{_show(value)} is not a finite number within ±{limit:g}", field=where)
         )
@@ -311,12 +314,7 @@ def load_policy(path: Path) -> Policy:
     def num(section: dict[str, Any], key: str, default: float, where: str) -> float:
         v = section.get(key, default)
         limit = POLICY_LIMITS.get(key, MAX_COORDINATE_M)
-        if (
-            isinstance(v, bool)
-            or not isinstance(v, int | float)
-            or not math.isfinite(v)
-            or not 0 <= v <= limit
-        ):
+        if not _finite(v) or not 0 <= v <= limit:
             raise EnvError(
                 located(path, f"{_show(v)} is not a number in [0, {limit:g}]", field=where)
             )
