@@ -337,6 +337,12 @@ MEMORY_FILES = {
 }
 
 
+def _m3(**change: Any) -> str:
+    row = {"instruction_examples": ["x"], "resolved_node_id": 1, "frequency": 1,
+           "ready_for_l3a_promotion": True, **change}  # fmt: skip
+    return json.dumps(row) + "\n"
+
+
 def memory_cases() -> None:
     def m5(edit: Callable[[dict[str, Any]], None]) -> str:
         rows = [json.loads(x) for x in MEMORY_FILES["M5_task_history.jsonl"].splitlines()]
@@ -368,22 +374,21 @@ def memory_cases() -> None:
         "m5_not_json": ({"M5_task_history.jsonl": "{nope\n"}, "M5_task_history"),
         "m1_missing": ({"M1_environment.jsonl": None}, "M1_environment"),  # type: ignore[dict-item]
         "m3_examples_string": (
-            {
-                "M3_operator_preferences.jsonl": '{"instruction_examples": "x", "resolved_node_id": 1, "frequency": 1, "ready_for_l3a_promotion": true}\n'
-            },
+            {"M3_operator_preferences.jsonl": _m3(instruction_examples="x")},
             "instruction_examples",
         ),
         "m3_node_string": (
-            {
-                "M3_operator_preferences.jsonl": '{"instruction_examples": ["x"], "resolved_node_id": "1", "frequency": 1, "ready_for_l3a_promotion": true}\n'
-            },
+            {"M3_operator_preferences.jsonl": _m3(resolved_node_id="1")},
             "resolved_node_id",
         ),
         "m3_array_line": ({"M3_operator_preferences.jsonl": "[1]\n"}, "not a JSON object"),
         "m1_deep": ({"M1_environment.jsonl": "[" * 5000 + "]" * 5000 + "\n"}, "M1_environment"),
         "m2_confidence_string": (
             {
-                "M2_temporal_patterns.jsonl": '{"node_id": 1, "description": "d", "confidence": "high"}\n'
+                "M2_temporal_patterns.jsonl": json.dumps(
+                    {"node_id": 1, "description": "d", "confidence": "high"}
+                )
+                + "\n"
             },
             "confidence",
         ),
