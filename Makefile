@@ -6,7 +6,7 @@ PY     := $(BIN)/python
 DATA   := fixtures/dataset/data
 DEMO   := demo-out
 
-.PHONY: setup test lint typecheck pytest demo bench golden clean
+.PHONY: setup test lint typecheck pytest demo bench golden fuzz clean
 
 setup: $(VENV)/.installed
 
@@ -80,6 +80,12 @@ bench: setup
 
 golden: setup
 	$(PY) -m tests.golden
+
+# Random mutation of logs, maps, policies, digests, VLM replies, instructions and records for
+# FUZZ_SECONDS (not part of `make test`); prints cases per second and every finding.
+FUZZ_SECONDS ?= 60
+fuzz: setup
+	FUZZ_SECONDS=$(FUZZ_SECONDS) $(PY) -m tests.fuzz
 
 clean:
 	rm -rf $(VENV) $(DEMO) bench/_data

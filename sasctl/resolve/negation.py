@@ -15,6 +15,7 @@ Restrictive constructions ("nu ... decât X" = only X, "nowhere but X") are nega
 
 from __future__ import annotations
 
+import bisect
 import re
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -205,13 +206,19 @@ def _markers(tokens: list[str]) -> list[Marker]:
     starts = {s: e for s, e, _ in prefix_hits}
     pairs = [(s, e) for s, e in starts.items() if tokens[s] in _RESTRICTIVE_PREFIX and e in starts]
     quiet = {i for pair in pairs for i in pair}
+    # A scope also ends where the next marker begins (its words are that marker's scope, and
+    # the forbidden nodes are the union): with a scope running to the end of the clause,
+    # "don't " typed 1,000 times cost a thousand clause-long scopes, seconds per instruction.
+    bounds = sorted({s for s, _, _ in prefix_hits} | {s for s, _, _ in postfix_hits})
     for start, end, phrase in prefix_hits:
         if start in quiet or _restrictive(tokens, start, end):
             found.append(Marker(phrase, start, end, False, ()))
             continue
         stop = end
+        limit = next((b for b in bounds[bisect.bisect_right(bounds, start) :] if b >= end), None)
+        limit = len(tokens) if limit is None else limit
         noun = phrase in _NOUN_SCOPE
-        while stop < len(tokens) and not _is_break(tokens[stop]):
+        while stop < limit and not _is_break(tokens[stop]):
             if (
                 noun
                 and stop > end
@@ -221,9 +228,12 @@ def _markers(tokens: list[str]) -> list[Marker]:
                 break
             stop += 1
         found.append(Marker(phrase, start, end, False, tuple(tokens[end:stop])))
+    ends = sorted(e for _, e, _ in prefix_hits + postfix_hits)
     for start, end, phrase in postfix_hits:
         begin = start
-        while begin > 0 and not _is_break(tokens[begin - 1]):
+        i = bisect.bisect_right(ends, start) - 1
+        floor = ends[i] if i >= 0 else 0
+        while begin > floor and not _is_break(tokens[begin - 1]):
             begin -= 1
         found.append(Marker(phrase, start, end, True, tuple(tokens[begin:start])))
     return found
