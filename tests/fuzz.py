@@ -31,7 +31,7 @@ from sasctl.audit.loggable import loggable
 from sasctl.audit.validate import validate_file
 from sasctl.digest.load import load_digest
 from sasctl.env import default_env
-from sasctl.env.load import load_graph, load_policy, load_pois
+from sasctl.env.load import load_graph, load_pois, load_policy
 from sasctl.errors import SasctlError
 from sasctl.fileio import dumps_canonical
 from sasctl.resolve.resolver import Resolver
@@ -161,9 +161,9 @@ def t_log(rng: random.Random, s: Seeds, tmp: Path) -> str:
         if line in bad:
             continue
         value = json.loads(raw[line - 1]).get("node_id")
-        if isinstance(value, int | float) and not isinstance(value, bool) and value == int(value):
-            if node != int(value):
-                raise AssertionError(f"validated node_id {value!r} read as {node!r}")
+        integral = isinstance(value, int) or (isinstance(value, float) and value.is_integer())
+        if integral and not isinstance(value, bool) and node != int(value):
+            raise AssertionError(f"validated node_id {value!r} read as {node!r}")
     return blob
 
 
@@ -272,7 +272,6 @@ def main() -> int:
         tmp = Path(tmpd)
         while time.monotonic() < t_end:
             name = rng.choice(list(TARGETS))
-            state = rng.getstate()
             c0 = time.monotonic()
             signal.setitimer(signal.ITIMER_REAL, HANG_S)
             try:
@@ -281,8 +280,6 @@ def main() -> int:
                 findings.append((name, f"hang: over {HANG_S:g} s"))
             except Exception as exc:  # a finding: anything but the documented errors
                 findings.append((name, "".join(traceback.format_exception(exc))[-3000:]))
-                rng_copy = random.Random()
-                rng_copy.setstate(state)
             finally:
                 signal.setitimer(signal.ITIMER_REAL, 0)
             slowest[name] = max(slowest.get(name, 0.0), time.monotonic() - c0)
