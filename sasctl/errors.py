@@ -56,13 +56,9 @@ class EnvError(SasctlError):
 
 
 class ReaderError(SasctlError):
-    """An audit log that cannot be read at all."""
+    """Audit logs none of which could be read (exit 1: the data, not the usage, is bad)."""
 
     exit_code = EXIT_INVALID
-
-
-class SchemaError(SasctlError):
-    """The audit JSON Schema itself is unusable."""
 
 
 class DigestError(SasctlError):

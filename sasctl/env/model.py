@@ -6,11 +6,17 @@ import math
 from dataclasses import dataclass, field
 from typing import Any
 
+from sasctl.errors import UsageError
+
 # Route-graph ids are non-negative (-1 is the log's "negation refused" marker) and must survive
 # the audit log's 64-bit integers and ComputeRoute's messages: anything else is not a node id.
 MAX_NODE_ID = 2**31 - 1
 # Map coordinates are metres in a building's frame; beyond this a number is a corrupt file.
 MAX_COORDINATE_M = 1e6
+
+
+class BadPose(UsageError):
+    """A pose that is not X,Y[,YAW] in finite numbers; the CLI prefixes the option name."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -24,6 +30,17 @@ class Pose:
     def as_list(self) -> list[float]:
         """[x, y, yaw] as the logs' start_pose / end_pose."""
         return [self.x, self.y, self.yaw]
+
+    @classmethod
+    def parse(cls, text: str) -> Pose:
+        """`X,Y` or `X,Y,YAW` (metres, radians); anything else raises BadPose."""
+        try:
+            values = [float(v.strip()) for v in text.split(",")]
+        except ValueError:
+            values = []
+        if len(values) not in (2, 3) or not all(math.isfinite(v) for v in values):
+            raise BadPose(f"{text!r}: expected X,Y or X,Y,YAW in metres and radians")
+        return cls(*values)
 
 
 @dataclass(frozen=True, slots=True)
