@@ -4,6 +4,7 @@ VENV   ?= .venv
 BIN    := $(VENV)/bin
 PY     := $(BIN)/python
 DATA   := fixtures/dataset/data
+AC     := $(DATA)/session_[abc]
 DEMO   := demo-out
 
 .PHONY: setup test lint typecheck pytest demo bench golden fuzz clean
@@ -31,7 +32,7 @@ test: lint typecheck pytest
 
 demo: setup
 	@rm -rf $(DEMO) && mkdir -p $(DEMO)
-	@echo "== 1. validate the public audit logs of sessions A-C"
+	@echo "== 1. validate the public audit logs of sessions A-C and E"
 	$(BIN)/sasctl validate $(DATA)
 	@echo "== 2. resolve instructions without a language model (L3a)"
 	$(BIN)/sasctl resolve "go to lab_cb204"
@@ -40,7 +41,7 @@ demo: setup
 	$(BIN)/sasctl resolve "nu mă duce la toaletă" --digest $(DATA)/memory/memory_digest_97241265.json
 	printf 'go to node 7\nanywhere except cb204\nTake me somewhere I can sit and relax\n' > $(DEMO)/instructions.txt
 	$(BIN)/sasctl resolve --file $(DEMO)/instructions.txt --digest $(DATA)/memory/memory_digest_97241265.json --format json > $(DEMO)/resolve.jsonl
-	@echo "== 3. replay the 165 logged decisions through the resolver"
+	@echo "== 3. replay the 286 logged decisions (sessions A-C and E) through the resolver"
 	$(BIN)/sasctl resolve --replay $(DATA) --digests $(DATA)/memory --format json > $(DEMO)/replay.json
 	$(BIN)/sasctl resolve --replay $(DATA) --digests $(DATA)/memory
 	@echo "== 4. a simulated mission on both robots: run -> validate -> extract -> digest -> stats"
@@ -64,16 +65,16 @@ demo: setup
 	$(BIN)/sasctl run --platform xplorer-b --vlm $$vlm --digest $(DEMO)/vlm/memory/memory_digest.json --logs $(DEMO)/vlm/session_b --file $(DEMO)/vlm/b.txt
 	$(BIN)/sasctl stats latency $(DEMO)/vlm
 	@echo "== 6. memory from the public logs: extract, digest, refresh (validate, back up, diff, ledger), parquet"
-	$(BIN)/sasctl extract $(DATA) --platforms xplorer-b,xplorer-c --out $(DEMO)/memory
+	$(BIN)/sasctl extract $(AC) --platforms xplorer-b,xplorer-c --out $(DEMO)/memory
 	$(BIN)/sasctl digest $(DEMO)/memory --out $(DEMO)/memory/memory_digest.json
 	$(BIN)/sasctl refresh $(DATA)/session_a --memory $(DEMO)/refresh
-	$(BIN)/sasctl refresh $(DATA) --memory $(DEMO)/refresh
+	$(BIN)/sasctl refresh $(AC) --memory $(DEMO)/refresh
 	$(BIN)/sasctl digest --diff $(DATA)/memory/memory_digest_97241265.json $(DEMO)/refresh/memory_digest.json
-	$(BIN)/sasctl extract $(DATA) --out $(DEMO)/memory-parquet --format parquet
+	$(BIN)/sasctl extract $(AC) --out $(DEMO)/memory-parquet --format parquet
 	$(BIN)/sasctl digest $(DEMO)/memory-parquet
 	@echo "== 7. reproduce the paper: funnel, tables 10-13, tests, figures 8-11, discrepancies, sensitivity"
-	$(BIN)/sasctl stats funnel $(DATA)
-	$(BIN)/sasctl stats report $(DATA) --out $(DEMO)/report --digests $(DATA)/memory
+	$(BIN)/sasctl stats funnel $(AC)
+	$(BIN)/sasctl stats report $(AC) --out $(DEMO)/report --digests $(DATA)/memory
 	@echo "report: $(DEMO)/report/report.md (figures in $(DEMO)/report/figures/)"
 
 bench: setup

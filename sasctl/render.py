@@ -26,9 +26,12 @@ class Format(StrEnum):
 
 
 # What a terminal would act on rather than show: C0 controls but tab and newline (ESC starts a
-# colour, cursor or title sequence, CR overwrites the line), DEL, C1 controls, and the bidi
+# colour, cursor or title sequence, a lone CR overwrites the line), DEL, C1 controls, and the bidi
 # overrides that display text in another order than it is stored ("Trojan source").
-_CONTROL = re.compile("[\x00-\x08\x0b-\x1f\x7f-\x9f\u061c\u200e\u200f\u202a-\u202e\u2066-\u2069]")
+_CONTROL = re.compile(
+    r"[\x00-\x08\x0b\x0c\x0e-\x1f\x7f-\x9f\u061c\u200e\u200f\u202a-\u202e\u2066-\u2069]"
+    r"|\r(?!\n)"  # a CSV's CRLF line ends are kept; a lone CR would overwrite the line
+)
 
 
 def visible(text: str) -> str:

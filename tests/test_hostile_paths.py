@@ -23,6 +23,7 @@ from sasctl.extract import ExtractOptions
 from sasctl.fileio import inside, slug
 from sasctl.refresh import refresh
 from sasctl.refresh.swap import Busy
+from sasctl.render import visible
 from tests.conftest import DATASET
 from tests.memory_logs import hand_logs
 from tests.stats_helpers import cli
@@ -175,3 +176,14 @@ def test_inside_refuses_to_climb(tmp_path: Path) -> None:
     (tmp_path / "link").symlink_to("/tmp")
     with pytest.raises(SasctlError, match="outside"):
         inside(tmp_path, "link", "x")
+
+
+def test_terminal_escapes_are_shown_not_obeyed() -> None:
+    evil = "go to \x1b[2J\x1b]0;pwned\x07cb204\u202e\r"
+    human = cli("resolve", evil)
+    assert human.returncode == 0
+    assert not any(c in human.stdout + human.stderr for c in "\x1b\x07\u202e\r")
+    assert "\\x1b[2J" in human.stdout
+    machine = cli("resolve", evil, "--format", "json")
+    assert json.loads(machine.stdout)["instruction"] == evil  # the exact text, JSON-escaped
+    assert visible("a\r\nb\tc") == "a\r\nb\tc"  # CSV line ends and tabs are left alone
