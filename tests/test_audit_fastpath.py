@@ -23,6 +23,9 @@ from tests.conftest import DATASET, FIXTURES, GOLDEN
 from tests.memory_logs import hand_logs
 
 AUDITS = sorted(DATASET.glob("session_*/audits/*.jsonl"))
+# Session E's real 2.1 logs (images with integer sizes, null start poses): one file per day
+# and platform is enough to pin the fast path to the reference on them.
+SESSION_E = sorted(DATASET.glob("session_e/*/logs/*.jsonl"))[::20]
 OTHERS = sorted((FIXTURES / "logs").rglob("*.jsonl")) + sorted(GOLDEN.rglob("*.jsonl"))
 
 
@@ -39,7 +42,7 @@ def same_as_reference(path: Path) -> bool:
     return True
 
 
-@pytest.mark.parametrize("path", AUDITS, ids=lambda p: p.name)
+@pytest.mark.parametrize("path", AUDITS + SESSION_E, ids=lambda p: p.name)
 def test_dataset_logs_take_the_fast_path(path: Path) -> None:
     assert same_as_reference(path)
 
