@@ -248,17 +248,15 @@ def load_pois(path: Path, nodes: dict[int, Node]) -> list[Poi]:
 
 
 # Upper bounds of the policy's numbers (beyond them the value is a typo, not a policy): speeds
-# in m/s and rad/s, distances in metres, counts; the [0, 1] tunables are checked again below.
+# in m/s and rad/s, distances in metres, counts.
 POLICY_LIMITS = {
     "linear_max_ms": 10.0,
     "angular_max_rads": 10.0,
     "max_goal_distance_m": MAX_COORDINATE_M,
     "pose_confirmation_radius_m": 1000.0,
-    "m3_jaccard_threshold": 1.0,
     "min_frequency": 1e6,
     "min_l3b": 1e6,
-    "min_consistency": 1.0,
-}
+}  # (m3_jaccard_threshold and min_consistency: tunable_problems says "must be in (0, 1]")
 
 
 class _StrictLoader(yaml.SafeLoader):

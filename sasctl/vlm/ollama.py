@@ -118,11 +118,25 @@ class OllamaBackend:
         self.timeout_s = timeout_s
         self.think = think
         self._transport = transport
+        self._lock = threading.Lock()
+        self._client = self._new_client()
 
     def close(self) -> None:
-        """Nothing is pooled between calls (each call owns its connection)."""
+        """Close the connection pool."""
+        self._client.close()
 
-    def _client(self) -> httpx.Client:
+    def _expire(self, client: httpx.Client) -> None:
+        """At a deadline: drop the pool, so the abandoned call's next read fails and its thread
+        ends; later calls get a fresh pool. (A call in flight on the same pool from another
+        thread fails too, and is logged as a failed call: only a deadline causes this.)"""
+        with self._lock:
+            if self._client is client:
+                self._client = self._new_client()
+        client.close()
+
+    def _new_client(self) -> httpx.Client:
+        # One pooled client per backend: building one (its SSL context) costs tens of ms, which
+        # would otherwise count as inference time in every call's vlm_ms.
         return httpx.Client(
             base_url=self.base_url,
             timeout=httpx.Timeout(self.timeout_s, connect=min(self.timeout_s, 10.0)),
@@ -167,10 +181,12 @@ class OllamaBackend:
     def _send(
         self, method: str, path: str, body: dict[str, Any] | None = None
     ) -> tuple[int, bytes]:
-        client = self._client()
+        client = self._client
         try:
             return within(
-                self.timeout_s, lambda: self._exchange(client, method, path, body), client.close
+                self.timeout_s,
+                lambda: self._exchange(client, method, path, body),
+                lambda: self._expire(client),
             )
         except _Expired:
             raise VlmError(
@@ -178,8 +194,6 @@ class OllamaBackend:
                 "(the deadline covers the whole call; raise --vlm-timeout, or check the "
                 "server's load)"
             ) from None
-        finally:
-            client.close()
 
     def _check(self, reply: tuple[int, bytes]) -> dict[str, Any]:
         status, raw = reply
