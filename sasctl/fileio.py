@@ -130,3 +130,28 @@ def read_capped(path: Path, limit: int) -> bytes:
         size = max(info.st_size, len(data))
         raise InputRefused(f"{size} bytes, over the {limit} byte limit", size)
     return data
+
+
+STDIN = "-"
+
+
+@contextlib.contextmanager
+def stdin_as_file(paths: Iterable[str]) -> Iterator[list[str]]:
+    """`paths` with `-` replaced by a file holding stdin (readers may read a log twice).
+
+    The copy is `stdin/stdin.jsonl` in a private temporary directory, so the session group
+    (the folder name) is `stdin`, the same on every run; it is removed afterwards.
+    """
+    paths = list(paths)
+    if STDIN not in paths:
+        yield paths
+        return
+    import shutil
+    import sys
+
+    with tempfile.TemporaryDirectory(prefix="sasctl-") as tmp:
+        copy = Path(tmp) / "stdin" / "stdin.jsonl"
+        copy.parent.mkdir()
+        with copy.open("wb") as fh:
+            shutil.copyfileobj(sys.stdin.buffer, fh)
+        yield [str(copy) if p == STDIN else p for p in paths]

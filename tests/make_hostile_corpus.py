@@ -20,6 +20,7 @@ from typing import Any
 ROOT = Path(__file__).resolve().parents[1]
 OUT = ROOT / "fixtures" / "hostile"
 FIIR = ROOT / "sasctl" / "env" / "data" / "fiir"
+GOLDEN_MEMORY = ROOT / "fixtures" / "golden" / "memory"
 DATA = ROOT / "fixtures" / "dataset" / "data"
 
 Case = dict[str, Any]
@@ -402,7 +403,7 @@ def memory_cases() -> None:
                 _link(d / fname, ROOT / "fixtures" / "golden" / "memory" / fname)
             elif files[fname] is not None:
                 (d / fname).write_text(files[fname], encoding="utf-8")
-        case("memory", name, ["digest", "{case}", "--out", "{tmp}/d.json"], 2, msg)
+        case("memory", name, ["digest", "--memory", "{case}", "--out", "{tmp}/d.json"], 2, msg)
 
 
 # ---- audit logs ----------------------------------------------------------------------------
@@ -547,9 +548,9 @@ OPTIONS: list[tuple[str, list[str], str]] = [
     ("vlm_timeout_inf", ["--vlm-timeout", "inf"], "--vlm-timeout"),
     ("vlm_timeout_zero", ["--vlm-timeout", "0"], "--vlm-timeout"),
     ("vlm_timeout_negative", ["--vlm-timeout", "-5"], "--vlm-timeout"),
-    ("timeout_negative", ["--timeout", "-5"], "--timeout"),
-    ("timeout_nan", ["--timeout", "nan"], "--timeout"),
-    ("timeout_zero", ["--timeout", "0"], "--timeout"),
+    ("timeout_negative", ["--robot-timeout", "-5"], "--robot-timeout"),
+    ("timeout_nan", ["--robot-timeout", "nan"], "--robot-timeout"),
+    ("timeout_zero", ["--robot-timeout", "0"], "--robot-timeout"),
     ("miss_prob_nan", ["--miss-prob", "nan"], "--miss-prob"),
     ("miss_prob_2", ["--miss-prob", "2"], "--miss-prob"),
     ("miss_prob_negative", ["--miss-prob", "-0.1"], "--miss-prob"),
@@ -582,10 +583,10 @@ def option_cases() -> None:
         code = 0 if name == "digest_dir" else 2
         case("options", name, argv, code, msg, log={"none": True} if code else {"decisions": 1})
     for name, argv, msg in (
-        ("extract_min_consistency_nan", ["extract", str(DATA / "session_c"), "--out", "{tmp}/m",
+        ("extract_min_consistency_nan", ["extract", str(DATA / "session_c"), "--memory", "{tmp}/m",
                                          "--min-consistency", "nan"], "--min-consistency"),
-        ("digest_budget_negative", ["digest", str(ROOT / "fixtures" / "golden" / "memory"),
-                                    "--out", "{tmp}/d.json", "--budget", "-1"], "--budget"),
+        ("digest_budget_negative", ["digest", "--memory", str(GOLDEN_MEMORY), "--out",
+                                    "{tmp}/d.json", "--budget", "-1"], "--budget"),
         ("vlm_check_timeout_nan", ["vlm", "check", "ollama://127.0.0.1:9/m", "--vlm-timeout",
                                    "nan"], "--vlm-timeout"),
     ):  # fmt: skip

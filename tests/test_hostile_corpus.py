@@ -49,7 +49,7 @@ def _check_error(ran: Any, case: dict[str, Any]) -> None:
         assert ran.returncode == want, (ran.returncode, ran.stderr[-500:])
     if ran.returncode == 2:
         lines = ran.stderr.strip().splitlines()
-        assert len(lines) == 1 and lines[0].startswith("sasctl: error: "), lines
+        assert len(lines) == 1 and lines[0].startswith("error: "), lines
         assert case["message"] in lines[0], lines[0]
         assert "\x1b" not in lines[0]
 

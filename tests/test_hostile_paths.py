@@ -88,13 +88,13 @@ def _refuse_locked(read: Any) -> Any:
 
 def test_extract_over_unreadable_inputs_refuses_and_keeps_the_snapshot(tmp_path: Path) -> None:
     mem = tmp_path / "memory"
-    assert cli("extract", str(DATASET / "session_c"), "--out", str(mem)).returncode == 0
+    assert cli("extract", str(DATASET / "session_c"), "--memory", str(mem)).returncode == 0
     before = {p.name: p.read_bytes() for p in mem.iterdir()}
     bad = tmp_path / "bad"
     bad.mkdir()
     (bad / "a.jsonl").write_bytes(b"\xff\xfe not a log\n")
     (bad / "b.jsonl").write_bytes(b"{not json\n")
-    ran = cli("extract", str(bad), "--out", str(mem))
+    ran = cli("extract", str(bad), "--memory", str(mem))
     assert ran.returncode == 1 and "could be read" in ran.stderr and "left unchanged" in ran.stderr
     assert len(ran.stderr.strip().splitlines()) == 1
     assert {p.name: p.read_bytes() for p in mem.iterdir()} == before

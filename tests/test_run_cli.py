@@ -19,7 +19,7 @@ from sasctl.audit.validate import validate_paths
 from sasctl.cli import main
 from sasctl.navigate.backends import BackendOptions
 from sasctl.navigate.session import RunOptions, run_session
-from tests.conftest import ROOT, run_cli
+from tests.conftest import ROOT, Ran, run_cli
 from tests.run_helpers import DIGEST_B, decisions, records
 
 MISSION = [
@@ -106,7 +106,7 @@ def test_a_digest_promotion_to_an_unknown_node_is_a_warning_not_a_crash(tmp_path
                    "-q", "--format", "json", stdin=mission)  # fmt: skip
     assert done.returncode == 0, done.stderr
     warning = f"{bad}: 1 promotion(s) ignored (preference_idx 0): node(s) -1 not in the route graph"
-    assert done.stderr.splitlines() == [f"sasctl: {warning}"]
+    assert done.stderr.splitlines() == [f"warning: {warning}"]
     startup = records(_only_log(logs))[1]
     assert (startup["memory_status"], startup["memory_warning"]) == ("loaded", warning)
     hot, cb204 = decisions(_only_log(logs))
@@ -148,9 +148,7 @@ def test_bad_byte_in_the_mission_file_stops_with_a_shutdown_record(tmp_path: Pat
     logs = tmp_path / "logs"
     done = run_cli("run", "--platform", "xplorer-b", "--logs", str(logs), "--file", str(mission))
     assert done.returncode == 2
-    assert done.stderr.splitlines()[-1] == (
-        f"sasctl: error: {mission}:3: not UTF-8 (byte 7 of the line)"
-    )
+    assert done.stderr.splitlines()[-1] == (f"error: {mission}:3: not UTF-8 (byte 7 of the line)")
     recs = records(_only_log(logs))
     assert [r["_type"] for r in recs].count("decision") == 2
     assert recs[-1]["_type"] == "shutdown"
@@ -277,10 +275,10 @@ def test_interactive_prompt_on_a_terminal(tmp_path: Path) -> None:
     assert recs[2]["instruction"] == "go to cb204"
 
 
-def _one_line_error(done: subprocess.CompletedProcess[str], code: int, *needles: str) -> None:
+def _one_line_error(done: Ran, code: int, *needles: str) -> None:
     assert done.returncode == code, (done.stdout, done.stderr)
     lines = done.stderr.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith("sasctl: error: "), done.stderr
+    assert len(lines) == 1 and lines[0].startswith("error: "), done.stderr
     for n in needles:
         assert n in lines[0], lines[0]
 
@@ -303,9 +301,10 @@ def test_unreachable_bridge_is_one_line(tmp_path: Path) -> None:
     logs = tmp_path / "logs"
     done = run_cli(
         "run", "--platform", "xplorer-b", "--backend", "bridge", "--logs", str(logs),
-        "--bridge-url", f"http://127.0.0.1:{port}", "--timeout", "1", stdin="go to cb204\n",
+        "--bridge-url", f"http://127.0.0.1:{port}", "--robot-timeout", "1", stdin="go to cb204\n",
     )  # fmt: skip
-    _one_line_error(done, 2, f"robot at http://127.0.0.1:{port}: GET /pose", "cannot connect")
+    # exit 3: a failure outside the program (the robot is unreachable), not a usage error
+    _one_line_error(done, 3, f"robot at http://127.0.0.1:{port}: GET /pose", "cannot connect")
     assert not logs.exists()
 
 
@@ -337,7 +336,7 @@ def test_bad_options_are_one_line_each(
         main()
     assert exit_.value.code == 2
     lines = capsys.readouterr().err.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith("sasctl: error: "), lines
+    assert len(lines) == 1 and lines[0].startswith("error: "), lines
     assert needle in lines[0]
     assert not (tmp_path / "logs").exists()
 
@@ -353,7 +352,7 @@ def test_sim_logs_flow_through_extract_digest_and_stats(tmp_path: Path) -> None:
         )
         run_session(opts, MISSION * 3)
     assert validate_paths([logs]).valid
-    ext = run_cli("extract", str(logs), "--out", str(mem), "--platforms", "xplorer-b,xplorer-c")
+    ext = run_cli("extract", str(logs), "--memory", str(mem), "--platforms", "xplorer-b,xplorer-c")
     assert ext.returncode == 0, ext.stderr
     m5 = [orjson.loads(x) for x in (mem / "M5_task_history.jsonl").read_bytes().splitlines()]
     assert len(m5) == 2 * 3 * len(MISSION)
@@ -364,7 +363,7 @@ def test_sim_logs_flow_through_extract_digest_and_stats(tmp_path: Path) -> None:
     }
     assert m1["restroom_men"]["visit_count"] > 0  # "go to toilet m" and the M3 break preference
     assert (mem / "M4_xplorer-b.jsonl").is_file() and (mem / "M4_xplorer-c.jsonl").is_file()
-    dig = run_cli("digest", str(mem), "--format", "json")
+    dig = run_cli("digest", "--memory", str(mem), "--format", "json")
     assert dig.returncode == 0, dig.stderr
     assert orjson.loads(dig.stdout)["md5"]
     funnel = run_cli("stats", "funnel", str(logs), "--format", "json")

@@ -76,11 +76,11 @@ def test_m1_comes_from_the_map_the_logs_were_recorded_with(rendered: dict[str, b
 
 def test_extract_cli_notes_the_map(tmp_path: Path) -> None:
     out = f"{tmp_path}/m"
-    bundled = cli("extract", str(SESSION_E), "--out", out)
+    bundled = cli("extract", str(SESSION_E), "--memory", out)
     assert bundled.returncode == 0
     assert "M1 from the bundled FIIR map" in bundled.stdout
     assert "ran with POI file md5 2e483750" in bundled.stderr and "--env DIR" in bundled.stderr
-    recorded = cli("extract", str(SESSION_E), "--out", out, "--env", str(ENV_V2))
+    recorded = cli("extract", str(SESSION_E), "--memory", out, "--env", str(ENV_V2))
     assert recorded.returncode == 0 and recorded.stderr == ""
     assert "semantic_objects_static_v2.geojson (POIs md5 2e483750)" in recorded.stdout
 
@@ -88,7 +88,5 @@ def test_extract_cli_notes_the_map(tmp_path: Path) -> None:
 def test_digest_stats_and_replay_commands_run() -> None:
     assert cli("stats", "funnel", str(SESSION_E), "--format", "csv").returncode == 0
     assert cli("stats", "fastpath", str(SESSION_E), "--format", "json").returncode == 0
-    rep = cli(
-        "resolve", "--replay", str(SESSION_E), "--digests", str(DIGESTS), "--env", str(ENV_V2)
-    )
+    rep = cli("replay", str(SESSION_E), "--digest-dir", str(DIGESTS), "--env", str(ENV_V2))
     assert rep.returncode == 0 and "118/118 reproducible decisions agree" in rep.stdout

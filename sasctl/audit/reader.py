@@ -13,6 +13,7 @@ from sasctl.audit.columns import CONTEXT, DECISION, STARTUP, Column, coercer, ge
 from sasctl.audit.discover import discover
 from sasctl.audit.fastpath import FastFile, Source, clean, read_fast_many
 from sasctl.audit.lines import KNOWN_TYPES, Issue, Record, read_lines
+from sasctl.progress import track
 
 
 @dataclass
@@ -204,7 +205,11 @@ def read_logs(paths: Iterable[str | Path], columns: Collection[str] | None = Non
     startups: list[pl.DataFrame] = [pl.DataFrame(schema=schema(STARTUP))]
     issues: list[Issue] = []
     counts: dict[str, int] = {}
-    for d, s, i, c in _read_files(files, decision):
+    frames = _read_files(files, decision)
+    progress = track(
+        frames, "reading audit logs", records=lambda f: sum(f[3].values()), total=len(files)
+    )
+    for d, s, i, c in progress:
         decisions.append(d)
         startups.append(s)
         issues += i

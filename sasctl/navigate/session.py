@@ -12,7 +12,7 @@ from typing import Any
 from sasctl.audit.writer import AuditWriter
 from sasctl.digest.load import load_digest
 from sasctl.env import load_env
-from sasctl.errors import SasctlError, UsageError, check_seconds
+from sasctl.errors import SasctlError, UsageError, check_seconds, opt
 from sasctl.navigate.backends import BackendOptions, close_robot, open_robot
 from sasctl.navigate.interrupts import Interrupts
 from sasctl.navigate.l3b import vlm_seams
@@ -83,7 +83,7 @@ def check_platform_id(platform_id: str) -> str:
     """The id as given, or a usage error saying what an id may contain."""
     if not PLATFORM_ID.fullmatch(platform_id):
         raise UsageError(
-            f"--platform {platform_id!r}: use letters, digits, '.', '_' or '-', "
+            f"{opt('platform')} {platform_id!r}: use letters, digits, '.', '_' or '-', "
             "starting with a letter or digit (it names the log file)"
         )
     return platform_id
@@ -100,11 +100,11 @@ def run_session(
     from sasctl.resolve.resolver import Resolver, memory_warnings
 
     check_platform_id(opts.platform_id)
-    check_seconds("--timeout", opts.robot.timeout_s)
-    check_seconds("--vlm-timeout", opts.vlm_timeout_s)
+    check_seconds(opt("robot_timeout"), opts.robot.timeout_s)
+    check_seconds(opt("vlm_timeout"), opts.vlm_timeout_s)
     miss = opts.robot.miss_prob
     if miss is not None and not 0.0 <= miss <= 1.0:  # also false for NaN
-        raise UsageError(f"--miss-prob {miss!r}: must be a probability in [0, 1]")
+        raise UsageError(f"{opt('miss_prob')} {miss!r}: must be a probability in [0, 1]")
     env = load_env(opts.env_dir)
     digest = load_digest(opts.digest)
     seams = vlm_seams(

@@ -2,8 +2,8 @@
 promotion criteria, using the real resolver and the real extractor — neither is reimplemented.
 
 Threshold sweep: every logged decision is re-resolved (`sasctl.resolve.resolver.Resolver`) with
-the digest its startup loaded (found by MD5 in `--digests`; a start that loaded 0 associations
-re-resolves with no memory), its logged start pose and the swept Jaccard threshold.
+the digest its startup loaded (found by MD5 in the digest directory; a start that loaded 0
+associations re-resolves with no memory), its logged start pose and the swept Jaccard threshold.
 
 Promotion sweep: M3 is re-extracted from the same logs (`sasctl.extract.m3.extract_m3`) under each
 (min_frequency, min_consistency) pair; its promoted records become the only Step-0 preferences and
@@ -24,9 +24,10 @@ from typing import Any
 from sasctl.digest.compile import promotions
 from sasctl.digest.load import LoadedDigest, PromotionEntry, load_digest
 from sasctl.env import Pose, Promotion
-from sasctl.errors import UsageError
+from sasctl.errors import UsageError, opt
 from sasctl.extract.frame import prepare
 from sasctl.extract.m3 import extract_m3
+from sasctl.progress import track
 from sasctl.replay.inputs import digests_by_md5, logged_input
 from sasctl.resolve.resolver import Resolver
 from sasctl.stats.data import Analysis
@@ -99,7 +100,7 @@ def _cases(a: Analysis, found: dict[str, Path]) -> tuple[list[Case], list[str], 
         inp = logged_input(r)
         if inp.digest is not None and inp.digest not in found:
             skipped.append(
-                f"{r['file']}:{r['line']}: digest {inp.digest} is not among the --digests files"
+                f"{r['file']}:{r['line']}: digest {inp.digest} is not in the digest directory"
             )
             absent.add(inp.digest)
             continue
@@ -122,10 +123,12 @@ def _coverage(n: int, skipped: int, absent: set[str], digest_dir: Path) -> str |
         return None
     what = (
         f"{skipped} of {n + skipped} decisions cannot be re-resolved: their startups loaded "
-        f"digest(s) {', '.join(sorted(absent))}, not found under --digests {digest_dir}"
+        f"digest(s) {', '.join(sorted(absent))}, not found under {digest_dir}"
     )
     if n == 0:
-        raise UsageError(f"sensitivity: {what}; point --digests at the directory holding them")
+        raise UsageError(
+            f"sensitivity: {what}; point {opt('digest_dir')} at the directory holding them"
+        )
     return f"sensitivity: {what}; the sweep covers only the other {n}"
 
 
@@ -182,7 +185,7 @@ def _entries(m3: list[dict[str, Any]]) -> tuple[PromotionEntry, ...]:
 def _threshold_sweep(
     a: Analysis, cases: Sequence[Case], loaded: dict[str, LoadedDigest], grid: Sequence[float]
 ) -> Iterator[SweepRow]:
-    for t in grid:
+    for t in track(grid, "threshold sweep", unit="thresholds"):
         resolvers: dict[str | None, Resolver] = {None: Resolver(a.env, (), t)}
         for md5, digest in loaded.items():
             resolvers[md5] = Resolver.from_digest(a.env, digest, t)
@@ -215,7 +218,7 @@ def sensitivity(
         if (e.node_id, e.examples) not in at_policy
     }
     promo_rows = []
-    for f in frequencies:
+    for f in track(frequencies, "promotion sweep", unit="frequencies"):
         for c in consistencies:
             crit = Promotion(min_frequency=f, min_consistency=c, min_l3b=policy.promotion.min_l3b)
             entries = _entries(extract_m3(frame, crit))

@@ -18,7 +18,8 @@ from typing import Any, TypeVar
 
 import httpx
 
-from sasctl.vlm.errors import VlmError
+from sasctl.errors import opt
+from sasctl.vlm.errors import VlmError, VlmUnavailable
 from sasctl.vlm.types import VlmReply
 
 DEFAULT_PORT = 11434
@@ -167,9 +168,9 @@ class OllamaBackend:
                     return resp.status_code, b"".join(chunks)
             except RETRYABLE as exc:
                 if attempt == 2 or time.monotonic() + RETRY_PAUSE_S > deadline:
-                    raise VlmError(
+                    raise VlmUnavailable(
                         f"cannot reach Ollama at {self.base_url} ({type(exc).__name__}: {exc}); "
-                        "is `ollama serve` running there? (--vlm ollama://host:port/model)"
+                        f"is `ollama serve` running there? ({opt('vlm')} ollama://host:port/model)"
                     ) from None
                 time.sleep(RETRY_PAUSE_S)
             except httpx.TimeoutException:
@@ -200,7 +201,7 @@ class OllamaBackend:
         if status == 404:
             why = _error_text(raw)
             if "not found" in why.lower():
-                raise VlmError(
+                raise VlmUnavailable(
                     f"model {self.model!r} is not pulled on {self.base_url} ({why}); "
                     f"run `ollama pull {self.model}` there"
                 )
