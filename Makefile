@@ -4,9 +4,10 @@ VENV   ?= .venv
 BIN    := $(VENV)/bin
 PY     := $(BIN)/python
 DATA   := fixtures/dataset/data
+AC     := $(DATA)/session_[abc]
 DEMO   := demo-out
 
-.PHONY: setup test lint typecheck pytest demo bench golden clean
+.PHONY: setup test lint typecheck pytest demo bench golden fuzz clean
 
 setup: $(VENV)/.installed
 
@@ -31,7 +32,7 @@ test: lint typecheck pytest
 
 demo: setup
 	@rm -rf $(DEMO) && mkdir -p $(DEMO)
-	@echo "== 1. validate the public audit logs of sessions A-C"
+	@echo "== 1. validate the public audit logs of sessions A-C and E"
 	$(BIN)/sasctl validate $(DATA)
 	@echo "== 2. resolve instructions without a language model (L3a)"
 	$(BIN)/sasctl resolve "go to lab_cb204"
@@ -40,7 +41,7 @@ demo: setup
 	$(BIN)/sasctl resolve "nu mă duce la toaletă" --digest $(DATA)/memory/memory_digest_97241265.json
 	printf 'go to node 7\nanywhere except cb204\nTake me somewhere I can sit and relax\n' > $(DEMO)/instructions.txt
 	$(BIN)/sasctl resolve --file $(DEMO)/instructions.txt --digest $(DATA)/memory/memory_digest_97241265.json --format json > $(DEMO)/resolve.jsonl
-	@echo "== 3. replay the 165 logged decisions through the resolver"
+	@echo "== 3. replay the 286 logged decisions (sessions A-C and E) through the resolver"
 	$(BIN)/sasctl replay $(DATA) --digest-dir $(DATA)/memory --format json > $(DEMO)/replay.json
 	$(BIN)/sasctl replay $(DATA) --digest-dir $(DATA)/memory
 	@echo "== 4. a simulated mission on both robots: run -> validate -> extract -> digest -> stats"
@@ -64,16 +65,16 @@ demo: setup
 	$(BIN)/sasctl run --platform xplorer-b --vlm $$vlm --digest $(DEMO)/vlm/memory/memory_digest.json --logs $(DEMO)/vlm/session_b --file $(DEMO)/vlm/b.txt
 	$(BIN)/sasctl stats latency $(DEMO)/vlm
 	@echo "== 6. memory from the public logs: extract, digest, refresh (validate, back up, diff, ledger), parquet"
-	$(BIN)/sasctl extract $(DATA) --platforms xplorer-b,xplorer-c --memory $(DEMO)/memory
+	$(BIN)/sasctl extract $(AC) --platforms xplorer-b,xplorer-c --memory $(DEMO)/memory
 	$(BIN)/sasctl digest --memory $(DEMO)/memory --out $(DEMO)/memory/memory_digest.json
 	$(BIN)/sasctl refresh $(DATA)/session_a --memory $(DEMO)/refresh
-	$(BIN)/sasctl refresh $(DATA) --memory $(DEMO)/refresh
+	$(BIN)/sasctl refresh $(AC) --memory $(DEMO)/refresh
 	$(BIN)/sasctl digest --diff $(DATA)/memory/memory_digest_97241265.json $(DEMO)/refresh/memory_digest.json
-	$(BIN)/sasctl extract $(DATA) --memory $(DEMO)/memory-parquet --memory-format parquet
+	$(BIN)/sasctl extract $(AC) --memory $(DEMO)/memory-parquet --memory-format parquet
 	$(BIN)/sasctl digest --memory $(DEMO)/memory-parquet
 	@echo "== 7. reproduce the paper: funnel, tables 10-13, tests, figures 8-11, discrepancies, sensitivity"
-	$(BIN)/sasctl stats funnel $(DATA)
-	$(BIN)/sasctl stats report $(DATA) --out $(DEMO)/report --digest-dir $(DATA)/memory
+	$(BIN)/sasctl stats funnel $(AC)
+	$(BIN)/sasctl stats report $(AC) --out $(DEMO)/report --digest-dir $(DATA)/memory
 	@echo "report: $(DEMO)/report/report.md (figures in $(DEMO)/report/figures/)"
 
 bench: setup
@@ -81,6 +82,12 @@ bench: setup
 
 golden: setup
 	$(PY) -m tests.golden
+
+# Random mutation of logs, maps, policies, digests, VLM replies, instructions and records for
+# FUZZ_SECONDS (not part of `make test`); prints cases per second and every finding.
+FUZZ_SECONDS ?= 60
+fuzz: setup
+	FUZZ_SECONDS=$(FUZZ_SECONDS) $(PY) -m tests.fuzz
 
 clean:
 	rm -rf $(VENV) $(DEMO) bench/_data

@@ -22,7 +22,7 @@ from typer.core import TyperArgument, TyperCommand, TyperGroup, TyperOption
 
 from sasctl.config import KEYS as DEFAULTS
 from sasctl.errors import EXIT_INTERRUPTED, EXIT_USAGE, SasctlError, UsageError, default_spelling
-from sasctl.render import Format
+from sasctl.render import Format, visible
 
 if TYPE_CHECKING:
     from sasctl.config import Config
@@ -788,7 +788,7 @@ def extract(
     opts = options_from(e.policy.promotion, platforms, min_frequency, min_consistency, min_l3b)
     stored = MemoryFormat.parse(memory_format)
     with stdin_as_file(logs) as paths:
-        show_extract(run_extract(paths, out_dir, e, opts, stored), fmt)
+        show_extract(run_extract(paths, out_dir, e, opts, stored, bundled=env is None), fmt)
 
 
 @app.command(cls=PlainCommand)
@@ -1009,13 +1009,13 @@ def main(argv: list[str] | None = None) -> None:
             sys.stderr.write(f"error: {err.format_message()}{see}\n")
         sys.exit(err.exit_code)
     except SasctlError as err:
-        sys.stderr.write(f"error: {err.render(spell)}\n")
+        sys.stderr.write(f"error: {visible(err.render(spell))}\n")
         sys.exit(err.exit_code)
     except OSError as err:
         # An output path that cannot be written (read-only, a file where a directory should
         # be, a full disk): the path and the reason on one line, like any other bad input.
         where = err.filename if err.filename is not None else "output"
-        sys.stderr.write(f"error: {where}: {err.strerror or err}\n")
+        sys.stderr.write(f"error: {visible(f'{where}: {err.strerror or err}')}\n")
         sys.exit(EXIT_USAGE)
     except (KeyboardInterrupt, typer.Abort):
         sys.stderr.write("error: interrupted\n")

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import re
 from collections.abc import Callable
 
@@ -45,6 +46,12 @@ class SasctlError(Exception):
         return _OPTION.sub(lambda m: spell(m[1]), self.message)
 
 
+def first_line(exc: BaseException, limit: int = 200) -> str:
+    """An exception's message cut to its first line (polars appends its whole query plan)."""
+    text = str(exc).strip().split("\n", 1)[0].strip() or type(exc).__name__
+    return text if len(text) <= limit else text[: limit - 1] + "…"
+
+
 def located(path: object, message: str, line: int | None = None, field: str | None = None) -> str:
     """Format `file:line: field: message`, omitting the parts that are unknown."""
     where = str(path)
@@ -57,6 +64,16 @@ def located(path: object, message: str, line: int | None = None, field: str | No
 
 class UsageError(SasctlError):
     """Bad command-line usage: a path that does not exist, conflicting options."""
+
+
+def check_seconds(flag: str, value: float) -> float:
+    """`value` when it is a positive, finite number of seconds; else a UsageError naming `flag`.
+
+    (`nan <= 0` is false, so a plain comparison lets NaN through to a timer that then fails.)
+    """
+    if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
+        raise UsageError(f"{flag} {value!r}: must be a positive, finite number of seconds")
+    return float(value)
 
 
 class ConfigError(SasctlError):
@@ -75,6 +92,12 @@ class Unavailable(SasctlError):
 
 class EnvError(SasctlError):
     """A route graph, POI file or policy that cannot be used."""
+
+
+class ReaderError(SasctlError):
+    """Audit logs none of which could be read (exit 1: the data, not the usage, is bad)."""
+
+    exit_code = EXIT_INVALID
 
 
 class DigestError(SasctlError):

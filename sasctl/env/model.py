@@ -8,6 +8,12 @@ from typing import Any
 
 from sasctl.errors import UsageError
 
+# Route-graph ids are non-negative (-1 is the log's "negation refused" marker) and must survive
+# the audit log's 64-bit integers and ComputeRoute's messages: anything else is not a node id.
+MAX_NODE_ID = 2**31 - 1
+# Map coordinates are metres in a building's frame; beyond this a number is a corrupt file.
+MAX_COORDINATE_M = 1e6
+
 
 class BadPose(UsageError):
     """A pose that is not X,Y[,YAW] in finite numbers; the CLI prefixes the option name."""

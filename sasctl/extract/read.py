@@ -11,7 +11,7 @@ from typing import Any
 
 import polars as pl
 
-from sasctl.errors import DigestError, located, opt
+from sasctl.errors import DigestError, first_line, located, opt
 from sasctl.extract.files import (
     M1,
     M2,
@@ -24,6 +24,9 @@ from sasctl.extract.files import (
 )
 from sasctl.extract.model import Memory
 from sasctl.fileio import read_jsonl
+
+# 9999-12-31T23:59:59Z, the last instant a digest's ISO timestamp can name.
+MAX_UNIX_S = 253402300799
 
 REQUIRED: dict[str, dict[str, tuple[type, ...]]] = {
     M1: {
@@ -78,7 +81,7 @@ def _parquet(path: Path, stem: str) -> list[dict[str, Any]]:
     try:
         rows = pl.read_parquet(path).to_dicts()
     except (OSError, pl.exceptions.PolarsError) as exc:
-        raise DigestError(located(path, f"unreadable parquet ({exc})")) from None
+        raise DigestError(located(path, f"unreadable parquet ({first_line(exc)})")) from None
     return [_check(path, i, r, stem) for i, r in enumerate(rows, 1)]
 
 
@@ -95,10 +98,39 @@ def _tasks(directory: Path, fmt: MemoryFormat) -> pl.DataFrame:
         if path.stat().st_size == 0:
             return pl.DataFrame(schema=PARQUET_SCHEMAS[M5])
         if fmt is MemoryFormat.jsonl:
-            return pl.read_ndjson(path, infer_schema_length=None)
-        return pl.read_parquet(path)
+            return _check_tasks(path, pl.read_ndjson(path, infer_schema_length=None))
+        return _check_tasks(path, pl.read_parquet(path))
     except (OSError, pl.exceptions.PolarsError) as exc:
-        raise DigestError(located(path, f"cannot read the task history ({exc})")) from None
+        raise DigestError(
+            located(path, f"cannot read the task history ({first_line(exc)})")
+        ) from None
+
+
+def _check_tasks(path: Path, m5: pl.DataFrame) -> pl.DataFrame:
+    """The M5 columns the digest reads: present, and `timestamp` a Unix time it can date.
+
+    (The digest's generated_at is the latest timestamp as a date: a string, or 1e20, has none,
+    and a missing `confirmed` would silently make the success rate 0.)
+    """
+    if m5.height == 0:
+        return m5
+    for name in ("confirmed", "timestamp"):
+        if name not in m5.columns:
+            raise DigestError(located(path, "column missing from every record", field=name))
+    ts = m5["timestamp"]
+    if not ts.dtype.is_numeric():
+        raise DigestError(
+            located(path, f"{ts.dtype} values, not a Unix time in seconds", field="timestamp")
+        )
+    bad = m5.filter(
+        ~pl.col("timestamp").is_between(0, MAX_UNIX_S) & pl.col("timestamp").is_not_null()
+    )
+    if bad.height:
+        value = bad["timestamp"][0]
+        raise DigestError(
+            located(path, f"{value!r} is not a Unix time in seconds", field="timestamp")
+        )
+    return m5
 
 
 def read_memory(directory: Path) -> Memory:

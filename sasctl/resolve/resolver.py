@@ -135,7 +135,7 @@ class Resolver:
                 return Resolution(instruction, None, None, ESC, None, "negation", ms, None,
                                   seen, neg.markers, tuple(sorted(forbidden)))  # fmt: skip
         ambiguity: list[str] = []
-        refs = tuple(node_refs(norm))
+        refs = tuple(node_refs(instruction))  # signed: read from the text, not `norm`
         hit = self._cascade(norm, words, tokens, refs, pose, note, ambiguity)
         ms = (time.perf_counter() - t0) * 1000.0
         if hit is None:
