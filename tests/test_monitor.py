@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import csv
 import os
+import shutil
 import threading
 import time
 from pathlib import Path
@@ -150,9 +151,18 @@ def test_following_a_writer_with_rotation_and_a_crash(tmp_path: Path, inotify: b
     assert [e["kind"] for e in tail if e["event"] == "issue"] == ["truncated_line"]
 
 
+def _paper_sessions(tmp_path: Path) -> Path:
+    """Sessions A-C only (the paper's 165 decisions; session E has its own tests)."""
+    data = tmp_path / "data"
+    for s in ("session_a", "session_b", "session_c"):
+        shutil.copytree(DATASET / s, data / s)
+    return data
+
+
 def test_once_table_json_and_csv_on_the_dataset(tmp_path: Path) -> None:
     csv_path = tmp_path / "decisions.csv"
-    res = runner.invoke(app, ["monitor", str(DATASET), "--once", "--csv", str(csv_path)])
+    paper = _paper_sessions(tmp_path)
+    res = runner.invoke(app, ["monitor", str(paper), "--once", "--csv", str(csv_path)])
     assert res.exit_code == 0, res.output
     assert "xplorer-b" in res.output and "xplorer-c" in res.output
     assert "97241265" in res.output
@@ -162,8 +172,8 @@ def test_once_table_json_and_csv_on_the_dataset(tmp_path: Path) -> None:
     assert {r["platform_id"] for r in rows} == {"xplorer-b", "xplorer-c"}
     assert sum(r["fast_path"] == "true" for r in rows) == 155
     assert sum(r["scenario"] == "S3new" for r in rows) == 10
-    one = runner.invoke(app, ["monitor", str(DATASET), "--once", "--format", "json"])
-    two = runner.invoke(app, ["monitor", str(DATASET), "--once", "--format", "json"])
+    one = runner.invoke(app, ["monitor", str(paper), "--once", "--format", "json"])
+    two = runner.invoke(app, ["monitor", str(paper), "--once", "--format", "json"])
     assert one.exit_code == 0 and one.output == two.output  # deterministic
     events = [orjson.loads(x) for x in one.output.splitlines()]
     assert sum(e["event"] == "decision" for e in events) == 165
