@@ -10,7 +10,16 @@ from typing import Any
 import orjson
 import yaml
 
-from sasctl.env.model import Edge, Node, Poi, Policy, Promotion, euclidean, tunable_problems
+from sasctl.env.model import (
+    Edge,
+    Node,
+    Poi,
+    Policy,
+    Promotion,
+    SemanticTunables,
+    euclidean,
+    tunable_problems,
+)
 from sasctl.errors import EnvError, located
 
 
@@ -215,6 +224,21 @@ def load_policy(path: Path) -> Policy:
     promo = tun.get("promotion") or {}
     if not isinstance(promo, dict):
         raise EnvError(located(path, "must be a mapping", field="tunables.promotion"))
+    sem = tun.get("semantic") or {}
+    if not isinstance(sem, dict):
+        raise EnvError(located(path, "must be a mapping", field="tunables.semantic"))
+    base_sem = base.semantic
+    semantic = SemanticTunables(
+        enabled=flag(sem, "enabled", base_sem.enabled, "tunables.semantic.enabled"),
+        threshold=num(sem, "threshold", base_sem.threshold, "tunables.semantic.threshold"),
+        margin=num(sem, "margin", base_sem.margin, "tunables.semantic.margin"),
+    )
+    for key in ("threshold", "margin"):
+        if getattr(semantic, key) > 1.0:
+            raise EnvError(
+                located(path, f"{getattr(semantic, key)} must be in [0, 1] (a cosine)",
+                        field=f"tunables.semantic.{key}")
+            )  # fmt: skip
     min_freq = num(
         promo, "min_frequency", base.promotion.min_frequency, "tunables.promotion.min_frequency"
     )
@@ -257,6 +281,7 @@ def load_policy(path: Path) -> Policy:
             ),
             min_l3b=int(min_l3b),
         ),
+        semantic=semantic,
     )
     for name, problem in tunable_problems(policy.promotion, policy.m3_jaccard_threshold):
         key = name if name == "m3_jaccard_threshold" else f"promotion.{name}"

@@ -80,6 +80,15 @@ class Promotion:
 
 
 @dataclass(frozen=True, slots=True)
+class SemanticTunables:
+    """policy.yaml `tunables.semantic`: the L3a semantic step (after Steps 0-6) and its bar."""
+
+    enabled: bool = True
+    threshold: float = 0.6  # cosine the best target must reach
+    margin: float = 0.1  # over the best target that shares none of its nodes
+
+
+@dataclass(frozen=True, slots=True)
 class Policy:
     """policy.yaml (executive-contract safety policy) plus the tunables the paper fixes."""
 
@@ -100,6 +109,7 @@ class Policy:
     pose_confirmation_radius_m: float = 1.5
     m3_jaccard_threshold: float = 0.6
     promotion: Promotion = Promotion()
+    semantic: SemanticTunables = SemanticTunables()
 
 
 def tunable_problems(promotion: Promotion, threshold: float | None = None) -> list[tuple[str, str]]:

@@ -21,7 +21,7 @@ import time
 from collections import Counter
 from collections.abc import Sequence
 from functools import lru_cache
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from sasctl.digest.load import LoadedDigest, PromotionEntry
 from sasctl.env import Environment, Pose, euclidean
@@ -33,6 +33,9 @@ from sasctl.resolve.refs import NODE_REF, node_refs
 from sasctl.resolve.types import Method, Resolution
 from sasctl.text import STOPWORDS, normalize_nocache
 
+if TYPE_CHECKING:
+    from sasctl.resolve.semantic.step import SemanticStep
+
 # A rival node scoring within this Jaccard of the best Step 0 match makes the match ambiguous,
 # even below the threshold: one token of paraphrase must not flip the destination.
 M3_NEAR_TIE = 0.1
@@ -43,6 +46,8 @@ PROXIMITY_NEAR_TIE_M = 0.05
 M3: Method = "L3a_m3_preference"
 DET: Method = "L3a_deterministic"
 ESC: Method = "escalate"
+SEM: Method = "L3a_semantic"
+SEMANTIC_STEP = 7  # the step after Algorithm 1's Steps 0-6
 
 # What a step hands back: node, method, step, reason, match (the cascade adds the rest).
 _Hit = tuple[int, Method, int, str, dict[str, Any] | None]
@@ -65,6 +70,7 @@ class Resolver:
         env: Environment,
         promotions: Sequence[PromotionEntry] = (),
         threshold: float | None = None,
+        semantic: bool = False,
     ) -> None:
         self.env = env
         self.threshold = env.policy.m3_jaccard_threshold if threshold is None else threshold
@@ -78,13 +84,24 @@ class Resolver:
         self.labels = Labels(env)
         self._m3 = PreferenceIndex(kept, max(0.0, self.threshold - M3_NEAR_TIE))
         self._exclusions = Exclusions(self.labels, self._m3)
+        # `semantic` adds the step after Steps 0-6 (the default is the paper's Algorithm 1);
+        # it is built here but its model loads only when an instruction first reaches it.
+        self.semantic: SemanticStep | None = None
+        if semantic and env.policy.semantic.enabled:
+            from sasctl.resolve.semantic.step import SemanticStep
+
+            self.semantic = SemanticStep(env, kept)
 
     @classmethod
     def from_digest(
-        cls, env: Environment, digest: LoadedDigest, threshold: float | None = None
+        cls,
+        env: Environment,
+        digest: LoadedDigest,
+        threshold: float | None = None,
+        semantic: bool = False,
     ) -> Resolver:
         """A resolver over a loaded digest's promotions (none when the digest did not load)."""
-        return cls(env, digest.promotions if digest.loaded else (), threshold)
+        return cls(env, digest.promotions if digest.loaded else (), threshold, semantic)
 
     def dropped_warning(self, source: str = "digest") -> str | None:
         """One line naming the promotions ignored for pointing at unknown nodes, if any."""
@@ -119,6 +136,8 @@ class Resolver:
         ms = (time.perf_counter() - t0) * 1000.0
         if hit is None:
             reason = ambiguity[0] if ambiguity else "no_match"
+            if self.semantic is not None:
+                return self._semantic(instruction, pose, reason, seen, t0)
             return Resolution(instruction, None, None, ESC, None, reason, ms, None, seen)
         node, method, step, why, match = hit
         name = self.env.nodes[node].name
@@ -207,6 +226,28 @@ class Resolver:
             ambiguity.append(f"ambiguous_step5: {len(inst)} instances of {cls!r}")
             return None
         return self._step6(cls, inst, pose, seen, ambiguity)
+
+    def _semantic(
+        self, instruction: str, pose: Pose | None, reason: str, seen: dict[str, Any], t0: float
+    ) -> Resolution:
+        """The step after Steps 0-6; its one-time model load is timed apart from resolve_ms."""
+        step = self.semantic
+        assert step is not None
+        load_ms = step.load()
+        verdict = step.decide(instruction, pose)
+        ms = (time.perf_counter() - t0) * 1000.0 - load_ms
+        info = dict(verdict.info)
+        if load_ms:
+            info["model_load_ms"] = round(load_ms, 1)
+        if info:
+            seen["semantic"] = info
+        node = verdict.node_id
+        if node is None:
+            return Resolution(instruction, None, None, ESC, None, f"{reason}; {verdict.reason}",
+                              ms, None, seen, semantic=info or None)  # fmt: skip
+        name = self.env.nodes[node].name
+        return Resolution(instruction, node, name, SEM, SEMANTIC_STEP, verdict.reason, ms,
+                          None, seen, semantic=info)  # fmt: skip
 
     def _step0(
         self, tokens: frozenset[str], seen: dict[str, Any], ambiguity: list[str]

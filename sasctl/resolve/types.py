@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
-Method = Literal["L3a_m3_preference", "L3a_deterministic", "escalate"]
+Method = Literal["L3a_m3_preference", "L3a_deterministic", "L3a_semantic", "escalate"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -23,6 +23,7 @@ class Resolution:
     candidates: dict[str, Any] = field(default_factory=dict)  # per step, what it saw
     negation_markers: tuple[str, ...] = ()
     forbidden_nodes: tuple[int, ...] = ()
+    semantic: dict[str, Any] | None = None  # the semantic step's extra.semantic_match
 
     @property
     def escalated(self) -> bool:

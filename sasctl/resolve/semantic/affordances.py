@@ -75,8 +75,9 @@ def _section(path: Path, doc: dict[str, Any], key: str) -> dict[str, tuple[str, 
     return {str(name): _phrases(path, f"{key}.{name}", v) for name, v in raw.items()}
 
 
-def load_vocabulary(path: Path, env: Environment | None = None) -> Vocabulary:
-    """Parse a `classes.yaml`; with `env`, a class the POI files lack is an error (a typo)."""
+def load_vocabulary(path: Path) -> Vocabulary:
+    """Parse a `classes.yaml` (absent: an empty vocabulary). A class no POI has is unused: one
+    file may serve several POI files (FIIR's `fire hydrant` is `fire extinguisher` in v2)."""
     try:
         blob = path.read_bytes()
     except FileNotFoundError:
@@ -93,14 +94,6 @@ def load_vocabulary(path: Path, env: Environment | None = None) -> Vocabulary:
     if unknown:
         raise EnvError(located(path, "unknown section (classes, attributes, not_here)", field=unknown[0]))
     classes = _section(path, doc, "classes")
-    if env is not None:
-        present = {p.class_name for p in env.pois}
-        for name in classes:
-            if name not in present:
-                raise EnvError(
-                    located(path, f"class {name!r} is not a class_name of {env.files.pois.name}",
-                            field=f"classes.{name}")
-                )  # fmt: skip
     not_here = _phrases(path, "not_here", doc.get("not_here") or {})
     md5 = hashlib.md5(blob).hexdigest()
     return Vocabulary(classes, _section(path, doc, "attributes"), not_here, md5, path)

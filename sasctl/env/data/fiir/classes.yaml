@@ -17,6 +17,8 @@ classes:
       - lavatory
       - wc
       - the loo
+      - the ladies' room, women's or female toilet
+      - the gents, men's or male toilet
       - go to the toilet
       - use the bathroom
       - pee
@@ -27,9 +29,12 @@ classes:
       - feeling sick and need to throw up
       - change a diaper
       - fix my hair or makeup
+      - nature calls
     ro:
       - toaletă
       - baie
+      - toaleta de femei
+      - toaleta de bărbați
       - grup sanitar
       - WC
       - să merg la toaletă

@@ -1,0 +1,90 @@
+"""The semantic step's evaluation set (`bench/data/semantic_eval.jsonl`) and its scoring.
+
+Shared by `bench_semantic` (the curve, the operating point, latency) and a test that keeps the
+set well-formed. An item is acceptable when answered with a node of its `accept` set; an
+escalation is never wrong, it only costs coverage. See bench/data/SEMANTIC_EVAL.md.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import orjson
+
+from sasctl.env import Pose
+
+ROOT = Path(__file__).resolve().parents[1]
+EVAL = ROOT / "bench" / "data" / "semantic_eval.jsonl"
+DIGEST = ROOT / "fixtures" / "dataset" / "data" / "memory" / "memory_digest_97241265.json"
+POSE = Pose(4.5, 1.65, 0.0)  # junction_s2, mid-corridor
+
+
+@dataclass(frozen=True, slots=True)
+class Item:
+    """One instruction and what would be an acceptable answer."""
+
+    id: str
+    split: str
+    lang: str
+    kind: str
+    instruction: str
+    accept: frozenset[int] | None  # None: only an escalation is right
+    forbidden: frozenset[int]
+
+
+def load_items(path: Path = EVAL) -> list[Item]:
+    """Every item of the set, in file order."""
+    out = []
+    for line in path.read_bytes().splitlines():
+        d = orjson.loads(line)
+        acc = d["accept"]
+        out.append(
+            Item(d["id"], d["split"], d["lang"], d["kind"], d["instruction"],
+                 None if acc == "abstain" else frozenset(acc), frozenset(d["forbidden"]))
+        )  # fmt: skip
+    return out
+
+
+@dataclass(frozen=True, slots=True)
+class Score:
+    """Coverage and precision of one set of answers."""
+
+    n: int
+    answered: int
+    acceptable: int
+    forbidden: int  # answers to a place the instruction negated
+
+    @property
+    def coverage(self) -> float:
+        return self.answered / self.n if self.n else 0.0
+
+    @property
+    def precision(self) -> float:
+        return self.acceptable / self.answered if self.answered else 1.0
+
+    def line(self) -> str:
+        return (
+            f"coverage {self.answered}/{self.n} = {self.coverage:.1%}, acceptable"
+            f" {self.acceptable}/{self.answered} = {self.precision:.1%},"
+            f" to a negated place {self.forbidden}"
+        )
+
+
+def score(pairs: Iterable[tuple[Item, int | None]]) -> Score:
+    """Score (item, answered node or None) pairs."""
+    n = answered = ok = bad = 0
+    for item, node in pairs:
+        n += 1
+        if node is None:
+            continue
+        answered += 1
+        ok += item.accept is not None and node in item.accept
+        bad += node in item.forbidden
+    return Score(n, answered, ok, bad)
+
+
+def split(items: Sequence[Item], name: str, lang: str | None = None) -> list[Item]:
+    """The items of one split (and language)."""
+    return [i for i in items if i.split == name and (lang is None or i.lang == lang)]

@@ -1,0 +1,344 @@
+"""The semantic step: after Steps 0-6 fail, answer needs and paraphrases, or say why not.
+
+The instruction is embedded once and scored (cosine, the best phrase of each target) against
+every target of `affordances`: classes, attribute groups, single POIs, the digest's promoted
+examples (semantic Step 0) and the places the building lacks (`not_here`). It answers only when
+
+- no aversion cue ("the last place I want…", "I hate…") is present: embeddings do not see
+  negation, and marked negations never get here (the cascade escalates them first);
+- no room number or code the map does not list is named ("room CB205"): never answer for a
+  place the map lacks with the nearest thing it has;
+- the best target is a place of this map (not `not_here`), scores at least `threshold`, and
+  beats the best target sharing none of its nodes by `margin`.
+
+A target with several nodes (a class, "seating") is narrowed to one POI when one of its POIs
+stands out by `POI_MARGIN`, else to the instance nearest the robot, as Step 6 does.
+"""
+
+from __future__ import annotations
+
+import re
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass
+from functools import lru_cache
+from typing import TYPE_CHECKING, Any
+
+from sasctl.digest.load import PromotionEntry
+from sasctl.env import Environment, Pose, SemanticTunables, euclidean
+from sasctl.resolve.semantic.affordances import (
+    Vocabulary,
+    attribute_true,
+    load_vocabulary,
+    poi_documents,
+    vocabulary_path,
+)
+from sasctl.resolve.labels import PROXIMITY, PhraseIndex, class_aliases, phrase
+from sasctl.resolve.lexicon import CLASS_SYNONYMS
+from sasctl.text import STOPWORDS, normalize
+
+if TYPE_CHECKING:
+    from sasctl.resolve.semantic.encoder import Encoder, Vectors
+
+# Within a class, one POI's own description must beat its siblings' by this much to be chosen
+# over the nearest instance ("the lab next to the toilets" is lab_cb204, not the nearest lab).
+POI_MARGIN = 0.08
+PROXIMITY_NEAR_TIE_M = 0.05  # as Step 6
+TOP_K = 5  # candidates kept for --explain and the record
+# Aversion without a negation marker: an embedding scores "the last place I want to be is the
+# restroom" as a request for the restroom.
+AVERSION = (
+    "hate", "hates", "dislike", "detest", "last place", "least", "sick of", "fed up with",
+    "urasc", "detest", "ultimul loc", "nu suport",
+)  # fmt: skip
+# Words that state a need without saying which: "I need a" is not a second request.
+_NEEDS = frozenset(
+    "need want would like looking look find get some somewhere place just where is are there "
+    "im vreau as vrea am nevoie unde sunt caut gasesc".split()
+)
+# The rest of an instruction without the place it names must ask for another place at least
+# this strongly (and beat the named place on that rest by `margin`) to count as a second one.
+MASKED_FLOOR = 0.45
+# Romanian puts the qualifier after the noun ("laboratorul de chimie"); these introduce a
+# location instead ("laboratorul de langa toalete") and are not qualifiers.
+_RO_PREPOSITIONS = frozenset("langa la de din dupa intre sub peste fara pentru spre".split())
+# Words before a class noun that are not qualifiers of it (determiners, verbs, adverbs).
+_NOT_QUALIFIERS = (
+    STOPWORDS | _NEEDS | _RO_PREPOSITIONS
+    | frozenset("niste toate toti acel acea acest aceasta sunt vad ud vezi any every".split())
+)
+# A token with a digit names a room, floor or code ("cb205", "101", "a1").
+_CODE = re.compile(r"\d")
+# How a request starts says nothing about where: "take me to the gents" is about "the gents".
+_REQUEST = re.compile(
+    r"^(?:(?:please|pls|hey|robot|can|could|would|will|you|take|bring|guide|lead|walk|drive|"
+    r"get|go|head|me|us|to|towards|toward|find|show|the|du|ma|duceti|condu|conduceti|mergi|"
+    r"merge|hai|te|rog|la|spre|catre|pana)\s+)+"
+)
+
+
+@dataclass(frozen=True, slots=True)
+class Target:
+    """Something the step can answer: a group of nodes and the phrases that describe it."""
+
+    key: str  # "class:restroom", "attr:seating", "poi:lab_cb204", "example:3", "not_here"
+    nodes: frozenset[int]
+    pois: tuple[int, ...]  # indices into env.pois (empty for examples and not_here)
+    phrases: tuple[str, ...]
+
+
+@dataclass(frozen=True, slots=True)
+class Verdict:
+    """What the step decided: a node (with how) or an escalation reason, and what it saw."""
+
+    node_id: int | None
+    reason: str
+    info: dict[str, Any]  # the record's extra.semantic_match
+
+
+def targets(
+    env: Environment, vocab: Vocabulary, promotions: Sequence[tuple[int, PromotionEntry]]
+) -> list[Target]:
+    """Every target of one map + vocabulary + digest, in a stable order."""
+    out: list[Target] = []
+    by_class: dict[str, list[int]] = {}
+    for i, p in enumerate(env.pois):
+        by_class.setdefault(p.class_name, []).append(i)
+    for cls, idx in sorted(by_class.items()):
+        phrases = (cls.replace("_", " "), *vocab.classes.get(cls, ()))
+        nodes = frozenset(env.pois[i].nearest_node_id for i in idx)
+        out.append(Target(f"class:{cls}", nodes, tuple(idx), tuple(dict.fromkeys(phrases))))
+    for key, phrases in sorted(vocab.attributes.items()):
+        idx = [i for i, p in enumerate(env.pois) if attribute_true(p, key)]
+        if idx and phrases:
+            nodes = frozenset(env.pois[i].nearest_node_id for i in idx)
+            out.append(Target(f"attr:{key}", nodes, tuple(idx), phrases))
+    for i, p in enumerate(env.pois):
+        out.append(Target(f"poi:{p.obj_id}", frozenset({p.nearest_node_id}), (i,),
+                          poi_documents(p)))  # fmt: skip
+    for idx, entry in promotions:
+        for text in entry.examples:
+            out.append(Target(f"example:{idx}", frozenset({entry.node_id}), (), (text,)))
+    if vocab.not_here:
+        out.append(Target("not_here", frozenset(), (), vocab.not_here))
+    return out
+
+
+class SemanticStep:
+    """The step over one map and digest; the model and vectors load on the first `decide`."""
+
+    def __init__(
+        self,
+        env: Environment,
+        promotions: Sequence[tuple[int, PromotionEntry]],
+        tunables: SemanticTunables | None = None,
+        vocabulary: Vocabulary | None = None,
+        encoder: Encoder | None = None,
+    ) -> None:
+        self.env = env
+        self.tunables = env.policy.semantic if tunables is None else tunables
+        self.vocabulary = (
+            load_vocabulary(vocabulary_path(env)) if vocabulary is None else vocabulary
+        )
+        self.targets = targets(env, self.vocabulary, promotions)
+        # Words the map itself uses: a code among them ("cb203", ambiguous at Step 4) is known.
+        self._known_words = _label_words(env) | frozenset(
+            w for t in self.targets for p in t.phrases for w in normalize(p).split()
+        ) | frozenset(w for k in PROXIMITY for w in k.split())
+        self._mentions = mention_index(env)
+        self._encoder = encoder
+        self._matrix: Vectors | None = None
+        self._owner: Any = None
+        self._starts: Any = None
+        self.load_ms: float | None = None
+
+    @property
+    def model_id(self) -> str:
+        """The model's id as recorded (without loading it)."""
+        from sasctl.resolve.semantic.encoder import MODEL_ID
+
+        return MODEL_ID if self._encoder is None else self._encoder.model_id
+
+    def load(self) -> float:
+        """Load the model and the target vectors now (ms); later calls cost nothing."""
+        if self._matrix is not None:
+            return 0.0
+        t0 = time.perf_counter()
+        import numpy as np
+
+        from sasctl.resolve.semantic.store import embed, read_store, store_path
+
+        if self._encoder is None:
+            from sasctl.resolve.semantic.encoder import Encoder
+
+            self._encoder = Encoder()
+        known: dict[str, Any] = {}
+        if self.vocabulary.path is not None:
+            known = read_store(store_path(self.vocabulary.path), self._encoder.model_id)
+        phrases = [p for t in self.targets for p in t.phrases]
+        self._matrix = embed(self._encoder, phrases, known)
+        sizes = [len(t.phrases) for t in self.targets]
+        self._starts = np.cumsum([0, *sizes[:-1]])
+        self.load_ms = (time.perf_counter() - t0) * 1000.0
+        return self.load_ms
+
+    def scores(self, instruction: str) -> list[tuple[float, int]]:
+        """(score, target index) best first: the best phrase of each target."""
+        import numpy as np
+
+        self.load()
+        assert self._matrix is not None and self._encoder is not None
+        q = _encode_one(self._encoder, instruction)
+        sims = self._matrix @ q
+        best = np.maximum.reduceat(sims, self._starts)
+        order = np.argsort(-best, kind="stable")
+        return [(float(best[i]), int(i)) for i in order]
+
+    def decide(self, instruction: str, pose: Pose | None) -> Verdict:
+        """Answer or escalate one instruction that Steps 0-6 could not resolve."""
+        norm = normalize(instruction)
+        words = norm.split()
+        cue = _aversion(norm)
+        if cue:
+            return Verdict(None, f"semantic_aversion: {cue!r}", {})
+        codes = [w for w in words if _CODE.search(w) and w not in self._known_words]
+        if codes:
+            return Verdict(None, f"unknown_place: {', '.join(codes)} not on the map", {})
+        qualifier = self._unknown_qualifier(words)
+        if qualifier:
+            return Verdict(None, f"unknown_place: no {qualifier!r} on the map", {})
+        core = _REQUEST.sub("", norm) or norm
+        ranked = self.scores(core)
+        tun = self.tunables
+        s1, i1 = ranked[0]
+        best = self.targets[i1]
+        rival = next(((s, i) for s, i in ranked[1:] if self.targets[i].nodes.isdisjoint(best.nodes)), None)
+        s2 = rival[0] if rival else 0.0
+        info: dict[str, Any] = {
+            "target": best.key,
+            "score": round(s1, 4),
+            "runner_up": None if rival is None else self.targets[rival[1]].key,
+            "runner_up_score": round(s2, 4),
+            "margin": round(s1 - s2, 4),
+            "threshold": tun.threshold,
+            "margin_required": tun.margin,
+            "model_id": self.model_id,
+            "affordances_md5": self.vocabulary.md5,
+            "top": [
+                {"target": self.targets[i].key, "score": round(s, 4),
+                 "nodes": sorted(self.targets[i].nodes)}
+                for s, i in ranked[:TOP_K]
+            ],
+        }  # fmt: skip
+        if not best.nodes:
+            return Verdict(None, "not_on_map: best match is a place this map lacks", info)
+        if s1 < tun.threshold:
+            return Verdict(None, f"semantic_low: {best.key} {s1:.3f} < {tun.threshold}", info)
+        if s1 - s2 < tun.margin:
+            why = f"semantic_margin: {best.key} {s1:.3f} vs {info['runner_up']} {s2:.3f}"
+            return Verdict(None, why, info)
+        other = self._second_place(words, best)
+        if other is not None:
+            info["masked"] = other
+            why = f"two_places: it names {other['named']}, and without it asks for {other['target']}"
+            return Verdict(None, why, info)
+        return self._choose(best, ranked, pose, info)
+
+    def _unknown_qualifier(self, words: list[str]) -> str | None:
+        """A class named with a qualifier the map never uses: "the chemistry lab"."""
+        for a, b, _ in self._mentions.find(words):
+            before = [w for w in words[:a] if len(w) > 1]
+            if before and before[-1] not in _NOT_QUALIFIERS and before[-1] not in self._known_words:
+                return f"{before[-1]} {' '.join(words[a:b])}"
+            after = words[b : b + 2]
+            if len(after) == 2 and after[0] == "de" and after[1] not in _RO_PREPOSITIONS:
+                if after[1] not in self._known_words:
+                    return " ".join(words[a : b + 2])
+        return None
+
+    def _second_place(self, words: list[str], best: Target) -> dict[str, Any] | None:
+        """A place the instruction names that is not what the rest of it asks for.
+
+        "after using the toilet I want to rest" names the restroom, but without that word it
+        asks for a seat: the named place may be a distractor, so the step does not guess.
+        """
+        spans = self._mentions.find(words)
+        if not spans:
+            return None
+        cut = {k for a, b, _ in spans for k in range(a, b)}
+        rest = [w for k, w in enumerate(words) if k not in cut]
+        if not set(rest) - STOPWORDS - _NEEDS:
+            return None
+        ranked = self.scores(_REQUEST.sub("", " ".join(rest)))
+        s, i = ranked[0]
+        other = self.targets[i]
+        if s < MASKED_FLOOR or not other.nodes or not other.nodes.isdisjoint(best.nodes):
+            return None
+        # The named place must lose clearly once its name is gone, or the rest is just filler.
+        kept = next(sc for sc, j in ranked if j == self.targets.index(best))
+        if s - kept < self.tunables.margin:
+            return None
+        named = sorted({c for _, _, cs in spans for c in cs})
+        return {"named": ", ".join(named), "target": other.key, "score": round(s, 4)}
+
+    def _choose(
+        self, best: Target, ranked: list[tuple[float, int]], pose: Pose | None, info: dict[str, Any]
+    ) -> Verdict:
+        if len(best.nodes) == 1:
+            (node,) = best.nodes
+            info["choice"] = "single"
+            return Verdict(node, f"{best.key} score {info['score']:.3f}, margin {info['margin']:.3f}", info)
+        pois = self.env.pois
+        inside = {f"poi:{pois[i].obj_id}": i for i in best.pois}
+        own = [(s, inside[self.targets[i].key]) for s, i in ranked if self.targets[i].key in inside]
+        if len(own) > 1:
+            (s_a, a), rest = own[0], own[1:]
+            other = next((s for s, b in rest if pois[b].nearest_node_id != pois[a].nearest_node_id), None)
+            if other is None or s_a - other >= POI_MARGIN:
+                info["choice"] = f"poi:{pois[a].obj_id}"
+                why = f"{best.key} score {info['score']:.3f}, its {pois[a].obj_id!r} stands out"
+                return Verdict(pois[a].nearest_node_id, why, info)
+        if pose is None:
+            return Verdict(None, f"semantic_needs_pose: nearest of {best.key} asked without a robot pose", info)
+        dist = sorted((euclidean(pose.x, pose.y, pois[i].x, pois[i].y), i) for i in best.pois)
+        (d1, p1) = dist[0]
+        near = [i for d, i in dist[1:] if d - d1 < PROXIMITY_NEAR_TIE_M and pois[i].nearest_node_id != pois[p1].nearest_node_id]
+        if near:
+            return Verdict(None, f"near_tie_semantic: {pois[p1].obj_id} vs {pois[near[0]].obj_id}", info)
+        info["choice"] = f"nearest:{pois[p1].obj_id}"
+        why = f"{best.key} score {info['score']:.3f}, nearest is {pois[p1].obj_id!r} at {d1:.2f} m"
+        return Verdict(pois[p1].nearest_node_id, why, info)
+
+
+def mention_index(env: Environment) -> PhraseIndex[str]:
+    """Words that name a class of this map outright: its name, head noun and synonyms."""
+    classes = sorted({p.class_name for p in env.pois})
+    own = [(phrase(a), c) for c in classes for a in class_aliases(c)]
+    syn = [(phrase(w), c) for c in classes for w in CLASS_SYNONYMS.get(c, ())]
+    return PhraseIndex([*own, *syn])
+
+
+def _label_words(env: Environment) -> frozenset[str]:
+    words: set[str] = set()
+    for n in env.nodes.values():
+        words.update(normalize(n.name).split())
+    for p in env.pois:
+        words.update(normalize(p.obj_id).split())
+        for v in p.attributes.values():
+            if isinstance(v, str):
+                words.update(normalize(v).split())
+    return frozenset(words)
+
+
+def _aversion(norm: str) -> str | None:
+    padded = f" {norm} "
+    return next((c for c in AVERSION if f" {c} " in padded), None)
+
+
+@lru_cache(maxsize=1024)
+def _encode_cached(encoder: Encoder, instruction: str) -> Any:
+    return encoder.encode([instruction])[0]
+
+
+def _encode_one(encoder: Encoder, instruction: str) -> Any:
+    return _encode_cached(encoder, instruction)
