@@ -73,6 +73,21 @@ def env_check(
     )
 
 
+@env_app.command("embed")
+def env_embed(
+    directory: Annotated[
+        Path | None, typer.Argument(help="Map directory with classes.yaml (default: FIIR).")
+    ] = None,
+) -> None:
+    """Store the semantic step's phrase vectors beside classes.yaml (classes.vectors.npz)."""
+    from sasctl.env import load_env
+    from sasctl.render import out
+    from sasctl.resolve.semantic.step import write_vectors
+
+    path, n = write_vectors(load_env(directory))
+    out(f"wrote {path}: {n} phrases")
+
+
 # -- run: the navigator (issue 6) ----------------------------------------------------------
 
 

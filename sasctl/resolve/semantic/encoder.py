@@ -80,6 +80,8 @@ class Encoder:
         opts.intra_op_num_threads = threads
         opts.inter_op_num_threads = 1
         opts.log_severity_level = 3
+        # Basic fusions only: the extended ones cost ~150 ms more at load and ran no faster here.
+        opts.graph_optimization_level = onnxruntime.GraphOptimizationLevel.ORT_ENABLE_BASIC
         self._np = numpy
         self._session: Any = onnxruntime.InferenceSession(
             data, opts, providers=["CPUExecutionProvider"]

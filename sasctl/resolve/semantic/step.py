@@ -22,6 +22,7 @@ import time
 from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import lru_cache
+from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from sasctl.digest.load import PromotionEntry
@@ -67,6 +68,8 @@ _NOT_QUALIFIERS = (
     STOPWORDS | _NEEDS | _RO_PREPOSITIONS
     | frozenset("niste toate toti acel acea acest aceasta sunt vad ud vezi any every".split())
 )
+# Compass words qualify a place by where it is, which the map says in English.
+_DIRECTIONS = frozenset("nord sud est vest estic vestic nordic sudic".split())
 # A token with a digit names a room, floor or code ("cb205", "101", "a1").
 _CODE = re.compile(r"\d")
 # How a request starts says nothing about where: "take me to the gents" is about "the gents".
@@ -159,7 +162,7 @@ class SemanticStep:
 
         return MODEL_ID if self._encoder is None else self._encoder.model_id
 
-    def load(self) -> float:
+    def load(self, use_store: bool = True) -> float:
         """Load the model and the target vectors now (ms); later calls cost nothing."""
         if self._matrix is not None:
             return 0.0
@@ -173,7 +176,7 @@ class SemanticStep:
 
             self._encoder = Encoder()
         known: dict[str, Any] = {}
-        if self.vocabulary.path is not None:
+        if use_store and self.vocabulary.path is not None:
             known = read_store(store_path(self.vocabulary.path), self._encoder.model_id)
         phrases = [p for t in self.targets for p in t.phrases]
         self._matrix = embed(self._encoder, phrases, known)
@@ -252,7 +255,7 @@ class SemanticStep:
                 return f"{before[-1]} {' '.join(words[a:b])}"
             after = words[b : b + 2]
             if len(after) == 2 and after[0] == "de" and after[1] not in _RO_PREPOSITIONS:
-                if after[1] not in self._known_words:
+                if after[1] not in self._known_words and after[1] not in _DIRECTIONS:
                     return " ".join(words[a : b + 2])
         return None
 
@@ -308,6 +311,22 @@ class SemanticStep:
         info["choice"] = f"nearest:{pois[p1].obj_id}"
         why = f"{best.key} score {info['score']:.3f}, nearest is {pois[p1].obj_id!r} at {d1:.2f} m"
         return Verdict(pois[p1].nearest_node_id, why, info)
+
+
+def write_vectors(env: Environment) -> tuple[Path, int]:
+    """Embed every phrase of the map (not the digest's) into `classes.vectors.npz` beside its
+    `classes.yaml`; returns the path and the number of phrases."""
+    from sasctl.resolve.semantic.store import store_path, write_store
+
+    step = SemanticStep(env, ())
+    path = step.vocabulary.path or vocabulary_path(env)
+    step.load(use_store=False)
+    phrases = [p for t in step.targets for p in t.phrases]
+    assert step._matrix is not None
+    unique = {p: i for i, p in enumerate(phrases)}
+    texts = sorted(unique)
+    write_store(store_path(path), step.model_id, texts, step._matrix[[unique[t] for t in texts]])
+    return store_path(path), len(texts)
 
 
 def mention_index(env: Environment) -> PhraseIndex[str]:
