@@ -38,6 +38,23 @@ EnvOpt = Annotated[
 ]
 
 
+class CascadeChoice(StrEnum):
+    """`--cascade` values: Algorithm 1 then the semantic step, or Algorithm 1 alone."""
+
+    semantic = "semantic"
+    paper = "paper"
+
+
+CascadeOpt = Annotated[
+    CascadeChoice,
+    typer.Option(
+        "--cascade",
+        help="semantic: Steps 0-6, then the semantic step (policy tunables.semantic);"
+        " paper: exactly Algorithm 1.",
+    ),
+]
+
+
 def pose_option(text: str | None, flag: str) -> Pose | None:
     """A pose option's value, or None when it was not given; errors name the flag."""
     from sasctl.env import BadPose, Pose
@@ -127,6 +144,7 @@ def run(
         Path | None,
         typer.Option("--file", help="Instructions, one per line ('-' = stdin)."),
     ] = None,
+    cascade: CascadeOpt = CascadeChoice.semantic,
     backend: Annotated[Backend, typer.Option("--backend", help="sim | bridge | nav2")] = (
         Backend.sim
     ),
@@ -197,6 +215,7 @@ def run(
         vlm_timeout_s=vlm_timeout,
         vlm_concurrency=vlm_concurrency,
         save_images=images,
+        cascade=cascade.value,
     )
     try:
         summary = run_session(opts, instruction_source(file), progress=status, notify=status.note)
@@ -634,6 +653,7 @@ def resolve(
     threshold: Annotated[
         float | None, typer.Option("--threshold", help="Step 0 Jaccard threshold (policy: 0.6).")
     ] = None,
+    cascade: CascadeOpt = CascadeChoice.semantic,
     fmt: FormatOpt = Format.table,
 ) -> None:
     """Resolve instructions with the L3a cascade (Algorithm 1), or replay logged decisions."""
@@ -653,7 +673,7 @@ def resolve(
     from sasctl.views.resolve import show_resolutions
 
     texts = read_instructions(file) if file is not None else [instruction or ""]
-    run = run_resolve(texts, pose_option(pose, "--pose"), digest, env, threshold)
+    run = run_resolve(texts, pose_option(pose, "--pose"), digest, env, threshold, cascade.value)
     show_resolutions(run, fmt, explain)
 
 

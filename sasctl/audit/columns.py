@@ -85,6 +85,13 @@ DECISION: list[Column] = [
     ("escalation_reason", pl.String, ("extra", "escalation_reason")),
     ("negation_markers", pl.List(pl.String), ("extra", "negation_markers")),
     ("digest_content_md5", pl.String, ("extra", "digest_content_md5")),
+    # Schema 2.2: the L3a semantic step (extra.semantic_match).
+    ("semantic_target", pl.String, ("extra", "semantic_match", "target")),
+    ("semantic_score", pl.Float64, ("extra", "semantic_match", "score")),
+    ("semantic_runner_up", pl.String, ("extra", "semantic_match", "runner_up")),
+    ("semantic_margin", pl.Float64, ("extra", "semantic_match", "margin")),
+    ("semantic_model_id", pl.String, ("extra", "semantic_match", "model_id")),
+    ("affordances_md5", pl.String, ("extra", "semantic_match", "affordances_md5")),
 ]
 
 STARTUP: list[Column] = [

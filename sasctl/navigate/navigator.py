@@ -252,6 +252,7 @@ class Navigator:
             "resolution_step": res.step,
             "escalation_reason": res.reason if res.escalated else None,
             "m3_match": res.match,
+            "semantic": res.semantic,
             "negation_markers": res.negation_markers,
             "forbidden_nodes": res.forbidden_nodes,
         }

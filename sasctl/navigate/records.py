@@ -16,6 +16,9 @@ from sasctl.env import Environment, Pose
 from sasctl.navigate.provenance import Provenance
 
 AUDIT_SCHEMA_VERSION = "2.1"
+# With the semantic step on, decisions may carry L3a_semantic and extra.semantic_match (2.2);
+# with `--cascade paper` the logs are 2.1, byte for byte what they were before it existed.
+SEMANTIC_SCHEMA_VERSION = "2.2"
 
 # Outcomes of decisions on which the robot did not move (the schema fixes only the negation one).
 NOT_EXECUTED = "not_executed"  # escalated and no L3b answer
@@ -37,6 +40,8 @@ class RunInfo:
     settings: dict[str, Any] = field(default_factory=dict)  # backend settings (seed, miss prob)
     # 2.1 VLM provenance from the endpoint check: ollama_version, vlm_model_digest, ...
     vlm_provenance: dict[str, Any] = field(default_factory=dict)
+    # The semantic step's configuration when it is on (model id, affordance MD5, bar), else None.
+    semantic: dict[str, Any] | None = None
 
 
 @dataclass(frozen=True, slots=True)
@@ -59,6 +64,7 @@ class Decision:
     resolution_step: int | None = None
     escalation_reason: str | None = None
     m3_match: dict[str, Any] | None = None
+    semantic: dict[str, Any] | None = None  # extra.semantic_match (schema 2.2)
     negation_markers: tuple[str, ...] = ()
     forbidden_nodes: tuple[int, ...] = ()
     xy_error_m: float | None = None
@@ -105,7 +111,9 @@ def startup_record(
         "_seq": 0,
         "platform_id": run.platform_id,
         "version": run.provenance.version,
-        "audit_schema_version": AUDIT_SCHEMA_VERSION,
+        "audit_schema_version": (
+            AUDIT_SCHEMA_VERSION if run.semantic is None else SEMANTIC_SCHEMA_VERSION
+        ),
         "backend": run.backend,
         "backend_settings": run.settings,
         "context_server": run.context_server,
@@ -128,6 +136,7 @@ def startup_record(
         "route_graph_md5": md5["route_graph_md5"],
         "route_graph_source": str(env.files.graph),
         **{k: v for k, v in run.vlm_provenance.items() if k != "vlm_model"},
+        **({} if run.semantic is None else {"semantic_step": run.semantic}),
     }
 
 
@@ -147,6 +156,8 @@ def decision_record(d: Decision) -> dict[str, Any]:
     }
     if d.xy_error_m is not None:
         extra["xy_error_m"] = round(d.xy_error_m, 3)
+    if d.semantic is not None:
+        extra["semantic_match"] = d.semantic
     return {
         "_type": "decision",
         "_seq": d.seq,

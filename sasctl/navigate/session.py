@@ -19,6 +19,7 @@ from sasctl.navigate.l3b import vlm_seams
 from sasctl.navigate.navigator import Navigator, Progress
 from sasctl.navigate.provenance import provenance
 from sasctl.navigate.records import RunInfo
+from sasctl.resolve.types import Cascade
 from sasctl.vlm.ollama import DEFAULT_TIMEOUT_S
 
 # The schema's platform_id pattern: the id also names the log file.
@@ -38,6 +39,7 @@ class RunOptions:
     vlm_timeout_s: float = DEFAULT_TIMEOUT_S
     vlm_concurrency: int = 1
     save_images: bool = True
+    cascade: Cascade = "paper"
 
 
 @dataclass(frozen=True, slots=True)
@@ -104,7 +106,7 @@ def run_session(
     seams = vlm_seams(
         opts.vlm, env, digest, timeout_s=opts.vlm_timeout_s, concurrency=opts.vlm_concurrency
     )
-    resolver = Resolver.from_digest(env, digest)
+    resolver = Resolver.from_digest(env, digest, semantic=opts.cascade == "semantic")
     warnings = memory_warnings(digest, resolver)
     # The startup record has one memory_warning field: it carries every memory warning.
     digest = replace(digest, warning="; ".join(warnings) or None)
@@ -127,6 +129,7 @@ def run_session(
             context_server=bot.context_server,
             platform_profile=bot.profile,
             settings=bot.settings,
+            semantic=None if resolver.semantic is None else resolver.semantic.describe(),
         )
         interrupts = Interrupts(notify)
         nav = Navigator(

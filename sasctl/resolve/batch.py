@@ -9,7 +9,7 @@ from sasctl.digest.load import LoadedDigest, load_digest
 from sasctl.env import Pose, load_env
 from sasctl.errors import UsageError, located
 from sasctl.resolve.resolver import Resolver, memory_warnings
-from sasctl.resolve.types import Resolution
+from sasctl.resolve.types import Cascade, Resolution
 
 
 @dataclass(frozen=True, slots=True)
@@ -55,11 +55,14 @@ def run_resolve(
     digest_path: Path | None,
     env_dir: Path | None,
     threshold: float | None,
+    cascade: Cascade = "paper",
 ) -> ResolveRun:
     """Resolve each instruction with one resolver over the environment and digest."""
     env = load_env(env_dir)
     digest = load_digest(digest_path)
-    resolver = Resolver.from_digest(env, digest, check_threshold(threshold))
+    resolver = Resolver.from_digest(
+        env, digest, check_threshold(threshold), semantic=cascade == "semantic"
+    )
     warnings = memory_warnings(digest, resolver)
     return ResolveRun(tuple(resolver.resolve(i, pose) for i in instructions), digest, warnings)
 

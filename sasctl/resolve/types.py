@@ -6,6 +6,10 @@ from dataclasses import dataclass, field
 from typing import Any, Literal
 
 Method = Literal["L3a_m3_preference", "L3a_deterministic", "L3a_semantic", "escalate"]
+# "paper": Algorithm 1 exactly (Steps 0-6, plus the negation and near-tie refusals sasctl always
+# applies); "semantic": the same, then the semantic step when Steps 0-6 fail.
+Cascade = Literal["paper", "semantic"]
+CASCADES: tuple[Cascade, ...] = ("semantic", "paper")
 
 
 @dataclass(frozen=True, slots=True)

@@ -162,6 +162,18 @@ class SemanticStep:
 
         return MODEL_ID if self._encoder is None else self._encoder.model_id
 
+    def describe(self) -> dict[str, Any]:
+        """The configuration a startup record carries (without loading the model)."""
+        t = self.tunables
+        return {
+            "model_id": self.model_id,
+            "affordances_md5": self.vocabulary.md5,
+            "affordances_path": None if self.vocabulary.path is None else str(self.vocabulary.path),
+            "threshold": t.threshold,
+            "margin": t.margin,
+            "targets": len(self.targets),
+        }
+
     def load(self, use_store: bool = True) -> float:
         """Load the model and the target vectors now (ms); later calls cost nothing."""
         if self._matrix is not None:
