@@ -23,7 +23,9 @@ from sasctl.env import Promotion
 from sasctl.extract.frame import rounded
 from sasctl.text import instruction_key
 
-RESOLVED = ("L3a_deterministic", "L3a_m3_preference", "L3b_vlm")
+# A semantic-step answer (schema 2.2) counts like any L3a one: evidence of where an instruction
+# goes, never an L3b resolution (promotion still needs min_l3b VLM answers, §5.2).
+RESOLVED = ("L3a_deterministic", "L3a_m3_preference", "L3a_semantic", "L3b_vlm")
 VLM = "L3b_vlm"
 MAX_EXAMPLES = 5  # distinct wordings kept per key: the shortest ones (the published order)
 

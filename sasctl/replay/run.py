@@ -30,6 +30,9 @@ from sasctl.resolve.types import Resolution
 
 L3A = frozenset({"L3a_m3_preference", "L3a_deterministic"})
 ESCALATED = frozenset({"L3b_vlm", "escalated", "L3b_vlm_negation_blocked"})
+# Replay re-resolves with Algorithm 1 (the paper cascade); an answer of the semantic step (schema
+# 2.2) depended on a model and an affordance file that Algorithm 1 does not have.
+SEMANTIC = "L3a_semantic"
 # Steps 5 and 6 of navigators before this version used static POIs merged with YOLO detections.
 STATIC_ONLY_SINCE = (4, 8)
 CLASS_STEPS = frozenset({5, 6})
@@ -145,6 +148,12 @@ def _replay_one(
         row["memory_digest_hash"], row["m3_preferences_count"], row["memory_status"], threshold
     )
     session = row["session_group"] or ""
+    if logged.method == SEMANTIC:
+        missing = (
+            f"answered by the L3a semantic step ({row['semantic_model_id']}, affordances md5"
+            f" {row['affordances_md5']}); replay re-resolves with Algorithm 1 only"
+        )
+        resolver = None
     if resolver is None:
         return ReplayEntry(
             file,

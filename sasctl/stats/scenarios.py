@@ -20,7 +20,7 @@ from sasctl.env import Environment
 from sasctl.errors import UsageError, located
 from sasctl.text import normalize
 
-FAST_PATH_METHODS = ("L3a_m3_preference", "L3a_deterministic")
+FAST_PATH_METHODS = ("L3a_m3_preference", "L3a_deterministic", "L3a_semantic")
 
 
 def fast_path_expr() -> pl.Expr:

@@ -26,6 +26,8 @@ def resolution_record(r: Resolution, explain: bool = False) -> dict[str, Any]:
         "negation_markers": list(r.negation_markers),
         "forbidden_nodes": list(r.forbidden_nodes),
     }
+    if r.semantic is not None:
+        rec["semantic"] = r.semantic
     if explain:
         rec["candidates"] = r.candidates
     return rec
@@ -54,6 +56,9 @@ def explain_lines(r: Resolution) -> list[str]:
     """What each step saw, indented under the resolution line."""
     lines = []
     for step, seen in r.candidates.items():
+        if step == "semantic":
+            lines.extend(semantic_lines(seen))
+            continue
         if isinstance(seen, list) and seen and isinstance(seen[0], dict):
             lines.append(f"    {step}:")
             lines.extend(f"      {_kv(item)}" for item in seen)
@@ -61,6 +66,27 @@ def explain_lines(r: Resolution) -> list[str]:
             lines.append(f"    {step}: {_kv(seen) if isinstance(seen, dict) else seen}")
     if r.match is not None:
         lines.append(f"    match: {_kv(r.match)}")
+    return lines
+
+
+def semantic_lines(info: dict[str, Any]) -> list[str]:
+    """The semantic step's top candidates, its bar and why it answered or not."""
+    lines = [
+        f"    semantic ({info['model_id']}, affordances md5 {info['affordances_md5']}):",
+        *(
+            f"      {c['score']:.3f}  {c['target']}  nodes {', '.join(map(str, c['nodes'])) or '-'}"
+            for c in info.get("top", ())
+        ),
+        f"      best {info['target']} ({info['phrase']!r}) {info['score']:.3f} vs runner-up"
+        f" {info['runner_up']} {info['runner_up_score']:.3f}: margin {info['margin']:.3f}"
+        f" (needs score >= {info['threshold']} and margin >= {info['margin_required']})",
+    ]
+    if "choice" in info:
+        lines.append(f"      chose {info['choice']}")
+    if "masked" in info:
+        lines.append(f"      second place: {_kv(info['masked'])}")
+    if "model_load_ms" in info:
+        lines.append(f"      model loaded in {info['model_load_ms']:.0f} ms (once per process)")
     return lines
 
 

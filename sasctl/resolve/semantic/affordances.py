@@ -27,6 +27,9 @@ FILE_NAME = "classes.yaml"
 LANGS = ("en", "ro")
 # Attribute values that carry no meaning for a person ("species: TODO" in the FIIR survey).
 PLACEHOLDERS = frozenset({"todo", "tbd", "unknown", "n/a", ""})
+# Attributes whose value names the object the way a person would ("women restroom", "CB204
+# laboratory", "north window"); the others (floor, access, pot colour) describe, not name.
+NAMING_KEYS = frozenset({"type", "room_number", "side", "entrance", "department", "use"})
 
 
 @dataclass(frozen=True, slots=True)
@@ -92,7 +95,9 @@ def load_vocabulary(path: Path) -> Vocabulary:
         raise EnvError(located(path, "expected a mapping with classes/attributes/not_here"))
     unknown = sorted(set(doc) - {"classes", "attributes", "not_here"})
     if unknown:
-        raise EnvError(located(path, "unknown section (classes, attributes, not_here)", field=unknown[0]))
+        raise EnvError(
+            located(path, "unknown section (classes, attributes, not_here)", field=unknown[0])
+        )
     classes = _section(path, doc, "classes")
     not_here = _phrases(path, "not_here", doc.get("not_here") or {})
     md5 = hashlib.md5(blob).hexdigest()
@@ -113,9 +118,12 @@ def poi_documents(poi: Poi) -> tuple[str, ...]:
             docs.append(f"{cls}: {value}")
         elif isinstance(value, bool):
             flags.append(_words(key) if value else f"not {_words(key)}")
-        elif isinstance(value, str) and value.strip().lower() not in PLACEHOLDERS:
-            if key in ("type", "room_number", "side", "entrance", "department", "use"):
-                docs.append(f"{_words(value)} {cls}")
+        elif (
+            key in NAMING_KEYS
+            and isinstance(value, str)
+            and value.strip().lower() not in PLACEHOLDERS
+        ):
+            docs.append(f"{_words(value)} {cls}")
     if flags:
         docs.append(f"{cls} that is " + ", ".join(flags))
     return tuple(dict.fromkeys(docs))

@@ -27,6 +27,8 @@ from typing import TYPE_CHECKING, Any
 
 from sasctl.digest.load import PromotionEntry
 from sasctl.env import Environment, Pose, SemanticTunables, euclidean
+from sasctl.resolve.labels import PROXIMITY, PhraseIndex, class_aliases, phrase
+from sasctl.resolve.lexicon import CLASS_SYNONYMS
 from sasctl.resolve.semantic.affordances import (
     Vocabulary,
     attribute_true,
@@ -34,8 +36,6 @@ from sasctl.resolve.semantic.affordances import (
     poi_documents,
     vocabulary_path,
 )
-from sasctl.resolve.labels import PROXIMITY, PhraseIndex, class_aliases, phrase
-from sasctl.resolve.lexicon import CLASS_SYNONYMS
 from sasctl.text import STOPWORDS, normalize
 
 if TYPE_CHECKING:
@@ -65,7 +65,9 @@ MASKED_FLOOR = 0.45
 _RO_PREPOSITIONS = frozenset("langa la de din dupa intre sub peste fara pentru spre".split())
 # Words before a class noun that are not qualifiers of it (determiners, verbs, adverbs).
 _NOT_QUALIFIERS = (
-    STOPWORDS | _NEEDS | _RO_PREPOSITIONS
+    STOPWORDS
+    | _NEEDS
+    | _RO_PREPOSITIONS
     | frozenset("niste toate toti acel acea acest aceasta sunt vad ud vezi any every".split())
 )
 # Compass words qualify a place by where it is, which the map says in English.
@@ -119,9 +121,9 @@ def targets(
     for i, p in enumerate(env.pois):
         out.append(Target(f"poi:{p.obj_id}", frozenset({p.nearest_node_id}), (i,),
                           poi_documents(p)))  # fmt: skip
-    for idx, entry in promotions:
+    for pref, entry in promotions:
         for text in entry.examples:
-            out.append(Target(f"example:{idx}", frozenset({entry.node_id}), (), (text,)))
+            out.append(Target(f"example:{pref}", frozenset({entry.node_id}), (), (text,)))
     if vocab.not_here:
         out.append(Target("not_here", frozenset(), (), vocab.not_here))
     return out
@@ -145,9 +147,11 @@ class SemanticStep:
         )
         self.targets = targets(env, self.vocabulary, promotions)
         # Words the map itself uses: a code among them ("cb203", ambiguous at Step 4) is known.
-        self._known_words = _label_words(env) | frozenset(
-            w for t in self.targets for p in t.phrases for w in normalize(p).split()
-        ) | frozenset(w for k in PROXIMITY for w in k.split())
+        self._known_words = (
+            _label_words(env)
+            | frozenset(w for t in self.targets for p in t.phrases for w in normalize(p).split())
+            | frozenset(w for k in PROXIMITY for w in k.split())
+        )
         self._mentions = mention_index(env)
         self._encoder = encoder
         self._matrix: Vectors | None = None
@@ -209,6 +213,12 @@ class SemanticStep:
         order = np.argsort(-best, kind="stable")
         return [(float(best[i]), int(i)) for i in order]
 
+    def _best_phrase(self, text: str, target: int) -> str:
+        assert self._matrix is not None and self._encoder is not None
+        start = int(self._starts[target])
+        rows = self._matrix[start : start + len(self.targets[target].phrases)]
+        return self.targets[target].phrases[int((rows @ _encode_one(self._encoder, text)).argmax())]
+
     def decide(self, instruction: str, pose: Pose | None) -> Verdict:
         """Answer or escalate one instruction that Steps 0-6 could not resolve."""
         norm = normalize(instruction)
@@ -227,10 +237,13 @@ class SemanticStep:
         tun = self.tunables
         s1, i1 = ranked[0]
         best = self.targets[i1]
-        rival = next(((s, i) for s, i in ranked[1:] if self.targets[i].nodes.isdisjoint(best.nodes)), None)
+        rival = next(
+            ((s, i) for s, i in ranked[1:] if self.targets[i].nodes.isdisjoint(best.nodes)), None
+        )
         s2 = rival[0] if rival else 0.0
         info: dict[str, Any] = {
             "target": best.key,
+            "phrase": self._best_phrase(core, i1),
             "score": round(s1, 4),
             "runner_up": None if rival is None else self.targets[rival[1]].key,
             "runner_up_score": round(s2, 4),
@@ -246,7 +259,7 @@ class SemanticStep:
             ],
         }  # fmt: skip
         if not best.nodes:
-            return Verdict(None, "not_on_map: best match is a place this map lacks", info)
+            return Verdict(None, f"not_on_map: best match {info['phrase']!r} is not here", info)
         if s1 < tun.threshold:
             return Verdict(None, f"semantic_low: {best.key} {s1:.3f} < {tun.threshold}", info)
         if s1 - s2 < tun.margin:
@@ -255,7 +268,9 @@ class SemanticStep:
         other = self._second_place(words, best)
         if other is not None:
             info["masked"] = other
-            why = f"two_places: it names {other['named']}, and without it asks for {other['target']}"
+            why = (
+                f"two_places: it names {other['named']}, and without it asks for {other['target']}"
+            )
             return Verdict(None, why, info)
         return self._choose(best, ranked, pose, info)
 
@@ -266,9 +281,13 @@ class SemanticStep:
             if before and before[-1] not in _NOT_QUALIFIERS and before[-1] not in self._known_words:
                 return f"{before[-1]} {' '.join(words[a:b])}"
             after = words[b : b + 2]
-            if len(after) == 2 and after[0] == "de" and after[1] not in _RO_PREPOSITIONS:
-                if after[1] not in self._known_words and after[1] not in _DIRECTIONS:
-                    return " ".join(words[a : b + 2])
+            if (
+                len(after) == 2
+                and after[0] == "de"
+                and after[1] not in _RO_PREPOSITIONS | _DIRECTIONS
+                and after[1] not in self._known_words
+            ):
+                return " ".join(words[a : b + 2])
         return None
 
     def _second_place(self, words: list[str], best: Target) -> dict[str, Any] | None:
@@ -302,24 +321,36 @@ class SemanticStep:
         if len(best.nodes) == 1:
             (node,) = best.nodes
             info["choice"] = "single"
-            return Verdict(node, f"{best.key} score {info['score']:.3f}, margin {info['margin']:.3f}", info)
+            return Verdict(
+                node, f"{best.key} score {info['score']:.3f}, margin {info['margin']:.3f}", info
+            )
         pois = self.env.pois
         inside = {f"poi:{pois[i].obj_id}": i for i in best.pois}
         own = [(s, inside[self.targets[i].key]) for s, i in ranked if self.targets[i].key in inside]
         if len(own) > 1:
             (s_a, a), rest = own[0], own[1:]
-            other = next((s for s, b in rest if pois[b].nearest_node_id != pois[a].nearest_node_id), None)
+            other = next(
+                (s for s, b in rest if pois[b].nearest_node_id != pois[a].nearest_node_id), None
+            )
             if other is None or s_a - other >= POI_MARGIN:
                 info["choice"] = f"poi:{pois[a].obj_id}"
                 why = f"{best.key} score {info['score']:.3f}, its {pois[a].obj_id!r} stands out"
                 return Verdict(pois[a].nearest_node_id, why, info)
         if pose is None:
-            return Verdict(None, f"semantic_needs_pose: nearest of {best.key} asked without a robot pose", info)
+            return Verdict(
+                None, f"semantic_needs_pose: nearest of {best.key} asked without a robot pose", info
+            )
         dist = sorted((euclidean(pose.x, pose.y, pois[i].x, pois[i].y), i) for i in best.pois)
         (d1, p1) = dist[0]
-        near = [i for d, i in dist[1:] if d - d1 < PROXIMITY_NEAR_TIE_M and pois[i].nearest_node_id != pois[p1].nearest_node_id]
+        near = [
+            i
+            for d, i in dist[1:]
+            if d - d1 < PROXIMITY_NEAR_TIE_M and pois[i].nearest_node_id != pois[p1].nearest_node_id
+        ]
         if near:
-            return Verdict(None, f"near_tie_semantic: {pois[p1].obj_id} vs {pois[near[0]].obj_id}", info)
+            return Verdict(
+                None, f"near_tie_semantic: {pois[p1].obj_id} vs {pois[near[0]].obj_id}", info
+            )
         info["choice"] = f"nearest:{pois[p1].obj_id}"
         why = f"{best.key} score {info['score']:.3f}, nearest is {pois[p1].obj_id!r} at {d1:.2f} m"
         return Verdict(pois[p1].nearest_node_id, why, info)

@@ -54,7 +54,9 @@ def _normalise(text: str) -> str:
         else:
             out.append(ch)
     lowered = "".join(out).lower()
-    return "".join(c for c in unicodedata.normalize("NFD", lowered) if unicodedata.category(c) != "Mn")
+    return "".join(
+        c for c in unicodedata.normalize("NFD", lowered) if unicodedata.category(c) != "Mn"
+    )
 
 
 def _pre_tokenise(text: str) -> list[str]:
