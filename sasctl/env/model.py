@@ -101,8 +101,8 @@ class SemanticTunables:
     """policy.yaml `tunables.semantic`: the L3a semantic step (after Steps 0-6) and its bar."""
 
     enabled: bool = True
-    threshold: float = 0.6  # cosine the best target must reach
-    margin: float = 0.1  # over the best target that shares none of its nodes
+    threshold: float = 0.5  # cosine the best target must reach (chosen on the dev half)
+    margin: float = 0.12  # over the best target sharing none of its nodes (dev half)
 
 
 @dataclass(frozen=True, slots=True)

@@ -84,13 +84,21 @@ class Resolver:
         self.labels = Labels(env)
         self._m3 = PreferenceIndex(kept, max(0.0, self.threshold - M3_NEAR_TIE))
         self._exclusions = Exclusions(self.labels, self._m3)
-        # `semantic` adds the step after Steps 0-6 (the default is the paper's Algorithm 1);
-        # it is built here but its model loads only when an instruction first reaches it.
-        self.semantic: SemanticStep | None = None
-        if semantic and env.policy.semantic.enabled:
+        # `semantic` adds the step after Steps 0-6 (the default is the paper's Algorithm 1). It
+        # is built, and its model loaded, only when an instruction first reaches it, so that an
+        # instruction Steps 0-6 answer costs exactly what it did before the step existed.
+        self.semantic_enabled = semantic and env.policy.semantic.enabled
+        self._kept = kept
+        self._semantic: SemanticStep | None = None
+
+    @property
+    def semantic(self) -> SemanticStep | None:
+        """The semantic step (built on first use), or None with the paper cascade."""
+        if self._semantic is None and self.semantic_enabled:
             from sasctl.resolve.semantic.step import SemanticStep
 
-            self.semantic = SemanticStep(env, kept)
+            self._semantic = SemanticStep(self.env, self._kept)
+        return self._semantic
 
     @classmethod
     def from_digest(
@@ -136,8 +144,8 @@ class Resolver:
         ms = (time.perf_counter() - t0) * 1000.0
         if hit is None:
             reason = ambiguity[0] if ambiguity else "no_match"
-            if self.semantic is not None:
-                return self._semantic(instruction, pose, reason, seen, t0)
+            if self.semantic_enabled:
+                return self._semantic_step(instruction, pose, reason, seen, t0)
             return Resolution(instruction, None, None, ESC, None, reason, ms, None, seen)
         node, method, step, why, match = hit
         name = self.env.nodes[node].name
@@ -227,13 +235,16 @@ class Resolver:
             return None
         return self._step6(cls, inst, pose, seen, ambiguity)
 
-    def _semantic(
+    def _semantic_step(
         self, instruction: str, pose: Pose | None, reason: str, seen: dict[str, Any], t0: float
     ) -> Resolution:
-        """The step after Steps 0-6; its one-time model load is timed apart from resolve_ms."""
+        """The step after Steps 0-6; its one-time build and load are timed apart from resolve_ms."""
+        first = self._semantic is None or self._semantic.load_ms is None
+        t1 = time.perf_counter()
         step = self.semantic
         assert step is not None
-        load_ms = step.load()
+        step.load()
+        load_ms = (time.perf_counter() - t1) * 1000.0 if first else 0.0
         verdict = step.decide(instruction, pose)
         ms = (time.perf_counter() - t0) * 1000.0 - load_ms
         info = dict(verdict.info)

@@ -60,6 +60,7 @@ _NEEDS = frozenset(
 # The rest of an instruction without the place it names must ask for another place at least
 # this strongly (and beat the named place on that rest by `margin`) to count as a second one.
 MASKED_FLOOR = 0.45
+MASKED_MARGIN = 0.1
 # Romanian puts the qualifier after the noun ("laboratorul de chimie"); these introduce a
 # location instead ("laboratorul de langa toalete") and are not qualifiers.
 _RO_PREPOSITIONS = frozenset("langa la de din dupa intre sub peste fara pentru spre".split())
@@ -310,7 +311,7 @@ class SemanticStep:
             return None
         # The named place must lose clearly once its name is gone, or the rest is just filler.
         kept = next(sc for sc, j in ranked if j == self.targets.index(best))
-        if s - kept < self.tunables.margin:
+        if s - kept < MASKED_MARGIN:
             return None
         named = sorted({c for _, _, cs in spans for c in cs})
         return {"named": ", ".join(named), "target": other.key, "score": round(s, 4)}
