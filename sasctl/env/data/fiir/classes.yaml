@@ -17,8 +17,6 @@ classes:
       - lavatory
       - wc
       - the loo
-      - the ladies' room, women's or female toilet
-      - the gents, men's or male toilet
       - go to the toilet
       - use the bathroom
       - pee
@@ -33,8 +31,6 @@ classes:
     ro:
       - toaletă
       - baie
-      - toaleta de femei
-      - toaleta de bărbați
       - grup sanitar
       - WC
       - să merg la toaletă
