@@ -114,10 +114,14 @@ def test_env_option_uses_another_map(tmp_path: Path) -> None:
         (cfg / "semantic_objects_static_v2.geojson").read_bytes()
     )
     (env_dir / "policy.yaml").write_bytes((DATASET.parent / "config" / "policy.yaml").read_bytes())
-    p = run_cli("resolve", "go to the fire extinguisher", "--env", str(env_dir), "-f", "json")
+    p = run_cli(
+        "resolve", "go to the fire extinguisher", "--env", str(env_dir), "-f", "json",
+        "--cascade", "paper",
+    )  # fmt: skip
     rec = orjson.loads(p.stdout)
     assert (rec["node_id"], rec["step"]) == (8, 5)
-    p = run_cli("resolve", "go to the fire extinguisher", "-f", "json")  # bundled A-C map
+    # bundled A-C map; the paper cascade (the semantic step would answer the extinguisher)
+    p = run_cli("resolve", "go to the fire extinguisher", "-f", "json", "--cascade", "paper")
     assert orjson.loads(p.stdout)["method"] == "escalate"
 
 
@@ -146,7 +150,7 @@ def test_a_digest_promotion_to_an_unknown_node_is_one_warning(tmp_path: Path) ->
     bad = tmp_path / "d999.json"
     bad.write_bytes(orjson.dumps(doc))
     hot = "It is too hot in here, take me somewhere I can get some fresh air"
-    p = run_cli("resolve", hot, "--digest", str(bad), "--format", "json")
+    p = run_cli("resolve", hot, "--digest", str(bad), "--format", "json", "--cascade", "paper")
     assert p.returncode == 0, p.stderr
     rec = orjson.loads(p.stdout)
     assert (rec["method"], rec["node_id"], rec["reason"]) == ("escalate", None, "no_match")

@@ -117,7 +117,8 @@ def test_version_tuple() -> None:
 
 def test_run_and_replay_agree_on_a_blocked_reference_to_a_missing_node(tmp_path: Path) -> None:
     logs = tmp_path / "logs"
-    done = run_cli("run", "--platform", "xplorer-b", "--logs", str(logs), "--seed", "3", "-q",
+    done = run_cli("run", "--cascade", "paper",
+        "--platform", "xplorer-b", "--logs", str(logs), "--seed", "3", "-q",
                    stdin="go to node 99\ngo to cb204\n")  # fmt: skip
     assert done.returncode == 0, done.stderr
     (log,) = logs.glob("audit_*.jsonl")
@@ -150,7 +151,17 @@ def test_a_logged_node_the_resolver_does_reach_is_still_compared(tmp_path: Path)
     # The agreement is for a blocked missing node only: a log claiming the validator allowed
     # "go to node 99" is a disagreement.
     logs = tmp_path / "logs"
-    run_cli("run", "--platform", "xplorer-b", "--logs", str(logs), "-q", stdin="go to node 99\n")
+    run_cli(
+        "run",
+        "--cascade",
+        "paper",
+        "--platform",
+        "xplorer-b",
+        "--logs",
+        str(logs),
+        "-q",
+        stdin="go to node 99\n",
+    )
     (log,) = logs.glob("audit_*.jsonl")
     lines = log.read_bytes().splitlines()
     rec = orjson.loads(lines[2])

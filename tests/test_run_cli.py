@@ -36,7 +36,7 @@ MISSION = [
 
 def _popen(*args: str, stdin: int | None = subprocess.PIPE) -> subprocess.Popen[bytes]:
     return subprocess.Popen(
-        [sys.executable, "-m", "sasctl", "run", *args],
+        [sys.executable, "-m", "sasctl", "run", "--cascade", "paper", *args],
         stdin=stdin,
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
@@ -66,7 +66,7 @@ def _only_log(logs: Path) -> Path:
 def test_piped_mission_validates_and_reports(tmp_path: Path) -> None:
     logs = tmp_path / "logs"
     done = run_cli(
-        "run", "--platform", "xplorer-c", "--logs", str(logs), "--seed", "7",
+        "run", "--cascade", "paper", "--platform", "xplorer-c", "--logs", str(logs), "--seed", "7",
         "--digest", str(DIGEST_B), "--format", "json",
         stdin="\n".join(MISSION) + "\n",
     )  # fmt: skip
@@ -102,7 +102,8 @@ def test_a_digest_promotion_to_an_unknown_node_is_a_warning_not_a_crash(tmp_path
     bad.write_bytes(orjson.dumps(doc))
     logs = tmp_path / "logs"
     mission = "It is too hot in here, take me somewhere I can get some fresh air\ngo to cb204\n"
-    done = run_cli("run", "--platform", "xplorer-b", "--logs", str(logs), "--digest", str(bad),
+    done = run_cli("run", "--cascade", "paper",
+        "--platform", "xplorer-b", "--logs", str(logs), "--digest", str(bad),
                    "-q", "--format", "json", stdin=mission)  # fmt: skip
     assert done.returncode == 0, done.stderr
     warning = f"{bad}: 1 promotion(s) ignored (preference_idx 0): node(s) -1 not in the route graph"
@@ -117,7 +118,8 @@ def test_a_digest_promotion_to_an_unknown_node_is_a_warning_not_a_crash(tmp_path
 def test_same_seed_same_mission_same_robot_behaviour(tmp_path: Path) -> None:
     def trace(logs: Path) -> list[tuple[object, ...]]:
         done = run_cli(
-            "run", "--platform", "xplorer-b", "--logs", str(logs), "--seed", "3", "-q",
+            "run", "--cascade", "paper",
+            "--platform", "xplorer-b", "--logs", str(logs), "--seed", "3", "-q",
             stdin="\n".join(MISSION * 3),
         )  # fmt: skip
         assert done.returncode == 0, done.stderr
@@ -133,7 +135,17 @@ def test_mission_file_with_comments(tmp_path: Path) -> None:
     mission = tmp_path / "mission.txt"
     mission.write_text("# session B return commands\n\ngo to cb204\n  go to toilet m  \n")
     logs = tmp_path / "logs"
-    done = run_cli("run", "--platform", "xplorer-b", "--logs", str(logs), "--file", str(mission))
+    done = run_cli(
+        "run",
+        "--cascade",
+        "paper",
+        "--platform",
+        "xplorer-b",
+        "--logs",
+        str(logs),
+        "--file",
+        str(mission),
+    )
     assert done.returncode == 0, done.stderr
     assert [d["instruction"] for d in decisions(_only_log(logs))] == [
         "go to cb204",
@@ -146,7 +158,17 @@ def test_bad_byte_in_the_mission_file_stops_with_a_shutdown_record(tmp_path: Pat
     mission = tmp_path / "mission.txt"
     mission.write_bytes(b"go to cb204\ngo to toilet m\ngo to \xff\xfe\ngo to cb204\n")
     logs = tmp_path / "logs"
-    done = run_cli("run", "--platform", "xplorer-b", "--logs", str(logs), "--file", str(mission))
+    done = run_cli(
+        "run",
+        "--cascade",
+        "paper",
+        "--platform",
+        "xplorer-b",
+        "--logs",
+        str(logs),
+        "--file",
+        str(mission),
+    )
     assert done.returncode == 2
     assert done.stderr.splitlines()[-1] == (
         f"sasctl: error: {mission}:3: not UTF-8 (byte 7 of the line)"
@@ -288,7 +310,16 @@ def _one_line_error(done: subprocess.CompletedProcess[str], code: int, *needles:
 def test_nav2_without_ros_says_what_to_install(tmp_path: Path) -> None:
     logs = tmp_path / "logs"
     done = run_cli(
-        "run", "--platform", "xplorer-b", "--backend", "nav2", "--logs", str(logs), stdin=""
+        "run",
+        "--cascade",
+        "paper",
+        "--platform",
+        "xplorer-b",
+        "--backend",
+        "nav2",
+        "--logs",
+        str(logs),
+        stdin="",
     )
     _one_line_error(done, 2, "rclpy", "ros-jazzy-rclpy", "ros-jazzy-nav2-msgs")
     assert not logs.exists()
@@ -302,7 +333,8 @@ def test_unreachable_bridge_is_one_line(tmp_path: Path) -> None:
         port = s.getsockname()[1]
     logs = tmp_path / "logs"
     done = run_cli(
-        "run", "--platform", "xplorer-b", "--backend", "bridge", "--logs", str(logs),
+        "run", "--cascade", "paper",
+        "--platform", "xplorer-b", "--backend", "bridge", "--logs", str(logs),
         "--bridge-url", f"http://127.0.0.1:{port}", "--timeout", "1", stdin="go to cb204\n",
     )  # fmt: skip
     _one_line_error(done, 2, f"robot at http://127.0.0.1:{port}: GET /pose", "cannot connect")
@@ -331,7 +363,9 @@ def test_bad_options_are_one_line_each(
     # In-process through the same entry point as the console script: main() and its one-line
     # error handling, without a Python start-up per case.
     monkeypatch.chdir(tmp_path)
-    monkeypatch.setattr(sys, "argv", ["sasctl", "run", "--logs", "logs", *extra])
+    monkeypatch.setattr(
+        sys, "argv", ["sasctl", "run", "--cascade", "paper", "--logs", "logs", *extra]
+    )
     monkeypatch.setattr(sys, "stdin", io.StringIO(""))
     with pytest.raises(SystemExit) as exit_:
         main()
@@ -379,7 +413,19 @@ def test_sim_logs_flow_through_extract_digest_and_stats(tmp_path: Path) -> None:
 def test_non_utf8_stdin_line_stops_cleanly_after_the_good_ones(tmp_path: Path) -> None:
     logs = tmp_path / "logs"
     res = subprocess.run(
-        [sys.executable, "-m", "sasctl", "run", "--platform", "xp", "--logs", str(logs), "-q"],
+        [
+            sys.executable,
+            "-m",
+            "sasctl",
+            "run",
+            "--cascade",
+            "paper",
+            "--platform",
+            "xp",
+            "--logs",
+            str(logs),
+            "-q",
+        ],
         input=b"go to cb204\ngo to cb\xff204\ngo to node 7\n",
         capture_output=True,
         cwd=ROOT,

@@ -41,7 +41,8 @@ def cycle(tmp_path_factory: pytest.TempPathFactory) -> Iterator[dict[str, Any]]:
     with FakeOllama(Script.from_items(items)) as fake:
         (work / "c.txt").write_text(f"{SIT}\n" * 7)
         run_c = run_cli(
-            "run", "--platform", "xplorer-c", "--vlm", fake.spec(), "--seed", "3",
+            "run", "--cascade", "paper",
+            "--platform", "xplorer-c", "--vlm", fake.spec(), "--seed", "3",
             "--logs", str(work / "c_logs"), "--file", str(work / "c.txt"), "-q",
         )  # fmt: skip
         decisions_after_c = fake.count(kind="decision")
@@ -51,7 +52,8 @@ def cycle(tmp_path_factory: pytest.TempPathFactory) -> Iterator[dict[str, Any]]:
         )
         (work / "b.txt").write_text(f"{SIT}\n{PARAPHRASE}\n")
         run_b = run_cli(
-            "run", "--platform", "xplorer-b", "--vlm", fake.spec(), "--seed", "4",
+            "run", "--cascade", "paper",
+            "--platform", "xplorer-b", "--vlm", fake.spec(), "--seed", "4",
             "--digest", str(work / "memory" / "memory_digest.json"),
             "--logs", str(work / "b_logs"), "--file", str(work / "b.txt"), "-q",
         )  # fmt: skip

@@ -61,7 +61,8 @@ def malformed(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Any]:
     (work / "in.txt").write_text("".join(f"{k}\n" for k in CASES))
     with FakeOllama(Script.from_items(script_items())) as fake:
         r = run_cli(
-            "run", "--platform", "xplorer-c", "--vlm", fake.spec(), "--vlm-timeout", "0.5",
+            "run", "--cascade", "paper",
+            "--platform", "xplorer-c", "--vlm", fake.spec(), "--vlm-timeout", "0.5",
             "--start", "2.2,4.8,0", "--logs", str(work / "logs"), "--file", str(work / "in.txt"),
         )  # fmt: skip
         sent = {c.instruction: c.body for c in fake.chats() if c.kind == "decision"}
@@ -131,7 +132,8 @@ def test_a_goal_beyond_the_policy_distance_is_blocked(tmp_path: Path) -> None:
     script = Script.from_items([{"kind": "decision", "reply": '{"node_id": 23, "reason": "far"}'}])
     with FakeOllama(script) as fake:
         r = run_cli(
-            "run", "--platform", "xplorer-c", "--vlm", fake.spec(), "--env", str(env),
+            "run", "--cascade", "paper",
+            "--platform", "xplorer-c", "--vlm", fake.spec(), "--env", str(env),
             "--start", "2.2,4.8,0", "--logs", str(tmp_path / "logs"),
             stdin="take me somewhere far away\n",
         )  # fmt: skip
@@ -152,6 +154,8 @@ def test_unreachable_server_or_missing_model_stops_before_any_log(tmp_path: Path
     logs = tmp_path / "logs"
     r = run_cli(
         "run",
+        "--cascade",
+        "paper",
         "--platform",
         "xplorer-c",
         "--vlm",
@@ -168,6 +172,8 @@ def test_unreachable_server_or_missing_model_stops_before_any_log(tmp_path: Path
     with FakeOllama(Script.from_items([{"kind": "decision", "reply": "{}"}])) as fake:
         r = run_cli(
             "run",
+            "--cascade",
+            "paper",
             "--platform",
             "xplorer-c",
             "--vlm",
@@ -178,7 +184,17 @@ def test_unreachable_server_or_missing_model_stops_before_any_log(tmp_path: Path
         )
     assert r.returncode == 2 and "'gemma-4-e4b' is not pulled" in r.stderr
     assert "ollama pull gemma-4-e4b" in r.stderr and not logs.exists()
-    r = run_cli("run", "--platform", "xplorer-c", "--vlm", "gpt://x", "--logs", str(logs))
+    r = run_cli(
+        "run",
+        "--cascade",
+        "paper",
+        "--platform",
+        "xplorer-c",
+        "--vlm",
+        "gpt://x",
+        "--logs",
+        str(logs),
+    )
     assert (
         r.returncode == 2
         and "unknown VLM; accepted: none, ollama://HOST:PORT/MODEL, replay:FILE" in r.stderr
@@ -199,7 +215,8 @@ def test_two_processes_escalating_at_the_same_moment_both_complete(tmp_path: Pat
     instructions = tmp_path / "in.txt"
     instructions.write_text("Take me somewhere I can sit and relax\n")
     with FakeOllama(script, parallel=1) as fake:
-        cmd = [sys.executable, "-m", "sasctl", "run", "--vlm", fake.spec(), "--logs", str(logs),
+        cmd = [sys.executable, "-m", "sasctl", "run", "--cascade", "paper",
+        "--vlm", fake.spec(), "--logs", str(logs),
                "--vlm-concurrency", "1", "--file", str(instructions), "-q"]  # fmt: skip
         procs = [
             subprocess.Popen(

@@ -11,6 +11,7 @@ from __future__ import annotations
 import hashlib
 import time
 from dataclasses import dataclass
+from functools import cache
 from importlib import resources
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -58,6 +59,12 @@ class LoadTime:
 
     import_ms: float
     session_ms: float
+
+
+@cache
+def shared_encoder() -> Encoder:
+    """One encoder per process: every resolver (one per digest in a replay) shares the model."""
+    return Encoder()
 
 
 class Encoder:

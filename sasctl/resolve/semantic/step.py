@@ -189,9 +189,9 @@ class SemanticStep:
         from sasctl.resolve.semantic.store import embed, read_store, store_path
 
         if self._encoder is None:
-            from sasctl.resolve.semantic.encoder import Encoder
+            from sasctl.resolve.semantic.encoder import shared_encoder
 
-            self._encoder = Encoder()
+            self._encoder = shared_encoder()
         known: dict[str, Any] = {}
         if use_store and self.vocabulary.path is not None:
             known = read_store(store_path(self.vocabulary.path), self._encoder.model_id)
