@@ -19,14 +19,20 @@ from typing import Any
 
 import polars as pl
 
+from sasctl.audit.record import Method
 from sasctl.env import Promotion
 from sasctl.extract.frame import rounded
 from sasctl.text import instruction_key
 
 # A semantic-step answer (schema 2.2) counts like any L3a one: evidence of where an instruction
 # goes, never an L3b resolution (promotion still needs min_l3b VLM answers, §5.2).
-RESOLVED = ("L3a_deterministic", "L3a_m3_preference", "L3a_semantic", "L3b_vlm")
-VLM = "L3b_vlm"
+RESOLVED = (
+    Method.DETERMINISTIC.value,
+    Method.M3_PREFERENCE.value,
+    Method.SEMANTIC.value,
+    Method.L3B_VLM.value,
+)
+VLM = Method.L3B_VLM.value
 MAX_EXAMPLES = 5  # distinct wordings kept per key: the shortest ones (the published order)
 
 

@@ -5,7 +5,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
-Method = Literal["L3a_m3_preference", "L3a_deterministic", "L3a_semantic", "escalate"]
+from sasctl.audit.record import Method
+
 # "paper": Algorithm 1 exactly (Steps 0-6, plus the negation and near-tie refusals sasctl always
 # applies); "semantic": the same, then the semantic step when Steps 0-6 fail.
 Cascade = Literal["paper", "semantic"]
@@ -28,8 +29,14 @@ class Resolution:
     negation_markers: tuple[str, ...] = ()
     forbidden_nodes: tuple[int, ...] = ()
     semantic: dict[str, Any] | None = None  # the semantic step's extra.semantic_match
+    node_refs: tuple[int, ...] = ()  # Step 1: every "node N" the instruction names, in order
+
+    @property
+    def explicit_node(self) -> int | None:
+        """The one node id the instruction names explicitly ("node 5", "nodul 14"), if one."""
+        return self.node_refs[0] if len(set(self.node_refs)) == 1 else None
 
     @property
     def escalated(self) -> bool:
         """True when L3a could not answer and L3b (or a refusal) must take over."""
-        return self.method == "escalate"
+        return self.method == Method.ESCALATE

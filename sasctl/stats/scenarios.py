@@ -16,11 +16,12 @@ from typing import Any
 import orjson
 import polars as pl
 
+from sasctl.audit.record import FAST_PATH_METHODS as FAST_PATH
 from sasctl.env import Environment
 from sasctl.errors import UsageError, located
 from sasctl.text import normalize
 
-FAST_PATH_METHODS = ("L3a_m3_preference", "L3a_deterministic", "L3a_semantic")
+FAST_PATH_METHODS = tuple(m.value for m in FAST_PATH)
 
 
 def fast_path_expr() -> pl.Expr:
