@@ -171,8 +171,8 @@ def latency(env: Environment, dev: Sequence[Item], runs: int) -> None:
             _run([exe, "resolve", i.instruction, "--digest", str(DIGEST), "--pose", "4.5,1.65"])
             one.append((time.perf_counter() - t0) * 1000)
     print(f"  sasctl resolve --file ({len(dev)} dev lines), wall per line: {_stats(walls)}")
-    print(f"  one process per instruction (baseline, 10 lines): {_stats(one)}"
-          f"  -> --file is {statistics.median(one) / statistics.median(walls):.0f}x per line")  # fmt: skip
+    gain = statistics.median(one) / statistics.median(walls)
+    print(f"  one process per instruction (baseline, 10 lines): {_stats(one)} -> {gain:.0f}x")
     for cascade in ("paper", "semantic"):
         ws = []
         for _ in range(runs):
@@ -256,8 +256,10 @@ def main(argv: list[str]) -> None:
     print(f"dev, today's cascade (paper): {score(_answers(paper, dev)).line()}")
     picked = curve(sem, dev)
     policy = env.policy.semantic
-    print(f"  policy operating point: threshold {policy.threshold}, margin {policy.margin}"
-          f" ({'the rule agrees' if picked == (policy.threshold, policy.margin) else 'NOT the rule'})")  # fmt: skip
+    agrees = "the rule agrees" if picked == (policy.threshold, policy.margin) else "NOT the rule"
+    print(
+        f"  policy operating point: threshold {policy.threshold}, margin {policy.margin} ({agrees})"
+    )
     report_test(paper, sem, test, policy.threshold, policy.margin)
     latency(env, dev, 5 if quick else 15)
     candidates(env, dev, policy.threshold, policy.margin)
