@@ -38,6 +38,9 @@ demo: setup
 	$(BIN)/sasctl resolve "Take me to the closest plant" --pose 2.2,4.8,0
 	$(BIN)/sasctl resolve "go to a place to take a short break for personal needs" --digest $(DATA)/memory/memory_digest_97241265.json --explain
 	$(BIN)/sasctl resolve "nu mă duce la toaletă" --digest $(DATA)/memory/memory_digest_97241265.json
+	@echo "== 2b. the semantic step: needs and paraphrases, and when not to answer"
+	$(BIN)/sasctl resolve "I need a seat" --pose 4.5,1.65 --digest $(DATA)/memory/memory_digest_97241265.json --explain
+	$(BIN)/sasctl resolve "take me to the cafeteria" --digest $(DATA)/memory/memory_digest_97241265.json
 	printf 'go to node 7\nanywhere except cb204\nTake me somewhere I can sit and relax\n' > $(DEMO)/instructions.txt
 	$(BIN)/sasctl resolve --file $(DEMO)/instructions.txt --digest $(DATA)/memory/memory_digest_97241265.json --format json > $(DEMO)/resolve.jsonl
 	@echo "== 3. replay the 165 logged decisions through the resolver"
@@ -59,9 +62,9 @@ demo: setup
 	@set -e; $(BIN)/sasctl vlm fake-ollama fixtures/vlm/sit_and_relax.jsonl --delay 0.2 > $(DEMO)/vlm/fake.out & pid=$$!; \
 	trap "kill $$pid" EXIT; until grep -q ollama:// $(DEMO)/vlm/fake.out 2>/dev/null; do sleep 0.1; done; \
 	vlm=$$(grep -o 'ollama://[^ ]*' $(DEMO)/vlm/fake.out); set -x; \
-	$(BIN)/sasctl run --platform xplorer-c --vlm $$vlm --logs $(DEMO)/vlm/session_a --file $(DEMO)/vlm/c.txt; \
+	$(BIN)/sasctl run --cascade paper --platform xplorer-c --vlm $$vlm --logs $(DEMO)/vlm/session_a --file $(DEMO)/vlm/c.txt; \
 	$(BIN)/sasctl refresh $(DEMO)/vlm/session_a --memory $(DEMO)/vlm/memory; \
-	$(BIN)/sasctl run --platform xplorer-b --vlm $$vlm --digest $(DEMO)/vlm/memory/memory_digest.json --logs $(DEMO)/vlm/session_b --file $(DEMO)/vlm/b.txt
+	$(BIN)/sasctl run --cascade paper --platform xplorer-b --vlm $$vlm --digest $(DEMO)/vlm/memory/memory_digest.json --logs $(DEMO)/vlm/session_b --file $(DEMO)/vlm/b.txt
 	$(BIN)/sasctl stats latency $(DEMO)/vlm
 	@echo "== 6. memory from the public logs: extract, digest, refresh (validate, back up, diff, ledger), parquet"
 	$(BIN)/sasctl extract $(DATA) --platforms xplorer-b,xplorer-c --out $(DEMO)/memory
