@@ -33,6 +33,7 @@ OBJECT_DEFS = {
     ("confirmation",): "confirmation",
     ("extra",): "extra",
     ("extra", "m3_match_info"): "m3_match_info",
+    ("extra", "semantic_match"): "semantic_match",
 }
 
 
