@@ -148,7 +148,9 @@ def latency(env: Environment, dev: Sequence[Item], runs: int) -> None:
     print("\nlatency (this machine, shared: load average "
           f"{', '.join(f'{x:.2f}' for x in os.getloadavg())})")  # fmt: skip
     print(f"  semantic step, per instruction (dev items reaching it, warm): {_stats(times)}")
-    print(f"  model + vectors load, in this process: {load:.0f} ms")
+    print(
+        f"  target vectors + digest examples, in this process (model already shared): {load:.0f} ms"
+    )
     exe = str(Path(sys.executable).with_name("sasctl"))
     code = (
         "import time; t=time.perf_counter(); from sasctl.env import default_env;"
@@ -173,12 +175,14 @@ def latency(env: Environment, dev: Sequence[Item], runs: int) -> None:
     print(f"  sasctl resolve --file ({len(dev)} dev lines), wall per line: {_stats(walls)}")
     gain = statistics.median(one) / statistics.median(walls)
     print(f"  one process per instruction (baseline, 10 lines): {_stats(one)} -> {gain:.0f}x")
-    for cascade in ("paper", "semantic"):
-        ws = []
-        for _ in range(runs):
+    # Interleaved, so a change in the machine's load hits both alike.
+    walls_by: dict[str, list[float]] = {"paper": [], "semantic": []}
+    for _ in range(runs):
+        for cascade, ws in walls_by.items():
             t0 = time.perf_counter()
             _run([exe, "resolve", "go to cb204", "--cascade", cascade])
             ws.append((time.perf_counter() - t0) * 1000)
+    for cascade, ws in walls_by.items():
         print(f'  sasctl resolve "go to cb204" --cascade {cascade:<8}: {_stats(ws)}')
     p = subprocess.run(
         [sys.executable, "-X", "importtime", "-m", "sasctl", "resolve", "go to cb204"],
