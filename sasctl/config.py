@@ -50,6 +50,7 @@ KEYS: dict[str, Key] = {
         (
             "env show",
             "env check",
+            "env embed",
             "resolve",
             "replay",
             "run",
@@ -74,6 +75,12 @@ KEYS: dict[str, Key] = {
     "bridge_url": Key(str, RUN, None, "robot context server, http://HOST:8080"),
     "robot_timeout": Key(float, RUN, 5.0, "seconds to wait for the robot per request"),
     "scenarios": Key(Path, STATS, None, "scenario pattern file"),
+    "cascade": Key(
+        str,
+        ("resolve", "run"),
+        None,
+        "paper | semantic (default: paper, or semantic with policy tunables.semantic.enabled)",
+    ),
 }
 # A platform profile may set these (camera: the bridge's camera endpoint path).
 PROFILE_KEYS: dict[str, type] = {

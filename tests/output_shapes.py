@@ -110,7 +110,15 @@ def samples() -> dict[str, list[Any]]:
         r = run_cli("resolve", "go to a place to take a short break for personal needs",
                     "--digest", str(DIGEST_B), "--explain", "-f", "json")  # fmt: skip
         out["resolve"] += [json.loads(line) for line in r.stdout.splitlines()]
+        needs = "I need a seat\nit's cold in here\ntake me to the cafeteria\n"
+        r = run_cli("resolve", "--pose", "4.5,1.65", "--cascade", "semantic", "--explain",
+                    "-f", "json", stdin=needs)  # fmt: skip
+        out["resolve"] += [json.loads(line) for line in r.stdout.splitlines()]
         add("replay", _json("replay", data, "--digest-dir", str(MEMORY)))
+        # A semantic-step answer, which replay (Algorithm 1) reports as not reproducible.
+        run_cli("run", "--platform", "xplorer-c", "--logs", str(tmp / "sem"), "--seed", "3", "-q",
+                "--cascade", "semantic", stdin="go to cb204\nI need a seat\n")  # fmt: skip
+        add("replay", _json("replay", str(tmp / "sem"), "--digest-dir", str(MEMORY)))
         add("run", _json("run", "--platform", "xplorer-b", "--logs", str(tmp / "logs"),
                          "--digest", str(DIGEST_B), stdin=text))  # fmt: skip
         add("extract", _json("extract", data, "--memory", str(tmp / "m"),

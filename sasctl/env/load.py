@@ -18,6 +18,7 @@ from sasctl.env.model import (
     Poi,
     Policy,
     Promotion,
+    SemanticTunables,
     euclidean,
     tunable_problems,
 )
@@ -210,6 +211,32 @@ def _perception(
     )
 
 
+def _semantic(
+    path: Path,
+    tun: dict[str, Any],
+    num: Callable[[dict[str, Any], str, float, str], float],
+    flag: Callable[[dict[str, Any], str, bool, str], bool],
+) -> SemanticTunables:
+    """`tunables.semantic`: whether the L3a semantic step runs, and its bar (two cosines)."""
+    where = "tunables.semantic"
+    sec = tun.get("semantic") or {}
+    if not isinstance(sec, dict):
+        raise EnvError(located(path, "must be a mapping", field=where))
+    base = SemanticTunables()
+    semantic = SemanticTunables(
+        enabled=flag(sec, "enabled", base.enabled, f"{where}.enabled"),
+        threshold=num(sec, "threshold", base.threshold, f"{where}.threshold"),
+        margin=num(sec, "margin", base.margin, f"{where}.margin"),
+    )
+    for key in ("threshold", "margin"):
+        if getattr(semantic, key) > 1.0:
+            raise EnvError(
+                located(path, f"{getattr(semantic, key)} must be in [0, 1] (a cosine)",
+                        field=f"{where}.{key}")
+            )  # fmt: skip
+    return semantic
+
+
 def load_policy(path: Path) -> Policy:
     """policy.yaml; unknown keys are ignored, a wrong type is an error naming the key."""
     try:
@@ -295,6 +322,7 @@ def load_policy(path: Path) -> Policy:
             min_l3b=int(min_l3b),
         ),
         perception=_perception(path, tun, num, flag),
+        semantic=_semantic(path, tun, num, flag),
     )
     for name, problem in tunable_problems(policy.promotion, policy.m3_jaccard_threshold):
         key = name if name == "m3_jaccard_threshold" else f"promotion.{name}"

@@ -15,6 +15,9 @@ from sasctl.env import Environment
 from sasctl.navigate.provenance import Provenance
 
 AUDIT_SCHEMA_VERSION = "2.1"
+# With the semantic step on, decisions may carry L3a_semantic and extra.semantic_match (2.2);
+# with `--cascade paper` the logs are 2.1, byte for byte what they were before it existed.
+SEMANTIC_SCHEMA_VERSION = "2.2"
 
 
 @dataclass(frozen=True, slots=True)
@@ -30,6 +33,8 @@ class RunInfo:
     settings: dict[str, Any] = field(default_factory=dict)  # backend settings (seed, miss prob)
     # 2.1 VLM provenance from the endpoint check: ollama_version, vlm_model_digest, ...
     vlm_provenance: dict[str, Any] = field(default_factory=dict)
+    # The semantic step's configuration when it is on (model id, affordance MD5, bar), else None.
+    semantic: dict[str, Any] | None = None
 
 
 def session_start_record(
@@ -57,7 +62,9 @@ def startup_record(
         "_seq": 0,
         "platform_id": run.platform_id,
         "version": run.provenance.version,
-        "audit_schema_version": AUDIT_SCHEMA_VERSION,
+        "audit_schema_version": (
+            AUDIT_SCHEMA_VERSION if run.semantic is None else SEMANTIC_SCHEMA_VERSION
+        ),
         "backend": run.backend,
         "backend_settings": run.settings,
         "context_server": run.context_server,
@@ -80,6 +87,7 @@ def startup_record(
         "route_graph_md5": md5["route_graph_md5"],
         "route_graph_source": str(env.files.graph),
         **{k: v for k, v in run.vlm_provenance.items() if k != "vlm_model"},
+        **({} if run.semantic is None else {"semantic_step": run.semantic}),
     }
 
 

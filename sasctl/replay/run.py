@@ -31,6 +31,9 @@ from sasctl.replay.report import Answer, ReplayEntry, ReplayReport
 from sasctl.resolve.resolver import Resolver
 from sasctl.resolve.types import Resolution
 
+# Replay re-resolves with Algorithm 1 (the paper cascade); an answer of the semantic step (schema
+# 2.2) depended on a model and an affordance file that Algorithm 1 does not have.
+SEMANTIC = Method.SEMANTIC
 # Steps 5 and 6 of navigators before this version used static POIs merged with YOLO detections.
 STATIC_ONLY_SINCE = (4, 8)
 CLASS_STEPS = frozenset({5, 6})
@@ -139,6 +142,12 @@ def _replay_one(
     threshold = _governing(thresholds.get(row["file"], []), line)
     resolver, missing = resolvers.get(row, inp, threshold)
     session = row["session_group"] or ""
+    if logged.method == SEMANTIC:
+        missing = (
+            f"answered by the L3a semantic step ({row['semantic_model_id']}, affordances md5"
+            f" {row['affordances_md5']}); replay re-resolves with Algorithm 1 only"
+        )
+        resolver = None
     if resolver is None:
         return ReplayEntry(
             file,

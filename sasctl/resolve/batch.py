@@ -9,8 +9,8 @@ from pathlib import Path
 from sasctl.digest.load import LoadedDigest, load_digest
 from sasctl.env import Pose, load_env
 from sasctl.errors import UsageError, located, opt
-from sasctl.resolve.resolver import Resolver, memory_warnings
-from sasctl.resolve.types import Resolution
+from sasctl.resolve.resolver import Resolver, memory_warnings, wants_semantic
+from sasctl.resolve.types import Cascade, Resolution
 
 
 @dataclass(frozen=True, slots=True)
@@ -57,11 +57,14 @@ def run_resolve(
     env_dir: Path | None,
     threshold: float | None,
     explain: bool = False,
+    cascade: Cascade | None = None,
 ) -> ResolveRun:
     """Resolve each instruction with one resolver over the environment and digest."""
     env = load_env(env_dir)
     digest = load_digest(digest_path)
-    resolver = Resolver.from_digest(env, digest, check_threshold(threshold))
+    resolver = Resolver.from_digest(
+        env, digest, check_threshold(threshold), semantic=wants_semantic(env, cascade)
+    )
     warnings = memory_warnings(digest, resolver)
     return ResolveRun(
         tuple(resolver.resolve(i, pose, explain) for i in instructions), digest, warnings

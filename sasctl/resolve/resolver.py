@@ -21,7 +21,7 @@ import time
 from collections import Counter
 from collections.abc import Sequence
 from functools import lru_cache
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from sasctl.audit.record import Method
 from sasctl.digest.load import LoadedDigest, PromotionEntry
@@ -31,8 +31,11 @@ from sasctl.resolve.exclusion import Exclusions
 from sasctl.resolve.labels import Labels
 from sasctl.resolve.m3index import PreferenceIndex
 from sasctl.resolve.refs import NODE_REF, node_refs
-from sasctl.resolve.types import Resolution
+from sasctl.resolve.types import Cascade, Resolution
 from sasctl.text import STOPWORDS, normalize_nocache
+
+if TYPE_CHECKING:
+    from sasctl.resolve.semantic.step import SemanticStep
 
 # A rival node scoring within this Jaccard of the best Step 0 match makes the match ambiguous,
 # even below the threshold: one token of paraphrase must not flip the destination.
@@ -42,6 +45,8 @@ M3_NEAR_TIE = 0.1
 PROXIMITY_NEAR_TIE_M = 0.05
 
 M3, DET, ESC = Method.M3_PREFERENCE, Method.DETERMINISTIC, Method.ESCALATE
+SEM = Method.SEMANTIC
+SEMANTIC_STEP = 7  # the step after Algorithm 1's Steps 0-6
 
 # What a step hands back: node, method, step, reason, match (the cascade adds the rest).
 _Hit = tuple[int, Method, int, str, dict[str, Any] | None]
@@ -64,6 +69,7 @@ class Resolver:
         env: Environment,
         promotions: Sequence[PromotionEntry] = (),
         threshold: float | None = None,
+        semantic: bool = False,
     ) -> None:
         self.env = env
         self.threshold = env.policy.m3_jaccard_threshold if threshold is None else threshold
@@ -78,13 +84,32 @@ class Resolver:
         self._m3 = PreferenceIndex(kept, max(0.0, self.threshold - M3_NEAR_TIE))
         self._exclusions = Exclusions(self.labels, self._m3)
         self._live: tuple[tuple[tuple[Poi, Any], ...], Resolver] | None = None
+        # `semantic` adds the step after Steps 0-6 (the default is the paper's Algorithm 1). It
+        # is built, and its model loaded, only when an instruction first reaches it, so that an
+        # instruction Steps 0-6 answer costs exactly what it did before the step existed.
+        self.semantic_enabled = semantic
+        self._kept = kept
+        self._semantic: SemanticStep | None = None
+
+    @property
+    def semantic(self) -> SemanticStep | None:
+        """The semantic step (built on first use), or None with the paper cascade."""
+        if self._semantic is None and self.semantic_enabled:
+            from sasctl.resolve.semantic.step import SemanticStep
+
+            self._semantic = SemanticStep(self.env, self._kept)
+        return self._semantic
 
     @classmethod
     def from_digest(
-        cls, env: Environment, digest: LoadedDigest, threshold: float | None = None
+        cls,
+        env: Environment,
+        digest: LoadedDigest,
+        threshold: float | None = None,
+        semantic: bool = False,
     ) -> Resolver:
         """A resolver over a loaded digest's promotions (none when the digest did not load)."""
-        return cls(env, digest.promotions if digest.loaded else (), threshold)
+        return cls(env, digest.promotions if digest.loaded else (), threshold, semantic)
 
     def with_objects(self, objects: tuple[Poi, ...]) -> Resolver:
         """This resolver over the static POIs plus live objects (the v4.8 filter's admitted ones).
@@ -96,7 +121,7 @@ class Resolver:
         key = tuple((p, p.attributes.get("confidence")) for p in objects)
         if self._live is None or self._live[0] != key:
             self._live = (key, Resolver(self.env.with_objects(objects), self.promotions,
-                                        self.threshold))  # fmt: skip
+                                        self.threshold, self.semantic_enabled))  # fmt: skip
         return self._live[1]
 
     def dropped_warning(self, source: str = "digest") -> str | None:
@@ -140,6 +165,9 @@ class Resolver:
         ms = (time.perf_counter() - t0) * 1000.0
         if hit is None:
             reason = ambiguity[0] if ambiguity else "no_match"
+            # A "node N" is Step 1's alone: an unknown or ambiguous one is never guessed at.
+            if self.semantic_enabled and not refs:
+                return self._semantic_step(instruction, pose, reason, note, t0)
             return Resolution(
                 instruction, None, None, ESC, None, reason, ms, None, seen, node_refs=refs
             )
@@ -244,6 +272,37 @@ class Resolver:
             return None
         return self._step6(cls, pose, seen, ambiguity)
 
+    def _semantic_step(
+        self,
+        instruction: str,
+        pose: Pose | None,
+        reason: str,
+        seen: dict[str, Any] | None,
+        t0: float,
+    ) -> Resolution:
+        """The step after Steps 0-6; its one-time build and load are timed apart from resolve_ms."""
+        first = self._semantic is None or self._semantic.load_ms is None
+        t1 = time.perf_counter()
+        step = self.semantic
+        assert step is not None
+        step.load()
+        load_ms = (time.perf_counter() - t1) * 1000.0 if first else 0.0
+        verdict = step.decide(instruction, pose)
+        ms = (time.perf_counter() - t0) * 1000.0 - load_ms
+        info = dict(verdict.info)
+        if load_ms:
+            info["model_load_ms"] = round(load_ms, 1)
+        if info and seen is not None:
+            seen["semantic"] = info
+        seen = {} if seen is None else seen
+        node = verdict.node_id
+        if node is None:
+            return Resolution(instruction, None, None, ESC, None, f"{reason}; {verdict.reason}",
+                              ms, None, seen, semantic=info or None)  # fmt: skip
+        name = self.env.nodes[node].name
+        return Resolution(instruction, node, name, SEM, SEMANTIC_STEP, verdict.reason, ms,
+                          None, seen, semantic=info)  # fmt: skip
+
     def _step0(
         self, tokens: frozenset[str], seen: dict[str, Any] | None, ambiguity: list[str]
     ) -> _Hit | None:
@@ -314,6 +373,12 @@ class Resolver:
         return self._exclusions.nodes_named(scope)
 
 
+def wants_semantic(env: Environment, cascade: Cascade | None) -> bool:
+    """Whether the semantic step runs: as `cascade` says, else as the policy's
+    `tunables.semantic.enabled` (off by default: the paper cascade)."""
+    return env.policy.semantic.enabled if cascade is None else cascade == "semantic"
+
+
 def memory_warnings(digest: LoadedDigest, resolver: Resolver) -> tuple[str, ...]:
     """What to tell the user about memory: the digest's load warning, then dropped promotions."""
     source = "digest" if digest.path is None else str(digest.path)
@@ -341,4 +406,5 @@ __all__ = [
     "Resolver",
     "memory_warnings",
     "node_refs",
+    "wants_semantic",
 ]
