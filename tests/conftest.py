@@ -111,7 +111,7 @@ def check_json_output(args: tuple[str, ...], ran: Ran) -> None:
     validator = Draft202012Validator(json.loads(path.read_text()))
     docs = (
         [json.loads(line) for line in ran.stdout.splitlines() if line.strip()]
-        if name == "resolve"  # JSON Lines, one object per instruction
+        if name in ("resolve", "monitor")  # JSON Lines: one object per instruction or event
         else [json.loads(ran.stdout)]
     )
     for doc in docs:

@@ -36,6 +36,8 @@ SHAPES: dict[str, tuple[str, frozenset[str]]] = {
     "vlm_check": ("sasctl vlm check --format json", frozenset()),
     "resolve": ("sasctl resolve --format json: one object per line (JSON Lines)", frozenset()),
     "replay": ("sasctl replay --format json", frozenset({"/by_session", "/digests"})),
+    "monitor": ("sasctl monitor --format json: one event per line (JSON Lines)",
+                frozenset({"/platforms/*/outcomes", "/platforms/*/scenarios"})),
     "run": ("sasctl run --format json (the summary)",
             frozenset({"/nav_outcomes", "/resolution_methods"})),
     "extract": ("sasctl extract --format json", frozenset({"/counts"})),
@@ -115,6 +117,8 @@ def samples() -> dict[str, list[Any]]:
                     "-f", "json", stdin=needs)  # fmt: skip
         out["resolve"] += [json.loads(line) for line in r.stdout.splitlines()]
         add("replay", _json("replay", data, "--digest-dir", str(MEMORY)))
+        r = run_cli("monitor", data, "--once", "--format", "json")
+        out["monitor"] += [json.loads(line) for line in r.stdout.splitlines()]
         # A semantic-step answer, which replay (Algorithm 1) reports as not reproducible.
         run_cli("run", "--platform", "xplorer-c", "--logs", str(tmp / "sem"), "--seed", "3", "-q",
                 "--cascade", "semantic", stdin="go to cb204\nI need a seat\n")  # fmt: skip
