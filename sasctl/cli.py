@@ -183,8 +183,8 @@ CascadeOpt = Annotated[
     CascadeChoice | None,
     _opt(
         "--cascade",
-        help="paper: exactly Algorithm 1 (the default); semantic: Steps 0-6, then the semantic"
-        " step (default: policy.yaml tunables.semantic.enabled).",
+        help="paper: exactly Algorithm 1; semantic: Steps 0-6, then the semantic step. Default:"
+        " paper, unless policy.yaml sets tunables.semantic.enabled.",
         metavar="paper|semantic",
     ),
 ]
