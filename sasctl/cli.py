@@ -172,6 +172,24 @@ def _progress(quiet: bool, fmt: Format | None = None) -> None:
     progress.enable(sys.stderr.isatty() and not quiet and fmt is not Format.json)
 
 
+class CascadeChoice(StrEnum):
+    """`--cascade` values: Algorithm 1 alone, or Algorithm 1 then the semantic step."""
+
+    paper = "paper"
+    semantic = "semantic"
+
+
+CascadeOpt = Annotated[
+    CascadeChoice | None,
+    _opt(
+        "--cascade",
+        help="paper: exactly Algorithm 1; semantic: Steps 0-6, then the semantic step. Default:"
+        " paper, unless policy.yaml sets tunables.semantic.enabled.",
+        metavar="paper|semantic",
+    ),
+]
+
+
 def pose_option(text: str | None, flag: str) -> Pose | None:
     """A pose option's value, or None when it was not given; errors name the flag."""
     from sasctl.env import BadPose, Pose
@@ -245,6 +263,17 @@ def env_check(
     show_check(where, load_env(where), fmt)
 
 
+@env_app.command("embed", cls=PlainCommand)
+def env_embed(env: EnvOpt = None) -> None:
+    """Store the semantic step's phrase vectors beside the map's classes.yaml (.vectors.npz)."""
+    from sasctl.env import load_env
+    from sasctl.render import out
+    from sasctl.resolve.semantic.step import write_vectors
+
+    path, n = write_vectors(load_env(env))
+    out(f"wrote {path}: {n} phrases")
+
+
 # -- run: the navigator (issue 6) ----------------------------------------------------------
 
 
@@ -270,6 +299,7 @@ def run(
         Path | None,
         _opt("--file", help="Instructions, one per line ('-' = stdin).", metavar="FILE"),
     ] = None,
+    cascade: CascadeOpt = None,
     backend: Annotated[Backend, _opt("--backend", help="Robot.", metavar="sim|bridge|nav2")] = (
         Backend.sim
     ),
@@ -373,6 +403,7 @@ def run(
         vlm_timeout_s=vlm_timeout,
         vlm_concurrency=vlm_concurrency,
         save_images=images,
+        cascade=None if cascade is None else cascade.value,
     )
     try:
         if listen is not None:
@@ -918,6 +949,7 @@ def resolve(
         float | None,
         _opt("--threshold", help="Step 0 Jaccard threshold (policy: 0.6).", metavar="J"),
     ] = None,
+    cascade: CascadeOpt = None,
     fmt: FormatOpt = Format.table,
 ) -> None:  # fmt: skip
     """Resolve instructions with the L3a cascade (Algorithm 1): one, a file, or a pipe."""
@@ -935,7 +967,10 @@ def resolve(
     texts = read_instructions(file) if file is not None else [instruction or ""]
     if piped and not texts:
         raise UsageError(f"no instructions on stdin; {ask}")
-    run = run_resolve(texts, pose_option(pose, "--pose"), digest, env, threshold, explain)
+    run = run_resolve(
+        texts, pose_option(pose, "--pose"), digest, env, threshold, explain,
+        None if cascade is None else cascade.value,
+    )  # fmt: skip
     show_resolutions(run, fmt, explain)
 
 

@@ -35,9 +35,9 @@ SHAPES: dict[str, tuple[str, frozenset[str]]] = {
     "vlm_prompt": ("sasctl vlm prompt --format json", frozenset()),
     "vlm_check": ("sasctl vlm check --format json", frozenset()),
     "resolve": ("sasctl resolve --format json: one object per line (JSON Lines)", frozenset()),
-    "monitor": ("sasctl monitor --format json: one event object per line (JSON Lines)",
-                frozenset()),
     "replay": ("sasctl replay --format json", frozenset({"/by_session", "/digests"})),
+    "monitor": ("sasctl monitor --format json: one event per line (JSON Lines)",
+                frozenset({"/platforms/*/outcomes", "/platforms/*/scenarios"})),
     "run": ("sasctl run --format json (the summary)",
             frozenset({"/nav_outcomes", "/resolution_methods"})),
     "extract": ("sasctl extract --format json", frozenset({"/counts"})),
@@ -112,9 +112,17 @@ def samples() -> dict[str, list[Any]]:
         r = run_cli("resolve", "go to a place to take a short break for personal needs",
                     "--digest", str(DIGEST_B), "--explain", "-f", "json")  # fmt: skip
         out["resolve"] += [json.loads(line) for line in r.stdout.splitlines()]
-        r = run_cli("monitor", data, "--once", "-f", "json")
-        out["monitor"] += [json.loads(line) for line in r.stdout.splitlines()]
+        needs = "I need a seat\nit's cold in here\ntake me to the cafeteria\n"
+        r = run_cli("resolve", "--pose", "4.5,1.65", "--cascade", "semantic", "--explain",
+                    "-f", "json", stdin=needs)  # fmt: skip
+        out["resolve"] += [json.loads(line) for line in r.stdout.splitlines()]
         add("replay", _json("replay", data, "--digest-dir", str(MEMORY)))
+        r = run_cli("monitor", data, "--once", "--format", "json")
+        out["monitor"] += [json.loads(line) for line in r.stdout.splitlines()]
+        # A semantic-step answer, which replay (Algorithm 1) reports as not reproducible.
+        run_cli("run", "--platform", "xplorer-c", "--logs", str(tmp / "sem"), "--seed", "3", "-q",
+                "--cascade", "semantic", stdin="go to cb204\nI need a seat\n")  # fmt: skip
+        add("replay", _json("replay", str(tmp / "sem"), "--digest-dir", str(MEMORY)))
         add("run", _json("run", "--platform", "xplorer-b", "--logs", str(tmp / "logs"),
                          "--digest", str(DIGEST_B), stdin=text))  # fmt: skip
         add("extract", _json("extract", data, "--memory", str(tmp / "m"),

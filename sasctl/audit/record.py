@@ -23,15 +23,19 @@ class Method(StrEnum):
 
     M3_PREFERENCE = "L3a_m3_preference"  # Step 0: a promoted M3 preference
     DETERMINISTIC = "L3a_deterministic"  # Steps 1-6
+    SEMANTIC = "L3a_semantic"  # the semantic step after Steps 0-6 (schema 2.2)
     L3B_VLM = "L3b_vlm"  # L3b proposed the node
     ESCALATED = "escalated"  # escalated, and no L3b answer was acted on (2.1 logs)
     NEGATION_BLOCKED = "L3b_vlm_negation_blocked"  # a negated instruction: never acted on
     ESCALATE = "escalate"  # the resolver's answer "L3a cannot decide"; never logged
 
 
+# Algorithm 1's own answers; the semantic step's (2.2) are fast-path answers too, but Algorithm 1
+# alone cannot reproduce them (replay says so), hence the two sets.
 L3A_METHODS = frozenset({Method.M3_PREFERENCE, Method.DETERMINISTIC})
+FAST_PATH_METHODS = L3A_METHODS | {Method.SEMANTIC}
 ESCALATED_METHODS = frozenset({Method.L3B_VLM, Method.ESCALATED, Method.NEGATION_BLOCKED})
-LOGGED_METHODS = L3A_METHODS | ESCALATED_METHODS
+LOGGED_METHODS = FAST_PATH_METHODS | ESCALATED_METHODS
 
 
 class Outcome(StrEnum):
@@ -151,6 +155,16 @@ DECISION_FIELDS: tuple[Field, ...] = (
     _f("extra", Kind.OBJECT, attr="nav_extra"),
     _f("extra.xy_error_m", F, "xy_error_m", attr="xy_error_m", digits=3, omit_none=True),
     _f("extra.digest_content_md5", S, "digest_content_md5"),
+    # Schema 2.2: what the semantic step scored (answers and the escalations it considered).
+    _f("extra.semantic_match", Kind.OBJECT, attr="semantic_match", omit_none=True),
+    _f("extra.semantic_match.target", S, "semantic_target", required=True),
+    _f("extra.semantic_match.score", F, "semantic_score", required=True),
+    _f("extra.semantic_match.runner_up", S, "semantic_runner_up", required=True),
+    _f("extra.semantic_match.margin", F, "semantic_margin", required=True),
+    _f("extra.semantic_match.threshold", F, "semantic_threshold", required=True),
+    _f("extra.semantic_match.margin_required", F, "semantic_margin_required", required=True),
+    _f("extra.semantic_match.model_id", S, "semantic_model_id", required=True),
+    _f("extra.semantic_match.affordances_md5", S, "affordances_md5", required=True),
     # The v4.8 perception filter's verdicts: only where a robot reports live detections.
     _f("perception", Kind.OBJECT, attr="perception", omit_none=True),
     _f("perception.admitted", Kind.DETECTIONS, "perception_admitted", required=True),
@@ -189,6 +203,7 @@ class Decision:
     resolution_step: int | None = None
     escalation_reason: str | None = None
     m3_match_info: dict[str, Any] | None = None
+    semantic_match: dict[str, Any] | None = None  # extra.semantic_match (schema 2.2)
     negation_markers: tuple[str, ...] = ()
     negation_forbidden_nodes: tuple[int, ...] = ()
     xy_error_m: float | None = None

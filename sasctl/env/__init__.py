@@ -9,6 +9,7 @@ from sasctl.env.model import (
     Policy,
     Pose,
     Promotion,
+    SemanticTunables,
     euclidean,
 )
 from sasctl.env.world import EnvFiles, Environment, default_env, env_files, load_env
@@ -24,6 +25,7 @@ __all__ = [
     "Policy",
     "Pose",
     "Promotion",
+    "SemanticTunables",
     "default_env",
     "env_files",
     "euclidean",

@@ -112,6 +112,17 @@ class Perception:
 
 
 @dataclass(frozen=True, slots=True)
+class SemanticTunables:
+    """policy.yaml `tunables.semantic`: the L3a semantic step (after Steps 0-6) and its bar."""
+
+    # Off by default: the paper's Algorithm 1 is the cascade unless a policy (or `--cascade
+    # semantic`) opts in; the step's measured precision is below the 98% target.
+    enabled: bool = False
+    threshold: float = 0.5  # cosine the best target must reach (chosen on the dev half)
+    margin: float = 0.12  # over the best target sharing none of its nodes (dev half)
+
+
+@dataclass(frozen=True, slots=True)
 class Policy:
     """policy.yaml (executive-contract safety policy) plus the tunables the paper fixes."""
 
@@ -133,6 +144,7 @@ class Policy:
     m3_jaccard_threshold: float = 0.6
     promotion: Promotion = Promotion()
     perception: Perception = Perception()
+    semantic: SemanticTunables = SemanticTunables()
 
 
 def tunable_problems(promotion: Promotion, threshold: float | None = None) -> list[tuple[str, str]]:

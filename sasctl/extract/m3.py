@@ -24,7 +24,14 @@ from sasctl.env import Promotion
 from sasctl.extract.frame import rounded
 from sasctl.text import instruction_key
 
-RESOLVED = (Method.DETERMINISTIC.value, Method.M3_PREFERENCE.value, Method.L3B_VLM.value)
+# A semantic-step answer (schema 2.2) counts like any L3a one: evidence of where an instruction
+# goes, never an L3b resolution (promotion still needs min_l3b VLM answers, §5.2).
+RESOLVED = (
+    Method.DETERMINISTIC.value,
+    Method.M3_PREFERENCE.value,
+    Method.SEMANTIC.value,
+    Method.L3B_VLM.value,
+)
 VLM = Method.L3B_VLM.value
 MAX_EXAMPLES = 5  # distinct wordings kept per key: the shortest ones (the published order)
 

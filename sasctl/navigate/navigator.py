@@ -253,6 +253,7 @@ class Navigator:
             resolution_step=res.step,
             escalation_reason=res.reason if res.escalated else None,
             m3_match_info=res.match,
+            semantic_match=res.semantic,
             negation_markers=res.negation_markers,
             negation_forbidden_nodes=res.forbidden_nodes,
             perception=perception,

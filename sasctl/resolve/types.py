@@ -3,9 +3,14 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, Literal
 
 from sasctl.audit.record import Method
+
+# "paper": Algorithm 1 exactly (Steps 0-6, plus the negation and near-tie refusals sasctl always
+# applies); "semantic": the same, then the semantic step when Steps 0-6 fail.
+Cascade = Literal["paper", "semantic"]
+CASCADES: tuple[Cascade, ...] = ("semantic", "paper")
 
 
 @dataclass(frozen=True, slots=True)
@@ -23,6 +28,7 @@ class Resolution:
     candidates: dict[str, Any] = field(default_factory=dict)  # per step, what it saw
     negation_markers: tuple[str, ...] = ()
     forbidden_nodes: tuple[int, ...] = ()
+    semantic: dict[str, Any] | None = None  # the semantic step's extra.semantic_match
     node_refs: tuple[int, ...] = ()  # Step 1: every "node N" the instruction names, in order
 
     @property
