@@ -53,9 +53,13 @@ def validate(
 def env_show(env: EnvOpt = None, fmt: FormatOpt = Format.table) -> None:
     """Nodes, edges and POIs by class of an environment."""
     from sasctl.env import load_env
+    from sasctl.render import warn
     from sasctl.views.env import show_env
 
-    show_env(load_env(env), fmt)
+    e = load_env(env)
+    for note in e.notes:
+        warn(note)
+    show_env(e, fmt)
 
 
 @env_app.command("check")
@@ -64,12 +68,32 @@ def env_check(
 ) -> None:
     """Load a user's map and report the first defect, or a one-line summary."""
     from sasctl.env import load_env
-    from sasctl.render import out
+    from sasctl.render import out, warn
 
     e = load_env(directory)
+    for note in e.notes:
+        warn(note)
     out(
         f"{directory}: ok: {len(e.nodes)} nodes, {len(e.edges)} edges, "
         f"{len(e.pois)} POIs in {len(e.classes())} classes"
+    )
+
+
+@env_app.command("init")
+def env_init(
+    graph: Annotated[Path, typer.Argument(help="A Nav2 Route Server graph (GeoJSON).")],
+    directory: Annotated[Path, typer.Argument(help="New map directory to create.")],
+) -> None:
+    """Scaffold a map directory: the graph, an empty POI file, policy.yaml and site.yaml."""
+    from sasctl.env import load_env
+    from sasctl.env.init import init_map
+    from sasctl.render import out
+
+    written = init_map(graph, directory)
+    e = load_env(directory)
+    out(
+        f"{directory}: wrote {', '.join(p.name for p in written)}: {len(e.nodes)} nodes, "
+        f"{len(e.edges)} edges, {len(e.pois)} POIs; add POIs to {written[1].name}"
     )
 
 

@@ -19,7 +19,7 @@ from dataclasses import dataclass, field
 from math import hypot
 from typing import Any
 
-from sasctl.env import Environment, Node, Poi, Policy, Pose, euclidean
+from sasctl.env import Environment, Node, Poi, Policy, Pose, Site, euclidean
 
 NAVIGATION_ACTION = "ComputeRoute"
 # POI `source` values of surveyed objects; anything else (e.g. "yolo") is a live detection.
@@ -35,6 +35,7 @@ class Manifest:
     nodes: Mapping[int, Node] = field(hash=False, compare=False)
     objects: tuple[Poi, ...]
     allowed_actions: tuple[str, ...]
+    site: Site = field(default_factory=Site)  # how the prompts describe robot and site
 
     def node(self, node_id: int) -> Node | None:
         """The node with this id, or None when the graph has no such node."""
@@ -51,7 +52,7 @@ class Manifest:
 
 def build_manifest(env: Environment, dynamic: Iterable[Poi] = ()) -> Manifest:
     """The manifest for one decision cycle: the env's graph and POIs, plus dynamic detections."""
-    return Manifest(env.nodes, env.pois + tuple(dynamic), env.policy.allowed_actions)
+    return Manifest(env.nodes, env.pois + tuple(dynamic), env.policy.allowed_actions, env.site)
 
 
 @dataclass(frozen=True, slots=True)

@@ -103,11 +103,6 @@ def _dup_node(doc: dict[str, Any]) -> None:
     doc["features"][1]["properties"]["id"] = 0
 
 
-def _dup_edge(doc: dict[str, Any]) -> None:
-    edges = [f for f in doc["features"] if f["geometry"]["type"] == "MultiLineString"]
-    edges[1]["properties"]["id"] = edges[0]["properties"]["id"]
-
-
 def _negative_cost(doc: dict[str, Any]) -> None:
     next(f for f in doc["features"] if f["geometry"]["type"] == "MultiLineString")["properties"][
         "cost"
@@ -135,7 +130,6 @@ POIS = "semantic_objects_static.geojson"
 BROKEN_MAPS: dict[str, tuple[Callable[[Path], None], str, str]] = {
     "edge to a missing node": (_edit(GRAPH, _edge_to_missing), GRAPH, "refers to missing node 99"),
     "duplicate node id": (_edit(GRAPH, _dup_node), GRAPH, "duplicate node id 0"),
-    "duplicate edge id": (_edit(GRAPH, _dup_edge), GRAPH, "duplicate id 100"),
     "negative edge cost": (_edit(GRAPH, _negative_cost), GRAPH, "edge 100 has negative cost -2.5"),
     "non-numeric coordinate": (_edit(GRAPH, _text_coord), GRAPH, "features[3].coordinates[0]"),
     "POI names a missing node": (
@@ -166,7 +160,6 @@ BROKEN_MAPS: dict[str, tuple[Callable[[Path], None], str, str]] = {
         "not valid YAML",
     ),
     "graph is not JSON": (lambda d: (d / GRAPH).write_text("{"), GRAPH, "not valid JSON"),
-    "no POI file": (lambda d: (d / POIS).unlink(), "", "no POI GeoJSON file"),
 }
 
 
@@ -190,3 +183,14 @@ def test_env_show_json_lists_classes() -> None:
     assert (
         doc["edges"] == 60 and len(doc["nodes"]) == 24 and doc["pois_by_class"]["potted plant"] == 5
     )
+
+
+def test_fiir_without_its_poi_file_loads_with_one_note(tmp_path: Path) -> None:
+    # Nav2 accepts a graph alone; so does sasctl, and says what it assumed.
+    d = _copy_fiir(tmp_path)
+    (d / POIS).unlink()
+    e = load_env(d)
+    assert e.pois == () and len(e.nodes) == 24
+    assert e.notes == (f"{d}: no POI file: using no POIs",)
+    res = run_cli("env", "check", str(d))
+    assert res.returncode == 0 and "warning: " + e.notes[0] in res.stderr

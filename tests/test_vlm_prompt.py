@@ -102,7 +102,7 @@ def test_yolo_detections_rank_after_static_and_show_confidence(aff: Manifest) ->
         {**plant.attributes, "confidence": 0.78},
     )
     rest = tuple(o for o in aff.objects if o.obj_id != "plant_3")
-    a = Manifest(aff.nodes, (bench, *rest, seen), aff.allowed_actions)
+    a = Manifest(aff.nodes, (bench, *rest, seen), aff.allowed_actions, aff.site)
     text = decision_prompt(SIT, a, Pose(2.29, 1.63, 3.03))
     zone = text.split("ZONE 'radiator'")[1].split("ZONE")[0]
     assert zone.index("radiator_main") < zone.index("bench_6")
@@ -114,7 +114,9 @@ def test_yolo_detections_rank_after_static_and_show_confidence(aff: Manifest) ->
 
 
 def test_no_memory_means_no_prefix_and_no_seats_means_no_seating_rule(aff: Manifest) -> None:
-    plain = Manifest(aff.nodes, tuple(o for o in aff.objects if not o.seating), aff.allowed_actions)
+    plain = Manifest(
+        aff.nodes, tuple(o for o in aff.objects if not o.seating), aff.allowed_actions, aff.site
+    )
     text = decision_prompt("go somewhere", plain, Pose(0, 0, 0), None, image=False)
     assert "OBSERVED ENVIRONMENT" not in text
     assert "DESIGNATED SEATING" not in text
@@ -181,7 +183,7 @@ def test_contextual_and_architectural_confirmation_prompts(aff: Manifest) -> Non
     assert '"signature_type": "contextual"' in text
     assert "Neighbourhood cues:" in text and "plant_1 (potted plant, near node 21)" in text
     arch = Poi("junction_w1_layout", "intersection", 6, "architectural", "", 2.2, 3.0)
-    a = Manifest(aff.nodes, (*aff.objects, arch), aff.allowed_actions)
+    a = Manifest(aff.nodes, (*aff.objects, arch), aff.allowed_actions, aff.site)
     text, sig, _ = confirm_text(a, 6)
     assert sig == "architectural"
     assert "Expected layout: node 'junction_w1' joins" in text

@@ -1,6 +1,6 @@
 """The world: route graph, static POIs, safety policy; shortest paths and distances."""
 
-from sasctl.env.model import Edge, Node, Poi, Policy, Pose, Promotion, euclidean
+from sasctl.env.model import Edge, Node, Poi, Policy, Pose, Promotion, Site, euclidean
 from sasctl.env.world import EnvFiles, Environment, default_env, env_files, load_env
 
 __all__ = [
@@ -12,6 +12,7 @@ __all__ = [
     "Policy",
     "Pose",
     "Promotion",
+    "Site",
     "default_env",
     "env_files",
     "euclidean",

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import itertools
 import math
 from pathlib import Path
 from typing import Any
@@ -10,7 +9,16 @@ from typing import Any
 import orjson
 import yaml
 
-from sasctl.env.model import Edge, Node, Poi, Policy, Promotion, euclidean, tunable_problems
+from sasctl.env.model import (
+    Edge,
+    Node,
+    Poi,
+    Policy,
+    Promotion,
+    Site,
+    euclidean,
+    tunable_problems,
+)
 from sasctl.errors import EnvError, located
 
 
@@ -50,29 +58,51 @@ def _point(path: Path, where: str, feature: dict[str, Any]) -> tuple[float, floa
     )
 
 
-def _polyline_length(path: Path, where: str, geometry: dict[str, Any]) -> float | None:
-    lines = geometry.get("coordinates")
-    if not isinstance(lines, list):
-        return None
-    total = 0.0
-    for li, line in enumerate(lines):
-        pts = [
-            (
-                _number(path, f"{where}.coordinates[{li}][{pi}][0]", p[0]),
-                _number(path, f"{where}.coordinates[{li}][{pi}][1]", p[1]),
-            )
-            for pi, p in enumerate(line)
-            if isinstance(p, list) and len(p) >= 2
-        ]
-        total += sum(euclidean(*a, *b) for a, b in itertools.pairwise(pts))
-    return total if total > 0 else None
+# Where Nav2 graphs put a node's semantic class in `metadata`: the SemanticScorer's default key
+# `class`, and the Route Server sample's `region: {properties: {class_type: ...}}`.
+CLASS_KEYS = ("class", "class_type")
 
 
-def load_graph(path: Path) -> tuple[dict[int, Node], list[Edge]]:
-    """Nav2 Route Server GeoJSON: Point features are nodes, MultiLineString features edges."""
+def _strings(value: Any) -> list[str]:
+    if isinstance(value, str):
+        return [value.strip()] if value.strip() else []
+    if isinstance(value, list):
+        return [v.strip() for v in value if isinstance(v, str) and v.strip()]
+    return []
+
+
+def node_labels(props: dict[str, Any]) -> tuple[str | None, tuple[str, ...]]:
+    """A node's name and semantic classes from its properties and Nav2 `metadata`."""
+    meta = props.get("metadata")
+    meta = meta if isinstance(meta, dict) else {}
+    name = next((n for v in (props.get("name"), meta.get("name")) for n in _strings(v)[:1]), None)
+    scopes: list[dict[str, Any]] = [meta]
+    region = meta.get("region")
+    if isinstance(region, dict):
+        scopes.append(region)
+        if isinstance(region.get("properties"), dict):
+            scopes.append(region["properties"])
+    classes: list[str] = []
+    for scope in scopes:
+        for key in CLASS_KEYS:
+            for c in _strings(scope.get(key)):
+                if c not in classes:
+                    classes.append(c)
+    return name, tuple(classes)
+
+
+def load_graph(path: Path) -> tuple[dict[int, Node], list[Edge], list[str]]:
+    """Nav2 Route Server GeoJSON: Point features are nodes, (Multi)LineString features edges.
+
+    Accepts what Nav2's GeoJSON loader accepts: edge ids need not be unique (turtlebot4's graph
+    repeats six) and may equal node ids, since Nav2 keys edges by their end nodes. A repeated
+    edge id is reported in the returned notes. `cost` is kept, but an edge's length is the
+    distance between its end nodes: Nav2's cost is a unitless score that edge scorers may
+    override, and Nav2 never reads edge geometry (warehouse_graph's disagrees with its nodes).
+    """
     feats = _features(path, _read_json(path))
     nodes: dict[int, Node] = {}
-    raw_edges: list[tuple[str, dict[str, Any], dict[str, Any]]] = []
+    raw_edges: list[tuple[str, dict[str, Any]]] = []
     for i, f in enumerate(feats):
         props = f.get("properties") or {}
         gtype = (f.get("geometry") or {}).get("type")
@@ -84,16 +114,19 @@ def load_graph(path: Path) -> tuple[dict[int, Node], list[Edge]]:
                     located(path, f"duplicate node id {nid}", field=f"{where}.properties.id")
                 )
             x, y = _point(path, where, f)
-            nodes[nid] = Node(nid, str(props.get("name", f"node_{nid}")), x, y)
+            name, classes = node_labels(props)
+            nodes[nid] = Node(nid, name or f"node_{nid}", x, y, classes)
         elif gtype in ("MultiLineString", "LineString"):
-            raw_edges.append((where, props, f.get("geometry") or {}))
+            raw_edges.append((where, props))
     edges: list[Edge] = []
-    seen: set[int] = set()
-    for where, props, geom in raw_edges:
+    first_use: dict[int, str] = {}
+    repeated: dict[int, int] = {}
+    for where, props in raw_edges:
         eid = _int(path, f"{where}.properties.id", props.get("id"))
-        if eid in seen or eid in nodes:
-            raise EnvError(located(path, f"duplicate id {eid}", field=f"{where}.properties.id"))
-        seen.add(eid)
+        if eid in first_use:
+            repeated[eid] = repeated.get(eid, 1) + 1
+        else:
+            first_use[eid] = where
         ends = []
         for key in ("startid", "endid"):
             nid = _int(path, f"{where}.properties.{key}", props.get(key))
@@ -115,17 +148,20 @@ def load_graph(path: Path) -> tuple[dict[int, Node], list[Edge]]:
                 )
             )
         a, b = nodes[ends[0]], nodes[ends[1]]
-        length = (
-            cost_f
-            if cost_f > 0
-            else (
-                _polyline_length(path, f"{where}.geometry", geom) or euclidean(a.x, a.y, b.x, b.y)
-            )
-        )
-        edges.append(Edge(eid, ends[0], ends[1], cost_f, length))
+        edges.append(Edge(eid, ends[0], ends[1], cost_f, euclidean(a.x, a.y, b.x, b.y)))
     if not nodes:
         raise EnvError(located(path, "the route graph has no Point features (nodes)"))
-    return nodes, edges
+    notes: list[str] = []
+    if repeated:
+        ids = ", ".join(f"{e} ({n}x)" for e, n in sorted(repeated.items()))
+        notes.append(
+            located(
+                path,
+                f"{len(repeated)} edge id(s) repeat: {ids}; kept every edge, as Nav2 does",
+                field="properties.id",
+            )
+        )
+    return nodes, edges, notes
 
 
 def load_pois(path: Path, nodes: dict[int, Node]) -> list[Poi]:
@@ -262,3 +298,27 @@ def load_policy(path: Path) -> Policy:
         key = name if name == "m3_jaccard_threshold" else f"promotion.{name}"
         raise EnvError(located(path, problem, field=f"tunables.{key}"))
     return policy
+
+
+SITE_KEYS = ("robot", "description", "segments")
+
+
+def load_site(path: Path) -> Site:
+    """site.yaml: how the prompts name the robot and describe the site; every key optional."""
+    try:
+        doc = yaml.safe_load(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise EnvError(located(path, "no such file")) from None
+    except (yaml.YAMLError, UnicodeDecodeError) as exc:
+        raise EnvError(located(path, f"not valid YAML ({exc})".replace("\n", " "))) from None
+    doc = {} if doc is None else doc
+    if not isinstance(doc, dict):
+        raise EnvError(located(path, "site must be a mapping of robot, description, segments"))
+    base = Site()
+    values: dict[str, str] = {}
+    for key in SITE_KEYS:
+        v = doc.get(key, getattr(base, key))
+        if not isinstance(v, str) or not v.strip() or "\n" in v.strip():
+            raise EnvError(located(path, f"{v!r} is not a one-line text", field=key))
+        values[key] = v.strip()
+    return Site(**values)

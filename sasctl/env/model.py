@@ -22,17 +22,18 @@ class Pose:
 
 @dataclass(frozen=True, slots=True)
 class Node:
-    """A route-graph node (Nav2 Route Server Point feature)."""
+    """A route-graph node (Nav2 Route Server Point feature); `classes` from its `metadata`."""
 
     id: int
     name: str
     x: float
     y: float
+    classes: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True, slots=True)
 class Edge:
-    """A directed route-graph edge; `length` is `cost`, or the geometric length when cost is 0."""
+    """A directed route-graph edge: `cost` is Nav2's unitless score, `length` node to node, m."""
 
     id: int
     start: int
@@ -100,6 +101,20 @@ class Policy:
     pose_confirmation_radius_m: float = 1.5
     m3_jaccard_threshold: float = 0.6
     promotion: Promotion = Promotion()
+
+
+@dataclass(frozen=True, slots=True)
+class Site:
+    """Who the robot is and where it drives, as the L3b prompts describe them (`site.yaml`)."""
+
+    robot: str = "the robot"
+    description: str = "an autonomous mobile robot navigating a building along a route graph"
+    segments: str = "route segments"  # what an edge is called: "corridor segments" on FIIR
+
+    @property
+    def header(self) -> str:
+        """The first line of the L3b decision prompt."""
+        return f"You are the navigation brain of {self.robot}, {self.description}."
 
 
 def tunable_problems(promotion: Promotion, threshold: float | None = None) -> list[tuple[str, str]]:

@@ -10,22 +10,30 @@ from functools import cache
 from importlib import resources
 from pathlib import Path
 
-from sasctl.env.load import load_graph, load_pois, load_policy
-from sasctl.env.model import Edge, Node, Poi, Policy, euclidean
+from sasctl.env.load import load_graph, load_pois, load_policy, load_site
+from sasctl.env.model import Edge, Node, Poi, Policy, Site, euclidean
 from sasctl.errors import EnvError
 
-GRAPH_GLOB = ("route_graph*.geojson", "*graph*.geojson")
+# Any other GeoJSON last: Nav2's own test graphs have names such as error_codes.geojson.
+GRAPH_GLOB = ("route_graph*.geojson", "*graph*.geojson", "*.geojson")
 POI_GLOB = ("semantic_objects_static*.geojson", "semantic_objects*.geojson", "*poi*.geojson")
 POLICY_NAME = "policy.yaml"
+SITE_NAME = "site.yaml"
+# The MD5 a startup record carries for a map without a POI file: that of zero bytes.
+EMPTY_MD5 = hashlib.md5(b"").hexdigest()
+# POIs made from route-graph node metadata: surveyed with the map, so static.
+METADATA_SOURCE = "static"
+METADATA_CATEGORY = "route_graph_metadata"
 
 
 @dataclass(frozen=True, slots=True)
 class EnvFiles:
-    """The three files an environment is made of."""
+    """The files an environment is made of; only the graph is required."""
 
     graph: Path
-    pois: Path
-    policy: Path
+    pois: Path | None
+    policy: Path | None
+    site: Path | None = None
 
 
 @dataclass(frozen=True)
@@ -37,6 +45,8 @@ class Environment:
     edges: tuple[Edge, ...]
     pois: tuple[Poi, ...]
     policy: Policy
+    site: Site = field(default_factory=Site)
+    notes: tuple[str, ...] = ()  # what the loader accepted but a user should know
     _adj: dict[int, list[tuple[int, float]]] = field(default_factory=dict, repr=False)
 
     def __post_init__(self) -> None:
@@ -89,49 +99,100 @@ class Environment:
     def md5(self) -> dict[str, str]:
         """MD5 of the POI GeoJSON and the route graph, as 2.1 startup records carry them."""
         return {
-            "geojson_md5": hashlib.md5(self.files.pois.read_bytes()).hexdigest(),
+            "geojson_md5": (
+                EMPTY_MD5
+                if self.files.pois is None
+                else hashlib.md5(self.files.pois.read_bytes()).hexdigest()
+            ),
             "route_graph_md5": hashlib.md5(self.files.graph.read_bytes()).hexdigest(),
         }
 
 
-def _find(directory: Path, patterns: tuple[str, ...], what: str) -> Path:
-    for pat in patterns:
-        hits = sorted(directory.glob(pat))
-        if hits:
-            return hits[0]
-    raise EnvError(f"{directory}: no {what} file (looked for {', '.join(patterns)})")
+def _first(directory: Path, patterns: tuple[str, ...], exclude: Path | None = None) -> Path | None:
+    return next((p for pat in patterns for p in sorted(directory.glob(pat)) if p != exclude), None)
 
 
 def env_files(directory: Path) -> EnvFiles:
-    """Locate route graph, POI file and policy inside an environment directory."""
+    """Locate route graph, POI file, policy and site description inside a map directory."""
     if not directory.is_dir():
         raise EnvError(
             f"{directory}: not a directory "
             "(an environment is route_graph.geojson + POIs + policy.yaml)"
         )
-    pois = _find(directory, POI_GLOB, "POI GeoJSON")
-    graph = next((p for pat in GRAPH_GLOB for p in sorted(directory.glob(pat)) if p != pois), None)
+    pois = _first(directory, POI_GLOB)
+    graph = _first(directory, GRAPH_GLOB, exclude=pois)
     if graph is None:
         raise EnvError(f"{directory}: no route graph file (looked for {', '.join(GRAPH_GLOB)})")
-    policy = directory / POLICY_NAME
-    if not policy.is_file():
-        raise EnvError(f"{directory}: no {POLICY_NAME}")
-    return EnvFiles(graph=graph, pois=pois, policy=policy)
+    policy, site = directory / POLICY_NAME, directory / SITE_NAME
+    return EnvFiles(
+        graph=graph,
+        pois=pois,
+        policy=policy if policy.is_file() else None,
+        site=site if site.is_file() else None,
+    )
+
+
+def metadata_pois(nodes: dict[int, Node]) -> list[Poi]:
+    """One static POI per class a node's Nav2 metadata names, so Steps 5-6 can resolve it."""
+    return [
+        Poi(
+            obj_id=f"{cls}_node{nid}".replace(" ", "_"),
+            class_name=cls,
+            nearest_node_id=nid,
+            visual_signature_type="none",
+            category=METADATA_CATEGORY,
+            x=node.x,
+            y=node.y,
+            source=METADATA_SOURCE,
+        )
+        for nid, node in sorted(nodes.items())
+        for cls in node.classes
+    ]
+
+
+def _bare_note(directory: Path | None, files: EnvFiles, from_metadata: int) -> list[str]:
+    missing = [
+        what
+        for what, path in (("no POI file", files.pois), (f"no {POLICY_NAME}", files.policy))
+        if path is None
+    ]
+    if not missing:
+        return []
+    uses = []
+    if files.pois is None:
+        uses.append(f"{from_metadata} POIs from node metadata" if from_metadata else "no POIs")
+    if files.policy is None:
+        uses.append("the default policy")
+    return [f"{directory}: {' and '.join(missing)}: using {' and '.join(uses)}"]
 
 
 def load_env(directory: Path | None = None) -> Environment:
-    """Load an environment directory; `None` is the bundled FIIR corridor."""
+    """Load a map directory (only the route graph is required); `None` is the bundled FIIR map."""
     files = env_files(directory) if directory is not None else default_env_files()
-    nodes, edges = load_graph(files.graph)
-    pois = load_pois(files.pois, nodes)
-    return Environment(files, nodes, tuple(edges), tuple(pois), load_policy(files.policy))
+    nodes, edges, notes = load_graph(files.graph)
+    pois = load_pois(files.pois, nodes) if files.pois is not None else []
+    taken = {p.obj_id for p in pois}
+    from_metadata = [p for p in metadata_pois(nodes) if p.obj_id not in taken]
+    pois += from_metadata
+    return Environment(
+        files,
+        nodes,
+        tuple(edges),
+        tuple(pois),
+        load_policy(files.policy) if files.policy is not None else Policy(),
+        load_site(files.site) if files.site is not None else Site(),
+        (*_bare_note(directory, files, len(from_metadata)), *notes),
+    )
 
 
 def default_env_files() -> EnvFiles:
     """The FIIR corridor shipped as package data."""
     root = Path(str(resources.files("sasctl.env") / "data" / "fiir"))
     return EnvFiles(
-        root / "route_graph.geojson", root / "semantic_objects_static.geojson", root / "policy.yaml"
+        root / "route_graph.geojson",
+        root / "semantic_objects_static.geojson",
+        root / POLICY_NAME,
+        root / SITE_NAME,
     )
 
 

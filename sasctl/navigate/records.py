@@ -110,7 +110,7 @@ def startup_record(
         "backend_settings": run.settings,
         "context_server": run.context_server,
         "vlm_model": run.vlm_model,
-        "policy_path": str(env.files.policy),
+        "policy_path": None if env.files.policy is None else str(env.files.policy),
         "poi_signatures_loaded": sum(1 for p in env.pois if p.visual_signature_type != "none"),
         "pose_based_radius_m": env.policy.pose_confirmation_radius_m,
         "memory_digest_path": None if digest.path is None else str(digest.path),

@@ -126,7 +126,7 @@ def run_session(
     # Connect before creating the log, so an unreachable robot leaves no empty log behind.
     bot = open_robot(robot_opts, env)
     if notify:  # said once the run is sure to start, not before an error
-        for w in warnings:
+        for w in (*env.notes, *warnings):
             notify(w)
     try:
         writer = AuditWriter.create(opts.logs_dir, opts.platform_id, bot.clock.now())

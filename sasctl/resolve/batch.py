@@ -73,7 +73,7 @@ def run_resolve(
     env = load_env(env_dir)
     digest = load_digest(digest_path)
     resolver = Resolver.from_digest(env, digest, check_threshold(threshold))
-    warnings = memory_warnings(digest, resolver)
+    warnings = (*env.notes, *memory_warnings(digest, resolver))
     return ResolveRun(tuple(resolver.resolve(i, pose) for i in instructions), digest, warnings)
 
 

@@ -13,9 +13,11 @@ def env_summary(e: Environment) -> dict[str, Any]:
     return {
         "files": {
             "graph": str(e.files.graph),
-            "pois": str(e.files.pois),
-            "policy": str(e.files.policy),
+            "pois": None if e.files.pois is None else str(e.files.pois),
+            "policy": None if e.files.policy is None else str(e.files.policy),
+            "site": None if e.files.site is None else str(e.files.site),
         },
+        "notes": list(e.notes),
         "nodes": [
             {"id": n.id, "name": n.name, "x": n.x, "y": n.y, "type": e.node_type(n.id)}
             for n in sorted(e.nodes.values(), key=lambda n: n.id)

@@ -21,10 +21,6 @@ from sasctl.digest.load import LoadedDigest
 from sasctl.env import Pose
 from sasctl.env.model import Node, Poi, euclidean
 
-HEADER = (
-    "You are the navigation brain of SAIM Xplorer, "
-    "an autonomous mobile robot navigating a corridor."
-)
 TASK_LEAD = "The operator said: "
 CONFIRM_LEAD = "You are confirming if the robot reached POI "
 # Attributes that describe where an object is rather than what it affords; shown in the
@@ -209,7 +205,7 @@ def decision_prompt(
     """The full L3b prompt: header, then the six sections of §4.3 in order."""
     seating = seating_section(manifest)
     parts = [
-        [HEADER, ""],
+        [manifest.site.header, ""],
         memory_prefix(digest),
         current_state(pose),
         graph_section(manifest),
@@ -255,7 +251,7 @@ def confirmation_prompt(
             lines.append(f"Context: {'; '.join(d for d in descs if d)}")
     else:
         lines.append(
-            f"Expected layout: node '{name}' joins {len(neighbours)} corridor segments "
+            f"Expected layout: node '{name}' joins {len(neighbours)} {manifest.site.segments} "
             f"(towards nodes {', '.join(str(n) for n in neighbours) or 'none'})"
         )
         if expected:
