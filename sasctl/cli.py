@@ -152,9 +152,19 @@ def run(
     vlm: Annotated[
         str,
         typer.Option(
-            "--vlm", help="L3b model: none | ollama://HOST:PORT/MODEL | replay:FILE (JSONL)."
+            "--vlm",
+            help="L3b model: none | ollama://HOST:PORT/MODEL | openai://HOST:PORT/MODEL "
+            "(vLLM, llama.cpp, LM Studio) | replay:FILE (JSONL).",
         ),
     ] = "none",
+    vlm_option: Annotated[
+        list[str] | None,
+        typer.Option(
+            "--vlm-option",
+            help="KEY=VALUE, repeatable: temperature, seed, num_ctx, num_predict, think, "
+            "keep_alive (default 8h).",
+        ),
+    ] = None,
     vlm_timeout: Annotated[
         float, typer.Option("--vlm-timeout", help="Seconds to wait for one VLM reply.")
     ] = 120.0,
@@ -184,6 +194,7 @@ def run(
     from sasctl.navigate.instructions import instruction_source
     from sasctl.navigate.session import RunOptions, bridge_paths, run_session
     from sasctl.views.run import RunStatus, show_run_summary
+    from sasctl.vlm.settings import parse_vlm_options
 
     status = RunStatus(quiet=quiet)
     opts = RunOptions(
@@ -205,6 +216,7 @@ def run(
         vlm=vlm,
         vlm_timeout_s=vlm_timeout,
         vlm_concurrency=vlm_concurrency,
+        vlm_settings=parse_vlm_options(vlm_option or []),
         save_images=images,
     )
     try:
@@ -230,7 +242,7 @@ def vlm_prompt(
     ] = None,
     pose: Annotated[str, typer.Option("--pose", help="Robot pose X,Y[,YAW].")] = "0,0,0",
     no_image: Annotated[
-        bool, typer.Option("--no-image", help="Word the task as if no camera frame is attached.")
+        bool, typer.Option("--no-image", help="Word the prompt as if no camera frame is attached.")
     ] = False,
     confirm: Annotated[
         int | None, typer.Option("--confirm", help="Show the confirmation prompt for this node.")
@@ -257,7 +269,10 @@ def vlm_prompt(
 
 @vlm_app.command("check")
 def vlm_check(
-    spec: Annotated[str, typer.Argument(help="ollama://HOST:PORT/MODEL or replay:FILE")],
+    spec: Annotated[
+        str,
+        typer.Argument(help="ollama://HOST:PORT/MODEL, openai://HOST:PORT/MODEL or replay:FILE"),
+    ],
     timeout: Annotated[float, typer.Option("--vlm-timeout", help="Seconds.")] = 10.0,
     fmt: FormatOpt = Format.table,
 ) -> None:

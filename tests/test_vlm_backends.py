@@ -286,7 +286,11 @@ class Gate:
         self.lock = threading.Lock()
 
     def chat(
-        self, messages: list[dict[str, Any]], images: list[bytes], options: dict[str, Any]
+        self,
+        messages: list[dict[str, Any]],
+        images: list[bytes],
+        options: dict[str, Any],
+        schema: object = None,
     ) -> VlmReply:
         with self.lock:
             self.inside += 1
@@ -334,7 +338,15 @@ def test_vlm_specs() -> None:
         "hf.co/org/model:Q4",
     )
     assert open_vlm("none") is None
-    for bad in ("ollama://localhost:11434", "ollama://:80/m", "openai://x/m", "ollama://h:port/m"):
+    assert parse_ollama("openai://gpu-box/m", 8000) == ("http://gpu-box:8000", "m")
+    bad_specs = (
+        "ollama://localhost:11434",
+        "ollama://:80/m",
+        "openai://x",
+        "gpt://x/m",
+        "ollama://h:port/m",
+    )
+    for bad in bad_specs:
         with pytest.raises(UsageError):
             open_vlm(bad, preflight=False)
     with pytest.raises(UsageError, match="--vlm-concurrency 0"):

@@ -19,7 +19,7 @@ from sasctl.env import Environment, euclidean
 from sasctl.navigate.types import Confirmation
 from sasctl.vlm.ask import OPTIONS, ask
 from sasctl.vlm.parse import parse_confirmation
-from sasctl.vlm.prompt import confirmation_prompt
+from sasctl.vlm.prompt import confirmation_prompt, confirmation_schema
 from sasctl.vlm.types import VlmBackend
 
 AUDIT_SCHEMA_VERSION = "2.1"
@@ -139,9 +139,15 @@ def vlm_confirmation(
 ) -> Confirmation:
     """A visual signature checked by the VLM; a bad reply or a failed call is logged as such."""
     prompt = confirmation_prompt(
-        manifest, node_id, sig.signature_type, sig.objects_expected, neighbours
+        manifest,
+        node_id,
+        sig.signature_type,
+        sig.objects_expected,
+        neighbours,
+        image=obs.image_jpeg is not None,
     )
-    text, error, vlm_ms, _, details = ask(backend, prompt, obs.image_jpeg, options)
+    schema = confirmation_schema(sig.signature_type)
+    text, error, vlm_ms, _, details = ask(backend, prompt, obs.image_jpeg, options, schema)
     rec: dict[str, Any] = {
         "audit_schema_version": AUDIT_SCHEMA_VERSION,
         "confirmation_method": f"vlm_{sig.signature_type}",
@@ -178,6 +184,7 @@ def vlm_confirm(
     radius_m: float,
     backend: VlmBackend,
     neighbours: Mapping[int, tuple[int, ...]] | None = None,
+    options: Mapping[str, Any] = OPTIONS,
 ) -> ConfirmFn:
     """The confirm seam with a VLM: pose-based for `none`, the VLM for visual signatures."""
     near = dict(neighbours or {})
@@ -186,6 +193,8 @@ def vlm_confirm(
         sig = signature_at(manifest, node_id) or Signature("none", ())
         if not sig.visual:
             return pose_confirmation(manifest, node_id, obs, radius_m)
-        return vlm_confirmation(manifest, node_id, sig, obs, backend, near.get(node_id, ()))
+        return vlm_confirmation(
+            manifest, node_id, sig, obs, backend, near.get(node_id, ()), options
+        )
 
     return confirm

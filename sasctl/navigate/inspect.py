@@ -69,7 +69,7 @@ def show_prompt(
             )
         near = graph_neighbours(env).get(confirm_node, ())
         text = confirmation_prompt(
-            manifest, confirm_node, sig.signature_type, sig.objects_expected, near
+            manifest, confirm_node, sig.signature_type, sig.objects_expected, near, image=image
         )
         return ShownPrompt("confirm", text, prompt_sha256(text), ())
     if not instruction:

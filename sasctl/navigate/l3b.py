@@ -26,7 +26,8 @@ from sasctl.navigate.navigator import EscalateFn
 from sasctl.vlm.ask import OPTIONS, ask
 from sasctl.vlm.ollama import DEFAULT_TIMEOUT_S
 from sasctl.vlm.parse import parse_decision
-from sasctl.vlm.prompt import decision_prompt
+from sasctl.vlm.prompt import DECISION_SCHEMA, decision_prompt
+from sasctl.vlm.settings import VlmSettings
 from sasctl.vlm.spec import open_vlm
 from sasctl.vlm.types import L3bDecision, VlmBackend
 
@@ -47,7 +48,9 @@ class L3bReasoner:
         """Escalate one instruction; never raises for a bad reply or a failed call."""
         image = obs.image_jpeg
         prompt = self.prompt(instruction, manifest, obs.pose, image is not None)
-        text, error, vlm_ms, queue_ms, details = ask(self.backend, prompt, image, self.options)
+        text, error, vlm_ms, queue_ms, details = ask(
+            self.backend, prompt, image, self.options, DECISION_SCHEMA
+        )
         model = details.get("model")
         if text is None:
             return L3bDecision(
@@ -72,6 +75,7 @@ class VlmSeams:
     confirm: ConfirmFn | None
     model: str | None
     provenance: dict[str, Any] = field(default_factory=dict)
+    warnings: tuple[str, ...] = ()
 
 
 def vlm_seams(
@@ -81,13 +85,25 @@ def vlm_seams(
     *,
     timeout_s: float = DEFAULT_TIMEOUT_S,
     concurrency: int = 1,
+    settings: VlmSettings | None = None,
 ) -> VlmSeams:
     """Parse `--vlm`; an unknown spec is a usage error naming the accepted forms."""
-    setup = open_vlm(spec.strip(), timeout_s=timeout_s, concurrency=concurrency)
+    setup = open_vlm(spec.strip(), timeout_s=timeout_s, concurrency=concurrency, settings=settings)
     if setup is None:
         return VlmSeams(None, None, None)
     manifest = build_manifest(env)
+    options = dict(setup.settings.options)
     confirm = vlm_confirm(
-        manifest, env.policy.pose_confirmation_radius_m, setup.backend, graph_neighbours(env)
+        manifest,
+        env.policy.pose_confirmation_radius_m,
+        setup.backend,
+        graph_neighbours(env),
+        options,
     )
-    return VlmSeams(L3bReasoner(setup.backend, digest), confirm, setup.model, setup.provenance)
+    return VlmSeams(
+        L3bReasoner(setup.backend, digest, options),
+        confirm,
+        setup.model,
+        setup.provenance,
+        setup.warnings,
+    )

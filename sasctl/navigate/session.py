@@ -20,6 +20,7 @@ from sasctl.navigate.navigator import Navigator, Progress
 from sasctl.navigate.provenance import provenance
 from sasctl.navigate.records import RunInfo
 from sasctl.vlm.ollama import DEFAULT_TIMEOUT_S
+from sasctl.vlm.settings import VlmSettings
 
 # The schema's platform_id pattern: the id also names the log file.
 PLATFORM_ID = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]*$")
@@ -37,6 +38,7 @@ class RunOptions:
     vlm: str = "none"
     vlm_timeout_s: float = DEFAULT_TIMEOUT_S
     vlm_concurrency: int = 1
+    vlm_settings: VlmSettings = field(default_factory=VlmSettings)
     save_images: bool = True
 
 
@@ -102,7 +104,12 @@ def run_session(
     env = load_env(opts.env_dir)
     digest = load_digest(opts.digest)
     seams = vlm_seams(
-        opts.vlm, env, digest, timeout_s=opts.vlm_timeout_s, concurrency=opts.vlm_concurrency
+        opts.vlm,
+        env,
+        digest,
+        timeout_s=opts.vlm_timeout_s,
+        concurrency=opts.vlm_concurrency,
+        settings=opts.vlm_settings,
     )
     resolver = Resolver.from_digest(env, digest)
     warnings = memory_warnings(digest, resolver)
@@ -114,7 +121,7 @@ def run_session(
     # Connect before creating the log, so an unreachable robot leaves no empty log behind.
     bot = open_robot(robot_opts, env)
     if notify:  # said once the run is sure to start, not before an error
-        for w in (*env.notes, *warnings):
+        for w in (*env.notes, *seams.warnings, *warnings):
             notify(w)
     try:
         writer = AuditWriter.create(opts.logs_dir, opts.platform_id, bot.clock.now())

@@ -35,7 +35,11 @@ def tokens_per_sec(timing: Mapping[str, Any]) -> float | None:
 
 
 def ask(
-    backend: VlmBackend, prompt: str, image: bytes | None, options: Mapping[str, Any]
+    backend: VlmBackend,
+    prompt: str,
+    image: bytes | None,
+    options: Mapping[str, Any],
+    schema: Mapping[str, Any] | None = None,
 ) -> tuple[str | None, str | None, float, float, dict[str, Any]]:
     """One chat call: (reply text | None, error | None, vlm_ms, queue_ms, details)."""
     messages = [{"role": "user", "content": prompt}]
@@ -45,11 +49,11 @@ def ask(
         "image_chars": (len(image) + 2) // 3 * 4 if image else 0,  # base64 length
         "prompt_sha256": prompt_sha256(prompt),
         "options": dict(options),
-        "think": False,
+        "think": getattr(backend, "think", False),
     }
     t0 = time.perf_counter()
     try:
-        reply = backend.chat(messages, images, dict(options))
+        reply = backend.chat(messages, images, dict(options), schema)
     except VlmError as err:
         elapsed = (time.perf_counter() - t0) * 1000
         details["model"] = getattr(backend, "model", None)

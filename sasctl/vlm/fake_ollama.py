@@ -1,8 +1,11 @@
 """A loopback Ollama for tests and demos, shipped like httpx's MockTransport.
 
 It speaks Ollama's real wire format (`/api/chat`, `/api/show`, `/api/tags`, `/api/version`,
-404 `{"error": "model ... not found"}` for a model that is not pulled), answers from a
-`Script`, serialises inference like Ollama does for one loaded model (`parallel` slots), and
+404 `{"error": "model ... not found"}` for a model that is not pulled) and the OpenAI-compatible
+one (`/v1/models`, `/v1/chat/completions`, as vLLM, llama.cpp and LM Studio serve it); it can
+play an old server that rejects a JSON Schema as `format`/`response_format`
+(`reject_schema`) or a text-only model (`capabilities`). It answers from a `Script`,
+serialises inference like Ollama does for one loaded model (`parallel` slots), and
 reports `total_duration` the way Ollama does: including the time a request waited for a slot.
 Every request is recorded, so a test can count what the real client sent.
 """
@@ -25,6 +28,24 @@ from sasctl.vlm.replay import describe_prompt, prompt_text
 from sasctl.vlm.script import Script, kind_of
 
 HOLD_TIMEOUT_S = 30.0  # a held request is released anyway after this, so no test can hang
+CHAT_PATHS = ("/api/chat", "/v1/chat/completions")
+
+
+def openai_reply(reply: dict[str, Any]) -> dict[str, Any]:
+    """An Ollama /api/chat reply in the OpenAI chat-completions shape (token counts only)."""
+    return {
+        "id": "chatcmpl-fake",
+        "object": "chat.completion",
+        "model": reply["model"],
+        "choices": [
+            {"index": 0, "message": reply["message"], "finish_reason": reply["done_reason"]}
+        ],
+        "usage": {
+            "prompt_tokens": reply["prompt_eval_count"],
+            "completion_tokens": reply["eval_count"],
+            "total_tokens": reply["prompt_eval_count"] + reply["eval_count"],
+        },
+    }
 
 
 @dataclass
@@ -64,8 +85,12 @@ class FakeOllama:
         port: int = 0,
         version: str = "0.12.3-fake",
         default_delay_s: float = 0.0,
+        capabilities: tuple[str, ...] = ("completion", "vision"),
+        reject_schema: bool = False,
     ) -> None:
         self.script = script
+        self.capabilities = capabilities
+        self.reject_schema = reject_schema
         self.default_delay_s = default_delay_s  # inference time of entries that set none
         self.models = models
         self.version = version
@@ -86,9 +111,9 @@ class FakeOllama:
         host, port = self._server.server_address[:2]
         return f"http://{host!s}:{port}"
 
-    def spec(self, model: str | None = None) -> str:
+    def spec(self, model: str | None = None, scheme: str = "ollama") -> str:
         """The `--vlm` option value that points `sasctl run` at this server."""
-        return f"ollama://{self.url.removeprefix('http://')}/{model or self.models[0]}"
+        return f"{scheme}://{self.url.removeprefix('http://')}/{model or self.models[0]}"
 
     def start(self) -> FakeOllama:
         """Serve in a background thread."""
@@ -117,9 +142,9 @@ class FakeOllama:
             return sum(1 for s in self.seen if s.path == path and kind in (None, s.kind))
 
     def chats(self) -> list[Seen]:
-        """The /api/chat requests so far, in arrival order."""
+        """The chat requests (either wire format) so far, in arrival order."""
         with self._lock:
-            return [s for s in self.seen if s.path == "/api/chat"]
+            return [s for s in self.seen if s.path in CHAT_PATHS]
 
     # -- request handling ------------------------------------------------------------------
 
@@ -165,9 +190,27 @@ class FakeOllama:
             if name not in self.models:
                 return self._not_found(name, chat=False)
             info = self._model_info(str(name))
-            return 200, {"details": info["details"], "model_info": {}, "capabilities": ["vision"]}
+            caps = list(self.capabilities)
+            return 200, {"details": info["details"], "model_info": {}, "capabilities": caps}
         if seen.path == "/api/chat" and seen.method == "POST":
+            if self.reject_schema and not isinstance(body.get("format", ""), str):
+                # What Ollama before 0.5 answers when `format` is not a string.
+                return 400, {
+                    "error": "json: cannot unmarshal object into Go struct field "
+                    "ChatRequest.format of type string"
+                }
             return self._chat(seen, body)
+        if seen.path == "/v1/models" and seen.method == "GET":
+            return 200, {
+                "object": "list",
+                "data": [{"id": m, "object": "model"} for m in self.models],
+            }
+        if seen.path == "/v1/chat/completions" and seen.method == "POST":
+            fmt = body.get("response_format")
+            if self.reject_schema and isinstance(fmt, dict) and fmt.get("type") == "json_schema":
+                return 400, {"error": {"message": "response_format type json_schema unsupported"}}
+            status, reply = self._chat(seen, body)
+            return status, openai_reply(reply) if status == 200 else reply
         return 404, {"error": "404 page not found"}
 
     def _chat(self, seen: Seen, body: dict[str, Any]) -> tuple[int, Any]:
@@ -220,7 +263,7 @@ class FakeOllama:
             "eval_count": _tokens(entry.reply),
             "eval_duration": service_ns - service_ns * 2 // 5,
         }
-        if body.get("stream", True) is not False:
+        if body.get("stream", seen.path == "/api/chat") is not False:
             first = {k: reply[k] for k in ("model", "created_at", "message")} | {"done": False}
             last = reply | {"message": {"role": "assistant", "content": ""}}
             return 200, [first, last]

@@ -5,6 +5,7 @@ from __future__ import annotations
 import dataclasses
 import threading
 import time
+from collections.abc import Mapping
 from typing import Any
 
 from sasctl.vlm.types import VlmBackend, VlmReply
@@ -29,14 +30,24 @@ class LimitedBackend:
         """The wrapped backend's model name."""
         return str(getattr(self.inner, "model", "unknown"))
 
+    @property
+    def think(self) -> bool | str:
+        """The wrapped backend's thinking setting (False when it has none)."""
+        think: bool | str = getattr(self.inner, "think", False)
+        return think
+
     def chat(
-        self, messages: list[dict[str, Any]], images: list[bytes], options: dict[str, Any]
+        self,
+        messages: list[dict[str, Any]],
+        images: list[bytes],
+        options: dict[str, Any],
+        schema: Mapping[str, Any] | None = None,
     ) -> VlmReply:
         """Wait for a slot, then call the wrapped backend."""
         asked = time.perf_counter()
         with self._slots:
             waited_ms = (time.perf_counter() - asked) * 1000
-            reply = self.inner.chat(messages, images, options)
+            reply = self.inner.chat(messages, images, options, schema)
         timing = dict(reply.timing)
         timing["queue_local_ms"] = round(waited_ms, 3)
         timing["queue_server_ms"] = round(reply.queue_ms, 3)

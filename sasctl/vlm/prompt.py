@@ -230,8 +230,14 @@ def confirmation_prompt(
     signature_type: str,
     expected: Sequence[str],
     neighbours: Sequence[int] = (),
+    *,
+    image: bool = True,
 ) -> str:
-    """The §4.4 prompt for a visual signature: landmarks, neighbourhood cues, or the layout."""
+    """The §4.4 prompt for a visual signature: landmarks, neighbourhood cues, or the layout.
+
+    Without a camera frame (the simulator has none) the prompt says so, rather than asking the
+    model what the robot sees.
+    """
     node = manifest.node(node_id)
     name = node.name if node else f"node_{node_id}"
     lines = [f"{CONFIRM_LEAD}'{name}' (node {node_id})."]
@@ -257,7 +263,9 @@ def confirmation_prompt(
         if expected:
             lines.append(f"Structures: {', '.join(expected)}")
     lines += [
-        "Identify max 3 most prominent objects. Use simple lowercase labels.",
+        "Identify max 3 most prominent objects. Use simple lowercase labels."
+        if image
+        else NO_IMAGE_NOTE,
         "Respond ONLY with valid JSON, no preamble, no markdown:",
         "{",
         '  "at_target": true|false,',
@@ -271,6 +279,58 @@ def confirmation_prompt(
         "}",
     ]
     return "\n".join(lines)
+
+
+# The reply shapes the prompts ask for, as JSON Schemas: Ollama >= 0.5 (`format`) and
+# OpenAI-compatible servers (`response_format`) constrain decoding to them. The parser stays
+# distrustful either way: a server may ignore the schema.
+DECISION_SCHEMA: dict[str, Any] = {
+    "type": "object",
+    "properties": {"node_id": {"type": "integer"}, "reason": {"type": "string"}},
+    "required": ["node_id", "reason"],
+}
+
+
+def confirmation_schema(signature_type: str) -> dict[str, Any]:
+    """The §4.4 reply shape for one signature type."""
+    text = {"type": "string"}
+    return {
+        "type": "object",
+        "properties": {
+            "at_target": {"type": "boolean"},
+            "confidence": {"type": "string", "enum": ["HIGH", "MEDIUM", "LOW"]},
+            "signature_type": {"type": "string", "enum": [signature_type]},
+            "scene_description": text,
+            "scene_context": text,
+            "reasoning": text,
+            "payload": {
+                "type": "object",
+                "properties": {
+                    "identified_objects": {
+                        "type": "array",
+                        "items": {
+                            "type": "object",
+                            "properties": {
+                                "label": text,
+                                "position": {"type": "string", "enum": ["left", "center", "right"]},
+                                "salience": {"type": "string", "enum": ["high", "medium", "low"]},
+                            },
+                            "required": ["label", "position", "salience"],
+                        },
+                    }
+                },
+                "required": ["identified_objects"],
+            },
+        },
+        "required": ["at_target", "confidence", "signature_type", "reasoning"],
+    }
+
+
+NO_IMAGE_NOTE = (
+    "No camera image is attached (this robot sent none): you cannot see the scene. Answer from "
+    "the expectations above only, with confidence LOW and an empty identified_objects list, "
+    "and say so in reasoning."
+)
 
 
 def prompt_sha256(prompt: str) -> str:

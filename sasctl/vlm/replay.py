@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
@@ -12,10 +13,22 @@ from sasctl.vlm.types import VlmReply
 
 
 def prompt_text(messages: list[dict[str, Any]]) -> str:
-    """The text of the last user message: what the prompt builder produced."""
+    """The text of the last user message: what the prompt builder produced.
+
+    The content is a string (Ollama) or a list of parts (OpenAI: text and image_url parts).
+    """
     for m in reversed(messages):
-        if m.get("role") == "user" and isinstance(m.get("content"), str):
-            return str(m["content"])
+        if m.get("role") != "user":
+            continue
+        content = m.get("content")
+        if isinstance(content, str):
+            return content
+        if isinstance(content, list):
+            return "".join(
+                str(p.get("text", ""))
+                for p in content
+                if isinstance(p, dict) and p.get("type") == "text"
+            )
     return ""
 
 
@@ -42,7 +55,11 @@ class ReplayBackend:
         return cls(Script.load(path))
 
     def chat(
-        self, messages: list[dict[str, Any]], images: list[bytes], options: dict[str, Any]
+        self,
+        messages: list[dict[str, Any]],
+        images: list[bytes],
+        options: dict[str, Any],
+        schema: Mapping[str, Any] | None = None,
     ) -> VlmReply:
         """The next recorded reply for this prompt; a VlmError when there is none."""
         self.calls += 1

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any, Protocol
 
@@ -17,10 +18,18 @@ class VlmReply:
 
 
 class VlmBackend(Protocol):
-    """A vision-language model endpoint: Ollama over HTTP, or a replay of recorded replies."""
+    """A vision-language model endpoint: Ollama or OpenAI-compatible HTTP, or a replay.
+
+    `schema` is the JSON Schema the reply should follow; a backend may constrain decoding to it
+    or ignore it (the reply is parsed distrustfully either way).
+    """
 
     def chat(
-        self, messages: list[dict[str, Any]], images: list[bytes], options: dict[str, Any]
+        self,
+        messages: list[dict[str, Any]],
+        images: list[bytes],
+        options: dict[str, Any],
+        schema: Mapping[str, Any] | None = None,
     ) -> VlmReply: ...
 
 
