@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from sasctl.env import Pose
 from sasctl.fileio import write_atomic
 from sasctl.navigate.inspect import show_prompt
 
@@ -29,7 +30,7 @@ CASES: dict[str, tuple[str | None, Path | None, str, int | None]] = {
 def outputs() -> dict[str, str]:
     """File name -> prompt text."""
     return {
-        name: show_prompt(instr, digest=dig, pose=pose, confirm_node=node).text + "\n"
+        name: show_prompt(instr, digest=dig, pose=Pose.parse(pose), confirm_node=node).text + "\n"
         for name, (instr, dig, pose, node) in CASES.items()
     }
 
