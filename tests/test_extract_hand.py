@@ -187,6 +187,9 @@ def test_m5_anomalies_and_order(memory: Memory) -> None:
     assert flags[3030.0] == ["validation_blocked"]
     assert sum(1 for f in flags.values() if f) == 7
     first = m5.row(0, named=True)
+    # the join keys back to the audit record (parquet M5 carries them; the JSONL does not)
+    assert first.pop("file").endswith("audit_b.jsonl") and first.pop("line") == 3
+    assert first.pop("session_id") == "audit_b"
     assert first == {
         "timestamp": 1010.0,
         "platform_id": "xplorer-b",

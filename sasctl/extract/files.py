@@ -59,9 +59,15 @@ def is_memory_file(path: Path) -> bool:
     )
 
 
-# Parquet column types. Dict-valued fields (attributes, *_by_platform, method_distribution, ...)
-# have different keys per record, so parquet stores them as canonical JSON text.
+# Parquet column types, for the data team's engines (DuckDB, Spark, Trino): times are
+# timestamp[us, UTC]; count and rate tables keyed by platform, method or class are maps; POI
+# attributes (keys differ per POI) are a struct of every key seen; M5 keeps `file`, `line` and
+# `session_id` so a row joins back to its audit record. JSONL stays the published format.
 _F, _I, _S, _B = pl.Float64, pl.Int64, pl.String, pl.Boolean
+TIME = pl.Datetime("us", "UTC")
+MAP_INT = "map<string,int64>"
+MAP_FLOAT = "map<string,double>"
+STRUCT = "struct"  # inferred from the records
 PARQUET_SCHEMAS: dict[str, dict[str, Any]] = {
     M1: {
         "obj_id": _S,
@@ -70,16 +76,16 @@ PARQUET_SCHEMAS: dict[str, dict[str, Any]] = {
         "visual_signature_type": _S,
         "nearest_node_id": _I,
         "coordinates": pl.List(_F),
-        "attributes": _S,
+        "attributes": STRUCT,
         "visit_count": _I,
         "success_rate": _F,
         "mean_nav_time_s": _F,
         "mean_confidence": _S,
-        "position_distribution": _S,
-        "last_observed": _F,
+        "position_distribution": MAP_INT,
+        "last_observed": TIME,
         "unreliable": _B,
-        "visit_count_by_platform": _S,
-        "success_rate_by_platform": _S,
+        "visit_count_by_platform": MAP_INT,
+        "success_rate_by_platform": MAP_FLOAT,
     },
     M2: {
         "pattern_id": _S,
@@ -91,7 +97,7 @@ PARQUET_SCHEMAS: dict[str, dict[str, Any]] = {
         "observations": _I,
         "total_visits": _I,
         "evidence_seqs": pl.List(_I),
-        "last_updated": _F,
+        "last_updated": TIME,
     },
     M3: {
         "instruction_key": pl.List(_S),
@@ -99,9 +105,9 @@ PARQUET_SCHEMAS: dict[str, dict[str, Any]] = {
         "resolved_node_id": _I,
         "frequency": _I,
         "consistency": _F,
-        "method_distribution": _S,
+        "method_distribution": MAP_INT,
         "last_resolution_method": _S,
-        "last_seen": _F,
+        "last_seen": TIME,
         "ready_for_l3a_promotion": _B,
     },
     M4_ALL: {
@@ -113,14 +119,14 @@ PARQUET_SCHEMAS: dict[str, dict[str, Any]] = {
         "context_server": _S,
         "static_objects_count": _I,
         "pois_classified_count": _I,
-        "signature_distribution": _S,
-        "category_distribution": _S,
+        "signature_distribution": MAP_INT,
+        "category_distribution": MAP_INT,
         "memory_loaded": _B,
         "m3_preferences_count": _I,
-        "last_startup": _F,
+        "last_startup": TIME,
     },
     M5: {
-        "timestamp": _F,
+        "timestamp": TIME,
         "platform_id": _S,
         "instruction": _S,
         "resolution_method": _S,
@@ -134,5 +140,10 @@ PARQUET_SCHEMAS: dict[str, dict[str, Any]] = {
         "confirmation_method": _S,
         "signature_type": _S,
         "anomalies": pl.List(_S),
+        "file": _S,
+        "line": _I,
+        "session_id": _S,
     },
 }
+# M5 columns of the published JSONL; the parquet file adds the join keys after them.
+M5_JOIN_KEYS = ("file", "line", "session_id")

@@ -10,6 +10,7 @@ UNKNOWN_PLATFORM = "unknown"
 USED = [
     "file",
     "line",
+    "session_id",
     "platform_id",
     "seq",
     "timestamp",

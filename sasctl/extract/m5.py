@@ -52,4 +52,8 @@ def extract_m5(d: pl.DataFrame) -> pl.DataFrame:
         confirmation_method="confirmation_method",
         signature_type="signature_type",
         anomalies=anomaly_flags(),
+        # The join keys back to the audit record (written to parquet, not to the JSONL).
+        file="file",
+        line="line",
+        session_id="session_id",
     )

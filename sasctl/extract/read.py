@@ -12,6 +12,7 @@ from typing import Any
 import polars as pl
 
 from sasctl.errors import DigestError, located
+from sasctl.extract.arrow import from_parquet, plain
 from sasctl.extract.files import (
     M1,
     M2,
@@ -75,7 +76,7 @@ def _jsonl(path: Path, stem: str) -> list[dict[str, Any]]:
 
 def _parquet(path: Path, stem: str) -> list[dict[str, Any]]:
     try:
-        rows = pl.read_parquet(path).to_dicts()
+        rows = [plain(stem, r) for r in from_parquet(pl.read_parquet(path)).to_dicts()]
     except (OSError, pl.exceptions.PolarsError) as exc:
         raise DigestError(located(path, f"unreadable parquet ({exc})")) from None
     return [_check(path, i, r, stem) for i, r in enumerate(rows, 1)]
@@ -92,10 +93,10 @@ def _tasks(directory: Path, fmt: MemoryFormat) -> pl.DataFrame:
     path = memory_path(directory, M5, fmt)
     try:
         if path.stat().st_size == 0:
-            return pl.DataFrame(schema=PARQUET_SCHEMAS[M5])
+            return from_parquet(pl.DataFrame(schema=PARQUET_SCHEMAS[M5]))
         if fmt is MemoryFormat.jsonl:
             return pl.read_ndjson(path, infer_schema_length=None)
-        return pl.read_parquet(path)
+        return from_parquet(pl.read_parquet(path))
     except (OSError, pl.exceptions.PolarsError) as exc:
         raise DigestError(located(path, f"cannot read the task history ({exc})")) from None
 

@@ -7,45 +7,37 @@ from pathlib import Path
 from typing import Any
 
 import polars as pl
+import pyarrow as pa
+import pyarrow.parquet as pq
 
+from sasctl.extract.arrow import m5_table, records_table
 from sasctl.extract.files import (
     M1,
     M2,
     M3,
     M4_ALL,
     M5,
-    PARQUET_SCHEMAS,
+    M5_JOIN_KEYS,
     MemoryFormat,
     is_memory_file,
     m4_name,
     memory_path,
 )
 from sasctl.extract.model import Memory
-from sasctl.fileio import atomic_open, dumps_canonical, jsonl_bytes, write_atomic
+from sasctl.fileio import atomic_open, jsonl_bytes, write_atomic
 
 
-def _frame(stem: str, records: list[dict[str, Any]]) -> pl.DataFrame:
-    """Records as a typed frame; dict-valued fields become canonical JSON text."""
-    schema = PARQUET_SCHEMAS[stem]
-    cols: dict[str, list[Any]] = {name: [] for name in schema}
-    for rec in records:
-        for name in schema:
-            v = rec.get(name)
-            cols[name].append(dumps_canonical(v).decode() if isinstance(v, dict) else v)
-    present = [n for n in schema if any(n in r for r in records) or not records]
-    return pl.DataFrame({n: cols[n] for n in present}, schema={n: schema[n] for n in present})
-
-
-def _write_parquet(path: Path, frame: pl.DataFrame) -> None:
+def _write_parquet(path: Path, table: pa.Table) -> None:
     with atomic_open(path) as fh:
-        frame.write_parquet(fh, compression="zstd", statistics=False)
+        pq.write_table(table, fh, compression="zstd", write_statistics=False)
 
 
 def _write_m5_jsonl(path: Path, m5: pl.DataFrame) -> None:
     # Keys in sorted order make polars' NDJSON the canonical form (tested against
     # dumps_canonical); it is an order of magnitude faster than per-row dicts for 1M decisions.
+    published = [c for c in m5.columns if c not in M5_JOIN_KEYS]
     with atomic_open(path) as fh:
-        m5.select(sorted(m5.columns)).write_ndjson(fh)
+        m5.select(sorted(published)).write_ndjson(fh)
 
 
 def _write(
@@ -55,7 +47,7 @@ def _write(
     if fmt is MemoryFormat.jsonl:
         write_atomic(path, jsonl_bytes(records))
     else:
-        _write_parquet(path, _frame(kind or stem, records))
+        _write_parquet(path, records_table(kind or stem, records))
     return path
 
 
@@ -79,7 +71,7 @@ def write_memory(
     if fmt is MemoryFormat.jsonl:
         _write_m5_jsonl(m5_path, memory.m5)
     else:
-        _write_parquet(m5_path, memory.m5)
+        _write_parquet(m5_path, m5_table(memory.m5))
     written.append(m5_path)
     removed = _remove_stale(directory, written)
     return written, removed
