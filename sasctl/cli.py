@@ -582,6 +582,20 @@ def extract(
 
 
 @app.command()
+def export(
+    paths: Annotated[list[str], typer.Argument(help="Audit logs: files, directories, globs.")],
+    out_dir: Annotated[
+        Path, typer.Option("--out", help="Dataset directory (created, or added to).")
+    ],
+) -> None:
+    """Add audit logs to a Hive-partitioned parquet dataset (platform_id=/date=), idempotently."""
+    from sasctl.audit.dataset import export_logs
+    from sasctl.views.memory import show_export
+
+    show_export(export_logs(paths, out_dir))
+
+
+@app.command()
 def digest(
     memory_dir: Annotated[
         Path | None, typer.Argument(help="Memory directory holding M1..M5.")

@@ -37,5 +37,11 @@ class EnvError(SasctlError):
     """A route graph, POI file or policy that cannot be used."""
 
 
+class DatasetError(SasctlError):
+    """An export dataset that cannot be written or read."""
+
+    exit_code = EXIT_INVALID
+
+
 class DigestError(SasctlError):
     """A digest or memory directory that cannot be compiled or written."""

@@ -10,6 +10,7 @@ from typing import Any
 import polars as pl
 
 from sasctl.audit.columns import CONTEXT, DECISION, STARTUP, Column, coercer, getter, schema
+from sasctl.audit.dataset import is_dataset, read_dataset
 from sasctl.audit.discover import discover
 from sasctl.audit.fastpath import read_fast
 from sasctl.audit.lines import KNOWN_TYPES, Issue, Record, read_lines
@@ -161,17 +162,29 @@ def decision_columns(names: Collection[str] | None) -> tuple[Column, ...]:
 def read_logs(paths: Iterable[str | Path], columns: Collection[str] | None = None) -> AuditLog:
     """Read every audit log under `paths`; bad lines become issues, never exceptions.
 
+    A directory `sasctl export` wrote is scanned as parquet (`audit/dataset.py`) instead.
     Each file is read by the polars fast path when it is clean (sasctl/audit/fastpath.py),
     else line by line; both give the same frames. `columns` limits the decision frame to the
     context columns plus those named (a projection: less to parse, the same values).
     """
-    files = discover(paths)
+    paths = list(paths)
+    datasets = [Path(p) for p in paths if is_dataset(Path(p))]
+    logs = [p for p in paths if Path(p) not in datasets]
+    log_files = discover(logs) if logs or not datasets else []
+    files = list(log_files)
     decision = decision_columns(columns)
     decisions: list[pl.DataFrame] = [pl.DataFrame(schema=schema(CONTEXT + list(decision)))]
     startups: list[pl.DataFrame] = [pl.DataFrame(schema=schema(STARTUP))]
     issues: list[Issue] = []
     counts: dict[str, int] = {}
-    for path in files:
+    for root in datasets:  # an exported parquet dataset: scanned, not parsed
+        d, s, sources = read_dataset(root, None if columns is None else [c for c, _, _ in decision])
+        decisions.append(d.select(decisions[0].columns))
+        startups.append(s)
+        files += sources
+        counts["decision"] = counts.get("decision", 0) + d.height
+        counts["navigator_startup"] = counts.get("navigator_startup", 0) + s.height
+    for path in log_files:
         d, s, i, c = _read_file(path, decision)
         decisions.append(d)
         startups.append(s)

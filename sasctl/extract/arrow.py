@@ -2,33 +2,18 @@
 
 from __future__ import annotations
 
-import math
 from typing import Any
 
 import orjson
 import polars as pl
 import pyarrow as pa
 
+from sasctl.audit.dataset import epoch_us, epoch_us_expr
 from sasctl.extract.files import MAP_FLOAT, MAP_INT, PARQUET_SCHEMAS, STRUCT, TIME
 from sasctl.fileio import dumps_canonical
 
 US = pa.timestamp("us", tz="UTC")
 _MAPS = {MAP_INT: pa.map_(pa.string(), pa.int64()), MAP_FLOAT: pa.map_(pa.string(), pa.float64())}
-
-
-def epoch_us(t: float | None) -> int | None:
-    """Seconds -> whole microseconds, rounded as `datetime.fromtimestamp` rounds them."""
-    if t is None:
-        return None
-    frac, whole = math.modf(t)
-    return int(whole) * 1_000_000 + round(frac * 1e6)
-
-
-def epoch_us_expr(col: str) -> pl.Expr:
-    """`epoch_us` for a polars column of float seconds."""
-    whole = pl.col(col).floor()
-    frac_us = ((pl.col(col) - whole) * 1e6).round().cast(pl.Int64)
-    return (whole.cast(pl.Int64) * 1_000_000 + frac_us).cast(TIME).alias(col)
 
 
 def _arrow_type(dtype: Any) -> pa.DataType | None:

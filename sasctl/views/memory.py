@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
+from sasctl.audit.dataset import ExportResult
 from sasctl.digest.compile import CompiledDigest
 from sasctl.digest.diff import DigestDiff
 from sasctl.extract.run import ExtractResult
@@ -131,3 +132,14 @@ def show_refresh(r: RefreshResult, fmt: Format) -> None:
     )
     show_diff(r.diff, fmt)
     out(f"ledger: appended to {r.memory_dir / 'refresh_ledger.jsonl'}")
+
+
+def show_export(r: ExportResult) -> None:
+    """One line per skipped record, then what the dataset received."""
+    for issue in r.issues:
+        if issue.error:
+            warn(f"skipped: {issue}")
+    out(
+        f"{r.out}: {r.logs} logs, {r.rows['decisions']} decisions, {r.rows['startups']} startups "
+        f"-> {len(r.written)} parquet parts written, {len(r.unchanged)} unchanged"
+    )
