@@ -473,6 +473,19 @@ def stats_discrepancies(
     emit(discrepancies_view(api.checks(api.Inputs(logs, scenarios, env), sides)), fmt)
 
 
+DpiOpt = Annotated[int, typer.Option("--dpi", help="PNG resolution (dots per inch).")]
+PdfOpt = Annotated[bool, typer.Option("--pdf", help="Also write each figure as PDF.")]
+
+
+def check_dpi(dpi: int) -> int:
+    """--dpi within what matplotlib renders sensibly."""
+    from sasctl.errors import UsageError
+
+    if not 30 <= dpi <= 1200:
+        raise UsageError(f"--dpi {dpi}: choose between 30 and 1200")
+    return dpi
+
+
 @stats_app.command("figures")
 def stats_figures(
     logs: LogsArg,
@@ -483,13 +496,17 @@ def stats_figures(
     l3a_platform: L3aPlatformOpt = None,
     scenarios: ScenariosOpt = None,
     env: EnvOpt = None,
+    dpi: DpiOpt = 150,
+    pdf: PdfOpt = False,
 ) -> None:
-    """Figures 8–11 as PNG and SVG in --out."""
+    """Figures 8–11 as PNG and SVG (and PDF) in --out."""
     from sasctl.render import out as say
     from sasctl.stats import api
+    from sasctl.stats.figures import FigureOptions
 
     sides = api.Sides(l3b_session, l3b_platform, l3a_session, l3a_platform)
-    for f in api.figures(api.Inputs(logs, scenarios, env), out, sides):
+    opts = FigureOptions(check_dpi(dpi), pdf)
+    for f in api.figures(api.Inputs(logs, scenarios, env), out, sides, opts):
         say(f"{', '.join(str(p) for p in f.files)}: {f.caption}")
 
 
@@ -522,20 +539,31 @@ def stats_report(
     l3a_platform: L3aPlatformOpt = None,
     scenarios: ScenariosOpt = None,
     env: EnvOpt = None,
+    html: Annotated[
+        bool, typer.Option("--html", help="Also write report.html: one self-contained page.")
+    ] = False,
+    dpi: DpiOpt = 150,
+    pdf: PdfOpt = False,
 ) -> None:
-    """One Markdown report: every table, test, figure and the discrepancy list."""
+    """One Markdown report (and HTML page): every table, test, figure and the discrepancy list."""
     from sasctl.render import out as say
     from sasctl.render import warn
     from sasctl.stats import api
+    from sasctl.stats.figures import FigureOptions
 
     sides = api.Sides(l3b_session, l3b_platform, l3a_session, l3a_platform)
     from sasctl.views.stats import report_tables
 
-    r = api.report(api.Inputs(logs, scenarios, env), out, report_tables, digests, sides)
+    opts = FigureOptions(check_dpi(dpi), pdf)
+    r = api.report(api.Inputs(logs, scenarios, env), out, report_tables, digests, sides, opts, html)
     if r.warning:
         warn(r.warning)
     n_diff = sum(1 for c in r.checks if c.status == "differs")
-    say(f"{r.report}: {len(r.figures)} figures, {len(r.checks)} checks, {n_diff} discrepancies")
+    page = f" (and {r.html})" if r.html else ""
+    say(
+        f"{r.report}{page}: {len(r.figures)} figures, {len(r.checks)} checks, "
+        f"{n_diff} discrepancies"
+    )
 
 
 # ── memory: extract, digest, refresh (§5.2-5.6) ──────────────────────────────────────────────

@@ -18,7 +18,7 @@ from sasctl.stats.discrepancies import Check, discrepancies
 from sasctl.stats.results import compute
 
 if TYPE_CHECKING:
-    from sasctl.stats.figures import FigureFile
+    from sasctl.stats.figures import FigureFile, FigureOptions
     from sasctl.stats.report import ReportFiles, TableRenderer
     from sasctl.stats.sensitivity import Sensitivity
 
@@ -100,11 +100,13 @@ def checks(i: Inputs, sides: Sides = Sides()) -> tuple[Check, ...]:
     return discrepancies(compute(i.analysis(), sides))
 
 
-def figures(i: Inputs, out: Path, sides: Sides = Sides()) -> tuple[FigureFile, ...]:
+def figures(
+    i: Inputs, out: Path, sides: Sides = Sides(), opts: FigureOptions | None = None
+) -> tuple[FigureFile, ...]:
     """`sasctl stats figures`."""
-    from sasctl.stats.figures import write_figures
+    from sasctl.stats.figures import FigureOptions, write_figures
 
-    return write_figures(compute(i.analysis(), sides), out)
+    return write_figures(compute(i.analysis(), sides), out, None, opts or FigureOptions())
 
 
 def sweep(i: Inputs, digests: Path, out: Path | None = None) -> Sensitivity:
@@ -124,11 +126,14 @@ def report(
     tables: TableRenderer,
     digests: Path | None = None,
     sides: Sides = Sides(),
+    opts: FigureOptions | None = None,
+    html: bool = False,
 ) -> ReportFiles:
     """`sasctl stats report`: with `digests`, the sensitivity sweep is included."""
+    from sasctl.stats.figures import FigureOptions
     from sasctl.stats.report import write_report
     from sasctl.stats.sensitivity import sensitivity
 
     a = i.analysis()
     sens = sensitivity(a, digests) if digests else None
-    return write_report(compute(a, sides), out, tables, sens)
+    return write_report(compute(a, sides), out, tables, sens, opts or FigureOptions(), html)

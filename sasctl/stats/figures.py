@@ -49,6 +49,14 @@ STYLE: Any = {  # typed Any: matplotlib types rcParams keys as a Literal union
 
 
 @dataclass(frozen=True, slots=True)
+class FigureOptions:
+    """How figures are written: raster resolution and whether a PDF goes beside PNG and SVG."""
+
+    dpi: int = 150
+    pdf: bool = False
+
+
+@dataclass(frozen=True, slots=True)
 class FigureFile:
     """One written figure: its stem, caption and the files."""
 
@@ -57,13 +65,24 @@ class FigureFile:
     files: tuple[Path, ...]
 
 
-def save(fig: Figure, out_dir: Path, name: str, caption: str) -> FigureFile:
-    """Write `name.png` and `name.svg` atomically; no timestamps in either."""
+# Metadata that would make two runs differ (dates, software versions) is left out.
+META: dict[str, dict[str, None]] = {
+    "png": {"Software": None},
+    "svg": {"Date": None, "Creator": None},
+    "pdf": {"CreationDate": None, "ModDate": None, "Creator": None, "Producer": None},
+}
+
+
+def save(
+    fig: Figure, out_dir: Path, name: str, caption: str, opts: FigureOptions = FigureOptions()
+) -> FigureFile:
+    """Write `name.png`, `name.svg` (and `name.pdf`) atomically; no timestamps in any."""
     paths = []
+    exts = ("png", "svg", "pdf") if opts.pdf else ("png", "svg")
     with mpl.rc_context(STYLE):
-        for ext, meta in (("png", {"Software": None}), ("svg", {"Date": None, "Creator": None})):
+        for ext in exts:
             buf = io.BytesIO()
-            fig.savefig(buf, format=ext, dpi=150, metadata=meta, bbox_inches="tight")
+            fig.savefig(buf, format=ext, dpi=opts.dpi, metadata=META[ext], bbox_inches="tight")
             path = out_dir / f"{name}.{ext}"
             write_atomic(path, buf.getvalue())
             paths.append(path)
@@ -88,7 +107,7 @@ def learning_figure(le: t.Learning) -> Figure:
         for bar, h in zip(bars, hatches, strict=True):
             bar.set_hatch(h)
         for x, s, r in zip(xs, secs, le.rows, strict=True):
-            ax.annotate(f"n{r.node_id}", (x, s), ha="center", va="bottom", fontsize=8)
+            ax.annotate(f"node {r.node_id}", (x, s), ha="center", va="bottom", fontsize=7)
         ax.axhline(le.vlm_ms.mean / 1000, color=GREY, linestyle=":", linewidth=1)
         ax.set_xticks(xs)
         ax.set_xlabel("decision (log order)")
@@ -127,9 +146,12 @@ def learning_figure(le: t.Learning) -> Figure:
                     [], [], color=GREY, linestyle="-.", label=f"frequency ≥ {p.min_frequency}"
                 ),
             ],
-            loc="lower left",
+            # Below the axes: inside, it covered the bars it explains.
+            loc="upper center",
+            bbox_to_anchor=(0.5, -0.18),
+            ncol=3,
             fontsize=7,
-            framealpha=0.9,
+            frameon=False,
         )
         ax.set_title(f"Learning cycle: {le.instruction!r} ({le.selection.describe()})")
         return fig
@@ -142,7 +164,7 @@ def _per_scenario(
     for s in a.scenarios.scenarios:
         v = frame.filter(pl.col("scenario") == s.id)[column].drop_nulls().to_list()
         if v:
-            labels.append(f"{s.id}\n{s.label}")
+            labels.append(f"{s.id}\n{s.label}\nn={len(v)}")
             values.append([float(x) for x in v])
     return labels, values
 
@@ -178,7 +200,7 @@ def latency_figure(a: Analysis, lat: t.Latency) -> Figure:
         ax, tab = fig.subplots(1, 2, width_ratios=[1.1, 1])
         ax.boxplot(
             [vlm, m3],
-            tick_labels=[lat.l3b.label, lat.l3a.label],
+            tick_labels=[f"{lat.l3b.label}\nn={len(vlm)}", f"{lat.l3a.label}\nn={len(m3)}"],
             widths=0.5,
             showfliers=False,
             medianprops=MEDIAN,
@@ -241,7 +263,8 @@ def outcome_figure(r: t.Transfer) -> Figure:
             ax.annotate(f"{d}/{d + m}", (i, d + m), ha="center", va="bottom", fontsize=8)
         ax.set_ylabel("decisions")
         ax.set_xlabel("scenario")
-        ax.legend(fontsize=8)
+        ax.set_ylim(0, max((d + m for d, m in zip(done, missed, strict=True)), default=1) * 1.2)
+        ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.0, 1.0), frameon=False)
         title = f"Navigation outcome per scenario ({r.selection.describe()})"
         if total:
             title += (
@@ -310,7 +333,10 @@ def sensitivity_figure(s: Sensitivity) -> Figure:
 
 
 def write_figures(
-    res: Results, out_dir: Path, sens: Sensitivity | None = None
+    res: Results,
+    out_dir: Path,
+    sens: Sensitivity | None = None,
+    opts: FigureOptions = FigureOptions(),
 ) -> tuple[FigureFile, ...]:
     """Write Figures 8–11 for whatever tables these logs support (and the sensitivity map)."""
     a = res.analysis
@@ -323,6 +349,7 @@ def write_figures(
                 "fig08_learning_cycle",
                 "Fig. 8 — learning cycle: L3b VLM time per decision, running consistency and the "
                 "promotion threshold",
+                opts,
             )
         )
     if res.transfer:
@@ -332,6 +359,7 @@ def write_figures(
                 out_dir,
                 "fig09_resolve_times",
                 "Fig. 9 — L3a resolve time per scenario on the transfer robot",
+                opts,
             )
         )
     if res.latency:
@@ -341,6 +369,7 @@ def write_figures(
                 out_dir,
                 "fig10_latency",
                 "Fig. 10 — L3b VLM versus L3a M3 time (log scale) and statistics",
+                opts,
             )
         )
     if res.transfer:
@@ -350,6 +379,7 @@ def write_figures(
                 out_dir,
                 "fig11_navigation_outcomes",
                 "Fig. 11 — navigation outcome per scenario on the transfer robot",
+                opts,
             )
         )
     if sens is not None:
@@ -360,6 +390,7 @@ def write_figures(
                 "fig_sensitivity",
                 "Sensitivity — fast-path rate against the Step-0 threshold and the promotion "
                 "criteria (Δ: decisions resolving to another node than logged)",
+                opts,
             )
         )
     return tuple(done)

@@ -15,7 +15,7 @@ from sasctl.fileio import write_atomic
 from sasctl.render import Format, table_text
 from sasctl.stats.data import Sides
 from sasctl.stats.discrepancies import AGREES, DIFFERS, Check, discrepancies
-from sasctl.stats.figures import FigureFile, write_figures
+from sasctl.stats.figures import FigureFile, FigureOptions, write_figures
 from sasctl.stats.results import Results
 from sasctl.stats.sensitivity import Sensitivity
 
@@ -30,6 +30,7 @@ class ReportFiles:
     figures: tuple[FigureFile, ...]
     checks: tuple[Check, ...]
     warning: str | None = None  # the sensitivity sweep's, for stderr
+    html: Path | None = None
 
 
 def _figure_md(figs: dict[str, FigureFile], name: str) -> str:
@@ -153,11 +154,26 @@ TableRenderer = Callable[[Results, "Sensitivity | None"], Mapping[str, str]]
 
 
 def write_report(
-    res: Results, out_dir: Path, tables: TableRenderer, sens: Sensitivity | None = None
+    res: Results,
+    out_dir: Path,
+    tables: TableRenderer,
+    sens: Sensitivity | None = None,
+    opts: FigureOptions = FigureOptions(),
+    html: bool = False,
 ) -> ReportFiles:
-    """Write `out_dir/report.md` and `out_dir/figures/*` (with the sensitivity sweep if given)."""
-    figs = write_figures(res, out_dir / FIGURES, sens)
+    """Write `out_dir/report.md` and `out_dir/figures/*` (with the sensitivity sweep if given).
+
+    With `html`, also `out_dir/report.html`: the same report as one self-contained page.
+    """
+    figs = write_figures(res, out_dir / FIGURES, sens, opts)
     checks = discrepancies(res)
     path = out_dir / "report.md"
-    write_atomic(path, render_report(res, figs, checks, tables(res, sens)).encode())
-    return ReportFiles(path, figs, checks, sens.warning if sens else None)
+    md = render_report(res, figs, checks, tables(res, sens))
+    write_atomic(path, md.encode())
+    page = None
+    if html:
+        from sasctl.stats.html import render_html
+
+        page = out_dir / "report.html"
+        write_atomic(page, render_html(md, res, figs, out_dir).encode())
+    return ReportFiles(path, figs, checks, sens.warning if sens else None, page)
