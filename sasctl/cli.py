@@ -486,6 +486,28 @@ def check_dpi(dpi: int) -> int:
     return dpi
 
 
+@stats_app.command("rates")
+def stats_rates(
+    logs: LogsArg,
+    l3b_session: L3bSessionOpt = None,
+    l3b_platform: L3bPlatformOpt = None,
+    l3a_session: L3aSessionOpt = None,
+    l3a_platform: L3aPlatformOpt = None,
+    scenarios: ScenariosOpt = None,
+    env: EnvOpt = None,
+    fmt: FormatOpt = Format.table,
+) -> None:
+    """Every k/n rate of the tables with its exact (Clopper–Pearson) 95% interval."""
+    from sasctl.stats import api
+    from sasctl.stats.rates import rates
+    from sasctl.stats.results import compute
+    from sasctl.views.stats import emit, rates_view
+
+    sides = api.Sides(l3b_session, l3b_platform, l3a_session, l3a_platform)
+    res = compute(api.Inputs(logs, scenarios, env).analysis(), sides)
+    emit(rates_view(rates(res)), fmt)
+
+
 @stats_app.command("figures")
 def stats_figures(
     logs: LogsArg,

@@ -142,7 +142,16 @@ def test_discrepancy_list_names_each_known_difference() -> None:
         "table11_S4",
         "table11_All_deterministic",
         "xy_error",
+        # the summary claims of issue 14, computed from the logs
+        "sub_0_1_ms",
+        "c2_exceeding",
+        "c2_s3new_speedup",
+        "l3b_2_9_s",
     }
+    assert checks["sub_0_1_ms"].logs.startswith("53/82 ")
+    assert checks["c2_exceeding"].logs == "102,923×"
+    assert checks["c2_s3new_speedup"].logs == "0.060 ms, 112,503×"
+    assert checks["l3b_2_9_s"].explanation == "2 of 10 L3b calls fall outside: 10.1 s, 10.9 s."
     for key in ("clopper_pearson", "mann_whitney", "cohen_d", "fisher", "table10_sd", "concurrent"):
         assert checks[key].status == AGREES
     assert "population SD" in checks["table10_sd"].explanation

@@ -115,3 +115,54 @@ def test_describe_gives_both_standard_deviations() -> None:
     assert s.sd == pytest.approx(math.sqrt(32 / 7))
     assert (s.n, s.mean, s.median, s.min, s.max) == (8, 5.0, 4.5, 2.0, 9.0)
     assert math.isnan(describe([3.0]).sd)
+
+
+def test_exact_mann_whitney_matches_scipy_without_ties_and_counts_ties_exactly() -> None:
+    import itertools
+    import math
+
+    from scipy import stats as st
+
+    from sasctl.stats.tests import mann_whitney_exact
+
+    x, y = [0.3, 1.7, 2.2, 5.1, 0.9], [0.1, 0.4, 1.1, 3.3, 0.2, 2.9]
+    for alt in ("greater", "less", "two-sided"):
+        ours = mann_whitney_exact(x, y, alt)  # type: ignore[arg-type]
+        theirs = st.mannwhitneyu(x, y, alternative=alt, method="exact")
+        assert ours.statistic == theirs.statistic and math.isclose(ours.pvalue, theirs.pvalue)
+    # With ties: the p is the share of all splits of the pooled values with U >= observed.
+    tx, ty = [1.0, 2.0, 2.0, 4.0], [2.0, 0.5, 1.0, 3.0, 0.5]
+    m = mann_whitney_exact(tx, ty, "greater")
+    pooled = tx + ty
+
+    def u_of(idx: tuple[int, ...]) -> float:
+        a = [pooled[i] for i in idx]
+        b = [pooled[i] for i in range(len(pooled)) if i not in idx]
+        return sum((u > v) + 0.5 * (u == v) for u in a for v in b)
+
+    splits = list(itertools.combinations(range(len(pooled)), len(tx)))
+    brute = sum(u_of(s) >= m.statistic for s in splits) / len(splits)
+    assert math.isclose(m.pvalue, brute) and m.method == "exact"
+
+
+def test_effect_sizes_and_their_intervals() -> None:
+    from sasctl.stats.tests import cohen_d, mann_whitney, rank_biserial
+
+    m = mann_whitney([5.0, 6.0, 7.0], [1.0, 2.0, 3.0, 4.0])
+    assert rank_biserial(m).statistic == 1.0  # complete separation
+    assert rank_biserial(mann_whitney([1.0, 4.0], [2.0, 3.0])).statistic == 0.0
+    d = cohen_d([1.0, 2.0, 3.0, 4.0, 5.0], [2.0, 3.0, 4.0, 5.0, 6.0])
+    assert d.low is not None and d.high is not None and d.low < d.statistic < d.high
+    # The bounds are where the noncentral t puts the observed t at the 97.5th / 2.5th percentile.
+    import math
+
+    from scipy import stats as st
+
+    from sasctl.stats.tests import d_interval
+
+    scale = math.sqrt(5 * 5 / 10)
+    t_obs = d.statistic * scale
+    assert math.isclose(st.nct.cdf(t_obs, 8, d.low * scale), 0.975, abs_tol=1e-8)
+    assert math.isclose(st.nct.cdf(t_obs, 8, d.high * scale), 0.025, abs_tol=1e-8)
+    low, high = d_interval(-d.statistic, 5, 5)
+    assert math.isclose(low, -d.high) and math.isclose(high, -d.low)  # symmetric in the sign

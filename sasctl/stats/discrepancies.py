@@ -588,6 +588,76 @@ def _concurrent(r: Results, p: dict[str, Any]) -> Iterator[Check]:
     )
 
 
+@check
+def _claims(r: Results, p: dict[str, Any]) -> Iterator[Check]:
+    """The abstract's and §9's summary claims, recomputed from the same logs as the tables."""
+    d = r.analysis.decisions
+    v = p["sub_ms"]
+    sub = d.filter(pl.col("scenario").is_not_null())
+    fast = sub.filter(pl.col("fast_path"))
+    quick = int((fast["resolve_ms"].fill_null(float("inf")) < v["bound_ms"]).sum())
+    yield Check(
+        "sub_0_1_ms",
+        v["where"],
+        f"share of the {sub.height} scenario decisions resolved by L3a in under {v['bound_ms']} ms",
+        v["share"],
+        f"{quick}/{sub.height} ({quick / sub.height:.0%}) under {v['bound_ms']} ms; "
+        f"{fast.height} L3a in all",
+        _status(round(100 * quick / sub.height) == int(v["share"].rstrip("%"))),
+        f"{fast.height - quick} L3a resolutions took {v['bound_ms']} ms or more (Step 6 "
+        "proximity and the deterministic steps; Table 11's S5 mean is 0.400 ms): 'under 0.1 ms' "
+        "holds for the M3 fast path, not for 88% of the decisions.",
+    )
+    lat, tr = r.latency, r.transfer
+    if lat is None:
+        return
+    c2 = p["c2_exceeding"]
+    yield Check(
+        "c2_exceeding",
+        c2["where"],
+        "speedup, as 'exceeding' a bound",
+        f"> {c2['speedup']:,}×",
+        f"{_f(lat.speedup, 0)}×",
+        _status(lat.speedup > c2["speedup"]),
+        f"the measured ratio {lat.l3b.stats.mean:,.1f} / {lat.l3a.stats.mean:.4f} ms is just "
+        f"below {c2['speedup']:,}×; 'approximately 103,000×' (§7.2) is right, 'exceeding' is not.",
+    )
+    s3 = next((x for x in tr.rows if x.scenario == "S3new"), None) if tr else None
+    v = p["c2_s3new"]
+    if s3 is not None:
+        ratio = lat.l3b.stats.mean / s3.resolve_ms.mean
+        yield Check(
+            "c2_s3new_speedup",
+            v["where"],
+            "speedup implied by the S3new transfer mean",
+            f"{v['mean_ms']} ms, {int(v['speedup']):,}×",
+            f"{s3.resolve_ms.mean:.3f} ms, {_f(ratio, 0)}×",
+            _status(same(v["mean_ms"], s3.resolve_ms.mean) and same(v["speedup"], ratio)),
+            f"{int(v['speedup']):,}× is the ratio to the mean of all {lat.l3a.stats.n} M3 "
+            f"resolutions ({lat.l3a.stats.mean:.3f} ms); against the S3new mean the sentence "
+            f"quotes, the ratio is {_f(ratio, 0)}×.",
+        )
+    v = p["l3b_range"]
+    vlm = d.filter(pl.col("resolution_method") == t.L3B)["vlm_ms"].drop_nulls().to_list()
+    if vlm:
+        out = sorted(x for x in vlm if not v["low_s"] * 1000 <= x <= v["high_s"] * 1000)
+        yield Check(
+            "l3b_2_9_s",
+            v["where"],
+            f"L3b inference time of the {len(vlm)} L3b decisions in the logs",
+            f"{v['low_s']}–{v['high_s']} s per decision",
+            f"{min(vlm) / 1000:.1f}–{max(vlm) / 1000:.1f} s",
+            _status(not out),
+            (
+                f"{len(out)} of {len(vlm)} L3b calls fall outside: "
+                + ", ".join(f"{x / 1000:.1f} s" for x in out)
+                + "."
+            )
+            if out
+            else "",
+        )
+
+
 def discrepancies(r: Results) -> tuple[Check, ...]:
     """Every check, in the paper's order of presentation."""
     p = paper_values()

@@ -99,6 +99,7 @@ SECTIONS: tuple[tuple[str, tuple[str, ...]], ...] = (
     ("latency", ("fig10_latency",)),
     ("concurrent", ()),
     ("tests", ()),
+    ("rates", ()),
 )
 
 

@@ -24,12 +24,15 @@ from sasctl.stats.tests import (
     FisherExact,
     InsufficientData,
     MannWhitney,
+    RankBiserial,
     ShapiroWilk,
     clopper_pearson,
     cohen_d,
     describe,
     fisher_exact,
     mann_whitney,
+    mann_whitney_exact,
+    rank_biserial,
     shapiro_wilk,
 )
 
@@ -505,6 +508,8 @@ class TestRow:
     n: int
     method: str
     interpretation: str
+    low: float | None = None  # the 95% interval, where the result has one
+    high: float | None = None
 
 
 @dataclass(frozen=True)
@@ -520,6 +525,10 @@ class PaperTests:
     fisher: FisherExact | None
     mwu_det: MannWhitney | None
     rows: tuple[TestRow, ...]
+    mwu_exact: MannWhitney | None = None
+    rb: RankBiserial | None = None
+    mwu_det_exact: MannWhitney | None = None
+    rb_det: RankBiserial | None = None
 
 
 def _effect(d: float) -> str:
@@ -541,6 +550,23 @@ def _mwu_text(m: MannWhitney, what: str) -> str:
     if m.p < ALPHA:
         return f"{what} significantly greater (one-sided, α = {ALPHA}){sep}"
     return f"no significant difference (one-sided, α = {ALPHA})"
+
+
+EXACT_METHOD = (
+    "exact permutation distribution of U (every split of the pooled values; midranks, exact "
+    "with ties), no continuity correction, greater"
+)
+RB_METHOD = "r = 2U/(n_x·n_y) − 1 (Kerby 2014), from U of the first sample"
+
+
+def _rb_reading(r: RankBiserial) -> str:
+    size = abs(r.statistic)
+    if size == 1:
+        return "complete separation: every value of one sample exceeds every value of the other"
+    for bound, word in ((0.1, "negligible"), (0.3, "small"), (0.5, "medium")):
+        if size < bound:
+            return f"{word} effect"
+    return "large effect"
 
 
 def _mwu_method(m: MannWhitney) -> str:
@@ -596,6 +622,8 @@ def _row(spec: TestSpec, results: dict[str, Any]) -> TestRow:
         spec.n,
         spec.method if isinstance(spec.method, str) else spec.method(r),
         spec.reading(r),
+        getattr(r, "low", None),
+        getattr(r, "high", None),
     )
 
 
@@ -629,10 +657,24 @@ def paper_tests(a: Analysis, learn: Selection, xfer: Selection) -> PaperTests:
             _mwu_method, lambda m: _mwu_text(m, "L3b time"),
         ),
         TestSpec(
+            "mwu_exact", "Mann–Whitney U (exact)",
+            f"L3b time ({learn.platform or 'all'}, n={len(vlm)}) vs L3a time ({where}, "
+            f"n={len(m3_ms)})", "U", n_t,
+            lambda: mann_whitney_exact(vlm, m3_ms, "greater"),
+            EXACT_METHOD, lambda m: _mwu_text(m, "L3b time"),
+        ),
+        TestSpec(
+            "rb", "Rank-biserial correlation", "L3b vs L3a timing (Mann–Whitney effect size)",
+            "r", n_t, lambda: rank_biserial(mann_whitney(vlm, m3_ms, "greater")),
+            RB_METHOD, _rb_reading,
+        ),
+        TestSpec(
             "d", "Cohen's d", "L3b vs L3a timing", "d", n_t,
             lambda: cohen_d(vlm, m3_ms, "pooled_sample"),
-            "pooled SD with n−1 weights: sqrt(((n1−1)s1² + (n2−1)s2²)/(n1+n2−2))",
-            lambda d: f"{_effect(d.d)} effect size",
+            "pooled SD with n−1 weights: sqrt(((n1−1)s1² + (n2−1)s2²)/(n1+n2−2)); 95% CI by "
+            "inverting the noncentral t (Steiger & Fouladi 1997)",
+            lambda d: f"{_effect(d.d)} effect size"
+            + (f", 95% CI [{d.low:.2f}, {d.high:.2f}]" if d.low is not None else ""),
         ),
         *(
             TestSpec(key, "Shapiro–Wilk", label, "W", len(values),
@@ -656,6 +698,19 @@ def paper_tests(a: Analysis, learn: Selection, xfer: Selection) -> PaperTests:
             len(det_ms) + len(m3_ms),
             lambda: mann_whitney(det_ms, m3_ms, "greater", "asymptotic", True),
             _mwu_method, lambda m: _mwu_text(m, "deterministic resolve time"),
+        ),
+        TestSpec(
+            "mwu_det_exact", "Mann–Whitney U (exact)",
+            f"Deterministic vs M3 resolve time on {where}", "U", len(det_ms) + len(m3_ms),
+            lambda: mann_whitney_exact(det_ms, m3_ms, "greater"),
+            EXACT_METHOD, lambda m: _mwu_text(m, "deterministic resolve time"),
+        ),
+        TestSpec(
+            "rb_det", "Rank-biserial correlation",
+            f"Deterministic vs M3 resolve time on {where} (Mann–Whitney effect size)", "r",
+            len(det_ms) + len(m3_ms),
+            lambda: rank_biserial(mann_whitney(det_ms, m3_ms, "greater")), RB_METHOD,
+            _rb_reading,
         ),
     ]  # fmt: skip
     results: dict[str, Any] = {}

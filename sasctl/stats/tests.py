@@ -16,6 +16,7 @@ from typing import Literal
 
 import numpy as np
 from scipy import stats as st
+from scipy.optimize import brentq
 from statsmodels.stats.proportion import proportion_confint
 
 from sasctl.errors import EXIT_INVALID, SasctlError
@@ -126,6 +127,59 @@ class MannWhitney:
         """n_x·n_y: U equals this when every x exceeds every y (complete separation)."""
         return self.n_x * self.n_y
 
+    @property
+    def rank_biserial(self) -> float:
+        """The Mann–Whitney effect size r = 2U/(n_x·n_y) − 1 (Kerby 2014): +1 when x > y always."""
+        return 2 * self.statistic / self.u_max - 1
+
+
+# The exact distribution is counted subset by subset (N·k·S integer additions): cheap up to a
+# few dozen values, which is where the normal approximation is least trustworthy anyway.
+EXACT_MAX_N = 60
+
+
+def _rank_sum_counts(ranks2: Sequence[int], k: int) -> list[int]:
+    """counts[s]: how many k-subsets of the (doubled) ranks sum to s."""
+    total = sum(sorted(ranks2)[-k:]) if k else 0
+    dp = [[0] * (total + 1) for _ in range(k + 1)]
+    dp[0][0] = 1
+    for i, r in enumerate(ranks2):
+        for j in range(min(k, i + 1), 0, -1):
+            prev, row = dp[j - 1], dp[j]
+            for s_ in range(total, r - 1, -1):
+                if prev[s_ - r]:
+                    row[s_] += prev[s_ - r]
+    return dp[k]
+
+
+def mann_whitney_exact(
+    x: Sequence[float], y: Sequence[float], alternative: Alternative = "greater"
+) -> MannWhitney:
+    """Mann–Whitney U with the exact permutation p: every split of the pooled values counted.
+
+    Ties get midranks and the count is conditional on them, so the p is exact with ties too
+    (no continuity correction, no normal approximation). Limited to EXACT_MAX_N values.
+    """
+    a = _array(x, "Mann–Whitney x", 1)
+    b = _array(y, "Mann–Whitney y", 1)
+    n = a.size + b.size
+    if n > EXACT_MAX_N:
+        raise InsufficientData(
+            f"exact Mann–Whitney: n = {n} > {EXACT_MAX_N} (use the asymptotic p)"
+        )
+    ranks2 = [int(2 * float(r)) for r in st.rankdata(np.concatenate([a, b]))]  # midranks × 2
+    k = int(a.size)
+    counts = _rank_sum_counts(ranks2, k)
+    observed = sum(ranks2[:k])
+    u = observed / 2 - k * (k + 1) / 2
+    ways = math.comb(n, k)
+    greater = sum(counts[observed:]) / ways
+    less = sum(counts[: observed + 1]) / ways
+    pvalue = {"greater": greater, "less": less, "two-sided": min(1.0, 2 * min(greater, less))}[
+        alternative
+    ]
+    return MannWhitney(u, pvalue, alternative, "exact", False, k, int(b.size))
+
 
 def mann_whitney(
     x: Sequence[float],
@@ -150,14 +204,41 @@ def mann_whitney(
 
 
 @dataclass(frozen=True, slots=True)
+class RankBiserial:
+    """The rank-biserial correlation r = 2U/(n_x·n_y) − 1: Mann–Whitney's effect size."""
+
+    statistic: float
+    n_x: int
+    n_y: int
+
+    @property
+    def pvalue(self) -> None:
+        """An effect size, not a test: no p-value."""
+        return None
+
+
+def rank_biserial(m: MannWhitney) -> RankBiserial:
+    """r of a Mann–Whitney result: +1 when every x exceeds every y, 0 for no effect."""
+    return RankBiserial(m.rank_biserial, m.n_x, m.n_y)
+
+
+@dataclass(frozen=True, slots=True)
 class CohenD:
-    """Cohen's d of x minus y over a standard deviation chosen by `convention`."""
+    """Cohen's d of x minus y over a standard deviation chosen by `convention`.
+
+    `low`/`high`: the 95% confidence interval from the noncentral t distribution (the exact
+    interval for d under normality with equal variances; Steiger & Fouladi 1997), or None when
+    it cannot be computed (d infinite).
+    """
 
     statistic: float
     mean_x: float
     mean_y: float
     sd: float
     convention: str
+    low: float | None = None
+    high: float | None = None
+    confidence: float = 0.95
 
     @property
     def d(self) -> float:
@@ -184,7 +265,24 @@ def cohen_d(
     else:
         sd = math.sqrt((a.var(ddof=1) + b.var(ddof=1)) / 2)
     mx, my = float(a.mean()), float(b.mean())
-    return CohenD((mx - my) / sd if sd > 0 else math.inf, mx, my, sd, convention)
+    d = (mx - my) / sd if sd > 0 else math.inf
+    low, high = d_interval(d, nx, ny) if math.isfinite(d) else (None, None)
+    return CohenD(d, mx, my, sd, convention, low, high)
+
+
+def d_interval(d: float, nx: int, ny: int, confidence: float = 0.95) -> tuple[float, float]:
+    """CI for Cohen's d by inverting the noncentral t: t = d·sqrt(nx·ny/(nx+ny)), df = nx+ny−2."""
+    scale = math.sqrt(nx * ny / (nx + ny))
+    t_obs, df = d * scale, nx + ny - 2
+    tail = (1 - confidence) / 2
+
+    def solve(target: float) -> float:
+        # nct.cdf(t_obs; nc) falls as nc grows: bracket the root around t_obs, then bisect.
+        f = lambda nc: float(st.nct.cdf(t_obs, df, nc)) - target  # noqa: E731
+        width = 10.0 + abs(t_obs)
+        return float(brentq(f, t_obs - width, t_obs + width, xtol=1e-10))
+
+    return solve(1 - tail) / scale, solve(tail) / scale
 
 
 @dataclass(frozen=True, slots=True)

@@ -16,6 +16,7 @@ from typing import TYPE_CHECKING, Any
 from sasctl.audit.record import Method
 from sasctl.render import Format, json_text, out, print_rows, table_text, warn
 from sasctl.stats.discrepancies import DIFFERS, Check
+from sasctl.stats.rates import RateRow, rates
 from sasctl.stats.tables import (
     Concurrent,
     FastPath,
@@ -361,6 +362,8 @@ def tests_view(pt: PaperTests) -> View:
             "n": r.n,
             "method": r.method,
             "interpretation": r.interpretation,
+            "low": r.low,
+            "high": r.high,
         }
         for r in pt.rows
     ]
@@ -384,7 +387,7 @@ def tests_view(pt: PaperTests) -> View:
         display,
         notes,
         raw,
-        csv_columns=[*TESTS_COLS, "method"],
+        csv_columns=[*TESTS_COLS, "method", "low", "high"],
     )
 
 
@@ -574,6 +577,33 @@ def emit_sensitivity(s: Sensitivity, fmt: Format) -> None:
         emit(view, fmt)
 
 
+RATES_COLS = ["quantity", "where", "k", "n", "rate", "ci95"]
+
+
+def rates_view(rows: tuple[RateRow, ...]) -> View:
+    """Every k/n rate with its exact 95% interval (JSON: numeric `low` and `high`)."""
+    raw = [
+        {"quantity": r.quantity, "where": r.where, "k": r.k, "n": r.n,
+         "proportion": r.proportion, "low": r.low, "high": r.high}
+        for r in rows
+    ]  # fmt: skip
+    display = [
+        {**r, "rate": f"{r['k']}/{r['n']} = {r['proportion']:.1%}",
+         "ci95": f"[{r['low']:.3f}, {r['high']:.3f}]"}
+        for r in raw
+    ]  # fmt: skip
+    notes = ["ci95: Clopper–Pearson exact binomial interval (statsmodels, method='beta'), 95%"]
+    return View(
+        "Rates with exact 95% confidence intervals",
+        RATES_COLS,
+        raw,
+        display,
+        notes,
+        raw,
+        csv_columns=["quantity", "where", "k", "n", "proportion", "low", "high"],
+    )
+
+
 def report_tables(res: Results, sens: Sensitivity | None) -> dict[str, str]:
     """Every table of `stats report` as Markdown, by section (the report adds the figures)."""
     md = {
@@ -590,6 +620,7 @@ def report_tables(res: Results, sens: Sensitivity | None) -> dict[str, str]:
         md["concurrent"] = markdown(concurrent_view(res.concurrent), "##")
     if res.tests:
         md["tests"] = markdown(tests_view(res.tests), "##")
+    md["rates"] = markdown(rates_view(rates(res)), "##")
     if sens is not None:
         t, p = sensitivity_views(sens)
         md["sensitivity"] = markdown(t, "###") + "\n" + markdown(p, "###") + "\n"
