@@ -63,7 +63,7 @@ demo: setup
 	$(BIN)/sasctl refresh $(DEMO)/vlm/session_a --memory $(DEMO)/vlm/memory; \
 	$(BIN)/sasctl run --platform xplorer-b --vlm $$vlm --digest $(DEMO)/vlm/memory/memory_digest.json --logs $(DEMO)/vlm/session_b --file $(DEMO)/vlm/b.txt
 	$(BIN)/sasctl stats latency $(DEMO)/vlm
-	@echo "== 6. memory from the public logs: extract, digest, refresh (validate, back up, diff, ledger), parquet"
+	@echo "== 6. memory from the public logs: extract, digest, refresh (validate, back up, diff, ledger), parquet, export"
 	$(BIN)/sasctl extract $(DATA) --platforms xplorer-b,xplorer-c --out $(DEMO)/memory
 	$(BIN)/sasctl digest $(DEMO)/memory --out $(DEMO)/memory/memory_digest.json
 	$(BIN)/sasctl refresh $(DATA)/session_a --memory $(DEMO)/refresh
@@ -71,10 +71,12 @@ demo: setup
 	$(BIN)/sasctl digest --diff $(DATA)/memory/memory_digest_97241265.json $(DEMO)/refresh/memory_digest.json
 	$(BIN)/sasctl extract $(DATA) --out $(DEMO)/memory-parquet --format parquet
 	$(BIN)/sasctl digest $(DEMO)/memory-parquet
+	$(BIN)/sasctl export $(DATA) --out $(DEMO)/audit-dataset
+	$(BIN)/sasctl stats funnel $(DEMO)/audit-dataset
 	@echo "== 7. reproduce the paper: funnel, tables 10-13, tests, figures 8-11, discrepancies, sensitivity"
 	$(BIN)/sasctl stats funnel $(DATA)
-	$(BIN)/sasctl stats report $(DATA) --out $(DEMO)/report --digests $(DATA)/memory
-	@echo "report: $(DEMO)/report/report.md (figures in $(DEMO)/report/figures/)"
+	$(BIN)/sasctl stats report $(DATA) --out $(DEMO)/report --digests $(DATA)/memory --html
+	@echo "report: $(DEMO)/report/report.md and report.html (figures in $(DEMO)/report/figures/)"
 
 bench: setup
 	$(PY) -m bench

@@ -28,7 +28,7 @@ def both(paths: list[Any]) -> tuple[dict[str, Any], dict[str, list[dict[str, Any
             "M2_temporal_patterns": ours.m2,
             "M3_operator_preferences": ours.m3,
             "M4_platform_capabilities": list(ours.m4.values()),
-            "M5_task_history": ours.m5.to_dicts(),
+            "M5_task_history": ours.published_m5().to_dicts(),
         },
         theirs,
     )

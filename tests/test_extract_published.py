@@ -64,7 +64,7 @@ def ours(tmp_path_factory: pytest.TempPathFactory) -> dict[str, list[dict[str, A
         "M2": hand.m2,  # the public logs yield no pattern (see test_memory_golden)
         "M3": public.m3,
         "M4": list(public.m4.values()),
-        "M5": public.m5.to_dicts(),
+        "M5": public.published_m5().to_dicts(),
     }
 
 

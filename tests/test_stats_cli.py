@@ -20,12 +20,16 @@ def test_tests_json_is_a_list_with_the_required_keys() -> None:
     p = cli("stats", "tests", str(DATASET), "--format", "json")
     assert p.returncode == 0, p.stderr
     rows = orjson.loads(p.stdout)
-    assert isinstance(rows, list) and len(rows) == 8
+    assert isinstance(rows, list) and len(rows) == 12  # the paper's 8, exact p and r beside
     for r in rows:
         assert {"test", "variables", "statistic", "pvalue", "n"} <= r.keys()
     mwu = rows[1]
     assert mwu["test"] == "Mann–Whitney U" and mwu["statistic"] == 231 and mwu["n"] == 40
     assert "continuity" in mwu["method"]
+    cp, exact, d = rows[0], rows[2], rows[4]
+    assert (round(cp["low"], 3), cp["high"]) == (0.894, 1.0)  # numbers, not only text
+    assert exact["test"] == "Mann–Whitney U (exact)" and exact["method"].startswith("exact")
+    assert exact["pvalue"] < mwu["pvalue"] and d["low"] < d["statistic"] < d["high"]
 
 
 def test_transfer_json_rows_on_session_b() -> None:
@@ -175,7 +179,7 @@ def test_report_writes_markdown_and_figures_and_leaves_inputs_alone(tmp_path: Pa
         assert f"(figures/{s}.png)" in text
         assert (out / "figures" / f"{s}.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
         assert b"<svg" in (out / "figures" / f"{s}.svg").read_bytes()[:500]
-    assert "5 figures, 36 checks, 10 discrepancies" in p.stdout
+    assert "5 figures, 40 checks, 14 discrepancies" in p.stdout
     assert not list(out.rglob("*.tmp"))
 
 

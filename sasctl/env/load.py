@@ -209,16 +209,20 @@ def load_pois(path: Path, nodes: dict[int, Node]) -> list[Poi]:
     return pois
 
 
-def load_policy(path: Path) -> Policy:
-    """policy.yaml; unknown keys are ignored, a wrong type is an error naming the key."""
+def _read_yaml(path: Path) -> Any:
+    """A YAML file's document ({} when empty); unreadable YAML names the file."""
     try:
         doc = yaml.safe_load(path.read_text(encoding="utf-8"))
     except FileNotFoundError:
         raise EnvError(located(path, "no such file")) from None
     except (yaml.YAMLError, UnicodeDecodeError) as exc:
         raise EnvError(located(path, f"not valid YAML ({exc})".replace("\n", " "))) from None
-    if doc is None:
-        doc = {}
+    return {} if doc is None else doc
+
+
+def load_policy(path: Path) -> Policy:
+    """policy.yaml; unknown keys are ignored, a wrong type is an error naming the key."""
+    doc = _read_yaml(path)
     if not isinstance(doc, dict):
         raise EnvError(located(path, "policy must be a mapping"))
     base = Policy()
@@ -305,13 +309,7 @@ SITE_KEYS = ("robot", "description", "segments")
 
 def load_site(path: Path) -> Site:
     """site.yaml: how the prompts name the robot and describe the site; every key optional."""
-    try:
-        doc = yaml.safe_load(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise EnvError(located(path, "no such file")) from None
-    except (yaml.YAMLError, UnicodeDecodeError) as exc:
-        raise EnvError(located(path, f"not valid YAML ({exc})".replace("\n", " "))) from None
-    doc = {} if doc is None else doc
+    doc = _read_yaml(path)
     if not isinstance(doc, dict):
         raise EnvError(located(path, "site must be a mapping of robot, description, segments"))
     base = Site()

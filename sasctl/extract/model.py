@@ -14,6 +14,7 @@ import polars as pl
 from sasctl.env import Promotion
 from sasctl.env.model import tunable_problems
 from sasctl.errors import UsageError
+from sasctl.extract.files import M5_JOIN_KEYS
 
 
 @dataclass(frozen=True, slots=True)
@@ -52,6 +53,10 @@ class Memory:
         confirmed = int(m5["confirmed"].eq_missing(True).sum()) if "confirmed" in m5.columns else 0
         latest = m5["timestamp"].max() if "timestamp" in m5.columns else None
         return TaskStats(m5.height, confirmed, None if latest is None else float(latest))  # type: ignore[arg-type]
+
+    def published_m5(self) -> pl.DataFrame:
+        """M5 as the published JSONL has it: without the parquet's join keys."""
+        return self.m5.drop(M5_JOIN_KEYS, strict=False)
 
     def counts(self) -> dict[str, int]:
         """Records per category (M4: platforms)."""

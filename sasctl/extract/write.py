@@ -17,7 +17,6 @@ from sasctl.extract.files import (
     M3,
     M4_ALL,
     M5,
-    M5_JOIN_KEYS,
     MemoryFormat,
     is_memory_file,
     m4_name,
@@ -35,9 +34,8 @@ def _write_parquet(path: Path, table: pa.Table) -> None:
 def _write_m5_jsonl(path: Path, m5: pl.DataFrame) -> None:
     # Keys in sorted order make polars' NDJSON the canonical form (tested against
     # dumps_canonical); it is an order of magnitude faster than per-row dicts for 1M decisions.
-    published = [c for c in m5.columns if c not in M5_JOIN_KEYS]
     with atomic_open(path) as fh:
-        m5.select(sorted(published)).write_ndjson(fh)
+        m5.select(sorted(m5.columns)).write_ndjson(fh)
 
 
 def _write(
@@ -69,7 +67,7 @@ def write_memory(
     written += [_write(directory, m4_name(p), [rec], fmt, M4_ALL) for p, rec in memory.m4.items()]
     m5_path = memory_path(directory, M5, fmt)
     if fmt is MemoryFormat.jsonl:
-        _write_m5_jsonl(m5_path, memory.m5)
+        _write_m5_jsonl(m5_path, memory.published_m5())
     else:
         _write_parquet(m5_path, m5_table(memory.m5))
     written.append(m5_path)

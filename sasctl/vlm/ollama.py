@@ -184,11 +184,7 @@ class OllamaBackend:
         schema: Mapping[str, Any] | None = None,
     ) -> VlmReply:
         """One non-streaming chat turn; the reply text plus Ollama's timing fields."""
-        resp = self._send("POST", "/api/chat", self.request_body(messages, images, options, schema))
-        if schema is not None and self.schema_format and _rejects_schema(resp):
-            self.schema_format = False
-            resp = self._send("POST", "/api/chat", self.request_body(messages, images, options))
-        body = self._check(resp)
+        body = self._check(self._post_chat("/api/chat", messages, images, options, schema))
         msg = body.get("message")
         content = msg.get("content") if isinstance(msg, dict) else None
         if not isinstance(content, str):
@@ -202,6 +198,25 @@ class OllamaBackend:
         return VlmReply(
             text=content, model=str(model), timing=timing, queue_ms=server_queue_ms(timing)
         )
+
+    def rejects_schema(self, resp: httpx.Response) -> bool:
+        """The server refused the reply schema (this API's field for it), not the request."""
+        return _rejects_schema(resp)
+
+    def _post_chat(
+        self,
+        path: str,
+        messages: list[dict[str, Any]],
+        images: list[bytes],
+        options: dict[str, Any],
+        schema: Mapping[str, Any] | None,
+    ) -> httpx.Response:
+        """POST a chat; a server that rejects the schema is asked again in plain JSON mode."""
+        resp = self._send("POST", path, self.request_body(messages, images, options, schema))
+        if schema is not None and self.schema_format and self.rejects_schema(resp):
+            self.schema_format = False  # and for every later request
+            resp = self._send("POST", path, self.request_body(messages, images, options))
+        return resp
 
     def vision_warning(self) -> str | None:
         """One line for a model the server says takes no images, else None."""

@@ -68,6 +68,10 @@ class OpenAIBackend(OllamaBackend):
             body["response_format"] = {"type": "json_object"}
         return body
 
+    def rejects_schema(self, resp: httpx.Response) -> bool:
+        """The server refused `response_format: json_schema`."""
+        return _rejects_schema(resp)
+
     def chat(
         self,
         messages: list[dict[str, Any]],
@@ -77,11 +81,7 @@ class OpenAIBackend(OllamaBackend):
     ) -> VlmReply:
         """One chat completion; the reply text and the server's token counts."""
         path = "/v1/chat/completions"
-        resp = self._send("POST", path, self.request_body(messages, images, options, schema))
-        if schema is not None and self.schema_format and _rejects_schema(resp):
-            self.schema_format = False
-            resp = self._send("POST", path, self.request_body(messages, images, options))
-        body = self._check(resp)
+        body = self._check(self._post_chat(path, messages, images, options, schema))
         choices = body.get("choices")
         first = choices[0] if isinstance(choices, list) and choices else None
         msg = first.get("message") if isinstance(first, dict) else None
