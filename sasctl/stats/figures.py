@@ -153,7 +153,7 @@ def learning_figure(le: t.Learning) -> Figure:
             fontsize=7,
             frameon=False,
         )
-        ax.set_title(f"Learning cycle: {le.instruction!r} ({le.selection.describe()})")
+        ax.set_title(f"Learning cycle: {le.instruction!r}\n({le.selection.describe()})")
         return fig
 
 
