@@ -153,6 +153,14 @@ PoseOpt = Annotated[
 VlmTimeoutOpt = Annotated[
     float, _opt("--vlm-timeout", help="Seconds to wait for one VLM reply.", metavar="SECONDS")
 ]
+VlmOptionOpt = Annotated[
+    list[str] | None,
+    _opt(
+        "--vlm-option",
+        help="Repeatable: temperature, seed, num_ctx, num_predict, think, keep_alive (8h).",
+        metavar="KEY=VALUE",
+    ),
+]
 QuietOpt = Annotated[
     bool, _flag("--quiet", "-q", help="No progress or per-decision lines on stderr.")
 ]
@@ -226,9 +234,13 @@ def validate(logs: LogsArg, quiet: QuietOpt = False, fmt: FormatOpt = Format.tab
 def env_show(env: EnvOpt = None, fmt: FormatOpt = Format.table) -> None:
     """Nodes, edges and POIs by class of an environment."""
     from sasctl.env import load_env
+    from sasctl.render import warn
     from sasctl.views.env import show_env
 
-    show_env(load_env(env), fmt)
+    e = load_env(env)
+    for note in e.notes:
+        warn(note)
+    show_env(e, fmt)
 
 
 @env_app.command("check", cls=PlainCommand)
@@ -239,10 +251,34 @@ def env_check(
 ) -> None:
     """Load a map directory (route_graph + POIs + policy.yaml): the first defect, or a summary."""
     from sasctl.env import load_env
+    from sasctl.render import warn
     from sasctl.views.env import show_check
 
     where = _deprecated(env, directory, "env check DIR", "env check --env DIR")
-    show_check(where, load_env(where), fmt)
+    e = load_env(where)
+    for note in e.notes:
+        warn(note)
+    show_check(where, e, fmt)
+
+
+@env_app.command("init", cls=PlainCommand)
+def env_init(
+    graph: Annotated[
+        Path, typer.Argument(help="A Nav2 Route Server graph (GeoJSON).", metavar="GRAPH")
+    ],
+    directory: Annotated[Path, typer.Argument(help="New map directory to create.", metavar="DIR")],
+) -> None:
+    """Scaffold a map directory: the graph, an empty POI file, policy.yaml and site.yaml."""
+    from sasctl.env import load_env
+    from sasctl.env.init import init_map
+    from sasctl.render import out
+
+    written = init_map(graph, directory)
+    e = load_env(directory)
+    out(
+        f"{directory}: wrote {', '.join(p.name for p in written)}: {len(e.nodes)} nodes, "
+        f"{len(e.edges)} edges, {len(e.pois)} POIs; add POIs to {written[1].name}"
+    )
 
 
 # -- run: the navigator (issue 6) ----------------------------------------------------------
@@ -289,8 +325,10 @@ def run(
     old_timeout: Annotated[float | None, _hidden("--timeout")] = None,
     vlm: Annotated[
         str,
-        _opt("--vlm", help="L3b model.", metavar="none|ollama://HOST:PORT/MODEL|replay:FILE"),
+        _opt("--vlm", help="L3b model (openai:// for vLLM, llama.cpp, LM Studio).",
+             metavar="none|ollama://HOST:PORT/MODEL|openai://HOST:PORT/MODEL|replay:FILE"),
     ] = DEFAULTS["vlm"].default,
+    vlm_option: VlmOptionOpt = None,
     vlm_timeout: VlmTimeoutOpt = DEFAULTS["vlm_timeout"].default,
     vlm_concurrency: Annotated[
         int, _opt("--vlm-concurrency", help="VLM calls in flight in this process.", metavar="N")
@@ -342,6 +380,7 @@ def run(
     from sasctl.navigate.instructions import instruction_source
     from sasctl.navigate.session import RunOptions, bridge_paths, run_session
     from sasctl.views.run import RunStatus, show_run_summary
+    from sasctl.vlm.settings import parse_vlm_options
 
     if old_timeout is not None:
         given = robot_timeout if _set_by_user(ctx, "robot_timeout") else None
@@ -372,6 +411,7 @@ def run(
         vlm=vlm,
         vlm_timeout_s=vlm_timeout,
         vlm_concurrency=vlm_concurrency,
+        vlm_settings=parse_vlm_options(vlm_option or []),
         save_images=images,
     )
     try:
@@ -426,7 +466,7 @@ def vlm_prompt(
     digest: DigestOpt = None,
     pose: PoseOpt = None,
     no_image: Annotated[
-        bool, _flag("--no-image", help="Word the task as if no camera frame is attached.")
+        bool, _flag("--no-image", help="Word the prompt as if no camera frame is attached.")
     ] = False,
     confirm: Annotated[
         int | None,
@@ -455,7 +495,11 @@ def vlm_prompt(
 @vlm_app.command("check", cls=PlainCommand)
 def vlm_check(
     spec: Annotated[
-        str, typer.Argument(help="The endpoint.", metavar="ollama://HOST:PORT/MODEL|replay:FILE")
+        str,
+        typer.Argument(
+            help="The endpoint.",
+            metavar="ollama://HOST:PORT/MODEL|openai://HOST:PORT/MODEL|replay:FILE",
+        ),
     ],
     vlm_timeout: VlmTimeoutOpt = DEFAULTS["vlm_timeout"].default,
     fmt: FormatOpt = Format.table,
@@ -675,13 +719,35 @@ def stats_discrepancies(a: StatsArgs, fmt: FormatOpt = Format.table) -> None:
     emit(discrepancies_view(api.checks(a.inputs(), a.sides())), fmt)
 
 
+DpiOpt = Annotated[int, _opt("--dpi", help="PNG resolution (dots per inch).", metavar="N")]
+PdfOpt = Annotated[bool, _flag("--pdf", help="Also write each figure as PDF.")]
+
+
+def check_dpi(dpi: int) -> int:
+    """--dpi within what matplotlib renders sensibly."""
+    if not 30 <= dpi <= 1200:
+        raise UsageError(f"--dpi {dpi}: choose between 30 and 1200")
+    return dpi
+
+
+@stats_command("rates", "sides")
+def stats_rates(a: StatsArgs, fmt: FormatOpt = Format.table) -> None:
+    """Every k/n rate of the tables with its exact (Clopper–Pearson) 95% interval."""
+    from sasctl.stats import api
+    from sasctl.views.stats import emit, rates_view
+
+    emit(rates_view(api.rates(a.inputs(), a.sides())), fmt)
+
+
 @stats_command("figures", "sides")
-def stats_figures(a: StatsArgs, out: OutOpt) -> None:
-    """Figures 8–11 as PNG and SVG in --out."""
+def stats_figures(a: StatsArgs, out: OutOpt, dpi: DpiOpt = 150, pdf: PdfOpt = False) -> None:
+    """Figures 8–11 as PNG and SVG (and PDF) in --out."""
     from sasctl.render import out as say
     from sasctl.stats import api
+    from sasctl.stats.figures import FigureOptions
 
-    for f in api.figures(a.inputs(), out, a.sides()):
+    opts = FigureOptions(check_dpi(dpi), pdf)
+    for f in api.figures(a.inputs(), out, a.sides(), opts):
         say(f"{', '.join(str(p) for p in f.files)}: {f.caption}")
 
 
@@ -717,20 +783,31 @@ def stats_report(
     out: OutOpt,
     digest_dir: DigestDirOpt = None,
     old_digests: OldDigestsOpt = None,
+    html: Annotated[
+        bool, _flag("--html", help="Also write report.html: one self-contained page.")
+    ] = False,
+    dpi: DpiOpt = 150,
+    pdf: PdfOpt = False,
 ) -> None:
-    """One Markdown report: every table, test, figure and the discrepancy list."""
+    """One Markdown report (and HTML page): every table, test, figure and the discrepancy list."""
     from sasctl.render import out as say
     from sasctl.render import warn
     from sasctl.stats import api
+    from sasctl.stats.figures import FigureOptions
 
     digests = _deprecated(digest_dir, old_digests, "--digests", "--digest-dir")
     from sasctl.views.stats import report_tables
 
-    r = api.report(a.inputs(), out, report_tables, digests, a.sides())
+    opts = FigureOptions(check_dpi(dpi), pdf)
+    r = api.report(a.inputs(), out, report_tables, digests, a.sides(), opts, html)
     if r.warning:
         warn(r.warning)
     n_diff = sum(1 for c in r.checks if c.status == "differs")
-    say(f"{r.report}: {len(r.figures)} figures, {len(r.checks)} checks, {n_diff} discrepancies")
+    page = f" (and {r.html})" if r.html else ""
+    say(
+        f"{r.report}{page}: {len(r.figures)} figures, {len(r.checks)} checks, "
+        f"{n_diff} discrepancies"
+    )
 
 
 # ── memory: extract, digest, refresh (§5.2-5.6) ──────────────────────────────────────────────
@@ -789,6 +866,25 @@ def extract(
     stored = MemoryFormat.parse(memory_format)
     with stdin_as_file(logs) as paths:
         show_extract(run_extract(paths, out_dir, e, opts, stored), fmt)
+
+
+@app.command(cls=PlainCommand)
+def export(
+    logs: LogsArg,
+    out_dir: Annotated[
+        Path, _opt("--out", help="Dataset directory (created, or added to).", metavar="DIR")
+    ],
+    quiet: QuietOpt = False,
+    fmt: FormatOpt = Format.table,
+) -> None:
+    """Add audit logs to a Hive-partitioned parquet dataset (platform_id=/date=), idempotently."""
+    _progress(quiet, fmt)
+    from sasctl.audit.dataset import export_logs
+    from sasctl.fileio import stdin_as_file
+    from sasctl.views.memory import show_export
+
+    with stdin_as_file(logs) as paths:
+        show_export(export_logs(paths, out_dir), fmt)
 
 
 @app.command(cls=PlainCommand)

@@ -65,7 +65,9 @@ KEYS: dict[str, Key] = {
     "digest_dir": Key(
         Path, ("replay", "stats sensitivity", "stats report"), None, "directory of digests"
     ),
-    "vlm": Key(str, RUN, "none", "L3b model: none | ollama://HOST:PORT/MODEL | replay:FILE"),
+    "vlm": Key(
+        str, RUN, "none", "L3b model: none | ollama:// or openai://HOST:PORT/MODEL | replay:FILE"
+    ),
     "vlm_timeout": Key(float, ("run", "vlm check"), 120.0, "seconds to wait for one VLM reply"),
     "vlm_concurrency": Key(int, RUN, 1, "VLM calls in flight in one process"),
     "platform": Key(str, RUN, None, "the robot's platform_id"),

@@ -80,6 +80,7 @@ def run_cli(*args: str, stdin: str | None = None, cwd: Path | None = None) -> Ra
 
 
 GROUPS = ("env", "vlm", "stats", "config")
+JSON_LINES = ("resolve", "monitor")  # commands whose --format json is JSON Lines
 
 
 def output_schema(args: tuple[str, ...]) -> str | None:
@@ -111,7 +112,7 @@ def check_json_output(args: tuple[str, ...], ran: Ran) -> None:
     validator = Draft202012Validator(json.loads(path.read_text()))
     docs = (
         [json.loads(line) for line in ran.stdout.splitlines() if line.strip()]
-        if name == "resolve"  # JSON Lines, one object per instruction
+        if name in JSON_LINES  # one object per instruction / per event
         else [json.loads(ran.stdout)]
     )
     for doc in docs:

@@ -7,38 +7,28 @@ from pathlib import Path
 from typing import Any
 
 import polars as pl
+import pyarrow as pa
+import pyarrow.parquet as pq
 
+from sasctl.extract.arrow import m5_table, records_table
 from sasctl.extract.files import (
     M1,
     M2,
     M3,
     M4_ALL,
     M5,
-    PARQUET_SCHEMAS,
     MemoryFormat,
     is_memory_file,
     m4_name,
     memory_path,
 )
 from sasctl.extract.model import Memory
-from sasctl.fileio import atomic_open, dumps_canonical, jsonl_bytes, write_atomic
+from sasctl.fileio import atomic_open, jsonl_bytes, write_atomic
 
 
-def _frame(stem: str, records: list[dict[str, Any]]) -> pl.DataFrame:
-    """Records as a typed frame; dict-valued fields become canonical JSON text."""
-    schema = PARQUET_SCHEMAS[stem]
-    cols: dict[str, list[Any]] = {name: [] for name in schema}
-    for rec in records:
-        for name in schema:
-            v = rec.get(name)
-            cols[name].append(dumps_canonical(v).decode() if isinstance(v, dict) else v)
-    present = [n for n in schema if any(n in r for r in records) or not records]
-    return pl.DataFrame({n: cols[n] for n in present}, schema={n: schema[n] for n in present})
-
-
-def _write_parquet(path: Path, frame: pl.DataFrame) -> None:
+def _write_parquet(path: Path, table: pa.Table) -> None:
     with atomic_open(path) as fh:
-        frame.write_parquet(fh, compression="zstd", statistics=False)
+        pq.write_table(table, fh, compression="zstd", write_statistics=False)
 
 
 def _write_m5_jsonl(path: Path, m5: pl.DataFrame) -> None:
@@ -55,7 +45,7 @@ def _write(
     if fmt is MemoryFormat.jsonl:
         write_atomic(path, jsonl_bytes(records))
     else:
-        _write_parquet(path, _frame(kind or stem, records))
+        _write_parquet(path, records_table(kind or stem, records))
     return path
 
 
@@ -77,9 +67,9 @@ def write_memory(
     written += [_write(directory, m4_name(p), [rec], fmt, M4_ALL) for p, rec in memory.m4.items()]
     m5_path = memory_path(directory, M5, fmt)
     if fmt is MemoryFormat.jsonl:
-        _write_m5_jsonl(m5_path, memory.m5)
+        _write_m5_jsonl(m5_path, memory.published_m5())
     else:
-        _write_parquet(m5_path, memory.m5)
+        _write_parquet(m5_path, m5_table(memory.m5))
     written.append(m5_path)
     removed = _remove_stale(directory, written)
     return written, removed
