@@ -12,6 +12,7 @@ Ollama's fixed port in the README is swapped for a free one, so parallel test ru
 
 from __future__ import annotations
 
+import os
 import re
 import shlex
 import socket
@@ -161,6 +162,8 @@ def run_tour(readme: Path, fixtures: Path, work: Path) -> list[str]:
         "SASCTL_CONFIG": "none",
         "LC_ALL": "C.UTF-8",
     }
+    if "PYTHONPATH" in os.environ:  # shell commands run the sasctl the in-process ones import
+        env["PYTHONPATH"] = os.environ["PYTHONPATH"]
     problems: list[str] = []
     background: list[subprocess.Popen[str]] = []
     try:
