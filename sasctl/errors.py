@@ -97,6 +97,10 @@ class EnvError(SasctlError):
 class ReaderError(SasctlError):
     """Audit logs none of which could be read (exit 1: the data, not the usage, is bad)."""
 
+
+class DatasetError(SasctlError):
+    """An export dataset that cannot be written or read."""
+
     exit_code = EXIT_INVALID
 
 

@@ -84,6 +84,7 @@ def run_cli(*args: str, stdin: str | None = None, cwd: Path | None = None) -> Ra
 
 
 GROUPS = ("env", "vlm", "stats", "config")
+JSON_LINES = ("resolve", "monitor")  # commands whose --format json is JSON Lines
 
 
 def output_schema(args: tuple[str, ...]) -> str | None:

@@ -57,6 +57,8 @@ SHAPES: dict[str, tuple[str, frozenset[str]]] = {
     "stats_tests": ("sasctl stats tests --format json", frozenset()),
     "stats_discrepancies": ("sasctl stats discrepancies --format json", frozenset()),
     "stats_sensitivity": ("sasctl stats sensitivity --format json", frozenset({"/digests"})),
+    "stats_rates": ("sasctl stats rates --format json", frozenset()),
+    "export": ("sasctl export --format json", frozenset({"/rows"})),
     "memory_digest": ("memory_digest.json, the compiled digest (§5.4)", frozenset()),
     "memory_m1": ("M1_environment.jsonl: one record per line",
                   frozenset({"/position_distribution", "/success_rate_by_platform",
@@ -102,6 +104,13 @@ def samples() -> dict[str, list[Any]]:
         add("validate", _json("validate", str(FIXTURES / "logs" / "broken")))
         add("env_show", _json("env", "show"))
         add("env_check", _json("env", "check", "--env", str(FIXTURES / "env" / "tiny")))
+        bare = tmp / "bare"  # a directory holding nothing but a Nav2 graph: notes, default site
+        bare.mkdir()
+        (bare / "sample_graph.geojson").write_bytes(
+            (FIXTURES / "nav2" / "graphs" / "sample_graph.geojson").read_bytes()
+        )
+        add("env_show", _json("env", "show", "--env", str(bare)))
+        add("env_check", _json("env", "check", "--env", str(bare)))
         add("vlm_prompt", _json("vlm", "prompt", "go somewhere", "--digest", str(DIGEST_B)))
         add("vlm_prompt", _json("vlm", "prompt", "--confirm", "9"))
         with FakeOllama(Script.from_items([{"kind": "decision", "reply": "{}"}])) as fake:
@@ -133,8 +142,10 @@ def samples() -> dict[str, list[Any]]:
         add("refresh", _json("refresh", str(DATASET / "session_a"), "--memory", str(tmp / "r")))
         add("refresh", _json("refresh", data, "--memory", str(tmp / "r")))
         add("config_show", _json("config", "show"))
+        add("export", _json("export", data, "--out", str(tmp / "ds")))
+        add("export", _json("export", data, "--out", str(tmp / "ds")))  # again: all unchanged
         for cmd in ("funnel", "learning", "transfer", "concurrent", "latency", "fastpath",
-                    "tests", "discrepancies"):  # fmt: skip
+                    "tests", "discrepancies", "rates"):  # fmt: skip
             add(f"stats_{cmd}", _json("stats", cmd, data))
         add("stats_sensitivity", _json("stats", "sensitivity", data, "--digest-dir", str(MEMORY)))
         add("memory_digest", orjson.loads(DIGEST_B.read_bytes()))
@@ -213,8 +224,12 @@ def schema_of(name: str, docs: list[Any]) -> dict[str, Any]:
 
 
 def write_all() -> None:
-    """Regenerate schemas/*.json from today's outputs."""
-    for name, docs in samples().items():
+    """Regenerate schemas/*.json from today's outputs (not checked against the old ones)."""
+    from unittest import mock
+
+    with mock.patch("tests.conftest.check_json_output"):
+        found = samples()
+    for name, docs in found.items():
         assert docs, name
         text = json.dumps(schema_of(name, docs), indent=2, sort_keys=False) + "\n"
         (SCHEMAS / f"{name}.json").write_text(text)

@@ -10,6 +10,7 @@ from sasctl.env.model import (
     Pose,
     Promotion,
     SemanticTunables,
+    Site,
     euclidean,
 )
 from sasctl.env.world import EnvFiles, Environment, default_env, env_files, load_env
@@ -26,6 +27,7 @@ __all__ = [
     "Pose",
     "Promotion",
     "SemanticTunables",
+    "Site",
     "default_env",
     "env_files",
     "euclidean",

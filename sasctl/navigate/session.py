@@ -21,6 +21,7 @@ from sasctl.navigate.provenance import provenance
 from sasctl.navigate.records import RunInfo
 from sasctl.resolve.types import Cascade
 from sasctl.vlm.ollama import DEFAULT_TIMEOUT_S
+from sasctl.vlm.settings import VlmSettings
 
 # The schema's platform_id pattern (there `(?![\s\S])`, the end of the string: `$` would let a
 # trailing newline through, and the id names the log file). At most 64 characters.
@@ -39,6 +40,7 @@ class RunOptions:
     vlm: str = "none"
     vlm_timeout_s: float = DEFAULT_TIMEOUT_S
     vlm_concurrency: int = 1
+    vlm_settings: VlmSettings = field(default_factory=VlmSettings)
     save_images: bool = True
     cascade: Cascade | None = None  # None: policy.yaml tunables.semantic.enabled decides
 
@@ -117,7 +119,12 @@ def run_session(
     env = load_env(opts.env_dir)
     digest = load_digest(opts.digest)
     seams = vlm_seams(
-        opts.vlm, env, digest, timeout_s=opts.vlm_timeout_s, concurrency=opts.vlm_concurrency
+        opts.vlm,
+        env,
+        digest,
+        timeout_s=opts.vlm_timeout_s,
+        concurrency=opts.vlm_concurrency,
+        settings=opts.vlm_settings,
     )
     resolver = Resolver.from_digest(env, digest, semantic=wants_semantic(env, opts.cascade))
     warnings = memory_warnings(digest, resolver)
@@ -129,7 +136,7 @@ def run_session(
     # Connect before creating the log, so an unreachable robot leaves no empty log behind.
     bot = open_robot(robot_opts, env)
     if notify:  # said once the run is sure to start, not before an error
-        for w in warnings:
+        for w in (*env.notes, *seams.warnings, *warnings):
             notify(w)
     try:
         writer = AuditWriter.create(opts.logs_dir, opts.platform_id, bot.clock.now())

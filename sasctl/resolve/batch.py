@@ -65,7 +65,7 @@ def run_resolve(
     resolver = Resolver.from_digest(
         env, digest, check_threshold(threshold), semantic=wants_semantic(env, cascade)
     )
-    warnings = memory_warnings(digest, resolver)
+    warnings = (*env.notes, *memory_warnings(digest, resolver))
     return ResolveRun(
         tuple(resolver.resolve(i, pose, explain) for i in instructions), digest, warnings
     )

@@ -19,7 +19,8 @@ from sasctl.stats.discrepancies import Check, discrepancies
 from sasctl.stats.results import compute
 
 if TYPE_CHECKING:
-    from sasctl.stats.figures import FigureFile
+    from sasctl.stats.figures import FigureFile, FigureOptions
+    from sasctl.stats.rates import RateRow
     from sasctl.stats.report import ReportFiles, TableRenderer
     from sasctl.stats.sensitivity import Sensitivity
 
@@ -101,11 +102,20 @@ def checks(i: Inputs, sides: Sides = Sides()) -> tuple[Check, ...]:
     return discrepancies(compute(i.analysis(), sides))
 
 
-def figures(i: Inputs, out: Path, sides: Sides = Sides()) -> tuple[FigureFile, ...]:
-    """`sasctl stats figures`."""
-    from sasctl.stats.figures import write_figures
+def rates(i: Inputs, sides: Sides = Sides()) -> tuple[RateRow, ...]:
+    """`sasctl stats rates`."""
+    from sasctl.stats.rates import rates as rate_rows
 
-    return write_figures(compute(i.analysis(), sides), out)
+    return rate_rows(compute(i.analysis(), sides))
+
+
+def figures(
+    i: Inputs, out: Path, sides: Sides = Sides(), opts: FigureOptions | None = None
+) -> tuple[FigureFile, ...]:
+    """`sasctl stats figures`."""
+    from sasctl.stats.figures import FigureOptions, write_figures
+
+    return write_figures(compute(i.analysis(), sides), out, None, opts or FigureOptions())
 
 
 def sweep(i: Inputs, digests: Path, out: Path | None = None) -> Sensitivity:
@@ -125,11 +135,14 @@ def report(
     tables: TableRenderer,
     digests: Path | None = None,
     sides: Sides = Sides(),
+    opts: FigureOptions | None = None,
+    html: bool = False,
 ) -> ReportFiles:
     """`sasctl stats report`: with `digests`, the sensitivity sweep is included."""
+    from sasctl.stats.figures import FigureOptions
     from sasctl.stats.report import write_report
     from sasctl.stats.sensitivity import sensitivity
 
     a = i.analysis()
     sens = sensitivity(a, digests) if digests else None
-    return write_report(compute(a, sides), out, tables, sens)
+    return write_report(compute(a, sides), out, tables, sens, opts or FigureOptions(), html)

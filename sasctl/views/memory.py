@@ -5,6 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
+from sasctl.audit.dataset import ExportResult
 from sasctl.digest.compile import CompiledDigest
 from sasctl.digest.diff import DigestDiff
 from sasctl.extract.run import ExtractResult
@@ -133,3 +134,28 @@ def show_refresh(r: RefreshResult, fmt: Format) -> None:
     )
     show_diff(r.diff, fmt)
     out(f"ledger: appended to {r.memory_dir / 'refresh_ledger.jsonl'}")
+
+
+def show_export(r: ExportResult, fmt: Format = Format.table) -> None:
+    """One line per skipped record, then what the dataset received (or one JSON object)."""
+    for issue in r.issues:
+        if issue.error:
+            warn(f"skipped: {issue}")
+    if fmt is Format.json:
+        out(
+            json_text(
+                {
+                    "out": str(r.out),
+                    "logs": r.logs,
+                    "rows": r.rows,
+                    "written": [str(p) for p in r.written],
+                    "unchanged": [str(p) for p in r.unchanged],
+                    "skipped": sum(1 for i in r.issues if i.error),
+                }
+            )
+        )
+        return
+    out(
+        f"{r.out}: {r.logs} logs, {r.rows['decisions']} decisions, {r.rows['startups']} startups "
+        f"-> {len(r.written)} parquet parts written, {len(r.unchanged)} unchanged"
+    )

@@ -47,8 +47,9 @@ EMPTY = Vocabulary({}, {}, (), None, None)
 
 
 def vocabulary_path(env: Environment) -> Path:
-    """`classes.yaml` beside the environment's POI file."""
-    return env.files.pois.parent / FILE_NAME
+    """`classes.yaml` beside the environment's POI file (or its graph, when it has none)."""
+    beside = env.files.pois if env.files.pois is not None else env.files.graph
+    return beside.parent / FILE_NAME
 
 
 def _phrases(path: Path, where: str, entry: Any) -> tuple[str, ...]:
