@@ -16,7 +16,7 @@ from sasctl.env import default_env
 from sasctl.errors import UsageError
 from sasctl.extract import ExtractOptions, run_extract
 from sasctl.extract.read import read_memory
-from tests.conftest import DATASET, FIXTURES, run_cli
+from tests.conftest import AC_LOGS, DATASET, FIXTURES, run_cli
 
 SQL = FIXTURES / "sql" / "fleet_counts.sql"
 ONE_LOG = sorted((DATASET / "session_b").rglob("audit_*.jsonl"))[0]
@@ -28,13 +28,13 @@ def _parts(root: Path) -> dict[str, bytes]:
 
 def test_export_is_partitioned_idempotent_and_appendable(tmp_path: Path) -> None:
     out = tmp_path / "ds"
-    first = export_logs([DATASET], out)
+    first = export_logs([AC_LOGS], out)
     assert (first.logs, first.rows) == (17, {"decisions": 165, "startups": 17})
     assert (out / MARKER).is_file()
     parts = _parts(out)
     assert all(k.split("/")[1].startswith("platform_id=xplorer-") for k in parts)
     assert all(k.split("/")[2].startswith("date=2026-04-") for k in parts)
-    again = export_logs([DATASET], out)
+    again = export_logs([AC_LOGS], out)
     assert again.written == [] and len(again.unchanged) == len(parts) and _parts(out) == parts
     # A log that grew since: its own parts are rewritten, nothing is duplicated.
     grown = tmp_path / "logs" / ONE_LOG.name
@@ -53,16 +53,16 @@ def test_export_is_partitioned_idempotent_and_appendable(tmp_path: Path) -> None
     export_logs([other], out)
     assert read_logs([out]).decisions.height == 165 + n_new
     with pytest.raises(UsageError, match="not an export dataset"):
-        export_logs([DATASET], FIXTURES / "env")
+        export_logs([AC_LOGS], FIXTURES / "env")
 
 
 def test_extract_and_stats_read_the_dataset_like_the_logs(tmp_path: Path) -> None:
-    export_logs([DATASET], tmp_path / "ds")
-    logs, ds = read_logs([DATASET]), read_logs([tmp_path / "ds"])
+    export_logs([AC_LOGS], tmp_path / "ds")
+    logs, ds = read_logs([AC_LOGS]), read_logs([tmp_path / "ds"])
     assert ds.decisions.equals(logs.decisions) and ds.startups.equals(logs.startups)
     env = default_env()
     opts = ExtractOptions(env.policy.promotion, ("xplorer-b", "xplorer-c"))
-    run_extract([DATASET], tmp_path / "a", env, opts)
+    run_extract([AC_LOGS], tmp_path / "a", env, opts)
     run_extract([tmp_path / "ds"], tmp_path / "b", env, opts)
     for f in sorted((tmp_path / "a").iterdir()):
         assert f.read_bytes() == (tmp_path / "b" / f.name).read_bytes(), f.name
@@ -76,7 +76,7 @@ def test_duckdb_counts_agree_with_sasctl_extract(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     monkeypatch.chdir(tmp_path)  # the SQL names work/audit, as the README does
-    export_logs([DATASET], Path("work/audit"))
+    export_logs([AC_LOGS], Path("work/audit"))
     run_extract([Path("work/audit")], Path("work/mem"), default_env(), ExtractOptions())
     mem = read_memory(Path("work/mem"))
     m5_sql, m3_sql = (
@@ -94,7 +94,7 @@ def test_duckdb_counts_agree_with_sasctl_extract(
 
 
 def test_cli_export(tmp_path: Path) -> None:
-    r = run_cli("export", str(DATASET), "--out", str(tmp_path / "ds"))
+    r = run_cli("export", AC_LOGS, "--out", str(tmp_path / "ds"))
     assert r.returncode == 0, r.stderr
     assert (
         "17 logs, 165 decisions, 17 startups -> 34 parquet parts written, 0 unchanged" in r.stdout

@@ -14,7 +14,7 @@ from sasctl.env import default_env
 from sasctl.extract import ExtractOptions, MemoryFormat, run_extract
 from sasctl.extract.arrow import epoch_us
 from sasctl.extract.read import read_memory
-from tests.conftest import DATASET
+from tests.conftest import AC_LOGS
 
 PLATFORMS = ("xplorer-b", "xplorer-c")
 US_UTC = pa.timestamp("us", tz="UTC")
@@ -25,8 +25,8 @@ def snapshots(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Path]:
     env = default_env()
     opts = ExtractOptions(env.policy.promotion, PLATFORMS)
     root = tmp_path_factory.mktemp("mem")
-    run_extract([DATASET], root / "pq", env, opts, MemoryFormat.parquet)
-    run_extract([DATASET], root / "jsonl", env, opts, MemoryFormat.jsonl)
+    run_extract([AC_LOGS], root / "pq", env, opts, MemoryFormat.parquet)
+    run_extract([AC_LOGS], root / "jsonl", env, opts, MemoryFormat.jsonl)
     return root / "pq", root / "jsonl"
 
 
