@@ -97,6 +97,8 @@ class EnvError(SasctlError):
 class ReaderError(SasctlError):
     """Audit logs none of which could be read (exit 1: the data, not the usage, is bad)."""
 
+    exit_code = EXIT_INVALID
+
 
 class DatasetError(SasctlError):
     """An export dataset that cannot be written or read."""

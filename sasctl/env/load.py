@@ -119,6 +119,32 @@ def _point(path: Path, where: str, feature: dict[str, Any]) -> tuple[float, floa
     )
 
 
+def _check_polyline(path: Path, where: str, geometry: dict[str, Any]) -> None:
+    """An edge's drawn polyline is not used for lengths (Nav2's cost is unitless and lengths
+    come from the nodes), but a malformed one is a defect of the file: name it."""
+    lines = geometry.get("coordinates")
+    if lines is None:
+        return
+    if not isinstance(lines, list):
+        raise EnvError(
+            located(path, "must be a list of [x, y] points", field=f"{where}.coordinates")
+        )
+    if geometry.get("type") == "LineString":
+        lines = [lines]
+    for li, line in enumerate(lines):
+        if not isinstance(line, list):
+            raise EnvError(
+                located(path, "must be a list of [x, y] points", field=f"{where}.coordinates[{li}]")
+            )
+        for pi, pt in enumerate(line):
+            # Nav2's own files nest one level deeper than GeoJSON in places: only a flat
+            # [x, y] point is checked, as the route server reads it.
+            if isinstance(pt, list) and len(pt) >= 2 and not any(isinstance(v, list) for v in pt):
+                at = f"{where}.coordinates[{li}][{pi}]"
+                _number(path, f"{at}[0]", pt[0])
+                _number(path, f"{at}[1]", pt[1])
+
+
 # Where Nav2 graphs put a node's semantic class in `metadata`: the SemanticScorer's default key
 # `class`, and the Route Server sample's `region: {properties: {class_type: ...}}`.
 CLASS_KEYS = ("class", "class_type")
@@ -179,6 +205,7 @@ def load_graph(path: Path) -> tuple[dict[int, Node], list[Edge], list[str]]:
             name, classes = node_labels(props)
             nodes[nid] = Node(nid, name or f"node_{nid}", x, y, classes)
         elif gtype in ("MultiLineString", "LineString"):
+            _check_polyline(path, where, geometry)
             raw_edges.append((where, props))
     edges: list[Edge] = []
     first_use: dict[int, str] = {}
