@@ -448,7 +448,7 @@ def run(
     try:
         if listen is not None:
             from sasctl.errors import UsageError
-            from sasctl.navigate.listen import parse_listen, serve_missions
+            from sasctl.missions.listen import parse_listen, serve_missions
 
             if file is not None:
                 raise UsageError("--listen takes missions over HTTP; it cannot be used with --file")

@@ -20,8 +20,8 @@ from typer.testing import CliRunner
 from sasctl.audit.validate import validate_paths
 from sasctl.cli import app
 from sasctl.errors import UsageError
-from sasctl.navigate.backends import BackendOptions
-from sasctl.navigate.listen import (
+from sasctl.missions.book import MissionBook
+from sasctl.missions.listen import (
     MAX_BODY_BYTES,
     Listen,
     Server,
@@ -31,7 +31,7 @@ from sasctl.navigate.listen import (
     serve_missions,
     url_of,
 )
-from sasctl.navigate.missions import MissionBook
+from sasctl.navigate.backends import BackendOptions
 from sasctl.navigate.session import RunOptions, RunSummary
 from tests.conftest import ROOT
 from tests.run_helpers import DIGEST_B, decisions, records, wait_until

@@ -31,8 +31,8 @@ import orjson
 
 from sasctl.audit.record import Decision
 from sasctl.errors import UsageError, opt
+from sasctl.missions.book import Closed, MissionBook, QueueFull
 from sasctl.navigate.interrupts import Interrupts
-from sasctl.navigate.missions import Closed, MissionBook, QueueFull
 from sasctl.navigate.navigator import Navigator, Progress
 from sasctl.navigate.session import RunOptions, RunSummary, run_session
 
