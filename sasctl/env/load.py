@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -298,33 +298,6 @@ def load_pois(path: Path, nodes: dict[int, Node]) -> list[Poi]:
     return pois
 
 
-def _perception(
-    path: Path,
-    tun: dict[str, Any],
-    num: Callable[[dict[str, Any], str, float, str], float],
-    flag: Callable[[dict[str, Any], str, bool, str], bool],
-) -> Perception:
-    """`tunables.perception`: the v4.8 detection filter's three numbers."""
-    where = "tunables.perception"
-    sec = tun.get("perception") or {}
-    if not isinstance(sec, dict):
-        raise EnvError(located(path, "must be a mapping", field=where))
-    base = Perception()
-    admit = num(sec, "admit_observations", base.admit_observations, f"{where}.admit_observations")
-    if admit < 1 or admit != int(admit):
-        raise EnvError(
-            located(path, f"{admit:g} must be a whole number of at least 1",
-                    field=f"{where}.admit_observations")
-        )  # fmt: skip
-    return Perception(
-        static_precedence=flag(
-            sec, "static_precedence", base.static_precedence, f"{where}.static_precedence"
-        ),
-        merge_radius_m=num(sec, "merge_radius_m", base.merge_radius_m, f"{where}.merge_radius_m"),
-        admit_observations=int(admit),
-    )
-
-
 # Upper bounds of the policy's numbers (beyond them the value is a typo, not a policy): speeds
 # in m/s and rad/s, distances in metres, counts.
 POLICY_LIMITS = {
@@ -378,36 +351,80 @@ def load_yaml(path: Path, data: bytes) -> Any:
         raise EnvError(located(path, f"nested deeper than {MAX_YAML_DEPTH} levels")) from None
 
 
-def _semantic(
-    path: Path,
-    tun: dict[str, Any],
-    num: Callable[[dict[str, Any], str, float, str], float],
-    flag: Callable[[dict[str, Any], str, bool, str], bool],
-) -> SemanticTunables:
-    """`tunables.semantic`: whether the L3a semantic step runs, and its bar (two cosines)."""
-    where = "tunables.semantic"
-    sec = tun.get("semantic") or {}
-    if not isinstance(sec, dict):
-        raise EnvError(located(path, "must be a mapping", field=where))
-    base = SemanticTunables()
-    semantic = SemanticTunables(
-        enabled=flag(sec, "enabled", base.enabled, f"{where}.enabled"),
-        threshold=num(sec, "threshold", base.threshold, f"{where}.threshold"),
-        margin=num(sec, "margin", base.margin, f"{where}.margin"),
-    )
-    for key in ("threshold", "margin"):
-        if getattr(semantic, key) > 1.0:
-            raise EnvError(
-                located(path, f"{getattr(semantic, key)} must be in [0, 1] (a cosine)",
-                        field=f"{where}.{key}")
-            )  # fmt: skip
-    return semantic
-
-
 def _read_yaml(path: Path) -> Any:
     """A YAML file's document ({} when empty): capped read, no aliases, bounded depth."""
     doc = load_yaml(path, read_input(path, MAX_POLICY_BYTES))
     return {} if doc is None else doc
+
+
+@dataclass(frozen=True)
+class _Section:
+    """One mapping of policy.yaml, read key by key; an error names `section.key`."""
+
+    path: Path
+    where: str  # the dotted name of this mapping ("" at the top level)
+    data: dict[str, Any]
+
+    def field(self, key: str) -> str:
+        return f"{self.where}.{key}" if self.where else key
+
+    def section(self, key: str) -> _Section:
+        v = self.data.get(key) or {}
+        if not isinstance(v, dict):
+            raise EnvError(located(self.path, "must be a mapping", field=self.field(key)))
+        return _Section(self.path, self.field(key), v)
+
+    def num(self, key: str, default: float) -> float:
+        v = self.data.get(key, default)
+        limit = POLICY_LIMITS.get(key, MAX_COORDINATE_M)
+        if not _finite(v) or not 0 <= v <= limit:
+            raise EnvError(
+                located(self.path, f"{_show(v)} is not a number in [0, {limit:g}]",
+                        field=self.field(key))
+            )  # fmt: skip
+        return float(v)
+
+    def flag(self, key: str, default: bool) -> bool:
+        v = self.data.get(key, default)
+        if not isinstance(v, bool):
+            raise EnvError(located(self.path, f"{v!r} is not true/false", field=self.field(key)))
+        return v
+
+    def strs(self, key: str, default: tuple[str, ...]) -> tuple[str, ...]:
+        v = self.data.get(key, list(default))
+        if not isinstance(v, list) or not all(isinstance(s, str) for s in v):
+            raise EnvError(located(self.path, "must be a list of strings", field=self.field(key)))
+        return tuple(v)
+
+    def problem(self, key: str, message: str) -> EnvError:
+        return EnvError(located(self.path, message, field=self.field(key)))
+
+
+def _perception(sec: _Section) -> Perception:
+    """`tunables.perception`: the v4.8 detection filter's three numbers."""
+    base = Perception()
+    admit = sec.num("admit_observations", base.admit_observations)
+    if admit < 1 or admit != int(admit):
+        raise sec.problem("admit_observations", f"{admit:g} must be a whole number of at least 1")
+    return Perception(
+        static_precedence=sec.flag("static_precedence", base.static_precedence),
+        merge_radius_m=sec.num("merge_radius_m", base.merge_radius_m),
+        admit_observations=int(admit),
+    )
+
+
+def _semantic(sec: _Section) -> SemanticTunables:
+    """`tunables.semantic`: whether the L3a semantic step runs, and its bar (two cosines)."""
+    base = SemanticTunables()
+    semantic = SemanticTunables(
+        enabled=sec.flag("enabled", base.enabled),
+        threshold=sec.num("threshold", base.threshold),
+        margin=sec.num("margin", base.margin),
+    )
+    for key in ("threshold", "margin"):
+        if getattr(semantic, key) > 1.0:
+            raise sec.problem(key, f"{getattr(semantic, key)} must be in [0, 1] (a cosine)")
+    return semantic
 
 
 def load_policy(path: Path) -> Policy:
@@ -416,86 +433,37 @@ def load_policy(path: Path) -> Policy:
     if not isinstance(doc, dict):
         raise EnvError(located(path, "policy must be a mapping"))
     base = Policy()
-
-    def num(section: dict[str, Any], key: str, default: float, where: str) -> float:
-        v = section.get(key, default)
-        limit = POLICY_LIMITS.get(key, MAX_COORDINATE_M)
-        if not _finite(v) or not 0 <= v <= limit:
-            raise EnvError(
-                located(path, f"{_show(v)} is not a number in [0, {limit:g}]", field=where)
-            )
-        return float(v)
-
-    def flag(section: dict[str, Any], key: str, default: bool, where: str) -> bool:
-        v = section.get(key, default)
-        if not isinstance(v, bool):
-            raise EnvError(located(path, f"{v!r} is not true/false", field=where))
-        return v
-
-    def strs(key: str, default: tuple[str, ...]) -> tuple[str, ...]:
-        v = doc.get(key, list(default))
-        if not isinstance(v, list) or not all(isinstance(s, str) for s in v):
-            raise EnvError(located(path, "must be a list of strings", field=key))
-        return tuple(v)
-
-    def section(key: str) -> dict[str, Any]:
-        v = doc.get(key) or {}
-        if not isinstance(v, dict):
-            raise EnvError(located(path, "must be a mapping", field=key))
-        return v
-
-    vel, safety, tun = section("velocity_bounds"), section("safety"), section("tunables")
-    promo = tun.get("promotion") or {}
-    if not isinstance(promo, dict):
-        raise EnvError(located(path, "must be a mapping", field="tunables.promotion"))
-    min_freq = num(
-        promo, "min_frequency", base.promotion.min_frequency, "tunables.promotion.min_frequency"
+    top = _Section(path, "", doc)
+    vel, safety, tun = (
+        top.section("velocity_bounds"),
+        top.section("safety"),
+        top.section("tunables"),
     )
-    min_l3b = num(promo, "min_l3b", base.promotion.min_l3b, "tunables.promotion.min_l3b")
+    promo = tun.section("promotion")
     policy = Policy(
-        allowed_actions=strs("allowed_actions", base.allowed_actions),
-        allowed_node_types=strs("allowed_node_types", base.allowed_node_types),
-        linear_max_ms=num(
-            vel, "linear_max_ms", base.linear_max_ms, "velocity_bounds.linear_max_ms"
+        allowed_actions=top.strs("allowed_actions", base.allowed_actions),
+        allowed_node_types=top.strs("allowed_node_types", base.allowed_node_types),
+        linear_max_ms=vel.num("linear_max_ms", base.linear_max_ms),
+        angular_max_rads=vel.num("angular_max_rads", base.angular_max_rads),
+        require_node_exists=safety.flag("require_node_exists", True),
+        require_action_in_allowlist=safety.flag("require_action_in_allowlist", True),
+        block_navigation_during_spin=safety.flag("block_navigation_during_spin", True),
+        max_goal_distance_m=safety.num("max_goal_distance_m", base.max_goal_distance_m),
+        pose_confirmation_radius_m=tun.num(
+            "pose_confirmation_radius_m", base.pose_confirmation_radius_m
         ),
-        angular_max_rads=num(
-            vel, "angular_max_rads", base.angular_max_rads, "velocity_bounds.angular_max_rads"
-        ),
-        require_node_exists=flag(safety, "require_node_exists", True, "safety.require_node_exists"),
-        require_action_in_allowlist=flag(
-            safety, "require_action_in_allowlist", True, "safety.require_action_in_allowlist"
-        ),
-        block_navigation_during_spin=flag(
-            safety, "block_navigation_during_spin", True, "safety.block_navigation_during_spin"
-        ),
-        max_goal_distance_m=num(
-            safety, "max_goal_distance_m", base.max_goal_distance_m, "safety.max_goal_distance_m"
-        ),
-        pose_confirmation_radius_m=num(
-            tun,
-            "pose_confirmation_radius_m",
-            base.pose_confirmation_radius_m,
-            "tunables.pose_confirmation_radius_m",
-        ),
-        m3_jaccard_threshold=num(
-            tun, "m3_jaccard_threshold", base.m3_jaccard_threshold, "tunables.m3_jaccard_threshold"
-        ),
+        m3_jaccard_threshold=tun.num("m3_jaccard_threshold", base.m3_jaccard_threshold),
         promotion=Promotion(
-            min_frequency=int(min_freq),
-            min_consistency=num(
-                promo,
-                "min_consistency",
-                base.promotion.min_consistency,
-                "tunables.promotion.min_consistency",
-            ),
-            min_l3b=int(min_l3b),
+            min_frequency=int(promo.num("min_frequency", base.promotion.min_frequency)),
+            min_consistency=promo.num("min_consistency", base.promotion.min_consistency),
+            min_l3b=int(promo.num("min_l3b", base.promotion.min_l3b)),
         ),
-        perception=_perception(path, tun, num, flag),
-        semantic=_semantic(path, tun, num, flag),
+        perception=_perception(tun.section("perception")),
+        semantic=_semantic(tun.section("semantic")),
     )
     for name, problem in tunable_problems(policy.promotion, policy.m3_jaccard_threshold):
         key = name if name == "m3_jaccard_threshold" else f"promotion.{name}"
-        raise EnvError(located(path, problem, field=f"tunables.{key}"))
+        raise tun.problem(key, problem)
     return policy
 
 
