@@ -236,6 +236,10 @@ class FakeOllama:
         seen.instruction = instruction_of(prompt)
         seen.confirm_node = confirm_node_of(prompt)
         entry = self.script.answer(prompt)
+        # Ollama's total_duration runs from the request's arrival, so a held request (waiting
+        # for its partner, as a queued one waits for a slot) counts that wait as server queueing:
+        # otherwise the hold would show up in the client's inference time (`vlm_ms`).
+        arrived = time.monotonic()
         with self._arrivals:
             self._chat_arrivals += 1
             self._arrivals.notify_all()
@@ -243,7 +247,6 @@ class FakeOllama:
                 self._arrivals.wait_for(
                     lambda: self._chat_arrivals >= entry.hold_until, timeout=HOLD_TIMEOUT_S
                 )
-        released = time.monotonic()
         if entry is None:
             return 500, {"error": f"fake ollama: no scripted reply for {describe_prompt(prompt)}"}
         with self._slots:
@@ -255,7 +258,7 @@ class FakeOllama:
             with self._lock:
                 self._in_flight -= 1
         finished = time.monotonic()
-        seen.queue_ms = (started - released) * 1000
+        seen.queue_ms = (started - arrived) * 1000
         if entry.status != 200:
             return entry.status, {"error": entry.error or "scripted error"}
         service_ns = int((finished - started) * 1e9)
@@ -265,7 +268,7 @@ class FakeOllama:
             "message": {"role": "assistant", "content": entry.reply},
             "done": True,
             "done_reason": "stop",
-            "total_duration": int((finished - released) * 1e9),
+            "total_duration": int((finished - arrived) * 1e9),
             "load_duration": 0,
             "prompt_eval_count": _tokens(prompt),
             "prompt_eval_duration": service_ns * 2 // 5,
