@@ -172,6 +172,9 @@ def test_once_table_json_and_csv_on_the_dataset(tmp_path: Path) -> None:
     assert {r["platform_id"] for r in rows} == {"xplorer-b", "xplorer-c"}
     assert sum(r["fast_path"] == "true" for r in rows) == 155
     assert sum(r["scenario"] == "S3new" for r in rows) == 10
+    again = runner.invoke(app, ["monitor", str(paper), "--once", "--csv", str(csv_path)])
+    assert again.exit_code == 0, again.output
+    assert list(csv.DictReader(csv_path.open())) == rows  # a rerun appends no decision twice
     one = runner.invoke(app, ["monitor", str(paper), "--once", "--format", "json"])
     two = runner.invoke(app, ["monitor", str(paper), "--once", "--format", "json"])
     assert one.exit_code == 0 and one.output == two.output  # deterministic
@@ -269,3 +272,12 @@ def test_the_command_follows_until_ctrl_c(tmp_path: Path) -> None:
     assert proc.returncode == 0, err
     summary = orjson.loads(rest.splitlines()[-1])
     assert summary["event"] == "summary" and summary["platforms"][0]["decisions"] == 2
+
+
+def test_csv_that_is_not_a_monitor_csv_is_refused_and_kept(tmp_path: Path) -> None:
+    other = tmp_path / "other.csv"
+    other.write_text("a,b\n1,2\n")
+    res = runner.invoke(app, ["monitor", str(DATASET / "session_a"), "--once", "--csv", str(other)])
+    assert isinstance(res.exception, UsageError)  # exit 2 once cli.main maps it
+    assert "other.csv: line 1: not a monitor CSV" in str(res.exception)
+    assert other.read_text() == "a,b\n1,2\n"

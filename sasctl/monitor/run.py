@@ -94,29 +94,52 @@ def request_stop(stop: threading.Event, waiter: Waiter | None) -> None:
 
 
 class CsvSink:
-    """Appends one row per decision to a CSV file, header first when the file is new."""
+    """Appends one row per decision to a CSV file, header first when the file is new.
+
+    A monitor restarted on the same directory reads every log from its start again, so the
+    rows already in the file (keyed by `file`, `line`) are not written twice: appending is
+    idempotent per decision, as `sasctl export` is per log file.
+    """
 
     def __init__(self, path: Path) -> None:
         try:
-            new = not path.exists() or path.stat().st_size == 0
+            written = _written_rows(path)
             self.fh: IO[str] = path.open("a", encoding="utf-8", newline="")
         except OSError as exc:
             raise UsageError(f"{opt('csv_file')} {path}: cannot append ({exc.strerror})") from None
         self.writer = csv.writer(self.fh)
-        if new:
+        self.written: set[tuple[str, str]] = set() if written is None else written
+        if written is None:
             self.writer.writerow(CSV_COLUMNS)
             self.fh.flush()
 
     def __call__(self, events: list[Event]) -> None:
-        """Write the decisions of a batch (flushed: a reader sees them at once)."""
+        """Write the decisions of a batch not in the file yet (flushed: a reader sees them)."""
         for e in events:
-            if e.event == "decision":
+            key = (e.file, str(e.line))
+            if e.event == "decision" and key not in self.written:
+                self.written.add(key)
                 self.writer.writerow([_cell(v) for v in _row(e)])
         self.fh.flush()
 
     def close(self) -> None:
         """Close the file."""
         self.fh.close()
+
+
+def _written_rows(path: Path) -> set[tuple[str, str]] | None:
+    """The (file, line) keys of an existing monitor CSV; None when the file is new or empty."""
+    if not path.exists() or path.stat().st_size == 0:
+        return None
+    with path.open(encoding="utf-8", newline="") as fh:
+        rows = csv.reader(fh)
+        header = next(rows, None)
+        if header is None or tuple(header) != CSV_COLUMNS:
+            raise UsageError(
+                f"{opt('csv_file')} {path}: line 1: not a monitor CSV (its header differs); "
+                "give a new file"
+            )
+        return {(r[0], r[1]) for r in rows if len(r) >= 2}
 
 
 def _row(e: Event) -> list[object]:
