@@ -55,8 +55,9 @@ def test_required_fields_are_the_schemas(prefix: tuple[str, ...]) -> None:
 
 @pytest.mark.parametrize("prefix", [(), ("extra",)], ids=["decision", "extra"])
 def test_every_schema_property_has_a_field(prefix: tuple[str, ...]) -> None:
-    props = set(DEFS[OBJECT_DEFS[prefix]]["properties"]) | ({"_type"} if not prefix else set())
-    assert props == set(_children(prefix))
+    # `_unrepresentable` is the writer's note on any record type (audit.loggable), not a field
+    props = set(DEFS[OBJECT_DEFS[prefix]]["properties"]) - {"_unrepresentable"}
+    assert props | ({"_type"} if not prefix else set()) == set(_children(prefix))
 
 
 def test_logged_methods_are_the_schemas_enum() -> None:

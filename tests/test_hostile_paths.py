@@ -145,6 +145,11 @@ def test_the_writer_never_loses_a_record(tmp_path: Path) -> None:
     assert set(got["_unrepresentable"]) >= {"/n", "/x", "/s", "/k/3"}
     assert any(p.startswith("/deep/0/0") for p in got["_unrepresentable"])
     assert read_logs([w.path]).counts == {"shutdown": 1}
+    assert validate_paths([w.path]).valid  # the schema types the list of pointers
+    got["_unrepresentable"] = "/n"
+    (tmp_path / "bad").mkdir()
+    (tmp_path / "bad" / "t.jsonl").write_text(json.dumps(got) + "\n")
+    assert not validate_paths([tmp_path / "bad" / "t.jsonl"]).valid
 
 
 def test_loggable_leaves_ordinary_records_alone() -> None:
