@@ -136,11 +136,10 @@ def latency(env: Environment, dev: Sequence[Item], runs: int) -> None:
     assert step is not None
     load = step.load()
     reach = [i for i in dev if sem.resolve(i.instruction, POSE).step in (None, 7)]
-    from sasctl.resolve.semantic import step as step_mod
 
     times: list[float] = []
     for _ in range(2):
-        step_mod._encode_cached.cache_clear()  # each instruction embedded afresh
+        step.clear_cache()  # each instruction embedded afresh
         for i in reach:
             r = sem.resolve(i.instruction, POSE)
             if r.semantic is not None or r.method == "L3a_semantic":

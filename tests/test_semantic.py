@@ -228,24 +228,38 @@ def test_record_carries_score_runner_up_margin_model_and_md5() -> None:
     assert v.info["model_id"] == "test-bag-of-words" and v.info["affordances_md5"] == "0" * 32
 
 
-# -- the cascade: nothing that resolves today changes -------------------------------------------
+# -- the cascade: a Steps 0-6 answer is kept or escalated, never changed ----------------------
 
 
-def test_every_instruction_steps_0_to_6_answer_is_unchanged() -> None:
+def test_every_instruction_steps_0_to_6_answer_is_kept_or_escalated() -> None:
     env = default_env()
     paper = Resolver(env, promotions())
     sem = Resolver(env, promotions(), semantic=True)
+    guarded = []
     for item in load_items():
         p = paper.resolve(item.instruction, MID)
         if not p.escalated:
             s = sem.resolve(item.instruction, MID)
+            if s.escalated:
+                assert s.reason.startswith(("landmark: ", "two_places: ")), s.reason
+                guarded.append(item.instruction)
+                continue
             assert (s.node_id, s.method, s.step, s.reason) == (
                 p.node_id,
                 p.method,
                 p.step,
                 p.reason,
             )
-    assert sem._semantic is None  # never built: nothing above reached it
+    assert "I was at the radiator, now I need the loo" in guarded  # the rest asks for a toilet
+    assert "meet me where the people leaving CB204 sit" in guarded  # CB204 is where they come from
+    assert len(guarded) < 10
+
+
+def test_a_named_place_without_other_content_never_loads_the_model() -> None:
+    sem = Resolver(default_env(), promotions(), semantic=True)
+    for text in ("go to cb204", "take me to the radiator", "go to node 5"):
+        assert not sem.resolve(text, MID).escalated
+    assert sem._semantic is None or sem._semantic.load_ms is None
 
 
 def test_negation_is_decided_before_the_step() -> None:

@@ -20,6 +20,7 @@ from __future__ import annotations
 import time
 from collections import Counter
 from collections.abc import Sequence
+from dataclasses import replace
 from functools import lru_cache
 from typing import TYPE_CHECKING, Any
 
@@ -47,6 +48,9 @@ PROXIMITY_NEAR_TIE_M = 0.05
 M3, DET, ESC = Method.M3_PREFERENCE, Method.DETERMINISTIC, Method.ESCALATE
 SEM = Method.SEMANTIC
 SEMANTIC_STEP = 7  # the step after Algorithm 1's Steps 0-6
+# Steps from here on answer a place the instruction names (node name, obj_id, attributes, class);
+# with the semantic cascade their answer is checked against what the rest of it asks for.
+GUARDED_STEP = 2
 
 # What a step hands back: node, method, step, reason, match (the cascade adds the rest).
 _Hit = tuple[int, Method, int, str, dict[str, Any] | None]
@@ -136,12 +140,18 @@ class Resolver:
         )
 
     def resolve(
-        self, instruction: str, pose: Pose | None = None, explain: bool = False
+        self,
+        instruction: str,
+        pose: Pose | None = None,
+        explain: bool = False,
+        semantic: bool | None = None,
     ) -> Resolution:
         """Run the cascade on one instruction; `pose` is needed only by Step 6.
 
         `explain` fills `Resolution.candidates` with what each step saw; without it the
-        cascade does no diagnostic work (Step 6 would otherwise list every instance)."""
+        cascade does no diagnostic work (Step 6 would otherwise list every instance).
+        `semantic=False` runs Algorithm 1 alone on a semantic resolver."""
+        use_semantic = self.semantic_enabled if semantic is None else semantic
         t0 = time.perf_counter()
         norm, words, tokens = _prepare(instruction)
         seen: dict[str, Any] = {}
@@ -166,12 +176,16 @@ class Resolver:
         if hit is None:
             reason = ambiguity[0] if ambiguity else "no_match"
             # A "node N" is Step 1's alone: an unknown or ambiguous one is never guessed at.
-            if self.semantic_enabled and not refs:
+            if use_semantic and not refs:
                 return self._semantic_step(instruction, pose, reason, note, t0)
             return Resolution(
                 instruction, None, None, ESC, None, reason, ms, None, seen, node_refs=refs
             )
         node, method, step, why, match = hit
+        if use_semantic and step >= GUARDED_STEP:
+            guarded = self._semantic_guard(instruction, node, why, note, t0)
+            if guarded is not None:
+                return guarded
         name = self.env.nodes[node].name
         return Resolution(
             instruction, node, name, method, step, why, ms, match, seen, node_refs=refs
@@ -271,6 +285,68 @@ class Resolver:
             ambiguity.append(f"ambiguous_step5: {len(inst)} instances of {cls!r}")
             return None
         return self._step6(cls, pose, seen, ambiguity)
+
+    def resolve_all(
+        self, instructions: Sequence[str], pose: Pose | None = None, explain: bool = False
+    ) -> list[Resolution]:
+        """`resolve` each instruction; with the semantic step, everything it will embed is
+        embedded first in batches (one model call per batch, not per line), and each line's
+        `resolve_ms` carries its share of the batch."""
+        step = self.semantic
+        if step is None or len(instructions) < 2:
+            return [self.resolve(i, pose, explain) for i in instructions]
+        need: list[list[str]] = []
+        for i in instructions:
+            r = self.resolve(i, pose, semantic=False)
+            if r.node_id is None and r.reason != "negation" and not r.node_refs:
+                need.append(step.texts(i))
+            elif r.step is not None and r.step >= GUARDED_STEP:
+                need.append([t for t in [step.guard_text(i, r.node_id or 0)] if t is not None])
+            else:
+                need.append([])
+        step.load()
+        t0 = time.perf_counter()
+        step.embed([t for ts in need for t in ts])
+        share = (time.perf_counter() - t0) * 1000.0 / max(1, sum(map(len, need)))
+        out = []
+        for i, ts in zip(instructions, need, strict=True):
+            r = self.resolve(i, pose, explain)
+            out.append(replace(r, resolve_ms=r.resolve_ms + share * len(ts)) if ts else r)
+        return out
+
+    def _semantic_guard(
+        self, instruction: str, node: int, why: str, seen: dict[str, Any] | None, t0: float
+    ) -> Resolution | None:
+        """A Step 2-6 answer the semantic step says names a place the instruction does not ask
+        for (only with the semantic cascade; Algorithm 1 alone never runs this)."""
+        step = self.semantic
+        assert step is not None
+        word = step.landmark(instruction, node)
+        if word is not None:
+            ms = (time.perf_counter() - t0) * 1000.0
+            reason = f"landmark: {why}, but {word!r} makes it a landmark, not the destination"
+            return Resolution(instruction, None, None, ESC, None, reason, ms, None, seen or {})
+        if step.guard_text(instruction, node) is None:
+            return None  # nothing left once the names are gone: no model needed
+        first = step.load_ms is None
+        t1 = time.perf_counter()
+        step.load()
+        load_ms = (time.perf_counter() - t1) * 1000.0 if first else 0.0
+        other = step.guard(instruction, node)
+        if other is None:
+            return None
+        ms = (time.perf_counter() - t0) * 1000.0 - load_ms
+        info: dict[str, Any] = {"masked": other, "step_answer": node}
+        if load_ms:
+            info["model_load_ms"] = round(load_ms, 1)
+        if seen is not None:
+            seen["semantic"] = info
+        reason = (
+            f"two_places: {why}, but without the names it asks for {other['target']}"
+            f" ({other['score']:.3f} vs {other['named_score']:.3f})"
+        )
+        return Resolution(instruction, None, None, ESC, None, reason, ms, None,
+                          seen or {}, semantic=info)  # fmt: skip
 
     def _semantic_step(
         self,

@@ -9,6 +9,7 @@ module); nothing is downloaded, so it runs the same with HF_HUB_OFFLINE=1 or no 
 from __future__ import annotations
 
 import hashlib
+import os
 import time
 from dataclasses import dataclass
 from functools import cache
@@ -30,6 +31,12 @@ MODEL_ID = "all-MiniLM-L6-v2-onnx-int8"
 # file is refused rather than silently answering with different vectors.
 MODEL_SHA256 = "8199be6f699a395f99f89df973f9dc5285fbcfcdb2ae1a4e1201dab014f3d2a6"
 TOKENIZER = "tokenizer.json"
+
+
+def cache_dir() -> Path:
+    """Where the optimised model is kept: `$XDG_CACHE_HOME/sasctl` (default `~/.cache/sasctl`)."""
+    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+    return Path(base) / "sasctl"
 
 
 class ModelUnavailable(SasctlError):
@@ -82,17 +89,8 @@ class Encoder:
         data = path.read_bytes()
         if hashlib.sha256(data).hexdigest() != MODEL_SHA256:
             raise ModelUnavailable(f"{path}: sha256 does not match {MODEL_ID} ({MODEL_SHA256})")
-        opts = onnxruntime.SessionOptions()
-        # One thread: the machine is shared and a dozen tokens gain nothing from more.
-        opts.intra_op_num_threads = threads
-        opts.inter_op_num_threads = 1
-        opts.log_severity_level = 3
-        # Basic fusions only: the extended ones cost ~150 ms more at load and ran no faster here.
-        opts.graph_optimization_level = onnxruntime.GraphOptimizationLevel.ORT_ENABLE_BASIC
         self._np = numpy
-        self._session: Any = onnxruntime.InferenceSession(
-            data, opts, providers=["CPUExecutionProvider"]
-        )
+        self._session: Any = _session(onnxruntime, data, threads)
         self.tokenizer = WordPiece.from_file(tokenizer_file())
         self.load = LoadTime((t1 - t0) * 1000.0, (time.perf_counter() - t1) * 1000.0)
 
@@ -114,3 +112,45 @@ class Encoder:
         norms = np.linalg.norm(pooled, axis=1, keepdims=True)
         out: Vectors = (pooled / np.maximum(norms, 1e-12)).astype(np.float32)
         return out
+
+
+def _options(ort: Any, threads: int, level: Any) -> Any:
+    opts = ort.SessionOptions()
+    # One thread: the machine is shared and a dozen tokens gain nothing from more.
+    opts.intra_op_num_threads = threads
+    opts.inter_op_num_threads = 1
+    opts.log_severity_level = 3
+    opts.graph_optimization_level = level
+    return opts
+
+
+def _session(ort: Any, data: bytes, threads: int) -> Any:
+    """An inference session, from the optimised model cached on a previous load when there is one.
+
+    Optimising the graph (extended fusions: quantised MatMul+scale, attention, GELU) is most of a
+    session's start-up; the optimised graph depends only on the model bytes and the onnxruntime
+    version, so it is written once to the cache directory (extended is the highest level whose
+    output onnxruntime documents as portable) and later loads skip optimisation. A cache that
+    cannot be written or read is skipped: the session is then built from the model itself.
+    """
+    levels = ort.GraphOptimizationLevel
+    cached = cache_dir() / f"minilm-int8-{MODEL_SHA256[:16]}-ort{ort.__version__}.onnx"
+    if cached.is_file():
+        try:
+            return ort.InferenceSession(
+                str(cached), _options(ort, threads, levels.ORT_DISABLE_ALL), ["CPUExecutionProvider"]
+            )
+        except Exception:  # noqa: BLE001 - a torn or foreign cache file: rebuild it below
+            pass
+    opts = _options(ort, threads, levels.ORT_ENABLE_EXTENDED)
+    tmp = cached.with_name(f".{cached.name}.{os.getpid()}.tmp")
+    try:
+        cached.parent.mkdir(parents=True, exist_ok=True)
+        opts.optimized_model_filepath = str(tmp)
+        session = ort.InferenceSession(data, opts, providers=["CPUExecutionProvider"])
+        os.replace(tmp, cached)  # atomic: a concurrent load sees no file or the whole file
+        return session
+    except Exception:  # noqa: BLE001 - an unwritable cache only costs the next load time
+        tmp.unlink(missing_ok=True)
+    opts = _options(ort, threads, levels.ORT_ENABLE_EXTENDED)
+    return ort.InferenceSession(data, opts, providers=["CPUExecutionProvider"])

@@ -21,7 +21,6 @@ import re
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass
-from functools import lru_cache
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -46,6 +45,7 @@ if TYPE_CHECKING:
 POI_MARGIN = 0.08
 PROXIMITY_NEAR_TIE_M = 0.05  # as Step 6
 TOP_K = 5  # candidates kept for --explain and the record
+VECTOR_CACHE = 4096  # embedded texts kept per step
 # Aversion without a negation marker: an embedding scores "the last place I want to be is the
 # restroom" as a request for the restroom.
 AVERSION = (
@@ -71,6 +71,13 @@ _NOT_QUALIFIERS = (
     | _RO_PREPOSITIONS
     | frozenset("niste toate toti acel acea acest aceasta sunt vad ud vezi any every".split())
 )
+# Words before a place's name that make it where someone comes from or a landmark, not where to
+# go: "the people leaving CB204", "a colleague from CB204", "the room near the hall entry".
+_LANDMARK = frozenset(
+    "from leaving near beside behind opposite past outside din langa dupa aproape "
+    "iese ies iesi parasesc".split()
+)
+_LANDMARK_PAIRS = frozenset({("next", "to"), ("out", "of"), ("de", "la"), ("in", "front")})
 # Compass words qualify a place by where it is, which the map says in English.
 _DIRECTIONS = frozenset("nord sud est vest estic vestic nordic sudic".split())
 # A token with a digit names a room, floor or code ("cb205", "101", "a1").
@@ -154,7 +161,11 @@ class SemanticStep:
             | frozenset(w for k in PROXIMITY for w in k.split())
         )
         self._mentions = mention_index(env)
+        self._node_words = _node_words(env)
         self._encoder = encoder
+        # Text -> vector of what the step embedded (instructions and their masked rests), so a
+        # repeated instruction, or one `prefetch` embedded in a batch, is not embedded again.
+        self._vectors: dict[str, Any] = {}
         self._matrix: Vectors | None = None
         self._owner: Any = None
         self._starts: Any = None
@@ -202,23 +213,51 @@ class SemanticStep:
         self.load_ms = (time.perf_counter() - t0) * 1000.0
         return self.load_ms
 
-    def scores(self, instruction: str) -> list[tuple[float, int]]:
+    def embed(self, texts: Sequence[str]) -> None:
+        """Embed the texts not embedded yet, in batches (one model call per `BATCH` texts)."""
+        from sasctl.resolve.semantic.store import BATCH
+
+        self.load()
+        assert self._encoder is not None
+        missing = [t for t in dict.fromkeys(texts) if t not in self._vectors]
+        if len(self._vectors) + len(missing) > VECTOR_CACHE:
+            self._vectors.clear()  # a long-running navigator: keep memory bounded
+        for i in range(0, len(missing), BATCH):
+            chunk = missing[i : i + BATCH]
+            self._vectors.update(zip(chunk, self._encoder.encode(chunk), strict=True))
+
+    def clear_cache(self) -> None:
+        """Forget embedded instructions (the benchmark times each one afresh)."""
+        self._vectors.clear()
+
+    def texts(self, instruction: str) -> list[str]:
+        """What `decide` embeds for an instruction: its core, and the rest without the places
+        it names (the second-place check), so both go to the model in one call."""
+        norm = normalize(instruction)
+        core = _REQUEST.sub("", norm) or norm
+        rest = self._rest(norm.split())
+        return [core] if rest is None else [core, rest]
+
+    def prefetch(self, instructions: Sequence[str]) -> None:
+        """Embed everything `decide` will need for these instructions, batched."""
+        self.embed([t for i in instructions for t in self.texts(i)])
+
+    def scores(self, text: str) -> list[tuple[float, int]]:
         """(score, target index) best first: the best phrase of each target."""
         import numpy as np
 
-        self.load()
-        assert self._matrix is not None and self._encoder is not None
-        q = _encode_one(self._encoder, instruction)
-        sims = self._matrix @ q
+        self.embed([text])
+        assert self._matrix is not None
+        sims = self._matrix @ self._vectors[text]
         best = np.maximum.reduceat(sims, self._starts)
         order = np.argsort(-best, kind="stable")
         return [(float(best[i]), int(i)) for i in order]
 
     def _best_phrase(self, text: str, target: int) -> str:
-        assert self._matrix is not None and self._encoder is not None
+        assert self._matrix is not None
         start = int(self._starts[target])
         rows = self._matrix[start : start + len(self.targets[target].phrases)]
-        return self.targets[target].phrases[int((rows @ _encode_one(self._encoder, text)).argmax())]
+        return self.targets[target].phrases[int((rows @ self._vectors[text]).argmax())]
 
     def decide(self, instruction: str, pose: Pose | None) -> Verdict:
         """Answer or escalate one instruction that Steps 0-6 could not resolve."""
@@ -233,6 +272,7 @@ class SemanticStep:
         qualifier = self._unknown_qualifier(words)
         if qualifier:
             return Verdict(None, f"unknown_place: no {qualifier!r} on the map", {})
+        self.embed(self.texts(instruction))
         core = _REQUEST.sub("", norm) or norm
         ranked = self.scores(core)
         tun = self.tunables
@@ -297,14 +337,11 @@ class SemanticStep:
         "after using the toilet I want to rest" names the restroom, but without that word it
         asks for a seat: the named place may be a distractor, so the step does not guess.
         """
+        rest = self._rest(words)
+        if rest is None:
+            return None
         spans = self._mentions.find(words)
-        if not spans:
-            return None
-        cut = {k for a, b, _ in spans for k in range(a, b)}
-        rest = [w for k, w in enumerate(words) if k not in cut]
-        if not set(rest) - STOPWORDS - _NEEDS:
-            return None
-        ranked = self.scores(_REQUEST.sub("", " ".join(rest)))
+        ranked = self.scores(rest)
         s, i = ranked[0]
         other = self.targets[i]
         if s < MASKED_FLOOR or not other.nodes or not other.nodes.isdisjoint(best.nodes):
@@ -315,6 +352,63 @@ class SemanticStep:
             return None
         named = sorted({c for _, _, cs in spans for c in cs})
         return {"named": ", ".join(named), "target": other.key, "score": round(s, 4)}
+
+    def _rest(self, words: list[str], names: frozenset[str] | None = None) -> str | None:
+        """The instruction without the classes it names (with `names`: without those words
+        instead), when something else is left."""
+        if names is None:
+            cut = {k for a, b, _ in self._mentions.find(words) for k in range(a, b)}
+        else:
+            cut = {k for k, w in enumerate(words) if w in names}
+        if not cut:
+            return None
+        rest = _REQUEST.sub("", " ".join(w for k, w in enumerate(words) if k not in cut))
+        if not set(rest.split()) - STOPWORDS - _NEEDS:
+            return None
+        return rest
+
+    def guard_text(self, instruction: str, node: int) -> str | None:
+        """What `guard` embeds: the instruction without the words naming `node` (None: nothing
+        is left that could ask for another place)."""
+        return self._rest(normalize(instruction).split(), self._node_words.get(node, frozenset()))
+
+    def landmark(self, instruction: str, node: int) -> str | None:
+        """The word before the name of `node` that makes it an origin or a landmark, if any."""
+        words = normalize(instruction).split()
+        own = self._node_words.get(node, frozenset())
+        for k, w in enumerate(words):
+            if w not in own or (k > 0 and words[k - 1] in own):
+                continue
+            before = [b for b in words[:k] if b not in ("the", "a", "an")][-2:]
+            if before and before[-1] in _LANDMARK:
+                return before[-1]
+            if len(before) == 2 and (before[0], before[1]) in _LANDMARK_PAIRS:
+                return " ".join(before)
+        return None
+
+    def guard(self, instruction: str, node: int) -> dict[str, Any] | None:
+        """Whether a deterministic answer (Steps 2-6) names a place the instruction does not ask
+        for: "I was at the radiator, now I need the loo" names the radiator (Step 2), and without
+        the names of places it asks for the restroom. Then the answer is a guess, and escalates."""
+        rest = self.guard_text(instruction, node)
+        if rest is None:
+            return None
+        ranked = self.scores(rest)
+        s, i = ranked[0]
+        other = self.targets[i]
+        if s < MASKED_FLOOR or not other.nodes or node in other.nodes:
+            return None
+        kept = next((sc for sc, j in ranked if node in self.targets[j].nodes), 0.0)
+        if s - kept < MASKED_MARGIN:
+            return None
+        return {
+            "named": self.env.nodes[node].name,
+            "target": other.key,
+            "score": round(s, 4),
+            "named_score": round(kept, 4),
+            "model_id": self.model_id,
+            "affordances_md5": self.vocabulary.md5,
+        }
 
     def _choose(
         self, best: Target, ranked: list[tuple[float, int]], pose: Pose | None, info: dict[str, Any]
@@ -381,6 +475,17 @@ def mention_index(env: Environment) -> PhraseIndex[str]:
     return PhraseIndex([*own, *syn])
 
 
+def _node_words(env: Environment) -> dict[int, frozenset[str]]:
+    """The words that name each node: its name, its POIs' obj_ids, classes and class synonyms."""
+    out: dict[int, set[str]] = {n: set(normalize(v.name).split()) for n, v in env.nodes.items()}
+    for p in env.pois:
+        names = [p.obj_id, *class_aliases(p.class_name), *CLASS_SYNONYMS.get(p.class_name, ())]
+        out.setdefault(p.nearest_node_id, set()).update(
+            w for n in names for w in normalize(n).split()
+        )
+    return {n: frozenset(ws - STOPWORDS) for n, ws in out.items()}
+
+
 def _label_words(env: Environment) -> frozenset[str]:
     words: set[str] = set()
     for n in env.nodes.values():
@@ -396,12 +501,3 @@ def _label_words(env: Environment) -> frozenset[str]:
 def _aversion(norm: str) -> str | None:
     padded = f" {norm} "
     return next((c for c in AVERSION if f" {c} " in padded), None)
-
-
-@lru_cache(maxsize=1024)
-def _encode_cached(encoder: Encoder, instruction: str) -> Any:
-    return encoder.encode([instruction])[0]
-
-
-def _encode_one(encoder: Encoder, instruction: str) -> Any:
-    return _encode_cached(encoder, instruction)
