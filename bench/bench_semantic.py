@@ -150,6 +150,22 @@ def latency(env: Environment, dev: Sequence[Item], runs: int) -> None:
     print(
         f"  target vectors + digest examples, in this process (model already shared): {load:.0f} ms"
     )
+    texts = [i.instruction for i in reach]
+    loop: list[float] = []
+    batch: list[float] = []
+    for _ in range(max(3, runs // 3)):  # interleaved: a change in load hits both alike
+        step.clear_cache()
+        t0 = time.perf_counter()
+        for t in texts:
+            sem.resolve(t, POSE)
+        loop.append((time.perf_counter() - t0) * 1000 / len(texts))
+        step.clear_cache()
+        t0 = time.perf_counter()
+        sem.resolve_all(texts, POSE)
+        batch.append((time.perf_counter() - t0) * 1000 / len(texts))
+    print(f"  {len(texts)} lines reaching the step, in-process, per line: one by one {_stats(loop)}")
+    ratio = statistics.median(loop) / statistics.median(batch)
+    print(f"    batched (Resolver.resolve_all, as resolve --file): {_stats(batch)} -> {ratio:.1f}x")
     exe = str(Path(sys.executable).with_name("sasctl"))
     code = (
         "import time; t=time.perf_counter(); from sasctl.env import default_env;"

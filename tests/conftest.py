@@ -20,6 +20,21 @@ AC_LOGS = str(DATASET / "session_[abc]")
 SESSION_E = DATASET / "session_e"
 
 
+def pytest_configure(config: pytest.Config) -> None:
+    """The semantic step caches its optimised model under XDG_CACHE_HOME: not the user's here."""
+    import os
+    import tempfile
+
+    os.environ["XDG_CACHE_HOME"] = tempfile.mkdtemp(prefix="sasctl-test-cache-")
+
+
+def pytest_unconfigure(config: pytest.Config) -> None:
+    import os
+    import shutil
+
+    shutil.rmtree(os.environ.get("XDG_CACHE_HOME", ""), ignore_errors=True)
+
+
 @pytest.fixture(autouse=True)
 def _no_user_config(monkeypatch: pytest.MonkeyPatch) -> None:
     """Hermetic runs: no developer's ~/.config/sasctl or SASCTL_* leaks into a test."""

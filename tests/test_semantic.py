@@ -236,7 +236,7 @@ def test_every_instruction_steps_0_to_6_answer_is_kept_or_escalated() -> None:
     paper = Resolver(env, promotions())
     sem = Resolver(env, promotions(), semantic=True)
     guarded = []
-    for item in load_items():
+    for item in load_items():  # the whole set: every answer Steps 0-6 give
         p = paper.resolve(item.instruction, MID)
         if not p.escalated:
             s = sem.resolve(item.instruction, MID)
@@ -252,7 +252,8 @@ def test_every_instruction_steps_0_to_6_answer_is_kept_or_escalated() -> None:
             )
     assert "I was at the radiator, now I need the loo" in guarded  # the rest asks for a toilet
     assert "meet me where the people leaving CB204 sit" in guarded  # CB204 is where they come from
-    assert len(guarded) < 10
+    dev = {i.instruction for i in load_items() if i.split == "dev"}
+    assert len(dev.intersection(guarded)) == 5  # the dev half's five wrong Step 2 answers
 
 
 def test_a_named_place_without_other_content_never_loads_the_model() -> None:
@@ -369,3 +370,30 @@ def test_evaluation_set_is_well_formed() -> None:
         assert i.accept is None or (i.accept and i.accept <= set(env.nodes)), i.id
         assert i.forbidden <= set(env.nodes)
         assert i.kind != "negation" or i.accept is None
+
+
+def test_the_optimised_model_is_cached_and_a_torn_cache_is_rebuilt(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from sasctl.resolve.semantic.encoder import Encoder, cache_dir
+
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
+    first = Encoder().encode(["I need a seat"])
+    (cached,) = cache_dir().glob("*.onnx")
+    assert cached.parent == tmp_path / "sasctl" and cached.stat().st_size > 1_000_000
+    again = Encoder().encode(["I need a seat"])  # from the cached graph
+    assert abs(first - again).max() < 1e-6
+    cached.write_bytes(b"torn")
+    assert abs(Encoder().encode(["I need a seat"]) - first).max() < 1e-6
+    assert cached.stat().st_size > 1_000_000 and not list(cache_dir().glob(".*.tmp"))
+
+
+def test_resolve_file_embeds_in_batches_with_the_same_answers() -> None:
+    texts = [i.instruction for i in load_items()[:60]]
+    one = Resolver(default_env(), promotions(), semantic=True)
+    many = Resolver(default_env(), promotions(), semantic=True)
+    singles = [one.resolve(t, MID) for t in texts]
+    batched = many.resolve_all(texts, MID)
+    assert [(r.node_id, r.reason) for r in batched] == [(r.node_id, r.reason) for r in singles]
+    step = many.semantic
+    assert step is not None and all(t in step._vectors for t in step.texts(texts[0]))

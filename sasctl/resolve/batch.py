@@ -66,6 +66,4 @@ def run_resolve(
         env, digest, check_threshold(threshold), semantic=wants_semantic(env, cascade)
     )
     warnings = (*env.notes, *memory_warnings(digest, resolver))
-    return ResolveRun(
-        tuple(resolver.resolve(i, pose, explain) for i in instructions), digest, warnings
-    )
+    return ResolveRun(tuple(resolver.resolve_all(instructions, pose, explain)), digest, warnings)

@@ -51,6 +51,9 @@ SEMANTIC_STEP = 7  # the step after Algorithm 1's Steps 0-6
 # Steps from here on answer a place the instruction names (node name, obj_id, attributes, class);
 # with the semantic cascade their answer is checked against what the rest of it asks for.
 GUARDED_STEP = 2
+# Steps that answer a name ("cb204", "hall entry"): after "from"/"near" it is a landmark. Steps 4-6
+# match attributes and location descriptions, which say "near the hall entry" themselves.
+LANDMARK_STEPS = (2, 3)
 
 # What a step hands back: node, method, step, reason, match (the cascade adds the rest).
 _Hit = tuple[int, Method, int, str, dict[str, Any] | None]
@@ -183,7 +186,7 @@ class Resolver:
             )
         node, method, step, why, match = hit
         if use_semantic and step >= GUARDED_STEP:
-            guarded = self._semantic_guard(instruction, node, why, note, t0)
+            guarded = self._semantic_guard(instruction, node, step, why, note, t0)
             if guarded is not None:
                 return guarded
         name = self.env.nodes[node].name
@@ -315,13 +318,19 @@ class Resolver:
         return out
 
     def _semantic_guard(
-        self, instruction: str, node: int, why: str, seen: dict[str, Any] | None, t0: float
+        self,
+        instruction: str,
+        node: int,
+        step_no: int,
+        why: str,
+        seen: dict[str, Any] | None,
+        t0: float,
     ) -> Resolution | None:
         """A Step 2-6 answer the semantic step says names a place the instruction does not ask
         for (only with the semantic cascade; Algorithm 1 alone never runs this)."""
         step = self.semantic
         assert step is not None
-        word = step.landmark(instruction, node)
+        word = step.landmark(instruction, node) if step_no in LANDMARK_STEPS else None
         if word is not None:
             ms = (time.perf_counter() - t0) * 1000.0
             reason = f"landmark: {why}, but {word!r} makes it a landmark, not the destination"

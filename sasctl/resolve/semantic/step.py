@@ -78,6 +78,18 @@ _LANDMARK = frozenset(
     "iese ies iesi parasesc".split()
 )
 _LANDMARK_PAIRS = frozenset({("next", "to"), ("out", "of"), ("de", "la"), ("in", "front")})
+# The model (all-MiniLM-L6-v2) was trained on English; on Romanian it matches subwords, not
+# meaning ("unde e cald?", where is it warm, scores as "e prea cald", it is too warm). Measured
+# on the dev half it is not precise enough, so Romanian stays on the lexicon path (Steps 0-6) and
+# escalates what those cannot answer. `SemanticStep.languages` widens it (the benchmark does).
+MODEL_LANGUAGES = frozenset({"en"})
+# Romanian words that are not English ones, and Romanian letters: enough to tell the two apart
+# on the evaluation set (272 of 272 instructions).
+_RO_WORDS = frozenset(
+    "la du de si sa ma mi pe cu din un unde vreau sunt nevoie aici e este spre catre care ce nu "
+    "sau mai ii imi iti ne vino hai".split()
+)
+_RO_LETTERS = re.compile("[ăâîșşțţĂÂÎȘŞȚŢ]")
 # Compass words qualify a place by where it is, which the map says in English.
 _DIRECTIONS = frozenset("nord sud est vest estic vestic nordic sudic".split())
 # A token with a digit names a room, floor or code ("cb205", "101", "a1").
@@ -162,6 +174,7 @@ class SemanticStep:
         )
         self._mentions = mention_index(env)
         self._node_words = _node_words(env)
+        self.languages = MODEL_LANGUAGES
         self._encoder = encoder
         # Text -> vector of what the step embedded (instructions and their masked rests), so a
         # repeated instruction, or one `prefetch` embedded in a batch, is not embedded again.
@@ -233,6 +246,8 @@ class SemanticStep:
     def texts(self, instruction: str) -> list[str]:
         """What `decide` embeds for an instruction: its core, and the rest without the places
         it names (the second-place check), so both go to the model in one call."""
+        if language(instruction) not in self.languages:
+            return []
         norm = normalize(instruction)
         core = _REQUEST.sub("", norm) or norm
         rest = self._rest(norm.split())
@@ -263,6 +278,9 @@ class SemanticStep:
         """Answer or escalate one instruction that Steps 0-6 could not resolve."""
         norm = normalize(instruction)
         words = norm.split()
+        lang = language(instruction)
+        if lang not in self.languages:
+            return Verdict(None, f"semantic_language: {lang} stays on Steps 0-6", {})
         cue = _aversion(norm)
         if cue:
             return Verdict(None, f"semantic_aversion: {cue!r}", {})
@@ -496,6 +514,13 @@ def _label_words(env: Environment) -> frozenset[str]:
             if isinstance(v, str):
                 words.update(normalize(v).split())
     return frozenset(words)
+
+
+def language(text: str) -> str:
+    """"ro" for Romanian (its letters or words), else "en"."""
+    if _RO_LETTERS.search(text) or not _RO_WORDS.isdisjoint(normalize(text).split()):
+        return "ro"
+    return "en"
 
 
 def _aversion(norm: str) -> str | None:

@@ -28,6 +28,13 @@ classes:
       - change a diaper
       - fix my hair or makeup
       - nature calls
+      - I spilled something on my clothes
+      - wipe a stain off my shirt
+      - wash my face
+      - blow my nose
+      - brush my teeth
+      - I need to pee
+      - relieve myself
     ro:
       - toaletă
       - baie
@@ -40,6 +47,12 @@ classes:
       - să curăț o pată de pe haine
       - mi-e rău, vreau să vomit
       - să schimb scutecul
+      - am vărsat ceva pe haine
+      - să mă spăl pe față
+      - să mă spăl
+      - îmi suflu nasul
+      - trebuie să fac pipi
+      - closet
   emergency_exit:
     en:
       - exit
@@ -52,6 +65,10 @@ classes:
       - evacuate
       - escape from a fire or danger
       - emergency exit
+      - go home
+      - meet someone outside
+      - step outside to make a phone call
+      - leave
     ro:
       - ieșire
       - intrare
@@ -60,6 +77,9 @@ classes:
       - să plec de aici
       - să ies afară
       - evacuare
+      - să merg acasă
+      - să ies
+      - să plec
   laboratory:
     en:
       - lab
@@ -70,6 +90,12 @@ classes:
       - a lab session or practical work
       - manufacturing lab
       - where the class takes place
+      - my lecture starts soon
+      - a seminar
+      - do an experiment
+      - work on my project
+      - attend a course
+      - where the students study
     ro:
       - laborator
       - sală de curs
@@ -77,6 +103,11 @@ classes:
       - curs sau seminar
       - ora de laborator
       - laborator de fabricație
+      - cursul meu începe curând
+      - seminar
+      - să fac un experiment
+      - să lucrez la proiect
+      - unde învață studenții
   # Session E's POI file names the wall-mounted object correctly as a fire extinguisher; the
   # original file calls it a fire hydrant. Both classes mean the same thing to a person.
   fire hydrant:
@@ -116,6 +147,10 @@ classes:
       - somewhere warm
       - I am cold
       - dry wet clothes
+      - warm my hands
+      - it is freezing
+      - dry my jacket or gloves
+      - a warm spot
     ro:
       - calorifer
       - încălzire
@@ -123,6 +158,10 @@ classes:
       - un loc cald
       - mi-e frig
       - să usuc hainele ude
+      - să îmi încălzesc mâinile
+      - am înghețat
+      - e frig
+      - să îmi usuc geaca
   potted plant:
     en:
       - plant
@@ -132,6 +171,9 @@ classes:
       - something green
       - water the plants
       - nature
+      - something alive and green
+      - look at flowers
+      - a nice calm spot with plants
     ro:
       - plantă
       - plante
@@ -139,23 +181,39 @@ classes:
       - ghiveci
       - verdeață
       - să ud florile
+      - ceva verde
+      - să văd florile
+      - să mă uit la plante
   chair:
     en:
       - chair
       - a chair to sit on
+      - a chair
+      - somewhere to sit and work
     ro:
       - scaun
+      - un scaun
+      - să stau pe un scaun
   window:
     en:
       - window
       - look outside
       - the view
       - daylight
+      - see the sky
+      - check the weather
+      - look out of the window
+      - natural light
+      - see what is outside
     ro:
       - fereastră
       - geam
       - să mă uit afară
       - lumină naturală
+      - să văd cerul
+      - să văd cum e vremea
+      - să mă uit pe geam
+      - să văd afară
 attributes:
   seating:
     en:
@@ -165,29 +223,47 @@ attributes:
       - rest my legs
       - take a break and relax
       - wait sitting down
+      - I am tired
+      - my feet hurt
+      - sit for a while
+      - somewhere to rest
     ro:
       - loc de stat jos
       - să stau jos
       - un loc unde să stau
       - să mă odihnesc
       - să iau o pauză
+      - sunt obosit
+      - mă dor picioarele
+      - să mă așez
   opens:
     en:
       - fresh air
       - open a window
       - cool down, it is too hot
       - air out the stuffy room
+      - it is too warm
+      - I am hot
+      - let some air in
+      - breathe fresh air
     ro:
       - aer curat
       - să deschid geamul
       - mi-e cald
       - să mă răcoresc
+      - e prea cald
+      - să intre aer
+      - să respir aer curat
 not_here:
   en:
     - cafeteria
     - canteen
-    - food
-    - coffee
+    - something to eat
+    - I am hungry
+    - get a coffee
+    - a cup of coffee
+    - coffee machine
+    - buy a drink
     - snack or vending machine
     - kitchen
     - drinking water
@@ -212,8 +288,10 @@ not_here:
     - bed to sleep
   ro:
     - cantină
-    - mâncare
-    - cafea
+    - ceva de mâncare
+    - mi-e foame
+    - o cafea
+    - să beau o cafea
     - automat de cafea
     - bucătărie
     - apă de băut
