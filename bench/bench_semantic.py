@@ -8,8 +8,9 @@ Run: `make bench` or `.venv/bin/python -m bench semantic` (`--quick` for fewer t
    precision curve over (threshold, margin) and the operating point the rule below picks. On the
    test half, once, at the policy's operating point: coverage, acceptable answers, answers to a
    negated place, split by language and by kind of instruction.
-   The rule: the highest coverage whose dev answers are 100% acceptable *and* whose next smaller
-   margin is still >= 98% acceptable (one grid step of slack, so the point is not on a cliff).
+   The rule: the smallest margin whose dev answers are 100% acceptable at every threshold of the
+   grid (a drifting threshold cannot cost precision), then the highest threshold that keeps that
+   margin's best coverage.
 2. Latency. The semantic step per instruction (warm: median, min-max), `sasctl resolve --file`
    per line against one process per instruction, the model load, and the deterministic path
    ("go to cb204") with and without the step enabled, whole process, with what it imports.
@@ -82,14 +83,15 @@ def curve(r: Resolver, dev: Sequence[Item]) -> tuple[float, float]:
             grid[(t, m)] = (s_all, s_sem)
             cells.append(f"{s_all.answered:>3}/{s_all.acceptable:<3}[{s_sem.precision:6.1%}]")
         print(f"  {t:<5}" + "".join(f"{c:>17}" for c in cells))
+    # The margin: the smallest whose column is 100% acceptable at every threshold of the grid, so
+    # a threshold that drifts cannot cost precision; then the highest threshold keeping that
+    # column's best coverage (the same answers with less reach into low scores).
     best: tuple[float, float] | None = None
-    for (t, m), (s_all, s_sem) in grid.items():
-        k = MARGINS.index(m)
-        slack = k > 0 and grid[(t, MARGINS[k - 1])][1].precision >= 0.98
-        if s_sem.precision == 1.0 and slack:
-            key = (s_all.answered, t, m)
-            if best is None or key > (grid[best][0].answered, *best):
-                best = (t, m)
+    safe = [m for m in MARGINS if all(grid[(t, m)][1].precision == 1.0 for t in THRESHOLDS)]
+    if safe:
+        m = safe[0]
+        top = max(grid[(t, m)][0].answered for t in THRESHOLDS)
+        best = (max(t for t in THRESHOLDS if grid[(t, m)][0].answered == top), m)
     assert best is not None, "no operating point meets the rule"
     print(f"  rule's operating point on dev: threshold {best[0]}, margin {best[1]}")
     return best

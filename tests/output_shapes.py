@@ -78,6 +78,18 @@ FIXED_KEYS: dict[str, dict[str, tuple[str, ...]]] = {
 }
 
 
+def _one_poi_map(where: Path) -> Path:
+    """fixtures/env/tiny with only its bench: a map whose semantic targets all share one node."""
+    tiny = FIXTURES / "env" / "tiny"
+    where.mkdir()
+    for name in ("policy.yaml", "route_graph.geojson"):
+        (where / name).write_bytes((tiny / name).read_bytes())
+    pois = json.loads((tiny / "semantic_objects_static.geojson").read_bytes())
+    pois["features"] = [f for f in pois["features"] if f["properties"]["obj_id"] == "bench_hall"]
+    (where / "semantic_objects_static.geojson").write_text(json.dumps(pois), encoding="utf-8")
+    return where
+
+
 def _json(*args: str, stdin: str | None = None) -> Any:
     r = run_cli(*args, "--format", "json", stdin=stdin)
     assert r.returncode in (0, 1), (args, r.stderr)
@@ -124,6 +136,10 @@ def samples() -> dict[str, list[Any]]:
         needs = "I need a seat\nit's cold in here\ntake me to the cafeteria\n"
         r = run_cli("resolve", "--pose", "4.5,1.65", "--cascade", "semantic", "--explain",
                     "-f", "json", stdin=needs)  # fmt: skip
+        out["resolve"] += [json.loads(line) for line in r.stdout.splitlines()]
+        one = _one_poi_map(tmp / "one")  # every target holds the one node: no runner-up (null)
+        r = run_cli("resolve", "I want to rest", "--env", str(one), "--cascade", "semantic",
+                    "--pose", "0,0", "-f", "json")  # fmt: skip
         out["resolve"] += [json.loads(line) for line in r.stdout.splitlines()]
         add("replay", _json("replay", data, "--digest-dir", str(MEMORY)))
         r = run_cli("monitor", data, "--once", "--format", "json")

@@ -119,8 +119,8 @@ class SemanticTunables:
     # Off by default: the paper's Algorithm 1 is the cascade unless a policy (or `--cascade
     # semantic`) opts in; the step's measured precision is below the 98% target.
     enabled: bool = False
-    threshold: float = 0.5  # cosine the best target must reach (chosen on the dev half)
-    margin: float = 0.12  # over the best target sharing none of its nodes (dev half)
+    threshold: float = 0.55  # cosine the best target must reach (chosen on the dev half)
+    margin: float = 0.1  # over the best target sharing none of its nodes (dev half)
 
 
 @dataclass(frozen=True, slots=True)

@@ -345,17 +345,13 @@ class Resolver:
         if other is None:
             return None
         ms = (time.perf_counter() - t0) * 1000.0 - load_ms
-        info: dict[str, Any] = {"masked": other, "step_answer": node}
-        if load_ms:
-            info["model_load_ms"] = round(load_ms, 1)
-        if seen is not None:
-            seen["semantic"] = info
+        if seen is not None:  # --explain; the reason says it all for the record
+            seen["semantic_guard"] = {"step_answer": node, **other}
         reason = (
             f"two_places: {why}, but without the names it asks for {other['target']}"
             f" ({other['score']:.3f} vs {other['named_score']:.3f})"
         )
-        return Resolution(instruction, None, None, ESC, None, reason, ms, None,
-                          seen or {}, semantic=info)  # fmt: skip
+        return Resolution(instruction, None, None, ESC, None, reason, ms, None, seen or {})
 
     def _semantic_step(
         self,
