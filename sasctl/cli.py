@@ -267,14 +267,17 @@ def env_check(
     directory: Annotated[Path | None, typer.Argument(hidden=True)] = None,
     fmt: FormatOpt = Format.table,
 ) -> None:
-    """Load a map directory (route_graph + POIs + policy.yaml): the first defect, or a summary."""
+    """Load a map directory (route_graph + POIs + policy.yaml + classes.yaml): the first defect,
+    or a summary."""
     from sasctl.env import load_env
     from sasctl.render import warn
     from sasctl.views.env import show_check
 
+    from sasctl.resolve.semantic.affordances import check_vocabulary
+
     where = _deprecated(env, directory, "env check DIR", "env check --env DIR")
     e = load_env(where)
-    for note in e.notes:
+    for note in (*e.notes, *check_vocabulary(e)):
         warn(note)
     show_check(where, e, fmt)
 

@@ -108,11 +108,16 @@ def test_fiir_vocabulary_covers_every_class_of_both_poi_files() -> None:
     ("text", "where"),
     [
         ("classes: [1, 2]", "classes: expected a mapping"),
-        ("classes:\n  chair:\n    fr: [chaise]\n", "classes.chair: unknown language 'fr'"),
-        ("classes:\n  chair:\n    en: seat\n", "classes.chair.en: expected a list"),
+        ("classes:\n  chair:\n    fr: [chaise]\n", ":3: classes.chair.fr: unknown language 'fr'"),
+        ("classes:\n  chair:\n    en: seat\n", "classes.chair.en: expected a non-empty list"),
         ("classes:\n  chair:\n    en: ['']\n", "classes.chair.en[0]:"),
         ("rooms: {}\n", "rooms: unknown section"),
         ("classes: {chair: [a\n", ":2: not valid YAML"),
+        ("classes:\n  chair:\n    en: []\n", ":3: classes.chair.en: expected a non-empty list"),
+        ("classes:\n  chair:\n", ":2: classes.chair: expected a mapping"),
+        ("classes:\n  chair:\n    en: [seat, Seat ]\n", ":3: classes.chair.en[1]: 'Seat' repeats"),
+        ("classes:\n  chair:\n    en: [seat]\n    ro: [4]\n", ":4: classes.chair.ro[0]: 4 is not"),
+        ("classes:\n  chair: [seat]\nnot_here: [seat]\n", "classes.chair[0]: 'seat' is also un"),
     ],
 )
 def test_a_bad_vocabulary_names_file_and_field(tmp_path: Path, text: str, where: str) -> None:
@@ -121,6 +126,24 @@ def test_a_bad_vocabulary_names_file_and_field(tmp_path: Path, text: str, where:
     with pytest.raises(EnvError) as err:
         load_vocabulary(path)
     assert str(err.value).startswith(str(path)) and where in str(err.value)
+
+
+def test_env_check_validates_classes_yaml(tmp_path: Path) -> None:
+    from tests.conftest import run_cli
+
+    where = _map_with(tmp_path, "    enabled: false\n")
+    r = run_cli("env", "check", "--env", str(where))
+    assert r.returncode == 0
+    assert "classes.yaml:" in r.stderr and "classes.fire extinguisher: no POI" in r.stderr
+    text = (FIIR / "classes.yaml").read_text().replace("  chair:\n", "  chiar:\n")
+    (where / "classes.yaml").write_text(text)
+    r = run_cli("env", "check", "--env", str(where))
+    line = text.splitlines().index("  chiar:") + 1
+    assert r.returncode == 2 and "Traceback" not in r.stderr
+    assert f"classes.yaml:{line}: classes.chiar: no POI has class 'chiar'; did you mean" in r.stderr
+    (where / "classes.yaml").write_text("classes:\n  chair:\n    en: []\n")
+    r = run_cli("env", "check", "--env", str(where))
+    assert r.returncode == 2 and "classes.yaml:3: classes.chair.en: expected a non-empty" in r.stderr
 
 
 def test_no_vocabulary_file_is_an_empty_vocabulary(tmp_path: Path) -> None:

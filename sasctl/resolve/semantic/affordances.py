@@ -52,31 +52,65 @@ def vocabulary_path(env: Environment) -> Path:
     return beside.parent / FILE_NAME
 
 
-def _phrases(path: Path, where: str, entry: Any) -> tuple[str, ...]:
-    if isinstance(entry, list):
-        entry = {"en": entry}
-    if not isinstance(entry, dict):
-        raise EnvError(located(path, "expected a mapping of en/ro phrase lists", field=where))
-    out: list[str] = []
-    for lang, items in entry.items():
-        if lang not in LANGS:
-            raise EnvError(located(path, f"unknown language {lang!r} (en, ro)", field=where))
-        if not isinstance(items, list):
-            raise EnvError(located(path, "expected a list of phrases", field=f"{where}.{lang}"))
-        for k, item in enumerate(items):
-            if not isinstance(item, str) or not item.strip():
-                raise EnvError(
-                    located(path, f"{item!r} is not a phrase", field=f"{where}.{lang}[{k}]")
-                )
-            out.append(item.strip())
-    return tuple(out)
+def _lines(doc: Any) -> dict[str, int]:
+    """Field path ("classes.restroom.en[2]") -> 1-based line, from a composed YAML node."""
+    out: dict[str, int] = {}
+
+    def walk(node: Any, where: str) -> None:
+        out.setdefault(where, node.start_mark.line + 1)
+        if isinstance(node, yaml.MappingNode):
+            for key, value in node.value:
+                name = f"{where}.{key.value}" if where else str(key.value)
+                out[name] = key.start_mark.line + 1
+                walk(value, name)
+        elif isinstance(node, yaml.SequenceNode):
+            for k, item in enumerate(node.value):
+                walk(item, f"{where}[{k}]")
+
+    if doc is not None:
+        walk(doc, "")
+    return out
 
 
-def _section(path: Path, doc: dict[str, Any], key: str) -> dict[str, tuple[str, ...]]:
-    raw = doc.get(key) or {}
-    if not isinstance(raw, dict):
-        raise EnvError(located(path, "expected a mapping", field=key))
-    return {str(name): _phrases(path, f"{key}.{name}", v) for name, v in raw.items()}
+class _Reader:
+    """Checks one parsed `classes.yaml`; every error names the file, line and field."""
+
+    def __init__(self, path: Path, lines: dict[str, int]) -> None:
+        self.path = path
+        self.lines = lines
+
+    def error(self, message: str, field: str) -> EnvError:
+        line = self.lines.get(field) or self.lines.get(field.rsplit(".", 1)[0])
+        return EnvError(located(self.path, message, line=line, field=field))
+
+    def phrases(self, where: str, entry: Any) -> tuple[str, ...]:
+        if isinstance(entry, list):
+            entry = {"en": entry}
+        if not isinstance(entry, dict) or not entry:
+            raise self.error("expected a mapping of en/ro phrase lists", where)
+        out: list[str] = []
+        for lang, items in entry.items():
+            field = f"{where}.{lang}"
+            seen: dict[str, str] = {}  # per language: "WC" is English and Romanian
+            if lang not in LANGS:
+                raise self.error(f"unknown language {lang!r} (en, ro)", field)
+            if not isinstance(items, list) or not items:
+                raise self.error("expected a non-empty list of phrases", field)
+            for k, item in enumerate(items):
+                if not isinstance(item, str) or not item.strip():
+                    raise self.error(f"{item!r} is not a phrase", f"{field}[{k}]")
+                key = " ".join(item.casefold().split())
+                if key in seen:
+                    raise self.error(f"{item.strip()!r} repeats {seen[key]}", f"{field}[{k}]")
+                seen[key] = f"{field}[{k}]"
+                out.append(item.strip())
+        return tuple(out)
+
+    def section(self, doc: dict[str, Any], key: str) -> dict[str, tuple[str, ...]]:
+        raw = doc.get(key) or {}
+        if not isinstance(raw, dict):
+            raise self.error("expected a mapping", key)
+        return {str(name): self.phrases(f"{key}.{name}", v) for name, v in raw.items()}
 
 
 def load_vocabulary(path: Path) -> Vocabulary:
@@ -88,21 +122,57 @@ def load_vocabulary(path: Path) -> Vocabulary:
         return EMPTY
     try:
         doc = yaml.safe_load(blob) or {}
+        lines = _lines(yaml.compose(blob, Loader=yaml.SafeLoader))
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         line = None if mark is None else mark.line + 1
         raise EnvError(located(path, f"not valid YAML ({exc})", line=line)) from None
     if not isinstance(doc, dict):
         raise EnvError(located(path, "expected a mapping with classes/attributes/not_here"))
+    read = _Reader(path, lines)
     unknown = sorted(set(doc) - {"classes", "attributes", "not_here"})
     if unknown:
-        raise EnvError(
-            located(path, "unknown section (classes, attributes, not_here)", field=unknown[0])
-        )
-    classes = _section(path, doc, "classes")
-    not_here = _phrases(path, "not_here", doc.get("not_here") or {})
+        raise read.error("unknown section (classes, attributes, not_here)", unknown[0])
+    classes = read.section(doc, "classes")
+    not_here = read.phrases("not_here", doc["not_here"]) if doc.get("not_here") else ()
+    # A place listed as absent and as something the building has cannot be both.
+    absent = {" ".join(p.casefold().split()) for p in not_here}
+    for name, phrases in classes.items():
+        for k, phrase in enumerate(phrases):
+            if " ".join(phrase.casefold().split()) in absent:
+                raise read.error(f"{phrase!r} is also under not_here", f"classes.{name}[{k}]")
     md5 = hashlib.md5(blob).hexdigest()
-    return Vocabulary(classes, _section(path, doc, "attributes"), not_here, md5, path)
+    return Vocabulary(classes, read.section(doc, "attributes"), not_here, md5, path)
+
+
+def check_vocabulary(env: Environment) -> list[str]:
+    """`env check`: load the map's `classes.yaml` (errors raise) and say which of its classes and
+    attributes this map does not use. A near-miss of a class the map has is a typo: an error."""
+    import difflib
+
+    vocab = load_vocabulary(vocabulary_path(env))
+    if vocab.path is None:
+        return []
+    lines = _lines(yaml.compose(vocab.path.read_bytes(), Loader=yaml.SafeLoader))
+    read = _Reader(vocab.path, lines)
+    have = sorted({p.class_name for p in env.pois})
+    notes: list[str] = []
+    for name in vocab.classes:
+        if name in have:
+            continue
+        close = difflib.get_close_matches(name, have, n=1, cutoff=0.8)
+        if close:
+            raise read.error(f"no POI has class {name!r}; did you mean {close[0]!r}?",
+                             f"classes.{name}")  # fmt: skip
+        line = lines.get(f"classes.{name}")
+        notes.append(located(vocab.path, "no POI of this map has this class (unused here)",
+                             line=line, field=f"classes.{name}"))  # fmt: skip
+    for key in vocab.attributes:
+        if not any(attribute_true(p, key) for p in env.pois):
+            where = f"attributes.{key}"
+            message = f"no POI of this map has {key}: true (unused here)"
+            notes.append(located(vocab.path, message, line=lines.get(where), field=where))
+    return notes
 
 
 def _words(text: str) -> str:

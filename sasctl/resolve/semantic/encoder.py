@@ -137,10 +137,9 @@ def _session(ort: Any, data: bytes, threads: int) -> Any:
     cached = cache_dir() / f"minilm-int8-{MODEL_SHA256[:16]}-ort{ort.__version__}.onnx"
     if cached.is_file():
         try:
-            return ort.InferenceSession(
-                str(cached), _options(ort, threads, levels.ORT_DISABLE_ALL), ["CPUExecutionProvider"]
-            )
-        except Exception:  # noqa: BLE001 - a torn or foreign cache file: rebuild it below
+            opts = _options(ort, threads, levels.ORT_DISABLE_ALL)
+            return ort.InferenceSession(str(cached), opts, ["CPUExecutionProvider"])
+        except Exception:  # a torn or foreign cache file: rebuild it below
             pass
     opts = _options(ort, threads, levels.ORT_ENABLE_EXTENDED)
     tmp = cached.with_name(f".{cached.name}.{os.getpid()}.tmp")
@@ -150,7 +149,7 @@ def _session(ort: Any, data: bytes, threads: int) -> Any:
         session = ort.InferenceSession(data, opts, providers=["CPUExecutionProvider"])
         os.replace(tmp, cached)  # atomic: a concurrent load sees no file or the whole file
         return session
-    except Exception:  # noqa: BLE001 - an unwritable cache only costs the next load time
+    except Exception:  # an unwritable cache only costs the next load its time
         tmp.unlink(missing_ok=True)
     opts = _options(ort, threads, levels.ORT_ENABLE_EXTENDED)
     return ort.InferenceSession(data, opts, providers=["CPUExecutionProvider"])

@@ -517,7 +517,7 @@ def _label_words(env: Environment) -> frozenset[str]:
 
 
 def language(text: str) -> str:
-    """"ro" for Romanian (its letters or words), else "en"."""
+    """ "ro" for Romanian (its letters or words), else "en"."""
     if _RO_LETTERS.search(text) or not _RO_WORDS.isdisjoint(normalize(text).split()):
         return "ro"
     return "en"
