@@ -198,6 +198,19 @@ CascadeOpt = Annotated[
 ]
 
 
+# replay's own: Algorithm 1 unless asked (neither the config's `cascade` nor a policy applies),
+# so the paper's reproduction is what `sasctl replay` checks.
+ReplayCascadeOpt = Annotated[
+    CascadeChoice,
+    _opt(
+        "--cascade",
+        help="paper (default): re-resolve with Algorithm 1; semantic: show how the semantic"
+        " cascade would have answered the logged instructions.",
+        metavar="paper|semantic",
+    ),
+]
+
+
 def pose_option(text: str | None, flag: str) -> Pose | None:
     """A pose option's value, or None when it was not given; errors name the flag."""
     from sasctl.env import BadPose, Pose
@@ -1079,6 +1092,7 @@ def replay(
     digest_dir: DigestDirOpt = None,
     old_digests: OldDigestsOpt = None,
     env: EnvOpt = None,
+    cascade: ReplayCascadeOpt = CascadeChoice.paper,
     quiet: QuietOpt = False,
     fmt: FormatOpt = Format.table,
 ) -> None:
@@ -1089,7 +1103,7 @@ def replay(
     from sasctl.views.replay import show_replay
 
     digests = _digest_dir(digest_dir, old_digests, required=True)
-    report = run_replay(logs, digests, load_env(env))
+    report = run_replay(logs, digests, load_env(env), cascade.value)
     show_replay(report, fmt)
     raise typer.Exit(0 if report.failures == 0 else 1)
 

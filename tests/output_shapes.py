@@ -142,6 +142,7 @@ def samples() -> dict[str, list[Any]]:
                     "--pose", "0,0", "-f", "json")  # fmt: skip
         out["resolve"] += [json.loads(line) for line in r.stdout.splitlines()]
         add("replay", _json("replay", data, "--digest-dir", str(MEMORY)))
+        add("replay", _json("replay", data, "--digest-dir", str(MEMORY), "--cascade", "semantic"))
         r = run_cli("monitor", data, "--once", "--format", "json")
         out["monitor"] += [json.loads(line) for line in r.stdout.splitlines()]
         # A semantic-step answer, which replay (Algorithm 1) reports as not reproducible.

@@ -420,3 +420,24 @@ def test_resolve_file_embeds_in_batches_with_the_same_answers() -> None:
     assert [(r.node_id, r.reason) for r in batched] == [(r.node_id, r.reason) for r in singles]
     step = many.semantic
     assert step is not None and all(t in step._vectors for t in step.texts(texts[0]))
+
+
+def test_replay_defaults_to_the_paper_cascade_and_opts_into_the_semantic_one() -> None:
+    from tests.conftest import DATASET, MEMORY, run_cli
+
+    args = ("replay", str(DATASET), "--digest-dir", str(MEMORY), "--quiet", "-f", "json")
+    paper = json.loads(run_cli(*args).stdout)
+    ran = run_cli(*args, "--cascade", "semantic")
+    sem = json.loads(ran.stdout)
+    assert paper["agree_reproducible"] == paper["reproducible"]  # Algorithm 1 reproduces the logs
+    assert ran.returncode == 1 and sem["reproducible"] == paper["reproducible"]
+    wrong = [e for e in sem["disagree"] if e["verdict"] == "disagree"]
+    # L3b sent these to the radiator; the step would have answered the chair, also a seat.
+    chair = [e for e in wrong if e["replayed"]["method"] == "L3a_semantic"]
+    assert {(e["logged"]["node_id"], e["replayed"]["node_id"]) for e in chair} == {(9, 15)}
+    # Step 2 sent the robot to the burning lab; the semantic cascade asks L3b instead.
+    fire = [e for e in wrong if e["replayed"]["method"] == "escalate"]
+    assert fire and all(e["replayed"]["reason"].startswith("two_places: ") for e in fire)
+    assert len(chair) + len(fire) == len(wrong)
+    notes = " ".join(n["note"] for n in sem["notes"])
+    assert "the semantic step answers node 8 without L3b (the node L3b_vlm chose, 8)" in notes

@@ -29,10 +29,11 @@ from sasctl.replay.evidence import nearest_detections
 from sasctl.replay.inputs import LoggedInput, digests_by_md5, logged_input
 from sasctl.replay.report import Answer, ReplayEntry, ReplayReport
 from sasctl.resolve.resolver import Resolver
-from sasctl.resolve.types import Resolution
+from sasctl.resolve.types import Cascade, Resolution
 
-# Replay re-resolves with Algorithm 1 (the paper cascade); an answer of the semantic step (schema
-# 2.2) depended on a model and an affordance file that Algorithm 1 does not have.
+# Replay re-resolves with Algorithm 1 (the paper cascade) unless asked for the semantic cascade;
+# with Algorithm 1 an answer of the semantic step (schema 2.2) depended on a model and an
+# affordance file that Algorithm 1 does not have.
 SEMANTIC = Method.SEMANTIC
 # Steps 5 and 6 of navigators before this version used static POIs merged with YOLO detections.
 STATIC_ONLY_SINCE = (4, 8)
@@ -59,8 +60,11 @@ def _rel(path: str, root: Path) -> str:
 class _Resolvers:
     """One compiled resolver per (digest, threshold), built on first use."""
 
-    def __init__(self, env: Environment, digests: dict[str, Path], root: Path) -> None:
+    def __init__(
+        self, env: Environment, digests: dict[str, Path], root: Path, semantic: bool = False
+    ) -> None:
         self.env = env
+        self.semantic = semantic
         self.digests = digests
         self.root = root
         self.used: dict[str, str] = {}
@@ -89,9 +93,11 @@ class _Resolvers:
         ck = (key, threshold)
         if ck not in self._cache:
             if key is None:
-                self._cache[ck] = Resolver(self.env, (), threshold)
+                self._cache[ck] = Resolver(self.env, (), threshold, self.semantic)
             else:
-                self._cache[ck] = Resolver.from_digest(self.env, self._loaded[key], threshold)
+                self._cache[ck] = Resolver.from_digest(
+                    self.env, self._loaded[key], threshold, self.semantic
+                )
         return self._cache[ck], ""
 
 
@@ -110,15 +116,21 @@ def _governing(lines: list[tuple[int, float | None]], line: int) -> float | None
     return value
 
 
-def replay(logs: Path, digest_dir: Path, env: Environment) -> ReplayReport:
-    """Re-resolve every decision under `logs` and compare with the logged answer."""
+def replay(
+    logs: Path, digest_dir: Path, env: Environment, cascade: Cascade = "paper"
+) -> ReplayReport:
+    """Re-resolve every decision under `logs` and compare with the logged answer.
+
+    With `cascade="semantic"` the decisions are re-resolved as the semantic cascade would have
+    answered them: a logged escalation the step answers agrees when it names the node L3b chose
+    (a note says so either way), and a logged semantic answer is re-resolved, not skipped."""
     from sasctl.audit import read_logs  # polars: only on this path, never on `sasctl resolve`
 
     if not logs.exists():
         raise UsageError(f"{logs}: no such file or directory")
     root = logs if logs.is_dir() else logs.parent
     log = read_logs([logs])
-    resolvers = _Resolvers(env, digests_by_md5(digest_dir), digest_dir)
+    resolvers = _Resolvers(env, digests_by_md5(digest_dir), digest_dir, cascade == "semantic")
     thresholds = _thresholds(log.startups.to_dicts())
     rows = sorted(log.decisions.to_dicts(), key=lambda r: (r["file"], r["line"]))
     entries = tuple(
@@ -142,7 +154,7 @@ def _replay_one(
     threshold = _governing(thresholds.get(row["file"], []), line)
     resolver, missing = resolvers.get(row, inp, threshold)
     session = row["session_group"] or ""
-    if logged.method == SEMANTIC:
+    if logged.method == SEMANTIC and not resolvers.semantic:
         missing = (
             f"answered by the L3a semantic step ({row['semantic_model_id']}, affordances md5"
             f" {row['affordances_md5']}); replay re-resolves with Algorithm 1 only"
@@ -164,6 +176,8 @@ def _replay_one(
     live = resolver.with_objects(inp.objects)
     r = live.resolve(instruction, pose, explain=True)  # _unreproducible reads step5
     replayed = Answer(r.method, r.node_id, r.node_name, r.step, r.reason)
+    if r.method == SEMANTIC and logged.method in ESCALATED_METHODS:
+        return _semantic_instead(file, line, session, instruction, logged, replayed)
     agree = _agrees(logged, r) or _blocked_unknown_node(row, r)
     notes = tuple(_notes(row, r, agree))
     if agree:
@@ -173,8 +187,27 @@ def _replay_one(
     return ReplayEntry(file, line, session, instruction, logged, replayed, verdict, evidence, notes)
 
 
+def _semantic_instead(
+    file: str, line: int, session: str, instruction: str, logged: Answer, replayed: Answer
+) -> ReplayEntry:
+    """A logged escalation the semantic cascade answers: the same node L3b chose, or not."""
+    if logged.node_id is None:
+        evidence = {"no_logged_node": f"{logged.method} gave no node to compare node"
+                    f" {replayed.node_id} of the semantic step with"}  # fmt: skip
+        return ReplayEntry(file, line, session, instruction, logged, replayed,
+                           "not_reproducible", evidence)  # fmt: skip
+    same = replayed.node_id == logged.node_id
+    note = (
+        f"the semantic step answers node {replayed.node_id} without L3b"
+        f" ({'the node' if same else 'not the node'} {logged.method} chose, {logged.node_id})"
+    )
+    verdict = "agree" if same else "disagree"
+    return ReplayEntry(file, line, session, instruction, logged, replayed, verdict,
+                       notes=(note,))  # fmt: skip
+
+
 def _agrees(logged: Answer, r: Resolution) -> bool:
-    if logged.method in L3A_METHODS:
+    if logged.method in L3A_METHODS | {SEMANTIC}:
         return r.method == logged.method and r.node_id == logged.node_id
     if logged.method in ESCALATED_METHODS:
         return r.escalated
