@@ -284,9 +284,8 @@ def env_check(
     or a summary."""
     from sasctl.env import load_env
     from sasctl.render import warn
-    from sasctl.views.env import show_check
-
     from sasctl.resolve.semantic.affordances import check_vocabulary
+    from sasctl.views.env import show_check
 
     where = _deprecated(env, directory, "env check DIR", "env check --env DIR")
     e = load_env(where)

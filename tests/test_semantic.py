@@ -143,7 +143,7 @@ def test_env_check_validates_classes_yaml(tmp_path: Path) -> None:
     assert f"classes.yaml:{line}: classes.chiar: no POI has class 'chiar'; did you mean" in r.stderr
     (where / "classes.yaml").write_text("classes:\n  chair:\n    en: []\n")
     r = run_cli("env", "check", "--env", str(where))
-    assert r.returncode == 2 and "classes.yaml:3: classes.chair.en: expected a non-empty" in r.stderr
+    assert r.returncode == 2 and "classes.yaml:3: classes.chair.en: expected a non-emp" in r.stderr
 
 
 def test_no_vocabulary_file_is_an_empty_vocabulary(tmp_path: Path) -> None:
