@@ -32,10 +32,11 @@ from importlib import metadata
 from pathlib import Path
 from typing import Any
 
-from bench.semantic_eval import DIGEST, POSE, Item, Score, load_items, score, split
+from bench.semantic_eval import DIGEST, HOLDOUT, POSE, Item, Score, load_items, score, split
 from sasctl.digest.load import load_digest
 from sasctl.env import Environment, SemanticTunables, default_env
 from sasctl.resolve.resolver import Resolver
+from sasctl.resolve.semantic.step import MODEL_LANGUAGES
 
 THRESHOLDS = (0.4, 0.45, 0.5, 0.55, 0.6, 0.65, 0.7)
 MARGINS = (0.04, 0.06, 0.08, 0.1, 0.12, 0.14, 0.16, 0.2)
@@ -97,11 +98,13 @@ def curve(r: Resolver, dev: Sequence[Item]) -> tuple[float, float]:
     return best
 
 
-def report_test(paper: Resolver, sem: Resolver, test: Sequence[Item], t: float, m: float) -> None:
-    """The test half, scored once, at the policy's operating point."""
-    pairs = _at(sem, test, t, m)
-    base = _answers(paper, test)
-    print(f"\ntest half ({len(test)} items), threshold {t}, margin {m}; scored once")
+def report_split(
+    paper: Resolver, sem: Resolver, items: Sequence[Item], t: float, m: float, title: str
+) -> None:
+    """One held-out set at the policy's operating point: coverage, acceptable, by language/kind."""
+    pairs = _at(sem, items, t, m)
+    base = _answers(paper, items)
+    print(f"\n{title} ({len(items)} items), threshold {t}, margin {m}")
     print(f"  today's cascade (paper)   {score(base).line()}")
     print(f"  semantic cascade          {score((i, r.node_id) for i, r in pairs).line()}")
     print(f"    of which semantic step  {_semantic_only(pairs).line()}")
@@ -113,6 +116,16 @@ def report_test(paper: Resolver, sem: Resolver, test: Sequence[Item], t: float, 
         b = [p for p in base if p[0].lang == lang]
         print(f"  {lang}: paper {score(b).line()}")
         print(f"      semantic {score((i, r.node_id) for i, r in sub).line()}")
+    step = sem.semantic
+    assert step is not None
+    ro = [i for i in items if i.lang == "ro"]
+    if ro:  # what the model would do on Romanian, were it let (it is not: MODEL_LANGUAGES)
+        step.languages = frozenset({"en", "ro"})
+        widened = _at(sem, ro, t, m)
+        step.languages = MODEL_LANGUAGES
+        on = score((i, r.node_id) for i, r in widened)
+        print(f"  ro with the step on for Romanian: {on.line()}")
+        print(f"      of which semantic step {_semantic_only(widened).line()}")
     print("  by kind (semantic cascade): answered/acceptable of n")
     for kind in KINDS:
         sub = [p for p in pairs if p[0].kind == kind]
@@ -282,7 +295,14 @@ def main(argv: list[str]) -> None:
     print(
         f"  policy operating point: threshold {policy.threshold}, margin {policy.margin} ({agrees})"
     )
-    report_test(paper, sem, test, policy.threshold, policy.margin)
+    t, m = policy.threshold, policy.margin
+    report_split(paper, sem, dev, t, m, "dev half (tuned on)")
+    report_split(paper, sem, test, t, m, "test half (CONTAMINATED: scored in round 2, then tuned)")
+    holdout = load_items(HOLDOUT) if HOLDOUT.exists() else []
+    if holdout:
+        report_split(paper, sem, holdout, t, m, "holdout (by someone who had not seen the step)")
+    else:
+        print(f"\nno holdout set ({HOLDOUT.relative_to(HOLDOUT.parents[2])} absent)")
     latency(env, dev, 5 if quick else 15)
     candidates(env, dev, policy.threshold, policy.margin)
 

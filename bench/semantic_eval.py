@@ -17,6 +17,8 @@ from sasctl.env import Pose
 
 ROOT = Path(__file__).resolve().parents[1]
 EVAL = ROOT / "bench" / "data" / "semantic_eval.jsonl"
+# A third set, written by someone who had not seen the step (split "holdout"); scored once.
+HOLDOUT = ROOT / "bench" / "data" / "semantic_holdout.jsonl"
 DIGEST = ROOT / "fixtures" / "dataset" / "data" / "memory" / "memory_digest_97241265.json"
 POSE = Pose(4.5, 1.65, 0.0)  # junction_s2, mid-corridor
 

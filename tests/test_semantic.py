@@ -118,6 +118,7 @@ def test_fiir_vocabulary_covers_every_class_of_both_poi_files() -> None:
         ("classes:\n  chair:\n    en: [seat, Seat ]\n", ":3: classes.chair.en[1]: 'Seat' repeats"),
         ("classes:\n  chair:\n    en: [seat]\n    ro: [4]\n", ":4: classes.chair.ro[0]: 4 is not"),
         ("classes:\n  chair: [seat]\nnot_here: [seat]\n", "classes.chair[0]: 'seat' is also un"),
+        ("values:\n  women: lady\n", ":2: values.women: expected a mapping"),
     ],
 )
 def test_a_bad_vocabulary_names_file_and_field(tmp_path: Path, text: str, where: str) -> None:
@@ -242,6 +243,18 @@ def test_a_second_named_place_makes_it_escalate() -> None:
     v = s.decide("toilet toilet toilet, sit down", MID)
     assert v.node_id is None and v.reason.startswith("two_places: it names restroom")
     assert s.decide("toilet toilet toilet", MID).node_id == 0
+
+
+def test_a_class_answer_goes_to_the_instance_the_instruction_names() -> None:
+    vocab = Vocabulary({"restroom": ("toilet",)}, {}, (), None, None,
+                       {"women": ("lady",), "men": ("guy",)})  # fmt: skip
+    s = SemanticStep(default_env(), (), SemanticTunables(True, 0.3, 0.1), vocab, BagOfWords())
+    # BagOfWords: "lady"/"guy" are not in any target, so the class wins on "toilet" alone.
+    assert s.decide("lady toilet", MID).node_id == 4  # restroom_women, not the nearest
+    assert s.decide("guy toilet", MID).node_id == 0
+    v = s.decide("lady guy toilet", MID)
+    assert v.node_id is None and v.reason.startswith("semantic_conflict: it names restroom_men")
+    assert s.decide("toilet", MID).info["choice"] == "nearest:restroom_men"
 
 
 def test_record_carries_score_runner_up_margin_model_and_md5() -> None:

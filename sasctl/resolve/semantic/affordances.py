@@ -9,12 +9,15 @@ can answer is a group of nodes with phrases that describe it:
 - one POI (its node; obj_id words, "<type> <class>", location description, true flags),
 - a promoted example of the digest (its node; the example text: semantic Step 0),
 - `not_here` (no node): places the building lacks, so "take me to the cafeteria" escalates.
+
+`values` are not targets: words a person uses for an attribute value that tells the instances of
+a class apart ("lady" for `type: women`), so a class answer picks the instance they name.
 """
 
 from __future__ import annotations
 
 import hashlib
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -25,6 +28,7 @@ from sasctl.errors import EnvError, located
 
 FILE_NAME = "classes.yaml"
 LANGS = ("en", "ro")
+SECTIONS = ("classes", "attributes", "not_here", "values")
 # Attribute values that carry no meaning for a person ("species: TODO" in the FIIR survey).
 PLACEHOLDERS = frozenset({"todo", "tbd", "unknown", "n/a", ""})
 # Attributes whose value names the object the way a person would ("women restroom", "CB204
@@ -41,6 +45,7 @@ class Vocabulary:
     not_here: tuple[str, ...]
     md5: str | None  # of the file's bytes, recorded with every semantic answer
     path: Path | None
+    values: dict[str, tuple[str, ...]] = field(default_factory=dict)
 
 
 EMPTY = Vocabulary({}, {}, (), None, None)
@@ -130,9 +135,9 @@ def load_vocabulary(path: Path) -> Vocabulary:
     if not isinstance(doc, dict):
         raise EnvError(located(path, "expected a mapping with classes/attributes/not_here"))
     read = _Reader(path, lines)
-    unknown = sorted(set(doc) - {"classes", "attributes", "not_here"})
+    unknown = sorted(set(doc) - set(SECTIONS))
     if unknown:
-        raise read.error("unknown section (classes, attributes, not_here)", unknown[0])
+        raise read.error(f"unknown section ({', '.join(SECTIONS)})", unknown[0])
     classes = read.section(doc, "classes")
     not_here = read.phrases("not_here", doc["not_here"]) if doc.get("not_here") else ()
     # A place listed as absent and as something the building has cannot be both.
@@ -142,7 +147,8 @@ def load_vocabulary(path: Path) -> Vocabulary:
             if " ".join(phrase.casefold().split()) in absent:
                 raise read.error(f"{phrase!r} is also under not_here", f"classes.{name}[{k}]")
     md5 = hashlib.md5(blob).hexdigest()
-    return Vocabulary(classes, read.section(doc, "attributes"), not_here, md5, path)
+    attributes, values = read.section(doc, "attributes"), read.section(doc, "values")
+    return Vocabulary(classes, attributes, not_here, md5, path, values)
 
 
 def check_vocabulary(env: Environment) -> list[str]:
@@ -172,7 +178,18 @@ def check_vocabulary(env: Environment) -> list[str]:
             where = f"attributes.{key}"
             message = f"no POI of this map has {key}: true (unused here)"
             notes.append(located(vocab.path, message, line=lines.get(where), field=where))
+    named = {naming(v) for p in env.pois for k, v in p.attributes.items() if k in NAMING_KEYS}
+    for value in vocab.values:
+        if naming(value) not in named:
+            where = f"values.{value}"
+            message = f"no POI of this map has an attribute {value!r} (unused here)"
+            notes.append(located(vocab.path, message, line=lines.get(where), field=where))
     return notes
+
+
+def naming(value: object) -> str:
+    """An attribute value as the words that name it ("women", "cb204 laboratory")."""
+    return " ".join(str(value).replace("_", " ").casefold().split())
 
 
 def _words(text: str) -> str:

@@ -29,7 +29,10 @@ from sasctl.env import Environment, Pose, SemanticTunables, euclidean
 from sasctl.resolve.labels import PROXIMITY, PhraseIndex, class_aliases, phrase
 from sasctl.resolve.lexicon import CLASS_SYNONYMS
 from sasctl.resolve.semantic.affordances import (
+    NAMING_KEYS,
+    PLACEHOLDERS,
     Vocabulary,
+    naming,
     attribute_true,
     load_vocabulary,
     poi_documents,
@@ -170,10 +173,17 @@ class SemanticStep:
         self._known_words = (
             _label_words(env)
             | frozenset(w for t in self.targets for p in t.phrases for w in normalize(p).split())
+            | frozenset(
+                w
+                for ps in self.vocabulary.values.values()
+                for p in ps
+                for w in normalize(p).split()
+            )
             | frozenset(w for k in PROXIMITY for w in k.split())
         )
         self._mentions = mention_index(env)
         self._node_words = _node_words(env)
+        self._cues = _instance_cues(env, self.vocabulary)
         self.languages = MODEL_LANGUAGES
         self._encoder = encoder
         # Text -> vector of what the step embedded (instructions and their masked rests), so a
@@ -331,7 +341,7 @@ class SemanticStep:
                 f"two_places: it names {other['named']}, and without it asks for {other['target']}"
             )
             return Verdict(None, why, info)
-        return self._choose(best, ranked, pose, info)
+        return self._choose(best, ranked, pose, info, frozenset(words))
 
     def _unknown_qualifier(self, words: list[str]) -> str | None:
         """A class named with a qualifier the map never uses: "the chemistry lab"."""
@@ -428,8 +438,33 @@ class SemanticStep:
             "affordances_md5": self.vocabulary.md5,
         }
 
+    def _named_instances(
+        self, best: Target, info: dict[str, Any], words: frozenset[str]
+    ) -> Verdict | None:
+        """The instance of a class the instruction names by a value that sets it apart
+        ("I'm a lady and need the loo": `type: women`), or an escalation when it names two."""
+        cues = {i: self._cues.get(i, frozenset()) for i in best.pois}
+        shared = frozenset.intersection(*cues.values()) if cues else frozenset()
+        hit = {i for i, c in cues.items() if (c - shared) & words}
+        nodes = {self.env.pois[i].nearest_node_id for i in hit}
+        if not nodes:
+            return None
+        if len(nodes) > 1:
+            names = ", ".join(sorted(self.env.pois[i].obj_id for i in hit))
+            return Verdict(None, f"semantic_conflict: it names {names}", info)
+        (node,) = nodes
+        p = self.env.pois[min(hit)]
+        info["choice"] = f"named:{p.obj_id}"
+        why = f"{best.key} score {info['score']:.3f}, it names {p.obj_id!r}"
+        return Verdict(node, why, info)
+
     def _choose(
-        self, best: Target, ranked: list[tuple[float, int]], pose: Pose | None, info: dict[str, Any]
+        self,
+        best: Target,
+        ranked: list[tuple[float, int]],
+        pose: Pose | None,
+        info: dict[str, Any],
+        words: frozenset[str],
     ) -> Verdict:
         if len(best.nodes) == 1:
             (node,) = best.nodes
@@ -438,6 +473,9 @@ class SemanticStep:
                 node, f"{best.key} score {info['score']:.3f}, margin {info['margin']:.3f}", info
             )
         pois = self.env.pois
+        named = self._named_instances(best, info, words)
+        if named is not None:
+            return named
         inside = {f"poi:{pois[i].obj_id}": i for i in best.pois}
         own = [(s, inside[self.targets[i].key]) for s, i in ranked if self.targets[i].key in inside]
         if len(own) > 1:
@@ -502,6 +540,23 @@ def _node_words(env: Environment) -> dict[int, frozenset[str]]:
             w for n in names for w in normalize(n).split()
         )
     return {n: frozenset(ws - STOPWORDS) for n, ws in out.items()}
+
+
+def _instance_cues(env: Environment, vocab: Vocabulary) -> dict[int, frozenset[str]]:
+    """POI index -> the words of its naming attribute values and their `values` phrases."""
+    out: dict[int, frozenset[str]] = {}
+    for i, p in enumerate(env.pois):
+        words: set[str] = set()
+        for key, value in p.attributes.items():
+            if key not in NAMING_KEYS or not isinstance(value, str):
+                continue
+            if value.strip().lower() in PLACEHOLDERS:
+                continue
+            words.update(normalize(value).split())
+            for phrase in vocab.values.get(naming(value), ()):
+                words.update(normalize(phrase).split())
+        out[i] = frozenset(words - STOPWORDS)
+    return out
 
 
 def _label_words(env: Environment) -> frozenset[str]:

@@ -6,6 +6,9 @@
 #             phrases a person might say when that object is what they need.
 # attributes: phrases for every POI (of any class) whose attribute of that name is true, e.g.
 #             `seating: true` on the radiator and the chair.
+# values:     words people use for an attribute value that tells the instances of a class apart
+#             (`type: women` / `type: men` of the restrooms), so a class answer goes to the one
+#             they name, and escalates when they name two.
 # not_here:   places people ask for that this building does not have: when one of them is the
 #             best match, the step escalates instead of answering with the nearest thing it has.
 classes:
@@ -309,3 +312,10 @@ not_here:
     - garderobă
     - trusă de prim ajutor
     - priză pentru telefon
+values:
+  women:
+    en: [woman, women, female, lady, ladies, girl, girls]
+    ro: [femei, femeie, doamne, doamna, fete, fată]
+  men:
+    en: [man, men, male, gents, gentlemen, guy, guys, boy, boys]
+    ro: [bărbați, bărbat, domni, domnul, băieți, băiat]
