@@ -32,9 +32,9 @@ from sasctl.resolve.semantic.affordances import (
     NAMING_KEYS,
     PLACEHOLDERS,
     Vocabulary,
-    naming,
     attribute_true,
     load_vocabulary,
+    naming,
     poi_documents,
     vocabulary_path,
 )
@@ -542,6 +542,10 @@ def _node_words(env: Environment) -> dict[int, frozenset[str]]:
     return {n: frozenset(ws - STOPWORDS) for n, ws in out.items()}
 
 
+def _words_of(phrases: Sequence[str]) -> set[str]:
+    return {w for p in phrases for w in normalize(p).split()}
+
+
 def _instance_cues(env: Environment, vocab: Vocabulary) -> dict[int, frozenset[str]]:
     """POI index -> the words of its naming attribute values and their `values` phrases."""
     out: dict[int, frozenset[str]] = {}
@@ -553,8 +557,7 @@ def _instance_cues(env: Environment, vocab: Vocabulary) -> dict[int, frozenset[s
             if value.strip().lower() in PLACEHOLDERS:
                 continue
             words.update(normalize(value).split())
-            for phrase in vocab.values.get(naming(value), ()):
-                words.update(normalize(phrase).split())
+            words.update(_words_of(vocab.values.get(naming(value), ())))
         out[i] = frozenset(words - STOPWORDS)
     return out
 
