@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import hashlib
 from dataclasses import dataclass, field
+from functools import cached_property
 from pathlib import Path
 from typing import Any
 
@@ -29,6 +30,9 @@ from sasctl.errors import EnvError, located
 FILE_NAME = "classes.yaml"
 LANGS = ("en", "ro")
 SECTIONS = ("classes", "attributes", "not_here", "values")
+# libyaml's parser when PyYAML has it: the FIIR file takes ~30 ms with the pure-Python one, paid
+# by every semantic-cascade process whose instruction Steps 2-6 answer.
+_LOADER: Any = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
 # Attribute values that carry no meaning for a person ("species: TODO" in the FIIR survey).
 PLACEHOLDERS = frozenset({"todo", "tbd", "unknown", "n/a", ""})
 # Attributes whose value names the object the way a person would ("women restroom", "CB204
@@ -80,9 +84,14 @@ def _lines(doc: Any) -> dict[str, int]:
 class _Reader:
     """Checks one parsed `classes.yaml`; every error names the file, line and field."""
 
-    def __init__(self, path: Path, lines: dict[str, int]) -> None:
+    def __init__(self, path: Path, blob: bytes) -> None:
         self.path = path
-        self.lines = lines
+        self.blob = blob
+
+    @cached_property
+    def lines(self) -> dict[str, int]:
+        """Composed only for an error or a note: a second parse costs as much as the first."""
+        return _lines(yaml.compose(self.blob, Loader=_LOADER))
 
     def error(self, message: str, field: str) -> EnvError:
         line = self.lines.get(field) or self.lines.get(field.rsplit(".", 1)[0])
@@ -126,15 +135,14 @@ def load_vocabulary(path: Path) -> Vocabulary:
     except FileNotFoundError:
         return EMPTY
     try:
-        doc = yaml.safe_load(blob) or {}
-        lines = _lines(yaml.compose(blob, Loader=yaml.SafeLoader))
+        doc = yaml.load(blob, Loader=_LOADER) or {}
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         line = None if mark is None else mark.line + 1
         raise EnvError(located(path, f"not valid YAML ({exc})", line=line)) from None
     if not isinstance(doc, dict):
         raise EnvError(located(path, "expected a mapping with classes/attributes/not_here"))
-    read = _Reader(path, lines)
+    read = _Reader(path, blob)
     unknown = sorted(set(doc) - set(SECTIONS))
     if unknown:
         raise read.error(f"unknown section ({', '.join(SECTIONS)})", unknown[0])
@@ -159,8 +167,8 @@ def check_vocabulary(env: Environment) -> list[str]:
     vocab = load_vocabulary(vocabulary_path(env))
     if vocab.path is None:
         return []
-    lines = _lines(yaml.compose(vocab.path.read_bytes(), Loader=yaml.SafeLoader))
-    read = _Reader(vocab.path, lines)
+    read = _Reader(vocab.path, vocab.path.read_bytes())
+    lines = read.lines
     have = sorted({p.class_name for p in env.pois})
     notes: list[str] = []
     for name in vocab.classes:

@@ -27,6 +27,10 @@ if TYPE_CHECKING:
     Vectors = npt.NDArray[np.float32]
 
 MODEL_ID = "all-MiniLM-L6-v2-onnx-int8"
+# Two threads: on this 2-core machine a dozen tokens embed in ~5 ms instead of ~7 (median, load
+# ~2); more gain nothing on a sentence. They do not spin between calls, so an idle navigator
+# leaves the CPU to everything else on the robot.
+THREADS = min(2, os.cpu_count() or 1)
 # The model package pins its file by sha256; checked once at load, so a corrupt or substituted
 # file is refused rather than silently answering with different vectors.
 MODEL_SHA256 = "8199be6f699a395f99f89df973f9dc5285fbcfcdb2ae1a4e1201dab014f3d2a6"
@@ -79,7 +83,7 @@ class Encoder:
 
     model_id = MODEL_ID
 
-    def __init__(self, threads: int = 1) -> None:
+    def __init__(self, threads: int = THREADS) -> None:
         t0 = time.perf_counter()
         import numpy
         import onnxruntime
@@ -116,9 +120,9 @@ class Encoder:
 
 def _options(ort: Any, threads: int, level: Any) -> Any:
     opts = ort.SessionOptions()
-    # One thread: the machine is shared and a dozen tokens gain nothing from more.
     opts.intra_op_num_threads = threads
     opts.inter_op_num_threads = 1
+    opts.add_session_config_entry("session.intra_op.allow_spinning", "0")
     opts.log_severity_level = 3
     opts.graph_optimization_level = level
     return opts
