@@ -454,3 +454,12 @@ def test_replay_defaults_to_the_paper_cascade_and_opts_into_the_semantic_one() -
     assert len(chair) + len(fire) == len(wrong)
     notes = " ".join(n["note"] for n in sem["notes"])
     assert "the semantic step answers node 8 without L3b (the node L3b_vlm chose, 8)" in notes
+
+
+def test_parts_of_one_room_are_not_rivals() -> None:
+    s = step()
+    by_key = {t.key: t for t in s.targets}
+    entrance, exit_ = by_key["poi:lab_cb203_entrance"], by_key["poi:lab_cb203_exit"]
+    assert not s._rivals(entrance, exit_)  # CB203's two sides are one lab
+    assert s._rivals(entrance, by_key["poi:lab_cb202"])
+    assert not s._rivals(entrance, by_key["class:laboratory"])  # shares node 22

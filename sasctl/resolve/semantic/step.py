@@ -184,6 +184,11 @@ class SemanticStep:
         self._mentions = mention_index(env)
         self._node_words = _node_words(env)
         self._cues = _instance_cues(env, self.vocabulary)
+        self._rooms = {
+            i: naming(p.attributes["room_number"])
+            for i, p in enumerate(env.pois)
+            if isinstance(p.attributes.get("room_number"), str)
+        }
         self.languages = MODEL_LANGUAGES
         self._encoder = encoder
         # Text -> vector of what the step embedded (instructions and their masked rests), so a
@@ -306,9 +311,7 @@ class SemanticStep:
         tun = self.tunables
         s1, i1 = ranked[0]
         best = self.targets[i1]
-        rival = next(
-            ((s, i) for s, i in ranked[1:] if self.targets[i].nodes.isdisjoint(best.nodes)), None
-        )
+        rival = next(((s, i) for s, i in ranked[1:] if self._rivals(best, self.targets[i])), None)
         s2 = rival[0] if rival else 0.0
         info: dict[str, Any] = {
             "target": best.key,
@@ -342,6 +345,14 @@ class SemanticStep:
             )
             return Verdict(None, why, info)
         return self._choose(best, ranked, pose, info, frozenset(words))
+
+    def _rivals(self, best: Target, other: Target) -> bool:
+        """Whether `other` is another answer than `best`: it shares none of its nodes and is not
+        a part of the same room (CB203's entrance and exit side are one lab)."""
+        if not other.nodes.isdisjoint(best.nodes):
+            return False
+        rooms = {self._rooms.get(i) for i in (*best.pois, *other.pois)}
+        return not (best.pois and other.pois and len(rooms) == 1 and None not in rooms)
 
     def _unknown_qualifier(self, words: list[str]) -> str | None:
         """A class named with a qualifier the map never uses: "the chemistry lab"."""
