@@ -303,8 +303,10 @@ class Resolver:
             r = self.resolve(i, pose, semantic=False)
             if r.node_id is None and r.reason != "negation" and not r.node_refs:
                 need.append(step.texts(i))
-            elif r.step is not None and r.step >= GUARDED_STEP:
-                need.append([t for t in [step.guard_text(i, r.node_id or 0)] if t is not None])
+            elif r.step is not None and r.step >= GUARDED_STEP and r.node_id is not None:
+                landmark = r.step in LANDMARK_STEPS and step.landmark(i, r.node_id) is not None
+                text = None if landmark else step.guard_text(i, r.node_id)
+                need.append([] if text is None else [text])
             else:
                 need.append([])
         step.load()
