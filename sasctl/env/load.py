@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import gc
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -32,6 +34,27 @@ from sasctl.fileio import InputRefused, read_capped
 MAX_MAP_BYTES = 64 << 20
 MAX_POLICY_BYTES = 1 << 20
 MAX_YAML_DEPTH = 32
+
+
+# The exact types orjson gives a JSON number (a bool is a bool, and NaN/Infinity are not JSON).
+_NUMBER = (int, float)
+
+
+@contextmanager
+def gc_paused() -> Iterator[None]:
+    """No cyclic garbage collection while a big document is parsed and indexed.
+
+    Building a 100,000-node map allocates millions of containers, and every allocation burst
+    triggers a collection that walks all of them again: about 80% of orjson's parse time of a
+    60 MB graph. Nothing built here is garbage; collection resumes afterwards.
+    """
+    was = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if was:
+            gc.enable()
 
 
 def read_input(path: Path, limit: int) -> bytes:
@@ -186,58 +209,82 @@ def load_graph(path: Path) -> tuple[dict[int, Node], list[Edge], list[str]]:
     edge id is reported in the returned notes. `cost` is kept, but an edge's length is the
     distance between its end nodes: Nav2's cost is a unitless score that edge scorers may
     override, and Nav2 never reads edge geometry (warehouse_graph's disagrees with its nodes).
+
+    Every value is first tested inline by its exact type and range (what orjson returns for
+    a well-formed file); only a value that fails goes to the checker that names the field, so
+    a 100,000-node map costs a few type tests per feature, and every error message is the
+    checker's.
     """
+    with gc_paused():
+        return _load_graph(path)
+
+
+def _load_graph(path: Path) -> tuple[dict[int, Node], list[Edge], list[str]]:
     feats = _features(path, _read_json(path))
     nodes: dict[int, Node] = {}
-    raw_edges: list[tuple[str, dict[str, Any]]] = []
+    raw_edges: list[tuple[int, dict[str, Any]]] = []
+    lim = MAX_COORDINATE_M
     for i, f in enumerate(feats):
-        where = f"features[{i}]"
-        props = _object(path, f"{where}.properties", f.get("properties"))
-        geometry = _object(path, f"{where}.geometry", f.get("geometry"))
+        props = f.get("properties")
+        if type(props) is not dict:
+            props = _object(path, f"features[{i}].properties", props)
+        geometry = f.get("geometry")
+        if type(geometry) is not dict:
+            geometry = _object(path, f"features[{i}].geometry", geometry)
         gtype = geometry.get("type")
         if gtype == "Point":
-            nid = _int(path, f"{where}.properties.id", props.get("id"))
+            nid = props.get("id")
+            if type(nid) is not int or not 0 <= nid <= MAX_NODE_ID:
+                nid = _int(path, f"features[{i}].properties.id", nid)
             if nid in nodes:
                 raise EnvError(
-                    located(path, f"duplicate node id {nid}", field=f"{where}.properties.id")
+                    located(path, f"duplicate node id {nid}", field=f"features[{i}].properties.id")
                 )
-            x, y = _point(path, where, f)
-            name, classes = node_labels(props)
+            coords = geometry.get("coordinates")
+            if (
+                type(coords) is list
+                and len(coords) >= 2
+                and type(x := coords[0]) in _NUMBER
+                and type(y := coords[1]) in _NUMBER
+                and -lim <= x <= lim
+                and -lim <= y <= lim
+            ):
+                x, y = float(x), float(y)
+            else:
+                x, y = _point(path, f"features[{i}]", f)
+            name = props.get("name")
+            if type(props.get("metadata")) is dict or type(name) is not str or not name.strip():
+                name, classes = node_labels(props)
+            else:
+                name, classes = name.strip(), ()
             nodes[nid] = Node(nid, name or f"node_{nid}", x, y, classes)
         elif gtype in ("MultiLineString", "LineString"):
-            _check_polyline(path, where, geometry)
-            raw_edges.append((where, props))
+            if not _plain_polyline(geometry, gtype, lim):
+                _check_polyline(path, f"features[{i}]", geometry)
+            raw_edges.append((i, props))
     edges: list[Edge] = []
-    first_use: dict[int, str] = {}
+    seen: set[int] = set()
     repeated: dict[int, int] = {}
-    for where, props in raw_edges:
-        eid = _int(path, f"{where}.properties.id", props.get("id"))
-        if eid in first_use:
+    for i, props in raw_edges:
+        eid = props.get("id")
+        if type(eid) is not int or not 0 <= eid <= MAX_NODE_ID:
+            eid = _int(path, f"features[{i}].properties.id", eid)
+        if eid in seen:
             repeated[eid] = repeated.get(eid, 1) + 1
         else:
-            first_use[eid] = where
-        ends = []
-        for key in ("startid", "endid"):
-            nid = _int(path, f"{where}.properties.{key}", props.get(key))
-            if nid not in nodes:
-                raise EnvError(
-                    located(
-                        path,
-                        f"edge {eid} refers to missing node {nid}",
-                        field=f"{where}.properties.{key}",
-                    )
-                )
-            ends.append(nid)
+            seen.add(eid)
+        start, end = props.get("startid"), props.get("endid")
+        a = nodes.get(start) if type(start) is int else None
+        b = nodes.get(end) if type(end) is int else None
+        if a is None or b is None:
+            a = _end(path, f"features[{i}]", props, "startid", eid, nodes)
+            b = _end(path, f"features[{i}]", props, "endid", eid, nodes)
         cost = props.get("cost", 0)
-        cost_f = 0.0 if cost is None else _number(path, f"{where}.properties.cost", cost, 1e9)
-        if cost_f < 0:
-            raise EnvError(
-                located(
-                    path, f"edge {eid} has negative cost {cost_f}", field=f"{where}.properties.cost"
-                )
-            )
-        a, b = nodes[ends[0]], nodes[ends[1]]
-        edges.append(Edge(eid, ends[0], ends[1], cost_f, euclidean(a.x, a.y, b.x, b.y)))
+        if type(cost) in _NUMBER and 0 <= cost <= 1e9:
+            cost_f = float(cost)
+        else:
+            cost_f = _cost(path, f"features[{i}]", eid, cost)
+        edges.append(Edge(eid, a.id, b.id, cost_f, euclidean(a.x, a.y, b.x, b.y)))
     if not nodes:
         raise EnvError(located(path, "the route graph has no Point features (nodes)"))
     notes: list[str] = []
@@ -251,6 +298,52 @@ def load_graph(path: Path) -> tuple[dict[int, Node], list[Edge], list[str]]:
             )
         )
     return nodes, edges, notes
+
+
+def _plain_polyline(geometry: dict[str, Any], gtype: str, lim: float) -> bool:
+    """True when every point of the polyline is a flat [x, y] of numbers within ±lim: what
+    `_check_polyline` would accept without looking further (anything else goes to it)."""
+    lines = geometry.get("coordinates")
+    if type(lines) is not list:
+        return lines is None
+    for line in (lines,) if gtype == "LineString" else lines:
+        if type(line) is not list:
+            return False
+        for pt in line:
+            if type(pt) is not list or len(pt) != 2:
+                return False
+            x, y = pt
+            if not (
+                type(x) in _NUMBER and type(y) in _NUMBER and -lim <= x <= lim and -lim <= y <= lim
+            ):
+                return False
+    return True
+
+
+def _end(
+    path: Path, where: str, props: dict[str, Any], key: str, eid: int, nodes: dict[int, Node]
+) -> Node:
+    """An edge's start or end node, or the error naming the field."""
+    nid = _int(path, f"{where}.properties.{key}", props.get(key))
+    if nid not in nodes:
+        raise EnvError(
+            located(
+                path, f"edge {eid} refers to missing node {nid}", field=f"{where}.properties.{key}"
+            )
+        )
+    return nodes[nid]
+
+
+def _cost(path: Path, where: str, eid: int, cost: Any) -> float:
+    """An edge's cost (null is 0), or the error naming the field."""
+    cost_f = 0.0 if cost is None else _number(path, f"{where}.properties.cost", cost, 1e9)
+    if cost_f < 0:
+        raise EnvError(
+            located(
+                path, f"edge {eid} has negative cost {cost_f}", field=f"{where}.properties.cost"
+            )
+        )
+    return cost_f
 
 
 def load_pois(path: Path, nodes: dict[int, Node]) -> list[Poi]:
