@@ -68,6 +68,20 @@ def normalize_nocache(text: str) -> str:
     return normalize_regex(text)
 
 
+def normalize_many(texts: list[str]) -> list[str]:
+    """`normalize_nocache` of each text; ASCII texts (map labels nearly always are) in one pass.
+
+    Joined by newlines, translated and lowered as one string, then split back: 100,000 node
+    names cost one translate instead of 100,000 calls. A text holding a newline, or any
+    non-ASCII text, takes the one-by-one path.
+    """
+    joined = "\n".join(texts)
+    if not joined.isascii() or joined.count("\n") != len(texts) - 1 or not texts:
+        return [normalize_nocache(t) for t in texts]
+    lines = joined.encode().translate(_ASCII_TABLE).decode().lower().split("\n")
+    return [" ".join(line.split()) for line in lines]
+
+
 def tokenize_nocache(text: str) -> frozenset[str]:
     """`tokenize` without the cache."""
     return frozenset(t for t in _WORD.findall(fold_nocache(text)) if t not in STOPWORDS)

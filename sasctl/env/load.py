@@ -142,6 +142,21 @@ def _point(path: Path, where: str, feature: dict[str, Any]) -> tuple[float, floa
     )
 
 
+def _xy(path: Path, i: int, feature: dict[str, Any], geometry: Any) -> tuple[float, float]:
+    """A Point feature's [x, y]: tested inline, or by `_point`, which names what is wrong."""
+    coords = geometry.get("coordinates") if type(geometry) is dict else None
+    if (
+        type(coords) is list
+        and len(coords) >= 2
+        and type(x := coords[0]) in _NUMBER
+        and type(y := coords[1]) in _NUMBER
+        and -MAX_COORDINATE_M <= x <= MAX_COORDINATE_M
+        and -MAX_COORDINATE_M <= y <= MAX_COORDINATE_M
+    ):
+        return float(x), float(y)
+    return _point(path, f"features[{i}]", feature)
+
+
 def _check_polyline(path: Path, where: str, geometry: dict[str, Any]) -> None:
     """An edge's drawn polyline is not used for lengths (Nav2's cost is unitless and lengths
     come from the nodes), but a malformed one is a defect of the file: name it."""
@@ -240,18 +255,7 @@ def _load_graph(path: Path) -> tuple[dict[int, Node], list[Edge], list[str]]:
                 raise EnvError(
                     located(path, f"duplicate node id {nid}", field=f"features[{i}].properties.id")
                 )
-            coords = geometry.get("coordinates")
-            if (
-                type(coords) is list
-                and len(coords) >= 2
-                and type(x := coords[0]) in _NUMBER
-                and type(y := coords[1]) in _NUMBER
-                and -lim <= x <= lim
-                and -lim <= y <= lim
-            ):
-                x, y = float(x), float(y)
-            else:
-                x, y = _point(path, f"features[{i}]", f)
+            x, y = _xy(path, i, f, geometry)
             name = props.get("name")
             if type(props.get("metadata")) is dict or type(name) is not str or not name.strip():
                 name, classes = node_labels(props)
@@ -347,48 +351,72 @@ def _cost(path: Path, where: str, eid: int, cost: Any) -> float:
 
 
 def load_pois(path: Path, nodes: dict[int, Node]) -> list[Poi]:
-    """Static POI GeoJSON; every POI must name an existing nearest node."""
+    """Static POI GeoJSON; every POI must name an existing nearest node.
+
+    As in `load_graph`, values are tested inline and only a failing one goes to the checker.
+    """
+    with gc_paused():
+        return _load_pois(path, nodes)
+
+
+def _load_pois(path: Path, nodes: dict[int, Node]) -> list[Poi]:
     feats = _features(path, _read_json(path))
     pois: list[Poi] = []
     seen: set[str] = set()
     for i, f in enumerate(feats):
-        where = f"features[{i}].properties"
-        props = _object(path, where, f.get("properties"))
+        props = f.get("properties")
+        if type(props) is not dict:
+            props = _object(path, f"features[{i}].properties", props)
         obj_id = props.get("obj_id")
         if not isinstance(obj_id, str) or not obj_id:
-            raise EnvError(located(path, "missing obj_id", field=f"{where}.obj_id"))
+            raise EnvError(
+                located(path, "missing obj_id", field=f"features[{i}].properties.obj_id")
+            )
         if obj_id in seen:
-            raise EnvError(located(path, f"duplicate obj_id {obj_id!r}", field=f"{where}.obj_id"))
-        seen.add(obj_id)
-        nn = _int(path, f"{where}.nearest_node_id", props.get("nearest_node_id"))
-        if nn not in nodes:
             raise EnvError(
                 located(
-                    path,
-                    f"POI {obj_id!r} names nearest_node_id {nn}, which is not a node",
-                    field=f"{where}.nearest_node_id",
+                    path, f"duplicate obj_id {obj_id!r}", field=f"features[{i}].properties.obj_id"
                 )
             )
-        x, y = _point(path, f"features[{i}]", f)
-        attrs = _object(path, f"{where}.attributes", props.get("attributes"))
+        seen.add(obj_id)
+        nn = props.get("nearest_node_id")
+        if type(nn) is not int or nn not in nodes:
+            nn = _nearest_node(path, f"features[{i}].properties", obj_id, nn, nodes)
+        x, y = _xy(path, i, f, f.get("geometry"))
+        attrs = props.get("attributes")
+        if type(attrs) is not dict:
+            attrs = _object(path, f"features[{i}].properties.attributes", attrs)
+        texts = [
+            v
+            if type(v := props.get(key)) is str
+            else _text(path, f"features[{i}].properties.{key}", v, default)
+            for key, default in POI_TEXTS
+        ]
+        pois.append(Poi(obj_id, texts[0], nn, texts[1], texts[2], x, y, dict(attrs), texts[3]))
+    return pois
 
-        def text(key: str, default: str, props: dict[str, Any] = props, at: str = where) -> str:
-            return _text(path, f"{at}.{key}", props.get(key), default)
 
-        pois.append(
-            Poi(
-                obj_id=obj_id,
-                class_name=text("class_name", ""),
-                nearest_node_id=nn,
-                visual_signature_type=text("visual_signature_type", "none"),
-                category=text("category", ""),
-                x=x,
-                y=y,
-                attributes=dict(attrs),
-                source=text("source", "manual"),
+# The POI's text properties with their defaults, in the order they are checked (and Poi's).
+POI_TEXTS = (
+    ("class_name", ""),
+    ("visual_signature_type", "none"),
+    ("category", ""),
+    ("source", "manual"),
+)
+
+
+def _nearest_node(path: Path, where: str, obj_id: str, value: Any, nodes: dict[int, Node]) -> int:
+    """A POI's nearest_node_id, or the error naming the field."""
+    nn = _int(path, f"{where}.nearest_node_id", value)
+    if nn not in nodes:
+        raise EnvError(
+            located(
+                path,
+                f"POI {obj_id!r} names nearest_node_id {nn}, which is not a node",
+                field=f"{where}.nearest_node_id",
             )
         )
-    return pois
+    return nn
 
 
 def _perception(

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, NamedTuple
 
 from sasctl.errors import UsageError
 
@@ -43,9 +43,12 @@ class Pose:
         return cls(*values)
 
 
-@dataclass(frozen=True, slots=True)
-class Node:
-    """A route-graph node (Nav2 Route Server Point feature); `classes` from its `metadata`."""
+class Node(NamedTuple):
+    """A route-graph node (Nav2 Route Server Point feature); `classes` from its `metadata`.
+
+    A named tuple, not a dataclass like the other domain values: a fleet map builds 100,000
+    nodes and 250,000 edges, and a tuple is built in a third of a frozen dataclass's time.
+    """
 
     id: int
     name: str
@@ -54,8 +57,7 @@ class Node:
     classes: tuple[str, ...] = ()
 
 
-@dataclass(frozen=True, slots=True)
-class Edge:
+class Edge(NamedTuple):
     """A directed route-graph edge: `cost` is Nav2's unitless score, `length` node to node, m."""
 
     id: int

@@ -6,7 +6,7 @@ import hashlib
 import heapq
 from collections import Counter
 from dataclasses import dataclass, field
-from functools import cache
+from functools import cache, cached_property
 from importlib import resources
 from pathlib import Path
 
@@ -47,11 +47,15 @@ class Environment:
     policy: Policy
     site: Site = field(default_factory=Site)
     notes: tuple[str, ...] = ()  # what the loader accepted but a user should know
-    _adj: dict[int, list[tuple[int, float]]] = field(default_factory=dict, repr=False)
 
-    def __post_init__(self) -> None:
+    @cached_property
+    def _adj(self) -> dict[int, list[tuple[int, float]]]:
+        # Built on the first path query: resolving never needs it, and on a fleet map it is
+        # 250,000 appends.
+        adj: dict[int, list[tuple[int, float]]] = {}
         for e in self.edges:
-            self._adj.setdefault(e.start, []).append((e.end, e.length))
+            adj.setdefault(e.start, []).append((e.end, e.length))
+        return adj
 
     def node_type(self, node_id: int) -> str:
         """'POI' when a static object names this node as nearest, else 'junction'."""
@@ -149,7 +153,7 @@ def metadata_pois(nodes: dict[int, Node]) -> list[Poi]:
             y=node.y,
             source=METADATA_SOURCE,
         )
-        for nid, node in sorted(nodes.items())
+        for nid, node in sorted((nid, n) for nid, n in nodes.items() if n.classes)
         for cls in node.classes
     ]
 

@@ -13,8 +13,9 @@ from collections.abc import Iterable, Sequence
 from typing import Generic, TypeVar
 
 from sasctl.env import Environment, Poi
+from sasctl.env.load import gc_paused
 from sasctl.resolve.spatial import NearestIndex, Ranked, rank_all
-from sasctl.text import normalize, normalize_nocache
+from sasctl.text import normalize, normalize_many
 
 # Step 6 keywords (§4.2 names "closest", "nearest", "cel mai apropiat"); feminine and "aproape"
 # forms are the same request in Romanian.
@@ -33,9 +34,9 @@ def phrase(text: str) -> tuple[str, ...]:
     return tuple(normalize(text).split())
 
 
-def _label(text: str) -> tuple[str, ...]:
+def _labels(texts: list[str]) -> list[tuple[str, ...]]:
     # Labels unique to one node or object (names, obj_ids) would only churn the text cache.
-    return tuple(normalize_nocache(text).split())
+    return [tuple(t.split()) for t in normalize_many(texts)]
 
 
 def attribute_labels(poi: Poi) -> list[str]:
@@ -107,17 +108,25 @@ class Labels:
 
     def __init__(self, env: Environment) -> None:
         self.env = env
+        with gc_paused():  # a fleet map's labels are a million small objects, none garbage
+            self._compile(env)
+
+    def _compile(self, env: Environment) -> None:
         pois = env.pois
-        name_words = {nid: _label(n.name) for nid, n in sorted(env.nodes.items())}
+        ids = sorted(env.nodes)
+        name_words = dict(zip(ids, _labels([env.nodes[nid].name for nid in ids]), strict=True))
         self.names = PhraseIndex((ws, nid) for nid, ws in name_words.items())
         # Reverse containment (instruction inside a name): every contiguous span of every name.
-        spans: dict[str, set[int]] = {}
+        # Ids arrive ascending, so each list is sorted; a name repeating a word repeats an id.
+        spans: dict[str, list[int]] = {}
         for nid, ws in name_words.items():
             for i in range(len(ws)):
                 for j in range(i + 1, len(ws) + 1):
-                    spans.setdefault(" ".join(ws[i:j]), set()).add(nid)
-        self.name_spans = {k: tuple(sorted(v)) for k, v in spans.items()}
-        self.obj_ids = PhraseIndex((_label(p.obj_id), i) for i, p in enumerate(pois))
+                    spans.setdefault(" ".join(ws[i:j]), []).append(nid)
+        self.name_spans = {k: tuple(dict.fromkeys(v)) for k, v in spans.items()}
+        self.obj_ids = PhraseIndex(
+            (ws, i) for i, ws in enumerate(_labels([p.obj_id for p in pois]))
+        )
         # An attribute counts once per (POI, attribute), so the payload is the attribute itself.
         self.attributes = PhraseIndex(
             (phrase(value), (i, k))
