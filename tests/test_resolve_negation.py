@@ -115,3 +115,30 @@ def test_whatever_the_fast_check_flags_escalates(text: str) -> None:
     assert flagged == (negation.analyse(text) is not None)
     if flagged:
         assert resolver().resolve(text).reason == "negation"
+
+
+# Every word of every marker (so partial and split multi-word markers occur) and common words.
+MARKER_VOCABULARY = sorted(
+    {w for index in (negation._PREFIX_INDEX, negation._POSTFIX_INDEX)
+     for ps in index.values() for p in ps for w in p}
+    | {"a", "go", "to", "the", "room", "cb204", "plant", "me", "take"}
+)  # fmt: skip
+
+
+@settings(max_examples=500, deadline=None)
+@given(st.lists(st.sampled_from(MARKER_VOCABULARY), max_size=8))
+def test_the_hashed_marker_test_is_the_full_match(words: list[str]) -> None:
+    full = bool(
+        negation._matches(negation._PREFIX_INDEX, words)
+        or negation._matches(negation._POSTFIX_INDEX, words)
+    )
+    assert negation.has_marker(words) == full
+
+
+@pytest.mark.parametrize(
+    ("text", "flagged"),
+    [("go to a room", False), ("take me in the lab", False), ("it was a miss", True),
+     ("oriunde in afara de cb204", True), ("go far", False), ("go far from cb204", True)],
+)  # fmt: skip
+def test_first_words_of_markers_alone_are_no_marker(text: str, flagged: bool) -> None:
+    assert negation.has_marker(tuple(normalize(text).split())) is flagged

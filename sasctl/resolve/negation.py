@@ -20,6 +20,7 @@ import re
 from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import lru_cache
+from itertools import pairwise
 
 from sasctl.text import fold
 
@@ -107,6 +108,24 @@ def _index(phrases: Sequence[str]) -> dict[str, list[tuple[str, ...]]]:
 _PREFIX_INDEX = _index(_PREFIX_EN + _PREFIX_RO)
 _POSTFIX_INDEX = _index(_POSTFIX)
 MARKER_WORDS = frozenset(_PREFIX_INDEX) | frozenset(_POSTFIX_INDEX)
+# `has_marker` by hashing alone: a one-word marker is a marker wherever it occurs, and a longer
+# one needs its first two words side by side. Most instructions hold a first word of some
+# marker ("a" of "a miss", "in" of "in afara de"), so the first words alone would send nearly
+# every instruction through the full match.
+_ONE_WORD = frozenset(
+    p[0]
+    for index in (_PREFIX_INDEX, _POSTFIX_INDEX)
+    for ps in index.values()
+    for p in ps
+    if len(p) == 1
+)
+_FIRST_PAIRS = frozenset(
+    p[:2]
+    for index in (_PREFIX_INDEX, _POSTFIX_INDEX)
+    for ps in index.values()
+    for p in ps
+    if len(p) > 1
+)
 
 
 @dataclass(frozen=True, slots=True)
@@ -152,7 +171,9 @@ def _matches(
 
 def has_marker(words: Sequence[str]) -> bool:
     """Fast test on normalised words: does any negation marker occur?"""
-    if MARKER_WORDS.isdisjoint(words):
+    if not _ONE_WORD.isdisjoint(words):
+        return True  # a one-word marker matches, or a longer marker covering it does
+    if _FIRST_PAIRS.isdisjoint(pairwise(words)):
         return False
     return bool(_matches(_PREFIX_INDEX, words) or _matches(_POSTFIX_INDEX, words))
 
