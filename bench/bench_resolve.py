@@ -36,6 +36,7 @@ DIGEST = ROOT / "fixtures" / "dataset" / "data" / "memory" / "memory_digest_9724
 POSE = Pose(2.38, 1.66, 0.0)
 CASES = (
     ("M3 hit (step 0)", "go to a place to take a short break for personal needs", None),
+    ("step-1 hit", "go to node 7", None),
     ("step-2 hit", "go to cb204", None),
     ("step-6 hit", "Take me to the closest plant", POSE),
     ("escalation", "Take me to the farthest plant", POSE),
@@ -195,7 +196,7 @@ def bench_scaling(
         res = Resolver(env, promos)
         build = time.perf_counter() - t0
         prep = baseline_resolver.prepare(env, promos)
-        for name, text, pose in (CASES[0], CASES[3]):
+        for name, text, pose in (CASES[0], CASES[-1]):
             r = res.resolve(text, pose)
             texts = spellings(text, calls)
             cold = over_rounds(rounds, lambda t, p=pose, rs=res: rs.resolve(t, p), texts)
@@ -224,7 +225,7 @@ def bench_scaling(
                 )
     growth = ", ".join(
         f"{name}: {ratio(medians[name, 100_000], medians[name, 10])}"
-        for name in (CASES[0][0], CASES[3][0])
+        for name in (CASES[0][0], CASES[-1][0])
     )
     print(f"  compiled median, 100,000 vs 10 promotions (target <= 2x): {growth}")
 

@@ -5,9 +5,10 @@ from __future__ import annotations
 import json
 
 import pytest
-from hypothesis import given
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from sasctl.resolve.refs import node_refs, node_refs_of
 from sasctl.text import (
     fold,
     instruction_key,
@@ -98,3 +99,17 @@ def test_fast_normalisation_equals_the_regex_reference(text: str) -> None:
     from sasctl.text import normalize_regex
 
     assert normalize_nocache(text) == normalize_regex(text)
+
+
+REF_TEXT = st.lists(
+    st.sampled_from(["node", "nodul", "anode", "nodes", "7", "12", "007", "7b", "1" * 20, " ",
+                     "  ", "_", "-", ",", ".", "\t", "go", "to", "Node", "NODUL", "é", "٧", "5"]),
+    max_size=8,
+).map("".join)  # fmt: skip
+
+
+@settings(max_examples=400, deadline=None)
+@given(REF_TEXT)
+def test_node_refs_from_words_equal_the_pattern(text: str) -> None:
+    norm = normalize_nocache(text)
+    assert node_refs_of(text, norm, tuple(norm.split())) == tuple(node_refs(text))

@@ -13,7 +13,7 @@ from __future__ import annotations
 import re
 
 from sasctl.env.model import MAX_NODE_ID
-from sasctl.text import fold
+from sasctl.text import fold_nocache
 
 NODE_REF = re.compile(r"(?<![^\W_])(?:node|nodul)([\W_]+)(\d+)(?![^\W_])")
 _MINUS = ("-", "\u2212", "\u2013", "\u2014")
@@ -21,7 +21,7 @@ _MINUS = ("-", "\u2212", "\u2013", "\u2014")
 
 def node_refs(text: str) -> list[int]:
     """The N of every "node N" / "nodul N" in an instruction, in order, with its sign."""
-    folded = fold(text)
+    folded = fold_nocache(text)  # one pass over a short text; a cache would only churn
     if "nod" not in folded:
         return []
     out = []
@@ -32,6 +32,24 @@ def node_refs(text: str) -> list[int]:
         # 10,000-digit string is refused by Python: any such number stands for itself as 10^18.
         out.append(sign * (int(digits) if len(digits) <= 18 else 10**18))
     return out
+
+
+def node_refs_of(text: str, norm: str, words: tuple[str, ...]) -> tuple[int, ...]:
+    """`node_refs(text)` given the text's normalised form and words, without a regex pass.
+
+    The normalised words are the text's letter-and-digit runs, so on ASCII text with no
+    minus sign "node N" is a word "node" or "nodul" followed by a word of digits; any other
+    text (a sign to read, a Unicode digit) goes through `node_refs`.
+    """
+    if "nod" not in norm:  # normalising keeps every letter run, so "node" would be there
+        return ()
+    if not text.isascii() or "-" in text:
+        return tuple(node_refs(text))
+    return tuple(
+        int(d) if len(d := words[i + 1]) <= 18 else 10**18
+        for i, w in enumerate(words[:-1])
+        if (w == "node" or w == "nodul") and words[i + 1].isdigit()
+    )
 
 
 def is_node_id(n: int) -> bool:

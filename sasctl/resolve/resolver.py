@@ -30,7 +30,7 @@ from sasctl.resolve import negation
 from sasctl.resolve.exclusion import Exclusions
 from sasctl.resolve.labels import Labels
 from sasctl.resolve.m3index import PreferenceIndex
-from sasctl.resolve.refs import NODE_REF, node_refs
+from sasctl.resolve.refs import NODE_REF, node_refs, node_refs_of
 from sasctl.resolve.types import Cascade, Resolution
 from sasctl.text import STOPWORDS, normalize_nocache
 
@@ -160,7 +160,7 @@ class Resolver:
                 return Resolution(instruction, None, None, ESC, None, "negation", ms, None,
                                   seen, neg.markers, tuple(sorted(forbidden)))  # fmt: skip
         ambiguity: list[str] = []
-        refs = tuple(node_refs(instruction))  # signed: read from the text, not `norm`
+        refs = node_refs_of(instruction, norm, words)  # signed: the text has the sign
         hit = self._cascade(norm, words, tokens, refs, pose, note, ambiguity)
         ms = (time.perf_counter() - t0) * 1000.0
         if hit is None:
