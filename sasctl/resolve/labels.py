@@ -78,16 +78,23 @@ class PhraseIndex(Generic[T]):
             if words:
                 by_words.setdefault(words, []).append(payload)
         self._phrases = {p: tuple(v) for p, v in by_words.items()}
+        # A label can only start at one of these words: most instruction words start none.
+        self._first = frozenset(p[0] for p in by_words)
         # Longest first, so callers that want a maximal match see it first.
         self._lengths = sorted({len(p) for p in by_words}, reverse=True)
 
     def find(self, words: Sequence[str]) -> list[tuple[int, int, tuple[T, ...]]]:
         """(start, end, payloads) for every occurrence of every label, in word order."""
+        first = self._first
+        if first.isdisjoint(words):
+            return []
         get = self._phrases.get
         hits: list[tuple[int, int, tuple[T, ...]]] = []
         n = len(words)
         ws = tuple(words)
         for i in range(n):
+            if ws[i] not in first:
+                continue
             for k in self._lengths:
                 if i + k <= n:
                     payloads = get(ws[i : i + k])
