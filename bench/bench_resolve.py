@@ -236,6 +236,10 @@ def bench_process(runs: int) -> None:
     The commands are interleaved run by run, so a burst of load on the shared machine hits
     all of them alike."""
     exe = str(Path(sys.executable).with_name("sasctl"))
+    # Byte-compile sasctl first, as `pip install` does: with PYTHONDONTWRITEBYTECODE set (as
+    # on this machine) an editable checkout would compile every module from source on every
+    # run, while typer, installed by pip, loads its bytecode.
+    subprocess.run([sys.executable, "-m", "compileall", "-q", str(ROOT / "sasctl")], check=True)
     cmds = {
         "resolve": [exe, "resolve", "go to cb204"],
         "help": [exe, "--help"],

@@ -1120,6 +1120,28 @@ def _config() -> Config:
     return _CONFIG[0]
 
 
+def _only(args: list[str]) -> typer.Typer:
+    """The app holding only the command (or group) `args` names, else the whole app.
+
+    typer builds every registered command's click parameters, evaluating each annotation,
+    before it runs one: with 29 commands that was most of `sasctl resolve`'s start-up. The
+    root's own flags (`--help`, `--version`) and an unknown name (whose error lists the
+    commands) get the whole app.
+    """
+    name = args[0] if args and not args[0].startswith("-") else None
+    commands = [
+        c
+        for c in app.registered_commands
+        if name == (c.name or typer.main.get_command_name(getattr(c.callback, "__name__", "")))
+    ]
+    groups = [g for g in app.registered_groups if g.name == name]
+    if not commands and not groups:
+        return app
+    only = copy.copy(app)
+    only.registered_commands, only.registered_groups = commands, groups
+    return only
+
+
 def main(argv: list[str] | None = None) -> None:
     """Console-script entry point: every error is one line on stderr and an exit code."""
     from typer._click.exceptions import ClickException  # typer's vendored click
@@ -1130,7 +1152,9 @@ def main(argv: list[str] | None = None) -> None:
         progress.enable(False)  # each command that shows progress turns it on (`_progress`)
         _CONFIG.clear()
         defaults = _config().default_map()
-        code = app(args=argv, prog_name="sasctl", standalone_mode=False, default_map=defaults)
+        args = sys.argv[1:] if argv is None else argv
+        code = _only(args)(args=args, prog_name="sasctl", standalone_mode=False,
+                           default_map=defaults)  # fmt: skip
     except ClickException as err:
         # Usage mistakes (unknown option, missing argument) in the same one-line form as ours;
         # `sasctl` or a group without a command printed its help already.

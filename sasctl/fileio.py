@@ -5,7 +5,6 @@ from __future__ import annotations
 import contextlib
 import os
 import stat
-import tempfile
 from collections.abc import Iterable, Iterator
 from pathlib import Path
 from typing import IO, Any
@@ -49,6 +48,8 @@ def jsonl_bytes(records: Iterable[Any]) -> bytes:
 @contextlib.contextmanager
 def atomic_open(path: Path) -> Iterator[IO[bytes]]:
     """Write to a temporary file beside `path`, fsync, then rename over it."""
+    import tempfile  # imported on first write: most commands start without writing
+
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     try:
@@ -148,6 +149,7 @@ def stdin_as_file(paths: Iterable[str]) -> Iterator[list[str]]:
         return
     import shutil
     import sys
+    import tempfile
 
     with tempfile.TemporaryDirectory(prefix="sasctl-") as tmp:
         copy = Path(tmp) / "stdin" / "stdin.jsonl"

@@ -5,7 +5,6 @@ Results go to stdout, warnings and progress to stderr.
 
 from __future__ import annotations
 
-import csv
 import io
 import re
 import sys
@@ -78,6 +77,8 @@ def table_text(
 ) -> str:
     """Render rows as Markdown or CSV text (`--format md|csv`)."""
     if fmt is Format.csv:
+        import csv  # here, not at start-up: only --format csv needs it
+
         buf = io.StringIO()
         w = csv.writer(buf, lineterminator="\n")
         w.writerow(columns)

@@ -44,3 +44,18 @@ def test_promotion_flags_are_range_checked(
     res = run_cli("extract", str(DATASET), "--memory", str(tmp_path / "m"), flag, value)
     assert res.returncode == 2 and message in res.stderr
     assert not (tmp_path / "m").exists()
+
+
+def test_the_one_command_app_keeps_the_root_and_group_behaviour() -> None:
+    # main() builds only the command its first argument names; the rest behaves as before.
+    from sasctl.cli import _only, app
+
+    assert _only(["--help"]) is app and _only(["no-such-command"]) is app and _only([]) is app
+    only = _only(["resolve", "go to cb204"])
+    assert [c.callback.__name__ for c in only.registered_commands] == ["resolve"]
+    assert only.registered_groups == [] and len(app.registered_commands) > 1
+    assert [g.name for g in _only(["env", "check"]).registered_groups] == ["env"]
+    p = run_cli("no-such-command")
+    assert p.returncode == 2 and "No such command" in p.stderr
+    p = run_cli("resolve", "--help")
+    assert p.returncode == 0 and "Usage: sasctl resolve" in p.stdout

@@ -2,12 +2,15 @@
 
 from __future__ import annotations
 
+import hashlib
 import subprocess
 import sys
 from pathlib import Path
 
 import orjson
 
+from sasctl.env.load import BUNDLED, json_twin, load_yaml
+from sasctl.env.world import EMPTY_MD5
 from tests.conftest import DATASET, MEMORY, run_cli
 
 DIGEST = str(MEMORY / "memory_digest_97241265.json")
@@ -123,16 +126,22 @@ def test_env_option_uses_another_map(tmp_path: Path) -> None:
     assert orjson.loads(p.stdout)["method"] == "escalate"
 
 
-HEAVY = ("polars", "scipy", "matplotlib", "jsonschema", "numpy", "pyarrow", "statsmodels")
+# Not on the resolve path: the analytics stack, schema validation, YAML (the bundled map's
+# policy and site come from their JSON twins) and rich (a resolve prints plain lines).
+HEAVY = ("polars", "scipy", "matplotlib", "jsonschema", "numpy", "pyarrow", "statsmodels",
+         "yaml", "rich", "onnxruntime")  # fmt: skip
 
 
 def test_resolve_imports_no_heavy_library() -> None:
-    # `sasctl resolve` must start fast: run the real command in-process, then list modules.
+    # `sasctl resolve` must start fast: run the console script's entry point in-process (with
+    # the one command it builds), then list modules.
     code = (
         "import sys\n"
-        "from sasctl.cli import app\n"
+        "from sasctl.cli import main\n"
         "try:\n"
-        "    app(['resolve', 'go to cb204'], standalone_mode=False)\n"
+        "    main(['resolve', 'go to cb204'])\n"
+        "except SystemExit as e:\n"
+        "    assert e.code == 0, e.code\n"
         "finally:\n"
         f"    print(sorted(m for m in sys.modules if m.split('.')[0] in {HEAVY!r}))\n"
     )
@@ -156,3 +165,15 @@ def test_a_digest_promotion_to_an_unknown_node_is_one_warning(tmp_path: Path) ->
         f"warning: {bad}: 1 promotion(s) ignored (preference_idx 0):"
         " node(s) 999 not in the route graph\n"
     )
+
+
+def test_the_bundled_yaml_twins_hold_the_same_documents() -> None:
+    # The default map reads policy.json / site.json instead of its YAML (no yaml at start-up).
+    for name in ("policy.yaml", "site.yaml"):
+        yaml_path = BUNDLED / name
+        twin = json_twin(yaml_path)
+        assert twin is not None, f"{name} has no JSON twin"
+        assert orjson.loads(twin.read_bytes()) == load_yaml(yaml_path, yaml_path.read_bytes()), (
+            f"{twin} differs from {name}: regenerate it from the YAML"
+        )
+    assert hashlib.md5(b"").hexdigest() == EMPTY_MD5

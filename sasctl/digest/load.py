@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import hashlib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -83,6 +82,8 @@ def load_digest(path: Path | None) -> LoadedDigest:
         return fail("missing", "digest file not found")
     except OSError as exc:
         return fail("missing", f"digest unreadable ({exc.strerror})")
+    import hashlib  # OpenSSL's start-up is not paid by a resolve without a digest
+
     md5 = hashlib.md5(blob).hexdigest()
     if not blob.strip():
         return fail("empty", "digest file is empty", md5=md5, size_bytes=len(blob))

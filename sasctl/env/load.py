@@ -6,11 +6,11 @@ import gc
 import math
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
+from functools import cache
 from pathlib import Path
 from typing import Any
 
 import orjson
-import yaml
 
 from sasctl.env.model import (
     MAX_COORDINATE_M,
@@ -458,37 +458,47 @@ POLICY_LIMITS = {
 }  # (m3_jaccard_threshold and min_consistency: tunable_problems says "must be in (0, 1]")
 
 
-class _StrictLoader(yaml.SafeLoader):
-    """SafeLoader without aliases (a 376-byte "billion laughs" expands to gigabytes) and with
-    bounded nesting (50,000 `[` exhaust the composer's recursion): a policy needs neither."""
+@cache
+def _strict_loader() -> Any:
+    """The YAML loader class, built on first use: yaml is imported only when a YAML file is
+    read (the bundled map's policy comes from its JSON twin), not at every start-up."""
+    import yaml
 
-    _depth = 0
+    class StrictLoader(yaml.SafeLoader):
+        """SafeLoader without aliases (a 376-byte "billion laughs" expands to gigabytes) and with
+        bounded nesting (50,000 `[` exhaust the composer's recursion): a policy needs neither."""
 
-    def compose_node(self, parent: Any, index: Any) -> Any:
-        if self.check_event(yaml.AliasEvent):
-            event = self.peek_event()  # type: ignore[no-untyped-call]
-            raise yaml.composer.ComposerError(
-                None, None, "aliases (*name) are not allowed in a policy", event.start_mark
-            )
-        self._depth += 1
-        try:
-            if self._depth > MAX_YAML_DEPTH:
+        _depth = 0
+
+        def compose_node(self, parent: Any, index: Any) -> Any:
+            if self.check_event(yaml.AliasEvent):
+                event = self.peek_event()  # type: ignore[no-untyped-call]
                 raise yaml.composer.ComposerError(
-                    None,
-                    None,
-                    f"nested deeper than {MAX_YAML_DEPTH} levels",
-                    self.peek_event().start_mark,  # type: ignore[no-untyped-call]
+                    None, None, "aliases (*name) are not allowed in a policy", event.start_mark
                 )
-            return super().compose_node(parent, index)
-        finally:
-            self._depth -= 1
+            self._depth += 1
+            try:
+                if self._depth > MAX_YAML_DEPTH:
+                    raise yaml.composer.ComposerError(
+                        None,
+                        None,
+                        f"nested deeper than {MAX_YAML_DEPTH} levels",
+                        self.peek_event().start_mark,  # type: ignore[no-untyped-call]
+                    )
+                return super().compose_node(parent, index)
+            finally:
+                self._depth -= 1
+
+    return StrictLoader
 
 
 def load_yaml(path: Path, data: bytes) -> Any:
     """Parse YAML without aliases and with bounded depth; errors name the file on one line."""
+    import yaml
+
     try:
         text = data.decode("utf-8")
-        return yaml.load(text, Loader=_StrictLoader)
+        return yaml.load(text, Loader=_strict_loader())
     except UnicodeDecodeError as exc:
         raise EnvError(located(path, f"not UTF-8 ({exc.reason} at byte {exc.start})")) from None
     except yaml.YAMLError as exc:
@@ -525,8 +535,22 @@ def _semantic(
     return semantic
 
 
+# The bundled map's YAML files ship with a JSON twin holding the same document (tests check
+# they parse equal), read instead: the default `sasctl resolve` then never imports yaml.
+BUNDLED = Path(__file__).resolve().parent / "data" / "fiir"
+
+
+def json_twin(path: Path) -> Path | None:
+    """The JSON twin of a bundled YAML file, if it has one."""
+    twin = path.with_suffix(".json")
+    return twin if path.parent == BUNDLED and twin.is_file() else None
+
+
 def _read_yaml(path: Path) -> Any:
     """A YAML file's document ({} when empty): capped read, no aliases, bounded depth."""
+    twin = json_twin(path)
+    if twin is not None:
+        return orjson.loads(twin.read_bytes())
     doc = load_yaml(path, read_input(path, MAX_POLICY_BYTES))
     return {} if doc is None else doc
 

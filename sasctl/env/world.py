@@ -2,15 +2,13 @@
 
 from __future__ import annotations
 
-import hashlib
 import heapq
 from collections import Counter
 from dataclasses import dataclass, field
 from functools import cache, cached_property
-from importlib import resources
 from pathlib import Path
 
-from sasctl.env.load import load_graph, load_pois, load_policy, load_site
+from sasctl.env.load import BUNDLED, load_graph, load_pois, load_policy, load_site
 from sasctl.env.model import Edge, Node, Poi, Policy, Site, euclidean
 from sasctl.errors import EnvError
 
@@ -20,7 +18,8 @@ POI_GLOB = ("semantic_objects_static*.geojson", "semantic_objects*.geojson", "*p
 POLICY_NAME = "policy.yaml"
 SITE_NAME = "site.yaml"
 # The MD5 a startup record carries for a map without a POI file: that of zero bytes.
-EMPTY_MD5 = hashlib.md5(b"").hexdigest()
+# (a constant, so that loading a map needs no hashlib: tests check it is md5(b"")).
+EMPTY_MD5 = "d41d8cd98f00b204e9800998ecf8427e"
 # POIs made from route-graph node metadata: surveyed with the map, so static.
 METADATA_SOURCE = "static"
 METADATA_CATEGORY = "route_graph_metadata"
@@ -106,6 +105,8 @@ class Environment:
 
     def md5(self) -> dict[str, str]:
         """MD5 of the POI GeoJSON and the route graph, as 2.1 startup records carry them."""
+        import hashlib
+
         return {
             "geojson_md5": (
                 EMPTY_MD5
@@ -195,7 +196,7 @@ def load_env(directory: Path | None = None) -> Environment:
 
 def default_env_files() -> EnvFiles:
     """The FIIR corridor shipped as package data."""
-    root = Path(str(resources.files("sasctl.env") / "data" / "fiir"))
+    root = BUNDLED
     return EnvFiles(
         root / "route_graph.geojson",
         root / "semantic_objects_static.geojson",
