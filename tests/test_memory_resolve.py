@@ -28,13 +28,15 @@ def resolve(*args: str) -> tuple[dict[str, object], str]:
         (b'{"l3a_promotions_ready": [{"instruction_examples": ["Take me', "not valid JSON"),
         (b"[1, 2]", "not a JSON object"),
         (b'{"l3a_promotions_ready": 5}', "not a list"),
-        (b"{" + b" " * (MAX_DIGEST_BYTES + 1) + b"}", "byte limit"),
+        (b"{" + b" " * (2 * MAX_DIGEST_BYTES + 1) + b"}", "byte limit"),
     ],
-    ids=["missing", "empty", "corrupt", "array", "wrong-shape", "over-1MB"],
+    ids=["missing", "empty", "corrupt", "array", "wrong-shape", "over-hard-cap"],
 )
 def test_resolve_survives_a_defective_digest(
-    tmp_path: Path, content: bytes | None, why: str
+    tmp_path: Path, content: bytes | None, why: str, monkeypatch: pytest.MonkeyPatch
 ) -> None:
+    # (The hard cap is 64 MiB; a smaller one keeps the over-the-cap file small.)
+    monkeypatch.setattr("sasctl.digest.load.HARD_CAP_BYTES", 2 * MAX_DIGEST_BYTES)
     path = tmp_path / "memory_digest.json"
     if content is not None:
         path.write_bytes(content)

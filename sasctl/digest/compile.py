@@ -14,12 +14,11 @@ from dataclasses import dataclass, field
 from datetime import UTC, datetime
 from typing import Any
 
+from sasctl.digest.budget import BUDGET_CHARS, trim_to_budget
 from sasctl.extract.model import Memory
 
-BUDGET_CHARS = 2000
 TOP_ENTITIES = 5
 TOP_PATTERNS = 3
-TRIMMED = (3, 2)
 
 
 def serialize(doc: dict[str, Any]) -> bytes:
@@ -121,26 +120,16 @@ def compile_digest(
     head = _header(mem, generated_at)
     entities, patterns, promoted = _entities(mem.m1), _patterns(mem.m2), promotions(mem.m3)
 
-    def build(n_ent: int, n_pat: int) -> dict[str, Any]:
-        return {
-            **head,
-            "top_entities": entities[:n_ent],
-            "top_patterns": patterns[:n_pat],
-            "l3a_promotions_ready": promoted,
-        }
-
-    steps = [(TOP_ENTITIES, TOP_PATTERNS), TRIMMED]
-    e, p = TRIMMED
-    while e or p:
-        e, p = max(e - 1, 0), max(p - 1, 0)
-        steps.append((e, p))
+    whole = {
+        **head,
+        "top_entities": entities,
+        "top_patterns": patterns,
+        "l3a_promotions_ready": promoted,
+    }
+    doc, _ = trim_to_budget(whole, budget, lambda d: len(serialize(d).decode()))
+    data = serialize(doc)
     warnings: list[str] = []
-    for n_ent, n_pat in steps:
-        doc = build(n_ent, n_pat)
-        data = serialize(doc)
-        if len(data.decode()) <= budget:
-            break
-    else:
+    if len(data.decode()) > budget:
         warnings.append(
             f"the {len(promoted)} promotions alone take {len(data.decode())} characters, over "
             f"the {budget}-character budget; written in full (promotions are never trimmed)"

@@ -8,9 +8,14 @@ from typing import Any
 
 import orjson
 
+from sasctl.digest.budget import trim_to_budget
 from sasctl.fileio import InputRefused, read_capped
 
+# What the navigator keeps: a digest over this many bytes (as sasctl writes JSON) is trimmed by
+# the digest's own size rule, least frequent promotions last (`budget.trim_to_budget`).
 MAX_DIGEST_BYTES = 1_000_000
+# What is read at all (a DoS guard: /dev/zero, a runaway file): beyond it, no memory.
+HARD_CAP_BYTES = 64 << 20
 
 
 @dataclass(frozen=True, slots=True)
@@ -65,7 +70,8 @@ def startup_memory_empty(md5: str | None, count: int | None, status: str | None)
 
 
 def load_digest(path: Path | None) -> LoadedDigest:
-    """Read a digest; missing, empty, corrupt, wrongly shaped or over 1 MB gives no memory."""
+    """Read a digest; missing, empty, corrupt, wrongly shaped or over 64 MiB gives no memory,
+    and one over 1 MB keeps what the size rule keeps (the most frequent promotions)."""
     if path is None:
         return LoadedDigest(None, "none", warning="no digest given: Step 0 (M3 preferences) is off")
 
@@ -73,7 +79,7 @@ def load_digest(path: Path | None) -> LoadedDigest:
         return LoadedDigest(path, status, warning=f"{path}: {why}; continuing without memory", **kw)
 
     try:
-        blob = read_capped(path, MAX_DIGEST_BYTES)
+        blob = read_capped(path, HARD_CAP_BYTES)
     except InputRefused as exc:
         if exc.size is not None:
             return fail("too_large", f"digest is {exc.reason}", size_bytes=exc.size)
@@ -98,8 +104,17 @@ def load_digest(path: Path | None) -> LoadedDigest:
     raw = doc.get("l3a_promotions_ready", [])
     if not isinstance(raw, list):
         return fail("invalid", "l3a_promotions_ready is not a list", md5=md5, size_bytes=len(blob))
-    promotions = tuple(p for p in (_promotion(x) for x in raw) if p is not None)
-    skipped = len(raw) - len(promotions)
+    valid = [x for x in raw if _promotion(x) is not None]
+    notes = (
+        [f"{len(raw) - len(valid)} malformed promotion(s) ignored"] if len(valid) < len(raw) else []
+    )
+    # What the navigator keeps of a digest, and so what the budget measures (not, say, a
+    # padding key it never reads).
+    doc = {k: doc[k] for k in KEPT if k in doc} | {"l3a_promotions_ready": valid}
+    if len(blob) > MAX_DIGEST_BYTES:
+        doc, trimmed = trim_to_budget(doc, MAX_DIGEST_BYTES, _json_size, promotions_too=True)
+        notes.append(_trim_note(len(blob), trimmed, len(valid), doc))
+    promotions = tuple(p for p in map(_promotion, doc["l3a_promotions_ready"]) if p is not None)
     ents = doc.get("top_entities", [])
     pats = doc.get("top_patterns", [])
     stats = doc.get("global_stats", {})
@@ -116,5 +131,23 @@ def load_digest(path: Path | None) -> LoadedDigest:
         if isinstance(pats, list)
         else (),
         global_stats=stats if isinstance(stats, dict) else {},
-        warning=f"{path}: {skipped} malformed promotion(s) ignored" if skipped else None,
+        warning=f"{path}: {'; '.join(notes)}" if notes else None,
+    )
+
+
+KEPT = ("top_entities", "top_patterns", "l3a_promotions_ready", "global_stats")
+
+
+def _json_size(doc: dict[str, Any]) -> int:
+    # The digest as sasctl's JSON writer lays it out (two-space indent: the published form's
+    # size for an ASCII digest), at C speed: trimming bisects over it.
+    return len(orjson.dumps(doc, option=orjson.OPT_INDENT_2))
+
+
+def _trim_note(size: int, trimmed: int, total: int, doc: dict[str, Any]) -> str:
+    kept = f"kept the {total - trimmed} most frequent of {total} promotions ({trimmed} trimmed)"
+    ents, pats = len(doc.get("top_entities", [])), len(doc.get("top_patterns", []))
+    return (
+        f"digest is {size} bytes, over the {MAX_DIGEST_BYTES}-byte budget: {kept}, "
+        f"{ents} top entities and {pats} top patterns"
     )

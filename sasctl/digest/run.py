@@ -4,7 +4,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from sasctl.digest.compile import BUDGET_CHARS, CompiledDigest, compile_digest
+from sasctl.digest.budget import BUDGET_CHARS
+from sasctl.digest.compile import CompiledDigest, compile_digest
 from sasctl.digest.diff import DigestDiff, diff_files
 from sasctl.errors import UsageError, opt
 from sasctl.extract.files import DIGEST

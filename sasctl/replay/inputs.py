@@ -12,7 +12,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from sasctl.digest.load import MAX_DIGEST_BYTES, startup_memory_empty
+from sasctl.digest.load import HARD_CAP_BYTES, startup_memory_empty
 from sasctl.env import Poi, Pose
 from sasctl.errors import UsageError, opt
 from sasctl.perception import admitted_from_record
@@ -54,6 +54,6 @@ def digests_by_md5(directory: Path) -> dict[str, Path]:
         raise UsageError(f"{directory}: {opt('digest_dir')} needs a directory of digest files")
     found: dict[str, Path] = {}
     for path in sorted(directory.rglob("*")):
-        if path.is_file() and path.stat().st_size <= MAX_DIGEST_BYTES:
+        if path.is_file() and path.stat().st_size <= HARD_CAP_BYTES:
             found.setdefault(hashlib.md5(path.read_bytes()).hexdigest(), path)
     return found
