@@ -5,23 +5,28 @@ nodes (default 100,000: 30,000 POIs, 20,000 of them plants) is generated once un
 bench/_data/. Measured, SASCTL_BENCH_ROUNDS rounds each (median, min-max):
 
 - load + index: `load_env` on the three files and `Resolver(env)` (every label, the Step 6
-  grid), against `load_env` + the prepared linear scan's `prepare`;
+  grid), against `load_env` + the prepared linear scan's `prepare`, and beside the floor:
+  reading and parsing the two GeoJSON files alone;
 - per call, distinct spellings (every text cache misses) and, for Step 6, a different pose on
   each call: compiled against the prepared scan (bench/baseline_resolver.py).
 """
 
 from __future__ import annotations
 
+import gc
 import itertools
 import os
 import random
 import time
 from pathlib import Path
 
+import orjson
+
 from bench import baseline_resolver, table
 from bench.bench_resolve import over_rounds, rounds_of, spellings
 from bench.synth_map import write_map
 from sasctl.env import Pose, load_env
+from sasctl.env.load import gc_paused
 from sasctl.resolve.resolver import Resolver
 
 DATA = Path(__file__).resolve().parent / "_data"
@@ -45,6 +50,19 @@ def _map(n: int) -> Path:
     return d
 
 
+def _parse_floor(d: Path) -> float:
+    """Seconds to read and orjson-parse the two GeoJSON files and free the documents, with
+    the collector paused (as the loader runs): what no loader that checks every value can
+    undercut, whatever it does with the values."""
+    gc.collect()
+    t0 = time.perf_counter()
+    with gc_paused():
+        for name in ("route_graph.geojson", "semantic_objects_static.geojson"):
+            doc = orjson.loads((d / name).read_bytes())
+            del doc
+    return time.perf_counter() - t0
+
+
 def main(argv: list[str]) -> None:
     """Print and record load + index and per-call rows."""
     n = int(os.environ.get("SASCTL_BENCH_MAP_NODES", "100000"))
@@ -52,6 +70,7 @@ def main(argv: list[str]) -> None:
     rounds = table.rounds()
     ours: list[float] = []
     base: list[float] = []
+    floor: list[float] = []
     for _ in range(rounds):
         t0 = time.perf_counter()
         env = load_env(d)
@@ -60,6 +79,7 @@ def main(argv: list[str]) -> None:
         t0 = time.perf_counter()
         prep = baseline_resolver.prepare(load_env(d), ())
         base.append(time.perf_counter() - t0)
+        floor.append(_parse_floor(d))
     print(f"{n:,} nodes, {len(env.pois):,} POIs, {len(env.edges):,} edges")
     rows = [
         table.record(
@@ -67,7 +87,7 @@ def main(argv: list[str]) -> None:
                 f"map load + index, {n:,} nodes",
                 "s",
                 table.Stat.of(ours),
-                {"load + prepare scan": table.Stat.of(base)},
+                {"load + prepare scan": table.Stat.of(base), "parse only": table.Stat.of(floor)},
                 note="target <= 1 s",
             )
         )
