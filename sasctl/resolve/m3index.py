@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import math
 from collections import Counter
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
 from sasctl.digest.load import PromotionEntry
@@ -85,11 +85,15 @@ class PreferenceIndex:
         n = len(tokens)
         if not n:
             return []
+        t = self.min_score
+        if self.size <= _SHORT:
+            # A small digest (the FIIR one has 14 examples): scoring every example costs less
+            # than gathering postings, and finds the same ones (the rest score below t).
+            return self._score(tokens, range(self.size), t)
         get = self._postings.get
         lists = [hit for hit in map(get, tokens) if hit]
         if not lists:
             return []
-        t = self.min_score
         if sum(map(len, lists)) > _SHORT:
             # Long lists: probe only the instruction's own prefix (its rarest tokens). Both
             # prefixes are taken under the same order, so a pair reaching t still meets.
@@ -100,6 +104,12 @@ class PreferenceIndex:
             if not lists:
                 return []
         cands = lists[0] if len(lists) == 1 else set().union(*lists)
+        return self._score(tokens, cands, t)
+
+    def _score(
+        self, tokens: frozenset[str], cands: Iterable[int], t: float
+    ) -> list[tuple[float, int]]:
+        n = len(tokens)
         lo = math.ceil(t * n - _EPS)
         hi = n / t + _EPS if t > 0 else math.inf
         out: list[tuple[float, int]] = []

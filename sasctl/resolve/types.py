@@ -13,9 +13,14 @@ Cascade = Literal["paper", "semantic"]
 CASCADES: tuple[Cascade, ...] = ("semantic", "paper")
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(slots=True)
 class Resolution:
-    """What L3a answered for one instruction (or why it escalated)."""
+    """What L3a answered for one instruction (or why it escalated); treat it as immutable.
+
+    Not frozen: a frozen dataclass sets each of its 13 fields through object.__setattr__, 3.6
+    µs of an 18 µs Step 0 answer; a plain slotted one takes 0.8 µs. (It was never hashable:
+    its dict fields made hash() fail.)
+    """
 
     instruction: str
     node_id: int | None
