@@ -123,22 +123,28 @@ class Labels:
         ids = sorted(env.nodes)
         name_words = dict(zip(ids, _labels([env.nodes[nid].name for nid in ids]), strict=True))
         self.names = PhraseIndex((ws, nid) for nid, ws in name_words.items())
-        # Reverse containment (instruction inside a name): every contiguous span of every name.
-        # Ids arrive ascending, so each list is sorted; a name repeating a word repeats an id.
+        # Reverse containment (instruction inside a name): every contiguous span of every name
+        # but the whole name, which `names` already finds (an instruction equal to a name
+        # contains it), and both callers take the union. Ids arrive ascending, so each tuple is
+        # sorted; a name repeating a word repeats an id, which the callers' sets absorb.
         spans: dict[str, list[int]] = {}
         for nid, ws in name_words.items():
-            for i in range(len(ws)):
-                for j in range(i + 1, len(ws) + 1):
-                    spans.setdefault(" ".join(ws[i:j]), []).append(nid)
-        self.name_spans = {k: tuple(dict.fromkeys(v)) for k, v in spans.items()}
+            n = len(ws)
+            if n < 2:
+                continue
+            for w in ws:
+                spans.setdefault(w, []).append(nid)
+            for k in range(2, n):
+                for i in range(n - k + 1):
+                    spans.setdefault(" ".join(ws[i : i + k]), []).append(nid)
+        self.name_spans = {k: tuple(v) for k, v in spans.items()}
         self.obj_ids = PhraseIndex(
             (ws, i) for i, ws in enumerate(_labels([p.obj_id for p in pois]))
         )
         # An attribute counts once per (POI, attribute), so the payload is the attribute itself.
+        attrs = [((i, k), v) for i, p in enumerate(pois) for k, v in enumerate(attribute_labels(p))]
         self.attributes = PhraseIndex(
-            (phrase(value), (i, k))
-            for i, p in enumerate(pois)
-            for k, value in enumerate(attribute_labels(p))
+            zip(_labels([v for _, v in attrs]), (at for at, _ in attrs), strict=True)
         )
         self.classes = PhraseIndex(
             (phrase(alias), p.class_name)
