@@ -42,3 +42,14 @@ def test_large_class_uses_the_grid_and_far_poses_fall_back() -> None:
     idx = NearestIndex(pts)
     for q in ((0.0, 0.0), (99.0, -29.0), (1e7, -1e7)):
         assert idx.nearest_two(*q) == rank_all(pts, *q)[:2]
+
+
+def test_poses_on_cell_edges_and_exact_ties_match_the_sort() -> None:
+    # The stopping bound counts the pose's distance to its cell's edge: poses on grid lines
+    # (edge distance 0) and surveyed points at equal distances are where it could go wrong.
+    pts = _points(GRID_FROM * 8, 11, 1.0)
+    idx = NearestIndex(pts)
+    s = idx._size
+    for k in range(-12, 13):
+        for q in ((k * s, 0.0), (0.0, k * s), (k * s, k * s), (k + 0.5, -k - 0.5), (k, k)):
+            assert idx.nearest_two(*q) == rank_all(pts, *q)[:2], q
