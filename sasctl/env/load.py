@@ -2,13 +2,16 @@
 
 from __future__ import annotations
 
+import gc
 import math
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
+from functools import cache
 from pathlib import Path
 from typing import Any
 
 import orjson
-import yaml
 
 from sasctl.env.model import (
     MAX_COORDINATE_M,
@@ -32,6 +35,27 @@ from sasctl.fileio import InputRefused, read_capped
 MAX_MAP_BYTES = 64 << 20
 MAX_POLICY_BYTES = 1 << 20
 MAX_YAML_DEPTH = 32
+
+
+# The exact types orjson gives a JSON number (a bool is a bool, and NaN/Infinity are not JSON).
+_NUMBER = (int, float)
+
+
+@contextmanager
+def gc_paused() -> Iterator[None]:
+    """No cyclic garbage collection while a big document is parsed and indexed.
+
+    Building a 100,000-node map allocates millions of containers, and every allocation burst
+    triggers a collection that walks all of them again: about 80% of orjson's parse time of a
+    60 MB graph. Nothing built here is garbage; collection resumes afterwards.
+    """
+    was = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if was:
+            gc.enable()
 
 
 def read_input(path: Path, limit: int) -> bytes:
@@ -119,6 +143,21 @@ def _point(path: Path, where: str, feature: dict[str, Any]) -> tuple[float, floa
     )
 
 
+def _xy(path: Path, i: int, feature: dict[str, Any], geometry: Any) -> tuple[float, float]:
+    """A Point feature's [x, y]: tested inline, or by `_point`, which names what is wrong."""
+    coords = geometry.get("coordinates") if type(geometry) is dict else None
+    if (
+        type(coords) is list
+        and len(coords) >= 2
+        and type(x := coords[0]) in _NUMBER
+        and type(y := coords[1]) in _NUMBER
+        and -MAX_COORDINATE_M <= x <= MAX_COORDINATE_M
+        and -MAX_COORDINATE_M <= y <= MAX_COORDINATE_M
+    ):
+        return float(x), float(y)
+    return _point(path, f"features[{i}]", feature)
+
+
 def _check_polyline(path: Path, where: str, geometry: dict[str, Any]) -> None:
     """An edge's drawn polyline is not used for lengths (Nav2's cost is unitless and lengths
     come from the nodes), but a malformed one is a defect of the file: name it."""
@@ -186,58 +225,71 @@ def load_graph(path: Path) -> tuple[dict[int, Node], list[Edge], list[str]]:
     edge id is reported in the returned notes. `cost` is kept, but an edge's length is the
     distance between its end nodes: Nav2's cost is a unitless score that edge scorers may
     override, and Nav2 never reads edge geometry (warehouse_graph's disagrees with its nodes).
+
+    Every value is first tested inline by its exact type and range (what orjson returns for
+    a well-formed file); only a value that fails goes to the checker that names the field, so
+    a 100,000-node map costs a few type tests per feature, and every error message is the
+    checker's.
     """
+    with gc_paused():
+        return _load_graph(path)
+
+
+def _load_graph(path: Path) -> tuple[dict[int, Node], list[Edge], list[str]]:
     feats = _features(path, _read_json(path))
     nodes: dict[int, Node] = {}
-    raw_edges: list[tuple[str, dict[str, Any]]] = []
+    raw_edges: list[tuple[int, dict[str, Any]]] = []
+    lim = MAX_COORDINATE_M
     for i, f in enumerate(feats):
-        where = f"features[{i}]"
-        props = _object(path, f"{where}.properties", f.get("properties"))
-        geometry = _object(path, f"{where}.geometry", f.get("geometry"))
+        props = f.get("properties")
+        if type(props) is not dict:
+            props = _object(path, f"features[{i}].properties", props)
+        geometry = f.get("geometry")
+        if type(geometry) is not dict:
+            geometry = _object(path, f"features[{i}].geometry", geometry)
         gtype = geometry.get("type")
         if gtype == "Point":
-            nid = _int(path, f"{where}.properties.id", props.get("id"))
+            nid = props.get("id")
+            if type(nid) is not int or not 0 <= nid <= MAX_NODE_ID:
+                nid = _int(path, f"features[{i}].properties.id", nid)
             if nid in nodes:
                 raise EnvError(
-                    located(path, f"duplicate node id {nid}", field=f"{where}.properties.id")
+                    located(path, f"duplicate node id {nid}", field=f"features[{i}].properties.id")
                 )
-            x, y = _point(path, where, f)
-            name, classes = node_labels(props)
+            x, y = _xy(path, i, f, geometry)
+            name = props.get("name")
+            if type(props.get("metadata")) is dict or type(name) is not str or not name.strip():
+                name, classes = node_labels(props)
+            else:
+                name, classes = name.strip(), ()
             nodes[nid] = Node(nid, name or f"node_{nid}", x, y, classes)
         elif gtype in ("MultiLineString", "LineString"):
-            _check_polyline(path, where, geometry)
-            raw_edges.append((where, props))
+            if not _plain_polyline(geometry, gtype, lim):
+                _check_polyline(path, f"features[{i}]", geometry)
+            raw_edges.append((i, props))
     edges: list[Edge] = []
-    first_use: dict[int, str] = {}
+    seen: set[int] = set()
     repeated: dict[int, int] = {}
-    for where, props in raw_edges:
-        eid = _int(path, f"{where}.properties.id", props.get("id"))
-        if eid in first_use:
+    for i, props in raw_edges:
+        eid = props.get("id")
+        if type(eid) is not int or not 0 <= eid <= MAX_NODE_ID:
+            eid = _int(path, f"features[{i}].properties.id", eid)
+        if eid in seen:
             repeated[eid] = repeated.get(eid, 1) + 1
         else:
-            first_use[eid] = where
-        ends = []
-        for key in ("startid", "endid"):
-            nid = _int(path, f"{where}.properties.{key}", props.get(key))
-            if nid not in nodes:
-                raise EnvError(
-                    located(
-                        path,
-                        f"edge {eid} refers to missing node {nid}",
-                        field=f"{where}.properties.{key}",
-                    )
-                )
-            ends.append(nid)
+            seen.add(eid)
+        start, end = props.get("startid"), props.get("endid")
+        a = nodes.get(start) if type(start) is int else None
+        b = nodes.get(end) if type(end) is int else None
+        if a is None or b is None:
+            a = _end(path, f"features[{i}]", props, "startid", eid, nodes)
+            b = _end(path, f"features[{i}]", props, "endid", eid, nodes)
         cost = props.get("cost", 0)
-        cost_f = 0.0 if cost is None else _number(path, f"{where}.properties.cost", cost, 1e9)
-        if cost_f < 0:
-            raise EnvError(
-                located(
-                    path, f"edge {eid} has negative cost {cost_f}", field=f"{where}.properties.cost"
-                )
-            )
-        a, b = nodes[ends[0]], nodes[ends[1]]
-        edges.append(Edge(eid, ends[0], ends[1], cost_f, euclidean(a.x, a.y, b.x, b.y)))
+        if type(cost) in _NUMBER and 0 <= cost <= 1e9:
+            cost_f = float(cost)
+        else:
+            cost_f = _cost(path, f"features[{i}]", eid, cost)
+        edges.append(Edge(eid, a.id, b.id, cost_f, euclidean(a.x, a.y, b.x, b.y)))
     if not nodes:
         raise EnvError(located(path, "the route graph has no Point features (nodes)"))
     notes: list[str] = []
@@ -253,49 +305,119 @@ def load_graph(path: Path) -> tuple[dict[int, Node], list[Edge], list[str]]:
     return nodes, edges, notes
 
 
+def _plain_polyline(geometry: dict[str, Any], gtype: str, lim: float) -> bool:
+    """True when every point of the polyline is a flat [x, y] of numbers within ±lim: what
+    `_check_polyline` would accept without looking further (anything else goes to it)."""
+    lines = geometry.get("coordinates")
+    if type(lines) is not list:
+        return lines is None
+    for line in (lines,) if gtype == "LineString" else lines:
+        if type(line) is not list:
+            return False
+        for pt in line:
+            if type(pt) is not list or len(pt) != 2:
+                return False
+            x, y = pt
+            if not (
+                type(x) in _NUMBER and type(y) in _NUMBER and -lim <= x <= lim and -lim <= y <= lim
+            ):
+                return False
+    return True
+
+
+def _end(
+    path: Path, where: str, props: dict[str, Any], key: str, eid: int, nodes: dict[int, Node]
+) -> Node:
+    """An edge's start or end node, or the error naming the field."""
+    nid = _int(path, f"{where}.properties.{key}", props.get(key))
+    if nid not in nodes:
+        raise EnvError(
+            located(
+                path, f"edge {eid} refers to missing node {nid}", field=f"{where}.properties.{key}"
+            )
+        )
+    return nodes[nid]
+
+
+def _cost(path: Path, where: str, eid: int, cost: Any) -> float:
+    """An edge's cost (null is 0), or the error naming the field."""
+    cost_f = 0.0 if cost is None else _number(path, f"{where}.properties.cost", cost, 1e9)
+    if cost_f < 0:
+        raise EnvError(
+            located(
+                path, f"edge {eid} has negative cost {cost_f}", field=f"{where}.properties.cost"
+            )
+        )
+    return cost_f
+
+
 def load_pois(path: Path, nodes: dict[int, Node]) -> list[Poi]:
-    """Static POI GeoJSON; every POI must name an existing nearest node."""
+    """Static POI GeoJSON; every POI must name an existing nearest node.
+
+    As in `load_graph`, values are tested inline and only a failing one goes to the checker.
+    """
+    with gc_paused():
+        return _load_pois(path, nodes)
+
+
+def _load_pois(path: Path, nodes: dict[int, Node]) -> list[Poi]:
     feats = _features(path, _read_json(path))
     pois: list[Poi] = []
     seen: set[str] = set()
     for i, f in enumerate(feats):
-        where = f"features[{i}].properties"
-        props = _object(path, where, f.get("properties"))
+        props = f.get("properties")
+        if type(props) is not dict:
+            props = _object(path, f"features[{i}].properties", props)
         obj_id = props.get("obj_id")
         if not isinstance(obj_id, str) or not obj_id:
-            raise EnvError(located(path, "missing obj_id", field=f"{where}.obj_id"))
+            raise EnvError(
+                located(path, "missing obj_id", field=f"features[{i}].properties.obj_id")
+            )
         if obj_id in seen:
-            raise EnvError(located(path, f"duplicate obj_id {obj_id!r}", field=f"{where}.obj_id"))
-        seen.add(obj_id)
-        nn = _int(path, f"{where}.nearest_node_id", props.get("nearest_node_id"))
-        if nn not in nodes:
             raise EnvError(
                 located(
-                    path,
-                    f"POI {obj_id!r} names nearest_node_id {nn}, which is not a node",
-                    field=f"{where}.nearest_node_id",
+                    path, f"duplicate obj_id {obj_id!r}", field=f"features[{i}].properties.obj_id"
                 )
             )
-        x, y = _point(path, f"features[{i}]", f)
-        attrs = _object(path, f"{where}.attributes", props.get("attributes"))
+        seen.add(obj_id)
+        nn = props.get("nearest_node_id")
+        if type(nn) is not int or nn not in nodes:
+            nn = _nearest_node(path, f"features[{i}].properties", obj_id, nn, nodes)
+        x, y = _xy(path, i, f, f.get("geometry"))
+        attrs = props.get("attributes")
+        if type(attrs) is not dict:
+            attrs = _object(path, f"features[{i}].properties.attributes", attrs)
+        texts = [
+            v
+            if type(v := props.get(key)) is str
+            else _text(path, f"features[{i}].properties.{key}", v, default)
+            for key, default in POI_TEXTS
+        ]
+        pois.append(Poi(obj_id, texts[0], nn, texts[1], texts[2], x, y, dict(attrs), texts[3]))
+    return pois
 
-        def text(key: str, default: str, props: dict[str, Any] = props, at: str = where) -> str:
-            return _text(path, f"{at}.{key}", props.get(key), default)
 
-        pois.append(
-            Poi(
-                obj_id=obj_id,
-                class_name=text("class_name", ""),
-                nearest_node_id=nn,
-                visual_signature_type=text("visual_signature_type", "none"),
-                category=text("category", ""),
-                x=x,
-                y=y,
-                attributes=dict(attrs),
-                source=text("source", "manual"),
+# The POI's text properties with their defaults, in the order they are checked (and Poi's).
+POI_TEXTS = (
+    ("class_name", ""),
+    ("visual_signature_type", "none"),
+    ("category", ""),
+    ("source", "manual"),
+)
+
+
+def _nearest_node(path: Path, where: str, obj_id: str, value: Any, nodes: dict[int, Node]) -> int:
+    """A POI's nearest_node_id, or the error naming the field."""
+    nn = _int(path, f"{where}.nearest_node_id", value)
+    if nn not in nodes:
+        raise EnvError(
+            located(
+                path,
+                f"POI {obj_id!r} names nearest_node_id {nn}, which is not a node",
+                field=f"{where}.nearest_node_id",
             )
         )
-    return pois
+    return nn
 
 
 # Upper bounds of the policy's numbers (beyond them the value is a typo, not a policy): speeds
@@ -310,37 +432,47 @@ POLICY_LIMITS = {
 }  # (m3_jaccard_threshold and min_consistency: tunable_problems says "must be in (0, 1]")
 
 
-class _StrictLoader(yaml.SafeLoader):
-    """SafeLoader without aliases (a 376-byte "billion laughs" expands to gigabytes) and with
-    bounded nesting (50,000 `[` exhaust the composer's recursion): a policy needs neither."""
+@cache
+def _strict_loader() -> Any:
+    """The YAML loader class, built on first use: yaml is imported only when a YAML file is
+    read (the bundled map's policy comes from its JSON twin), not at every start-up."""
+    import yaml
 
-    _depth = 0
+    class StrictLoader(yaml.SafeLoader):
+        """SafeLoader without aliases (a 376-byte "billion laughs" expands to gigabytes) and with
+        bounded nesting (50,000 `[` exhaust the composer's recursion): a policy needs neither."""
 
-    def compose_node(self, parent: Any, index: Any) -> Any:
-        if self.check_event(yaml.AliasEvent):
-            event = self.peek_event()  # type: ignore[no-untyped-call]
-            raise yaml.composer.ComposerError(
-                None, None, "aliases (*name) are not allowed in a policy", event.start_mark
-            )
-        self._depth += 1
-        try:
-            if self._depth > MAX_YAML_DEPTH:
+        _depth = 0
+
+        def compose_node(self, parent: Any, index: Any) -> Any:
+            if self.check_event(yaml.AliasEvent):
+                event = self.peek_event()  # type: ignore[no-untyped-call]
                 raise yaml.composer.ComposerError(
-                    None,
-                    None,
-                    f"nested deeper than {MAX_YAML_DEPTH} levels",
-                    self.peek_event().start_mark,  # type: ignore[no-untyped-call]
+                    None, None, "aliases (*name) are not allowed in a policy", event.start_mark
                 )
-            return super().compose_node(parent, index)
-        finally:
-            self._depth -= 1
+            self._depth += 1
+            try:
+                if self._depth > MAX_YAML_DEPTH:
+                    raise yaml.composer.ComposerError(
+                        None,
+                        None,
+                        f"nested deeper than {MAX_YAML_DEPTH} levels",
+                        self.peek_event().start_mark,  # type: ignore[no-untyped-call]
+                    )
+                return super().compose_node(parent, index)
+            finally:
+                self._depth -= 1
+
+    return StrictLoader
 
 
 def load_yaml(path: Path, data: bytes) -> Any:
     """Parse YAML without aliases and with bounded depth; errors name the file on one line."""
+    import yaml
+
     try:
         text = data.decode("utf-8")
-        return yaml.load(text, Loader=_StrictLoader)
+        return yaml.load(text, Loader=_strict_loader())
     except UnicodeDecodeError as exc:
         raise EnvError(located(path, f"not UTF-8 ({exc.reason} at byte {exc.start})")) from None
     except yaml.YAMLError as exc:
@@ -351,8 +483,22 @@ def load_yaml(path: Path, data: bytes) -> Any:
         raise EnvError(located(path, f"nested deeper than {MAX_YAML_DEPTH} levels")) from None
 
 
+# The bundled map's YAML files ship with a JSON twin holding the same document (tests check
+# they parse equal), read instead: the default `sasctl resolve` then never imports yaml.
+BUNDLED = Path(__file__).resolve().parent / "data" / "fiir"
+
+
+def json_twin(path: Path) -> Path | None:
+    """The JSON twin of a bundled YAML file, if it has one."""
+    twin = path.with_suffix(".json")
+    return twin if path.parent == BUNDLED and twin.is_file() else None
+
+
 def _read_yaml(path: Path) -> Any:
     """A YAML file's document ({} when empty): capped read, no aliases, bounded depth."""
+    twin = json_twin(path)
+    if twin is not None:
+        return orjson.loads(twin.read_bytes())
     doc = load_yaml(path, read_input(path, MAX_POLICY_BYTES))
     return {} if doc is None else doc
 

@@ -13,8 +13,9 @@ from collections.abc import Iterable, Sequence
 from typing import Generic, TypeVar
 
 from sasctl.env import Environment, Poi
+from sasctl.env.load import gc_paused
 from sasctl.resolve.spatial import NearestIndex, Ranked, rank_all
-from sasctl.text import normalize, normalize_nocache
+from sasctl.text import normalize, normalize_many
 
 # Step 6 keywords (§4.2 names "closest", "nearest", "cel mai apropiat"); feminine and "aproape"
 # forms are the same request in Romanian.
@@ -33,9 +34,9 @@ def phrase(text: str) -> tuple[str, ...]:
     return tuple(normalize(text).split())
 
 
-def _label(text: str) -> tuple[str, ...]:
+def _labels(texts: list[str]) -> list[tuple[str, ...]]:
     # Labels unique to one node or object (names, obj_ids) would only churn the text cache.
-    return tuple(normalize_nocache(text).split())
+    return [tuple(t.split()) for t in normalize_many(texts)]
 
 
 def attribute_labels(poi: Poi) -> list[str]:
@@ -77,16 +78,23 @@ class PhraseIndex(Generic[T]):
             if words:
                 by_words.setdefault(words, []).append(payload)
         self._phrases = {p: tuple(v) for p, v in by_words.items()}
+        # A label can only start at one of these words: most instruction words start none.
+        self._first = frozenset(p[0] for p in by_words)
         # Longest first, so callers that want a maximal match see it first.
         self._lengths = sorted({len(p) for p in by_words}, reverse=True)
 
     def find(self, words: Sequence[str]) -> list[tuple[int, int, tuple[T, ...]]]:
         """(start, end, payloads) for every occurrence of every label, in word order."""
+        first = self._first
+        if first.isdisjoint(words):
+            return []
         get = self._phrases.get
         hits: list[tuple[int, int, tuple[T, ...]]] = []
         n = len(words)
         ws = tuple(words)
         for i in range(n):
+            if ws[i] not in first:
+                continue
             for k in self._lengths:
                 if i + k <= n:
                     payloads = get(ws[i : i + k])
@@ -107,22 +115,36 @@ class Labels:
 
     def __init__(self, env: Environment) -> None:
         self.env = env
+        with gc_paused():  # a fleet map's labels are a million small objects, none garbage
+            self._compile(env)
+
+    def _compile(self, env: Environment) -> None:
         pois = env.pois
-        name_words = {nid: _label(n.name) for nid, n in sorted(env.nodes.items())}
+        ids = sorted(env.nodes)
+        name_words = dict(zip(ids, _labels([env.nodes[nid].name for nid in ids]), strict=True))
         self.names = PhraseIndex((ws, nid) for nid, ws in name_words.items())
-        # Reverse containment (instruction inside a name): every contiguous span of every name.
-        spans: dict[str, set[int]] = {}
+        # Reverse containment (instruction inside a name): every contiguous span of every name
+        # but the whole name, which `names` already finds (an instruction equal to a name
+        # contains it), and both callers take the union. Ids arrive ascending, so each tuple is
+        # sorted; a name repeating a word repeats an id, which the callers' sets absorb.
+        spans: dict[str, list[int]] = {}
         for nid, ws in name_words.items():
-            for i in range(len(ws)):
-                for j in range(i + 1, len(ws) + 1):
-                    spans.setdefault(" ".join(ws[i:j]), set()).add(nid)
-        self.name_spans = {k: tuple(sorted(v)) for k, v in spans.items()}
-        self.obj_ids = PhraseIndex((_label(p.obj_id), i) for i, p in enumerate(pois))
+            n = len(ws)
+            if n < 2:
+                continue
+            for w in ws:
+                spans.setdefault(w, []).append(nid)
+            for k in range(2, n):
+                for i in range(n - k + 1):
+                    spans.setdefault(" ".join(ws[i : i + k]), []).append(nid)
+        self.name_spans = {k: tuple(v) for k, v in spans.items()}
+        self.obj_ids = PhraseIndex(
+            (ws, i) for i, ws in enumerate(_labels([p.obj_id for p in pois]))
+        )
         # An attribute counts once per (POI, attribute), so the payload is the attribute itself.
+        attrs = [((i, k), v) for i, p in enumerate(pois) for k, v in enumerate(attribute_labels(p))]
         self.attributes = PhraseIndex(
-            (phrase(value), (i, k))
-            for i, p in enumerate(pois)
-            for k, value in enumerate(attribute_labels(p))
+            zip(_labels([v for _, v in attrs]), (at for at, _ in attrs), strict=True)
         )
         self.classes = PhraseIndex(
             (phrase(alias), p.class_name)
