@@ -6,7 +6,7 @@ import json
 from pathlib import Path
 
 import pytest
-from hypothesis import given
+from hypothesis import assume, given
 from hypothesis import strategies as st
 
 from sasctl.audit import read_logs
@@ -161,6 +161,9 @@ def test_parser_never_raises_and_never_invents_a_node(text: str) -> None:
 
 @given(st.integers(0, 10**6), st.text(alphabet=st.characters(blacklist_characters="{}")))
 def test_any_node_in_any_prose_is_found(node: int, prose: str) -> None:
+    # Prose that opens or closes a chain of thought is not "any prose": JSON inside an
+    # unterminated <think> (or before the last </think>) is reasoning, dropped on purpose.
+    assume("<think>" not in prose and "</think>" not in prose)
     r = parse_decision(f'{prose} {{"node_id": {node}, "reason": "x"}} {prose}')
     assert r.node_id == node and r.parse_status == "ok"
 
