@@ -164,6 +164,13 @@ VlmOptionOpt = Annotated[
 QuietOpt = Annotated[
     bool, _flag("--quiet", "-q", help="No progress or per-decision lines on stderr.")
 ]
+JobsOpt = Annotated[
+    int | None,
+    _opt(
+        "--jobs", "-j", help="Worker processes over the files (default: one per core; 1: none).",
+        metavar="N",
+    ),
+]  # fmt: skip
 LOGS_HELP = "Audit logs: files, directories, globs; - reads one log from stdin."
 LogsArg = Annotated[list[str], typer.Argument(help=LOGS_HELP, metavar="LOGS...")]
 LogArg = Annotated[Path, typer.Argument(help="Audit logs: a file or a directory.", metavar="LOGS")]
@@ -235,7 +242,9 @@ def _root(
 
 
 @app.command(cls=PlainCommand)
-def validate(logs: LogsArg, quiet: QuietOpt = False, fmt: FormatOpt = Format.table) -> None:
+def validate(
+    logs: LogsArg, jobs: JobsOpt = None, quiet: QuietOpt = False, fmt: FormatOpt = Format.table
+) -> None:
     """Validate audit logs against schemas/audit_v2.json (exit 1 when any record is invalid)."""
     _progress(quiet, fmt)
     from sasctl.audit.validate import validate_paths
@@ -243,7 +252,7 @@ def validate(logs: LogsArg, quiet: QuietOpt = False, fmt: FormatOpt = Format.tab
     from sasctl.views.validate import show_validation
 
     with stdin_as_file(logs) as paths:
-        report = validate_paths(paths)
+        report = validate_paths(paths, jobs=jobs)
         show_validation(report, fmt)
     raise typer.Exit(0 if report.valid else 1)
 
@@ -880,6 +889,7 @@ def extract(
     min_frequency: MinFreqOpt = None,
     min_consistency: MinConsOpt = None,
     min_l3b: MinL3bOpt = None,
+    jobs: JobsOpt = None,
     quiet: QuietOpt = False,
     fmt: FormatOpt = Format.table,
 ) -> None:
@@ -896,7 +906,8 @@ def extract(
     opts = options_from(e.policy.promotion, platforms, min_frequency, min_consistency, min_l3b)
     stored = MemoryFormat.parse(memory_format)
     with stdin_as_file(logs) as paths:
-        show_extract(run_extract(paths, out_dir, e, opts, stored, bundled=env is None), fmt)
+        done = run_extract(paths, out_dir, e, opts, stored, bundled=env is None, jobs=jobs)
+        show_extract(done, fmt)
 
 
 @app.command(cls=PlainCommand)

@@ -14,6 +14,7 @@ from sasctl.audit.dataset import is_dataset, read_dataset
 from sasctl.audit.discover import discover
 from sasctl.audit.fastpath import FastFile, Source, clean, read_fast_many
 from sasctl.audit.lines import KNOWN_TYPES, Issue, Record, read_lines
+from sasctl.audit.pool import POOL_MIN_BYTES, check_jobs, ordered_map, total_bytes, units
 from sasctl.progress import track
 
 
@@ -182,6 +183,27 @@ def _read_files(files: list[Path], decision: tuple[Column, ...]) -> Iterator[Fra
     yield from _read_batch(batch, decision)
 
 
+def _read_unit(job: tuple[list[Path], tuple[Column, ...]]) -> list[Frames]:
+    """One pool worker's share: a run of consecutive files, read as `_read_files` reads them."""
+    files, decision = job
+    return list(_read_files(files, decision))
+
+
+def _frames(files: list[Path], decision: tuple[Column, ...], jobs: int) -> Iterator[Frames]:
+    """`_read_files` over all `files`, on `jobs` processes when the input is big enough.
+
+    Each worker reads whole files (batching ends at its unit's edge, which changes no frame:
+    a batch reads exactly like its files one by one) and the units come back in file order, so
+    the frames concatenate to the same frame as reading in this process.
+    """
+    if jobs <= 1 or total_bytes(files) < POOL_MIN_BYTES:
+        yield from _read_files(files, decision)
+        return
+    parts = [(unit, decision) for unit in units(files, jobs, BATCH_BYTES)]
+    for done in ordered_map(_read_unit, parts, jobs):
+        yield from done
+
+
 def decision_columns(names: Collection[str] | None) -> tuple[Column, ...]:
     """The DECISION columns named (all when None), in their documented order."""
     if names is None:
@@ -193,14 +215,19 @@ def decision_columns(names: Collection[str] | None) -> tuple[Column, ...]:
     return tuple(c for c in DECISION if c[0] in names)
 
 
-def read_logs(paths: Iterable[str | Path], columns: Collection[str] | None = None) -> AuditLog:
+def read_logs(
+    paths: Iterable[str | Path], columns: Collection[str] | None = None, jobs: int | None = 1
+) -> AuditLog:
     """Read every audit log under `paths`; bad lines become issues, never exceptions.
 
     A directory `sasctl export` wrote is scanned as parquet (`audit/dataset.py`) instead.
     Clean files are read by the Arrow fast path, several at a time (sasctl/audit/fastpath.py),
     the others line by line; both give the same frames. `columns` limits the decision frame to the
-    context columns plus those named (a projection: less to parse, the same values).
+    context columns plus those named (a projection: less to parse, the same values). `jobs`
+    worker processes parse (None: one per core; the frames are the same for any number; a
+    script calling this with more than one needs the `if __name__ == "__main__":` guard).
     """
+    jobs = check_jobs(jobs)
     paths = list(paths)
     datasets = [Path(p) for p in paths if is_dataset(Path(p))]
     logs = [p for p in paths if Path(p) not in datasets]
@@ -218,7 +245,7 @@ def read_logs(paths: Iterable[str | Path], columns: Collection[str] | None = Non
         files += sources
         counts["decision"] = counts.get("decision", 0) + d.height
         counts["navigator_startup"] = counts.get("navigator_startup", 0) + s.height
-    frames = _read_files(log_files, decision)
+    frames = _frames(log_files, decision, jobs)
     # one Frames per file, in file order: the bar counts files and their records
     for d, s, i, c in track(frames, "reading audit logs", total=len(log_files),
                             records=lambda f: sum(f[3].values())):  # fmt: skip

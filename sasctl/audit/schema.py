@@ -37,16 +37,95 @@ def audit_schema() -> dict[str, Any]:
     return schema
 
 
+def _decider(cond: Any, field: str) -> Callable[[Any], bool] | None:
+    """The test of an `if` that asks only for `field` being present with a const/enum value."""
+    if not isinstance(cond, dict) or set(cond) != {"properties", "required"}:
+        return None
+    props, required = cond["properties"], cond["required"]
+    if required != [field] or not isinstance(props, dict) or set(props) != {field}:
+        return None
+    test = props[field]
+    if isinstance(test, dict) and set(test) == {"const"}:
+        return lambda v: bool(v == test["const"])
+    if isinstance(test, dict) and set(test) == {"enum"} and isinstance(test["enum"], list):
+        return lambda v: v in test["enum"]
+    return None
+
+
+def specialised(defn: dict[str, Any], field: str, value: str) -> dict[str, Any]:
+    """`defn` for records whose `field` is the string `value`: every `if` that asks only for
+    that field replaced by the branch it takes (so a valid record raises no exception inside
+    the compiled validator, which costs a failed branch each)."""
+    keep: list[Any] = []
+    for clause in defn.get("allOf", []):
+        decide = None
+        if isinstance(clause, dict) and "if" in clause and set(clause) <= {"if", "then", "else"}:
+            decide = _decider(clause["if"], field)
+        if decide is None:
+            keep.append(clause)
+            continue
+        branch = clause.get("then") if decide(value) else clause.get("else")
+        if branch is not None:
+            keep.append(branch)
+    out = {k: v for k, v in defn.items() if k != "allOf"}
+    return {**out, "allOf": keep} if keep else out
+
+
+def discriminator(defn: dict[str, Any]) -> str | None:
+    """The one field every `if` of `defn`'s allOf asks about (resolution_method), or None."""
+    fields = set()
+    for clause in defn.get("allOf", []):
+        cond = clause.get("if") if isinstance(clause, dict) else None
+        if not isinstance(cond, dict) or not isinstance(cond.get("required"), list):
+            continue
+        if len(cond["required"]) == 1 and _decider(cond, cond["required"][0]) is not None:
+            fields.add(cond["required"][0])
+    return fields.pop() if len(fields) == 1 else None
+
+
+def _compile(kind: str, defn: dict[str, Any] | None = None) -> Callable[[Any], Any]:
+    schema = audit_schema()
+    sub = {k: v for k, v in schema.items() if k not in ("allOf", "properties", "required")}
+    if defn is not None:
+        sub["$defs"] = {**schema["$defs"], kind: defn}
+    return fastjsonschema.compile({**sub, "$ref": f"#/$defs/{kind}"})
+
+
 @cache
 def _fast() -> dict[str, Callable[[Any], Any]]:
     """One compiled validator per record type: dispatching on `_type` in Python skips the
     schema's if/then chain, whose failing branches cost an exception each."""
-    schema = audit_schema()
-    compiled: dict[str, Callable[[Any], Any]] = {}
-    for kind in schema["properties"]["_type"]["enum"]:
-        sub = {k: v for k, v in schema.items() if k not in ("allOf", "properties", "required")}
-        compiled[kind] = fastjsonschema.compile({**sub, "$ref": f"#/$defs/{kind}"})
-    return compiled
+    return {kind: _compile(kind) for kind in audit_schema()["properties"]["_type"]["enum"]}
+
+
+@cache
+def _fast_for(kind: str, field: str, value: str) -> Callable[[Any], Any]:
+    """The validator of `kind` records whose `field` is `value`, compiled on first use."""
+    return _compile(kind, specialised(audit_schema()["$defs"][kind], field, value))
+
+
+@cache
+def _fields() -> dict[str, tuple[str, frozenset[str]]]:
+    """Record type -> its discriminating field and that field's enum (types that have one)."""
+    out: dict[str, tuple[str, frozenset[str]]] = {}
+    for kind in audit_schema()["properties"]["_type"]["enum"]:
+        defn = audit_schema()["$defs"].get(kind)
+        field = discriminator(defn) if isinstance(defn, dict) else None
+        values = defn.get("properties", {}).get(field, {}).get("enum") if field else None
+        if field is not None and isinstance(values, list):
+            out[kind] = (field, frozenset(v for v in values if isinstance(v, str)))
+    return out
+
+
+def _validator(record: dict[str, Any], kind: str) -> Callable[[Any], Any] | None:
+    """The specialised validator when the record's discriminating field has a known value."""
+    found = _fields().get(kind)
+    if found is not None:
+        field, values = found
+        value = record.get(field)
+        if isinstance(value, str) and value in values:
+            return _fast_for(kind, field, value)
+    return _fast().get(kind)
 
 
 @cache
@@ -64,7 +143,7 @@ def _pointer(path: Any) -> str:
 def violations(record: Any) -> list[SchemaViolation]:
     """Every schema error of a record (empty when valid), deepest first, in a stable order."""
     kind = record.get("_type") if isinstance(record, dict) else None
-    fast = _fast().get(kind) if isinstance(kind, str) else None
+    fast = _validator(record, kind) if isinstance(kind, str) else None
     if fast is not None:
         try:
             fast(record)

@@ -10,6 +10,7 @@ from typing import Any
 
 from sasctl.audit.discover import discover
 from sasctl.audit.lines import Issue, read_lines
+from sasctl.audit.pool import check_jobs, ordered_map, total_bytes, units
 from sasctl.audit.schema import violations
 from sasctl.progress import track
 
@@ -126,12 +127,33 @@ def validate_file(path: Path) -> FileReport:
     return report
 
 
-def validate_paths(paths: Iterable[str | Path]) -> ValidationReport:
-    """Validate every audit log under `paths` (files, directories, globs)."""
-    done: list[FileReport] = []
+# Validation costs ~25 µs a record, 20 times the reader's cost per byte: a pool pays off sooner.
+POOL_MIN_BYTES = 8 << 20
+UNIT_BYTES = 16 << 20
+
+
+def _validate_unit(files: list[Path]) -> list[FileReport]:
+    """One pool worker's share: consecutive files, each validated alone."""
+    return [validate_file(f) for f in files]
+
+
+def validate_paths(paths: Iterable[str | Path], jobs: int | None = 1) -> ValidationReport:
+    """Validate every audit log under `paths` (files, directories, globs).
+
+    `jobs` worker processes share the files (None: one per core); reports come back in file
+    order, so the report is the same for any number.
+    """
+    jobs = check_jobs(jobs)
     files = discover(paths)
-    for p in track(
-        files, "validating audit logs", records=lambda _: sum(done[-1].records.values())
-    ):
-        done.append(validate_file(p))
+    if jobs > 1 and total_bytes(files) >= POOL_MIN_BYTES:
+        parts = units(files, jobs, UNIT_BYTES)
+    else:
+        parts, jobs = [[f] for f in files], 1
+    done: list[FileReport] = []
+    reports = ordered_map(_validate_unit, parts, jobs)
+    for unit in track(
+        reports, "validating audit logs", total=len(parts),
+        records=lambda u: sum(sum(r.records.values()) for r in u),
+    ):  # fmt: skip
+        done += unit
     return ValidationReport(done)

@@ -93,11 +93,13 @@ def run_extract(
     options: ExtractOptions,
     fmt: MemoryFormat = MemoryFormat.jsonl,
     bundled: bool = False,
+    jobs: int | None = 1,
 ) -> ExtractResult:
     """Read the logs under `paths`, extract M1..M5 and write them to `out_dir`.
 
-    `bundled` says `env` is the default map (for the note saying where M1 comes from)."""
-    log = read_logs(paths, columns=USED)
+    `bundled` says `env` is the default map (for the note saying where M1 comes from); `jobs`
+    processes read the logs (None: one per core; the memory is the same for any number)."""
+    log = read_logs(paths, columns=USED, jobs=jobs)
     require_readable(log, out_dir)
     memory = extract_memory(log, env, options)
     files, removed = write_memory(memory, out_dir, fmt)

@@ -1,0 +1,104 @@
+"""Work over many log files on several cores: a process pool whose results come back in order.
+
+Reading and validating are CPU-bound Python and Arrow work on independent files, so the files
+are cut into units of consecutive files (`units`, balanced by bytes) and each unit goes to a
+worker process. `ordered_map` yields the units' results in input order whatever the scheduling,
+so a caller that concatenates them gets byte-identical output with 1 or N jobs. `jobs=1` (and
+any input too small to repay starting workers) runs in this process.
+
+Workers are started by `forkserver` where it exists (one fresh interpreter that imports the
+worker module once, then forks a worker per job), never by a bare `fork` of this process:
+polars' thread pool may already be running here, and forking it can deadlock the child.
+"""
+
+from __future__ import annotations
+
+import multiprocessing as mp
+import os
+from collections.abc import Callable, Iterator, Sequence
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+from typing import TypeVar
+
+from sasctl.errors import UsageError, opt
+
+T = TypeVar("T")
+R = TypeVar("R")
+
+# Below this much input the pool's start-up (a fresh interpreter importing polars and pyarrow,
+# ~0.5 s of CPU) costs more than the second core saves.
+POOL_MIN_BYTES = 48 << 20
+MAX_JOBS = 256
+
+
+def default_jobs() -> int:
+    """The cores this process may run on (the default of `--jobs`)."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # not Linux
+        return max(1, os.cpu_count() or 1)
+
+
+def check_jobs(jobs: int | None) -> int:
+    """`jobs`, or the core count for None; a UsageError naming the option when out of range."""
+    if jobs is None:
+        return default_jobs()
+    if not 1 <= jobs <= MAX_JOBS:
+        raise UsageError(f"{opt('jobs')} {jobs}: give a number of processes from 1 to {MAX_JOBS}")
+    return jobs
+
+
+def units(files: Sequence[Path], jobs: int, most: int) -> list[list[Path]]:
+    """Consecutive runs of `files`, each about 1/(4*jobs) of the bytes and at most `most` bytes.
+
+    Four units per job keep both cores busy to the end when files differ in size; the cap keeps
+    each unit's memory (its bytes and frames) bounded whatever the input.
+    """
+    sizes = [_size(f) for f in files]
+    target = max(1 << 20, min(most, sum(sizes) // (4 * max(1, jobs)) + 1))
+    out: list[list[Path]] = []
+    run: list[Path] = []
+    held = 0
+    for f, n in zip(files, sizes, strict=True):
+        run.append(f)
+        held += n
+        if held >= target:
+            out.append(run)
+            run, held = [], 0
+    if run:
+        out.append(run)
+    return out
+
+
+def total_bytes(files: Sequence[Path]) -> int:
+    """The summed size of `files` (unreadable ones count 0)."""
+    return sum(_size(f) for f in files)
+
+
+def _size(path: Path) -> int:
+    try:
+        return path.stat().st_size
+    except OSError:
+        return 0  # the worker reports the unreadable file where it reads it
+
+
+def _context() -> mp.context.BaseContext:
+    if "forkserver" in mp.get_all_start_methods():
+        ctx = mp.get_context("forkserver")
+        ctx.set_forkserver_preload(["sasctl.audit.reader", "sasctl.audit.validate"])
+        return ctx
+    return mp.get_context("spawn")
+
+
+def ordered_map(fn: Callable[[T], R], items: Sequence[T], jobs: int) -> Iterator[R]:
+    """`map(fn, items)` on `jobs` worker processes (in this one for 1 job or 1 item), in order.
+
+    `fn` must be a module-level function and items and results picklable; as with any
+    multiprocessing pool, a script that gets here must guard its top level with
+    `if __name__ == "__main__":` (workers import the main module).
+    """
+    if jobs <= 1 or len(items) <= 1:
+        yield from map(fn, items)
+        return
+    with ProcessPoolExecutor(max_workers=min(jobs, len(items)), mp_context=_context()) as pool:
+        yield from pool.map(fn, items)
