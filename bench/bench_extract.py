@@ -79,7 +79,7 @@ def child(which: str, logs: str, out: str) -> None:
         from sasctl.extract import ExtractOptions, run_extract
 
         opts = ExtractOptions(env.policy.promotion, PLATFORMS)
-        n = run_extract([logs], Path(out), env, opts).decisions
+        n = run_extract([logs], Path(out), env, opts, jobs=None).decisions  # as the CLI
     elif which in ("duckdb", "polars"):
         from bench import baseline_columnar
 

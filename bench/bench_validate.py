@@ -81,7 +81,7 @@ def main(argv: list[str]) -> None:
     records = 0
     for _ in range(table.rounds()):
         t0 = time.perf_counter()
-        report = validate_paths([d])
+        report = validate_paths([d], jobs=None)  # as the CLI: a worker per core
         dt = time.perf_counter() - t0
         records = sum(report.records.values())
         assert report.valid and report.records["decision"] == n_dec

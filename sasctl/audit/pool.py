@@ -29,6 +29,7 @@ R = TypeVar("R")
 # ~0.5 s of CPU) costs more than the second core saves.
 POOL_MIN_BYTES = 48 << 20
 MAX_JOBS = 256
+MIN_UNIT_BYTES = 1 << 20  # smaller units cost more in messages than they gain in balance
 
 
 def default_jobs() -> int:
@@ -55,7 +56,7 @@ def units(files: Sequence[Path], jobs: int, most: int) -> list[list[Path]]:
     each unit's memory (its bytes and frames) bounded whatever the input.
     """
     sizes = [_size(f) for f in files]
-    target = max(1 << 20, min(most, sum(sizes) // (4 * max(1, jobs)) + 1))
+    target = max(MIN_UNIT_BYTES, min(most, sum(sizes) // (4 * max(1, jobs)) + 1))
     out: list[list[Path]] = []
     run: list[Path] = []
     held = 0
