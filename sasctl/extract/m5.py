@@ -22,17 +22,42 @@ def _not_ok(col: str) -> pl.Expr:
     return pl.col(col).is_not_null() & (pl.col(col) != "ok")
 
 
-def anomaly_flags() -> pl.Expr:
-    """List of the anomaly names that apply to each decision."""
-    tests = (
+def anomaly_tests() -> tuple[pl.Expr, ...]:
+    """One condition per name of ANOMALIES, in its order (a null condition is false)."""
+    return (
         _not_ok("vlm_parse_status") | _not_ok("confirmation_parse_status"),
         pl.col("confirmed").eq_missing(False),
         pl.col("reroute_count").fill_null(0) > 0,
         pl.col("allowed").eq_missing(False),
         pl.col("resolution_method").eq_missing(Method.ESCALATED.value),
     )
-    flags = [pl.when(t).then(pl.lit(name)) for t, name in zip(tests, ANOMALIES, strict=True)]
-    return pl.concat_list(flags).list.drop_nulls()
+
+
+_MASK = "__anomaly_mask"
+
+
+def _flag_lists() -> pl.DataFrame:
+    """Every combination of flags as a bit mask -> its list of names (in ANOMALIES' order)."""
+    masks = range(1 << len(ANOMALIES))
+    return pl.DataFrame(
+        {
+            _MASK: list(masks),
+            "anomalies": [[n for i, n in enumerate(ANOMALIES) if m >> i & 1] for m in masks],
+        },
+        schema={_MASK: pl.Int32, "anomalies": pl.List(pl.String)},
+    )
+
+
+def anomaly_lists(d: pl.DataFrame) -> pl.Series:
+    """The anomaly names of every row, as a bit mask joined to the 32 possible lists (a list per
+    row built from five conditionals costs ten times as much at fleet scale)."""
+    bits = (t.fill_null(False).cast(pl.Int32) * (1 << i) for i, t in enumerate(anomaly_tests()))
+    mask = sum(bits, start=pl.lit(0, pl.Int32))
+    return (
+        d.select(mask.alias(_MASK))
+        .join(_flag_lists(), on=_MASK, how="left", maintain_order="left")
+        .get_column("anomalies")
+    )
 
 
 def extract_m5(d: pl.DataFrame) -> pl.DataFrame:
@@ -51,7 +76,7 @@ def extract_m5(d: pl.DataFrame) -> pl.DataFrame:
         confidence="confirmation_confidence",
         confirmation_method="confirmation_method",
         signature_type="signature_type",
-        anomalies=anomaly_flags(),
+        anomalies=anomaly_lists(d),
         # The join keys back to the audit record (written to parquet, not to the JSONL).
         file="file",
         line="line",
