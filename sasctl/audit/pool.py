@@ -83,10 +83,11 @@ def _size(path: Path) -> int:
         return 0  # the worker reports the unreadable file where it reads it
 
 
-def _context() -> mp.context.BaseContext:
+def _context(module: str) -> mp.context.BaseContext:
+    """Workers forked from a server that has imported `module` (the worker function's) once."""
     if "forkserver" in mp.get_all_start_methods():
         ctx = mp.get_context("forkserver")
-        ctx.set_forkserver_preload(["sasctl.audit.reader", "sasctl.audit.validate"])
+        ctx.set_forkserver_preload([module])
         return ctx
     return mp.get_context("spawn")
 
@@ -101,5 +102,5 @@ def ordered_map(fn: Callable[[T], R], items: Sequence[T], jobs: int) -> Iterator
     if jobs <= 1 or len(items) <= 1:
         yield from map(fn, items)
         return
-    with ProcessPoolExecutor(max_workers=min(jobs, len(items)), mp_context=_context()) as pool:
+    with ProcessPoolExecutor(max_workers=min(jobs, len(items)), mp_context=_context(fn.__module__)) as pool:
         yield from pool.map(fn, items)
