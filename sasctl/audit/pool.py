@@ -102,5 +102,7 @@ def ordered_map(fn: Callable[[T], R], items: Sequence[T], jobs: int) -> Iterator
     if jobs <= 1 or len(items) <= 1:
         yield from map(fn, items)
         return
-    with ProcessPoolExecutor(max_workers=min(jobs, len(items)), mp_context=_context(fn.__module__)) as pool:
+    with ProcessPoolExecutor(
+        max_workers=min(jobs, len(items)), mp_context=_context(fn.__module__)
+    ) as pool:
         yield from pool.map(fn, items)
