@@ -83,18 +83,22 @@ def _size(path: Path) -> int:
         return 0  # the worker reports the unreadable file where it reads it
 
 
-def _context(module: str) -> mp.context.BaseContext:
-    """Workers forked from a server that has imported `module` (the worker function's) once."""
+def _context(modules: list[str]) -> mp.context.BaseContext:
+    """Workers forked from a server that has imported `modules` once (so workers inherit what
+    importing them prepared)."""
     if "forkserver" in mp.get_all_start_methods():
         ctx = mp.get_context("forkserver")
-        ctx.set_forkserver_preload([module])
+        ctx.set_forkserver_preload(modules)
         return ctx
     return mp.get_context("spawn")
 
 
-def ordered_map(fn: Callable[[T], R], items: Sequence[T], jobs: int) -> Iterator[R]:
+def ordered_map(
+    fn: Callable[[T], R], items: Sequence[T], jobs: int, preload: Sequence[str] = ()
+) -> Iterator[R]:
     """`map(fn, items)` on `jobs` worker processes (in this one for 1 job or 1 item), in order.
 
+    The workers' server imports `fn`'s module and the `preload` modules before forking them.
     `fn` must be a module-level function and items and results picklable; as with any
     multiprocessing pool, a script that gets here must guard its top level with
     `if __name__ == "__main__":` (workers import the main module).
@@ -103,6 +107,6 @@ def ordered_map(fn: Callable[[T], R], items: Sequence[T], jobs: int) -> Iterator
         yield from map(fn, items)
         return
     with ProcessPoolExecutor(
-        max_workers=min(jobs, len(items)), mp_context=_context(fn.__module__)
+        max_workers=min(jobs, len(items)), mp_context=_context([fn.__module__, *preload])
     ) as pool:
         yield from pool.map(fn, items)

@@ -150,7 +150,7 @@ def validate_paths(paths: Iterable[str | Path], jobs: int | None = 1) -> Validat
     else:
         parts, jobs = [[f] for f in files], 1
     done: list[FileReport] = []
-    reports = ordered_map(_validate_unit, parts, jobs)
+    reports = ordered_map(_validate_unit, parts, jobs, preload=["sasctl.audit.compiled"])
     for unit in track(
         reports, "validating audit logs", total=len(parts),
         records=lambda u: sum(sum(r.records.values()) for r in u),
