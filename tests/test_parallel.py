@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from pathlib import Path
+from typing import Any
 
 import pytest
 from polars.testing import assert_frame_equal
@@ -20,11 +22,22 @@ MIXED = [*sorted(DATASET.glob("session_a/audits/*.jsonl"))[:3], DATASET / "sessi
 
 
 @pytest.fixture
-def small_units(monkeypatch: pytest.MonkeyPatch) -> None:
-    """Pool even tiny inputs, in units of a file or two, so the fixtures cross unit edges."""
+def small_units(monkeypatch: pytest.MonkeyPatch) -> Iterator[list[int]]:
+    """Pool even tiny inputs, in units of a file or two, so the fixtures cross unit edges;
+    yields the number of units each pooled call shared out (so a test sees the pool ran)."""
     monkeypatch.setattr(reader, "POOL_MIN_BYTES", 0)
     monkeypatch.setattr(validate_mod, "POOL_MIN_BYTES", 0)
     monkeypatch.setattr(pool, "MIN_UNIT_BYTES", 1)
+    shared: list[int] = []
+
+    def counted(fn: Any, items: Any, jobs: int, *args: Any, **kw: Any) -> Any:
+        if jobs > 1:
+            shared.append(len(items))
+        return pool.ordered_map(fn, items, jobs, *args, **kw)
+
+    monkeypatch.setattr(reader, "ordered_map", counted)
+    monkeypatch.setattr(validate_mod, "ordered_map", counted)
+    yield shared
 
 
 def test_units_cover_the_files_in_order() -> None:
@@ -53,23 +66,25 @@ def test_default_jobs_is_the_core_count() -> None:
     assert pool.check_jobs(None) == pool.default_jobs() >= 1
 
 
-def test_parallel_read_equals_one_process(small_units: None) -> None:
+def test_parallel_read_equals_one_process(small_units: list[int]) -> None:
     one = read_logs(MIXED, jobs=1)
     two = read_logs(MIXED, jobs=2)
+    assert small_units and small_units[0] > 2
     assert_frame_equal(one.decisions, two.decisions)
     assert_frame_equal(one.startups, two.startups)
     assert one.issues == two.issues and one.counts == two.counts and one.files == two.files
     assert one.issues  # the broken fixtures went the reference way, inside workers too
 
 
-def test_parallel_validate_equals_one_process(small_units: None) -> None:
+def test_parallel_validate_equals_one_process(small_units: list[int]) -> None:
     one = validate_mod.validate_paths(MIXED, jobs=1)
     two = validate_mod.validate_paths(MIXED, jobs=2)
+    assert small_units and small_units[0] > 2
     assert one.as_dict() == two.as_dict()
     assert not one.valid
 
 
-def test_extract_jobs_give_byte_identical_memory(small_units: None, tmp_path: Path) -> None:
+def test_extract_jobs_give_byte_identical_memory(small_units: list[int], tmp_path: Path) -> None:
     logs_dirs = sorted({str(p.parent) for p in hand_logs(tmp_path / "logs")})
     outs = []
     for jobs in ("1", "2"):
@@ -79,8 +94,47 @@ def test_extract_jobs_give_byte_identical_memory(small_units: None, tmp_path: Pa
         assert r.returncode == 0, r.stderr
         outs.append({p.name: p.read_bytes() for p in sorted(out.iterdir())})
     assert outs[0] == outs[1] and len(outs[0]) >= 5
+    assert small_units
 
 
 def test_cli_rejects_zero_jobs() -> None:
     r = run_cli("validate", str(DATASET / "session_c"), "--jobs", "0")
     assert r.returncode == 2 and "--jobs 0" in r.stderr
+
+
+def _synthetic(root: Path) -> list[Path]:
+    """Two fleets logging at the same times (so time order interleaves files of different
+    units), uneven file sizes, and one session continued in a second file (a rotated log)."""
+    from bench.synth import write_synthetic_logs
+
+    paths = write_synthetic_logs(root / "fleet_a", 240, seed=3, files=24, uneven=True)
+    paths += write_synthetic_logs(root / "fleet_b", 120, seed=4, files=12, uneven=True)
+    lines = paths[0].read_bytes().splitlines(keepends=True)
+    head, tail = lines[: len(lines) // 2], lines[len(lines) // 2 :]
+    paths[0].write_bytes(b"".join(head))
+    rotated = paths[0].with_name(paths[0].stem + "_part2.jsonl")
+    rotated.write_bytes(b"".join(lines[:2] + tail))  # session_start + startup again, then the rest
+    return [*paths, rotated]
+
+
+def test_parallel_extract_equals_one_process_on_synthetic_fleets(
+    small_units: list[int], tmp_path: Path
+) -> None:
+    from sasctl.env import default_env
+    from sasctl.extract import ExtractOptions, run_extract
+
+    _synthetic(tmp_path / "logs")
+    env = default_env()
+    opts = ExtractOptions(env.policy.promotion, ("xplorer-b", "xplorer-c"))
+    outs = []
+    for jobs in (1, 2):
+        out = tmp_path / f"mem{jobs}"
+        done = run_extract([tmp_path / "logs"], out, env, opts, jobs=jobs)
+        assert done.decisions == 360
+        outs.append({p.name: p.read_bytes() for p in sorted(out.iterdir())})
+    assert outs[0] == outs[1]
+    assert small_units and min(small_units) > 2
+    one = read_logs([tmp_path / "logs"], jobs=1)
+    two = read_logs([tmp_path / "logs"], jobs=2)
+    assert_frame_equal(one.decisions, two.decisions)
+    assert one.issues == two.issues
