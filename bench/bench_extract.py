@@ -7,7 +7,9 @@ in a fresh subprocess on the same files (bench/_data/, generated once by bench/s
 reused), SASCTL_BENCH_ROUNDS times (default 3), timed as a whole process (interpreter start,
 imports, read, compute, write):
 
-- sasctl: `run_extract`, M1..M5 written as JSONL;
+- sasctl: `run_extract` with a worker process per core (the CLI's default `--jobs`), M1..M5
+  written as JSONL; its peak RSS is the parent's (each worker holds one unit of at most 32 MB
+  of logs and its frames on top);
 - duckdb / polars: a query computing M3 and M5 only (bench/baseline_columnar.py); their files
   are checked equal to sasctl's, record for record, in the first round;
 - python: the pure-Python extractor (bench/baseline_extract.py, json.loads per line).

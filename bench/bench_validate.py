@@ -3,7 +3,7 @@
 `python -m bench validate`. Corpus: 1,000,000 x SASCTL_BENCH_SCALE synthetic decisions (default
 100,000) in 1,000 x scale files. Contenders, SASCTL_BENCH_ROUNDS rounds each (median, min-max):
 
-- sasctl: `validate_paths` (the CLI's library call);
+- sasctl: `validate_paths` with a worker process per core (the CLI's default `--jobs`);
 - orjson + fastjsonschema: the whole schema compiled once, `orjson.loads` and the compiled
   validator on every line (what a competent user writes; it answers valid/invalid only, while
   sasctl also locates every error);
