@@ -15,8 +15,9 @@ from __future__ import annotations
 
 import multiprocessing as mp
 import os
+import threading
 from collections.abc import Callable, Iterator, Sequence
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import Future, ProcessPoolExecutor
 from pathlib import Path
 from typing import TypeVar
 
@@ -96,7 +97,8 @@ def _context(modules: list[str]) -> mp.context.BaseContext:
 def ordered_map(
     fn: Callable[[T], R], items: Sequence[T], jobs: int, preload: Sequence[str] = ()
 ) -> Iterator[R]:
-    """`map(fn, items)` on `jobs` worker processes (in this one for 1 job or 1 item), in order.
+    """`map(fn, items)` in order: the first item in this process, the rest on up to `jobs`
+    worker processes (all here for 1 job or 1 item).
 
     The workers' server imports `fn`'s module and the `preload` modules before forking them.
     `fn` must be a module-level function and items and results picklable; as with any
@@ -106,7 +108,26 @@ def ordered_map(
     if jobs <= 1 or len(items) <= 1:
         yield from map(fn, items)
         return
-    with ProcessPoolExecutor(
-        max_workers=min(jobs, len(items)), mp_context=_context([fn.__module__, *preload])
-    ) as pool:
-        yield from pool.map(fn, items)
+    ctx = _context([fn.__module__, *preload])
+    with ProcessPoolExecutor(max_workers=min(jobs, len(items) - 1), mp_context=ctx) as pool:
+        # Starting a worker blocks until the server has imported its modules (~0.5 s): submit
+        # from a thread, and meanwhile do the first item here instead of waiting.
+        futures: list[Future[R]] = []
+        failed: list[BaseException] = []
+
+        def submit() -> None:
+            try:
+                futures.extend(pool.submit(fn, item) for item in items[1:])
+            except BaseException as exc:  # re-raised below, in the caller's thread
+                failed.append(exc)
+
+        starter = threading.Thread(target=submit, name="sasctl-pool-start", daemon=True)
+        starter.start()
+        try:
+            yield fn(items[0])
+        finally:
+            starter.join()
+        if failed:
+            raise failed[0]
+        for future in futures:
+            yield future.result()
