@@ -77,6 +77,7 @@ KEYS: dict[str, Key] = {
     "bridge_url": Key(str, RUN, None, "robot context server, http://HOST:8080"),
     "robot_timeout": Key(float, RUN, 5.0, "seconds to wait for the robot per request"),
     "scenarios": Key(Path, STATS, None, "scenario pattern file"),
+    "jobs": Key(int, ("extract", "validate"), None, "worker processes (default: one per core)"),
     "cascade": Key(
         str,
         ("resolve", "run"),

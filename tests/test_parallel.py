@@ -138,3 +138,11 @@ def test_parallel_extract_equals_one_process_on_synthetic_fleets(
     two = read_logs([tmp_path / "logs"], jobs=2)
     assert_frame_equal(one.decisions, two.decisions)
     assert one.issues == two.issues
+
+
+def test_jobs_is_a_config_key(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setenv("SASCTL_JOBS", "0")
+    r = run_cli("validate", str(DATASET / "session_c"))
+    assert r.returncode == 2 and "jobs 0" in r.stderr
+    monkeypatch.setenv("SASCTL_JOBS", "1")
+    assert run_cli("validate", str(DATASET / "session_c")).returncode == 0
