@@ -10,6 +10,7 @@ from pathlib import Path
 from typing import Any
 
 import orjson
+import polars as pl
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
@@ -193,12 +194,45 @@ def test_edge_lines(tmp_path: Path, edit: tuple[bytes, bytes]) -> None:
     same_as_reference(path)
 
 
-def test_byte_search_covers_every_record_type() -> None:
-    from sasctl.audit.fastpath import _OTHER_TYPES
-    from sasctl.audit.lines import KNOWN_TYPES
+@settings(max_examples=200, deadline=None)
+@given(st.lists(st.integers(1, 6), min_size=1, max_size=6), st.data())
+def test_line_spans_in_a_batch(line_counts: list[int], data: st.DataObject) -> None:
+    """The walk that finds non-decision lines gives each wanted line's bytes exactly."""
+    from sasctl.audit.fastpath import _spans
 
-    for kind in KNOWN_TYPES - {"decision"}:
-        assert any(m.decode() in kind for m in _OTHER_TYPES), kind
+    blobs = [
+        b"".join(b'{"f":%d,"l":%d%s}\n' % (f, i, b" " * (i % 3)) for i in range(n))
+        for f, n in enumerate(line_counts)
+    ]
+    blob = b"".join(blobs)
+    every = blob.splitlines()
+    wanted = sorted(data.draw(st.sets(st.integers(1, len(every)), min_size=1)))
+    files = [(n, len(b)) for n, b in zip(line_counts, blobs, strict=True)]
+    got = [blob[b:e] for b, e in _spans(blob, wanted, files)]
+    assert got == [every[w - 1] for w in wanted]
+
+
+def test_startups_mid_file_and_shutdowns_in_a_batch(tmp_path: Path) -> None:
+    """A navigator restarted mid-log (a second session_start and startup) and a shutdown at the
+    end, in files read together as one batch, read exactly as each file alone."""
+    from sasctl.audit.fastpath import Source, read_fast_many
+
+    logs = AUDITS[:4]
+    paths = []
+    for i, src in enumerate(logs):
+        lines = src.read_bytes().splitlines(keepends=True)
+        mid = len(lines) // 2
+        shutdown = orjson.dumps({"_type": "shutdown", "timestamp": 1.0, "reason": "x"}) + b"\n"
+        path = tmp_path / f"restart_{i}.jsonl"
+        path.write_bytes(b"".join(lines[:mid] + lines[:2] + lines[mid:] + [shutdown]))
+        paths.append(path)
+        assert same_as_reference(path)
+    batch = [Source(str(p), p.read_bytes(), session_group(p), p.stem) for p in paths]
+    together = read_fast_many(batch)
+    assert together is not None
+    alone = [read_fast(str(p), p.read_bytes(), session_group(p), p.stem) for p in paths]
+    assert_frame_equal(together.decisions, pl.concat([a.decisions for a in alone if a]))
+    assert_frame_equal(together.startups, pl.concat([a.startups for a in alone if a]))
 
 
 @pytest.mark.parametrize("first", [b"null", b" null", b"{} null", b"true", b'"x"', b"[]"])

@@ -18,6 +18,7 @@ every fixture and on randomly mutated records.
 
 from __future__ import annotations
 
+import bisect
 import io
 import itertools
 from dataclasses import dataclass
@@ -32,18 +33,19 @@ from sasctl.audit.columns import CONTEXT, DECISION, STARTUP, Column, schema
 from sasctl.audit.lines import KNOWN_TYPES, Issue
 
 
-def _unsafe(blob: bytes) -> bool:
-    """Text the Arrow reader would read differently from the reference path (cheap checks).
+def _safe_lines(blob: bytes) -> int | None:
+    """The line count of text the Arrow reader reads as the reference path does, else None.
 
     (A blank line fails the every-line-opens-an-object test; a carriage return or two objects
     on one line change the row count and a lone surrogate is an Arrow error, caught after.)
     """
-    try:
-        blob.decode("utf-8")  # Arrow does not check fields it skips
-    except UnicodeDecodeError:
-        return True
+    if not blob.isascii():  # a word-at-a-time test: most logs need no decoding at all
+        try:
+            blob.decode("utf-8")  # Arrow does not check fields it skips
+        except UnicodeDecodeError:
+            return None
     lines = blob.count(b"\n")
-    return (
+    unsafe = (
         # Every line must open an object: a top-level `null` first row crashes pyarrow 26
         # (segfault), and any other non-object line is the reference path's to report.
         not blob.startswith(b"{")
@@ -51,11 +53,10 @@ def _unsafe(blob: bytes) -> bool:
         or b"NaN" in blob  # Arrow accepts NaN and Infinity in fields it skips; JSON does not
         or b"Infinity" in blob
     )
+    return None if unsafe else lines
 
 
-# Byte strings that every non-decision record type's name contains ("session_start",
-# "navigator_startup", "shutdown"): two scans instead of three; a false hit is harmless.
-_OTHER_TYPES = (b"_start", b"shutdown")
+_OTHER = sorted(KNOWN_TYPES - {"decision"})
 _ROW = "__line"
 _STARTUP_AT = "__startup_line"
 _SESSION = "__session"
@@ -160,43 +161,54 @@ def _read(
     return raw.with_columns(numbers.alias(_ROW))
 
 
-def _other_lines(blob: bytes) -> list[tuple[int, int, int]]:
-    """(line number, start, end) of every line naming a non-decision record type."""
-    spans: dict[int, int] = {}
-    for name in _OTHER_TYPES:
-        pos = blob.find(name)
-        while pos != -1:
-            begin = blob.rfind(b"\n", 0, pos) + 1
-            end = blob.find(b"\n", pos)
-            spans[begin] = end
-            pos = blob.find(name, end)
-    out: list[tuple[int, int, int]] = []
-    line, prev = 1, 0
-    for begin in sorted(spans):
-        line += blob.count(b"\n", prev, begin)
-        prev = begin
-        out.append((line, begin, spans[begin]))
+def _spans(blob: bytes, wanted: list[int], files: list[tuple[int, int]]) -> list[tuple[int, int]]:
+    """(start, end) byte offsets (end: the newline) of the `wanted` lines (1-based, ascending,
+    numbered through the batch) in a batch of files given as (lines, bytes).
+
+    Non-decision records are a file's first lines and its last, so each is found by a walk
+    from the file's start (continuing from the previous wanted line of the same file) or, for
+    a file's last line, from its end: no pass over the whole batch.
+    """
+    first = list(itertools.accumulate([1, *(n for n, _ in files[:-1])]))
+    offset = list(itertools.accumulate([0, *(z for _, z in files[:-1])]))
+    out: list[tuple[int, int]] = []
+    # The walk: line `at_line` of file `at_file` starts at byte `at_pos`.
+    at_file, at_line, at_pos = -1, 0, 0
+    for number in wanted:
+        f = bisect.bisect_right(first, number) - 1
+        local, (lines, size), start = number - first[f] + 1, files[f], offset[f]
+        if local == lines:  # a shutdown, say: found from the file's end
+            end = start + size - 1
+            cut = blob.rfind(b"\n", start, end)
+            out.append((start if cut < 0 else cut + 1, end))
+            continue
+        if f != at_file or at_line > local:
+            at_file, at_line, at_pos = f, 1, start
+        while at_line < local:
+            at_pos = blob.index(b"\n", at_pos) + 1
+            at_line += 1
+        out.append((at_pos, blob.index(b"\n", at_pos)))
     return out
 
 
-def _parse(blob: bytes, decision: tuple[Column, ...], n: int) -> pl.DataFrame | None:
-    """All `n` lines, in order, with `_type` and their line numbers; None to decline.
+def _parse(
+    blob: bytes, decision: tuple[Column, ...], files: list[tuple[int, int]]
+) -> pl.DataFrame | None:
+    """All lines of a batch of files given as (lines, bytes), in order, with `_type` and their
+    line numbers; None to decline.
 
-    Startup fields cost the reader time on every line even where absent, so the file is parsed
-    with the decision fields only, and the few lines that name another record type (found by a
-    byte search) again with the startup fields too, replacing their rows. Every other line must
-    then be a decision (or of an unknown type).
+    Startup fields cost the reader time on every line even where absent, so the batch is parsed
+    with the decision fields only, and the few lines whose `_type` is another record type again
+    with the startup fields too, replacing their rows.
     """
-    others = _other_lines(blob)
-    numbers = pl.Series(_ROW, [no for no, _, _ in others], dtype=pl.Int64)
+    n = sum(lines for lines, _ in files)
     try:
         rows = _read(blob, pl.int_range(1, n + 1, dtype=pl.Int64, eager=True), decision, False)
-        rest = rows.filter(~pl.col(_ROW).is_in(numbers.implode()))
-        if not rest.filter(pl.col("_type").is_in(sorted(KNOWN_TYPES - {"decision"}))).is_empty():
-            return None  # a record type written in a way the byte search missed (escaped)
-        parts = [rest]
-        if others:
-            other = b"".join(blob[b : e + 1] for _, b, e in others)
+        numbers = rows.filter(pl.col("_type").is_in(_OTHER)).get_column(_ROW)
+        parts = [rows.filter(~pl.col(_ROW).is_in(numbers.implode()))]
+        if numbers.len():
+            spans = _spans(blob, numbers.to_list(), files)
+            other = b"".join(blob[b : e + 1] for b, e in spans)
             parts.append(_read(other, numbers, decision, True))
     except (pa.ArrowException, pl.exceptions.PolarsError, ValueError, UnicodeError):
         return None
@@ -224,14 +236,22 @@ class Source:
     blob: bytes
     group: str
     stem: str
+    lines: int = -1  # its line count, when the caller has counted (`line_count`)
 
 
 _FILE = "__file"
 
 
+def line_count(blob: bytes) -> int | None:
+    """The file's line count when the fast path may try it (the cheap text checks pass)."""
+    if not blob or not blob.endswith(b"\n"):
+        return None
+    return _safe_lines(blob)
+
+
 def clean(blob: bytes) -> bool:
     """True when the fast path may try this file (the cheap text checks pass)."""
-    return bool(blob) and blob.endswith(b"\n") and not _unsafe(blob)
+    return line_count(blob) is not None
 
 
 def read_fast(
@@ -253,8 +273,11 @@ def read_fast_many(
     session id) a window over the file, makes the cost per line instead. Every source must be
     `clean`. Line numbers, issues and frames are exactly those of reading each file alone.
     """
-    lines = [src.blob.count(b"\n") for src in sources]
-    frame = _parse(b"".join(src.blob for src in sources), decision, sum(lines))
+    lines = [src.lines if src.lines >= 0 else src.blob.count(b"\n") for src in sources]
+    sizes = [len(src.blob) for src in sources]
+    frame = _parse(
+        b"".join(src.blob for src in sources), decision, list(zip(lines, sizes, strict=True))
+    )
     if frame is None:
         return None
     starts = list(itertools.accumulate([0, *lines[:-1]]))

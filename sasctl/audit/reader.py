@@ -12,7 +12,7 @@ import polars as pl
 from sasctl.audit.columns import CONTEXT, DECISION, STARTUP, Column, coercer, getter, schema
 from sasctl.audit.dataset import is_dataset, read_dataset
 from sasctl.audit.discover import discover
-from sasctl.audit.fastpath import FastFile, Source, clean, read_fast_many
+from sasctl.audit.fastpath import FastFile, Source, line_count, read_fast_many
 from sasctl.audit.lines import KNOWN_TYPES, Issue, Record, read_lines
 from sasctl.audit.pool import POOL_MIN_BYTES, check_jobs, ordered_map, total_bytes, units
 from sasctl.progress import track
@@ -170,12 +170,13 @@ def _read_files(files: list[Path], decision: tuple[Column, ...]) -> Iterator[Fra
             blob = path.read_bytes()
         except OSError:
             blob = b""  # the reference path reports the unreadable file
-        if not clean(blob):
+        lines = line_count(blob)
+        if lines is None:
             yield from _read_batch(batch, decision)
             batch, size = [], 0
             yield _read_slow(path, group, decision)
             continue
-        batch.append(Source(str(path), blob, group, path.stem))
+        batch.append(Source(str(path), blob, group, path.stem, lines))
         size += len(blob)
         if size >= BATCH_BYTES:
             yield from _read_batch(batch, decision)
