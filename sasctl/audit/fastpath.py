@@ -11,8 +11,9 @@ faster; for anything it is not sure about it returns None and the file goes the 
   JSON type, a duplicated field, two objects on one line are errors, the file falls back, and
   there a wrong type becomes null exactly as documented in columns.py.
 
-Only the lines naming a non-decision record type are parsed with the startup fields (each
-schema field costs time on every line). tests/test_audit_fastpath.py compares both paths on
+Only the lines whose parsed `_type` is another record type are parsed again with the startup
+fields (each schema field costs time on every line); their bytes are found by a walk from
+their file's start or end, not a search through the batch. tests/test_audit_fastpath.py compares both paths on
 every fixture and on randomly mutated records.
 """
 
