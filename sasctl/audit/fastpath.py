@@ -13,8 +13,8 @@ faster; for anything it is not sure about it returns None and the file goes the 
 
 Only the lines whose parsed `_type` is another record type are parsed again with the startup
 fields (each schema field costs time on every line); their bytes are found by a walk from
-their file's start or end, not a search through the batch. tests/test_audit_fastpath.py compares both paths on
-every fixture and on randomly mutated records.
+their file's start or end, not a search through the batch. tests/test_audit_fastpath.py
+compares both paths on every fixture and on randomly mutated records.
 """
 
 from __future__ import annotations
