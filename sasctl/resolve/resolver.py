@@ -20,6 +20,7 @@ from __future__ import annotations
 import time
 from collections import Counter
 from collections.abc import Sequence
+from dataclasses import replace
 from functools import lru_cache
 from typing import TYPE_CHECKING, Any
 
@@ -30,7 +31,7 @@ from sasctl.resolve import negation
 from sasctl.resolve.exclusion import Exclusions
 from sasctl.resolve.labels import Labels
 from sasctl.resolve.m3index import PreferenceIndex
-from sasctl.resolve.refs import NODE_REF, node_refs
+from sasctl.resolve.refs import NODE_REF, node_refs, node_refs_of
 from sasctl.resolve.types import Cascade, Resolution
 from sasctl.text import STOPWORDS, normalize_nocache
 
@@ -47,6 +48,12 @@ PROXIMITY_NEAR_TIE_M = 0.05
 M3, DET, ESC = Method.M3_PREFERENCE, Method.DETERMINISTIC, Method.ESCALATE
 SEM = Method.SEMANTIC
 SEMANTIC_STEP = 7  # the step after Algorithm 1's Steps 0-6
+# Steps from here on answer a place the instruction names (node name, obj_id, attributes, class);
+# with the semantic cascade their answer is checked against what the rest of it asks for.
+GUARDED_STEP = 2
+# Steps that answer a name ("cb204", "hall entry"): after "from"/"near" it is a landmark. Steps 4-6
+# match attributes and location descriptions, which say "near the hall entry" themselves.
+LANDMARK_STEPS = (2, 3)
 
 # What a step hands back: node, method, step, reason, match (the cascade adds the rest).
 _Hit = tuple[int, Method, int, str, dict[str, Any] | None]
@@ -136,12 +143,18 @@ class Resolver:
         )
 
     def resolve(
-        self, instruction: str, pose: Pose | None = None, explain: bool = False
+        self,
+        instruction: str,
+        pose: Pose | None = None,
+        explain: bool = False,
+        semantic: bool | None = None,
     ) -> Resolution:
         """Run the cascade on one instruction; `pose` is needed only by Step 6.
 
         `explain` fills `Resolution.candidates` with what each step saw; without it the
-        cascade does no diagnostic work (Step 6 would otherwise list every instance)."""
+        cascade does no diagnostic work (Step 6 would otherwise list every instance).
+        `semantic=False` runs Algorithm 1 alone on a semantic resolver."""
+        use_semantic = self.semantic_enabled if semantic is None else semantic
         t0 = time.perf_counter()
         norm, words, tokens = _prepare(instruction)
         seen: dict[str, Any] = {}
@@ -160,18 +173,22 @@ class Resolver:
                 return Resolution(instruction, None, None, ESC, None, "negation", ms, None,
                                   seen, neg.markers, tuple(sorted(forbidden)))  # fmt: skip
         ambiguity: list[str] = []
-        refs = tuple(node_refs(instruction))  # signed: read from the text, not `norm`
+        refs = node_refs_of(instruction, norm, words)  # signed: the text has the sign
         hit = self._cascade(norm, words, tokens, refs, pose, note, ambiguity)
         ms = (time.perf_counter() - t0) * 1000.0
         if hit is None:
             reason = ambiguity[0] if ambiguity else "no_match"
             # A "node N" is Step 1's alone: an unknown or ambiguous one is never guessed at.
-            if self.semantic_enabled and not refs:
+            if use_semantic and not refs:
                 return self._semantic_step(instruction, pose, reason, note, t0)
             return Resolution(
                 instruction, None, None, ESC, None, reason, ms, None, seen, node_refs=refs
             )
         node, method, step, why, match = hit
+        if use_semantic and step >= GUARDED_STEP:
+            guarded = self._semantic_guard(instruction, node, step, why, note, t0)
+            if guarded is not None:
+                return guarded
         name = self.env.nodes[node].name
         return Resolution(
             instruction, node, name, method, step, why, ms, match, seen, node_refs=refs
@@ -271,6 +288,72 @@ class Resolver:
             ambiguity.append(f"ambiguous_step5: {len(inst)} instances of {cls!r}")
             return None
         return self._step6(cls, pose, seen, ambiguity)
+
+    def resolve_all(
+        self, instructions: Sequence[str], pose: Pose | None = None, explain: bool = False
+    ) -> list[Resolution]:
+        """`resolve` each instruction; with the semantic step, everything it will embed is
+        embedded first in batches (one model call per batch, not per line), and each line's
+        `resolve_ms` carries its share of the batch."""
+        step = self.semantic
+        if step is None or len(instructions) < 2:
+            return [self.resolve(i, pose, explain) for i in instructions]
+        need: list[list[str]] = []
+        for i in instructions:
+            r = self.resolve(i, pose, semantic=False)
+            if r.node_id is None and r.reason != "negation" and not r.node_refs:
+                need.append(step.texts(i))
+            elif r.step is not None and r.step >= GUARDED_STEP and r.node_id is not None:
+                landmark = r.step in LANDMARK_STEPS and step.landmark(i, r.node_id) is not None
+                text = None if landmark else step.guard_text(i, r.node_id)
+                need.append([] if text is None else [text])
+            else:
+                need.append([])
+        step.load()
+        t0 = time.perf_counter()
+        step.embed([t for ts in need for t in ts])
+        share = (time.perf_counter() - t0) * 1000.0 / max(1, sum(map(len, need)))
+        out = []
+        for i, ts in zip(instructions, need, strict=True):
+            r = self.resolve(i, pose, explain)
+            out.append(replace(r, resolve_ms=r.resolve_ms + share * len(ts)) if ts else r)
+        return out
+
+    def _semantic_guard(
+        self,
+        instruction: str,
+        node: int,
+        step_no: int,
+        why: str,
+        seen: dict[str, Any] | None,
+        t0: float,
+    ) -> Resolution | None:
+        """A Step 2-6 answer the semantic step says names a place the instruction does not ask
+        for (only with the semantic cascade; Algorithm 1 alone never runs this)."""
+        step = self.semantic
+        assert step is not None
+        word = step.landmark(instruction, node) if step_no in LANDMARK_STEPS else None
+        if word is not None:
+            ms = (time.perf_counter() - t0) * 1000.0
+            reason = f"landmark: {why}, but {word!r} makes it a landmark, not the destination"
+            return Resolution(instruction, None, None, ESC, None, reason, ms, None, seen or {})
+        if step.guard_text(instruction, node) is None:
+            return None  # nothing left once the names are gone: no model needed
+        first = step.load_ms is None
+        t1 = time.perf_counter()
+        step.load()
+        load_ms = (time.perf_counter() - t1) * 1000.0 if first else 0.0
+        other = step.guard(instruction, node)
+        if other is None:
+            return None
+        ms = (time.perf_counter() - t0) * 1000.0 - load_ms
+        if seen is not None:  # --explain; the reason says it all for the record
+            seen["semantic_guard"] = {"step_answer": node, **other}
+        reason = (
+            f"two_places: {why}, but without the names it asks for {other['target']}"
+            f" ({other['score']:.3f} vs {other['named_score']:.3f})"
+        )
+        return Resolution(instruction, None, None, ESC, None, reason, ms, None, seen or {})
 
     def _semantic_step(
         self,
