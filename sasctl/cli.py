@@ -28,6 +28,7 @@ if TYPE_CHECKING:
     from sasctl.config import Config
     from sasctl.env import Pose
     from sasctl.stats import api
+    from sasctl.vlm.settings import VlmSettings
 
 
 class PlainArgument(TyperArgument):
@@ -89,7 +90,7 @@ env_app = typer.Typer(
 app.add_typer(env_app, name="env")
 
 # Options whose flag is not the parameter name with dashes (see errors.opt).
-FLAGS: dict[str, str] = {"fmt": "--format", "csv_file": "--csv"}
+FLAGS: dict[str, str] = {"fmt": "--format", "csv_file": "--csv", "vlm_options": "--vlm-option"}
 
 
 def spell(name: str) -> str:
@@ -358,7 +359,7 @@ def run(
         _opt("--vlm", help="L3b model (openai:// for vLLM, llama.cpp, LM Studio).",
              metavar="none|ollama://HOST:PORT/MODEL|openai://HOST:PORT/MODEL|replay:FILE"),
     ] = DEFAULTS["vlm"].default,
-    vlm_option: VlmOptionOpt = None,
+    vlm_options: VlmOptionOpt = None,
     vlm_timeout: VlmTimeoutOpt = DEFAULTS["vlm_timeout"].default,
     vlm_concurrency: Annotated[
         int, _opt("--vlm-concurrency", help="VLM calls in flight in this process.", metavar="N")
@@ -410,7 +411,6 @@ def run(
     from sasctl.navigate.instructions import instruction_source
     from sasctl.navigate.session import RunOptions, bridge_paths, run_session
     from sasctl.views.run import RunStatus, show_run_summary
-    from sasctl.vlm.settings import parse_vlm_options
 
     if old_timeout is not None:
         given = robot_timeout if _set_by_user(ctx, "robot_timeout") else None
@@ -441,7 +441,7 @@ def run(
         vlm=vlm,
         vlm_timeout_s=vlm_timeout,
         vlm_concurrency=vlm_concurrency,
-        vlm_settings=parse_vlm_options(vlm_option or []),
+        vlm_settings=_vlm_settings(ctx, vlm_options),
         save_images=images,
         cascade=None if cascade is None else cascade.value,
     )
@@ -460,6 +460,23 @@ def run(
     finally:
         status.stop()
     show_run_summary(summary, fmt)
+
+
+def _vlm_settings(ctx: typer.Context, pairs: list[str] | None) -> VlmSettings:
+    """`--vlm-option` pairs, or the config's `vlm_options`, whose errors name file and key."""
+    from sasctl.errors import ConfigError
+    from sasctl.vlm.settings import parse_vlm_options
+
+    source = ctx.get_parameter_source("vlm_options")
+    if source is None or source.name != "DEFAULT_MAP":
+        return parse_vlm_options(pairs or [])
+    origin = _config().get("vlm_options").source  # "file PATH" or "env SASCTL_VLM_OPTIONS"
+    kind, _, where = origin.partition(" ")
+    prefix = f"{where}: vlm_options:" if kind == "file" else f"{where}:"
+    try:
+        return parse_vlm_options(pairs or [])
+    except UsageError as err:
+        raise ConfigError(err.render(lambda _: prefix)) from None
 
 
 def _set_by_user(ctx: typer.Context, name: str) -> bool:

@@ -71,6 +71,12 @@ KEYS: dict[str, Key] = {
     ),
     "vlm_timeout": Key(float, ("run", "vlm check"), 120.0, "seconds to wait for one VLM reply"),
     "vlm_concurrency": Key(int, RUN, 1, "VLM calls in flight in one process"),
+    "vlm_options": Key(
+        list,
+        RUN,
+        None,
+        'model options, e.g. ["temperature=0", "seed=7"] (SASCTL_VLM_OPTIONS: comma-separated)',
+    ),
     "platform": Key(str, RUN, None, "the robot's platform_id"),
     "logs": Key(Path, RUN, Path("logs"), "directory `run` writes audit logs to"),
     "backend": Key(str, RUN, "sim", "sim | bridge | nav2"),
@@ -204,13 +210,24 @@ def _typed(where: object, key: str, raw: Any, kind: type, env: bool = False) -> 
             return float(raw)
         if kind is int and (env or isinstance(raw, int)) and not isinstance(raw, bool):
             return int(raw)
+        if kind is list and env:
+            # One variable holds every KEY=VALUE pair; no accepted value contains a comma.
+            return [p.strip() for p in raw.split(",") if p.strip()]
+        if kind is list and isinstance(raw, list) and all(isinstance(x, str) for x in raw):
+            return list(raw)
         if kind in (str, Path) and isinstance(raw, str):
             if kind is Path and not env and isinstance(where, Path):
                 return where.parent / raw  # relative to the file that says it
             return kind(raw)
     except ValueError:
         pass
-    noun = {float: "a number", int: "an integer", str: "a string", Path: "a path string"}[kind]
+    noun = {
+        float: "a number",
+        int: "an integer",
+        str: "a string",
+        Path: "a path string",
+        list: "a list of strings",
+    }[kind]
     name = str(where) if env else f"{where}: {key}"
     example = (
         f"{where}={_example(kind).strip(chr(34))}"
@@ -221,7 +238,7 @@ def _typed(where: object, key: str, raw: Any, kind: type, env: bool = False) -> 
 
 
 def _example(kind: type) -> str:
-    return {float: "60.0", int: "2", str: '"…"', Path: '"path/to/it"'}[kind]
+    return {float: "60.0", int: "2", str: '"…"', Path: '"path/to/it"', list: '["…"]'}[kind]
 
 
 def _raise(message: str) -> Any:

@@ -16,6 +16,7 @@ import tempfile
 from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
+from unittest import mock
 
 import orjson
 import yaml
@@ -142,6 +143,8 @@ def samples() -> dict[str, list[Any]]:
         add("refresh", _json("refresh", str(DATASET / "session_a"), "--memory", str(tmp / "r")))
         add("refresh", _json("refresh", data, "--memory", str(tmp / "r")))
         add("config_show", _json("config", "show"))
+        with mock.patch.dict("os.environ", {"SASCTL_VLM_OPTIONS": "temperature=0,seed=7"}):
+            add("config_show", _json("config", "show"))  # a list value
         add("export", _json("export", data, "--out", str(tmp / "ds")))
         add("export", _json("export", data, "--out", str(tmp / "ds")))  # again: all unchanged
         for cmd in ("funnel", "learning", "transfer", "concurrent", "latency", "fastpath",

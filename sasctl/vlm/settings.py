@@ -25,14 +25,14 @@ def _int(key: str, text: str) -> int:
     try:
         return int(text)
     except ValueError:
-        raise UsageError(f"{opt('vlm_option')} {key}={text}: expected an integer") from None
+        raise UsageError(f"{opt('vlm_options')} {key}={text}: expected an integer") from None
 
 
 def _float(key: str, text: str) -> float:
     try:
         return float(text)
     except ValueError:
-        raise UsageError(f"{opt('vlm_option')} {key}={text}: expected a number") from None
+        raise UsageError(f"{opt('vlm_options')} {key}={text}: expected a number") from None
 
 
 def _think(key: str, text: str) -> bool | str:
@@ -44,7 +44,7 @@ def _think(key: str, text: str) -> bool | str:
     if low in THINK_LEVELS:
         return low
     raise UsageError(
-        f"{opt('vlm_option')} {key}={text}: expected true, false or {'/'.join(THINK_LEVELS)}"
+        f"{opt('vlm_options')} {key}={text}: expected true, false or {'/'.join(THINK_LEVELS)}"
     )
 
 
@@ -52,7 +52,7 @@ def _keep_alive(key: str, text: str) -> str | int:
     t = text.strip()
     if not t:
         raise UsageError(
-            f"{opt('vlm_option')} {key}=: give a duration such as 30m, 8h or -1 (forever)"
+            f"{opt('vlm_options')} {key}=: give a duration such as 30m, 8h or -1 (forever)"
         )
     try:
         return int(t)  # seconds; -1 keeps the model loaded forever
@@ -84,7 +84,7 @@ def parse_vlm_options(pairs: Iterable[str]) -> VlmSettings:
         key = key.strip()
         if not sep or not key:
             raise UsageError(
-                f"{opt('vlm_option')} {pair!r}: expected KEY=VALUE ({', '.join(KEYS)})"
+                f"{opt('vlm_options')} {pair!r}: expected KEY=VALUE ({', '.join(KEYS)})"
             )
         if key in MODEL_OPTIONS:
             options[key] = MODEL_OPTIONS[key](key, value)
@@ -94,6 +94,6 @@ def parse_vlm_options(pairs: Iterable[str]) -> VlmSettings:
             keep_alive = _keep_alive(key, value)
         else:
             raise UsageError(
-                f"{opt('vlm_option')} {key}: unknown option; accepted: {', '.join(KEYS)}"
+                f"{opt('vlm_options')} {key}: unknown option; accepted: {', '.join(KEYS)}"
             )
     return VlmSettings(options, think, keep_alive)
