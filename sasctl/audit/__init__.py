@@ -13,7 +13,7 @@ from sasctl.lazy import lazy_exports
 if TYPE_CHECKING:
     from sasctl.audit.discover import discover
     from sasctl.audit.lines import Issue, Record, read_lines
-    from sasctl.audit.reader import AuditLog, read_logs
+    from sasctl.audit.reader import AuditLog, AuditScan, read_logs, scan_logs
 
 _HOME = {
     "discover": "discover",
@@ -22,14 +22,18 @@ _HOME = {
     "read_lines": "lines",
     "AuditLog": "reader",
     "read_logs": "reader",
+    "AuditScan": "reader",
+    "scan_logs": "reader",
 }
 __all__ = [
     "AuditLog",
+    "AuditScan",
     "Issue",
     "Record",
     "discover",
     "read_lines",
     "read_logs",
+    "scan_logs",
 ]
 
 __getattr__ = lazy_exports(__name__, _HOME)

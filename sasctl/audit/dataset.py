@@ -31,7 +31,7 @@ import polars as pl
 
 from sasctl.audit.columns import CONTEXT, DECISION, STARTUP, schema
 from sasctl.audit.lines import Issue
-from sasctl.errors import DatasetError, UsageError, located, opt
+from sasctl.errors import DatasetError, UsageError, first_line, located, opt
 from sasctl.fileio import write_atomic
 
 MARKER = "_sasctl_dataset.json"
@@ -39,11 +39,20 @@ FORMAT = {"format": "sasctl audit dataset", "version": 1, "partitioning": ["plat
 TABLES = ("decisions", "startups")
 NULL_PARTITION = "__HIVE_DEFAULT_PARTITION__"  # Hive's name for a null partition value
 TIME = pl.Datetime("us", "UTC")
+DAY = "date"  # the partition column that is not a frame column
+PARTITIONS = ("platform_id", DAY)
 
 
 def is_dataset(path: Path) -> bool:
-    """A directory `sasctl export` wrote (it holds the marker file)."""
-    return (path / MARKER).is_file()
+    """A directory `sasctl export` wrote (it holds the marker file); a look-alike is refused."""
+    if (path / MARKER).is_file():
+        return True
+    if any((path / t).is_dir() for t in TABLES):
+        raise UsageError(
+            f"{path}: has {'/'.join(TABLES)} folders but no {MARKER}: not a dataset sasctl "
+            f"export wrote (export the logs with `sasctl export LOGS --out DIR`)"
+        )
+    return False
 
 
 @dataclass
@@ -83,9 +92,7 @@ def epoch_us_expr(col: str, name: str | None = None) -> pl.Expr:
 
 
 def _to_dataset(frame: pl.DataFrame) -> pl.DataFrame:
-    return frame.with_columns(epoch_us_expr("timestamp", "time")).with_columns(
-        date=pl.col("time").dt.strftime("%Y-%m-%d")
-    )
+    return frame.with_columns(epoch_us_expr("timestamp", "time"), day_expr())
 
 
 def _parquet_bytes(frame: pl.DataFrame) -> bytes:
@@ -141,39 +148,126 @@ def export_logs(paths: Iterable[str | Path], out: Path) -> ExportResult:
     return result
 
 
-def _scan(root: Path, table: str, wanted: list[tuple[str, pl.DataType]]) -> pl.DataFrame:
-    files = sorted((root / table).glob("platform_id=*/date=*/*.parquet"))
-    if not files:
-        return pl.DataFrame(schema=dict(wanted))
+def day_expr(timestamp: str = "timestamp") -> pl.Expr:
+    """The `date` partition of a row: its UTC day (null without a time), as export writes it."""
+    return epoch_us_expr(timestamp, "_t").dt.strftime("%Y-%m-%d").alias(DAY)
+
+
+def check_dataset(root: Path) -> None:
+    """Refuse a marker that is not this format's (another tool's, or a newer version)."""
+    marker = root / MARKER
     try:
-        lf = pl.scan_parquet(
-            files,
-            hive_partitioning=True,
-            hive_schema={"platform_id": pl.String, "date": pl.String},
-            missing_columns="insert",
-            extra_columns="ignore",
+        doc = orjson.loads(marker.read_bytes())
+    except (OSError, orjson.JSONDecodeError) as exc:
+        raise DatasetError(located(marker, f"not a sasctl dataset marker ({exc})")) from None
+    if not isinstance(doc, dict) or doc.get("format") != FORMAT["format"]:
+        raise DatasetError(located(marker, f"not a {FORMAT['format']!r} marker", field="format"))
+    if doc.get("version") != FORMAT["version"]:
+        raise DatasetError(
+            located(
+                marker,
+                f"version {doc.get('version')!r}; this sasctl reads version {FORMAT['version']}",
+                field="version",
+            )
         )
-        have = lf.collect_schema()
-        cols = [
-            pl.col(n).cast(t) if n in have else pl.lit(None, dtype=t).alias(n) for n, t in wanted
-        ]
-        return lf.select(cols).sort(["file", "line"], nulls_last=True).collect()
+
+
+def _parts(root: Path, table: str) -> list[Path]:
+    return sorted((root / table).glob("platform_id=*/date=*/*.parquet"))
+
+
+def _check_part(path: Path, wanted: dict[str, pl.DataType]) -> None:
+    """Every wanted column present with the type export writes (checked from the footer)."""
+    try:
+        have = pl.read_parquet_schema(path)
     except (OSError, pl.exceptions.PolarsError) as exc:
         raise DatasetError(
-            located(root / table, f"unreadable dataset ({exc})".replace("\n", " "))
+            located(path, f"not a readable parquet file ({first_line(exc)})")
         ) from None
+    for name, dtype in wanted.items():
+        if name in PARTITIONS:
+            continue  # in the path, not the file
+        if name not in have:
+            raise DatasetError(
+                located(path, "column missing; re-export the logs (sasctl export)", field=name)
+            )
+        if have[name] != dtype:
+            raise DatasetError(located(path, f"{have[name]} values, expected {dtype}", field=name))
+
+
+def scan_table(root: Path, table: str, wanted: list[tuple[str, pl.DataType]]) -> pl.LazyFrame:
+    """One table of a dataset as a lazy scan of the wanted columns plus `date` (its partition).
+
+    Each part's footer is checked first (column names and types), so a bad part is one line
+    naming the file and column, not a polars error from the middle of a query.
+    """
+    files = _parts(root, table)
+    schema_ = dict(wanted)
+    if not files:
+        return pl.LazyFrame(schema={**schema_, DAY: pl.String})
+    for f in files:
+        _check_part(f, schema_)
+    return pl.scan_parquet(
+        files,
+        hive_partitioning=True,
+        hive_schema={"platform_id": pl.String, DAY: pl.String},
+        extra_columns="ignore",
+    ).select(*schema_, DAY)
+
+
+def _collect(root: Path, table: str, plan: pl.LazyFrame) -> pl.DataFrame:
+    try:
+        return plan.sort(["file", "line"], nulls_last=True).drop(DAY).collect(engine="streaming")
+    except (OSError, pl.exceptions.PolarsError) as exc:
+        raise DatasetError(
+            located(root / table, f"unreadable dataset ({first_line(exc)})")
+        ) from None
+
+
+def decision_schema(decision_columns: Collection[str] | None) -> list[tuple[str, pl.DataType]]:
+    """The context columns and the decision columns named (all when None), typed."""
+    return [
+        (n, t)
+        for n, t in schema(CONTEXT + list(DECISION)).items()
+        if decision_columns is None or n in decision_columns or n in dict(schema(CONTEXT))
+    ]
+
+
+@dataclass(frozen=True)
+class DatasetScan:
+    """An exported dataset, lazily: decisions never collected, startups (one per log) read."""
+
+    root: Path
+    decisions: pl.LazyFrame  # with `date`, the partition column, for day-by-day work
+    startups: pl.DataFrame
+
+    def files(self) -> list[Path]:
+        """The source log files (one pass over the `file` column)."""
+        files = self.decisions.select(pl.col("file").drop_nulls().unique()).collect(
+            engine="streaming"
+        )
+        return sorted(Path(f) for f in files["file"].to_list())
+
+    def height(self) -> int:
+        """Decisions in the dataset (from the parquet footers)."""
+        return int(self.decisions.select(pl.len()).collect(engine="streaming").item())
+
+
+def scan_dataset(root: Path, decision_columns: Collection[str] | None = None) -> DatasetScan:
+    """A dataset `sasctl export` wrote, checked, with the decision table as a lazy scan."""
+    check_dataset(root)
+    decisions = scan_table(root, "decisions", decision_schema(decision_columns))
+    startups = _collect(
+        root, "startups", scan_table(root, "startups", list(schema(STARTUP).items()))
+    )
+    return DatasetScan(root, decisions, startups)
 
 
 def read_dataset(
     root: Path, decision_columns: Collection[str] | None = None
 ) -> tuple[pl.DataFrame, pl.DataFrame, list[Path]]:
-    """(decision frame, startup frame, source log files) of an exported dataset."""
-    wanted = [
-        (n, t)
-        for n, t in schema(CONTEXT + list(DECISION)).items()
-        if decision_columns is None or n in decision_columns or n in dict(schema(CONTEXT))
-    ]
-    decisions = _scan(root, "decisions", wanted)
-    startups = _scan(root, "startups", list(schema(STARTUP).items()))
+    """(decision frame, startup frame, source log files) of an exported dataset, in memory."""
+    scan = scan_dataset(root, decision_columns)
+    decisions = _collect(root, "decisions", scan.decisions)
     files = sorted({Path(f) for f in decisions["file"].drop_nulls().to_list()})
-    return decisions, startups, files
+    return decisions, scan.startups, files

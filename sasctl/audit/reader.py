@@ -10,7 +10,7 @@ from typing import Any
 import polars as pl
 
 from sasctl.audit.columns import CONTEXT, DECISION, STARTUP, Column, coercer, getter, schema
-from sasctl.audit.dataset import is_dataset, read_dataset
+from sasctl.audit.dataset import day_expr, is_dataset, read_dataset, scan_dataset
 from sasctl.audit.discover import discover
 from sasctl.audit.fastpath import FastFile, Source, clean, read_fast_many
 from sasctl.audit.lines import KNOWN_TYPES, Issue, Record, read_lines
@@ -233,4 +233,54 @@ def read_logs(paths: Iterable[str | Path], columns: Collection[str] | None = Non
         pl.concat(startups, how="vertical", rechunk=True),
         issues,
         counts,
+    )
+
+
+@dataclass
+class AuditScan:
+    """Audit logs and exported datasets with the decisions as one lazy plan, never collected.
+
+    What `extract` reads: logs are read into frames as by `read_logs`, a dataset is scanned
+    (`audit.dataset.scan_dataset`), and `decisions` is the union with a `date` column (the UTC
+    day: a dataset's partition, computed for logs) so that M5 can be written day by day.
+    """
+
+    files: list[Path]
+    decisions: pl.LazyFrame
+    startups: pl.DataFrame
+    issues: list[Issue] = field(default_factory=list)
+    counts: dict[str, int] = field(default_factory=dict)
+    in_memory: pl.DataFrame | None = None  # the decisions, when no input was a dataset
+
+
+def scan_logs(paths: Iterable[str | Path], columns: Collection[str] | None = None) -> AuditScan:
+    """Like `read_logs`, but an exported dataset stays a lazy scan (see AuditScan)."""
+    paths = list(paths)
+    datasets = [Path(p) for p in paths if is_dataset(Path(p))]
+    logs = [p for p in paths if Path(p) not in datasets]
+    read = read_logs(logs, columns) if logs or not datasets else None
+    named = [c for c, _, _ in decision_columns(columns)] if columns is not None else None
+    plans: list[pl.LazyFrame] = []
+    startups: list[pl.DataFrame] = []
+    files: list[Path] = []
+    counts: dict[str, int] = {}
+    if read is not None:
+        plans.append(read.decisions.lazy().with_columns(day_expr()))
+        startups.append(read.startups)
+        files += read.files
+        counts.update(read.counts)
+    for root in datasets:
+        scan = scan_dataset(root, named)
+        plans.append(scan.decisions)
+        startups.append(scan.startups)
+        files += scan.files()
+        counts["decision"] = counts.get("decision", 0) + scan.height()
+        counts["navigator_startup"] = counts.get("navigator_startup", 0) + scan.startups.height
+    return AuditScan(
+        files,
+        pl.concat(plans, how="vertical"),
+        pl.concat(startups, how="vertical", rechunk=True),
+        read.issues if read is not None else [],
+        counts,
+        read.decisions if read is not None and not datasets else None,
     )

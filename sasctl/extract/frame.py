@@ -1,6 +1,15 @@
-"""The decision frame as the extractors want it: the columns they use, in a stable order."""
+"""The decision frame as the extractors want it: the columns they use, as a lazy plan.
+
+The extractors build lazy queries over it and collect them with polars' streaming engine, so
+the same code serves a frame read from JSONL logs (`frame.lazy()`) and an exported parquet
+dataset that never fits in memory (a scan, `audit.dataset.scan_decisions`). Nothing relies on
+the row order of the input: where order matters (first appearance, the last method, M5's
+order) it is ORDER, time then file and line, spelled out.
+"""
 
 from __future__ import annotations
+
+from collections.abc import Sequence
 
 import polars as pl
 
@@ -34,13 +43,39 @@ USED = [
 ]
 
 
-def prepare(decisions: pl.DataFrame) -> pl.DataFrame:
-    """Used columns, `platform` (null -> "unknown"), sorted by time then file and line."""
+# Time order of decisions (M5's order; "first seen" and "last" mean in this order).
+ORDER = ["timestamp", "file", "line"]
+Frame = pl.DataFrame | pl.LazyFrame
+
+
+def prepare(decisions: Frame, keep: Sequence[str] = ()) -> pl.LazyFrame:
+    """Used columns (and `keep`), `platform` (null -> "unknown"), lazily, in no particular order."""
     return (
-        decisions.select(USED)
+        decisions.lazy()
+        .select(*USED, *keep)
         .with_columns(platform=pl.col("platform_id").fill_null(UNKNOWN_PLATFORM))
-        .sort(["timestamp", "file", "line"], nulls_last=True, maintain_order=True)
     )
+
+
+def in_order(column: str) -> pl.Expr:
+    """`column` in time order (ORDER; null times last), e.g. inside a group-by aggregation."""
+    return pl.col(column).sort_by(ORDER, nulls_last=True)
+
+
+def collect(*plans: pl.LazyFrame) -> list[pl.DataFrame]:
+    """Run plans together on the streaming engine (one scan of a dataset serves them all)."""
+    return pl.collect_all(list(plans), engine="streaming")
+
+
+def collect_one(plan: pl.LazyFrame) -> pl.DataFrame:
+    """One plan on the streaming engine."""
+    return plan.collect(engine="streaming")
+
+
+def distinct(plan: pl.LazyFrame, column: str) -> Sequence[str]:
+    """The distinct non-null values of a string column (for a Python function mapped over them)."""
+    values = collect_one(plan.select(pl.col(column).drop_nulls().unique().sort()))
+    return values[column].to_list()
 
 
 def rounded(value: float | None, digits: int = 2) -> float | None:

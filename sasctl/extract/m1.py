@@ -7,7 +7,7 @@ from typing import Any
 import polars as pl
 
 from sasctl.env import Environment
-from sasctl.extract.frame import rounded
+from sasctl.extract.frame import Frame, collect, rounded
 
 UNRELIABLE_BELOW = 2  # POIs with fewer visits are marked unreliable
 # Confirmation confidence as a number: HIGH 1, MEDIUM 0.5, LOW or none 0. The mean is labelled
@@ -29,8 +29,8 @@ def confidence_label(score: float | None) -> str | None:
     return "HIGH" if score > HIGH_ABOVE else "LOW"
 
 
-def _per_node(d: pl.DataFrame) -> dict[int, dict[str, Any]]:
-    stats = (
+def _per_node(d: pl.LazyFrame) -> pl.LazyFrame:
+    return (
         d.filter(pl.col("node_id").is_not_null())
         .group_by("node_id")
         .agg(
@@ -41,23 +41,24 @@ def _per_node(d: pl.DataFrame) -> dict[int, dict[str, Any]]:
             last=pl.col("timestamp").max(),
         )
     )
-    return {r["node_id"]: r for r in stats.iter_rows(named=True)}
 
 
-def _per_platform(d: pl.DataFrame) -> dict[int, dict[str, tuple[int, int]]]:
-    rows = (
+def _per_platform(d: pl.LazyFrame) -> pl.LazyFrame:
+    return (
         d.filter(pl.col("node_id").is_not_null())
         .group_by("node_id", "platform")
         .agg(visits=pl.len(), confirmed=pl.col("confirmed").eq_missing(True).sum())
-        .sort("node_id", "platform")
     )
+
+
+def _platforms(rows: pl.DataFrame) -> dict[int, dict[str, tuple[int, int]]]:
     out: dict[int, dict[str, tuple[int, int]]] = {}
-    for node, platform, visits, confirmed in rows.iter_rows():
+    for node, platform, visits, confirmed in rows.sort("node_id", "platform").iter_rows():
         out.setdefault(node, {})[platform] = (visits, confirmed)
     return out
 
 
-def _sightings(d: pl.DataFrame) -> pl.DataFrame:
+def _sightings(d: pl.LazyFrame) -> pl.LazyFrame:
     """(node_id, label, position, n): objects the confirmation VLM saw on visits to each node."""
     return (
         d.filter(pl.col("node_id").is_not_null())
@@ -69,7 +70,6 @@ def _sightings(d: pl.DataFrame) -> pl.DataFrame:
         .filter(pl.col("label") != "")
         .group_by("node_id", "label", "position")
         .len("n")
-        .sort("node_id", "label", "position")
     )
 
 
@@ -90,11 +90,13 @@ def _positions(sightings: pl.DataFrame, node: int, class_name: str) -> dict[str,
     return out
 
 
-def extract_m1(d: pl.DataFrame, env: Environment, by_platform: bool) -> list[dict[str, Any]]:
+def extract_m1(d: Frame, env: Environment, by_platform: bool) -> list[dict[str, Any]]:
     """One record per static POI, in the POI file's order."""
-    nodes = _per_node(d)
-    sightings = _sightings(d)
-    platforms = _per_platform(d) if by_platform else {}
+    d = d.lazy()
+    per_node, seen, per_platform = collect(_per_node(d), _sightings(d), _per_platform(d))
+    nodes = {r["node_id"]: r for r in per_node.iter_rows(named=True)}
+    sightings = seen.sort("node_id", "label", "position")
+    platforms = _platforms(per_platform) if by_platform else {}
     records: list[dict[str, Any]] = []
     for poi in env.pois:
         s = nodes.get(poi.nearest_node_id)

@@ -14,7 +14,7 @@ from typing import Any
 
 import polars as pl
 
-from sasctl.extract.frame import rounded
+from sasctl.extract.frame import ORDER, Frame, collect, collect_one, distinct, in_order, rounded
 from sasctl.text import jaccard, tokenize
 
 CLUSTER_JACCARD = 0.5
@@ -79,32 +79,41 @@ def _assign(sets: pl.DataFrame) -> pl.DataFrame:
     )
 
 
-def extract_m2(d: pl.DataFrame) -> list[dict[str, Any]]:
+def extract_m2(d: Frame) -> list[dict[str, Any]]:
     """Patterns, highest confidence first (then node, then cluster)."""
-    obs = d.filter(
-        pl.col("node_id").is_not_null()
-        & pl.col("scene_context").is_not_null()
-        & pl.col("confirmation_method").ne_missing(NOT_VISUAL)
-    ).select("node_id", "scene_context", "seq", "timestamp")
-    if obs.is_empty():
+    obs = (
+        d.lazy()
+        .filter(
+            pl.col("node_id").is_not_null()
+            & pl.col("scene_context").is_not_null()
+            & pl.col("confirmation_method").ne_missing(NOT_VISUAL)
+        )
+        .select("node_id", "scene_context", "seq", *ORDER)
+    )
+    texts = distinct(obs, "scene_context")
+    if not texts:
         return []
-    texts = obs["scene_context"].unique(maintain_order=True).to_list()
-    obs = obs.with_columns(
-        kw=pl.col("scene_context").replace_strict({t: _key(keywords(t)) for t in texts})
-    ).with_row_index("order")
-    total = dict(obs.group_by("node_id").len().iter_rows())
-    sets = (
+    kw = {t: _key(keywords(t)) for t in texts}
+    obs = obs.with_columns(kw=pl.col("scene_context").replace_strict(kw, return_dtype=pl.String))
+    first = [f"first_{c}" for c in ORDER]
+    totals, sets = collect(
+        obs.group_by("node_id").len(),
         obs.filter(pl.col("kw") != "")
         .group_by("node_id", "kw")
-        .agg(first=pl.col("order").min(), sample=pl.col("scene_context").first(), n=pl.len())
-        .sort("node_id", "first")
+        .agg(
+            *(in_order(c).first().alias(f) for c, f in zip(ORDER, first, strict=True)),
+            sample=in_order("scene_context").first(),
+            n=pl.len(),
+        ),
     )
+    total = dict(totals.iter_rows())
+    # Keyword sets per node in order of first appearance (the clustering's order).
+    sets = sets.sort(["node_id", *first], nulls_last=True).drop(first)
     sets = sets.join(_assign(sets), on=["node_id", "kw"], how="left", maintain_order="left")
-    members = (
-        obs.join(sets.select("node_id", "kw", "cluster"), on=["node_id", "kw"], how="inner")
-        .sort("order")
+    members = collect_one(
+        obs.join(sets.select("node_id", "kw", "cluster").lazy(), on=["node_id", "kw"])
         .group_by("node_id", "cluster")
-        .agg(n=pl.len(), seqs=pl.col("seq").drop_nulls(), last=pl.col("timestamp").max())
+        .agg(n=pl.len(), seqs=in_order("seq").drop_nulls(), last=pl.col("timestamp").max())
     )
     found: list[tuple[tuple[float, int, int], dict[str, Any]]] = []
     for m in members.iter_rows(named=True):

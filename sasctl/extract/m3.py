@@ -21,7 +21,7 @@ import polars as pl
 
 from sasctl.audit.record import Method
 from sasctl.env import Promotion
-from sasctl.extract.frame import rounded
+from sasctl.extract.frame import ORDER, Frame, collect, distinct, in_order, rounded
 from sasctl.text import instruction_key
 
 # A semantic-step answer (schema 2.2) counts like any L3a one: evidence of where an instruction
@@ -36,48 +36,50 @@ VLM = Method.L3B_VLM.value
 MAX_EXAMPLES = 5  # distinct wordings kept per key: the shortest ones (the published order)
 
 
-def _keys(instructions: list[str]) -> dict[str, str]:
-    return {text: " ".join(instruction_key(text)) for text in instructions}
-
-
-def extract_m3(d: pl.DataFrame, promotion: Promotion) -> list[dict[str, Any]]:
+def extract_m3(d: Frame, promotion: Promotion) -> list[dict[str, Any]]:
     """One record per instruction key, most frequent first (then first seen, then key)."""
-    r = d.filter(
-        pl.col("node_id").is_not_null()
-        & (pl.col("node_id") >= 0)
-        & pl.col("instruction").is_not_null()
-        & pl.col("resolution_method").is_in(RESOLVED)
-        & pl.col("allowed").fill_null(True)
-    ).select("instruction", "resolution_method", "node_id", "timestamp")
-    if r.is_empty():
+    r = (
+        d.lazy()
+        .filter(
+            pl.col("node_id").is_not_null()
+            & (pl.col("node_id") >= 0)
+            & pl.col("instruction").is_not_null()
+            & pl.col("resolution_method").is_in(RESOLVED)
+            & pl.col("allowed").fill_null(True)
+        )
+        .select("instruction", "resolution_method", "node_id", *ORDER)
+    )
+    texts = distinct(r, "instruction")
+    if not texts:
         return []
-    texts = r["instruction"].unique(maintain_order=True).to_list()
-    r = r.with_columns(key=pl.col("instruction").replace_strict(_keys(texts))).filter(
-        pl.col("key") != ""
+    keys = {text: " ".join(instruction_key(text)) for text in texts}
+    r = r.with_columns(
+        key=pl.col("instruction").replace_strict(keys, return_dtype=pl.String)
+    ).filter(pl.col("key") != "")
+    nodes, methods, per_key = collect(
+        r.group_by("key", "node_id").agg(
+            n=pl.len(), vlm=(pl.col("resolution_method") == VLM).sum()
+        ),
+        r.group_by("key", "resolution_method").len(),
+        r.group_by("key").agg(
+            frequency=pl.len(),
+            first_seen=pl.col("timestamp").min(),
+            last_seen=pl.col("timestamp").max(),
+            last_method=in_order("resolution_method").last(),
+            examples=pl.col("instruction").unique(),
+        ),
     )
     by_node = (
-        r.group_by("key", "node_id")
-        .agg(n=pl.len(), vlm=(pl.col("resolution_method") == VLM).sum())
-        .sort(["key", "n", "node_id"], descending=[False, True, False])
+        nodes.sort(["key", "n", "node_id"], descending=[False, True, False])
         .group_by("key", maintain_order=True)
         .first()
         .rename({"node_id": "dominant", "n": "dominant_n", "vlm": "dominant_vlm"})
     )
-    methods = r.group_by("key", "resolution_method").len().sort("key", "resolution_method")
     distribution: dict[str, dict[str, int]] = {}
-    for key, method, n in methods.iter_rows():
+    for key, method, n in methods.sort("key", "resolution_method").iter_rows():
         distribution.setdefault(key, {})[method] = n
-    per_key = (
-        r.group_by("key")
-        .agg(
-            frequency=pl.len(),
-            first_seen=pl.col("timestamp").min(),
-            last_seen=pl.col("timestamp").max(),
-            last_method=pl.col("resolution_method").last(),
-            examples=pl.col("instruction").unique(),
-        )
-        .join(by_node, on="key")
-        .sort(["frequency", "first_seen", "key"], descending=[True, False, False], nulls_last=True)
+    per_key = per_key.join(by_node, on="key").sort(
+        ["frequency", "first_seen", "key"], descending=[True, False, False], nulls_last=True
     )
     out: list[dict[str, Any]] = []
     for row in per_key.iter_rows(named=True):

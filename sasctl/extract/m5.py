@@ -5,6 +5,7 @@ from __future__ import annotations
 import polars as pl
 
 from sasctl.audit.record import Method
+from sasctl.extract.frame import ORDER, Frame, collect_one
 
 # Anomaly flags, in the order they are listed: a VLM reply (navigation or confirmation) that did
 # not parse, a failed visual confirmation, a reroute, a contract block, a failed escalation
@@ -35,9 +36,9 @@ def anomaly_flags() -> pl.Expr:
     return pl.concat_list(flags).list.drop_nulls()
 
 
-def extract_m5(d: pl.DataFrame) -> pl.DataFrame:
-    """The M5 frame, in time order, with the published file's field names."""
-    return d.select(
+def extract_m5(d: Frame) -> pl.LazyFrame:
+    """The M5 plan with the published file's field names (unordered: see `in_time_order`)."""
+    return d.lazy().select(
         "timestamp",
         platform_id=pl.col("platform"),
         instruction="instruction",
@@ -57,3 +58,8 @@ def extract_m5(d: pl.DataFrame) -> pl.DataFrame:
         line="line",
         session_id="session_id",
     )
+
+
+def in_time_order(m5: pl.LazyFrame) -> pl.DataFrame:
+    """M5 rows in the published order: time, then file and line (null times last)."""
+    return collect_one(m5.sort(ORDER, nulls_last=True, maintain_order=True))

@@ -15,6 +15,14 @@ from sasctl.env import Promotion
 from sasctl.env.model import tunable_problems
 from sasctl.errors import UsageError, opt
 from sasctl.extract.files import M5_JOIN_KEYS
+from sasctl.extract.frame import collect_one
+from sasctl.extract.lazy import LazyTasks
+from sasctl.extract.m5 import in_time_order
+
+
+def published(m5: pl.DataFrame) -> pl.DataFrame:
+    """M5 rows as the published JSONL has them: without the parquet's join keys."""
+    return m5.drop(M5_JOIN_KEYS, strict=False)
 
 
 @dataclass(frozen=True, slots=True)
@@ -42,12 +50,19 @@ class Memory:
     m2: list[dict[str, Any]]
     m3: list[dict[str, Any]]
     m4: dict[str, dict[str, Any]]  # platform -> capability record, sorted by platform
-    m5: pl.DataFrame
+    m5: pl.DataFrame | LazyTasks  # lazy: a dataset's history, written day by day
     warnings: tuple[str, ...] = field(default=())
 
     def tasks(self) -> TaskStats:
         """What the digest needs from M5: task count, confirmed count, latest timestamp."""
         m5 = self.m5
+        if isinstance(m5, LazyTasks):
+            total, confirmed, latest = collect_one(
+                m5.m5().select(
+                    pl.len(), pl.col("confirmed").eq_missing(True).sum(), pl.col("timestamp").max()
+                )
+            ).row(0)
+            return TaskStats(total, confirmed, latest)
         if m5.height == 0:
             return TaskStats(0, 0, None)
         confirmed = int(m5["confirmed"].eq_missing(True).sum()) if "confirmed" in m5.columns else 0
@@ -55,8 +70,9 @@ class Memory:
         return TaskStats(m5.height, confirmed, None if latest is None else float(latest))  # type: ignore[arg-type]
 
     def published_m5(self) -> pl.DataFrame:
-        """M5 as the published JSONL has it: without the parquet's join keys."""
-        return self.m5.drop(M5_JOIN_KEYS, strict=False)
+        """M5 as the published JSONL has it, in memory (a lazy M5 is collected whole)."""
+        m5 = self.m5 if isinstance(self.m5, pl.DataFrame) else in_time_order(self.m5.m5())
+        return published(m5)
 
     def counts(self) -> dict[str, int]:
         """Records per category (M4: platforms)."""
@@ -65,7 +81,7 @@ class Memory:
             "M2": len(self.m2),
             "M3": len(self.m3),
             "M4": len(self.m4),
-            "M5": self.m5.height,
+            "M5": self.m5.height() if isinstance(self.m5, LazyTasks) else self.m5.height,
             "promotions": sum(1 for r in self.m3 if r["ready_for_l3a_promotion"]),
         }
 

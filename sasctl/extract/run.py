@@ -6,16 +6,20 @@ from collections.abc import Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from sasctl.audit import AuditLog, read_logs
+import polars as pl
+
+from sasctl.audit import AuditLog, AuditScan, scan_logs
+from sasctl.audit.dataset import DAY
 from sasctl.env import Environment
 from sasctl.errors import ReaderError
 from sasctl.extract.files import MemoryFormat
-from sasctl.extract.frame import USED, prepare
+from sasctl.extract.frame import USED, Frame, prepare
+from sasctl.extract.lazy import LazyTasks
 from sasctl.extract.m1 import extract_m1
 from sasctl.extract.m2 import extract_m2
 from sasctl.extract.m3 import extract_m3
 from sasctl.extract.m4 import extract_m4
-from sasctl.extract.m5 import extract_m5
+from sasctl.extract.m5 import extract_m5, in_time_order
 from sasctl.extract.model import ExtractOptions, Memory
 from sasctl.extract.write import write_memory
 
@@ -34,7 +38,7 @@ class ExtractResult:
     map_note: str = ""  # which POI map M1 was built from
 
 
-def map_check(log: AuditLog, env: Environment, bundled: bool) -> tuple[str, str | None]:
+def map_check(log: AuditLog | AuditScan, env: Environment, bundled: bool) -> tuple[str, str | None]:
     """(which map M1 comes from, a warning when the logs say they used another one).
 
     2.1 startups carry the MD5 of the POI file the robot ran with (`geojson_md5`); session E's
@@ -56,19 +60,30 @@ def map_check(log: AuditLog, env: Environment, bundled: bool) -> tuple[str, str 
 
 def extract_memory(log: AuditLog, env: Environment, options: ExtractOptions) -> Memory:
     """Compute the five memory categories from an AuditLog (snapshot rebuild, no I/O)."""
-    d = prepare(log.decisions)
-    m4, warnings = extract_m4(log.startups, env, options.platforms)
+    return _memory(log.decisions, log.startups, env, options)
+
+
+def _memory(
+    decisions: Frame, startups: pl.DataFrame, env: Environment, options: ExtractOptions
+) -> Memory:
+    """M1..M4 as aggregations of the decisions; M5 materialised only for an in-memory frame."""
+    d = prepare(decisions)
+    m4, warnings = extract_m4(startups, env, options.platforms)
+    if isinstance(decisions, pl.LazyFrame):
+        m5: pl.DataFrame | LazyTasks = LazyTasks(prepare(decisions, keep=(DAY,)))
+    else:
+        m5 = in_time_order(extract_m5(d))
     return Memory(
         m1=extract_m1(d, env, by_platform=options.platforms is not None),
         m2=extract_m2(d),
         m3=extract_m3(d, options.promotion),
         m4=m4,
-        m5=extract_m5(d),
+        m5=m5,
         warnings=tuple(warnings),
     )
 
 
-def require_readable(log: AuditLog, out_dir: Path) -> None:
+def require_readable(log: AuditLog | AuditScan, out_dir: Path) -> None:
     """Refuse to rebuild memory from inputs none of which could be read.
 
     Extraction is a snapshot rebuild: the output replaces what `out_dir` held. When every log
@@ -97,10 +112,12 @@ def run_extract(
     """Read the logs under `paths`, extract M1..M5 and write them to `out_dir`.
 
     `bundled` says `env` is the default map (for the note saying where M1 comes from)."""
-    log = read_logs(paths, columns=USED)
+    log = scan_logs(paths, columns=USED)
     require_readable(log, out_dir)
-    memory = extract_memory(log, env, options)
+    decisions = log.decisions if log.in_memory is None else log.in_memory
+    memory = _memory(decisions, log.startups, env, options)
     files, removed = write_memory(memory, out_dir, fmt)
+    counts = memory.counts()
     skipped = [str(i) for i in log.issues if i.error]
     note, mismatch = map_check(log, env, bundled)
     warnings = memory.warnings + tuple(f"skipped: {s}" for s in skipped)
@@ -110,8 +127,8 @@ def run_extract(
         files,
         removed,
         len(log.files),
-        log.decisions.height,
-        memory.counts(),
+        counts["M5"],
+        counts,
         warnings,
         note,
     )

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Iterable
 from pathlib import Path
-from typing import Any
+from typing import IO, Any
 
 import polars as pl
 import pyarrow as pa
@@ -22,20 +22,53 @@ from sasctl.extract.files import (
     m4_name,
     memory_path,
 )
-from sasctl.extract.model import Memory
+from sasctl.extract.lazy import LazyTasks
+from sasctl.extract.model import Memory, published
 from sasctl.fileio import atomic_open, jsonl_bytes, write_atomic
+
+PARQUET = {"compression": "zstd", "write_statistics": False}
+# pyarrow's default row-group length: a lazy M5 is written in row groups of exactly this many
+# rows, so it is byte-identical to the same rows written at once by `pq.write_table`.
+ROW_GROUP = 1 << 20
 
 
 def _write_parquet(path: Path, table: pa.Table) -> None:
     with atomic_open(path) as fh:
-        pq.write_table(table, fh, compression="zstd", write_statistics=False)
+        pq.write_table(table, fh, **PARQUET)
 
 
-def _write_m5_jsonl(path: Path, m5: pl.DataFrame) -> None:
+def _m5_ndjson(fh: IO[bytes], m5: pl.DataFrame) -> None:
     # Keys in sorted order make polars' NDJSON the canonical form (tested against
     # dumps_canonical); it is an order of magnitude faster than per-row dicts for 1M decisions.
+    m5 = published(m5)
+    m5.select(sorted(m5.columns)).write_ndjson(fh)
+
+
+def _write_lazy_m5(path: Path, tasks: LazyTasks, fmt: MemoryFormat) -> None:
+    """A dataset's M5, one day at a time (see extract/lazy.py): never all rows in memory."""
     with atomic_open(path) as fh:
-        m5.select(sorted(m5.columns)).write_ndjson(fh)
+        if fmt is MemoryFormat.jsonl:
+            for day in tasks.days():
+                _m5_ndjson(fh, day)
+            return
+        writer: pq.ParquetWriter | None = None
+        pending: list[pa.Table] = []
+        rows = 0
+        for day in tasks.days():
+            pending.append(m5_table(day))
+            rows += day.height
+            while rows >= ROW_GROUP:
+                whole = pa.concat_tables(pending)
+                writer = writer or pq.ParquetWriter(fh, whole.schema, **PARQUET)
+                writer.write_table(whole.slice(0, ROW_GROUP))
+                pending, rows = [whole.slice(ROW_GROUP)], rows - ROW_GROUP
+        rest = pa.concat_tables(pending) if pending else m5_table(tasks.empty())
+        if writer is None:
+            pq.write_table(rest, fh, **PARQUET)
+            return
+        if rest.num_rows:
+            writer.write_table(rest)
+        writer.close()
 
 
 def _write(
@@ -66,8 +99,11 @@ def write_memory(
     ]
     written += [_write(directory, m4_name(p), [rec], fmt, M4_ALL) for p, rec in memory.m4.items()]
     m5_path = memory_path(directory, M5, fmt)
-    if fmt is MemoryFormat.jsonl:
-        _write_m5_jsonl(m5_path, memory.published_m5())
+    if isinstance(memory.m5, LazyTasks):
+        _write_lazy_m5(m5_path, memory.m5, fmt)
+    elif fmt is MemoryFormat.jsonl:
+        with atomic_open(m5_path) as fh:
+            _m5_ndjson(fh, memory.m5)
     else:
         _write_parquet(m5_path, m5_table(memory.m5))
     written.append(m5_path)
