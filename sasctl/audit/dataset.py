@@ -47,7 +47,7 @@ def is_dataset(path: Path) -> bool:
     """A directory `sasctl export` wrote (it holds the marker file); a look-alike is refused."""
     if (path / MARKER).is_file():
         return True
-    if any((path / t).is_dir() for t in TABLES):
+    if any(next((path / t).glob("platform_id=*"), None) is not None for t in TABLES):
         raise UsageError(
             f"{path}: has {'/'.join(TABLES)} folders but no {MARKER}: not a dataset sasctl "
             f"export wrote (export the logs with `sasctl export LOGS --out DIR`)"

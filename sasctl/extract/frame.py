@@ -62,6 +62,24 @@ def in_order(column: str) -> pl.Expr:
     return pl.col(column).sort_by(ORDER, nulls_last=True)
 
 
+SCALE = 1_000_000  # millionths
+
+
+def micros(values: pl.Expr) -> pl.Expr:
+    """`values` as whole millionths (Int64). A float sum depends on the order rows arrive in (a
+    dataset's partitions, the streaming engine's threads); a sum of these does not, so the same
+    decisions always give the same mean (`mean_of`)."""
+    return (values * SCALE).round().cast(pl.Int64)
+
+
+def mean_of(total_micros: int | None, n: int) -> float | None:
+    """The mean from a sum of `micros` and a count (None for no values). Seconds first, then the
+    division, in Python: the float a plain sum of such values gives (the goldens' polars mean)."""
+    if not n or total_micros is None:
+        return None
+    return total_micros / SCALE / n
+
+
 def collect(*plans: pl.LazyFrame) -> list[pl.DataFrame]:
     """Run plans together on the streaming engine (one scan of a dataset serves them all)."""
     return pl.collect_all(list(plans), engine="streaming")

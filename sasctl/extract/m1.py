@@ -7,7 +7,7 @@ from typing import Any
 import polars as pl
 
 from sasctl.env import Environment
-from sasctl.extract.frame import Frame, collect, rounded
+from sasctl.extract.frame import Frame, collect, mean_of, micros, rounded
 
 UNRELIABLE_BELOW = 2  # POIs with fewer visits are marked unreliable
 # Confirmation confidence as a number: HIGH 1, MEDIUM 0.5, LOW or none 0. The mean is labelled
@@ -29,6 +29,10 @@ def confidence_label(score: float | None) -> str | None:
     return "HIGH" if score > HIGH_ABOVE else "LOW"
 
 
+def _driven() -> pl.Expr:
+    return pl.col("nav_total_s").filter(pl.col("nav_total_s") > 0)
+
+
 def _per_node(d: pl.LazyFrame) -> pl.LazyFrame:
     return (
         d.filter(pl.col("node_id").is_not_null())
@@ -36,7 +40,8 @@ def _per_node(d: pl.LazyFrame) -> pl.LazyFrame:
         .agg(
             visits=pl.len(),
             confirmed=pl.col("confirmed").eq_missing(True).sum(),
-            nav=pl.col("nav_total_s").filter(pl.col("nav_total_s") > 0).mean(),
+            nav_us=micros(_driven()).sum(),
+            nav_n=_driven().count(),
             score=confidence_score().fill_null(0.0).mean(),
             last=pl.col("timestamp").max(),
         )
@@ -111,7 +116,7 @@ def extract_m1(d: Frame, env: Environment, by_platform: bool) -> list[dict[str, 
             "attributes": poi.attributes,
             "visit_count": visits,
             "success_rate": rounded(s["confirmed"] / visits) if s else None,
-            "mean_nav_time_s": rounded(s["nav"]) if s else None,
+            "mean_nav_time_s": rounded(mean_of(s["nav_us"], s["nav_n"])) if s else None,
             "mean_confidence": confidence_label(s["score"]) if s else None,
             "position_distribution": _positions(sightings, poi.nearest_node_id, poi.class_name),
             "last_observed": s["last"] if s else None,

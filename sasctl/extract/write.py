@@ -91,13 +91,8 @@ def write_memory(
     directory holds exactly one snapshot and `sasctl digest` never reads a stale M4 or format.
     """
     directory.mkdir(parents=True, exist_ok=True)
-    written = [
-        _write(directory, M1, memory.m1, fmt),
-        _write(directory, M2, memory.m2, fmt),
-        _write(directory, M3, memory.m3, fmt),
-        _write(directory, M4_ALL, list(memory.m4.values()), fmt),
-    ]
-    written += [_write(directory, m4_name(p), [rec], fmt, M4_ALL) for p, rec in memory.m4.items()]
+    # M5 first: a dataset's M5 is computed while it is written and may still be refused
+    # (rows out of time order); then nothing of the old snapshot has been replaced yet.
     m5_path = memory_path(directory, M5, fmt)
     if isinstance(memory.m5, LazyTasks):
         _write_lazy_m5(m5_path, memory.m5, fmt)
@@ -106,6 +101,13 @@ def write_memory(
             _m5_ndjson(fh, memory.m5)
     else:
         _write_parquet(m5_path, m5_table(memory.m5))
+    written = [
+        _write(directory, M1, memory.m1, fmt),
+        _write(directory, M2, memory.m2, fmt),
+        _write(directory, M3, memory.m3, fmt),
+        _write(directory, M4_ALL, list(memory.m4.values()), fmt),
+    ]
+    written += [_write(directory, m4_name(p), [rec], fmt, M4_ALL) for p, rec in memory.m4.items()]
     written.append(m5_path)
     removed = _remove_stale(directory, written)
     return written, removed

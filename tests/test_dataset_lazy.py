@@ -1,0 +1,192 @@
+"""Datasets out of core: `extract` and `stats` on an exported dataset give the bytes they give on
+the logs, the dataset's M5 is a lazy plan written day by day, and bad datasets are one line."""
+
+from __future__ import annotations
+
+import json
+import shutil
+from pathlib import Path
+
+import polars as pl
+import pytest
+
+from sasctl.audit import scan_logs
+from sasctl.audit.dataset import NULL_PARTITION, export_logs
+from sasctl.env import default_env, load_env
+from sasctl.extract import ExtractOptions, run_extract
+from sasctl.extract.frame import USED
+from sasctl.extract.lazy import LazyTasks
+from sasctl.extract.run import _memory
+from sasctl.extract.write import ROW_GROUP
+from tests.conftest import AC_LOGS, DATASET, FIXTURES, run_cli
+
+# The paper's sessions (schema 2.0) and a day of session E (2.1, another POI map), kept small:
+# export reads log by log.
+E_LOGS = sorted(str(p) for p in (DATASET / "session_e" / "day2_20260821").rglob("audit_*.jsonl"))
+ALL_LOGS = [str(DATASET / s) for s in ("session_a", "session_b", "session_c")] + E_LOGS[:12]
+SESSION_E_ENV = FIXTURES / "env" / "fiir_v2"
+
+
+@pytest.fixture(scope="module")
+def dataset(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    out = tmp_path_factory.mktemp("export") / "ds"
+    export_logs(ALL_LOGS, out)
+    return out
+
+
+def _files(d: Path) -> dict[str, bytes]:
+    return {p.name: p.read_bytes() for p in sorted(d.iterdir())}
+
+
+@pytest.mark.parametrize("fmt", ["jsonl", "parquet"])
+@pytest.mark.parametrize("platforms", [None, "xplorer-b,xplorer-c"])
+def test_extract_from_the_dataset_is_byte_identical_to_the_logs(
+    dataset: Path, tmp_path: Path, fmt: str, platforms: str | None
+) -> None:
+    flags = ["--memory-format", fmt, "--env", str(SESSION_E_ENV), "--format", "json"]
+    flags += ["--platforms", platforms] if platforms else []
+    a = run_cli("extract", *ALL_LOGS, "--memory", str(tmp_path / "a"), *flags)
+    b = run_cli("extract", str(dataset), "--memory", str(tmp_path / "b"), *flags)
+    assert a.returncode == b.returncode == 0, (a.stderr, b.stderr)
+    logs, ds = _files(tmp_path / "a"), _files(tmp_path / "b")
+    assert sorted(logs) == sorted(ds) and len(logs) >= 6
+    for name in logs:
+        assert logs[name] == ds[name], name
+    assert json.loads(a.stdout)["counts"] == json.loads(b.stdout)["counts"]
+    assert json.loads(b.stdout)["counts"]["M5"] > 165
+
+
+def test_the_dataset_m5_is_lazy_and_its_days_are_partitions(dataset: Path) -> None:
+    scan = scan_logs([dataset], USED)
+    assert scan.in_memory is None and isinstance(scan.decisions, pl.LazyFrame)
+    memory = _memory(scan.decisions, scan.startups, default_env(), ExtractOptions())
+    assert isinstance(memory.m5, LazyTasks)
+    days = list(memory.m5.days())
+    dates = sorted(p.name for p in dataset.glob("decisions/*/date=*"))
+    assert len(days) == len({d.split("=")[1] for d in dates}) and len(days) > 1
+    ts = [t for day in days for t in day["timestamp"].to_list()]
+    n = scan.counts["decision"]
+    assert ts == sorted(ts) and len(ts) == n and n > 165
+    assert memory.tasks().total == n and memory.counts()["M5"] == n
+    assert ROW_GROUP == 1 << 20  # pyarrow's default: what write_table would cut
+
+
+def test_logs_and_a_dataset_together(dataset: Path, tmp_path: Path) -> None:
+    part = tmp_path / "ac"
+    export_logs([AC_LOGS], part)
+    env = load_env(SESSION_E_ENV)
+    run_extract([part, *E_LOGS[:12]], tmp_path / "mixed", env, ExtractOptions())
+    run_extract(ALL_LOGS, tmp_path / "logs", env, ExtractOptions())
+    assert _files(tmp_path / "mixed") == _files(tmp_path / "logs")
+
+
+def _undated_log(tmp_path: Path) -> Path:
+    """A session-B log whose second decision has no timestamp (it lands in the null partition)."""
+    src = sorted((DATASET / "session_b").rglob("audit_*.jsonl"))[0]
+    lines = src.read_text().splitlines()
+    rec = json.loads(lines[3])
+    del rec["timestamp"]
+    lines[3] = json.dumps(rec)
+    out = tmp_path / "logs" / src.name
+    out.parent.mkdir()
+    out.write_text("\n".join(lines) + "\n")
+    return out
+
+
+def test_a_decision_without_time_is_last_either_way(tmp_path: Path) -> None:
+    log = _undated_log(tmp_path)
+    export_logs([log], tmp_path / "ds")
+    assert list((tmp_path / "ds").glob(f"decisions/*/date={NULL_PARTITION}/*.parquet"))
+    run_extract([log], tmp_path / "a", default_env(), ExtractOptions())
+    run_extract([tmp_path / "ds"], tmp_path / "b", default_env(), ExtractOptions())
+    assert _files(tmp_path / "a") == _files(tmp_path / "b")
+    m5 = (tmp_path / "b" / "M5_task_history.jsonl").read_text().splitlines()
+    assert json.loads(m5[-1])["timestamp"] is None
+
+
+STATS = ["funnel", "learning", "transfer", "concurrent", "latency", "fastpath", "tests",
+         "discrepancies", "rates"]  # fmt: skip
+
+
+@pytest.fixture(scope="module")
+def ac_dataset(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    out = tmp_path_factory.mktemp("export") / "ac"
+    export_logs([AC_LOGS], out)
+    return out
+
+
+@pytest.mark.parametrize("command", STATS)
+def test_stats_on_the_dataset_print_what_they_print_on_the_logs(
+    ac_dataset: Path, command: str
+) -> None:
+    logs = run_cli("stats", command, AC_LOGS, "--format", "json")
+    ds = run_cli("stats", command, str(ac_dataset), "--format", "json")
+    assert logs.returncode == ds.returncode and logs.returncode in (0, 1), ds.stderr
+    assert logs.stdout == ds.stdout and logs.stdout.strip()
+
+
+# -- bad datasets ----------------------------------------------------------------------------
+
+
+def _copy(dataset: Path, tmp_path: Path) -> tuple[Path, Path]:
+    out = tmp_path / "ds"
+    shutil.copytree(dataset, out)
+    part = sorted(out.glob("decisions/*/*/*.parquet"))[0]
+    return out, part
+
+
+def _fails(ds: Path, code: int, *needles: str) -> None:
+    for args in (
+        ("extract", str(ds), "--memory", str(ds.parent / "m")),
+        ("stats", "funnel", str(ds)),
+    ):
+        r = run_cli(*args)
+        assert r.returncode == code and r.stderr.count("\n") == 1, (args, r.stderr)
+        assert "Traceback" not in r.stderr
+        for n in needles:
+            assert n in r.stderr, (args, r.stderr)
+    assert not (ds.parent / "m").exists()
+
+
+def test_a_part_missing_a_column(dataset: Path, tmp_path: Path) -> None:
+    ds, part = _copy(dataset, tmp_path)
+    pl.read_parquet(part).drop("resolution_method").write_parquet(part)
+    _fails(ds, 1, f"{part}: resolution_method: column missing")
+
+
+def test_a_part_with_a_wrong_type(dataset: Path, tmp_path: Path) -> None:
+    ds, part = _copy(dataset, tmp_path)
+    frame = pl.read_parquet(part)
+    frame.with_columns(pl.col("line").cast(pl.String)).write_parquet(part)
+    _fails(ds, 1, f"{part}: line: String values, expected Int64")
+
+
+def test_a_part_that_is_not_parquet(dataset: Path, tmp_path: Path) -> None:
+    ds, part = _copy(dataset, tmp_path)
+    part.write_bytes(b"not parquet at all")
+    _fails(ds, 1, f"{part}: not a readable parquet file")
+
+
+def test_a_marker_of_another_version(dataset: Path, tmp_path: Path) -> None:
+    ds, _ = _copy(dataset, tmp_path)
+    marker = ds / "_sasctl_dataset.json"
+    doc = json.loads(marker.read_text())
+    marker.write_text(json.dumps({**doc, "version": 9}))
+    _fails(ds, 1, f"{marker}: version: version 9; this sasctl reads version 1")
+
+
+def test_a_directory_that_looks_like_a_dataset_but_is_not(dataset: Path, tmp_path: Path) -> None:
+    ds, _ = _copy(dataset, tmp_path)
+    (ds / "_sasctl_dataset.json").unlink()
+    _fails(ds, 2, f"{ds}: has decisions/startups folders but no _sasctl_dataset.json")
+
+
+def test_rows_outside_their_day_are_refused(dataset: Path, tmp_path: Path) -> None:
+    ds, _ = _copy(dataset, tmp_path)
+    days = sorted(ds.glob("decisions/platform_id=xplorer-b/date=*"))
+    late = sorted(days[-1].glob("*.parquet"))[0]
+    frame = pl.read_parquet(late)
+    frame.with_columns(timestamp=pl.lit(1.0)).write_parquet(late)  # 1970, in a 2026 partition
+    r = run_cli("extract", str(ds), "--memory", str(tmp_path / "m"))
+    assert r.returncode == 1 and "out of time order" in r.stderr and ": timestamp: " in r.stderr
+    assert not (tmp_path / "m").exists() or not any((tmp_path / "m").iterdir())
