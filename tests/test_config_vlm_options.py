@@ -65,7 +65,8 @@ def test_flag_over_env_over_file(tmp_path: Path, monkeypatch: pytest.MonkeyPatch
     [
         ('vlm_options = ["tempreature=0"]\n', None,
          "sasctl.toml: vlm_options: tempreature: unknown option; accepted: temperature"),
-        ('vlm_options = ["seed=x"]\n', None, "sasctl.toml: vlm_options: seed=x: expected an integer"),
+        ('vlm_options = ["seed=x"]\n', None,
+         "sasctl.toml: vlm_options: seed=x: expected an integer"),
         ('vlm_options = "seed=1"\n', None,
          "sasctl.toml: vlm_options: expected a list of strings, got 'seed=1'"),
         ("vlm_options = [1]\n", None, "sasctl.toml: vlm_options: expected a list of strings"),
