@@ -78,6 +78,118 @@ def test_numbers_link_to_their_log_file_and_line(page: Path) -> None:
     assert 'id="evidence-transfer"' in text and "(n = 41)" in text
 
 
+class _Cells(HTMLParser):
+    """Every table cell (with its column and heading), the ids of the page, and the file:line
+    entries of each record list (a <details> with an id)."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.heading = ""
+        self.section = ""  # the h2 a cell is under
+        self.cells: list[tuple[str, str, str, str | None]] = []  # heading, column, text, href
+        self.ids: set[str] = set()
+        self.lists: dict[str, list[tuple[str, str]]] = {}  # id -> [(href, "file:line")]
+        self._head: list[str] = []
+        self._col = 0
+        self._in: str | None = None  # "th", "td", "h", "li"
+        self._text = ""
+        self._href: str | None = None
+        self._list: str | None = None
+
+    def handle_starttag(self, tag: str, attrs: list[tuple[str, str | None]]) -> None:
+        a = dict(attrs)
+        if a.get("id"):
+            self.ids.add(str(a["id"]))
+        if tag in ("h2", "h3"):
+            self._in, self._text = "h", ""
+        elif tag == "tr":
+            self._col = 0
+        elif tag == "thead":
+            self._head = []
+        elif tag in ("th", "td"):
+            self._in, self._text, self._href = tag, "", None
+        elif tag == "details":
+            self._list = str(a.get("id"))
+            self.lists[self._list] = []
+        elif tag == "a" and self._in in ("td", "li"):
+            self._href = str(a.get("href"))
+        elif tag == "li" and self._list:
+            self._in, self._text, self._href = "li", "", None
+
+    def handle_data(self, data: str) -> None:
+        if self._in:
+            self._text += data
+
+    def handle_endtag(self, tag: str) -> None:
+        if tag in ("h2", "h3") and self._in == "h":
+            self.heading, self._in = self._text.strip(), None
+            if tag == "h2":
+                self.section = self.heading
+        elif tag == "th":
+            self._head.append(self._text.strip())
+            self._in = None
+        elif tag == "td" and self._in == "td" and self.section.startswith("Evidence"):
+            self._in = None  # the record listings themselves, not computed numbers
+            self._col += 1
+        elif tag == "td" and self._in == "td":
+            column = self._head[self._col] if self._col < len(self._head) else ""
+            self.cells.append((self.heading, column, self._text.strip(), self._href))
+            self._col += 1
+            self._in = None
+        elif tag == "li" and self._in == "li" and self._list:
+            self.lists[self._list].append((self._href or "", self._text.strip()))
+            self._in = None
+        elif tag == "details":
+            self._list = None
+
+
+def test_every_number_in_a_table_links_to_the_records_it_was_computed_from(page: Path) -> None:
+    from sasctl.stats.html import is_number_cell
+
+    p = _Cells()
+    p.feed(page.read_text())
+    numbers = [c for c in p.cells if is_number_cell(c[1], c[2])]
+    assert len(numbers) > 300
+    lines: dict[Path, list[str]] = {}
+    for heading, column, text, href in numbers:
+        assert href is not None and href.startswith("#records-"), (heading, column, text)
+        records = p.lists[href[1:]]  # the target exists and is a list of records
+        assert href[1:] in p.ids
+        if text != "0":
+            assert records, (heading, column, text)
+        for link, label in records:
+            file, line = label.rsplit(":", 1)
+            target = (page.parent / link).resolve()
+            assert target == Path(file).resolve(), label
+            text_lines = lines.setdefault(target, target.read_text().splitlines())
+            assert '"instruction"' in text_lines[int(line) - 1], label  # a decision record
+        # A count is the number of records it links to (the funnel and Table 11's n).
+        if heading == "Inclusion funnel" or (heading.startswith("Table 11") and column == "n"):
+            assert int(text) == len(records), (heading, column, text)
+
+
+def test_the_links_name_the_right_records(page: Path) -> None:
+    p = _Cells()
+    p.feed(page.read_text())
+    by_cell = {(h, c, t): href for h, c, t, href in p.cells}
+    # Table 10's third decision is session A's audit_20260423_111403.jsonl line 5.
+    href = next(
+        h for (head, col, text), h in by_cell.items()
+        if head.startswith("Table 10") and col == "vlm_ms" and text == "8,935"
+    )  # fmt: skip
+    assert href is not None
+    assert [lbl.rsplit("/", 1)[-1] for _, lbl in p.lists[href[1:]]] == [
+        "audit_20260423_111403.jsonl:5"
+    ]
+    # The latency speed-up is computed from both samples: 7 VLM times and 33 M3 resolve times.
+    speedup = next(
+        h for (head, col, _), h in by_cell.items()
+        if head.startswith("Latency") and col == "speedup" and h
+    )  # fmt: skip
+    assert speedup is not None and len(p.lists[speedup[1:]]) == 40
+    assert all("session_c" not in lbl for _, lbl in p.lists[speedup[1:]])
+
+
 def test_the_page_is_byte_identical_across_runs(page: Path, tmp_path: Path) -> None:
     again = write_report(dataset_results(), tmp_path, report_tables, html=True)
     assert again.html is not None and again.html.read_bytes() == page.read_bytes()

@@ -2,8 +2,10 @@
 
 The page is made from the Markdown report (one source of truth for every number and sentence),
 with the figures inlined as SVG, every `log.jsonl:LINE` reference turned into a link to that
-log, and an evidence section listing, for each protocol selection, the decision records its
-numbers were computed from (each a link to file and line). No script, no external resource:
+log, an evidence section listing, for each protocol selection, the decision records its
+numbers were computed from (each a link to file and line), and every number in a table a link
+to the list of the records it was computed from (stats/evidence.py; one <details> per distinct
+record set). No script, no external resource:
 the page opens from a file system, offline, in any browser.
 """
 
@@ -12,11 +14,12 @@ from __future__ import annotations
 import html
 import os
 import re
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 
 import polars as pl
 
+from sasctl.stats.evidence import RowEvidence, read_evidence, table_evidence
 from sasctl.stats.figures import FigureFile
 from sasctl.stats.results import Results
 
@@ -62,26 +65,120 @@ def _cells(line: str) -> list[str]:
     return [c.replace("\\|", "|").strip() for c in re.split(r"(?<!\\)\|", body)]
 
 
-def _table(lines: Sequence[str], base: Path) -> str:
+# Columns that name or describe a row rather than report a number computed from records (the
+# paper's own numbers included); every other cell with a digit links to its records.
+TEXT_COLUMNS = frozenset(
+    "row_type label category instruction method navigator_version source group population "
+    "session test variables quantity where paper nav_outcome".split()
+)
+# A report heading -> the table_evidence key of the table under it.
+SECTIONS = (
+    ("Inclusion funnel", "funnel"),
+    ("Fast-path rate", "fastpath"),
+    ("Table 10", "learning"),
+    ("Table 11", "transfer"),
+    ("Latency", "latency"),
+    ("Table 12", "concurrent"),
+    ("Table 13", "tests"),
+    ("Rates with", "rates"),
+)
+
+
+def is_number_cell(column: str, text: str) -> bool:
+    """A cell that reports a number (and so links to the records it was computed from)."""
+    textual = column in TEXT_COLUMNS or column.endswith((" instruction", " outcome"))
+    return not textual and any(ch.isdigit() for ch in text)
+
+
+class CellLinks:
+    """Anchors for the record sets behind table cells, numbered in order of first use."""
+
+    def __init__(self, per: Mapping[str, list[RowEvidence]], fallback: RowEvidence) -> None:
+        self.per = per
+        self.fallback = fallback
+        self.anchors: dict[tuple[str, tuple[tuple[str, int], ...]], str] = {}
+        self.lists: list[tuple[str, str, pl.DataFrame]] = []  # (anchor, summary, records)
+
+    def table(self, heading: str, rows: int) -> list[RowEvidence]:
+        """The evidence of each body row of the table under `heading`."""
+        key = next((k for prefix, k in SECTIONS if heading.startswith(prefix)), None)
+        found = self.per.get(key, []) if key else []
+        # A table the evidence does not describe row by row: its numbers come from the records
+        # read, and the list says so.
+        return found if len(found) == rows else [self.fallback] * rows
+
+    def anchor(self, heading: str, row: str, ev: RowEvidence, column: str) -> str:
+        """The id of the list of records behind one cell (one list per distinct record set)."""
+        records = _keyed(ev.of(column))
+        keys = tuple((str(f), int(n)) for f, n in records.iter_rows())
+        own = column in ev.cells and not records.equals(_keyed(ev.records))
+        what = ev.what or f"{heading}, {row}" + (f", {column}" if own else "")
+        found = self.anchors.get((what, keys))
+        if found is None:
+            found = self.anchors[(what, keys)] = f"records-{len(self.anchors) + 1}"
+            self.lists.append((found, f"{what}: {len(keys)} records", records))
+        return found
+
+    def html(self, base: Path) -> str:
+        """The lists, after the report: each a <details> of file:line links."""
+        parts = ['<h2 id="cell-records">Records behind each number</h2>\n']
+        for anchor, summary, records in self.lists:
+            items = "".join(
+                f'<li><a href="{_href(f, base)}" title="line {n}">'
+                f"{html.escape(f'{f}:{n}')}</a></li>"
+                for f, n in records.iter_rows()
+            )
+            parts.append(
+                f'<details id="{anchor}"><summary>{html.escape(summary)}</summary>'
+                f"<ol>{items}</ol></details>\n"
+            )
+        return "".join(parts)
+
+
+def _keyed(records: pl.DataFrame) -> pl.DataFrame:
+    return records.select("file", "line").unique().sort("file", "line")
+
+
+def _td(column: str, text: str, base: Path, link: Callable[[str], str] | None) -> str:
+    inner = _inline(text, base)
+    if link is not None and is_number_cell(column, text) and "<a " not in inner:
+        inner = f'<a href="#{link(column)}">{inner}</a>'
+    return f"<td>{inner}</td>"
+
+
+def _table(lines: Sequence[str], base: Path, heading: str, links: CellLinks | None) -> str:
     head, rows = _cells(lines[0]), [_cells(ln) for ln in lines[2:]]
     th = "".join(f"<th>{_inline(c, base)}</th>" for c in head)
-    trs = "".join(
-        "<tr>" + "".join(f"<td>{_inline(c, base)}</td>" for c in r) + "</tr>" for r in rows
-    )
-    return f"<table><thead><tr>{th}</tr></thead><tbody>{trs}</tbody></table>\n"
+    evidence = links.table(heading, len(rows)) if links else [None] * len(rows)
+    trs = []
+    for r, ev in zip(rows, evidence, strict=True):
+        link = None
+        if links is not None and ev is not None:
+            label = " ".join(c for c in r[:2] if c)[:80] or "row"
+
+            def link(column: str, ev: RowEvidence = ev, label: str = label) -> str:
+                return links.anchor(heading, label, ev, column)
+
+        cells = "".join(_td(c, t, base, link) for c, t in zip(head, r, strict=False))
+        trs.append(f"<tr>{cells}</tr>")
+    return f"<table><thead><tr>{th}</tr></thead><tbody>{''.join(trs)}</tbody></table>\n"
 
 
 def _svg(path: Path) -> str:
     return SVG_PROLOG.sub("", path.read_text(encoding="utf-8"), count=1)
 
 
-def markdown_html(md: str, figures: Mapping[str, Path], base: Path) -> str:
+def markdown_html(
+    md: str, figures: Mapping[str, Path], base: Path, links: CellLinks | None = None
+) -> str:
     """The report's Markdown (headings, pipe tables, lists, paragraphs, images) as HTML.
 
-    `figures` maps an image path of the Markdown to the SVG to inline in its place.
+    `figures` maps an image path of the Markdown to the SVG to inline in its place; with
+    `links`, every number in a table links to the records it was computed from.
     """
     out: list[str] = []
     lines = md.splitlines()
+    heading = ""
     i = 0
     while i < len(lines):
         ln = lines[i]
@@ -90,6 +187,7 @@ def markdown_html(md: str, figures: Mapping[str, Path], base: Path) -> str:
         elif ln.startswith("#"):
             level = len(ln) - len(ln.lstrip("#"))
             text = ln[level:].strip()
+            heading = text
             slug = re.sub(r"[^a-z0-9]+", "-", text.lower()).strip("-")
             out.append(f'<h{level} id="{slug}">{_inline(text, base)}</h{level}>\n')
             i += 1
@@ -97,7 +195,7 @@ def markdown_html(md: str, figures: Mapping[str, Path], base: Path) -> str:
             j = i
             while j < len(lines) and lines[j].startswith("|"):
                 j += 1
-            out.append(_table(lines[i:j], base))
+            out.append(_table(lines[i:j], base, heading, links))
             i = j
         elif (m := IMAGE.match(ln.strip())) is not None:
             svg = figures.get(m.group(2))
@@ -176,7 +274,9 @@ def render_html(md: str, res: Results, figs: Sequence[FigureFile], out_dir: Path
         if p.suffix == ".svg"
     }
     title = html.escape(md.splitlines()[0].lstrip("# ").strip() if md else "sasctl report")
-    body = markdown_html(md, figures, out_dir) + evidence_html(res, out_dir)
+    links = CellLinks(table_evidence(res), read_evidence(res.analysis))
+    body = markdown_html(md, figures, out_dir, links)
+    body += evidence_html(res, out_dir) + links.html(out_dir)
     return (
         '<!DOCTYPE html>\n<html lang="en"><head><meta charset="utf-8">'
         '<meta name="viewport" content="width=device-width, initial-scale=1">'

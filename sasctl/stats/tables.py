@@ -83,11 +83,31 @@ class Funnel:
     rows: tuple[FunnelRow, ...]
 
 
+def funnel_groups(a: Analysis) -> list[tuple[str, str, pl.DataFrame]]:
+    """(row_type, label, decisions) of every funnel line, in the published order."""
+    d = a.decisions
+    labels = a.scenarios.funnel_labels
+    inside = d.filter(pl.col("scenario").is_not_null())
+    outside = d.filter(pl.col("scenario").is_null())
+    logged = labels.get("logged_decisions", "all decision records").format(files=len(a.files))
+    groups = [("logged_decisions", logged, d)]
+    # Scenario rows in id order, as the authors' CSV lists them; only scenarios that occur.
+    for sid in sorted(set(inside["scenario"].to_list())):
+        groups.append(("scenario_classified", sid, inside.filter(pl.col("scenario") == sid)))
+    groups.append(("scenario_subtotal", labels.get("scenario_subtotal", "classified"), inside))
+    out = [
+        ("outside_scenario_subset", ins, outside.filter(pl.col("instruction") == ins))
+        for ins in set(outside["instruction"].drop_nulls().to_list())
+    ]
+    out.sort(key=lambda g: (-g[2].height, g[1]))
+    groups.extend(out)
+    groups.append(("outside_subtotal", labels.get("outside_subtotal", "not classified"), outside))
+    return groups
+
+
 def funnel(a: Analysis) -> Funnel:
     """The inclusion funnel of the dataset's docs/ac_inclusion_funnel.csv, from the logs."""
-    d = a.decisions
     sessions = a.sessions
-    labels = a.scenarios.funnel_labels
 
     def row(row_type: str, label: str, frame: pl.DataFrame) -> FunnelRow:
         per = frame.group_by("session_group").len()
@@ -95,27 +115,7 @@ def funnel(a: Analysis) -> Funnel:
         vals = tuple(int(counts.get(s, 0)) for s in sessions)
         return FunnelRow(row_type, label, vals, sum(vals))
 
-    inside = d.filter(pl.col("scenario").is_not_null())
-    outside = d.filter(pl.col("scenario").is_null())
-    rows = [
-        row(
-            "logged_decisions",
-            labels.get("logged_decisions", "all decision records").format(files=len(a.files)),
-            d,
-        )
-    ]
-    # Scenario rows in id order, as the authors' CSV lists them; only scenarios that occur.
-    for sid in sorted(set(inside["scenario"].to_list())):
-        rows.append(row("scenario_classified", sid, inside.filter(pl.col("scenario") == sid)))
-    rows.append(row("scenario_subtotal", labels.get("scenario_subtotal", "classified"), inside))
-    outside_rows = [
-        row("outside_scenario_subset", ins, outside.filter(pl.col("instruction") == ins))
-        for ins in set(outside["instruction"].drop_nulls().to_list())
-    ]
-    outside_rows.sort(key=lambda r: (-r.total, r.label))
-    rows.extend(outside_rows)
-    rows.append(row("outside_subtotal", labels.get("outside_subtotal", "not classified"), outside))
-    return Funnel(sessions, tuple(rows))
+    return Funnel(sessions, tuple(row(*g) for g in funnel_groups(a)))
 
 
 # ---------------------------------------------------------------- learning (Table 10)
@@ -267,19 +267,28 @@ def _transfer_row(
     )
 
 
-def transfer(a: Analysis, sel: Selection) -> Transfer:
-    """Table 11 on the selection's scenario subset (the paper's: session B, xplorer-b)."""
-    d = pick(a, replace_subset(sel), "transfer")
-    rows = []
+def transfer_groups(a: Analysis, d: pl.DataFrame) -> list[tuple[str, str | None, pl.DataFrame]]:
+    """(category, scenario, decisions) of every Table 11 row: scenarios, then the totals."""
+    groups: list[tuple[str, str | None, pl.DataFrame]] = []
     for s in a.scenarios.scenarios:
         g = d.filter(pl.col("scenario") == s.id)
         if g.height:
-            rows.append(_transfer_row(a, s.category, s.id, g, total=False))
+            groups.append((s.category, s.id, g))
     for label, method in (("All M3", M3), ("All deterministic", DET), ("All L3b", L3B)):
         g = d.filter(pl.col("resolution_method") == method)
         if g.height:
-            rows.append(_transfer_row(a, label, None, g, total=True))
-    rows.append(_transfer_row(a, "Total", None, d, total=True))
+            groups.append((label, None, g))
+    groups.append(("Total", None, d))
+    return groups
+
+
+def transfer(a: Analysis, sel: Selection) -> Transfer:
+    """Table 11 on the selection's scenario subset (the paper's: session B, xplorer-b)."""
+    d = pick(a, replace_subset(sel), "transfer")
+    rows = [
+        _transfer_row(a, category, scenario, g, total=scenario is None)
+        for category, scenario, g in transfer_groups(a, d)
+    ]
     done = d.filter(pl.col("nav_outcome") == COMPLETE)
     missed = d.filter(pl.col("nav_outcome") != COMPLETE)
     xy_c = _values(done, "xy_error_m")
@@ -313,6 +322,7 @@ class ConcurrentDecision:
     nav_outcome: str | None
     file: str
     digest: str | None
+    line: int = 0  # with `file`, the record (the report's evidence links)
 
 
 @dataclass(frozen=True, slots=True)
@@ -362,6 +372,7 @@ def concurrent(a: Analysis, sel: Selection, pair_label_pattern: str | None = Non
                 _opt_str(x["nav_outcome"]),
                 str(x["file"]),
                 _opt_str(x["memory_digest_hash"]),
+                int(str(x["line"])),
             )
             for x in sorted(g, key=lambda x: str(x["platform_id"]))
         )
@@ -465,29 +476,35 @@ class FastPath:
     rows: tuple[FastPathRow, ...]
 
 
-def fastpath(a: Analysis) -> FastPath:
-    """L3a share of decisions, with each denominator named (SESSIONS.md)."""
+def fastpath_scopes(a: Analysis) -> list[tuple[str, str, pl.DataFrame]]:
+    """(population, session, decisions) of every fast-path row."""
     d = a.decisions
-    rows = []
+    scopes = []
     for population, frame in (
         ("all records", d),
         ("scenario subset", d.filter(pl.col("scenario").is_not_null())),
     ):
-        scopes = [(s, frame.filter(pl.col("session_group") == s)) for s in a.sessions]
+        scopes += [(population, s, frame.filter(pl.col("session_group") == s)) for s in a.sessions]
         if len(a.sessions) > 1:
-            scopes.append(("+".join(a.sessions), frame))
-        for name, g in scopes:
-            methods = g["resolution_method"]
-            rows.append(
-                FastPathRow(
-                    population,
-                    name,
-                    int(g.select(fast_path_expr().sum()).item()),
-                    int((methods == L3B).sum()),
-                    int((methods == ESCALATED).sum()),
-                    g.height,
-                )
+            scopes.append((population, "+".join(a.sessions), frame))
+    return scopes
+
+
+def fastpath(a: Analysis) -> FastPath:
+    """L3a share of decisions, with each denominator named (SESSIONS.md)."""
+    rows = []
+    for population, name, g in fastpath_scopes(a):
+        methods = g["resolution_method"]
+        rows.append(
+            FastPathRow(
+                population,
+                name,
+                int(g.select(fast_path_expr().sum()).item()),
+                int((methods == L3B).sum()),
+                int((methods == ESCALATED).sum()),
+                g.height,
             )
+        )
     return FastPath(tuple(rows))
 
 
@@ -510,6 +527,7 @@ class TestRow:
     interpretation: str
     low: float | None = None  # the 95% interval, where the result has one
     high: float | None = None
+    key: str = ""  # the TestSpec's (which samples it ran on)
 
 
 @dataclass(frozen=True)
@@ -611,7 +629,9 @@ def _row(spec: TestSpec, results: dict[str, Any]) -> TestRow:
     except InsufficientData as exc:
         results[spec.key] = None
         method = spec.method if isinstance(spec.method, str) else ""
-        return TestRow(spec.test, spec.variables, None, None, None, spec.n, method, str(exc))
+        return TestRow(
+            spec.test, spec.variables, None, None, None, spec.n, method, str(exc), key=spec.key
+        )
     results[spec.key] = r
     return TestRow(
         spec.test,
@@ -624,6 +644,7 @@ def _row(spec: TestSpec, results: dict[str, Any]) -> TestRow:
         spec.reading(r),
         getattr(r, "low", None),
         getattr(r, "high", None),
+        spec.key,
     )
 
 
