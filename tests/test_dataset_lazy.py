@@ -190,3 +190,27 @@ def test_rows_outside_their_day_are_refused(dataset: Path, tmp_path: Path) -> No
     r = run_cli("extract", str(ds), "--memory", str(tmp_path / "m"))
     assert r.returncode == 1 and "out of time order" in r.stderr and ": timestamp: " in r.stderr
     assert not (tmp_path / "m").exists() or not any((tmp_path / "m").iterdir())
+
+
+@pytest.mark.parametrize("seed", range(20))
+def test_at_end_is_the_first_and_last_row_in_time_order(seed: int) -> None:
+    import random
+
+    from sasctl.extract.frame import at_end, in_order
+
+    rnd = random.Random(seed)
+    n = rnd.randint(1, 40)
+    frame = pl.DataFrame(
+        {
+            "g": [rnd.randint(0, 3) for _ in range(n)],
+            "timestamp": [rnd.choice([None, 1.0, 2.0, 3.0, rnd.random()]) for _ in range(n)],
+            "file": [rnd.choice("ab") for _ in range(n)],
+            "line": list(range(n)),
+            "v": [f"v{i}" for i in range(n)],
+        }
+    ).sample(fraction=1.0, shuffle=True, seed=seed)
+    for last in (False, True):
+        got = at_end(frame.lazy(), ["g"], last).select("g", "v").collect().sort("g")
+        pick = in_order("v").last() if last else in_order("v").first()
+        want = frame.group_by("g").agg(pick).sort("g")
+        assert got.equals(want), (last, frame)

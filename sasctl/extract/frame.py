@@ -80,6 +80,29 @@ def mean_of(total_micros: int | None, n: int) -> float | None:
     return total_micros / SCALE / n
 
 
+def at_end(plan: pl.LazyFrame, keys: Sequence[str], last: bool = False) -> pl.LazyFrame:
+    """The first (or last) row of each `keys` group in time order (ORDER, null times last).
+
+    What `in_order(c).first()` inside a group-by gives, without sorting inside the group-by
+    (which makes the streaming engine collect every row's sort columns first): the extreme time
+    per group is a streaming aggregate, the rows at it are found by a join, and only those few
+    candidates are ordered by file and line.
+    """
+    ts = pl.col("timestamp")
+    ends = plan.group_by(keys).agg(_t=ts.max() if last else ts.min(), _undated=ts.is_null().any())
+    # With null times last, the last row of a group with an undated row is undated, and the
+    # first row of a group is undated only when every row is.
+    t, undated = pl.col("_t"), pl.col("_undated")
+    if last:
+        hit = (undated & ts.is_null()) | (~undated & (ts == t))
+    else:
+        hit = (ts.is_null() & t.is_null()) | (ts == t)
+    candidates = plan.join(ends, on=list(keys)).filter(hit).drop("_t", "_undated")
+    ordered = candidates.sort([*keys, "file", "line"], nulls_last=True)
+    grouped = ordered.group_by(keys, maintain_order=True)
+    return grouped.last() if last else grouped.first()
+
+
 def collect(*plans: pl.LazyFrame) -> list[pl.DataFrame]:
     """Run plans together on the streaming engine (one scan of a dataset serves them all)."""
     return pl.collect_all(list(plans), engine="streaming")

@@ -30,7 +30,9 @@ def confidence_label(score: float | None) -> str | None:
 
 
 def _driven() -> pl.Expr:
-    return pl.col("nav_total_s").filter(pl.col("nav_total_s") > 0)
+    # when/then rather than a filter inside the aggregation: the streaming engine runs this
+    # group-by natively (a filter in `agg` made it collect the columns first).
+    return pl.when(pl.col("nav_total_s") > 0).then(pl.col("nav_total_s"))
 
 
 def _per_node(d: pl.LazyFrame) -> pl.LazyFrame:

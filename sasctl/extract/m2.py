@@ -14,7 +14,16 @@ from typing import Any
 
 import polars as pl
 
-from sasctl.extract.frame import ORDER, Frame, collect, collect_one, distinct, in_order, rounded
+from sasctl.extract.frame import (
+    ORDER,
+    Frame,
+    at_end,
+    collect,
+    collect_one,
+    distinct,
+    in_order,
+    rounded,
+)
 from sasctl.text import jaccard, tokenize
 
 CLUSTER_JACCARD = 0.5
@@ -95,20 +104,20 @@ def extract_m2(d: Frame) -> list[dict[str, Any]]:
         return []
     kw = {t: _key(keywords(t)) for t in texts}
     obs = obs.with_columns(kw=pl.col("scene_context").replace_strict(kw, return_dtype=pl.String))
-    first = [f"first_{c}" for c in ORDER]
-    totals, sets = collect(
+    keyed = obs.filter(pl.col("kw") != "")
+    firsts = at_end(keyed.select("node_id", "kw", "scene_context", *ORDER), ["node_id", "kw"])
+    totals, counts, first = collect(
         obs.group_by("node_id").len(),
-        obs.filter(pl.col("kw") != "")
-        .group_by("node_id", "kw")
-        .agg(
-            *(in_order(c).first().alias(f) for c, f in zip(ORDER, first, strict=True)),
-            sample=in_order("scene_context").first(),
-            n=pl.len(),
-        ),
+        keyed.group_by("node_id", "kw").agg(n=pl.len()),
+        firsts,
     )
     total = dict(totals.iter_rows())
     # Keyword sets per node in order of first appearance (the clustering's order).
-    sets = sets.sort(["node_id", *first], nulls_last=True).drop(first)
+    sets = (
+        first.sort(["node_id", *ORDER], nulls_last=True)
+        .select("node_id", "kw", sample="scene_context")
+        .join(counts, on=["node_id", "kw"], maintain_order="left")
+    )
     sets = sets.join(_assign(sets), on=["node_id", "kw"], how="left", maintain_order="left")
     members = collect_one(
         obs.join(sets.select("node_id", "kw", "cluster").lazy(), on=["node_id", "kw"])

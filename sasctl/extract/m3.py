@@ -21,7 +21,7 @@ import polars as pl
 
 from sasctl.audit.record import Method
 from sasctl.env import Promotion
-from sasctl.extract.frame import ORDER, Frame, collect, distinct, in_order, rounded
+from sasctl.extract.frame import ORDER, Frame, at_end, collect, distinct, rounded
 from sasctl.text import instruction_key
 
 # A semantic-step answer (schema 2.2) counts like any L3a one: evidence of where an instruction
@@ -56,7 +56,8 @@ def extract_m3(d: Frame, promotion: Promotion) -> list[dict[str, Any]]:
     r = r.with_columns(
         key=pl.col("instruction").replace_strict(keys, return_dtype=pl.String)
     ).filter(pl.col("key") != "")
-    nodes, methods, per_key = collect(
+    last = at_end(r.select("key", "resolution_method", *ORDER), ["key"], last=True)
+    nodes, methods, per_key, last_methods = collect(
         r.group_by("key", "node_id").agg(
             n=pl.len(), vlm=(pl.col("resolution_method") == VLM).sum()
         ),
@@ -65,9 +66,9 @@ def extract_m3(d: Frame, promotion: Promotion) -> list[dict[str, Any]]:
             frequency=pl.len(),
             first_seen=pl.col("timestamp").min(),
             last_seen=pl.col("timestamp").max(),
-            last_method=in_order("resolution_method").last(),
             examples=pl.col("instruction").unique(),
         ),
+        last.select("key", last_method="resolution_method"),
     )
     by_node = (
         nodes.sort(["key", "n", "node_id"], descending=[False, True, False])
@@ -78,8 +79,10 @@ def extract_m3(d: Frame, promotion: Promotion) -> list[dict[str, Any]]:
     distribution: dict[str, dict[str, int]] = {}
     for key, method, n in methods.sort("key", "resolution_method").iter_rows():
         distribution.setdefault(key, {})[method] = n
-    per_key = per_key.join(by_node, on="key").sort(
-        ["frequency", "first_seen", "key"], descending=[True, False, False], nulls_last=True
+    per_key = (
+        per_key.join(by_node, on="key")
+        .join(last_methods, on="key")
+        .sort(["frequency", "first_seen", "key"], descending=[True, False, False], nulls_last=True)
     )
     out: list[dict[str, Any]] = []
     for row in per_key.iter_rows(named=True):
