@@ -57,7 +57,7 @@ def extract_m3(d: Frame, promotion: Promotion) -> list[dict[str, Any]]:
         key=pl.col("instruction").replace_strict(keys, return_dtype=pl.String)
     ).filter(pl.col("key") != "")
     last = at_end(r.select("key", "resolution_method", *ORDER), ["key"], last=True)
-    nodes, methods, per_key, last_methods = collect(
+    nodes, methods, per_key, last_methods, wordings = collect(
         r.group_by("key", "node_id").agg(
             n=pl.len(), vlm=(pl.col("resolution_method") == VLM).sum()
         ),
@@ -66,9 +66,11 @@ def extract_m3(d: Frame, promotion: Promotion) -> list[dict[str, Any]]:
             frequency=pl.len(),
             first_seen=pl.col("timestamp").min(),
             last_seen=pl.col("timestamp").max(),
-            examples=pl.col("instruction").unique(),
         ),
         last.select("key", last_method="resolution_method"),
+        # The distinct wordings per key as their own (streaming) query: a unique() inside
+        # the group-by would collect every decision's instruction first.
+        r.select("key", "instruction").unique(),
     )
     by_node = (
         nodes.sort(["key", "n", "node_id"], descending=[False, True, False])
@@ -79,9 +81,11 @@ def extract_m3(d: Frame, promotion: Promotion) -> list[dict[str, Any]]:
     distribution: dict[str, dict[str, int]] = {}
     for key, method, n in methods.sort("key", "resolution_method").iter_rows():
         distribution.setdefault(key, {})[method] = n
+    examples = wordings.group_by("key").agg(examples="instruction")
     per_key = (
         per_key.join(by_node, on="key")
         .join(last_methods, on="key")
+        .join(examples, on="key")
         .sort(["frequency", "first_seen", "key"], descending=[True, False, False], nulls_last=True)
     )
     out: list[dict[str, Any]] = []
