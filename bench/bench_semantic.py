@@ -8,8 +8,9 @@ Run: `make bench` or `.venv/bin/python -m bench semantic` (`--quick` for fewer t
    precision curve over (threshold, margin) and the operating point the rule below picks. On the
    test half, once, at the policy's operating point: coverage, acceptable answers, answers to a
    negated place, split by language and by kind of instruction.
-   The rule: the highest coverage whose dev answers are 100% acceptable *and* whose next smaller
-   margin is still >= 98% acceptable (one grid step of slack, so the point is not on a cliff).
+   The rule: the smallest margin whose dev answers are 100% acceptable at every threshold of the
+   grid (a drifting threshold cannot cost precision), then the highest threshold that keeps that
+   margin's best coverage.
 2. Latency. The semantic step per instruction (warm: median, min-max), `sasctl resolve --file`
    per line against one process per instruction, the model load, and the deterministic path
    ("go to cb204") with and without the step enabled, whole process, with what it imports.
@@ -31,10 +32,11 @@ from importlib import metadata
 from pathlib import Path
 from typing import Any
 
-from bench.semantic_eval import DIGEST, POSE, Item, Score, load_items, score, split
+from bench.semantic_eval import DIGEST, HOLDOUT, POSE, Item, Score, load_items, score, split
 from sasctl.digest.load import load_digest
 from sasctl.env import Environment, SemanticTunables, default_env
 from sasctl.resolve.resolver import Resolver
+from sasctl.resolve.semantic.step import MODEL_LANGUAGES
 
 THRESHOLDS = (0.4, 0.45, 0.5, 0.55, 0.6, 0.65, 0.7)
 MARGINS = (0.04, 0.06, 0.08, 0.1, 0.12, 0.14, 0.16, 0.2)
@@ -82,24 +84,27 @@ def curve(r: Resolver, dev: Sequence[Item]) -> tuple[float, float]:
             grid[(t, m)] = (s_all, s_sem)
             cells.append(f"{s_all.answered:>3}/{s_all.acceptable:<3}[{s_sem.precision:6.1%}]")
         print(f"  {t:<5}" + "".join(f"{c:>17}" for c in cells))
+    # The margin: the smallest whose column is 100% acceptable at every threshold of the grid, so
+    # a threshold that drifts cannot cost precision; then the highest threshold keeping that
+    # column's best coverage (the same answers with less reach into low scores).
     best: tuple[float, float] | None = None
-    for (t, m), (s_all, s_sem) in grid.items():
-        k = MARGINS.index(m)
-        slack = k > 0 and grid[(t, MARGINS[k - 1])][1].precision >= 0.98
-        if s_sem.precision == 1.0 and slack:
-            key = (s_all.answered, t, m)
-            if best is None or key > (grid[best][0].answered, *best):
-                best = (t, m)
+    safe = [m for m in MARGINS if all(grid[(t, m)][1].precision == 1.0 for t in THRESHOLDS)]
+    if safe:
+        m = safe[0]
+        top = max(grid[(t, m)][0].answered for t in THRESHOLDS)
+        best = (max(t for t in THRESHOLDS if grid[(t, m)][0].answered == top), m)
     assert best is not None, "no operating point meets the rule"
     print(f"  rule's operating point on dev: threshold {best[0]}, margin {best[1]}")
     return best
 
 
-def report_test(paper: Resolver, sem: Resolver, test: Sequence[Item], t: float, m: float) -> None:
-    """The test half, scored once, at the policy's operating point."""
-    pairs = _at(sem, test, t, m)
-    base = _answers(paper, test)
-    print(f"\ntest half ({len(test)} items), threshold {t}, margin {m}; scored once")
+def report_split(
+    paper: Resolver, sem: Resolver, items: Sequence[Item], t: float, m: float, title: str
+) -> None:
+    """One held-out set at the policy's operating point: coverage, acceptable, by language/kind."""
+    pairs = _at(sem, items, t, m)
+    base = _answers(paper, items)
+    print(f"\n{title} ({len(items)} items), threshold {t}, margin {m}")
     print(f"  today's cascade (paper)   {score(base).line()}")
     print(f"  semantic cascade          {score((i, r.node_id) for i, r in pairs).line()}")
     print(f"    of which semantic step  {_semantic_only(pairs).line()}")
@@ -111,6 +116,16 @@ def report_test(paper: Resolver, sem: Resolver, test: Sequence[Item], t: float, 
         b = [p for p in base if p[0].lang == lang]
         print(f"  {lang}: paper {score(b).line()}")
         print(f"      semantic {score((i, r.node_id) for i, r in sub).line()}")
+    step = sem.semantic
+    assert step is not None
+    ro = [i for i in items if i.lang == "ro"]
+    if ro:  # what the model would do on Romanian, were it let (it is not: MODEL_LANGUAGES)
+        step.languages = frozenset({"en", "ro"})
+        widened = _at(sem, ro, t, m)
+        step.languages = MODEL_LANGUAGES
+        on = score((i, r.node_id) for i, r in widened)
+        print(f"  ro with the step on for Romanian: {on.line()}")
+        print(f"      of which semantic step {_semantic_only(widened).line()}")
     print("  by kind (semantic cascade): answered/acceptable of n")
     for kind in KINDS:
         sub = [p for p in pairs if p[0].kind == kind]
@@ -136,11 +151,10 @@ def latency(env: Environment, dev: Sequence[Item], runs: int) -> None:
     assert step is not None
     load = step.load()
     reach = [i for i in dev if sem.resolve(i.instruction, POSE).step in (None, 7)]
-    from sasctl.resolve.semantic import step as step_mod
 
     times: list[float] = []
     for _ in range(2):
-        step_mod._encode_cached.cache_clear()  # each instruction embedded afresh
+        step.clear_cache()  # each instruction embedded afresh
         for i in reach:
             r = sem.resolve(i.instruction, POSE)
             if r.semantic is not None or r.method == "L3a_semantic":
@@ -151,6 +165,23 @@ def latency(env: Environment, dev: Sequence[Item], runs: int) -> None:
     print(
         f"  target vectors + digest examples, in this process (model already shared): {load:.0f} ms"
     )
+    texts = [i.instruction for i in reach]
+    loop: list[float] = []
+    batch: list[float] = []
+    for _ in range(max(3, runs // 3)):  # interleaved: a change in load hits both alike
+        step.clear_cache()
+        t0 = time.perf_counter()
+        for t in texts:
+            sem.resolve(t, POSE)
+        loop.append((time.perf_counter() - t0) * 1000 / len(texts))
+        step.clear_cache()
+        t0 = time.perf_counter()
+        sem.resolve_all(texts, POSE)
+        batch.append((time.perf_counter() - t0) * 1000 / len(texts))
+    print(f"  {len(texts)} lines reaching the step, in-process, per line:")
+    print(f"    one by one (Resolver.resolve): {_stats(loop)}")
+    ratio = statistics.median(loop) / statistics.median(batch)
+    print(f"    batched (Resolver.resolve_all, as resolve --file): {_stats(batch)} -> {ratio:.1f}x")
     exe = str(Path(sys.executable).with_name("sasctl"))
     code = (
         "import time; t=time.perf_counter(); from sasctl.env import default_env;"
@@ -264,7 +295,14 @@ def main(argv: list[str]) -> None:
     print(
         f"  policy operating point: threshold {policy.threshold}, margin {policy.margin} ({agrees})"
     )
-    report_test(paper, sem, test, policy.threshold, policy.margin)
+    t, m = policy.threshold, policy.margin
+    report_split(paper, sem, dev, t, m, "dev half (tuned on)")
+    report_split(paper, sem, test, t, m, "test half (CONTAMINATED: scored in round 2, then tuned)")
+    holdout = load_items(HOLDOUT) if HOLDOUT.exists() else []
+    if holdout:
+        report_split(paper, sem, holdout, t, m, "holdout (by someone who had not seen the step)")
+    else:
+        print(f"\nno holdout set ({HOLDOUT.relative_to(HOLDOUT.parents[2])} absent)")
     latency(env, dev, 5 if quick else 15)
     candidates(env, dev, policy.threshold, policy.margin)
 

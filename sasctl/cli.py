@@ -199,6 +199,19 @@ CascadeOpt = Annotated[
 ]
 
 
+# replay's own: Algorithm 1 unless asked (neither the config's `cascade` nor a policy applies),
+# so the paper's reproduction is what `sasctl replay` checks.
+ReplayCascadeOpt = Annotated[
+    CascadeChoice,
+    _opt(
+        "--cascade",
+        help="paper (default): re-resolve with Algorithm 1; semantic: show how the semantic"
+        " cascade would have answered the logged instructions.",
+        metavar="paper|semantic",
+    ),
+]
+
+
 def pose_option(text: str | None, flag: str) -> Pose | None:
     """A pose option's value, or None when it was not given; errors name the flag."""
     from sasctl.env import BadPose, Pose
@@ -268,14 +281,16 @@ def env_check(
     directory: Annotated[Path | None, typer.Argument(hidden=True)] = None,
     fmt: FormatOpt = Format.table,
 ) -> None:
-    """Load a map directory (route_graph + POIs + policy.yaml): the first defect, or a summary."""
+    """Load a map directory (route_graph + POIs + policy.yaml + classes.yaml): the first defect,
+    or a summary."""
     from sasctl.env import load_env
     from sasctl.render import warn
+    from sasctl.resolve.semantic.affordances import check_vocabulary
     from sasctl.views.env import show_check
 
     where = _deprecated(env, directory, "env check DIR", "env check --env DIR")
     e = load_env(where)
-    for note in e.notes:
+    for note in (*e.notes, *check_vocabulary(e)):
         warn(note)
     show_check(where, e, fmt)
 
@@ -1093,6 +1108,7 @@ def replay(
     digest_dir: DigestDirOpt = None,
     old_digests: OldDigestsOpt = None,
     env: EnvOpt = None,
+    cascade: ReplayCascadeOpt = CascadeChoice.paper,
     quiet: QuietOpt = False,
     fmt: FormatOpt = Format.table,
 ) -> None:
@@ -1103,7 +1119,7 @@ def replay(
     from sasctl.views.replay import show_replay
 
     digests = _digest_dir(digest_dir, old_digests, required=True)
-    report = run_replay(logs, digests, load_env(env))
+    report = run_replay(logs, digests, load_env(env), cascade.value)
     show_replay(report, fmt)
     raise typer.Exit(0 if report.failures == 0 else 1)
 
@@ -1137,6 +1153,28 @@ def _config() -> Config:
     return _CONFIG[0]
 
 
+def _only(args: list[str]) -> typer.Typer:
+    """The app holding only the command (or group) `args` names, else the whole app.
+
+    typer builds every registered command's click parameters, evaluating each annotation,
+    before it runs one: with 29 commands that was most of `sasctl resolve`'s start-up. The
+    root's own flags (`--help`, `--version`) and an unknown name (whose error lists the
+    commands) get the whole app.
+    """
+    name = args[0] if args and not args[0].startswith("-") else None
+    commands = [
+        c
+        for c in app.registered_commands
+        if name == (c.name or typer.main.get_command_name(getattr(c.callback, "__name__", "")))
+    ]
+    groups = [g for g in app.registered_groups if g.name == name]
+    if not commands and not groups:
+        return app
+    only = copy.copy(app)
+    only.registered_commands, only.registered_groups = commands, groups
+    return only
+
+
 def main(argv: list[str] | None = None) -> None:
     """Console-script entry point: every error is one line on stderr and an exit code."""
     from typer._click.exceptions import ClickException  # typer's vendored click
@@ -1147,7 +1185,9 @@ def main(argv: list[str] | None = None) -> None:
         progress.enable(False)  # each command that shows progress turns it on (`_progress`)
         _CONFIG.clear()
         defaults = _config().default_map()
-        code = app(args=argv, prog_name="sasctl", standalone_mode=False, default_map=defaults)
+        args = sys.argv[1:] if argv is None else argv
+        code = _only(args)(args=args, prog_name="sasctl", standalone_mode=False,
+                           default_map=defaults)  # fmt: skip
     except ClickException as err:
         # Usage mistakes (unknown option, missing argument) in the same one-line form as ours;
         # `sasctl` or a group without a command printed its help already.

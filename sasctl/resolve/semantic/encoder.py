@@ -9,6 +9,7 @@ module); nothing is downloaded, so it runs the same with HF_HUB_OFFLINE=1 or no 
 from __future__ import annotations
 
 import hashlib
+import os
 import time
 from dataclasses import dataclass
 from functools import cache
@@ -26,10 +27,20 @@ if TYPE_CHECKING:
     Vectors = npt.NDArray[np.float32]
 
 MODEL_ID = "all-MiniLM-L6-v2-onnx-int8"
+# Two threads: on this 2-core machine a dozen tokens embed in ~5 ms instead of ~7 (median, load
+# ~2); more gain nothing on a sentence. They do not spin between calls, so an idle navigator
+# leaves the CPU to everything else on the robot.
+THREADS = min(2, os.cpu_count() or 1)
 # The model package pins its file by sha256; checked once at load, so a corrupt or substituted
 # file is refused rather than silently answering with different vectors.
 MODEL_SHA256 = "8199be6f699a395f99f89df973f9dc5285fbcfcdb2ae1a4e1201dab014f3d2a6"
 TOKENIZER = "tokenizer.json"
+
+
+def cache_dir() -> Path:
+    """Where the optimised model is kept: `$XDG_CACHE_HOME/sasctl` (default `~/.cache/sasctl`)."""
+    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+    return Path(base) / "sasctl"
 
 
 class ModelUnavailable(SasctlError):
@@ -72,7 +83,7 @@ class Encoder:
 
     model_id = MODEL_ID
 
-    def __init__(self, threads: int = 1) -> None:
+    def __init__(self, threads: int = THREADS) -> None:
         t0 = time.perf_counter()
         import numpy
         import onnxruntime
@@ -82,17 +93,8 @@ class Encoder:
         data = path.read_bytes()
         if hashlib.sha256(data).hexdigest() != MODEL_SHA256:
             raise ModelUnavailable(f"{path}: sha256 does not match {MODEL_ID} ({MODEL_SHA256})")
-        opts = onnxruntime.SessionOptions()
-        # One thread: the machine is shared and a dozen tokens gain nothing from more.
-        opts.intra_op_num_threads = threads
-        opts.inter_op_num_threads = 1
-        opts.log_severity_level = 3
-        # Basic fusions only: the extended ones cost ~150 ms more at load and ran no faster here.
-        opts.graph_optimization_level = onnxruntime.GraphOptimizationLevel.ORT_ENABLE_BASIC
         self._np = numpy
-        self._session: Any = onnxruntime.InferenceSession(
-            data, opts, providers=["CPUExecutionProvider"]
-        )
+        self._session: Any = _session(onnxruntime, data, threads)
         self.tokenizer = WordPiece.from_file(tokenizer_file())
         self.load = LoadTime((t1 - t0) * 1000.0, (time.perf_counter() - t1) * 1000.0)
 
@@ -114,3 +116,44 @@ class Encoder:
         norms = np.linalg.norm(pooled, axis=1, keepdims=True)
         out: Vectors = (pooled / np.maximum(norms, 1e-12)).astype(np.float32)
         return out
+
+
+def _options(ort: Any, threads: int, level: Any) -> Any:
+    opts = ort.SessionOptions()
+    opts.intra_op_num_threads = threads
+    opts.inter_op_num_threads = 1
+    opts.add_session_config_entry("session.intra_op.allow_spinning", "0")
+    opts.log_severity_level = 3
+    opts.graph_optimization_level = level
+    return opts
+
+
+def _session(ort: Any, data: bytes, threads: int) -> Any:
+    """An inference session, from the optimised model cached on a previous load when there is one.
+
+    Optimising the graph (extended fusions: quantised MatMul+scale, attention, GELU) is most of a
+    session's start-up; the optimised graph depends only on the model bytes and the onnxruntime
+    version, so it is written once to the cache directory (extended is the highest level whose
+    output onnxruntime documents as portable) and later loads skip optimisation. A cache that
+    cannot be written or read is skipped: the session is then built from the model itself.
+    """
+    levels = ort.GraphOptimizationLevel
+    cached = cache_dir() / f"minilm-int8-{MODEL_SHA256[:16]}-ort{ort.__version__}.onnx"
+    if cached.is_file():
+        try:
+            opts = _options(ort, threads, levels.ORT_DISABLE_ALL)
+            return ort.InferenceSession(str(cached), opts, ["CPUExecutionProvider"])
+        except Exception:  # a torn or foreign cache file: rebuild it below
+            pass
+    opts = _options(ort, threads, levels.ORT_ENABLE_EXTENDED)
+    tmp = cached.with_name(f".{cached.name}.{os.getpid()}.tmp")
+    try:
+        cached.parent.mkdir(parents=True, exist_ok=True)
+        opts.optimized_model_filepath = str(tmp)
+        session = ort.InferenceSession(data, opts, providers=["CPUExecutionProvider"])
+        os.replace(tmp, cached)  # atomic: a concurrent load sees no file or the whole file
+        return session
+    except Exception:  # an unwritable cache only costs the next load its time
+        tmp.unlink(missing_ok=True)
+    opts = _options(ort, threads, levels.ORT_ENABLE_EXTENDED)
+    return ort.InferenceSession(data, opts, providers=["CPUExecutionProvider"])
