@@ -6,7 +6,11 @@ import itertools
 
 import polars as pl
 
-from sasctl.extract.m5 import ANOMALIES, anomaly_lists, anomaly_tests
+from sasctl.extract.m5 import ANOMALIES, anomaly_tests, with_anomalies
+
+
+def anomaly_lists(d: pl.DataFrame) -> pl.Series:
+    return with_anomalies(d.lazy()).collect().get_column("anomalies")
 
 
 def _direct(d: pl.DataFrame) -> list[list[str]]:

@@ -5,6 +5,7 @@ from __future__ import annotations
 import polars as pl
 
 from sasctl.audit.record import Method
+from sasctl.extract.frame import ORDER, Frame, collect_one
 
 # Anomaly flags, in the order they are listed: a VLM reply (navigation or confirmation) that did
 # not parse, a failed visual confirmation, a reroute, a contract block, a failed escalation
@@ -48,21 +49,21 @@ def _flag_lists() -> pl.DataFrame:
     )
 
 
-def anomaly_lists(d: pl.DataFrame) -> pl.Series:
-    """The anomaly names of every row, as a bit mask joined to the 32 possible lists (a list per
-    row built from five conditionals costs ten times as much at fleet scale)."""
+def with_anomalies(d: pl.LazyFrame) -> pl.LazyFrame:
+    """`d` with each row's anomaly names (`anomalies`), as a bit mask joined to the 32 possible
+    lists (a list per row built from five conditionals costs ten times as much at fleet scale)."""
     bits = (t.fill_null(False).cast(pl.Int32) * (1 << i) for i, t in enumerate(anomaly_tests()))
     mask = sum(bits, start=pl.lit(0, pl.Int32))
     return (
-        d.select(mask.alias(_MASK))
-        .join(_flag_lists(), on=_MASK, how="left", maintain_order="left")
-        .get_column("anomalies")
+        d.with_columns(mask.alias(_MASK))
+        .join(_flag_lists().lazy(), on=_MASK, how="left", maintain_order="left")
+        .drop(_MASK)
     )
 
 
-def extract_m5(d: pl.DataFrame) -> pl.DataFrame:
-    """The M5 frame, in time order, with the published file's field names."""
-    return d.select(
+def extract_m5(d: Frame) -> pl.LazyFrame:
+    """The M5 plan with the published file's field names (unordered: see `in_time_order`)."""
+    return with_anomalies(d.lazy()).select(
         "timestamp",
         platform_id=pl.col("platform"),
         instruction="instruction",
@@ -76,9 +77,14 @@ def extract_m5(d: pl.DataFrame) -> pl.DataFrame:
         confidence="confirmation_confidence",
         confirmation_method="confirmation_method",
         signature_type="signature_type",
-        anomalies=anomaly_lists(d),
+        anomalies="anomalies",
         # The join keys back to the audit record (written to parquet, not to the JSONL).
         file="file",
         line="line",
         session_id="session_id",
     )
+
+
+def in_time_order(m5: pl.LazyFrame) -> pl.DataFrame:
+    """M5 rows in the published order: time, then file and line (null times last)."""
+    return collect_one(m5.sort(ORDER, nulls_last=True, maintain_order=True))
