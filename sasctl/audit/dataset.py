@@ -21,9 +21,10 @@ from __future__ import annotations
 import hashlib
 import io
 import math
-from collections.abc import Collection, Iterable
+from collections.abc import Collection, Iterable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import overload
 from urllib.parse import quote
 
 import orjson
@@ -233,6 +234,32 @@ def decision_schema(decision_columns: Collection[str] | None) -> list[tuple[str,
     ]
 
 
+class SourceFiles(Sequence[Path]):
+    """Source log file names as a sequence of paths, held as one string column.
+
+    A fleet's dataset can name a million logs; `extract` needs their count, and a list of that
+    many `Path` objects is most of a gigabyte. The names are sorted once, when first indexed.
+    """
+
+    def __init__(self, names: pl.Series) -> None:
+        self._names = names
+        self._sorted = False
+
+    def __len__(self) -> int:
+        return self._names.len()
+
+    @overload
+    def __getitem__(self, i: int) -> Path: ...
+    @overload
+    def __getitem__(self, i: slice) -> list[Path]: ...
+    def __getitem__(self, i: int | slice) -> Path | list[Path]:
+        if not self._sorted:
+            self._names, self._sorted = self._names.sort(), True
+        if isinstance(i, slice):
+            return [Path(n) for n in self._names[i].to_list()]
+        return Path(self._names[i])
+
+
 @dataclass(frozen=True)
 class DatasetScan:
     """An exported dataset, lazily: decisions never collected, startups (one per log) read."""
@@ -241,12 +268,18 @@ class DatasetScan:
     decisions: pl.LazyFrame  # with `date`, the partition column, for day-by-day work
     startups: pl.DataFrame
 
-    def files(self) -> list[Path]:
-        """The source log files (one pass over the `file` column)."""
-        files = self.decisions.select(pl.col("file").drop_nulls().unique()).collect(
-            engine="streaming"
-        )
-        return sorted(Path(f) for f in files["file"].to_list())
+    def file_names(self) -> pl.Series:
+        """The distinct source log file names, read part by part, unsorted.
+
+        Memory is one part's `file` column and the distinct names: a distinct over the whole
+        scan (the streaming engine's hash table over every decision's name) peaked at 0.46 GB
+        at 10M decisions, and a list of 1M `Path` objects at 0.75 GB.
+        """
+        names = [
+            pl.read_parquet(part, columns=["file"])["file"].drop_nulls().unique()
+            for part in _parts(self.root, "decisions")
+        ]
+        return pl.concat(names).unique() if names else pl.Series("file", [], pl.String)
 
     def height(self) -> int:
         """Decisions in the dataset (from the parquet footers)."""

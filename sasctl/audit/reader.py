@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Collection, Iterable, Iterator
+from collections.abc import Collection, Iterable, Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -10,7 +10,7 @@ from typing import Any
 import polars as pl
 
 from sasctl.audit.columns import CONTEXT, DECISION, STARTUP, Column, coercer, getter, schema
-from sasctl.audit.dataset import day_expr, is_dataset, read_dataset, scan_dataset
+from sasctl.audit.dataset import SourceFiles, day_expr, is_dataset, read_dataset, scan_dataset
 from sasctl.audit.discover import discover
 from sasctl.audit.fastpath import FastFile, Source, line_count, read_fast_many
 from sasctl.audit.lines import KNOWN_TYPES, Issue, Record, read_lines
@@ -273,7 +273,7 @@ class AuditScan:
     day: a dataset's partition, computed for logs) so that M5 can be written day by day.
     """
 
-    files: list[Path]
+    files: Sequence[Path]  # sorted; a dataset's as names (SourceFiles), not a million Paths
     decisions: pl.LazyFrame
     startups: pl.DataFrame
     issues: list[Issue] = field(default_factory=list)
@@ -293,22 +293,22 @@ def scan_logs(
     named = [c for c, _, _ in decision_columns(columns)] if columns is not None else None
     plans: list[pl.LazyFrame] = []
     startups: list[pl.DataFrame] = []
-    files: list[Path] = []
+    files: list[pl.Series] = []
     counts: dict[str, int] = {}
     if read is not None:
         plans.append(read.decisions.lazy().with_columns(day_expr()))
         startups.append(read.startups)
-        files += read.files
+        files.append(pl.Series("file", [str(f) for f in read.files], pl.String))
         counts.update(read.counts)
     for root in datasets:
         scan = scan_dataset(root, named)
         plans.append(scan.decisions)
         startups.append(scan.startups)
-        files += scan.files()
+        files.append(scan.file_names())
         counts["decision"] = counts.get("decision", 0) + scan.height()
         counts["navigator_startup"] = counts.get("navigator_startup", 0) + scan.startups.height
     return AuditScan(
-        files,
+        SourceFiles(pl.concat(files).unique()),
         pl.concat(plans, how="vertical"),
         pl.concat(startups, how="vertical", rechunk=True),
         read.issues if read is not None else [],
