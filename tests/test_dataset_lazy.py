@@ -7,6 +7,7 @@ import json
 import shutil
 from pathlib import Path
 
+import orjson
 import polars as pl
 import pytest
 
@@ -19,6 +20,7 @@ from sasctl.extract.lazy import LazyTasks
 from sasctl.extract.run import _memory
 from sasctl.extract.write import ROW_GROUP
 from tests.conftest import AC_LOGS, DATASET, FIXTURES, run_cli
+from tests.memory_logs import hand_logs
 
 # The paper's sessions (schema 2.0) and a day of session E (2.1, another POI map), kept small:
 # export reads log by log.
@@ -214,3 +216,32 @@ def test_at_end_is_the_first_and_last_row_in_time_order(seed: int) -> None:
         pick = in_order("v").last() if last else in_order("v").first()
         want = frame.group_by("g").agg(pick).sort("g")
         assert got.equals(want), (last, frame)
+
+
+def _shifted(log: Path, out: Path, days: int) -> Path:
+    """`log` with every record moved `days` later (so its rows land in another partition)."""
+    records = [orjson.loads(line) for line in log.read_bytes().splitlines()]
+    for r in records:
+        if isinstance(r.get("timestamp"), float | int):
+            r["timestamp"] += days * 86_400
+    out.write_bytes(b"".join(orjson.dumps(r) + b"\n" for r in records))
+    return out
+
+
+def test_m2_evidence_in_time_order_across_days(tmp_path: Path) -> None:
+    # The hand logs' node-9 pattern, copied to three days whose file names sort against their
+    # time (z < m < a): the evidence is gathered a day at a time and must come out in time order.
+    hand = hand_logs(tmp_path / "hand")
+    (tmp_path / "logs").mkdir()
+    logs = [
+        _shifted(p, tmp_path / "logs" / f"{name}_{p.name}", days)
+        for name, days in (("z", 0), ("m", 1), ("a", 2))
+        for p in hand
+    ]
+    export_logs(logs, tmp_path / "ds")
+    a = run_extract(logs, tmp_path / "a", default_env(), ExtractOptions())
+    b = run_extract([tmp_path / "ds"], tmp_path / "b", default_env(), ExtractOptions())
+    assert _files(tmp_path / "a") == _files(tmp_path / "b") and a.logs == b.logs == len(logs)
+    m2 = [json.loads(x) for x in (tmp_path / "b" / "M2_temporal_patterns.jsonl").open()]
+    (node9,) = [p for p in m2 if p["node_id"] == 9]
+    assert node9["evidence_seqs"] == [1, 2, 3] * 3 and node9["observations"] == 9

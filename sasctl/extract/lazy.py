@@ -20,6 +20,13 @@ from sasctl.extract.frame import collect_one, distinct
 from sasctl.extract.m5 import extract_m5, in_time_order
 
 
+def by_day(plan: pl.LazyFrame) -> Iterator[tuple[str | None, pl.LazyFrame]]:
+    """`plan` one `date` partition at a time, the days in order, undated rows (null) last:
+    the time order in chunks of one day (a partition filter reads that day's parts only)."""
+    for day in [*distinct(plan, DAY), None]:
+        yield day, plan.filter(pl.col(DAY).is_null() if day is None else pl.col(DAY) == day)
+
+
 @dataclass(frozen=True)
 class LazyTasks:
     """M5 as a plan over the prepared decisions (with their `date` column), never collected."""
@@ -45,9 +52,8 @@ class LazyTasks:
         dataset not written by `sasctl export`): refused, since M5's order would be wrong.
         """
         latest: float | None = None
-        for day in [*distinct(self.plan, DAY), None]:
-            where = pl.col(DAY).is_null() if day is None else pl.col(DAY) == day
-            rows = in_time_order(extract_m5(self.plan.filter(where)))
+        for day, plan in by_day(self.plan):
+            rows = in_time_order(extract_m5(plan))
             if rows.height == 0:
                 continue
             ts = pl.col("timestamp")

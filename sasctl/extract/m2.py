@@ -14,6 +14,7 @@ from typing import Any
 
 import polars as pl
 
+from sasctl.audit.dataset import DAY
 from sasctl.extract.frame import (
     ORDER,
     Frame,
@@ -21,9 +22,9 @@ from sasctl.extract.frame import (
     collect,
     collect_one,
     distinct,
-    in_order,
     rounded,
 )
+from sasctl.extract.lazy import by_day
 from sasctl.text import jaccard, tokenize
 
 CLUSTER_JACCARD = 0.5
@@ -34,6 +35,11 @@ DESCRIPTION_WORDS = 5
 # The published descriptions ("baseboard left plant wall window") never keep them.
 SCENE_STOPWORDS = frozenset({"sits", "sit", "sitting", "stands", "standing", "beside"})
 NOT_VISUAL = "pose_based"
+
+
+def _day(d: Frame) -> list[str]:
+    """`date` when the frame has it (a dataset's plan, for the evidence day by day)."""
+    return [DAY] if DAY in d.collect_schema() else []
 
 
 def keywords(text: str) -> frozenset[str]:
@@ -88,6 +94,28 @@ def _assign(sets: pl.DataFrame) -> pl.DataFrame:
     )
 
 
+def _evidence(clustered: pl.LazyFrame, patterns: pl.DataFrame) -> dict[tuple[int, int], list[int]]:
+    """The patterns' observation seqs in time order (ORDER; rows without a seq left out).
+
+    Only the patterns' rows, and, on a dataset, one `date` partition at a time (the days in
+    order are the time order): a time sort inside the group-by would make the streaming engine
+    collect every observation's sort columns first.
+    """
+    seqs: dict[tuple[int, int], list[int]] = {}
+    if patterns.height == 0:
+        return seqs
+    keys = ["node_id", "cluster"]
+    rows = clustered.join(patterns.lazy(), on=keys).filter(pl.col("seq").is_not_null())
+    chunks = by_day(rows) if DAY in rows.collect_schema() else [(None, rows)]
+    for _, chunk in chunks:
+        ordered = collect_one(
+            chunk.select(*keys, "seq", *ORDER).sort([*keys, *ORDER], nulls_last=True)
+        )
+        for (node, cluster), group in ordered.group_by(keys, maintain_order=True):
+            seqs.setdefault((int(node), int(cluster)), []).extend(group["seq"].to_list())
+    return seqs
+
+
 def extract_m2(d: Frame) -> list[dict[str, Any]]:
     """Patterns, highest confidence first (then node, then cluster)."""
     obs = (
@@ -97,7 +125,7 @@ def extract_m2(d: Frame) -> list[dict[str, Any]]:
             & pl.col("scene_context").is_not_null()
             & pl.col("confirmation_method").ne_missing(NOT_VISUAL)
         )
-        .select("node_id", "scene_context", "seq", *ORDER)
+        .select("node_id", "scene_context", "seq", *ORDER, *_day(d))
     )
     texts = distinct(obs, "scene_context")
     if not texts:
@@ -119,11 +147,15 @@ def extract_m2(d: Frame) -> list[dict[str, Any]]:
         .join(counts, on=["node_id", "kw"], maintain_order="left")
     )
     sets = sets.join(_assign(sets), on=["node_id", "kw"], how="left", maintain_order="left")
+    clustered = obs.join(sets.select("node_id", "kw", "cluster").lazy(), on=["node_id", "kw"])
     members = collect_one(
-        obs.join(sets.select("node_id", "kw", "cluster").lazy(), on=["node_id", "kw"])
-        .group_by("node_id", "cluster")
-        .agg(n=pl.len(), seqs=in_order("seq").drop_nulls(), last=pl.col("timestamp").max())
+        clustered.group_by("node_id", "cluster").agg(n=pl.len(), last=pl.col("timestamp").max())
     )
+    patterns = members.filter(
+        (pl.col("n") >= MIN_OBSERVATIONS)
+        & (pl.col("n") / pl.col("node_id").replace_strict(total) >= MIN_CONFIDENCE)
+    )
+    seqs = _evidence(clustered, patterns.select("node_id", "cluster"))
     found: list[tuple[tuple[float, int, int], dict[str, Any]]] = []
     for m in members.iter_rows(named=True):
         node, n = m["node_id"], m["n"]
@@ -146,7 +178,7 @@ def extract_m2(d: Frame) -> list[dict[str, Any]]:
                     "confidence": rounded(conf),
                     "observations": n,
                     "total_visits": total[node],
-                    "evidence_seqs": m["seqs"],
+                    "evidence_seqs": seqs.get((node, m["cluster"]), []),
                     "last_updated": m["last"],
                 },
             )

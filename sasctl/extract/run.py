@@ -69,13 +69,15 @@ def _memory(
     """M1..M4 as aggregations of the decisions; M5 materialised only for an in-memory frame."""
     d = prepare(decisions)
     m4, warnings = extract_m4(startups, env, options.platforms)
+    dated = d  # M2's evidence and M5 go day by day on a dataset's `date` partitions
     if isinstance(decisions, pl.LazyFrame):
-        m5: pl.DataFrame | LazyTasks = LazyTasks(prepare(decisions, keep=(DAY,)))
+        dated = prepare(decisions, keep=(DAY,))
+        m5: pl.DataFrame | LazyTasks = LazyTasks(dated)
     else:
         m5 = in_time_order(extract_m5(d))
     return Memory(
         m1=extract_m1(d, env, by_platform=options.platforms is not None),
-        m2=extract_m2(d),
+        m2=extract_m2(dated),
         m3=extract_m3(d, options.promotion),
         m4=m4,
         m5=m5,
