@@ -104,8 +104,13 @@ def at_end(plan: pl.LazyFrame, keys: Sequence[str], last: bool = False) -> pl.La
 
 
 def collect(*plans: pl.LazyFrame) -> list[pl.DataFrame]:
-    """Run plans together on the streaming engine (one scan of a dataset serves them all)."""
-    return pl.collect_all(list(plans), engine="streaming")
+    """Run plans one after the other on the streaming engine.
+
+    Not `pl.collect_all`: it shares the common scan between the plans by caching it, which
+    holds the scanned columns of every decision (M1's three queries peaked at 1.09 GB at 10M
+    decisions together, 0.47 GB each alone). A scan per plan re-reads a few columns instead.
+    """
+    return [collect_one(p) for p in plans]
 
 
 def collect_one(plan: pl.LazyFrame) -> pl.DataFrame:
