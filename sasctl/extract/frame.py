@@ -85,11 +85,15 @@ def at_end(plan: pl.LazyFrame, keys: Sequence[str], last: bool = False) -> pl.La
 
     What `in_order(c).first()` inside a group-by gives, without sorting inside the group-by
     (which makes the streaming engine collect every row's sort columns first): the extreme time
-    per group is a streaming aggregate, the rows at it are found by a join, and only those few
-    candidates are ordered by file and line.
+    per group is a streaming aggregate (collected when called), the rows at it are found by a
+    join, and only those few candidates are ordered by file and line.
     """
     ts = pl.col("timestamp")
-    ends = plan.group_by(keys).agg(_t=ts.max() if last else ts.min(), _undated=ts.is_null().any())
+    # Collected now (one row per group): left lazy, the plan would be both sides of the join,
+    # and polars would cache the shared scan, i.e. hold every row's columns.
+    ends = collect_one(
+        plan.group_by(keys).agg(_t=ts.max() if last else ts.min(), _undated=ts.is_null().any())
+    ).lazy()
     # With null times last, the last row of a group with an undated row is undated, and the
     # first row of a group is undated only when every row is.
     t, undated = pl.col("_t"), pl.col("_undated")
