@@ -186,6 +186,9 @@ class Resolver:
             )
         node, method, step, why, match = hit
         if use_semantic and step >= GUARDED_STEP:
+            clause = self._clause_guard(instruction, node, step, why, pose, explain, t0)
+            if clause is not None:
+                return clause
             guarded = self._semantic_guard(instruction, node, step, why, note, t0)
             if guarded is not None:
                 return guarded
@@ -318,6 +321,61 @@ class Resolver:
             r = self.resolve(i, pose, explain)
             out.append(replace(r, resolve_ms=r.resolve_ms + share * len(ts)) if ts else r)
         return out
+
+    def _clause_guard(
+        self,
+        instruction: str,
+        node: int,
+        step_no: int,
+        why: str,
+        pose: Pose | None,
+        explain: bool,
+        t0: float,
+    ) -> Resolution | None:
+        """A Step 2-6 answer the instruction's clause structure says is not what it asks for
+        (semantic cascade only): the place is named only outside the goal clause (then the goal
+        clause alone is resolved), is not of the class the instruction names, or is a class
+        named with a possessive ("my lab")."""
+        step = self.semantic
+        assert step is not None
+        goal = step.outside_goal(instruction, node)
+        if goal is not None:
+            sub = self.resolve(goal, pose, explain, semantic=True)
+            ms = (time.perf_counter() - t0) * 1000.0
+            if sub.node_id is not None:
+                return replace(sub, instruction=instruction, resolve_ms=ms,
+                               reason=f"goal clause {goal!r}: {sub.reason}")  # fmt: skip
+            reason = f"mentioned: {why} is outside the goal clause {goal!r}; {sub.reason}"
+            return Resolution(instruction, None, None, ESC, None, reason, ms, None,
+                              sub.candidates, semantic=sub.semantic)  # fmt: skip
+        words = _prepare(instruction)[1]
+        wanted = (
+            step.class_conflict(instruction, self._answered_classes(node, step_no, words))
+            if step_no < 5
+            else None
+        )
+        mine = step.possessive(words) if step_no >= 5 else None
+        if wanted is None and mine is None:
+            return None
+        ms = (time.perf_counter() - t0) * 1000.0
+        if wanted is not None:
+            reason = f"class_conflict: {why}, but it asks for a {wanted}"
+        else:
+            reason = f"vague_possessive: {why}, but {mine!r} is not one place of the map"
+        return Resolution(instruction, None, None, ESC, None, reason, ms, None, {})
+
+    def _answered_classes(self, node: int, step_no: int, words: tuple[str, ...]) -> frozenset[str]:
+        """The classes of what Step 2, 3 or 4 answered: the POI Steps 3-4 matched (not every
+        POI at its node: plant_3 and the south window share one), or the POIs at Step 2's node."""
+        lab = self.labels
+        if step_no == 3:
+            idx = list(lab.obj_ids.payloads(words))
+        elif step_no == 4:
+            score = Counter(i for i, _ in lab.attributes.payloads(words))
+            idx = [i for i, s in score.items() if s == max(score.values())]
+        else:
+            return frozenset(p.class_name for p in self.env.pois if p.nearest_node_id == node)
+        return frozenset(lab.poi(i).class_name for i in idx)
 
     def _semantic_guard(
         self,

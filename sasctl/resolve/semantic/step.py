@@ -28,6 +28,7 @@ from sasctl.digest.load import PromotionEntry
 from sasctl.env import Environment, Pose, SemanticTunables, euclidean
 from sasctl.resolve.labels import PROXIMITY, PhraseIndex, class_aliases, phrase
 from sasctl.resolve.lexicon import CLASS_SYNONYMS
+from sasctl.resolve.semantic.clauses import goal_clause
 from sasctl.resolve.semantic.affordances import (
     NAMING_KEYS,
     PLACEHOLDERS,
@@ -80,6 +81,8 @@ _LANDMARK = frozenset(
     "from leaving near beside behind opposite past outside din langa dupa aproape "
     "iese ies iesi parasesc".split()
 )
+# Where something is, not what it is: "the plants along the south window".
+_ALONG = frozenset("along by at beneath under above".split())
 _LANDMARK_PAIRS = frozenset({("next", "to"), ("out", "of"), ("de", "la"), ("in", "front")})
 # The model (all-MiniLM-L6-v2) was trained on English; on Romanian it matches subwords, not
 # meaning ("unde e cald?", where is it warm, scores as "e prea cald", it is too warm). Measured
@@ -93,6 +96,13 @@ _RO_WORDS = frozenset(
     "sau mai ii imi iti ne vino hai".split()
 )
 _RO_LETTERS = re.compile("[ăâîșşțţĂÂÎȘŞȚŢ]")
+# Possessives before (EN) or after (RO) a class noun: "my lab", "laboratorul meu" is one lab
+# the map cannot tell from the others, so neither the nearest nor a guess will do.
+_POSSESSIVE_BEFORE = frozenset("my our his her their your".split())
+_POSSESSIVE_AFTER = frozenset("meu mea mei mele nostru noastra tau ta lui ei lor".split())
+# A class followed by "with"/"cu" and a word the map never uses is one the map cannot pick:
+# "the lab with the glass partition wall".
+_WITH = frozenset({"with", "cu", "that", "which", "care"})
 # Compass words qualify a place by where it is, which the map says in English.
 _DIRECTIONS = frozenset("nord sud est vest estic vestic nordic sudic".split())
 # A token with a digit names a room, floor or code ("cb205", "101", "a1").
@@ -263,10 +273,21 @@ class SemanticStep:
         it names (the second-place check), so both go to the model in one call."""
         if language(instruction) not in self.languages:
             return []
-        norm = normalize(instruction)
+        norm = self.focus(instruction)
         core = _REQUEST.sub("", norm) or norm
         rest = self._rest(norm.split())
         return [core] if rest is None else [core, rest]
+
+    def focus(self, instruction: str) -> str:
+        """The normalised text the step scores: the goal clause when the instruction names a
+        place outside it ("next to the plants it's too cold, take me somewhere warm" is about
+        "take me somewhere warm"), else the whole instruction."""
+        norm = normalize(instruction)
+        goal = goal_clause(instruction)
+        if goal is None:
+            return norm
+        outside = len(self._mentions.find(norm.split())) > len(self._mentions.find(list(goal)))
+        return " ".join(goal) if outside else norm
 
     def prefetch(self, instructions: Sequence[str]) -> None:
         """Embed everything `decide` will need for these instructions, batched."""
@@ -305,8 +326,12 @@ class SemanticStep:
         qualifier = self._unknown_qualifier(words)
         if qualifier:
             return Verdict(None, f"unknown_place: no {qualifier!r} on the map", {})
+        mine = self.possessive(words)
+        if mine:
+            return Verdict(None, f"vague_possessive: {mine!r} is not one place of the map", {})
         self.embed(self.texts(instruction))
-        core = _REQUEST.sub("", norm) or norm
+        focus = self.focus(instruction)
+        core = _REQUEST.sub("", focus) or focus
         ranked = self.scores(core)
         tun = self.tunables
         s1, i1 = ranked[0]
@@ -337,7 +362,7 @@ class SemanticStep:
         if s1 - s2 < tun.margin:
             why = f"semantic_margin: {best.key} {s1:.3f} vs {info['runner_up']} {s2:.3f}"
             return Verdict(None, why, info)
-        other = self._second_place(words, best)
+        other = self._second_place(focus.split(), best)
         if other is not None:
             info["masked"] = other
             why = (
@@ -360,6 +385,14 @@ class SemanticStep:
             before = [w for w in words[:a] if len(w) > 1]
             if before and before[-1] not in _NOT_QUALIFIERS and before[-1] not in self._known_words:
                 return f"{before[-1]} {' '.join(words[a:b])}"
+            tail = words[b : b + 5]
+            if tail and tail[0] in _WITH:
+                odd = [
+                    w for w in tail[1:]
+                    if w not in _NOT_QUALIFIERS and w not in self._known_words and len(w) > 2
+                ]  # fmt: skip
+                if odd:
+                    return f"{' '.join(words[a:b])} {tail[0]} {odd[0]}"
             after = words[b : b + 2]
             if (
                 len(after) == 2
@@ -369,6 +402,40 @@ class SemanticStep:
             ):
                 return " ".join(words[a : b + 2])
         return None
+
+    def possessive(self, words: Sequence[str]) -> str | None:
+        """A class named with a possessive ("my lab", "biroul meu"), if any."""
+        ws = list(words)
+        for a, b, _ in self._mentions.find(ws):
+            if a > 0 and ws[a - 1] in _POSSESSIVE_BEFORE:
+                return " ".join(ws[a - 1 : b])
+            if b < len(ws) and ws[b] in _POSSESSIVE_AFTER:
+                return " ".join(ws[a : b + 1])
+        return None
+
+    def outside_goal(self, instruction: str, node: int) -> str | None:
+        """The goal clause, when the instruction names `node` only outside it ("I left my coat
+        by the radiator but I need the gents": the radiator is an aside); else None."""
+        goal = goal_clause(instruction)
+        own = self._node_words.get(node, frozenset())
+        if goal is None or not own.isdisjoint(goal):
+            return None
+        return " ".join(goal)
+
+    def class_conflict(self, instruction: str, held: frozenset[str]) -> str | None:
+        """The class the instruction asks for, when the answer (of classes `held`) is none of
+        the classes it names ("the plant in the north-east corner" answered with the north
+        window, whose `side` is north)."""
+        words = normalize(instruction).split()
+        named = {
+            c
+            for a, _, cs in self._mentions.find(words)
+            if not _after_landmark(words, a)
+            for c in cs
+        }
+        if not named or not named.isdisjoint(held):
+            return None
+        return ", ".join(sorted(named))
 
     def _second_place(self, words: list[str], best: Target) -> dict[str, Any] | None:
         """A place the instruction names that is not what the rest of it asks for.
@@ -590,6 +657,16 @@ def language(text: str) -> str:
     if _RO_LETTERS.search(text) or not _RO_WORDS.isdisjoint(normalize(text).split()):
         return "ro"
     return "en"
+
+
+def _after_landmark(words: Sequence[str], k: int) -> bool:
+    """Whether the word at `k` follows a landmark preposition, with at most one modifier
+    between ("along the south window", "next to the plants")."""
+    before = [w for w in words[:k] if w not in ("the", "a", "an")][-3:]
+    if any(w in _LANDMARK or w in _ALONG for w in before[-2:]):
+        return True
+    pairs = zip(before, before[1:], strict=False)
+    return any(p in _LANDMARK_PAIRS for p in pairs)
 
 
 def _aversion(norm: str) -> str | None:

@@ -1,0 +1,104 @@
+"""Which part of an instruction asks for the destination: its goal clause.
+
+People name places they do not want to go to: "I left my coat by the radiator but right now I
+need the gents", "after the seminar in CB203 I need to freshen up", "it's too hot next to the
+radiator, take me to the window". A place named only outside the goal clause is a landmark, an
+origin or an aside, not the destination, so the semantic cascade must not answer it.
+
+The clause structure is read from three kinds of words, not from phrases of an evaluation set:
+
+- boundaries: punctuation, contrast and sequence words ("but", "however", "so", "instead",
+  "dar", "insa", "deci") and the start of a request ("take me", "I need", "where is",
+  "vreau", "du-ma", "unde");
+- subordinators ("after", "before", "when", "dupa", "cand"): a clause they open is background;
+- request words: a clause holding one asks for something.
+
+The goal clause is the last clause holding a request that is not background. When there is
+none, or the instruction is one clause, there is no structure to go by (`goal_clause` is None)
+and the cascade behaves as before.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+
+from sasctl.text import normalize
+
+# Punctuation that ends a clause (an apostrophe does not: "I'll", "ladies'").
+_PUNCT = re.compile(r"[,;:.!?()\u2013\u2014]+|\s-\s")
+# Words that start a new clause and are not part of it: "but", "so", "dar".
+_CONTRAST = frozenset(
+    "but however though although instead so then yet whereas "
+    "dar insa ci deci apoi iar totusi".split()
+)
+# Words that start a new clause and belong to it (the clause is about them).
+_STARTS = (
+    ("take",), ("bring",), ("guide",), ("lead",), ("show",), ("get", "me"), ("find",),
+    ("i", "need"), ("i", "want"), ("i", "d"), ("i", "would"), ("i", "m", "looking"),
+    ("i", "really"), ("i", "just"), ("i", "have", "to"), ("i", "gotta"), ("where",),
+    ("is", "there"), ("can", "you"), ("could", "you"), ("please",), ("what", "i"),
+    ("vreau",), ("as", "vrea"), ("am", "nevoie"), ("du",), ("duceti",), ("condu",),
+    ("unde",), ("caut",), ("trebuie",), ("arata",), ("hai",),
+)  # fmt: skip
+_START_HEADS = frozenset(s[0] for s in _STARTS)
+# Words that open a background clause: what happened, or will, around the request.
+_SUBORDINATE = frozenset(
+    "after before when while since because once until as if "
+    "dupa inainte cand fiindca deoarece pana daca".split()
+)
+# Words that make a clause a request for a place (or a need the map may serve).
+_REQUEST = frozenset(
+    "take bring guide lead show get find need needs want where looking look go head wait sit "
+    "rest gotta must vreau nevoie du duceti condu unde caut trebuie arata mergem hai vrea".split()
+)
+
+
+@dataclass(frozen=True, slots=True)
+class Clause:
+    words: tuple[str, ...]
+    background: bool  # opened by a subordinator ("after the seminar in CB203")
+    request: bool
+
+
+def clauses(instruction: str) -> list[Clause]:
+    """The instruction's clauses, in order (normalised words)."""
+    out: list[Clause] = []
+    for chunk in _PUNCT.split(instruction):
+        current: list[str] = []
+        words = normalize(chunk).split()
+        for k, w in enumerate(words):
+            if w in _CONTRAST:
+                _close(out, current)
+                current = []
+                continue
+            if current and w in _START_HEADS and _starts_at(words, k):
+                _close(out, current)
+                current = []
+            current.append(w)
+        _close(out, current)
+    return out
+
+
+def _starts_at(words: list[str], k: int) -> bool:
+    return any(tuple(words[k : k + len(s)]) == s for s in _STARTS)
+
+
+def _close(out: list[Clause], words: list[str]) -> None:
+    if not words:
+        return
+    # "as vrea" (I would like) is a request, not the subordinator "as".
+    background = words[0] in _SUBORDINATE and not _starts_at(words, 0)
+    out.append(Clause(tuple(words), background, not _REQUEST.isdisjoint(words)))
+
+
+def goal_clause(instruction: str) -> tuple[str, ...] | None:
+    """The words of the clause that asks for the destination, when the instruction has more
+    than one clause and one of them is such a request; else None."""
+    parts = clauses(instruction)
+    if len(parts) < 2:
+        return None
+    goals = [c for c in parts if c.request and not c.background]
+    if not goals:
+        return None
+    return goals[-1].words
