@@ -17,6 +17,7 @@ stands out by `POI_MARGIN`, else to the instance nearest the robot, as Step 6 do
 
 from __future__ import annotations
 
+import itertools
 import re
 import time
 from collections.abc import Sequence
@@ -28,7 +29,6 @@ from sasctl.digest.load import PromotionEntry
 from sasctl.env import Environment, Pose, SemanticTunables, euclidean
 from sasctl.resolve.labels import PROXIMITY, PhraseIndex, class_aliases, phrase
 from sasctl.resolve.lexicon import CLASS_SYNONYMS
-from sasctl.resolve.semantic.clauses import goal_clause
 from sasctl.resolve.semantic.affordances import (
     NAMING_KEYS,
     PLACEHOLDERS,
@@ -39,6 +39,7 @@ from sasctl.resolve.semantic.affordances import (
     poi_documents,
     vocabulary_path,
 )
+from sasctl.resolve.semantic.clauses import goal_clause
 from sasctl.text import STOPWORDS, normalize
 
 if TYPE_CHECKING:
@@ -102,7 +103,7 @@ _POSSESSIVE_BEFORE = frozenset("my our his her their your".split())
 _POSSESSIVE_AFTER = frozenset("meu mea mei mele nostru noastra tau ta lui ei lor".split())
 # A class followed by "with"/"cu" and a word the map never uses is one the map cannot pick:
 # "the lab with the glass partition wall".
-_WITH = frozenset({"with", "cu", "that", "which", "care"})
+_WITH = frozenset({"with", "cu"})
 # Compass words qualify a place by where it is, which the map says in English.
 _DIRECTIONS = frozenset("nord sud est vest estic vestic nordic sudic".split())
 # A token with a digit names a room, floor or code ("cb205", "101", "a1").
@@ -369,7 +370,7 @@ class SemanticStep:
                 f"two_places: it names {other['named']}, and without it asks for {other['target']}"
             )
             return Verdict(None, why, info)
-        return self._choose(best, ranked, pose, info, frozenset(words))
+        return self._choose(best, ranked, pose, info, focus.split())
 
     def _rivals(self, best: Target, other: Target) -> bool:
         """Whether `other` is another answer than `best`: it shares none of its nodes and is not
@@ -542,8 +543,9 @@ class SemanticStep:
         ranked: list[tuple[float, int]],
         pose: Pose | None,
         info: dict[str, Any],
-        words: frozenset[str],
+        ordered: list[str],
     ) -> Verdict:
+        words = frozenset(ordered)
         if len(best.nodes) == 1:
             (node,) = best.nodes
             info["choice"] = "single"
@@ -565,6 +567,12 @@ class SemanticStep:
                 info["choice"] = f"poi:{pois[a].obj_id}"
                 why = f"{best.key} score {info['score']:.3f}, its {pois[a].obj_id!r} stands out"
                 return Verdict(pois[a].nearest_node_id, why, info)
+        cls = {pois[i].class_name for i in best.pois}
+        landmarks = sorted({c for _, _, cs in self._mentions.find(ordered) for c in cs} - cls)
+        if landmarks:
+            # "the lab next to the toilets": the nearest lab would ignore where it is said to be.
+            why = f"semantic_relational: {best.key} placed by {', '.join(landmarks)}, not nearest"
+            return Verdict(None, why, info)
         if pose is None:
             return Verdict(
                 None, f"semantic_needs_pose: nearest of {best.key} asked without a robot pose", info
@@ -665,7 +673,7 @@ def _after_landmark(words: Sequence[str], k: int) -> bool:
     before = [w for w in words[:k] if w not in ("the", "a", "an")][-3:]
     if any(w in _LANDMARK or w in _ALONG for w in before[-2:]):
         return True
-    pairs = zip(before, before[1:], strict=False)
+    pairs = itertools.pairwise(before)
     return any(p in _LANDMARK_PAIRS for p in pairs)
 
 
