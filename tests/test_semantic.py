@@ -240,7 +240,7 @@ def test_a_second_named_place_makes_it_escalate() -> None:
     # The restroom wins on its name, but the rest asks for a seat: do not guess which is meant.
     vocab = Vocabulary({"restroom": ("toilet",)}, {"seating": ("sit down rest",)}, (), None, None)
     s = SemanticStep(default_env(), (), SemanticTunables(True, 0.3, 0.1), vocab, BagOfWords())
-    v = s.decide("toilet toilet toilet, sit down", MID)
+    v = s.decide("toilet toilet toilet and sit down", MID)  # one clause
     assert v.node_id is None and v.reason.startswith("two_places: it names restroom")
     assert s.decide("toilet toilet toilet", MID).node_id == 0
 
@@ -267,18 +267,23 @@ def test_record_carries_score_runner_up_margin_model_and_md5() -> None:
 # -- the cascade: a Steps 0-6 answer is kept or escalated, never changed ----------------------
 
 
-def test_every_instruction_steps_0_to_6_answer_is_kept_or_escalated() -> None:
+def test_every_instruction_steps_0_to_6_answer_is_kept_escalated_or_its_goal_clause() -> None:
     env = default_env()
     paper = Resolver(env, promotions())
     sem = Resolver(env, promotions(), semantic=True)
-    guarded = []
+    guarded, moved = [], []
     for item in load_items():  # the whole set: every answer Steps 0-6 give
         p = paper.resolve(item.instruction, MID)
         if not p.escalated:
             s = sem.resolve(item.instruction, MID)
             if s.escalated:
-                assert s.reason.startswith(("landmark: ", "two_places: ")), s.reason
+                assert s.reason.startswith(
+                    ("landmark: ", "two_places: ", "class_conflict: ", "mentioned: ")
+                ), s.reason
                 guarded.append(item.instruction)
+                continue
+            if s.reason.startswith("goal clause "):  # the place was named outside the request
+                moved.append(item.instruction)
                 continue
             assert (s.node_id, s.method, s.step, s.reason) == (
                 p.node_id,
@@ -286,10 +291,11 @@ def test_every_instruction_steps_0_to_6_answer_is_kept_or_escalated() -> None:
                 p.step,
                 p.reason,
             )
-    assert "I was at the radiator, now I need the loo" in guarded  # the rest asks for a toilet
+    assert "I was at the radiator, now I need the loo" in moved  # the goal clause: a toilet
     assert "meet me where the people leaving CB204 sit" in guarded  # CB204 is where they come from
+    assert "the lab near the hall entry" in guarded  # a lab, not the hall entry
     dev = {i.instruction for i in load_items() if i.split == "dev"}
-    assert len(dev.intersection(guarded)) == 5  # the dev half's five wrong Step 2 answers
+    assert len(dev.intersection(guarded + moved)) == 6  # five wrong Step 2 answers; the plant by the north window (Step 4 window)
 
 
 def test_a_named_place_without_other_content_never_loads_the_model() -> None:

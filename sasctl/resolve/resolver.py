@@ -340,8 +340,9 @@ class Resolver:
         assert step is not None
         goal = step.outside_goal(instruction, node)
         if goal is not None:
+            before_ms = (time.perf_counter() - t0) * 1000.0
             sub = self.resolve(goal, pose, explain, semantic=True)
-            ms = (time.perf_counter() - t0) * 1000.0
+            ms = before_ms + sub.resolve_ms  # without a model load, as every step's time
             if sub.node_id is not None:
                 return replace(sub, instruction=instruction, resolve_ms=ms,
                                reason=f"goal clause {goal!r}: {sub.reason}")  # fmt: skip
