@@ -427,7 +427,10 @@ class Resolver:
         t1 = time.perf_counter()
         step = self.semantic
         assert step is not None
-        step.load()
+        from sasctl.resolve.semantic.step import language
+
+        if language(instruction) in step.languages:  # else it escalates without the model
+            step.load()
         load_ms = (time.perf_counter() - t1) * 1000.0 if first else 0.0
         verdict = step.decide(instruction, pose)
         ms = (time.perf_counter() - t0) * 1000.0 - load_ms
