@@ -27,8 +27,8 @@ def test_contrast_words_and_punctuation_split_clauses_and_the_last_request_is_th
     assert goal_clause(text) == ("i", "want", "a", "window")
     assert goal_clause("the lift is broken; where are the stairs?") == ("where", "are", "the",
                                                                         "stairs")  # fmt: skip
-    assert goal_clause("Prietena mea e la birou, dar eu caut o fereastră") == ("caut", "o",
-                                                                             "fereastra")  # fmt: skip
+    ro = goal_clause("Prietena mea e la birou, dar eu caut o fereastră")
+    assert ro == ("caut", "o", "fereastra")
 
 
 def test_a_subordinate_clause_is_background_even_when_it_asks() -> None:
