@@ -295,7 +295,8 @@ def test_every_instruction_steps_0_to_6_answer_is_kept_escalated_or_its_goal_cla
     assert "meet me where the people leaving CB204 sit" in guarded  # CB204 is where they come from
     assert "the lab near the hall entry" in guarded  # a lab, not the hall entry
     dev = {i.instruction for i in load_items() if i.split == "dev"}
-    assert len(dev.intersection(guarded + moved)) == 6  # five wrong Step 2 answers; the plant by the north window (Step 4 window)
+    # The five wrong Step 2 answers, and "the plant by the north window" (Step 4's window).
+    assert len(dev.intersection(guarded + moved)) == 6
 
 
 def test_a_named_place_without_other_content_never_loads_the_model() -> None:
