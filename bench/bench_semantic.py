@@ -32,7 +32,7 @@ from importlib import metadata
 from pathlib import Path
 from typing import Any
 
-from bench.semantic_eval import DIGEST, HOLDOUT, POSE, Item, Score, load_items, score, split
+from bench.semantic_eval import DIGEST, HOLDOUT, HOLDOUT2, POSE, Item, Score, load_items, score, split
 from sasctl.digest.load import load_digest
 from sasctl.env import Environment, SemanticTunables, default_env
 from sasctl.resolve.resolver import Resolver
@@ -127,7 +127,7 @@ def report_split(
         print(f"  ro with the step on for Romanian: {on.line()}")
         print(f"      of which semantic step {_semantic_only(widened).line()}")
     print("  by kind (semantic cascade): answered/acceptable of n")
-    for kind in KINDS:
+    for kind in (*KINDS, *sorted({i.kind for i in items} - set(KINDS))):
         sub = [p for p in pairs if p[0].kind == kind]
         s = score((i, r.node_id) for i, r in sub)
         print(f"    {kind:<11} {s.answered:>3}/{s.acceptable:<3} of {s.n}")
@@ -298,11 +298,15 @@ def main(argv: list[str]) -> None:
     t, m = policy.threshold, policy.margin
     report_split(paper, sem, dev, t, m, "dev half (tuned on)")
     report_split(paper, sem, test, t, m, "test half (CONTAMINATED: scored in round 2, then tuned)")
-    holdout = load_items(HOLDOUT) if HOLDOUT.exists() else []
-    if holdout:
-        report_split(paper, sem, holdout, t, m, "holdout (by someone who had not seen the step)")
-    else:
-        print(f"\nno holdout set ({HOLDOUT.relative_to(HOLDOUT.parents[2])} absent)")
+    sets = (
+        (HOLDOUT, "holdout 1 (CONTAMINATED: scored once in round 3, then developed on)"),
+        (HOLDOUT2, "holdout 2 (by someone who had not seen the step)"),
+    )
+    for path, title in sets:
+        if path.exists():
+            report_split(paper, sem, load_items(path), t, m, title)
+        else:
+            print(f"\nno holdout set ({path.relative_to(path.parents[2])} absent)")
     latency(env, dev, 5 if quick else 15)
     candidates(env, dev, policy.threshold, policy.margin)
 

@@ -17,8 +17,11 @@ from sasctl.env import Pose
 
 ROOT = Path(__file__).resolve().parents[1]
 EVAL = ROOT / "bench" / "data" / "semantic_eval.jsonl"
-# A third set, written by someone who had not seen the step (split "holdout"); scored once.
+# A third set, written by someone who had not seen the step (split "holdout"); scored once in
+# round 3, then developed on (so it is contaminated, like the test half).
 HOLDOUT = ROOT / "bench" / "data" / "semantic_holdout.jsonl"
+# The second holdout (round 3), written by someone who had not seen the step; scored once.
+HOLDOUT2 = ROOT / "bench" / "data" / "semantic_holdout2.jsonl"
 DIGEST = ROOT / "fixtures" / "dataset" / "data" / "memory" / "memory_digest_97241265.json"
 POSE = Pose(4.5, 1.65, 0.0)  # junction_s2, mid-corridor
 
@@ -43,8 +46,8 @@ def load_items(path: Path = EVAL) -> list[Item]:
         d = orjson.loads(line)
         acc = d["accept"]
         out.append(
-            Item(d["id"], d["split"], d["lang"], d["kind"], d["instruction"],
-                 None if acc == "abstain" else frozenset(acc), frozenset(d["forbidden"]))
+            Item(d["id"], d.get("split", "holdout"), d["lang"], d["kind"], d["instruction"],
+                 None if acc == "abstain" else frozenset(acc), frozenset(d.get("forbidden", ())))
         )  # fmt: skip
     return out
 
