@@ -32,7 +32,17 @@ from importlib import metadata
 from pathlib import Path
 from typing import Any
 
-from bench.semantic_eval import DIGEST, HOLDOUT, HOLDOUT2, POSE, Item, Score, load_items, score, split
+from bench.semantic_eval import (
+    DIGEST,
+    HOLDOUT,
+    HOLDOUT2,
+    POSE,
+    Item,
+    Score,
+    load_items,
+    score,
+    split,
+)
 from sasctl.digest.load import load_digest
 from sasctl.env import Environment, SemanticTunables, default_env
 from sasctl.resolve.resolver import Resolver
