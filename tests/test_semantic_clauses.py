@@ -6,7 +6,7 @@ tests use instructions of their own, not the evaluation set's.
 
 from __future__ import annotations
 
-from sasctl.env import default_env
+from sasctl.env import Pose, default_env
 from sasctl.resolve.resolver import Resolver
 from sasctl.resolve.semantic.clauses import clauses, goal_clause
 from tests.resolve_support import promotions
@@ -112,3 +112,29 @@ def test_a_class_placed_by_another_class_is_not_given_to_its_nearest_instance() 
 def test_a_class_with_a_feature_the_map_never_mentions_escalates() -> None:
     v = step().decide("toilet with golden taps", MID)
     assert v.node_id is None and v.reason.startswith("unknown_place: no 'toilet with golden'")
+
+
+# -- rooms ----------------------------------------------------------------------------------
+
+
+def test_a_bare_room_number_is_that_room_when_one_room_has_it() -> None:
+    paper, sem = _pair()
+    assert paper.resolve("bring these samples to lab 202", MID).escalated
+    r = sem.resolve("bring these samples to lab 202", MID)
+    assert r.node_id == 8 and r.reason.startswith("room number 'bring these samples to lab cb202'")
+    # A number no room has is still a place the map lacks.
+    assert sem.resolve("take me to lab 207", MID).reason.endswith("207 not on the map")
+
+
+def test_a_room_with_two_doors_named_alone_goes_to_its_nearest_door() -> None:
+    paper, sem = _pair()
+    p = paper.resolve("where is lab CB203", MID)
+    assert p.escalated and p.reason.startswith("ambiguous_step4: lab_cb203_entrance")
+    near = Pose(16.0, 1.0, 0.0)
+    r = sem.resolve("where is lab CB203", near)
+    doors = {p.nearest_node_id: p for p in default_env().pois if "cb203" in p.obj_id}
+    nearest = min(doors, key=lambda n: (doors[n].x - near.x) ** 2 + (doors[n].y - near.y) ** 2)
+    assert r.node_id == nearest and r.step == 4 and "one room" in r.reason
+    # Anything else said about the room ("the back door") is not for the nearest door to settle.
+    assert sem.resolve("the back door of CB203", near).node_id is None
+    assert sem.resolve("where is lab CB203", None).node_id is None  # no pose, no nearest

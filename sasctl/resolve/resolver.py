@@ -365,6 +365,13 @@ class Resolver:
             reason = f"vague_possessive: {why}, but {mine!r} is not one place of the map"
         return Resolution(instruction, None, None, ESC, None, reason, ms, None, {})
 
+    def _step4_tie(self, instruction: str) -> list[int]:
+        """The POIs Step 4 tied between (empty when it did not tie)."""
+        score = Counter(i for i, _ in self.labels.attributes.payloads(_prepare(instruction)[1]))
+        top = max(score.values(), default=0)
+        tied = sorted(i for i, s in score.items() if s == top)
+        return tied if len(tied) > 1 else []
+
     def _answered_classes(self, node: int, step_no: int, words: tuple[str, ...]) -> frozenset[str]:
         """The classes of what Step 2, 3 or 4 answered: the POI Steps 3-4 matched (not every
         POI at its node: plant_3 and the south window share one), or the POIs at Step 2's node."""
@@ -429,6 +436,19 @@ class Resolver:
         assert step is not None
         from sasctl.resolve.semantic.step import language
 
+        room = step.one_room(instruction, self._step4_tie(instruction), pose)
+        if room is not None:
+            ms = (time.perf_counter() - t0) * 1000.0
+            why = f"{reason}; one room: its part nearest the robot is node {room}"
+            return Resolution(instruction, room, self.env.nodes[room].name, DET, 4, why, ms,
+                              None, seen or {})  # fmt: skip
+        spelled = step.room_spelled_by_number(instruction)
+        if spelled is not None:  # "lab 202": the cascade again, with the room's name
+            before_ms = (t1 - t0) * 1000.0
+            sub = self.resolve(spelled, pose, seen is not None, semantic=True)
+            why = f"room number {spelled!r}: {sub.reason}"
+            return replace(sub, instruction=instruction, reason=why,
+                           resolve_ms=before_ms + sub.resolve_ms)  # fmt: skip
         if language(instruction) in step.languages:  # else it escalates without the model
             step.load()
         load_ms = (time.perf_counter() - t1) * 1000.0 if first else 0.0

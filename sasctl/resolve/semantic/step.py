@@ -115,6 +115,12 @@ _REQUEST = re.compile(
     r"merge|hai|te|rog|la|spre|catre|pana)\s+)+"
 )
 
+_REQUEST_WORDS = frozenset(
+    "please pls hey robot can could would will you take bring guide lead walk drive get go head "
+    "me us to towards toward find show the du ma duceti condu conduceti mergi merge hai te rog "
+    "la spre catre pana s lab laboratory laboratorul".split()
+)
+
 
 @dataclass(frozen=True, slots=True)
 class Target:
@@ -413,6 +419,48 @@ class SemanticStep:
             if b < len(ws) and ws[b] in _POSSESSIVE_AFTER:
                 return " ".join(ws[a : b + 1])
         return None
+
+    def one_room(self, instruction: str, tied: Sequence[int], pose: Pose | None) -> int | None:
+        """The node of the part of one room nearest the robot, when Step 4 tied between POIs
+        that are all that one room (CB203's entrance and exit side) and the instruction says
+        nothing else about it ("where is lab CB203", not "the back door of CB203")."""
+        rooms = {self._rooms.get(i) for i in tied}
+        if len(tied) < 2 or len(rooms) != 1 or pose is None:
+            return None
+        (room,) = rooms
+        if room is None:
+            return None
+        named = {
+            w for i in tied for w in self._node_words.get(self.env.pois[i].nearest_node_id, ())
+        }
+        named |= {w for i in tied for w in self._cues.get(i, ())} | set(room.split())
+        left = set(normalize(instruction).split()) - named - STOPWORDS - _NEEDS - _REQUEST_WORDS
+        if left:
+            return None
+        pois = self.env.pois
+        dist = sorted((euclidean(pose.x, pose.y, pois[i].x, pois[i].y), i) for i in tied)
+        if dist[1][0] - dist[0][0] < PROXIMITY_NEAR_TIE_M:
+            return None
+        return pois[dist[0][1]].nearest_node_id
+
+    def room_spelled_by_number(self, instruction: str) -> str | None:
+        """The instruction with each bare number that is the number of exactly one room of the
+        map written as that room ("lab 202" -> "lab cb202"), when every unknown code is one;
+        else None. People drop a room's letters; a number no room has stays unknown."""
+        words = normalize(instruction).split()
+        by_digits: dict[str, set[str]] = {}
+        for room in self._rooms.values():
+            by_digits.setdefault("".join(c for c in room if c.isdigit()), set()).add(room)
+        out, changed = [], False
+        for w in words:
+            if _CODE.search(w) and w not in self._known_words:
+                rooms = by_digits.get(w, set()) if w.isdigit() else set()
+                if len(rooms) != 1:
+                    return None
+                (w,) = rooms
+                changed = True
+            out.append(w)
+        return " ".join(out) if changed else None
 
     def outside_goal(self, instruction: str, node: int) -> str | None:
         """The goal clause, when the instruction names `node` only outside it ("I left my coat
