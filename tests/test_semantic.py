@@ -453,11 +453,14 @@ def test_replay_defaults_to_the_paper_cascade_and_opts_into_the_semantic_one() -
     assert ran.returncode == 1 and sem["reproducible"] == paper["reproducible"]
     wrong = [e for e in sem["disagree"] if e["verdict"] == "disagree"]
     # L3b sent these to the radiator; the step would have answered the chair, also a seat.
-    chair = [e for e in wrong if e["replayed"]["method"] == "L3a_semantic"]
-    assert {(e["logged"]["node_id"], e["replayed"]["node_id"]) for e in chair} == {(9, 15)}
-    # Step 2 sent the robot to the burning lab; the semantic cascade asks L3b instead.
-    fire = [e for e in wrong if e["replayed"]["method"] == "escalate"]
-    assert fire and all(e["replayed"]["reason"].startswith("two_places: ") for e in fire)
+    chair = [e for e in wrong if e["replayed"]["reason"].startswith("class:chair")]
+    assert chair and {(e["logged"]["node_id"], e["replayed"]["node_id"]) for e in chair} == {
+        (9, 15)
+    }
+    # Step 2 sent the robot to the burning lab; the semantic cascade reads the goal clause
+    # ("help me find something to stop the fire") and answers the extinguisher at node 8.
+    fire = [e for e in wrong if e["replayed"]["reason"].startswith("goal clause ")]
+    assert fire and {(e["logged"]["node_id"], e["replayed"]["node_id"]) for e in fire} == {(5, 8)}
     assert len(chair) + len(fire) == len(wrong)
     notes = " ".join(n["note"] for n in sem["notes"])
     assert "the semantic step answers node 8 without L3b (the node L3b_vlm chose, 8)" in notes

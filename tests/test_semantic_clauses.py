@@ -44,6 +44,9 @@ def test_a_subordinate_clause_is_background_even_when_it_asks() -> None:
 def test_one_clause_or_no_request_gives_no_goal_clause() -> None:
     assert goal_clause("take me to the lab next to the toilets") is None
     assert goal_clause("the window, the radiator") is None  # nothing is asked for
+    assert goal_clause("the radiator, where is it?") is None  # "it" is the radiator
+    assert goal_clause("I saw a chair, take me there") is None
+    assert goal_clause("CB204 is full, so is there a seat?") == ("is", "there", "a", "seat")
 
 
 # -- the cascade ----------------------------------------------------------------------------

@@ -89,16 +89,35 @@ def _close(out: list[Clause], words: list[str]) -> None:
         return
     # "as vrea" (I would like) is a request, not the subordinator "as".
     background = words[0] in _SUBORDINATE and not _starts_at(words, 0)
-    out.append(Clause(tuple(words), background, not _REQUEST.isdisjoint(words)))
+    request = _starts_at(words, 0) or not _REQUEST.isdisjoint(words)
+    out.append(Clause(tuple(words), background, request))
+
+
+# Words pointing back to a place named earlier: "the radiator, where is it?", "take me there".
+# A goal clause holding one is not complete on its own.
+_ANAPHORA = frozenset("it there them that those acolo acela aceea".split())
+_BE = frozenset("is are was were s".split())
 
 
 def goal_clause(instruction: str) -> tuple[str, ...] | None:
     """The words of the clause that asks for the destination, when the instruction has more
-    than one clause and one of them is such a request; else None."""
+    than one clause and one of them is such a request that stands on its own; else None."""
     parts = clauses(instruction)
     if len(parts) < 2:
         return None
     goals = [c for c in parts if c.request and not c.background]
-    if not goals:
+    if not goals or _points_back(goals[-1].words):
         return None
     return goals[-1].words
+
+
+def _points_back(words: tuple[str, ...]) -> bool:
+    """Whether the words refer to a place named before ("there" in "is there a seat" does not)."""
+    for k, w in enumerate(words):
+        if w not in _ANAPHORA:
+            continue
+        near = {words[k - 1] if k else "", words[k + 1] if k + 1 < len(words) else ""}
+        if w == "there" and not near.isdisjoint(_BE):
+            continue
+        return True
+    return False
