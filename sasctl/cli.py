@@ -28,6 +28,7 @@ if TYPE_CHECKING:
     from sasctl.config import Config
     from sasctl.env import Pose
     from sasctl.stats import api
+    from sasctl.vlm.settings import VlmSettings
 
 
 class PlainArgument(TyperArgument):
@@ -89,7 +90,7 @@ env_app = typer.Typer(
 app.add_typer(env_app, name="env")
 
 # Options whose flag is not the parameter name with dashes (see errors.opt).
-FLAGS: dict[str, str] = {"fmt": "--format", "csv_file": "--csv"}
+FLAGS: dict[str, str] = {"fmt": "--format", "csv_file": "--csv", "vlm_options": "--vlm-option"}
 
 
 def spell(name: str) -> str:
@@ -164,6 +165,13 @@ VlmOptionOpt = Annotated[
 QuietOpt = Annotated[
     bool, _flag("--quiet", "-q", help="No progress or per-decision lines on stderr.")
 ]
+JobsOpt = Annotated[
+    int | None,
+    _opt(
+        "--jobs", "-j", help="Worker processes over the files (default: one per core; 1: none).",
+        metavar="N",
+    ),
+]  # fmt: skip
 LOGS_HELP = "Audit logs: files, directories, globs; - reads one log from stdin."
 LogsArg = Annotated[list[str], typer.Argument(help=LOGS_HELP, metavar="LOGS...")]
 LogArg = Annotated[Path, typer.Argument(help="Audit logs: a file or a directory.", metavar="LOGS")]
@@ -248,7 +256,9 @@ def _root(
 
 
 @app.command(cls=PlainCommand)
-def validate(logs: LogsArg, quiet: QuietOpt = False, fmt: FormatOpt = Format.table) -> None:
+def validate(
+    logs: LogsArg, jobs: JobsOpt = None, quiet: QuietOpt = False, fmt: FormatOpt = Format.table
+) -> None:
     """Validate audit logs against schemas/audit_v2.json (exit 1 when any record is invalid)."""
     _progress(quiet, fmt)
     from sasctl.audit.validate import validate_paths
@@ -256,7 +266,7 @@ def validate(logs: LogsArg, quiet: QuietOpt = False, fmt: FormatOpt = Format.tab
     from sasctl.views.validate import show_validation
 
     with stdin_as_file(logs) as paths:
-        report = validate_paths(paths)
+        report = validate_paths(paths, jobs=jobs)
         show_validation(report, fmt)
     raise typer.Exit(0 if report.valid else 1)
 
@@ -373,7 +383,7 @@ def run(
         _opt("--vlm", help="L3b model (openai:// for vLLM, llama.cpp, LM Studio).",
              metavar="none|ollama://HOST:PORT/MODEL|openai://HOST:PORT/MODEL|replay:FILE"),
     ] = DEFAULTS["vlm"].default,
-    vlm_option: VlmOptionOpt = None,
+    vlm_options: VlmOptionOpt = None,
     vlm_timeout: VlmTimeoutOpt = DEFAULTS["vlm_timeout"].default,
     vlm_concurrency: Annotated[
         int, _opt("--vlm-concurrency", help="VLM calls in flight in this process.", metavar="N")
@@ -425,7 +435,6 @@ def run(
     from sasctl.navigate.instructions import instruction_source
     from sasctl.navigate.session import RunOptions, bridge_paths, run_session
     from sasctl.views.run import RunStatus, show_run_summary
-    from sasctl.vlm.settings import parse_vlm_options
 
     if old_timeout is not None:
         given = robot_timeout if _set_by_user(ctx, "robot_timeout") else None
@@ -456,7 +465,7 @@ def run(
         vlm=vlm,
         vlm_timeout_s=vlm_timeout,
         vlm_concurrency=vlm_concurrency,
-        vlm_settings=parse_vlm_options(vlm_option or []),
+        vlm_settings=_vlm_settings(ctx, vlm_options),
         save_images=images,
         cascade=None if cascade is None else cascade.value,
     )
@@ -475,6 +484,23 @@ def run(
     finally:
         status.stop()
     show_run_summary(summary, fmt)
+
+
+def _vlm_settings(ctx: typer.Context, pairs: list[str] | None) -> VlmSettings:
+    """`--vlm-option` pairs, or the config's `vlm_options`, whose errors name file and key."""
+    from sasctl.errors import ConfigError
+    from sasctl.vlm.settings import parse_vlm_options
+
+    source = ctx.get_parameter_source("vlm_options")
+    if source is None or source.name != "DEFAULT_MAP":
+        return parse_vlm_options(pairs or [])
+    origin = _config().get("vlm_options").source  # "file PATH" or "env SASCTL_VLM_OPTIONS"
+    kind, _, where = origin.partition(" ")
+    prefix = f"{where}: vlm_options:" if kind == "file" else f"{where}:"
+    try:
+        return parse_vlm_options(pairs or [])
+    except UsageError as err:
+        raise ConfigError(err.render(lambda _: prefix)) from None
 
 
 def _set_by_user(ctx: typer.Context, name: str) -> bool:
@@ -895,6 +921,7 @@ def extract(
     min_frequency: MinFreqOpt = None,
     min_consistency: MinConsOpt = None,
     min_l3b: MinL3bOpt = None,
+    jobs: JobsOpt = None,
     quiet: QuietOpt = False,
     fmt: FormatOpt = Format.table,
 ) -> None:
@@ -911,7 +938,8 @@ def extract(
     opts = options_from(e.policy.promotion, platforms, min_frequency, min_consistency, min_l3b)
     stored = MemoryFormat.parse(memory_format)
     with stdin_as_file(logs) as paths:
-        show_extract(run_extract(paths, out_dir, e, opts, stored, bundled=env is None), fmt)
+        done = run_extract(paths, out_dir, e, opts, stored, bundled=env is None, jobs=jobs)
+        show_extract(done, fmt)
 
 
 @app.command(cls=PlainCommand)

@@ -7,7 +7,7 @@ from typing import Any
 import polars as pl
 
 from sasctl.env import Environment
-from sasctl.extract.frame import rounded
+from sasctl.extract.frame import Frame, collect, mean_of, micros, rounded
 
 UNRELIABLE_BELOW = 2  # POIs with fewer visits are marked unreliable
 # Confirmation confidence as a number: HIGH 1, MEDIUM 0.5, LOW or none 0. The mean is labelled
@@ -29,35 +29,43 @@ def confidence_label(score: float | None) -> str | None:
     return "HIGH" if score > HIGH_ABOVE else "LOW"
 
 
-def _per_node(d: pl.DataFrame) -> dict[int, dict[str, Any]]:
-    stats = (
+def _driven() -> pl.Expr:
+    # when/then rather than a filter inside the aggregation: the streaming engine runs this
+    # group-by natively (a filter in `agg` made it collect the columns first).
+    return pl.when(pl.col("nav_total_s") > 0).then(pl.col("nav_total_s"))
+
+
+def _per_node(d: pl.LazyFrame) -> pl.LazyFrame:
+    return (
         d.filter(pl.col("node_id").is_not_null())
         .group_by("node_id")
         .agg(
             visits=pl.len(),
             confirmed=pl.col("confirmed").eq_missing(True).sum(),
-            nav=pl.col("nav_total_s").filter(pl.col("nav_total_s") > 0).mean(),
+            nav_us=micros(_driven()).sum(),
+            nav_n=_driven().count(),
             score=confidence_score().fill_null(0.0).mean(),
             last=pl.col("timestamp").max(),
         )
     )
-    return {r["node_id"]: r for r in stats.iter_rows(named=True)}
 
 
-def _per_platform(d: pl.DataFrame) -> dict[int, dict[str, tuple[int, int]]]:
-    rows = (
+def _per_platform(d: pl.LazyFrame) -> pl.LazyFrame:
+    return (
         d.filter(pl.col("node_id").is_not_null())
         .group_by("node_id", "platform")
         .agg(visits=pl.len(), confirmed=pl.col("confirmed").eq_missing(True).sum())
-        .sort("node_id", "platform")
     )
+
+
+def _platforms(rows: pl.DataFrame) -> dict[int, dict[str, tuple[int, int]]]:
     out: dict[int, dict[str, tuple[int, int]]] = {}
-    for node, platform, visits, confirmed in rows.iter_rows():
+    for node, platform, visits, confirmed in rows.sort("node_id", "platform").iter_rows():
         out.setdefault(node, {})[platform] = (visits, confirmed)
     return out
 
 
-def _sightings(d: pl.DataFrame) -> pl.DataFrame:
+def _sightings(d: pl.LazyFrame) -> pl.LazyFrame:
     """(node_id, label, position, n): objects the confirmation VLM saw on visits to each node."""
     return (
         d.filter(pl.col("node_id").is_not_null())
@@ -69,7 +77,6 @@ def _sightings(d: pl.DataFrame) -> pl.DataFrame:
         .filter(pl.col("label") != "")
         .group_by("node_id", "label", "position")
         .len("n")
-        .sort("node_id", "label", "position")
     )
 
 
@@ -90,11 +97,13 @@ def _positions(sightings: pl.DataFrame, node: int, class_name: str) -> dict[str,
     return out
 
 
-def extract_m1(d: pl.DataFrame, env: Environment, by_platform: bool) -> list[dict[str, Any]]:
+def extract_m1(d: Frame, env: Environment, by_platform: bool) -> list[dict[str, Any]]:
     """One record per static POI, in the POI file's order."""
-    nodes = _per_node(d)
-    sightings = _sightings(d)
-    platforms = _per_platform(d) if by_platform else {}
+    d = d.lazy()
+    per_node, seen, per_platform = collect(_per_node(d), _sightings(d), _per_platform(d))
+    nodes = {r["node_id"]: r for r in per_node.iter_rows(named=True)}
+    sightings = seen.sort("node_id", "label", "position")
+    platforms = _platforms(per_platform) if by_platform else {}
     records: list[dict[str, Any]] = []
     for poi in env.pois:
         s = nodes.get(poi.nearest_node_id)
@@ -109,7 +118,7 @@ def extract_m1(d: pl.DataFrame, env: Environment, by_platform: bool) -> list[dic
             "attributes": poi.attributes,
             "visit_count": visits,
             "success_rate": rounded(s["confirmed"] / visits) if s else None,
-            "mean_nav_time_s": rounded(s["nav"]) if s else None,
+            "mean_nav_time_s": rounded(mean_of(s["nav_us"], s["nav_n"])) if s else None,
             "mean_confidence": confidence_label(s["score"]) if s else None,
             "position_distribution": _positions(sightings, poi.nearest_node_id, poi.class_name),
             "last_observed": s["last"] if s else None,
