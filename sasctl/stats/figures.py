@@ -8,7 +8,7 @@ every colour distinction is doubled by a hatch or a marker so the figures surviv
 from __future__ import annotations
 
 import io
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -94,24 +94,75 @@ def _figure(width: float, height: float) -> Figure:
         return Figure(figsize=(width, height), layout="constrained")
 
 
+# Beyond these sizes a figure summarises instead of drawing every decision: a fleet's million
+# decisions would otherwise be a million bars (the issue measured a 73 MB SVG). The paper's
+# sessions stay far below both, so their figures are drawn point by point, byte for byte as before.
+MAX_BARS = 200  # Fig. 8: more decisions than this are binned by decision index
+MAX_POINTS = 200  # strip plots: more values per box than this show MAX_POINTS order statistics
+
+
+def learning_bin(le: t.Learning) -> int:
+    """Decisions per bar of Fig. 8: 1 up to MAX_BARS decisions, else enough for <= MAX_BARS bars."""
+    n = len(le.rows)
+    return 1 if n <= MAX_BARS else -(-n // MAX_BARS)
+
+
+def _learning_bars(ax: Any, le: t.Learning) -> tuple[list[int], list[float]]:
+    """One bar per decision, coloured by correctness and labelled with its node."""
+    xs = [r.decision for r in le.rows]
+    secs = [(r.vlm_ms or 0.0) / 1000 for r in le.rows]
+    colours = [BLUE if r.correct else VERMILLION for r in le.rows]
+    hatches = ["" if r.correct else "//" for r in le.rows]
+    bars = ax.bar(xs, secs, color=colours, edgecolor=BLACK, linewidth=0.6)
+    for bar, h in zip(bars, hatches, strict=True):
+        bar.set_hatch(h)
+    for x, s, r in zip(xs, secs, le.rows, strict=True):
+        ax.annotate(f"node {r.node_id}", (x, s), ha="center", va="bottom", fontsize=7)
+    return xs, secs
+
+
+def _learning_bins(ax: Any, le: t.Learning, size: int) -> tuple[list[int], list[float]]:
+    """One bar per `size` consecutive decisions: the bin's mean VLM time, split by the share of
+    its decisions that went to the dominant node. Returns the bins' last decisions and means."""
+    ends, means, centres, widths, shares = [], [], [], [], []
+    rows = le.rows
+    for start in range(0, len(rows), size):
+        chunk = rows[start : start + size]
+        mean = sum((r.vlm_ms or 0.0) for r in chunk) / len(chunk) / 1000
+        ends.append(chunk[-1].decision)
+        means.append(mean)
+        centres.append(chunk[0].decision + (len(chunk) - 1) / 2)
+        widths.append(len(chunk) * 0.9)
+        shares.append(sum(r.correct for r in chunk) / len(chunk))
+    right = [m * s for m, s in zip(means, shares, strict=True)]
+    wrong = [m - r for m, r in zip(means, right, strict=True)]
+    ax.bar(centres, right, width=widths, color=BLUE, edgecolor=BLACK, linewidth=0.4)
+    ax.bar(centres, wrong, width=widths, bottom=right, color=VERMILLION, edgecolor=BLACK,
+           hatch="//", linewidth=0.4)  # fmt: skip
+    return ends, means
+
+
 def learning_figure(le: t.Learning) -> Figure:
-    """Fig. 8: VLM time per decision (correct/incorrect), running consistency vs threshold."""
+    """Fig. 8: VLM time per decision (correct/incorrect), running consistency vs threshold.
+
+    Above MAX_BARS decisions the bars are bins of consecutive decisions (see `learning_bin`)."""
+    size = learning_bin(le)
     with mpl.rc_context(STYLE):
         fig = _figure(6.4, 3.4)
         ax = fig.add_subplot()
-        xs = [r.decision for r in le.rows]
-        secs = [(r.vlm_ms or 0.0) / 1000 for r in le.rows]
-        colours = [BLUE if r.correct else VERMILLION for r in le.rows]
-        hatches = ["" if r.correct else "//" for r in le.rows]
-        bars = ax.bar(xs, secs, color=colours, edgecolor=BLACK, linewidth=0.6)
-        for bar, h in zip(bars, hatches, strict=True):
-            bar.set_hatch(h)
-        for x, s, r in zip(xs, secs, le.rows, strict=True):
-            ax.annotate(f"node {r.node_id}", (x, s), ha="center", va="bottom", fontsize=7)
+        if size == 1:
+            xs, secs = _learning_bars(ax, le)
+        else:
+            xs, secs = _learning_bins(ax, le, size)
         ax.axhline(le.vlm_ms.mean / 1000, color=GREY, linestyle=":", linewidth=1)
-        ax.set_xticks(xs)
+        if size == 1:  # one tick per decision; bins keep matplotlib's ticks
+            ax.set_xticks(xs)
         ax.set_xlabel("decision (log order)")
-        ax.set_ylabel("L3b VLM inference time (s)")
+        ax.set_ylabel(
+            "L3b VLM inference time (s)"
+            if size == 1
+            else f"mean L3b VLM time per {size:,} decisions (s)"
+        )
         ax.set_ylim(0, max(secs) * 1.25 if secs else 1)
         ax2 = ax.twinx()
         ax2.spines["right"].set_visible(True)
@@ -120,17 +171,26 @@ def learning_figure(le: t.Learning) -> Figure:
         for i, r in enumerate(le.rows):
             hits += r.node_id == le.dominant_node
             running.append(hits / (i + 1))
+        if size != 1:  # the consistency after each bin's last decision
+            running = [running[x - 1] for x in xs]
         ax2.plot(xs, running, color=ORANGE, marker="o", linewidth=1.5)
         p = le.promotion
         ax2.axhline(p.min_consistency, color=ORANGE, linestyle="--", linewidth=1)
         ax2.set_ylim(0, 1.05)
         ax2.set_ylabel("running consistency (to the dominant node)")
-        if len(xs) >= p.min_frequency:
+        if len(le.rows) >= p.min_frequency:
             ax.axvline(p.min_frequency + 0.5, color=GREY, linestyle="-.", linewidth=0.8)
+        share = "" if size == 1 else " (share of bin)"
         ax.legend(
             handles=[
-                Patch(facecolor=BLUE, edgecolor=BLACK, label=f"node {le.dominant_node} (dominant)"),
-                Patch(facecolor=VERMILLION, edgecolor=BLACK, hatch="//", label="other node"),
+                Patch(
+                    facecolor=BLUE,
+                    edgecolor=BLACK,
+                    label=f"node {le.dominant_node} (dominant){share}",
+                ),
+                Patch(
+                    facecolor=VERMILLION, edgecolor=BLACK, hatch="//", label=f"other node{share}"
+                ),
                 mpl.lines.Line2D([], [], color=GREY, linestyle=":", label="mean VLM time"),
                 mpl.lines.Line2D(
                     [], [], color=ORANGE, marker="o", label="running consistency (right axis)"
@@ -157,6 +217,22 @@ def learning_figure(le: t.Learning) -> Figure:
         return fig
 
 
+def shown(values: Sequence[float]) -> list[float]:
+    """The values a strip plot draws: all of them up to MAX_POINTS, else MAX_POINTS order
+    statistics at evenly spaced ranks (min and max included), so the summary is deterministic
+    and keeps the distribution's shape."""
+    if len(values) <= MAX_POINTS:
+        return list(values)
+    ranked = sorted(values)
+    last = len(ranked) - 1
+    return [ranked[round(i * last / (MAX_POINTS - 1))] for i in range(MAX_POINTS)]
+
+
+def _count(n: int) -> str:
+    """`n=14`, or `n=48,000 (200 shown)` when the strip plot summarises."""
+    return f"n={n}" if n <= MAX_POINTS else f"n={n:,} ({MAX_POINTS} shown)"
+
+
 def _per_scenario(
     a: Analysis, frame: pl.DataFrame, column: str
 ) -> tuple[list[str], list[list[float]]]:
@@ -164,16 +240,25 @@ def _per_scenario(
     for s in a.scenarios.scenarios:
         v = frame.filter(pl.col("scenario") == s.id)[column].drop_nulls().to_list()
         if v:
-            labels.append(f"{s.id}\n{s.label}\nn={len(v)}")
+            labels.append(f"{s.id}\n{s.label}\n{_count(len(v))}")
             values.append([float(x) for x in v])
     return labels, values
 
 
+# The golden ratio's fractional part: x offsets from its multiples never line up, so summarised
+# points (sorted by value) do not draw a diagonal.
+_PHI = 0.6180339887498949
+
+
 def _strip(ax: object, values: Sequence[Sequence[float]], colour: str) -> None:
     # Deterministic jitter (no RNG): points spread evenly across the box width.
-    for i, vs in enumerate(values, start=1):
+    for i, all_vs in enumerate(values, start=1):
+        vs = shown(all_vs)
         k = len(vs)
-        xs = [i - 0.15 + 0.3 * j / max(k - 1, 1) for j in range(k)]
+        if k == len(all_vs):
+            xs = [i - 0.15 + 0.3 * j / max(k - 1, 1) for j in range(k)]
+        else:
+            xs = [i - 0.15 + 0.3 * ((j * _PHI) % 1.0) for j in range(k)]
         ax.scatter(xs, vs, s=10, color=colour, edgecolor=BLACK, linewidth=0.3, zorder=3)  # type: ignore[attr-defined]
 
 
@@ -200,7 +285,10 @@ def latency_figure(a: Analysis, lat: t.Latency) -> Figure:
         ax, tab = fig.subplots(1, 2, width_ratios=[1.1, 1])
         ax.boxplot(
             [vlm, m3],
-            tick_labels=[f"{lat.l3b.label}\nn={len(vlm)}", f"{lat.l3a.label}\nn={len(m3)}"],
+            tick_labels=[
+                f"{lat.l3b.label}\n{_count(len(vlm))}",
+                f"{lat.l3a.label}\n{_count(len(m3))}",
+            ],
             widths=0.5,
             showfliers=False,
             medianprops=MEDIAN,
@@ -332,6 +420,27 @@ def sensitivity_figure(s: Sensitivity) -> Figure:
         return fig
 
 
+def _bin_note(le: t.Learning) -> str:
+    """What Fig. 8's caption adds when its bars are bins (nothing when they are decisions)."""
+    size = learning_bin(le)
+    if size == 1:
+        return ""
+    return (
+        f" ({len(le.rows):,} decisions in bins of {size:,}: each bar is a bin's mean VLM time, "
+        "split by the share of its decisions to the dominant node)"
+    )
+
+
+def _points_note(counts: Iterable[int]) -> str:
+    """What a strip plot's caption adds when a box has more values than it draws as points."""
+    if all(n <= MAX_POINTS for n in counts):
+        return ""
+    return (
+        f" (points: every value up to {MAX_POINTS} per box; a larger box shows {MAX_POINTS} "
+        "evenly spaced order statistics, min and max included)"
+    )
+
+
 def write_figures(
     res: Results,
     out_dir: Path,
@@ -348,7 +457,7 @@ def write_figures(
                 out_dir,
                 "fig08_learning_cycle",
                 "Fig. 8 — learning cycle: L3b VLM time per decision, running consistency and the "
-                "promotion threshold",
+                "promotion threshold" + _bin_note(res.learning),
                 opts,
             )
         )
@@ -358,7 +467,8 @@ def write_figures(
                 resolve_figure(a, res.transfer),
                 out_dir,
                 "fig09_resolve_times",
-                "Fig. 9 — L3a resolve time per scenario on the transfer robot",
+                "Fig. 9 — L3a resolve time per scenario on the transfer robot"
+                + _points_note(x.resolve_ms.n for x in res.transfer.rows if x.scenario is not None),
                 opts,
             )
         )
@@ -368,7 +478,8 @@ def write_figures(
                 latency_figure(a, res.latency),
                 out_dir,
                 "fig10_latency",
-                "Fig. 10 — L3b VLM versus L3a M3 time (log scale) and statistics",
+                "Fig. 10 — L3b VLM versus L3a M3 time (log scale) and statistics"
+                + _points_note((res.latency.l3b.stats.n, res.latency.l3a.stats.n)),
                 opts,
             )
         )

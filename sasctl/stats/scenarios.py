@@ -176,45 +176,45 @@ def load_scenarios(path: Path | None = None) -> ScenarioSet:
     return parse_scenarios(str(path), blob)
 
 
-def _nearest_node(
-    env: Environment, class_name: str, x: float | None, y: float | None
-) -> int | None:
-    if x is None or y is None:
-        return None
-    pois = [p for p in env.pois if p.class_name == class_name]
+def _nearest_node(env: Environment, class_name: str) -> pl.Expr:
+    """The nearest node of a POI of `class_name` to each row's start pose (null without a pose).
+
+    Ties go to the smaller obj_id, so the expected node never depends on file order."""
+    pois = sorted((p for p in env.pois if p.class_name == class_name), key=lambda p: p.obj_id)
     if not pois:
-        return None
-    # Ties broken by obj_id so the expected node never depends on file order.
-    best = min(pois, key=lambda p: ((p.x - x) ** 2 + (p.y - y) ** 2, p.obj_id))
-    return best.nearest_node_id
+        return pl.lit(None, dtype=pl.Int64)
+    x, y = pl.col("start_x"), pl.col("start_y")
+    # arg_min takes the first of equal distances: the smallest obj_id, as the POIs are sorted.
+    nearest = pl.concat_list([(p.x - x) ** 2 + (p.y - y) ** 2 for p in pois]).list.arg_min()
+    nodes = {i: p.nearest_node_id for i, p in enumerate(pois)}
+    return nearest.replace_strict(nodes, default=None, return_dtype=pl.Int64)
 
 
 def classify_frame(
     decisions: pl.DataFrame, scenarios: ScenarioSet, env: Environment
 ) -> pl.DataFrame:
     """Add `scenario`, `category`, `expected_node`, `correct` and `fast_path` columns."""
-    by_id = {s.id: s for s in scenarios.scenarios}
-    ids: list[str | None] = []
-    categories: list[str | None] = []
-    expected: list[int | None] = []
-    for ins, x, y in zip(
-        decisions["instruction"], decisions["start_x"], decisions["start_y"], strict=True
-    ):
-        sid = scenarios.classify(ins)
-        ids.append(sid)
-        s = by_id.get(sid) if sid else None
-        categories.append(s.category if s else None)
-        if s is None:
-            expected.append(None)
-        elif s.expected_node is not None:
-            expected.append(s.expected_node)
-        else:
-            expected.append(_nearest_node(env, s.expected_nearest_class or "", x, y))
-    return decisions.with_columns(
-        pl.Series("scenario", ids, dtype=pl.String),
-        pl.Series("category", categories, dtype=pl.String),
-        pl.Series("expected_node", expected, dtype=pl.Int64),
-    ).with_columns(
-        (pl.col("node_id") == pl.col("expected_node")).alias("correct"),
-        fast_path_expr().alias("fast_path"),
+    # A fleet's logs repeat a few instructions: each distinct one is normalised and matched once,
+    # and the rest is column arithmetic (a million decisions, no Python loop over them).
+    distinct = decisions["instruction"].drop_nulls().unique().to_list()
+    found = {ins: sid for ins in distinct if (sid := scenarios.classify(ins)) is not None}
+    scenario = pl.col("instruction").replace_strict(found, default=None, return_dtype=pl.String)
+    category = pl.lit(None, dtype=pl.String)
+    expected = pl.lit(None, dtype=pl.Int64)
+    for s in reversed(scenarios.scenarios):
+        is_s = pl.col("scenario") == s.id
+        category = pl.when(is_s).then(pl.lit(s.category)).otherwise(category)
+        target = (
+            pl.lit(s.expected_node, dtype=pl.Int64)
+            if s.expected_node is not None
+            else _nearest_node(env, s.expected_nearest_class or "")
+        )
+        expected = pl.when(is_s).then(target).otherwise(expected)
+    return (
+        decisions.with_columns(scenario.alias("scenario"))
+        .with_columns(category.alias("category"), expected.alias("expected_node"))
+        .with_columns(
+            (pl.col("node_id") == pl.col("expected_node")).alias("correct"),
+            fast_path_expr().alias("fast_path"),
+        )
     )
