@@ -236,7 +236,7 @@ def _unreproducible(
 ) -> dict[str, Any]:
     """Why the log cannot reproduce this decision, or {} when it should have."""
     classes = r.candidates.get("step5")
-    needs_pose = r.step == 6 or (r.escalated and r.reason.startswith("step6_needs_pose"))
+    needs_pose = r.step == 6 or r.wanted_pose
     if needs_pose and pose is None:
         return {"missing_input": "no start pose in the log; Step 6 needs one"}
     version = row["navigator_version"]

@@ -40,3 +40,9 @@ class Resolution:
     def escalated(self) -> bool:
         """True when L3a could not answer and L3b (or a refusal) must take over."""
         return self.method == Method.ESCALATE
+
+    @property
+    def wanted_pose(self) -> bool:
+        """True when Step 6 was reached without a pose (the only step of Algorithm 1 that
+        reads one): with a pose the answer could differ, without one it cannot."""
+        return self.escalated and self.reason.startswith("step6_needs_pose")

@@ -16,19 +16,23 @@ resolve to a different node than the logged one, with the escalation flips in bo
 
 from __future__ import annotations
 
+import math
+from collections import Counter
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+import polars as pl
+
 from sasctl.digest.compile import promotions
-from sasctl.digest.load import LoadedDigest, PromotionEntry, load_digest
+from sasctl.digest.load import LoadedDigest, PromotionEntry, load_digest, startup_memory_empty
 from sasctl.env import Poi, Pose, Promotion
 from sasctl.errors import UsageError, opt
 from sasctl.extract.frame import prepare
 from sasctl.extract.m3 import extract_m3
 from sasctl.progress import track
-from sasctl.replay.inputs import digests_by_md5, logged_input
+from sasctl.replay.inputs import LoggedInput, digests_by_md5, logged_input
 from sasctl.resolve.resolver import Resolver
 from sasctl.stats.data import Analysis
 from sasctl.stats.scenarios import FAST_PATH_METHODS
@@ -39,16 +43,41 @@ CONSISTENCIES = (0.5, 0.6, 0.7, 0.8, 0.9, 1.0)
 
 
 @dataclass(frozen=True, slots=True)
+class Tally:
+    """Counts over logged decisions that share one resolver input."""
+
+    n: int
+    subset: int  # in the scenario subset
+    was_fast: int  # logged on the fast path
+    nodes: dict[int | None, int]  # logged node_id -> decisions
+
+    @classmethod
+    def of(cls, parts: Sequence[Tally]) -> Tally:
+        """The sum of some tallies."""
+        nodes: Counter[int | None] = Counter()
+        for t in parts:
+            nodes.update(t.nodes)
+        return cls(
+            sum(t.n for t in parts),
+            sum(t.subset for t in parts),
+            sum(t.was_fast for t in parts),
+            dict(nodes),
+        )
+
+
+@dataclass(frozen=True, slots=True)
 class Case:
-    """One logged decision as the sweep needs it."""
+    """Logged decisions with one instruction, digest and admitted object set.
+
+    A fleet repeats a few instructions from many poses; only Step 6 reads the pose, so each case
+    is resolved once per setting, and again per distinct start position only when that first
+    answer says Step 6 wanted one (`Resolution.wanted_pose`)."""
 
     instruction: str
-    pose: Pose | None
-    method: str
-    node_id: int | None
-    in_subset: bool
     digest: str | None  # md5 of the digest to use; None = no memory
-    objects: tuple[Poi, ...] = ()  # live objects a v4.8 record's filter admitted
+    objects: tuple[Poi, ...]  # live objects a v4.8 record's filter admitted
+    total: Tally
+    at: tuple[tuple[Pose | None, Tally], ...]  # per distinct start position (x, y)
 
 
 @dataclass(frozen=True, slots=True)
@@ -95,28 +124,70 @@ class Sensitivity:
     warning: str | None = None
 
 
+# The frame columns the sweep reads: what `logged_input` turns into the resolver's input, and the
+# logged answer each re-resolution is compared with.
+_INPUT = (
+    "instruction",
+    "memory_digest_hash",
+    "m3_preferences_count",
+    "memory_status",
+    "perception_admitted",
+    "start_x",
+    "start_y",
+)
+_LOGGED = ("resolution_method", "node_id", "in_subset")
+
+
 def _cases(a: Analysis, found: dict[str, Path]) -> tuple[list[Case], list[str], set[str]]:
-    cases, skipped, absent = [], [], set()
-    for r in a.decisions.sort(["file", "line"]).iter_rows(named=True):
-        inp = logged_input(r)
-        if inp.digest is not None and inp.digest not in found:
-            skipped.append(
-                f"{r['file']}:{r['line']}: digest {inp.digest} is not in the digest directory"
-            )
-            absent.add(inp.digest)
-            continue
+    d = a.decisions.with_columns(pl.col("scenario").is_not_null().alias("in_subset"))
+    # The startup columns decide the digest; there are as few distinct ones as startups.
+    memory = ["memory_digest_hash", "m3_preferences_count", "memory_status"]
+    governing = d.select(memory).unique()
+    digest = [None if startup_memory_empty(*k) else k[0] for k in governing.iter_rows()]
+    governing = governing.with_columns(pl.Series("digest", digest, dtype=pl.String))
+    d = d.join(governing, on=memory, how="left", nulls_equal=True)
+    absent_rows = d.filter(pl.col("digest").is_not_null() & ~pl.col("digest").is_in(list(found)))
+    skipped = [
+        f"{f}:{line}: digest {md5} is not in the digest directory"
+        for f, line, md5 in absent_rows.sort("file", "line")
+        .select("file", "line", "digest")
+        .iter_rows()
+    ]
+    absent = set(absent_rows["digest"].to_list())
+    kept = d.filter(pl.col("digest").is_null() | pl.col("digest").is_in(list(found)))
+    # One row per distinct input and logged answer; yaw is not part of it (no step reads it).
+    groups = kept.group_by([*_INPUT, *_LOGGED]).len()
+    parts: dict[tuple[Any, ...], dict[Pose | None, list[Tally]]] = {}
+    inputs: dict[tuple[Any, ...], LoggedInput] = {}
+    for g in groups.iter_rows(named=True):
+        inp = logged_input({**g, "start_yaw": None})
+        key = (inp.digest, inp.instruction, inp.objects)
+        inputs.setdefault(key, inp)
+        fast = (g["resolution_method"] or "") in FAST_PATH_METHODS
+        tally = Tally(
+            g["len"], g["len"] * g["in_subset"], g["len"] * fast, {g["node_id"]: g["len"]}
+        )
+        parts.setdefault(key, {}).setdefault(inp.pose, []).append(tally)
+    cases = []
+    for key in sorted(parts, key=_case_order):
+        at = tuple(
+            sorted(((pose, Tally.of(ts)) for pose, ts in parts[key].items()), key=_pose_order)
+        )
+        inp = inputs[key]
         cases.append(
-            Case(
-                inp.instruction,
-                inp.pose,
-                r["resolution_method"] or "",
-                r["node_id"],
-                r["scenario"] is not None,
-                inp.digest,
-                inp.objects,
-            )
+            Case(inp.instruction, inp.digest, inp.objects, Tally.of([t for _, t in at]), at)
         )
     return cases, skipped, absent
+
+
+def _case_order(key: tuple[Any, ...]) -> tuple[str, str, tuple[str, ...]]:
+    digest, instruction, objects = key
+    return (digest or "", instruction, tuple(p.obj_id for p in objects))
+
+
+def _pose_order(item: tuple[Pose | None, Tally]) -> tuple[float, float]:
+    pose = item[0]
+    return (-math.inf, -math.inf) if pose is None else (pose.x, pose.y)
 
 
 def _coverage(n: int, skipped: int, absent: set[str], digest_dir: Path) -> str | None:
@@ -142,33 +213,30 @@ def _tally(
     consistency: float | None = None,
     promotions: int = 0,
 ) -> SweepRow:
-    fast = subset_n = subset_fast = different = esc = gained = 0
-    # A fleet's logs repeat the same few instructions: each distinct (digest, instruction,
-    # pose, admitted live objects) is resolved once for this setting.
-    answers: dict[tuple[str | None, str, Pose | None, tuple[Poi, ...]], tuple[str, int | None]] = {}
+    fast = subset_fast = different = esc = gained = 0
     for c in cases:
-        key = (c.digest, c.instruction, c.pose, c.objects)
-        answer = answers.get(key)
-        if answer is None:
-            r = resolver_for[c.digest].with_objects(c.objects).resolve(c.instruction, c.pose)
-            answer = answers[key] = (r.method, r.node_id)
-        method, node_id = answer
-        is_fast = method in FAST_PATH_METHODS
-        was_fast = c.method in FAST_PATH_METHODS
-        fast += is_fast
-        subset_n += c.in_subset
-        subset_fast += c.in_subset and is_fast
-        different += is_fast and node_id != c.node_id
-        esc += was_fast and not is_fast
-        gained += is_fast and not was_fast
+        resolver = resolver_for[c.digest].with_objects(c.objects)
+        r = resolver.resolve(c.instruction, None)
+        if r.wanted_pose or resolver.semantic_enabled:  # the answer may depend on the pose
+            answers = [(resolver.resolve(c.instruction, pose), t) for pose, t in c.at]
+        else:
+            answers = [(r, c.total)]
+        for r, t in answers:
+            if r.method in FAST_PATH_METHODS:
+                fast += t.n
+                subset_fast += t.subset
+                different += t.n - t.nodes.get(r.node_id, 0)
+                gained += t.n - t.was_fast
+            else:
+                esc += t.was_fast
     return SweepRow(
         threshold,
         frequency,
         consistency,
         promotions,
-        len(cases),
+        sum(c.total.n for c in cases),
         fast,
-        subset_n,
+        sum(c.total.subset for c in cases),
         subset_fast,
         different,
         esc,
@@ -204,7 +272,7 @@ def sensitivity(
     """Run both sweeps over every decision of the analysis."""
     found = digests_by_md5(digest_dir)
     cases, skipped, absent = _cases(a, found)
-    warning = _coverage(len(cases), len(skipped), absent, digest_dir)
+    warning = _coverage(sum(c.total.n for c in cases), len(skipped), absent, digest_dir)
     needed = sorted({c.digest for c in cases if c.digest is not None})
     loaded = {md5: load_digest(found[md5]) for md5 in needed}
     policy = a.env.policy

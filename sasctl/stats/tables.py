@@ -18,6 +18,7 @@ from sasctl.env import Promotion as Criteria
 from sasctl.stats.data import Analysis, Selection, pick
 from sasctl.stats.scenarios import fast_path_expr
 from sasctl.stats.tests import (
+    SHAPIRO_P_MAX_N,
     ClopperPearson,
     CohenD,
     Describe,
@@ -95,6 +96,18 @@ def funnel(a: Analysis) -> Funnel:
         vals = tuple(int(counts.get(s, 0)) for s in sessions)
         return FunnelRow(row_type, label, vals, sum(vals))
 
+    def rows_by(row_type: str, frame: pl.DataFrame, key: str) -> list[FunnelRow]:
+        # One group-by for every value of `key` (a fleet has thousands of distinct instructions).
+        per = frame.filter(pl.col(key).is_not_null()).group_by(key, "session_group").len()
+        counts: dict[str, dict[str, int]] = {}
+        for value, session, n in per.iter_rows():
+            counts.setdefault(value, {})[session] = n
+        out = []
+        for value, by_session in counts.items():
+            vals = tuple(int(by_session.get(s, 0)) for s in sessions)
+            out.append(FunnelRow(row_type, value, vals, sum(vals)))
+        return out
+
     inside = d.filter(pl.col("scenario").is_not_null())
     outside = d.filter(pl.col("scenario").is_null())
     rows = [
@@ -105,13 +118,9 @@ def funnel(a: Analysis) -> Funnel:
         )
     ]
     # Scenario rows in id order, as the authors' CSV lists them; only scenarios that occur.
-    for sid in sorted(set(inside["scenario"].to_list())):
-        rows.append(row("scenario_classified", sid, inside.filter(pl.col("scenario") == sid)))
+    rows.extend(sorted(rows_by("scenario_classified", inside, "scenario"), key=lambda r: r.label))
     rows.append(row("scenario_subtotal", labels.get("scenario_subtotal", "classified"), inside))
-    outside_rows = [
-        row("outside_scenario_subset", ins, outside.filter(pl.col("instruction") == ins))
-        for ins in set(outside["instruction"].drop_nulls().to_list())
-    ]
+    outside_rows = rows_by("outside_scenario_subset", outside, "instruction")
     outside_rows.sort(key=lambda r: (-r.total, r.label))
     rows.extend(outside_rows)
     rows.append(row("outside_subtotal", labels.get("outside_subtotal", "not classified"), outside))
@@ -540,6 +549,9 @@ def _effect(d: float) -> str:
 
 
 def _normality(sw: ShapiroWilk) -> str:
+    if sw.n > SHAPIRO_P_MAX_N:  # scipy's p is fitted up to this n
+        verdict = "rejected" if sw.p < ALPHA else "not rejected"
+        return f"normality {verdict} at α = {ALPHA} (n > {SHAPIRO_P_MAX_N:,}: p approximate)"
     if sw.p < ALPHA:
         return f"normality rejected at α = {ALPHA}"
     return f"normality not rejected at α = {ALPHA}" + (" (n < 10: low power)" if sw.n < 10 else "")

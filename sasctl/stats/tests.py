@@ -10,6 +10,7 @@ implicit and record them in the result, so a table can say which one produced a 
 from __future__ import annotations
 
 import math
+import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Literal
@@ -304,10 +305,17 @@ class ShapiroWilk:
         return self.pvalue
 
 
+# scipy's p for W is an approximation fitted up to this n; beyond, it warns (on stderr, once per
+# call) and the Table 13 row says so in its method column instead.
+SHAPIRO_P_MAX_N = 5000
+
+
 def shapiro_wilk(values: Sequence[float]) -> ShapiroWilk:
-    """Shapiro–Wilk W and p (scipy); needs at least 3 values."""
+    """Shapiro–Wilk W and p (scipy); needs at least 3 values (p approximate beyond 5,000)."""
     a = _array(values, "Shapiro–Wilk", 3)
-    r = st.shapiro(a)
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", "scipy.stats.shapiro: For N > 5000", UserWarning)
+        r = st.shapiro(a)
     return ShapiroWilk(float(r.statistic), float(r.pvalue), int(a.size))
 
 
