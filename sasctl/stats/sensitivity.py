@@ -287,11 +287,18 @@ def sensitivity(
         for e in d.promotions
         if (e.node_id, e.examples) not in at_policy
     }
+    # M3 is extracted once per consistency (at frequency 1); a larger min_frequency only
+    # withdraws the records given fewer times, so the frequency axis needs no re-extraction.
+    min_l3b = policy.promotion.min_l3b
+    by_consistency = {
+        c: extract_m3(frame, Promotion(min_frequency=1, min_consistency=c, min_l3b=min_l3b))
+        for c in consistencies
+    }
     promo_rows = []
     for f in track(frequencies, "promotion sweep", unit="frequencies"):
+        often = Promotion(min_frequency=f, min_consistency=0.0, min_l3b=0)
         for c in consistencies:
-            crit = Promotion(min_frequency=f, min_consistency=c, min_l3b=policy.promotion.min_l3b)
-            entries = _entries(extract_m3(frame, crit))
+            entries = _entries([r for r in by_consistency[c] if often.admits(r["frequency"], 1, 0)])
             resolver = Resolver(a.env, entries, t0)
             # Every case uses the re-extracted memory, whatever its start loaded.
             table = {c_.digest: resolver for c_ in cases}
