@@ -11,6 +11,7 @@ import polars as pl
 from sasctl.audit import read_logs
 from sasctl.env import Environment, default_env, load_env
 from sasctl.errors import EmptySelection, UsageError, opt
+from sasctl.extract.frame import USED
 from sasctl.stats.scenarios import ScenarioSet, classify_frame, load_scenarios
 
 ALL = "all"
@@ -50,13 +51,39 @@ class Analysis:
         return f"{node_id} ({node.name})" if node else str(node_id)
 
 
+# The decision columns stats reads (besides the reader's context columns): the tables, tests,
+# figures and checks, the resolver inputs of the sensitivity sweep (`replay.inputs`) and what
+# its M3 re-extraction reads (`extract.frame.USED`). The reader parses only these: a fleet's
+# logs carry kilobytes of scene text and checks per decision that no statistic looks at.
+COLUMNS = frozenset(
+    {
+        "allowed",
+        "confirmed",
+        "instruction",
+        "nav_outcome",
+        "node_id",
+        "perception_admitted",
+        "platform_id",
+        "resolution_method",
+        "resolve_ms",
+        "start_x",
+        "start_y",
+        "start_yaw",
+        "timestamp",
+        "vlm_ms",
+        "xy_error_m",
+        *USED,
+    }
+)
+
+
 def analyse(
     paths: Iterable[str | Path],
     scenarios_path: Path | None = None,
     env_dir: Path | None = None,
 ) -> Analysis:
     """Read the audit logs once and classify every decision against the scenario patterns."""
-    log = read_logs(paths)
+    log = read_logs(paths, COLUMNS)
     if log.decisions.height == 0:
         raise UsageError(
             "no decision records in the given audit logs "

@@ -229,8 +229,8 @@ def shown(values: Sequence[float]) -> list[float]:
 
 
 def _count(n: int) -> str:
-    """`n=14`, or `n=48,000 (200 shown)` when the strip plot summarises."""
-    return f"n={n}" if n <= MAX_POINTS else f"n={n:,} ({MAX_POINTS} shown)"
+    """`n=14`, or `n=48,000` and `(200 shown)` below it when the strip plot summarises."""
+    return f"n={n}" if n <= MAX_POINTS else f"n={n:,}\n({MAX_POINTS} shown)"
 
 
 def _per_scenario(
