@@ -139,9 +139,11 @@ _LOGGED = ("resolution_method", "node_id", "in_subset")
 
 
 def _cases(a: Analysis, found: dict[str, Path]) -> tuple[list[Case], list[str], set[str]]:
-    d = a.decisions.with_columns(pl.col("scenario").is_not_null().alias("in_subset"))
     # The startup columns decide the digest; there are as few distinct ones as startups.
     memory = ["memory_digest_hash", "m3_preferences_count", "memory_status"]
+    d = a.decisions.select(
+        "file", "line", *_INPUT, *_LOGGED[:2], pl.col("scenario").is_not_null().alias("in_subset")
+    )
     governing = d.select(memory).unique()
     digest = [None if startup_memory_empty(*k) else k[0] for k in governing.iter_rows()]
     governing = governing.with_columns(pl.Series("digest", digest, dtype=pl.String))
@@ -294,6 +296,7 @@ def sensitivity(
         c: extract_m3(frame, Promotion(min_frequency=1, min_consistency=c, min_l3b=min_l3b))
         for c in consistencies
     }
+    del frame  # a sorted copy of the decision columns M3 reads: not needed by the sweep
     promo_rows = []
     for f in track(frequencies, "promotion sweep", unit="frequencies"):
         often = Promotion(min_frequency=f, min_consistency=0.0, min_l3b=0)
