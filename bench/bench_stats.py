@@ -1,74 +1,132 @@
-"""`sasctl stats` on 100,000 synthetic decisions: every table and test, against reading alone.
+"""`sasctl stats report` end to end on a synthetic fleet, against a polars + matplotlib script.
 
-Baseline, same run: `read_logs` on the same files — the cost every stats command pays before it
-computes anything. The ratio says how much the classification, the tables and the tests add.
-Second measurement: the sensitivity sweep (74 settings) on 10,000 decisions, reported as
-re-resolutions per second.
+`python -m bench stats`. The corpus: 1,000,000 x SASCTL_BENCH_SCALE decisions (default 0.1:
+100,000) in 1,000 x scale files, half under `session_a/`, half under `session_b/` so the
+paper's protocol selections find their records (bench/synth.py, generated once under
+bench/_data/stats/ and reused). Every run is a fresh process, SASCTL_BENCH_ROUNDS times
+(default 3), timed as a whole (interpreter start, imports, read, tables, tests, figures, write),
+with its peak RSS from VmHWM:
+
+- sasctl: `sasctl stats report LOGS --out DIR` (every table, test, figure, check), and the same
+  with `--digest-dir` (plus the 74-setting sensitivity sweep, which re-resolves the logs);
+- baseline: bench/baseline_stats.py, what an analyst would write instead: one polars scan of the
+  fields the tables read, the published scenario patterns as regexes, the tables as group-bys,
+  scipy's tests, Figures 8-11 with matplotlib, a Markdown file. No validation, no per-line errors,
+  no sweep, so it is compared with the report without the sweep.
+
+The issue's goal (1,000,000 decisions, scale 1.0): the report with the sweep in <= 60 s and
+<= 1.5 GB peak RSS.
 """
 
 from __future__ import annotations
 
+import json
+import shutil
+import subprocess
+import sys
 import time
 from pathlib import Path
 
+from bench import table
+from bench.bench_extract import peak_rss_mb
 from bench.synth import write_synthetic_logs
-from sasctl.audit import read_logs
-from sasctl.env import default_env
-from sasctl.stats.data import Analysis, analyse
-from sasctl.stats.results import compute
-from sasctl.stats.scenarios import classify_frame, load_scenarios
-from sasctl.stats.sensitivity import CONSISTENCIES, FREQUENCIES, THRESHOLDS, sensitivity
 
 DATA = Path(__file__).resolve().parent / "_data" / "stats"
-DIGESTS = Path(__file__).resolve().parents[1] / "fixtures" / "dataset" / "data" / "memory"
-N = 100_000
-N_SWEEP = 10_000
+ROOT = DATA.parents[2]
+DIGESTS = ROOT / "fixtures" / "dataset" / "data" / "memory"
+GOAL_S, GOAL_MB = 60.0, 1536.0  # at 1,000,000 decisions
 
 
-def _corpus(name: str, n: int) -> Path:
-    # Two session folders, so the protocol selections (session_a / session_b) find records.
-    root = DATA / name
+def corpus(n: int, files: int) -> Path:
+    """`n` decisions in `files` logs under session_a/ and session_b/, generated once."""
+    root = DATA / f"report_{n}"
     marker = root / f".n{n}"
     if not marker.exists():
+        shutil.rmtree(root, ignore_errors=True)
+        t0 = time.perf_counter()
         for i, group in enumerate(("session_a", "session_b")):
-            write_synthetic_logs(root / group / "audits", n // 2, seed=10 + i, files=50)
+            write_synthetic_logs(root / group / "audits", n // 2, seed=10 + i, files=files // 2)
         marker.touch()
+        print(f"generated {n:,} decisions in {files:,} files, {time.perf_counter() - t0:.0f} s")
     return root
 
 
-def main(argv: list[str]) -> None:
-    """Print the time of reading alone, of reading + every table, and their ratio."""
-    root = _corpus("tables_100k", N)
-    read_logs([root])  # warm the page cache so neither side pays the first disk read
-    t_read, t_class, t_tables = [], [], []
-    scenarios, env = load_scenarios(), default_env()
-    for _ in range(2):  # best of two: a shared, noisy machine
-        t0 = time.perf_counter()
-        log = read_logs([root])
-        t_read.append(time.perf_counter() - t0)
-        t0 = time.perf_counter()
-        frame = classify_frame(log.decisions, scenarios, env)
-        t_class.append(time.perf_counter() - t0)
-        a = Analysis(tuple(log.files), frame, log.startups, scenarios, env)
-        t0 = time.perf_counter()
-        res = compute(a)
-        t_tables.append(time.perf_counter() - t0)
-    r, cl, tb = min(t_read), min(t_class), min(t_tables)
-    n = log.decisions.height
-    missing = ", ".join(sorted(res.missing)) or "none"
-    print(f"corpus: {n} decisions in {len(log.files)} files; tables not computable: {missing}")
-    print(f"baseline read_logs     : {r:6.2f} s  {n / r:10,.0f} decisions/s")
-    print(f"classify (scenarios)   : {cl:6.2f} s  {n / cl:10,.0f} decisions/s")
-    print(f"every table and test   : {tb:6.2f} s")
-    print(f"stats cost / read cost : {(cl + tb) / r:.3f}x (what stats adds on top of reading)")
-    sweep_root = _corpus("sweep_10k", N_SWEEP)
-    a = analyse([sweep_root])
-    settings = len(THRESHOLDS) + 1 + len(FREQUENCIES) * len(CONSISTENCIES)
+def child(which: str, logs: str, out: str) -> None:
+    """Run one contender in this process; print its peak RSS as JSON."""
+    if which == "baseline":
+        from bench.baseline_stats import report
+
+        report(Path(logs), Path(out))
+    else:
+        from sasctl.cli import main
+
+        argv = ["stats", "report", logs, "--out", out, "--quiet"]
+        if which == "sasctl+sweep":
+            argv += ["--digest-dir", str(DIGESTS)]
+        try:
+            main(argv)
+        except SystemExit as done:
+            if done.code not in (0, None):
+                raise
+    print(json.dumps({"rss_mb": peak_rss_mb()}))
+
+
+def _run(which: str, logs: Path) -> tuple[float, float]:
+    """(process seconds, peak RSS MB) of one fresh-process run."""
+    out = DATA / f"out_{which}"
+    shutil.rmtree(out, ignore_errors=True)
+    code = f"from bench.bench_stats import child; child({which!r}, {str(logs)!r}, {str(out)!r})"
     t0 = time.perf_counter()
-    s = sensitivity(a, DIGESTS)
-    t_sweep = time.perf_counter() - t0
-    k = s.baseline.n * settings
-    print(
-        f"sensitivity: {settings} settings x {s.baseline.n} decisions = {k:,} re-resolutions "
-        f"in {t_sweep:.2f} s ({k / t_sweep:,.0f}/s; {len(s.skipped)} skipped)"
+    p = subprocess.run(
+        [sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, check=True
     )
+    wall = time.perf_counter() - t0
+    return wall, float(json.loads(p.stdout.strip().splitlines()[-1])["rss_mb"])
+
+
+def main(argv: list[str]) -> None:
+    """Measure the three runs, print them and record the summary rows."""
+    scale, rounds = table.scale(), table.rounds()
+    n, files = round(1_000_000 * scale), max(2, round(1_000 * scale))
+    logs = corpus(n, files)
+    size = sum(p.stat().st_size for p in logs.rglob("*.jsonl"))
+    print(f"{n:,} decisions in {files:,} files ({size / 1e6:.0f} MB), {rounds} rounds")
+    runs = ("sasctl", "baseline", "sasctl+sweep")
+    secs: dict[str, list[float]] = {r: [] for r in runs}
+    rss: dict[str, list[float]] = {r: [] for r in runs}
+    for _ in range(rounds):
+        for r in runs:
+            s, mb = _run(r, logs)
+            secs[r].append(s)
+            rss[r].append(mb)
+    print(f"{'run':14} {'process s (min-max)':>24} {'peak RSS MB (min-max)':>26}")
+    for r in runs:
+        print(f"{r:14} {table.cell(table.Stat.of(secs[r]), 's'):>24} "
+              f"{table.cell(table.Stat.of(rss[r]), 'MB'):>26}")  # fmt: skip
+    base = "polars+matplotlib script"
+    what = f"stats report, {n:,} decisions"
+    for unit, got in (("s", secs), ("MB", rss)):
+        label = "" if unit == "s" else " peak RSS"
+        table.record(
+            table.Row(
+                f"{what}{label}",
+                unit,
+                table.Stat.of(got["sasctl"]),
+                {base: table.Stat.of(got["baseline"])},
+            )
+        )
+        goal = (
+            f"goal at 1,000,000: <= {GOAL_S:.0f} s" if unit == "s" else f"goal <= {GOAL_MB:.0f} MB"
+        )
+        table.record(
+            table.Row(
+                f"{what} + sensitivity sweep{label}",
+                unit,
+                table.Stat.of(got["sasctl+sweep"]),
+                note=goal,
+            )
+        )
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])

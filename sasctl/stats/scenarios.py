@@ -199,17 +199,16 @@ def classify_frame(
     distinct = decisions["instruction"].drop_nulls().unique().to_list()
     found = {ins: sid for ins in distinct if (sid := scenarios.classify(ins)) is not None}
     scenario = pl.col("instruction").replace_strict(found, default=None, return_dtype=pl.String)
-    category = pl.lit(None, dtype=pl.String)
-    expected = pl.lit(None, dtype=pl.Int64)
-    for s in reversed(scenarios.scenarios):
-        is_s = pl.col("scenario") == s.id
-        category = pl.when(is_s).then(pl.lit(s.category)).otherwise(category)
-        target = (
-            pl.lit(s.expected_node, dtype=pl.Int64)
-            if s.expected_node is not None
-            else _nearest_node(env, s.expected_nearest_class or "")
-        )
-        expected = pl.when(is_s).then(target).otherwise(expected)
+    of = pl.col("scenario")
+    category = of.replace_strict(
+        {s.id: s.category for s in scenarios.scenarios}, default=None, return_dtype=pl.String
+    )
+    fixed = {s.id: s.expected_node for s in scenarios.scenarios if s.expected_node is not None}
+    expected = of.replace_strict(fixed, default=None, return_dtype=pl.Int64)
+    for s in scenarios.scenarios:
+        if s.expected_node is None:  # only these rows need the pose arithmetic
+            target = _nearest_node(env, s.expected_nearest_class or "")
+            expected = pl.when(of == s.id).then(target).otherwise(expected)
     return (
         decisions.with_columns(scenario.alias("scenario"))
         .with_columns(category.alias("category"), expected.alias("expected_node"))
