@@ -147,22 +147,28 @@ def _cases(a: Analysis, found: dict[str, Path]) -> tuple[list[Case], list[str], 
     governing = d.select(memory).unique()
     digest = [None if startup_memory_empty(*k) else k[0] for k in governing.iter_rows()]
     governing = governing.with_columns(pl.Series("digest", digest, dtype=pl.String))
-    d = d.join(governing, on=memory, how="left", nulls_equal=True)
-    absent_rows = d.filter(pl.col("digest").is_not_null() & ~pl.col("digest").is_in(list(found)))
+    absent_at = governing.filter(
+        pl.col("digest").is_not_null() & ~pl.col("digest").is_in(list(found))
+    )
+    # Only the rows of absent digests are joined (to name them); the rest is grouped as it is.
+    absent_rows = (
+        d.filter(pl.col("memory_digest_hash").is_in(absent_at["digest"].to_list()))
+        .join(absent_at, on=memory, how="inner", nulls_equal=True)
+        .sort("file", "line")
+    )
     skipped = [
         f"{f}:{line}: digest {md5} is not in the digest directory"
-        for f, line, md5 in absent_rows.sort("file", "line")
-        .select("file", "line", "digest")
-        .iter_rows()
+        for f, line, md5 in absent_rows.select("file", "line", "digest").iter_rows()
     ]
-    absent = set(absent_rows["digest"].to_list())
-    kept = d.filter(pl.col("digest").is_null() | pl.col("digest").is_in(list(found)))
+    absent = set(absent_at["digest"].to_list())
     # One row per distinct input and logged answer; yaw is not part of it (no step reads it).
-    groups = kept.group_by([*_INPUT, *_LOGGED]).len()
+    groups = d.group_by([*_INPUT, *_LOGGED]).len()
     parts: dict[tuple[Any, ...], dict[Pose | None, list[Tally]]] = {}
     inputs: dict[tuple[Any, ...], LoggedInput] = {}
     for g in groups.iter_rows(named=True):
         inp = logged_input({**g, "start_yaw": None})
+        if inp.digest in absent:
+            continue
         key = (inp.digest, inp.instruction, inp.objects)
         inputs.setdefault(key, inp)
         fast = (g["resolution_method"] or "") in FAST_PATH_METHODS
