@@ -108,11 +108,17 @@ def test_fiir_vocabulary_covers_every_class_of_both_poi_files() -> None:
     ("text", "where"),
     [
         ("classes: [1, 2]", "classes: expected a mapping"),
-        ("classes:\n  chair:\n    fr: [chaise]\n", "classes.chair: unknown language 'fr'"),
-        ("classes:\n  chair:\n    en: seat\n", "classes.chair.en: expected a list"),
+        ("classes:\n  chair:\n    fr: [chaise]\n", ":3: classes.chair.fr: unknown language 'fr'"),
+        ("classes:\n  chair:\n    en: seat\n", "classes.chair.en: expected a non-empty list"),
         ("classes:\n  chair:\n    en: ['']\n", "classes.chair.en[0]:"),
         ("rooms: {}\n", "rooms: unknown section"),
         ("classes: {chair: [a\n", ":2: not valid YAML"),
+        ("classes:\n  chair:\n    en: []\n", ":3: classes.chair.en: expected a non-empty list"),
+        ("classes:\n  chair:\n", ":2: classes.chair: expected a mapping"),
+        ("classes:\n  chair:\n    en: [seat, Seat ]\n", ":3: classes.chair.en[1]: 'Seat' repeats"),
+        ("classes:\n  chair:\n    en: [seat]\n    ro: [4]\n", ":4: classes.chair.ro[0]: 4 is not"),
+        ("classes:\n  chair: [seat]\nnot_here: [seat]\n", "classes.chair[0]: 'seat' is also un"),
+        ("values:\n  women: lady\n", ":2: values.women: expected a mapping"),
     ],
 )
 def test_a_bad_vocabulary_names_file_and_field(tmp_path: Path, text: str, where: str) -> None:
@@ -121,6 +127,24 @@ def test_a_bad_vocabulary_names_file_and_field(tmp_path: Path, text: str, where:
     with pytest.raises(EnvError) as err:
         load_vocabulary(path)
     assert str(err.value).startswith(str(path)) and where in str(err.value)
+
+
+def test_env_check_validates_classes_yaml(tmp_path: Path) -> None:
+    from tests.conftest import run_cli
+
+    where = _map_with(tmp_path, "    enabled: false\n")
+    r = run_cli("env", "check", "--env", str(where))
+    assert r.returncode == 0
+    assert "classes.yaml:" in r.stderr and "classes.fire extinguisher: no POI" in r.stderr
+    text = (FIIR / "classes.yaml").read_text().replace("  chair:\n", "  chiar:\n")
+    (where / "classes.yaml").write_text(text)
+    r = run_cli("env", "check", "--env", str(where))
+    line = text.splitlines().index("  chiar:") + 1
+    assert r.returncode == 2 and "Traceback" not in r.stderr
+    assert f"classes.yaml:{line}: classes.chiar: no POI has class 'chiar'; did you mean" in r.stderr
+    (where / "classes.yaml").write_text("classes:\n  chair:\n    en: []\n")
+    r = run_cli("env", "check", "--env", str(where))
+    assert r.returncode == 2 and "classes.yaml:3: classes.chair.en: expected a non-emp" in r.stderr
 
 
 def test_no_vocabulary_file_is_an_empty_vocabulary(tmp_path: Path) -> None:
@@ -221,6 +245,18 @@ def test_a_second_named_place_makes_it_escalate() -> None:
     assert s.decide("toilet toilet toilet", MID).node_id == 0
 
 
+def test_a_class_answer_goes_to_the_instance_the_instruction_names() -> None:
+    vocab = Vocabulary({"restroom": ("toilet",)}, {}, (), None, None,
+                       {"women": ("lady",), "men": ("guy",)})  # fmt: skip
+    s = SemanticStep(default_env(), (), SemanticTunables(True, 0.3, 0.1), vocab, BagOfWords())
+    # BagOfWords: "lady"/"guy" are not in any target, so the class wins on "toilet" alone.
+    assert s.decide("lady toilet", MID).node_id == 4  # restroom_women, not the nearest
+    assert s.decide("guy toilet", MID).node_id == 0
+    v = s.decide("lady guy toilet", MID)
+    assert v.node_id is None and v.reason.startswith("semantic_conflict: it names restroom_men")
+    assert s.decide("toilet", MID).info["choice"] == "nearest:restroom_men"
+
+
 def test_record_carries_score_runner_up_margin_model_and_md5() -> None:
     v = step().decide("wash hands", MID)
     for key in ("score", "runner_up", "margin", "model_id", "affordances_md5", "top"):
@@ -228,24 +264,39 @@ def test_record_carries_score_runner_up_margin_model_and_md5() -> None:
     assert v.info["model_id"] == "test-bag-of-words" and v.info["affordances_md5"] == "0" * 32
 
 
-# -- the cascade: nothing that resolves today changes -------------------------------------------
+# -- the cascade: a Steps 0-6 answer is kept or escalated, never changed ----------------------
 
 
-def test_every_instruction_steps_0_to_6_answer_is_unchanged() -> None:
+def test_every_instruction_steps_0_to_6_answer_is_kept_or_escalated() -> None:
     env = default_env()
     paper = Resolver(env, promotions())
     sem = Resolver(env, promotions(), semantic=True)
-    for item in load_items():
+    guarded = []
+    for item in load_items():  # the whole set: every answer Steps 0-6 give
         p = paper.resolve(item.instruction, MID)
         if not p.escalated:
             s = sem.resolve(item.instruction, MID)
+            if s.escalated:
+                assert s.reason.startswith(("landmark: ", "two_places: ")), s.reason
+                guarded.append(item.instruction)
+                continue
             assert (s.node_id, s.method, s.step, s.reason) == (
                 p.node_id,
                 p.method,
                 p.step,
                 p.reason,
             )
-    assert sem._semantic is None  # never built: nothing above reached it
+    assert "I was at the radiator, now I need the loo" in guarded  # the rest asks for a toilet
+    assert "meet me where the people leaving CB204 sit" in guarded  # CB204 is where they come from
+    dev = {i.instruction for i in load_items() if i.split == "dev"}
+    assert len(dev.intersection(guarded)) == 5  # the dev half's five wrong Step 2 answers
+
+
+def test_a_named_place_without_other_content_never_loads_the_model() -> None:
+    sem = Resolver(default_env(), promotions(), semantic=True)
+    for text in ("go to cb204", "take me to the radiator", "go to node 5"):
+        assert not sem.resolve(text, MID).escalated
+    assert sem._semantic is None or sem._semantic.load_ms is None
 
 
 def test_negation_is_decided_before_the_step() -> None:
@@ -355,3 +406,60 @@ def test_evaluation_set_is_well_formed() -> None:
         assert i.accept is None or (i.accept and i.accept <= set(env.nodes)), i.id
         assert i.forbidden <= set(env.nodes)
         assert i.kind != "negation" or i.accept is None
+
+
+def test_the_optimised_model_is_cached_and_a_torn_cache_is_rebuilt(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from sasctl.resolve.semantic.encoder import Encoder, cache_dir
+
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
+    first = Encoder().encode(["I need a seat"])
+    (cached,) = cache_dir().glob("*.onnx")
+    assert cached.parent == tmp_path / "sasctl" and cached.stat().st_size > 1_000_000
+    again = Encoder().encode(["I need a seat"])  # from the cached graph
+    assert abs(first - again).max() < 1e-6
+    cached.write_bytes(b"torn")
+    assert abs(Encoder().encode(["I need a seat"]) - first).max() < 1e-6
+    assert cached.stat().st_size > 1_000_000 and not list(cache_dir().glob(".*.tmp"))
+
+
+def test_resolve_file_embeds_in_batches_with_the_same_answers() -> None:
+    texts = [i.instruction for i in load_items()[:60]]
+    one = Resolver(default_env(), promotions(), semantic=True)
+    many = Resolver(default_env(), promotions(), semantic=True)
+    singles = [one.resolve(t, MID) for t in texts]
+    batched = many.resolve_all(texts, MID)
+    assert [(r.node_id, r.reason) for r in batched] == [(r.node_id, r.reason) for r in singles]
+    step = many.semantic
+    assert step is not None and all(t in step._vectors for t in step.texts(texts[0]))
+
+
+def test_replay_defaults_to_the_paper_cascade_and_opts_into_the_semantic_one() -> None:
+    from tests.conftest import DATASET, MEMORY, run_cli
+
+    args = ("replay", str(DATASET), "--digest-dir", str(MEMORY), "--quiet", "-f", "json")
+    paper = json.loads(run_cli(*args).stdout)
+    ran = run_cli(*args, "--cascade", "semantic")
+    sem = json.loads(ran.stdout)
+    assert paper["agree_reproducible"] == paper["reproducible"]  # Algorithm 1 reproduces the logs
+    assert ran.returncode == 1 and sem["reproducible"] == paper["reproducible"]
+    wrong = [e for e in sem["disagree"] if e["verdict"] == "disagree"]
+    # L3b sent these to the radiator; the step would have answered the chair, also a seat.
+    chair = [e for e in wrong if e["replayed"]["method"] == "L3a_semantic"]
+    assert {(e["logged"]["node_id"], e["replayed"]["node_id"]) for e in chair} == {(9, 15)}
+    # Step 2 sent the robot to the burning lab; the semantic cascade asks L3b instead.
+    fire = [e for e in wrong if e["replayed"]["method"] == "escalate"]
+    assert fire and all(e["replayed"]["reason"].startswith("two_places: ") for e in fire)
+    assert len(chair) + len(fire) == len(wrong)
+    notes = " ".join(n["note"] for n in sem["notes"])
+    assert "the semantic step answers node 8 without L3b (the node L3b_vlm chose, 8)" in notes
+
+
+def test_parts_of_one_room_are_not_rivals() -> None:
+    s = step()
+    by_key = {t.key: t for t in s.targets}
+    entrance, exit_ = by_key["poi:lab_cb203_entrance"], by_key["poi:lab_cb203_exit"]
+    assert not s._rivals(entrance, exit_)  # CB203's two sides are one lab
+    assert s._rivals(entrance, by_key["poi:lab_cb202"])
+    assert not s._rivals(entrance, by_key["class:laboratory"])  # shares node 22
