@@ -77,10 +77,10 @@ def _run(which: str, logs: Path) -> tuple[float, float]:
     shutil.rmtree(out, ignore_errors=True)
     code = f"from bench.bench_stats import child; child({which!r}, {str(logs)!r}, {str(out)!r})"
     t0 = time.perf_counter()
-    p = subprocess.run(
-        [sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, check=True
-    )
+    p = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True)
     wall = time.perf_counter() - t0
+    if p.returncode:
+        raise RuntimeError(f"{which} exited {p.returncode}: {p.stderr.strip()[-2000:]}")
     return wall, float(json.loads(p.stdout.strip().splitlines()[-1])["rss_mb"])
 
 
