@@ -203,3 +203,27 @@ def test_shapiro_on_a_fleet_sample_warns_nothing_and_says_p_is_approximate() -> 
 
     assert "p approximate" in _normality(sw)
     assert "approximate" not in _normality(shapiro_wilk(values[:50]))
+
+
+def test_the_benchmark_baseline_counts_what_sasctl_counts(tmp_path: Path) -> None:
+    from bench import baseline_stats
+    from sasctl.stats.results import compute
+
+    for i, group in enumerate(("session_a", "session_b")):
+        write_synthetic_logs(tmp_path / group / "audits", 150, seed=40 + i, files=3)
+    ours = compute(analyse([tmp_path]))
+    base = baseline_stats.classify(baseline_stats.read(tmp_path))
+    tabs, _ = baseline_stats.tables(base)
+    got = {(s, p): n for s, p, n in tabs["funnel"].iter_rows() if s is not None}
+    sessions = ours.funnel.sessions
+    want = {
+        (r.label, sessions[k]): n
+        for r in ours.funnel.rows
+        if r.row_type == "scenario_classified"
+        for k, n in enumerate(r.counts)
+        if n
+    }
+    assert got == want
+    assert ours.transfer is not None
+    per = {x.scenario: (x.n, x.correct, x.nav_success) for x in ours.transfer.rows if x.scenario}
+    assert per == {s: (n, c, d) for s, n, c, _, _, d in tabs["transfer"].iter_rows()}
