@@ -18,6 +18,7 @@ from sasctl.env import Promotion as Criteria
 from sasctl.stats.data import Analysis, Selection, pick
 from sasctl.stats.scenarios import fast_path_expr
 from sasctl.stats.tests import (
+    SHAPIRO_P_MAX_N,
     ClopperPearson,
     CohenD,
     Describe,
@@ -92,12 +93,14 @@ def funnel_groups(a: Analysis) -> list[tuple[str, str, pl.DataFrame]]:
     logged = labels.get("logged_decisions", "all decision records").format(files=len(a.files))
     groups = [("logged_decisions", logged, d)]
     # Scenario rows in id order, as the authors' CSV lists them; only scenarios that occur.
-    for sid in sorted(set(inside["scenario"].to_list())):
-        groups.append(("scenario_classified", sid, inside.filter(pl.col("scenario") == sid)))
+    # One partition pass per key, not a filter per value (a fleet has thousands of instructions).
+    for (sid,), frame in sorted(inside.partition_by("scenario", as_dict=True).items()):
+        groups.append(("scenario_classified", str(sid), frame))
     groups.append(("scenario_subtotal", labels.get("scenario_subtotal", "classified"), inside))
+    said = outside.filter(pl.col("instruction").is_not_null())
     out = [
-        ("outside_scenario_subset", ins, outside.filter(pl.col("instruction") == ins))
-        for ins in set(outside["instruction"].drop_nulls().to_list())
+        ("outside_scenario_subset", str(ins), frame)
+        for (ins,), frame in said.partition_by("instruction", as_dict=True).items()
     ]
     out.sort(key=lambda g: (-g[2].height, g[1]))
     groups.extend(out)
@@ -558,6 +561,9 @@ def _effect(d: float) -> str:
 
 
 def _normality(sw: ShapiroWilk) -> str:
+    if sw.n > SHAPIRO_P_MAX_N:  # scipy's p is fitted up to this n
+        verdict = "rejected" if sw.p < ALPHA else "not rejected"
+        return f"normality {verdict} at α = {ALPHA} (n > {SHAPIRO_P_MAX_N:,}: p approximate)"
     if sw.p < ALPHA:
         return f"normality rejected at α = {ALPHA}"
     return f"normality not rejected at α = {ALPHA}" + (" (n < 10: low power)" if sw.n < 10 else "")
