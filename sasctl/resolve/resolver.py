@@ -186,6 +186,9 @@ class Resolver:
             )
         node, method, step, why, match = hit
         if use_semantic and step >= GUARDED_STEP:
+            clause = self._clause_guard(instruction, node, step, why, pose, explain, t0)
+            if clause is not None:
+                return clause
             guarded = self._semantic_guard(instruction, node, step, why, note, t0)
             if guarded is not None:
                 return guarded
@@ -319,6 +322,69 @@ class Resolver:
             out.append(replace(r, resolve_ms=r.resolve_ms + share * len(ts)) if ts else r)
         return out
 
+    def _clause_guard(
+        self,
+        instruction: str,
+        node: int,
+        step_no: int,
+        why: str,
+        pose: Pose | None,
+        explain: bool,
+        t0: float,
+    ) -> Resolution | None:
+        """A Step 2-6 answer the instruction's clause structure says is not what it asks for
+        (semantic cascade only): the place is named only outside the goal clause (then the goal
+        clause alone is resolved), is not of the class the instruction names, or is a class
+        named with a possessive ("my lab")."""
+        step = self.semantic
+        assert step is not None
+        goal = step.outside_goal(instruction, node)
+        if goal is not None:
+            before_ms = (time.perf_counter() - t0) * 1000.0
+            sub = self.resolve(goal, pose, explain, semantic=True)
+            ms = before_ms + sub.resolve_ms  # without a model load, as every step's time
+            if sub.node_id is not None:
+                return replace(sub, instruction=instruction, resolve_ms=ms,
+                               reason=f"goal clause {goal!r}: {sub.reason}")  # fmt: skip
+            reason = f"mentioned: {why} is outside the goal clause {goal!r}; {sub.reason}"
+            return Resolution(instruction, None, None, ESC, None, reason, ms, None,
+                              sub.candidates, semantic=sub.semantic)  # fmt: skip
+        words = _prepare(instruction)[1]
+        wanted = (
+            step.class_conflict(instruction, self._answered_classes(node, step_no, words))
+            if step_no < 5
+            else None
+        )
+        mine = step.possessive(words) if step_no >= 5 else None
+        if wanted is None and mine is None:
+            return None
+        ms = (time.perf_counter() - t0) * 1000.0
+        if wanted is not None:
+            reason = f"class_conflict: {why}, but it asks for a {wanted}"
+        else:
+            reason = f"vague_possessive: {why}, but {mine!r} is not one place of the map"
+        return Resolution(instruction, None, None, ESC, None, reason, ms, None, {})
+
+    def _step4_tie(self, instruction: str) -> list[int]:
+        """The POIs Step 4 tied between (empty when it did not tie)."""
+        score = Counter(i for i, _ in self.labels.attributes.payloads(_prepare(instruction)[1]))
+        top = max(score.values(), default=0)
+        tied = sorted(i for i, s in score.items() if s == top)
+        return tied if len(tied) > 1 else []
+
+    def _answered_classes(self, node: int, step_no: int, words: tuple[str, ...]) -> frozenset[str]:
+        """The classes of what Step 2, 3 or 4 answered: the POI Steps 3-4 matched (not every
+        POI at its node: plant_3 and the south window share one), or the POIs at Step 2's node."""
+        lab = self.labels
+        if step_no == 3:
+            idx = list(lab.obj_ids.payloads(words))
+        elif step_no == 4:
+            score = Counter(i for i, _ in lab.attributes.payloads(words))
+            idx = [i for i, s in score.items() if s == max(score.values())]
+        else:
+            return frozenset(p.class_name for p in self.env.pois if p.nearest_node_id == node)
+        return frozenset(lab.poi(i).class_name for i in idx)
+
     def _semantic_guard(
         self,
         instruction: str,
@@ -368,7 +434,23 @@ class Resolver:
         t1 = time.perf_counter()
         step = self.semantic
         assert step is not None
-        step.load()
+        from sasctl.resolve.semantic.step import language
+
+        room = step.one_room(instruction, self._step4_tie(instruction), pose)
+        if room is not None:
+            ms = (time.perf_counter() - t0) * 1000.0
+            why = f"{reason}; one room: its part nearest the robot is node {room}"
+            return Resolution(instruction, room, self.env.nodes[room].name, DET, 4, why, ms,
+                              None, seen or {})  # fmt: skip
+        spelled = step.room_spelled_by_number(instruction)
+        if spelled is not None:  # "lab 202": the cascade again, with the room's name
+            before_ms = (t1 - t0) * 1000.0
+            sub = self.resolve(spelled, pose, seen is not None, semantic=True)
+            why = f"room number {spelled!r}: {sub.reason}"
+            return replace(sub, instruction=instruction, reason=why,
+                           resolve_ms=before_ms + sub.resolve_ms)  # fmt: skip
+        if language(instruction) in step.languages:  # else it escalates without the model
+            step.load()
         load_ms = (time.perf_counter() - t1) * 1000.0 if first else 0.0
         verdict = step.decide(instruction, pose)
         ms = (time.perf_counter() - t0) * 1000.0 - load_ms
