@@ -1186,17 +1186,50 @@ def _only(args: list[str]) -> typer.Typer:
     return only
 
 
+def _spelling(args: list[str]) -> Callable[[str], str]:
+    """`spell`, plus where the value came from when the command line did not give the option:
+    `SASCTL_JOBS=0` is reported as `--jobs (from SASCTL_JOBS) 0: …`, not as a flag never typed."""
+    values = _CONFIG[0].values if _CONFIG else {}
+
+    def spell_here(name: str) -> str:
+        flag, v = spell(name), values.get(name)
+        if v is None or _given(name, args):
+            return flag
+        return f"{flag} (from {v.source.partition(' ')[2]})"
+
+    return spell_here
+
+
+def _given(name: str, args: list[str]) -> bool:
+    """Whether `args` spell the option whose parameter is `name` (any command: one name per
+    concept, so its spellings are the same wherever it occurs)."""
+    spellings: set[str] = set()
+    todo: list[Any] = [typer.main.get_command(_only(args))]  # on the error path only
+    while todo:
+        cmd = todo.pop()
+        todo.extend(getattr(cmd, "commands", {}).values())
+        for p in cmd.params:
+            if p.name == name:
+                spellings.update(getattr(p, "opts", ()), getattr(p, "secondary_opts", ()))
+    return any(
+        a == o or a.startswith(o + "=") or (len(o) == 2 and a.startswith(o))
+        for a in args
+        for o in spellings
+        if o.startswith("-")
+    )
+
+
 def main(argv: list[str] | None = None) -> None:
     """Console-script entry point: every error is one line on stderr and an exit code."""
     from typer._click.exceptions import ClickException  # typer's vendored click
 
     from sasctl import progress
 
+    args = sys.argv[1:] if argv is None else argv
     try:
         progress.enable(False)  # each command that shows progress turns it on (`_progress`)
         _CONFIG.clear()
         defaults = _config().default_map()
-        args = sys.argv[1:] if argv is None else argv
         code = _only(args)(args=args, prog_name="sasctl", standalone_mode=False,
                            default_map=defaults)  # fmt: skip
     except ClickException as err:
@@ -1208,7 +1241,7 @@ def main(argv: list[str] | None = None) -> None:
             sys.stderr.write(f"error: {err.format_message()}{see}\n")
         sys.exit(err.exit_code)
     except SasctlError as err:
-        sys.stderr.write(f"error: {visible(err.render(spell))}\n")
+        sys.stderr.write(f"error: {visible(err.render(_spelling(args)))}\n")
         sys.exit(err.exit_code)
     except OSError as err:
         # An output path that cannot be written (read-only, a file where a directory should

@@ -185,6 +185,21 @@ def test_precedence_flag_over_env_over_file_over_default(
     assert nodes("--env", str(tiny)) == 3  # the flag over both
 
 
+def test_a_bad_value_from_the_config_names_where_it_came_from(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    logs = str(DATASET / "session_a")
+    for k, v in _config(tmp_path, "jobs = 0\n").items():
+        monkeypatch.setenv(k, v)
+    r = run_cli("validate", logs)
+    assert r.returncode == EXIT_USAGE
+    assert f"error: --jobs (from {tmp_path}/sasctl.toml) 0: give a number" in r.stderr
+    monkeypatch.setenv("SASCTL_JOBS", "0")
+    assert "error: --jobs (from SASCTL_JOBS) 0:" in run_cli("validate", logs).stderr
+    for given in (["-j", "0"], ["--jobs=0"], ["-j0"]):  # typed: the flag alone is named
+        assert "error: --jobs 0: give a number" in run_cli("validate", *given, logs).stderr
+
+
 @pytest.mark.parametrize(
     ("text", "needles"),
     [
