@@ -143,6 +143,6 @@ def test_parallel_extract_equals_one_process_on_synthetic_fleets(
 def test_jobs_is_a_config_key(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setenv("SASCTL_JOBS", "0")
     r = run_cli("validate", str(DATASET / "session_c"))
-    assert r.returncode == 2 and "jobs 0" in r.stderr
+    assert r.returncode == 2 and "--jobs (from SASCTL_JOBS) 0" in r.stderr
     monkeypatch.setenv("SASCTL_JOBS", "1")
     assert run_cli("validate", str(DATASET / "session_c")).returncode == 0

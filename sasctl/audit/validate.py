@@ -152,7 +152,8 @@ def validate_paths(paths: Iterable[str | Path], jobs: int | None = 1) -> Validat
     done: list[FileReport] = []
     reports = ordered_map(_validate_unit, parts, jobs, preload=["sasctl.audit.compiled"])
     for unit in track(
-        reports, "validating audit logs", total=len(parts),
+        reports, "validating audit logs", "files" if jobs == 1 else "batches of files",
+        total=len(parts),
         records=lambda u: sum(sum(r.records.values()) for r in u),
     ):  # fmt: skip
         done += unit
