@@ -12,6 +12,7 @@ import orjson
 from sasctl.env.load import BUNDLED, json_twin, load_yaml
 from sasctl.env.world import EMPTY_MD5
 from tests.conftest import DATASET, MEMORY, run_cli
+from tests.golden.gen_twins import TWINNED
 
 DIGEST = str(MEMORY / "memory_digest_97241265.json")
 KEYS = {"instruction", "node_id", "node_name", "method", "step", "reason", "resolve_ms", "match"}
@@ -169,11 +170,11 @@ def test_a_digest_promotion_to_an_unknown_node_is_one_warning(tmp_path: Path) ->
 
 def test_the_bundled_yaml_twins_hold_the_same_documents() -> None:
     # The default map reads policy.json / site.json instead of its YAML (no yaml at start-up).
-    for name in ("policy.yaml", "site.yaml"):
+    for name in TWINNED:
         yaml_path = BUNDLED / name
         twin = json_twin(yaml_path)
         assert twin is not None, f"{name} has no JSON twin"
         assert orjson.loads(twin.read_bytes()) == load_yaml(yaml_path, yaml_path.read_bytes()), (
-            f"{twin} differs from {name}: regenerate it from the YAML"
+            f"{twin} differs from {name}: regenerate it with `make golden`"
         )
     assert hashlib.md5(b"").hexdigest() == EMPTY_MD5
