@@ -147,7 +147,7 @@ def test_truncated_line_is_reported_and_the_rest_is_read(tmp_path: Path) -> None
     with log.open("ab") as fh:
         fh.write(b'{"_type": "decision", "instruction": "go to')
     a = analyse([log])
-    assert a.decisions.height == 1
+    assert a.height == 1 and a.decisions.collect().height == 1
     assert len(a.issues) == 1 and f"{log}:4" in a.issues[0]
 
 

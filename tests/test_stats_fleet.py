@@ -20,7 +20,7 @@ from sasctl.extract.frame import prepare
 from sasctl.extract.m3 import extract_m3
 from sasctl.replay.inputs import digests_by_md5, logged_input
 from sasctl.resolve.resolver import Resolver
-from sasctl.stats import figures
+from sasctl.stats import figures, tables
 from sasctl.stats.data import Analysis, analyse
 from sasctl.stats.scenarios import FAST_PATH_METHODS, classify_frame, load_scenarios
 from sasctl.stats.sensitivity import CONSISTENCIES, FREQUENCIES, THRESHOLDS, sensitivity
@@ -73,7 +73,7 @@ def _counts(row: object) -> tuple[int, ...]:
 def test_grouped_sweep_equals_resolving_every_decision(synthetic: Analysis) -> None:
     a = synthetic
     s = sensitivity(a, MEMORY)
-    rows = list(a.decisions.sort("file", "line").iter_rows(named=True))
+    rows = list(a.decisions.sort("file", "line").collect().iter_rows(named=True))
     inputs = [logged_input(r) for r in rows]  # with the logged yaw: the resolver must ignore it
     assert len({i.pose for i in inputs}) > 100  # every decision its own pose
     found = digests_by_md5(MEMORY)
@@ -104,7 +104,7 @@ def test_grouped_sweep_equals_resolving_every_decision(synthetic: Analysis) -> N
 
 def test_closest_plant_is_resolved_per_start_position(synthetic: Analysis) -> None:
     # The synthetic starts are four positions: Step 6 answers differ between them.
-    plants = synthetic.decisions.filter(pl.col("scenario") == "S5")
+    plants = synthetic.decisions.filter(pl.col("scenario") == "S5").collect()
     assert plants["expected_node"].n_unique() > 1
     resolver = Resolver(synthetic.env)
     r = resolver.resolve("Take me to the closest plant", None)
@@ -164,19 +164,38 @@ def test_column_classifier_equals_the_per_row_definition() -> None:
             assert node == _nearest(list(env.pois), s.expected_nearest_class or "", x, y)
 
 
+def _fleet_learning(le: tables.Learning, copies: int) -> tables.Learning:
+    """Table 10's decisions repeated `copies` times, as `tables.learning` would return them."""
+    many = le.rows * copies
+    trace = pl.DataFrame(
+        {
+            "vlm_ms": [r.vlm_ms for r in many],
+            "correct": [r.correct for r in many],
+            "node_id": [r.node_id for r in many],
+        }
+    )
+    listed = many[: tables.LISTED] + many[-tables.LISTED :]
+    return replace(le, rows=listed, n=len(many), bins=tables.learning_bins(trace, le.dominant_node))
+
+
 def test_fig8_bins_a_fleet_and_says_so(tmp_path: Path) -> None:
     le = dataset_results().learning
     assert le is not None and figures.learning_bin(le) == 1  # the paper's 7 decisions: bars
-    many = tuple(replace(r, decision=i + 1) for i, r in enumerate(le.rows * (figures.MAX_BARS * 3)))
-    big = replace(le, rows=many)
+    big = _fleet_learning(le, figures.MAX_BARS * 3)
+    n = big.n
     size = figures.learning_bin(big)
-    assert size == math.ceil(len(many) / figures.MAX_BARS) and size > 1
+    assert size == math.ceil(n / figures.MAX_BARS) and size > 1
+    assert [b.last for b in big.bins][-1] == n and big.bins[0].first == 1
+    # A bin's numbers are those of its decisions (the first bin: decisions 1..size).
+    first = (le.rows * size)[:size]
+    assert big.bins[0].vlm_s == pytest.approx(sum(r.vlm_ms or 0 for r in first) / size / 1000)
+    assert big.bins[0].share == sum(r.correct for r in first) / size
     fig = figures.learning_figure(big)
     bars = [p for p in fig.axes[0].patches]
-    assert len(bars) == 2 * math.ceil(len(many) / size) <= 2 * figures.MAX_BARS
+    assert len(bars) == 2 * math.ceil(n / size) <= 2 * figures.MAX_BARS
     assert f"per {size:,} decisions" in fig.axes[0].get_ylabel()
     assert "bins of" in figures._bin_note(big) and figures._bin_note(le) == ""
-    huge = replace(le, rows=many * 10)
+    huge = _fleet_learning(le, figures.MAX_BARS * 30)
     assert len(figures.learning_figure(huge).axes[0].patches) <= 2 * figures.MAX_BARS
     svg = figures.save(fig, tmp_path, "fig8", "c").files[1].read_text()
     assert "(share of bin)" in svg

@@ -81,7 +81,7 @@ def test_funnel_counts() -> None:
 
 
 def test_expected_node_of_s5_is_the_nearest_plant_to_the_start_pose() -> None:
-    d = dataset_analysis().decisions
+    d = dataset_analysis().decisions.collect()
     s5 = d.filter(d["scenario"] == "S5")
     # Start poses near node 5 (x≈2.2, y≈4.6) are nearest plant_5 (node 14); the corridor
     # start poses (y≈1.65) are nearest plant_3 (node 19).

@@ -1,18 +1,27 @@
-"""The classified decision frame every stats table starts from, and the selections that cut it."""
+"""The classified decision plan every stats table starts from, and the selections that cut it.
+
+The decisions are a lazy polars plan, never one collected frame: for JSONL logs the frame the
+reader built (`frame.lazy()`), for an exported dataset a parquet scan, so `stats` on 10^8
+decisions holds aggregates and the samples a statistic needs, not the decisions. The helpers
+below are the only ways the tables read it: counts and group-bys (streaming aggregates), one
+column of a selection in log order (a sample: 8 bytes a value), the first or last rows in log
+order (bounded listings).
+"""
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
+from typing import Any, TypeVar
 
 import polars as pl
 
-from sasctl.audit import read_logs
+from sasctl.audit import scan_logs
 from sasctl.env import Environment, default_env, load_env
 from sasctl.errors import EmptySelection, UsageError, opt
-from sasctl.extract.frame import USED
-from sasctl.stats.scenarios import ScenarioSet, classify_frame, load_scenarios
+from sasctl.extract.frame import USED, collect_one
+from sasctl.stats.scenarios import ScenarioSet, classify, load_scenarios
 
 ALL = "all"
 # The options (by parameter name, see errors.opt) that set a selection's session and platform,
@@ -24,21 +33,80 @@ L3B_FLAGS: Flags = (opt("l3b_session"), opt("l3b_platform"))
 L3A_FLAGS: Flags = (opt("l3a_session"), opt("l3a_platform"))
 
 
+# Log order: what "in log order", "first seen" and a listing's order mean (a JSONL frame is
+# read in this order; a dataset's scan has no order of its own).
+LOG_ORDER = ["file", "line"]
+F = TypeVar("F", pl.DataFrame, pl.LazyFrame)
+# Log order as one string (file, a NUL, the zero-padded line): its min is the first record of a
+# group in log order, a streaming aggregate where sorting inside the group-by is not.
+LOG_KEY = pl.concat_str(
+    pl.col("file"), pl.lit("\x00"), pl.col("line").cast(pl.String).str.zfill(12)
+)
+
+
+def count(plan: pl.LazyFrame) -> int:
+    """Rows of a plan (a streaming count)."""
+    return int(collect_one(plan.select(pl.len())).item())
+
+
+def aggregate(plan: pl.LazyFrame, **exprs: pl.Expr) -> dict[str, Any]:
+    """One row of aggregates of a plan, by name (one streaming pass)."""
+    return collect_one(plan.select(**exprs)).row(0, named=True)
+
+
+def in_log_order(plan: pl.LazyFrame, *columns: str, last: int | None = None) -> pl.DataFrame:
+    """`columns` of the plan's rows in log order (all, or only the `last` ones: a top-k)."""
+    cols = list(dict.fromkeys([*LOG_ORDER, *columns]))
+    if last is None:
+        return collect_one(plan.select(cols).sort(LOG_ORDER, nulls_last=True))
+    tail = plan.select(cols).sort(LOG_ORDER, descending=True, nulls_last=True).head(last)
+    return collect_one(tail).reverse()
+
+
+def first_in_log_order(plan: pl.LazyFrame, n: int, *columns: str) -> pl.DataFrame:
+    """The first `n` rows in log order (a top-k: memory is `n` rows)."""
+    cols = list(dict.fromkeys([*LOG_ORDER, *columns]))
+    return collect_one(plan.select(cols).sort(LOG_ORDER, nulls_last=True).head(n))
+
+
+def sample(plan: pl.LazyFrame, column: str) -> list[float]:
+    """The non-null values of one column in log order: what a test or a mean needs whole.
+
+    In log order, because a float sum (numpy's mean and SD) depends on the order it adds in,
+    and the logs' order is the one every earlier result was computed in. Held: 8 bytes a value
+    (the file and line only while sorting).
+    """
+    rows = in_log_order(plan.filter(pl.col(column).is_not_null()), column)
+    return [float(v) for v in rows[column].to_list()]
+
+
 @dataclass(frozen=True)
 class Analysis:
-    """Decisions (with scenario columns), startups, the scenario set and the environment."""
+    """Decisions (a lazy plan with scenario columns), startups, the scenario set, the env."""
 
-    files: tuple[Path, ...]
-    decisions: pl.DataFrame
+    files: Sequence[Path]
+    decisions: pl.LazyFrame
     startups: pl.DataFrame
     scenarios: ScenarioSet
     env: Environment
     issues: tuple[str, ...] = field(default=())
+    # Decisions per (session group, platform): counted once, the denominators' vocabulary.
+    pairs: pl.DataFrame = field(default_factory=lambda: pl.DataFrame())
+
+    @property
+    def height(self) -> int:
+        """Decisions read."""
+        return int(self.pairs["len"].sum()) if self.pairs.height else 0
 
     @property
     def sessions(self) -> tuple[str, ...]:
         """The session groups present, sorted."""
-        return tuple(sorted(self.decisions["session_group"].unique().drop_nulls().to_list()))
+        return tuple(sorted(self.pairs["session_group"].unique().drop_nulls().to_list()))
+
+    @property
+    def platforms(self) -> tuple[str, ...]:
+        """The platforms present, sorted."""
+        return tuple(sorted(self.pairs["platform_id"].unique().drop_nulls().to_list()))
 
     def target_label(self, node_id: int | None) -> str:
         """`9 (radiator_main)`: the node and the first POI it hosts (else the node's name)."""
@@ -82,18 +150,25 @@ def analyse(
     scenarios_path: Path | None = None,
     env_dir: Path | None = None,
 ) -> Analysis:
-    """Read the audit logs once and classify every decision against the scenario patterns."""
-    log = read_logs(paths, COLUMNS)
-    if log.decisions.height == 0:
+    """Read the audit logs once and classify every decision against the scenario patterns.
+
+    An exported dataset stays a scan (`audit.scan_logs`); logs are read into a frame, classified
+    once and handed on as `frame.lazy()`, so the tables run the same plans on both.
+    """
+    log = scan_logs(paths, COLUMNS)
+    scenarios = load_scenarios(scenarios_path)
+    env = default_env() if env_dir is None else load_env(env_dir)
+    plan = classify(log.decisions.drop("date"), scenarios, env)
+    if log.in_memory is not None:  # logs: classify once, not in every query
+        plan = collect_one(plan).lazy()
+    pairs = collect_one(plan.group_by("session_group", "platform_id").len())
+    if pairs.height == 0:
         raise UsageError(
             "no decision records in the given audit logs "
             f"({len(log.files)} files read); point sasctl stats at audit JSONL files"
         )
-    scenarios = load_scenarios(scenarios_path)
-    env = default_env() if env_dir is None else load_env(env_dir)
-    frame = classify_frame(log.decisions, scenarios, env)
     issues = tuple(f"{i.file}:{i.line}: {i.message}" for i in log.issues)
-    return Analysis(tuple(log.files), frame, log.startups, scenarios, env, issues)
+    return Analysis(log.files, plan, log.startups, scenarios, env, issues, pairs)
 
 
 @dataclass(frozen=True, slots=True)
@@ -123,8 +198,12 @@ class Selection:
         kept = {k: (None if v == ALL else v) for k, v in changes.items() if v is not None}
         return replace(self, **kept)  # type: ignore[arg-type]
 
-    def apply(self, frame: pl.DataFrame) -> pl.DataFrame:
+    def apply(self, frame: F) -> F:
         """The rows of `frame` this selection keeps."""
+        return frame.filter(self.where())
+
+    def where(self) -> pl.Expr:
+        """The selection as a filter expression."""
         cond = pl.lit(True)
         for col, value in (
             ("session_group", self.session),
@@ -136,7 +215,7 @@ class Selection:
                 cond = cond & (pl.col(col) == value)
         if self.subset:
             cond = cond & pl.col("scenario").is_not_null()
-        return frame.filter(cond)
+        return cond
 
     def describe(self) -> str:
         """`session_b, xplorer-b, scenario subset`: the denominator in words."""
@@ -153,24 +232,24 @@ class Selection:
         return ", ".join(parts)
 
 
-def pick(a: Analysis, sel: Selection, what: str) -> pl.DataFrame:
-    """Apply a selection; an empty result is a UsageError that says what the logs do contain."""
+def pick(a: Analysis, sel: Selection, what: str) -> tuple[pl.LazyFrame, int]:
+    """Apply a selection: (its plan, its count); empty, a UsageError saying what the logs hold."""
     rows = sel.apply(a.decisions)
-    if rows.height:
-        return rows
-    platforms = sorted(a.decisions["platform_id"].unique().drop_nulls().to_list())
+    n = count(rows)
+    if n:
+        return rows, n
     session_flag, platform_flag = sel.options
     choose = f"{session_flag}/{platform_flag}" if platform_flag else session_flag
     raise EmptySelection(
         f"{what}: no decisions match ({sel.describe()}); the logs hold sessions "
-        f"{', '.join(a.sessions)} and platforms {', '.join(platforms)} "
-        f"({_pairs(a.decisions)}); choose with {choose} (or `all`){_hint(a, sel)}"
+        f"{', '.join(a.sessions)} and platforms {', '.join(a.platforms)} "
+        f"({_pairs(a.pairs)}); choose with {choose} (or `all`){_hint(a, sel)}"
     )
 
 
-def _pairs(frame: pl.DataFrame) -> str:
+def _pairs(per: pl.DataFrame) -> str:
     """`c_logs/xplorer-c: 7, b_logs/xplorer-b: 2`: decisions per session and platform."""
-    per = frame.group_by("session_group", "platform_id").len().sort("session_group", "platform_id")
+    per = per.sort("session_group", "platform_id")
     return ", ".join(f"{s}/{p}: {n}" for s, p, n in per.iter_rows())
 
 
@@ -182,7 +261,8 @@ def _hint(a: Analysis, sel: Selection) -> str:
     """
     if sel.session is None:
         return ""
-    fits = replace(sel, session=None).apply(a.decisions)["session_group"].unique().drop_nulls()
+    found = replace(sel, session=None).apply(a.decisions).select(pl.col("session_group").unique())
+    fits = collect_one(found)["session_group"].drop_nulls()
     if fits.len() != 1:
         return ""
     return f"; these logs fit only with {sel.options[0]} {fits[0]}"

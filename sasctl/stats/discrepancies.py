@@ -17,11 +17,14 @@ from typing import Any
 import orjson
 import polars as pl
 
+from sasctl.extract.frame import collect_one
 from sasctl.stats import tables as t
+from sasctl.stats.data import LOG_KEY, aggregate, count, sample
 from sasctl.stats.results import Results
 from sasctl.stats.tests import cohen_d, mann_whitney
 
 AGREES = "agrees"
+LISTED_OUT = 20  # values a check lists before it says how many more there are
 DIFFERS = "differs"
 
 
@@ -116,22 +119,22 @@ def _table10(r: Results, p: dict[str, Any]) -> Iterator[Check]:
         v["where"],
         "correct decisions and consistency",
         f"{v['correct']}/{v['n']} = {v['consistency']}",
-        f"{le.correct}/{len(le.rows)} = {le.consistency:.2f}",
+        f"{le.correct}/{le.n} = {le.consistency:.2f}",
         _status(le.correct == v["correct"] and same(v["consistency"], le.consistency)),
         "",
     )
-    versions = [row.navigator_version for row in le.rows]
+    versions = dict(le.version_counts)
     claimed = p["s3new_version"]["navigator_version"]
-    on_claimed = sum(1 for x in versions if x == claimed)
+    on_claimed = versions.get(claimed, 0)
     yield Check(
         "s3new_version",
         p["s3new_version"]["where"],
         "navigator version of the reported S3new VLM decisions",
         f"all S3new results use the corrected {claimed}",
-        ", ".join(f"{x}×{versions.count(x)}" for x in sorted(set(map(str, versions)))),
-        _status(on_claimed == len(versions)),
-        f"the startup record governing each of the {len(versions)} decisions names the navigator "
-        f"version; {len(versions) - on_claimed} of them ran under a start that logged a version "
+        ", ".join(f"{x}×{k}" for x, k in le.version_counts),
+        _status(on_claimed == le.n),
+        f"the startup record governing each of the {le.n} decisions names the navigator "
+        f"version; {le.n - on_claimed} of them ran under a start that logged a version "
         f"other than {claimed}, and no S3new L3b decision of this selection ran under {claimed}. "
         "Table 10's seven times are therefore the pre-correction (v4.7.4-start) records; the "
         "paper's statement that only post-fix data are reported does not hold for them.",
@@ -142,8 +145,8 @@ def _table10(r: Results, p: dict[str, Any]) -> Iterator[Check]:
         p["s3new_frequency"]["where"],
         "frequency of the S3new instruction when it was promoted",
         str(freq),
-        f"{len(le.rows)} decisions in {le.selection.session or 'the selected logs'}",
-        _status(len(le.rows) == freq),
+        f"{le.n} decisions in {le.selection.session or 'the selected logs'}",
+        _status(le.n == freq),
         "the paper counts one more, from a pre-experimental session that is not in the public "
         "logs; the logs alone still meet the §5.2 criteria "
         f"(frequency {le.promotion.frequency}, consistency {le.promotion.consistency:.2f}).",
@@ -231,43 +234,52 @@ def _table8(r: Results, p: dict[str, Any]) -> Iterator[Check]:
 def _fastpath(r: Results, p: dict[str, Any]) -> Iterator[Check]:
     v = p["fast_path"]
     d = r.analysis.decisions
-    sub = d.filter(pl.col("scenario").is_not_null())
-    fast = int(sub["fast_path"].sum())
-    l3b_sub = sub.filter(pl.col("resolution_method") == t.L3B)
-    by_scn = l3b_sub.group_by("scenario").len().sort("scenario")
-    l3b_all = int((d["resolution_method"] == t.L3B).sum())
+    is_l3b = pl.col("resolution_method") == t.L3B
+    per = collect_one(
+        d.group_by("scenario", is_l3b.fill_null(False).alias("l3b")).agg(
+            n=pl.len(), fast=pl.col("fast_path").sum()
+        )
+    )
+    inside = per.filter(pl.col("scenario").is_not_null())
+    sub_n, fast = int(inside["n"].sum()), int(inside["fast"].sum())
+    l3b_in = inside.filter(pl.col("l3b"))
+    by_scn = l3b_in.select("scenario", "n").sort("scenario")
+    l3b_sub = int(l3b_in["n"].sum())
+    l3b_all = int(per.filter(pl.col("l3b"))["n"].sum())
     rows = {(x.population, x.session): x for x in r.fastpath.rows}
     first = r.analysis.sessions[0] if r.analysis.sessions else ""
     a_all = rows.get(("all records", first))
-    outside = d.filter(pl.col("scenario").is_null() & (pl.col("resolution_method") == t.L3B))
+    outside = d.filter(pl.col("scenario").is_null() & is_l3b)
+    said = collect_one(outside.select(pl.col("instruction").unique()))["instruction"]
     yield Check(
         "fast_path",
         v["where"],
         "L3a (fast-path) share of the scenario decisions",
         f"{v['fast']}/{v['n']} (88%), {v['l3b']} L3b, all {'/'.join(v['l3b_scenarios'])}",
-        f"{fast}/{sub.height} ({fast / sub.height:.1%}), {l3b_sub.height} L3b: "
+        f"{fast}/{sub_n} ({fast / sub_n:.1%}), {l3b_sub} L3b: "
         + ", ".join(f"{s} {n}" for s, n in by_scn.iter_rows()),
-        _status(fast == v["fast"] and sub.height == v["n"]),
-        f"the paper's 10 L3b decisions are all {l3b_all} L3b records of the {d.height} logged, "
-        f"including {outside.height} outside the scenario subset "
-        f"({', '.join(sorted(set(outside['instruction'].to_list())))}); the subset holds "
-        f"{l3b_sub.height}. The 88% figure is {first}'s all-records rate "
+        _status(fast == v["fast"] and sub_n == v["n"]),
+        f"the paper's 10 L3b decisions are all {l3b_all} L3b records of the "
+        f"{r.analysis.height} logged, including {l3b_all - l3b_sub} outside the scenario subset "
+        f"({', '.join(sorted(set(said.to_list())))}); the subset holds "
+        f"{l3b_sub}. The 88% figure is {first}'s all-records rate "
         + (f"{a_all.fast}/{a_all.n} = {a_all.rate:.1%}" if a_all else "")
-        + f" (SESSIONS.md), not a rate over the {sub.height}.",
+        + f" (SESSIONS.md), not a rate over the {sub_n}.",
     )
     b = r.xfer
     if b.platform and b.session:
         on_b = d.filter(
             (pl.col("session_group") == b.session) & (pl.col("platform_id") == b.platform)
         )
-        k_fast = int(on_b["fast_path"].sum())
-        rate = k_fast / on_b.height if on_b.height else 0.0
+        got = aggregate(on_b, n=pl.len(), fast=pl.col("fast_path").sum())
+        k_fast, on_b_n = int(got["fast"] or 0), int(got["n"])
+        rate = k_fast / on_b_n if on_b_n else 0.0
         yield Check(
             "session_b_l3a",
             p["session_b_l3a"]["where"],
             f"L3a share of every {b.platform} decision in {b.session}",
             "100%",
-            f"{k_fast}/{on_b.height} ({rate:.0%})",
+            f"{k_fast}/{on_b_n} ({rate:.0%})",
             _status(rate == p["session_b_l3a"]["rate"]),
             "",
         )
@@ -276,12 +288,18 @@ def _fastpath(r: Results, p: dict[str, Any]) -> Iterator[Check]:
 @check
 def _accuracy(r: Results, p: dict[str, Any]) -> Iterator[Check]:
     d = r.analysis.decisions.filter(pl.col("scenario").is_not_null())
-    ok = int(d["correct"].fill_null(False).sum())
+    got = aggregate(d, n=pl.len(), ok=t.CORRECT_N)
+    n, ok = int(got["n"]), int(got["ok"])
     wrong = d.filter(~pl.col("correct").fill_null(False))
     keys = ["scenario", "session_id", "navigator_version", "resolution_method", "node_id"]
+    # In order of first appearance in log order, as a group-by keeping order lists them.
     grouped = (
-        wrong.group_by([*keys, "expected_node", "m3_preferences_count"], maintain_order=True)
-        .len()
+        collect_one(
+            wrong.group_by([*keys, "expected_node", "m3_preferences_count"]).agg(
+                len=pl.len(), _first=LOG_KEY.min()
+            )
+        )
+        .sort("_first", nulls_last=True)
         .iter_rows(named=True)
     )
     detail = "; ".join(
@@ -299,8 +317,8 @@ def _accuracy(r: Results, p: dict[str, Any]) -> Iterator[Check]:
         p["semantic_accuracy"]["where"],
         "semantic resolution accuracy over every scenario decision",
         "100%",
-        f"{ok}/{d.height} ({ok / d.height:.1%})" if d.height else "no scenario decisions",
-        _status(d.height > 0 and ok == d.height),
+        f"{ok}/{n} ({ok / n:.1%})" if n else "no scenario decisions",
+        _status(n > 0 and ok == n),
         (
             "100% holds on the transfer robot (Table 11); over all sessions the incorrect "
             f"targets are: {detail}."
@@ -310,37 +328,43 @@ def _accuracy(r: Results, p: dict[str, Any]) -> Iterator[Check]:
     )
     s5 = d.filter(pl.col("scenario") == "S5")
     want = p["s5_node"]["node"]
-    per = (
+    per = collect_one(
         s5.group_by("platform_id", "navigator_version", "node_id")
         .len()
         .sort("platform_id", "navigator_version", "node_id")
     )
+    s5_n = int(per["len"].sum())
     yield Check(
         "s5_node",
         p["s5_node"]["where"],
         "S5 ('closest plant') target on both robots",
         f"node {want} on both",
         "; ".join(f"{pl_} {ver}: node {n}×{k}" for pl_, ver, n, k in per.iter_rows()),
-        _status(bool(s5.height) and bool((s5["node_id"] == want).all())),
-        _s5_why(r, s5),
+        _status(bool(s5_n) and bool(per.filter(pl.col("node_id") != want).height == 0)),
+        _s5_why(r, s5, s5_n),
     )
 
 
-def _s5_why(r: Results, s5: pl.DataFrame) -> str:
+def _s5_why(r: Results, s5: pl.LazyFrame, n: int) -> str:
     scenario = r.analysis.scenarios.get("S5")
     cls = scenario.expected_nearest_class
     hosts = {q.nearest_node_id for q in r.analysis.env.pois if q.class_name == cls}
-    stray = s5.filter(~pl.col("node_id").is_in(sorted(hosts)))
-    wrong = s5.filter(~pl.col("correct").fill_null(False))
+    stray = collect_one(
+        s5.filter(~pl.col("node_id").is_in(sorted(hosts)))
+        .group_by("navigator_version", "node_id")
+        .len()
+    )
+    wrong = count(s5.filter(~pl.col("correct").fill_null(False)))
     why = (
         f"the correct target is the {cls} nearest the logged start pose, so it need not be the "
-        f"same node on every run; {wrong.height} of {s5.height} decisions missed it"
+        f"same node on every run; {wrong} of {n} decisions missed it"
     )
     if stray.height:
         vers = ", ".join(sorted(set(map(str, stray["navigator_version"].to_list()))))
         nodes = sorted(set(stray["node_id"].to_list()))
         why += (
-            f"; {stray.height} (navigator {vers}) went to node(s) {nodes}, which host no {cls} "
+            f"; {int(stray['len'].sum())} (navigator {vers}) went to node(s) {nodes}, which host "
+            f"no {cls} "
             "— the pre-correction YOLO detections of §7.1"
         )
     return why + "."
@@ -356,7 +380,8 @@ def _s4(r: Results, p: dict[str, Any]) -> Iterator[Check]:
         # The paper's per-robot counts come from each robot's own session, not from session C.
         sess = r.xfer.session if platform == r.xfer.platform else r.learn.session
         g = g.filter(pl.col("session_group") == sess) if sess else g
-        got[platform] = (g.height, int(g["correct"].fill_null(False).sum()))
+        k = aggregate(g, n=pl.len(), ok=t.CORRECT_N)
+        got[platform] = (int(k["n"]), int(k["ok"]))
     b = r.transfer
     s4_b = next((row for row in b.rows if row.scenario == "S4"), None) if b else None
     yield Check(
@@ -443,10 +468,16 @@ def _s2(r: Results, p: dict[str, Any]) -> Iterator[Check]:
     v = p["s2_confirmation"]
     d = r.analysis.decisions.filter(pl.col("scenario") == "S2")
     d = t.replace_subset(b).apply(d)
-    if not d.height:
+    got = aggregate(
+        d,
+        n=pl.len(),
+        unconfirmed=(pl.col("confirmed") == False).sum(),  # noqa: E712 - polars
+    )
+    n = int(got["n"])
+    if not n:
         return
-    unconfirmed = int((d["confirmed"] == False).sum())  # noqa: E712 - polars comparison
-    xy = [float(x) for x in d["xy_error_m"].drop_nulls()]
+    unconfirmed = int(got["unconfirmed"])
+    xy = sample(d, "xy_error_m")
     mean = sum(xy) / len(xy)
     sd = math.sqrt(sum((x - mean) ** 2 for x in xy) / (len(xy) - 1)) if len(xy) > 1 else 0.0
     yield Check(
@@ -454,10 +485,10 @@ def _s2(r: Results, p: dict[str, Any]) -> Iterator[Check]:
         v["where"],
         "S2 (fire) visual confirmation and XY error",
         f"confirmed=false {v['unconfirmed']}/{v['n']}, XY {v['xy_mean']} ± {v['xy_sd']} m",
-        f"confirmed=false {unconfirmed}/{d.height}, XY {_f(mean, 2)} ± {_f(sd, 2)} m",
+        f"confirmed=false {unconfirmed}/{n}, XY {_f(mean, 2)} ± {_f(sd, 2)} m",
         _status(
             unconfirmed == v["unconfirmed"]
-            and d.height == v["n"]
+            and n == v["n"]
             and same(v["xy_mean"], mean)
             and same(v["xy_sd"], sd)
         ),
@@ -488,7 +519,7 @@ def _tests(r: Results, p: dict[str, Any]) -> Iterator[Check]:
         )
     if pt.mwu and lat is not None:
         m = pt.mwu
-        vlm = [x.vlm_ms or 0.0 for x in r.learning.rows] if r.learning else []
+        vlm = _vlm_times(r)
         m3 = _m3_times(r)
         exact = mann_whitney(vlm, m3, "greater", "exact")
         no_cc = mann_whitney(vlm, m3, "greater", "asymptotic", continuity=False)
@@ -505,7 +536,7 @@ def _tests(r: Results, p: dict[str, Any]) -> Iterator[Check]:
             f"U = {m.n_x}·{m.n_y}).",
         )
     if pt.d:
-        vlm = [x.vlm_ms or 0.0 for x in r.learning.rows] if r.learning else []
+        vlm = _vlm_times(r)
         m3 = _m3_times(r)
         alt = {c: cohen_d(vlm, m3, c).d for c in ("pooled_population", "average_variance")}
         yield Check(
@@ -561,8 +592,12 @@ def _m3_times(r: Results) -> list[float]:
     lat = r.latency
     if lat is None:
         return []
-    sel = lat.l3a.selection
-    return [float(x) for x in sel.apply(r.analysis.decisions)["resolve_ms"].drop_nulls()]
+    return sample(lat.l3a.selection.apply(r.analysis.decisions), "resolve_ms")
+
+
+def _vlm_times(r: Results) -> list[float]:
+    le = r.learning
+    return sample(le.selection.apply(r.analysis.decisions), "vlm_ms") if le else []
 
 
 @check
@@ -594,17 +629,18 @@ def _claims(r: Results, p: dict[str, Any]) -> Iterator[Check]:
     d = r.analysis.decisions
     v = p["sub_ms"]
     sub = d.filter(pl.col("scenario").is_not_null())
-    fast = sub.filter(pl.col("fast_path"))
-    quick = int((fast["resolve_ms"].fill_null(float("inf")) < v["bound_ms"]).sum())
+    fast_path = pl.col("fast_path").fill_null(False)
+    quick_ = fast_path & (pl.col("resolve_ms").fill_null(float("inf")) < v["bound_ms"])
+    got = aggregate(sub, n=pl.len(), fast=fast_path.sum(), quick=quick_.sum())
+    sub_n, fast_n, quick = int(got["n"]), int(got["fast"]), int(got["quick"])
     yield Check(
         "sub_0_1_ms",
         v["where"],
-        f"share of the {sub.height} scenario decisions resolved by L3a in under {v['bound_ms']} ms",
+        f"share of the {sub_n} scenario decisions resolved by L3a in under {v['bound_ms']} ms",
         v["share"],
-        f"{quick}/{sub.height} ({quick / sub.height:.0%}) under {v['bound_ms']} ms; "
-        f"{fast.height} L3a in all",
-        _status(round(100 * quick / sub.height) == int(v["share"].rstrip("%"))),
-        f"{fast.height - quick} L3a resolutions took {v['bound_ms']} ms or more (Step 6 "
+        f"{quick}/{sub_n} ({quick / sub_n:.0%}) under {v['bound_ms']} ms; {fast_n} L3a in all",
+        _status(round(100 * quick / sub_n) == int(v["share"].rstrip("%"))),
+        f"{fast_n - quick} L3a resolutions took {v['bound_ms']} ms or more (Step 6 "
         "proximity and the deterministic steps; Table 11's S5 mean is 0.400 ms): 'under 0.1 ms' "
         "holds for the M3 fast path, not for 88% of the decisions.",
     )
@@ -638,22 +674,29 @@ def _claims(r: Results, p: dict[str, Any]) -> Iterator[Check]:
             f"quotes, the ratio is {_f(ratio, 0)}×.",
         )
     v = p["l3b_range"]
-    vlm = d.filter(pl.col("resolution_method") == t.L3B)["vlm_ms"].drop_nulls().to_list()
-    if vlm:
-        out = sorted(x for x in vlm if not v["low_s"] * 1000 <= x <= v["high_s"] * 1000)
+    ms = pl.col("vlm_ms")
+    l3b = d.filter((pl.col("resolution_method") == t.L3B) & ms.is_not_null())
+    inside = ms.is_between(v["low_s"] * 1000, v["high_s"] * 1000)
+    got = aggregate(l3b, n=pl.len(), lo=ms.min(), hi=ms.max(), out=(~inside).sum())
+    n_vlm, n_out = int(got["n"]), int(got["out"] or 0)
+    if n_vlm:
+        # The calls outside, smallest first: all of them up to LISTED_OUT, then "… N more".
+        shown = collect_one(l3b.filter(~inside).select(ms.sort().head(LISTED_OUT)))["vlm_ms"]
+        more = f", … {n_out - shown.len():,} more" if n_out > shown.len() else ""
         yield Check(
             "l3b_2_9_s",
             v["where"],
-            f"L3b inference time of the {len(vlm)} L3b decisions in the logs",
+            f"L3b inference time of the {n_vlm} L3b decisions in the logs",
             f"{v['low_s']}–{v['high_s']} s per decision",
-            f"{min(vlm) / 1000:.1f}–{max(vlm) / 1000:.1f} s",
-            _status(not out),
+            f"{got['lo'] / 1000:.1f}–{got['hi'] / 1000:.1f} s",
+            _status(not n_out),
             (
-                f"{len(out)} of {len(vlm)} L3b calls fall outside: "
-                + ", ".join(f"{x / 1000:.1f} s" for x in out)
+                f"{n_out} of {n_vlm} L3b calls fall outside: "
+                + ", ".join(f"{x / 1000:.1f} s" for x in shown.to_list())
+                + more
                 + "."
             )
-            if out
+            if n_out
             else "",
         )
 

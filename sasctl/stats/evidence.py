@@ -20,77 +20,86 @@ from sasctl.stats import tables
 from sasctl.stats.data import Analysis, Selection
 from sasctl.stats.results import Results
 
+ALL = pl.lit(True)
+
 
 @dataclass(frozen=True)
 class RowEvidence:
-    """The records of one printed row; `cells` overrides them for some columns."""
+    """The records of one printed row, as a filter of the decisions; `cells` overrides it for
+    some columns. Filters, not frames: a fleet's row can stand for millions of records, and the
+    page lists a bounded number of them (stats/html.py)."""
 
-    records: pl.DataFrame
-    cells: Mapping[str, pl.DataFrame] = field(default_factory=dict)
+    records: pl.Expr
+    cells: Mapping[str, pl.Expr] = field(default_factory=dict)
     what: str = ""  # how the records were chosen, when it is not the row itself
 
-    def of(self, column: str) -> pl.DataFrame:
+    def of(self, column: str) -> pl.Expr:
         """The records behind one cell of the row."""
         return self.cells.get(column, self.records)
 
 
-def _with(frame: pl.DataFrame, column: str) -> pl.DataFrame:
+def _with(where: pl.Expr, column: str) -> pl.Expr:
     """The records that gave a sample its values (a null is no value)."""
-    return frame.filter(pl.col(column).is_not_null())
+    return where & pl.col(column).is_not_null()
 
 
-def _records(a: Analysis, keys: list[tuple[str, int]]) -> pl.DataFrame:
-    wanted = pl.DataFrame(keys, schema={"file": pl.String, "line": pl.Int64}, orient="row")
-    return a.decisions.join(wanted, on=["file", "line"], how="semi")
+def _where(sel: Selection) -> pl.Expr:
+    return sel.where()
+
+
+def _records(keys: list[tuple[str, int]]) -> pl.Expr:
+    """The records at these file:line keys."""
+    cond = pl.lit(False)
+    for f, n in sorted(set(keys)):
+        cond = cond | ((pl.col("file") == f) & (pl.col("line") == n))
+    return cond
 
 
 def _funnel(a: Analysis) -> list[RowEvidence]:
+    groups = tables.funnel_groups(a, tables.funnel_counts(a))
     return [
-        RowEvidence(g, {s: g.filter(pl.col("session_group") == s) for s in a.sessions})
-        for _, _, g in tables.funnel_groups(a)
+        RowEvidence(g, {s: g & (pl.col("session_group") == s) for s in a.sessions})
+        for _, _, g in groups
     ]
 
 
 def _learning(res: Results) -> list[RowEvidence]:
     if res.learning is None:
         return []
-    a = res.analysis
-    rows = [RowEvidence(_records(a, [(r.file, r.line)])) for r in res.learning.rows]
-    every = _records(a, [(r.file, r.line) for r in res.learning.rows])
-    return [*rows, RowEvidence(every, {"vlm_ms": _with(every, "vlm_ms")})]  # the Summary row
+    le = res.learning
+    rows = [RowEvidence(_records([(r.file, r.line)])) for r in le.rows]
+    # The Summary row: the whole selection (every row of it, listed or not).
+    every = _where(le.selection)
+    return [*rows, RowEvidence(every, {"vlm_ms": _with(every, "vlm_ms")})]
 
 
 def _transfer(res: Results) -> list[RowEvidence]:
     if res.transfer is None:
         return []
-    d = res.transfer.selection.apply(res.analysis.decisions)
-    return [
-        RowEvidence(g, {c: _with(g, "resolve_ms") for c in ("resolve_ms_mean", "resolve_ms_sd")})
-        for _, _, g in tables.transfer_groups(res.analysis, d)
-    ]
-
-
-def _sample(a: Analysis, sel: Selection, column: str) -> pl.DataFrame:
-    return _with(sel.apply(a.decisions), column)
+    d = _where(res.transfer.selection)
+    counts = tables._counts(res.analysis.decisions.filter(d), *tables.TRANSFER_KEYS)
+    out = []
+    for _, _, g in tables.transfer_groups(res.analysis, counts):
+        rows = d & g
+        cells = {c: _with(rows, "resolve_ms") for c in ("resolve_ms_mean", "resolve_ms_sd")}
+        out.append(RowEvidence(rows, cells))
+    return out
 
 
 def _latency(res: Results) -> list[RowEvidence]:
     lat = res.latency
     if lat is None:
         return []
-    a = res.analysis
-    l3b = _sample(a, lat.l3b.selection, lat.l3b.column)
-    l3a = _sample(a, lat.l3a.selection, lat.l3a.column)
-    both = pl.concat([l3b, l3a])
-    return [RowEvidence(l3b, {"speedup": both}), RowEvidence(l3a)]
+    l3b = _with(_where(lat.l3b.selection), lat.l3b.column)
+    l3a = _with(_where(lat.l3a.selection), lat.l3a.column)
+    return [RowEvidence(l3b, {"speedup": l3b | l3a}), RowEvidence(l3a)]
 
 
 def _concurrent(res: Results) -> list[RowEvidence]:
     if res.concurrent is None:
         return []
-    a = res.analysis
     return [
-        RowEvidence(_records(a, [(h.file, h.line) for h in pair.decisions]))
+        RowEvidence(_records([(h.file, h.line) for h in pair.decisions]))
         for pair in res.concurrent.pairs
     ]
 
@@ -98,15 +107,14 @@ def _concurrent(res: Results) -> list[RowEvidence]:
 def _tests(res: Results) -> list[RowEvidence]:
     if res.tests is None:
         return []
-    a = res.analysis
-    on_b = tables.replace_subset(res.xfer).apply(a.decisions)
-    m3 = on_b.filter(pl.col("resolution_method") == tables.M3)
-    det = on_b.filter(pl.col("resolution_method") == tables.DET)
-    vlm = _sample(a, res.learn, "vlm_ms")
+    on_b = _where(tables.replace_subset(res.xfer))
+    m3 = on_b & (pl.col("resolution_method") == tables.M3)
+    det = on_b & (pl.col("resolution_method") == tables.DET)
+    vlm = _with(_where(res.learn), "vlm_ms")
     m3_ms = _with(m3, "resolve_ms")
     det_ms = _with(det, "resolve_ms")
-    timing = pl.concat([vlm, m3_ms])
-    resolve = pl.concat([det_ms, m3_ms])
+    timing = vlm | m3_ms
+    resolve = det_ms | m3_ms
     samples = {
         "cp": m3,
         "mwu": timing,
@@ -116,7 +124,7 @@ def _tests(res: Results) -> list[RowEvidence]:
         "sw_m3": m3_ms,
         "sw_det": det_ms,
         "sw_vlm": vlm,
-        "fisher": pl.concat([m3, det]),
+        "fisher": m3 | det,
         "mwu_det": resolve,
         "mwu_det_exact": resolve,
         "rb_det": resolve,
@@ -154,4 +162,4 @@ def table_evidence(res: Results) -> dict[str, list[RowEvidence]]:
 def read_evidence(a: Analysis) -> RowEvidence:
     """Every decision record read: for numbers whose computation keeps no narrower subset (the
     paper-versus-logs checks, the sensitivity sweeps), said as such where it is listed."""
-    return RowEvidence(a.decisions, what=f"all {a.decisions.height} decision records read")
+    return RowEvidence(ALL, what=f"all {a.height} decision records read")

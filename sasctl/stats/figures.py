@@ -21,7 +21,7 @@ from matplotlib.patches import Patch, Rectangle
 from sasctl.audit.record import Outcome
 from sasctl.fileio import write_atomic
 from sasctl.stats import tables as t
-from sasctl.stats.data import Analysis
+from sasctl.stats.data import Analysis, sample
 from sasctl.stats.results import Results
 
 if TYPE_CHECKING:  # types only: the sweep (and the resolver it runs) is not needed to draw
@@ -97,13 +97,13 @@ def _figure(width: float, height: float) -> Figure:
 # Beyond these sizes a figure summarises instead of drawing every decision: a fleet's million
 # decisions would otherwise be a million bars (the issue measured a 73 MB SVG). The paper's
 # sessions stay far below both, so their figures are drawn point by point, byte for byte as before.
-MAX_BARS = 200  # Fig. 8: more decisions than this are binned by decision index
+MAX_BARS = t.MAX_BARS  # Fig. 8: more decisions than this are binned by decision index
 MAX_POINTS = 200  # strip plots: more values per box than this show MAX_POINTS order statistics
 
 
 def learning_bin(le: t.Learning) -> int:
     """Decisions per bar of Fig. 8: 1 up to MAX_BARS decisions, else enough for <= MAX_BARS bars."""
-    n = len(le.rows)
+    n = le.n
     return 1 if n <= MAX_BARS else -(-n // MAX_BARS)
 
 
@@ -121,19 +121,15 @@ def _learning_bars(ax: Any, le: t.Learning) -> tuple[list[int], list[float]]:
     return xs, secs
 
 
-def _learning_bins(ax: Any, le: t.Learning, size: int) -> tuple[list[int], list[float]]:
-    """One bar per `size` consecutive decisions: the bin's mean VLM time, split by the share of
-    its decisions that went to the dominant node. Returns the bins' last decisions and means."""
-    ends, means, centres, widths, shares = [], [], [], [], []
-    rows = le.rows
-    for start in range(0, len(rows), size):
-        chunk = rows[start : start + size]
-        mean = sum((r.vlm_ms or 0.0) for r in chunk) / len(chunk) / 1000
-        ends.append(chunk[-1].decision)
-        means.append(mean)
-        centres.append(chunk[0].decision + (len(chunk) - 1) / 2)
-        widths.append(len(chunk) * 0.9)
-        shares.append(sum(r.correct for r in chunk) / len(chunk))
+def _learning_bins(ax: Any, le: t.Learning) -> tuple[list[int], list[float]]:
+    """One bar per bin of consecutive decisions (`Learning.bins`): the bin's mean VLM time,
+    split by the share of its decisions that were correct. Returns the bins' last decisions
+    and means."""
+    ends = [b.last for b in le.bins]
+    means = [b.vlm_s for b in le.bins]
+    centres = [(b.first + b.last) / 2 for b in le.bins]
+    widths = [(b.last - b.first + 1) * 0.9 for b in le.bins]
+    shares = [b.share for b in le.bins]
     right = [m * s for m, s in zip(means, shares, strict=True)]
     wrong = [m - r for m, r in zip(means, right, strict=True)]
     ax.bar(centres, right, width=widths, color=BLUE, edgecolor=BLACK, linewidth=0.4)
@@ -153,7 +149,7 @@ def learning_figure(le: t.Learning) -> Figure:
         if size == 1:
             xs, secs = _learning_bars(ax, le)
         else:
-            xs, secs = _learning_bins(ax, le, size)
+            xs, secs = _learning_bins(ax, le)
         ax.axhline(le.vlm_ms.mean / 1000, color=GREY, linestyle=":", linewidth=1)
         if size == 1:  # one tick per decision; bins keep matplotlib's ticks
             ax.set_xticks(xs)
@@ -167,18 +163,19 @@ def learning_figure(le: t.Learning) -> Figure:
         ax2 = ax.twinx()
         ax2.spines["right"].set_visible(True)
         running = []
-        hits = 0
-        for i, r in enumerate(le.rows):
-            hits += r.node_id == le.dominant_node
-            running.append(hits / (i + 1))
-        if size != 1:  # the consistency after each bin's last decision
-            running = [running[x - 1] for x in xs]
+        if size == 1:
+            hits = 0
+            for i, r in enumerate(le.rows):
+                hits += r.node_id == le.dominant_node
+                running.append(hits / (i + 1))
+        else:  # the consistency after each bin's last decision
+            running = [b.consistency for b in le.bins]
         ax2.plot(xs, running, color=ORANGE, marker="o", linewidth=1.5)
         p = le.promotion
         ax2.axhline(p.min_consistency, color=ORANGE, linestyle="--", linewidth=1)
         ax2.set_ylim(0, 1.05)
         ax2.set_ylabel("running consistency (to the dominant node)")
-        if len(le.rows) >= p.min_frequency:
+        if le.n >= p.min_frequency:
             ax.axvline(p.min_frequency + 0.5, color=GREY, linestyle="-.", linewidth=0.8)
         share = "" if size == 1 else " (share of bin)"
         ax.legend(
@@ -234,14 +231,14 @@ def _count(n: int) -> str:
 
 
 def _per_scenario(
-    a: Analysis, frame: pl.DataFrame, column: str
+    a: Analysis, frame: pl.LazyFrame, column: str
 ) -> tuple[list[str], list[list[float]]]:
     labels, values = [], []
     for s in a.scenarios.scenarios:
-        v = frame.filter(pl.col("scenario") == s.id)[column].drop_nulls().to_list()
+        v = sample(frame.filter(pl.col("scenario") == s.id), column)
         if v:
             labels.append(f"{s.id}\n{s.label}\n{_count(len(v))}")
-            values.append([float(x) for x in v])
+            values.append(v)
     return labels, values
 
 
@@ -278,8 +275,8 @@ def resolve_figure(a: Analysis, r: t.Transfer) -> Figure:
 
 def latency_figure(a: Analysis, lat: t.Latency) -> Figure:
     """Fig. 10: (a) log-scale box plot of L3b VLM vs L3a M3 times, (b) the statistics table."""
-    vlm = lat.l3b.selection.apply(a.decisions)[lat.l3b.column].drop_nulls().to_list()
-    m3 = lat.l3a.selection.apply(a.decisions)[lat.l3a.column].drop_nulls().to_list()
+    vlm = sample(lat.l3b.selection.apply(a.decisions), lat.l3b.column)
+    m3 = sample(lat.l3a.selection.apply(a.decisions), lat.l3a.column)
     with mpl.rc_context(STYLE):
         fig = _figure(7.2, 3.4)
         ax, tab = fig.subplots(1, 2, width_ratios=[1.1, 1])
@@ -426,7 +423,7 @@ def _bin_note(le: t.Learning) -> str:
     if size == 1:
         return ""
     return (
-        f" ({len(le.rows):,} decisions in bins of {size:,}: each bar is a bin's mean VLM time, "
+        f" ({le.n:,} decisions in bins of {size:,}: each bar is a bin's mean VLM time, "
         "split by the share of its decisions to the dominant node)"
     )
 

@@ -15,13 +15,16 @@ import html
 import os
 import re
 from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 
 import polars as pl
 
+from sasctl.stats.data import count, first_in_log_order, in_log_order
 from sasctl.stats.evidence import RowEvidence, read_evidence, table_evidence
 from sasctl.stats.figures import FigureFile
 from sasctl.stats.results import Results
+from sasctl.stats.tables import LISTED
 
 CSS = """
 body{font:15px/1.45 system-ui,-apple-system,"Segoe UI",sans-serif;max-width:72rem;margin:2rem auto;
@@ -90,14 +93,47 @@ def is_number_cell(column: str, text: str) -> bool:
     return not textual and any(ch.isdigit() for ch in text)
 
 
+@dataclass(frozen=True)
+class Listing:
+    """The file:line keys of a record set in log order: all of them up to 2 x LISTED, else the
+    first and the last LISTED, with the count (a fleet's row can stand for millions)."""
+
+    n: int
+    head: tuple[tuple[str, int], ...]
+    tail: tuple[tuple[str, int], ...] = ()
+
+    @property
+    def omitted(self) -> int:
+        """Records counted but not listed."""
+        return self.n - len(self.head) - len(self.tail)
+
+
+def listing(plan: pl.LazyFrame, *columns: str) -> tuple[int, pl.DataFrame, pl.DataFrame]:
+    """(count, first rows, last rows) of a plan in log order, bounded as `Listing` says."""
+    n = count(plan)
+    if n <= 2 * LISTED:
+        return n, in_log_order(plan, *columns), pl.DataFrame()
+    return n, first_in_log_order(plan, LISTED, *columns), in_log_order(plan, *columns, last=LISTED)
+
+
+def _keys(frame: pl.DataFrame) -> tuple[tuple[str, int], ...]:
+    if frame.is_empty():
+        return ()
+    return tuple((str(f), int(n)) for f, n in frame.select("file", "line").iter_rows())
+
+
 class CellLinks:
     """Anchors for the record sets behind table cells, numbered in order of first use."""
 
-    def __init__(self, per: Mapping[str, list[RowEvidence]], fallback: RowEvidence) -> None:
+    def __init__(
+        self, plan: pl.LazyFrame, per: Mapping[str, list[RowEvidence]], fallback: RowEvidence
+    ) -> None:
+        self.plan = plan
         self.per = per
         self.fallback = fallback
-        self.anchors: dict[tuple[str, tuple[tuple[str, int], ...]], str] = {}
-        self.lists: list[tuple[str, str, pl.DataFrame]] = []  # (anchor, summary, records)
+        self.anchors: dict[tuple[str, Listing], str] = {}
+        self.lists: list[tuple[str, str, Listing]] = []  # (anchor, summary, records)
+        self.found: dict[bytes, Listing] = {}  # by filter: one query per distinct record set
 
     def table(self, heading: str, rows: int) -> list[RowEvidence]:
         """The evidence of each body row of the table under `heading`."""
@@ -107,36 +143,46 @@ class CellLinks:
         # read, and the list says so.
         return found if len(found) == rows else [self.fallback] * rows
 
+    def records(self, where: pl.Expr) -> Listing:
+        """The listing of the decisions `where` keeps (queried once per distinct filter)."""
+        key = where.meta.serialize()
+        got = self.found.get(key)
+        if got is None:
+            n, head, tail = listing(self.plan.filter(where))
+            got = self.found[key] = Listing(n, _keys(head), _keys(tail))
+        return got
+
     def anchor(self, heading: str, row: str, ev: RowEvidence, column: str) -> str:
         """The id of the list of records behind one cell (one list per distinct record set)."""
-        records = _keyed(ev.of(column))
-        keys = tuple((str(f), int(n)) for f, n in records.iter_rows())
-        own = column in ev.cells and not records.equals(_keyed(ev.records))
+        records = self.records(ev.of(column))
+        own = column in ev.cells and records != self.records(ev.records)
         what = ev.what or f"{heading}, {row}" + (f", {column}" if own else "")
-        found = self.anchors.get((what, keys))
+        found = self.anchors.get((what, records))
         if found is None:
-            found = self.anchors[(what, keys)] = f"records-{len(self.anchors) + 1}"
-            self.lists.append((found, f"{what}: {len(keys)} records", records))
+            found = self.anchors[(what, records)] = f"records-{len(self.anchors) + 1}"
+            self.lists.append((found, f"{what}: {records.n} records", records))
         return found
 
     def html(self, base: Path) -> str:
         """The lists, after the report: each a <details> of file:line links."""
         parts = ['<h2 id="cell-records">Records behind each number</h2>\n']
         for anchor, summary, records in self.lists:
-            items = "".join(
-                f'<li><a href="{_href(f, base)}" title="line {n}">'
-                f"{html.escape(f'{f}:{n}')}</a></li>"
-                for f, n in records.iter_rows()
-            )
+
+            def item(f: str, n: int) -> str:
+                return (
+                    f'<li><a href="{_href(f, base)}" title="line {n}">'
+                    f"{html.escape(f'{f}:{n}')}</a></li>"
+                )
+
+            items = "".join(item(f, n) for f, n in records.head)
+            if records.omitted:
+                items += f"<li>… {records.omitted:,} more records, not listed</li>"
+                items += "".join(item(f, n) for f, n in records.tail)
             parts.append(
                 f'<details id="{anchor}"><summary>{html.escape(summary)}</summary>'
                 f"<ol>{items}</ol></details>\n"
             )
         return "".join(parts)
-
-
-def _keyed(records: pl.DataFrame) -> pl.DataFrame:
-    return records.select("file", "line").unique().sort("file", "line")
 
 
 def _td(column: str, text: str, base: Path, link: Callable[[str], str] | None) -> str:
@@ -245,24 +291,34 @@ def evidence_html(res: Results, base: Path) -> str:
         groups.append(("latency-l3a", "Fig. 10, L3a side", res.latency.l3a.selection))
     parts = ['<h2 id="evidence">Evidence: the records behind the numbers</h2>\n']
     for anchor, what, sel in groups:
-        frame = sel.apply(a.decisions).select(EVIDENCE_COLUMNS).sort("file", "line")
+        n, first, last = listing(sel.apply(a.decisions), *EVIDENCE_COLUMNS)
         parts.append(
             f'<h3 id="evidence-{anchor}">{html.escape(what)}: {html.escape(sel.describe())} '
-            f"(n = {frame.height})</h3>\n"
+            f"(n = {n})</h3>\n"
         )
-        parts.append(_records(frame, base))
+        parts.append(_records(first, last, n, base))
     return "".join(parts)
 
 
-def _records(frame: pl.DataFrame, base: Path) -> str:
+def _records(first: pl.DataFrame, last: pl.DataFrame, n: int, base: Path) -> str:
     head = "".join(f"<th>{c}</th>" for c in ("record", *EVIDENCE_COLUMNS[2:]))
-    rows = []
-    for r in frame.iter_rows(named=True):
-        src = f"{r['file']}:{r['line']}"
-        cells = [f'<a href="{_href(r["file"], base)}">{html.escape(src)}</a>']
-        cells += [html.escape("" if r[c] is None else str(r[c])) for c in EVIDENCE_COLUMNS[2:]]
-        rows.append("<tr>" + "".join(f"<td>{c}</td>" for c in cells) + "</tr>")
-    return f"<table><thead><tr>{head}</tr></thead><tbody>{''.join(rows)}</tbody></table>\n"
+
+    def rows(frame: pl.DataFrame) -> list[str]:
+        out = []
+        for r in frame.iter_rows(named=True):
+            src = f"{r['file']}:{r['line']}"
+            cells = [f'<a href="{_href(r["file"], base)}">{html.escape(src)}</a>']
+            cells += [html.escape("" if r[c] is None else str(r[c])) for c in EVIDENCE_COLUMNS[2:]]
+            out.append("<tr>" + "".join(f"<td>{c}</td>" for c in cells) + "</tr>")
+        return out
+
+    body = rows(first)
+    if last.height:  # a selection too large to list: its first and last records
+        more = n - first.height - last.height
+        span = len(EVIDENCE_COLUMNS) - 1
+        body.append(f'<tr><td colspan="{span}">… {more:,} more records, not listed</td></tr>')
+        body += rows(last)
+    return f"<table><thead><tr>{head}</tr></thead><tbody>{''.join(body)}</tbody></table>\n"
 
 
 def render_html(md: str, res: Results, figs: Sequence[FigureFile], out_dir: Path) -> str:
@@ -274,7 +330,7 @@ def render_html(md: str, res: Results, figs: Sequence[FigureFile], out_dir: Path
         if p.suffix == ".svg"
     }
     title = html.escape(md.splitlines()[0].lstrip("# ").strip() if md else "sasctl report")
-    links = CellLinks(table_evidence(res), read_evidence(res.analysis))
+    links = CellLinks(res.analysis.decisions, table_evidence(res), read_evidence(res.analysis))
     body = markdown_html(md, figures, out_dir, links)
     body += evidence_html(res, out_dir) + links.html(out_dir)
     return (

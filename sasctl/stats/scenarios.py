@@ -19,6 +19,7 @@ import polars as pl
 from sasctl.audit.record import FAST_PATH_METHODS as FAST_PATH
 from sasctl.env import Environment
 from sasctl.errors import UsageError, located
+from sasctl.extract.frame import collect_one
 from sasctl.text import normalize
 
 FAST_PATH_METHODS = tuple(m.value for m in FAST_PATH)
@@ -190,14 +191,16 @@ def _nearest_node(env: Environment, class_name: str) -> pl.Expr:
     return nearest.replace_strict(nodes, default=None, return_dtype=pl.Int64)
 
 
-def classify_frame(
-    decisions: pl.DataFrame, scenarios: ScenarioSet, env: Environment
-) -> pl.DataFrame:
-    """Add `scenario`, `category`, `expected_node`, `correct` and `fast_path` columns."""
-    # A fleet's logs repeat a few instructions: each distinct one is normalised and matched once,
-    # and the rest is column arithmetic (a million decisions, no Python loop over them).
-    distinct = decisions["instruction"].drop_nulls().unique().to_list()
-    found = {ins: sid for ins in distinct if (sid := scenarios.classify(ins)) is not None}
+def classify(decisions: pl.LazyFrame, scenarios: ScenarioSet, env: Environment) -> pl.LazyFrame:
+    """Add `scenario`, `category`, `expected_node`, `correct` and `fast_path` columns, lazily."""
+    # A fleet's logs repeat a few instructions: each distinct one is normalised and matched once
+    # (the distinct texts are the only thing collected), and the rest is column arithmetic.
+    distinct = collect_one(decisions.select(pl.col("instruction").drop_nulls().unique()))
+    found = {
+        ins: sid
+        for ins in distinct["instruction"].to_list()
+        if (sid := scenarios.classify(ins)) is not None
+    }
     scenario = pl.col("instruction").replace_strict(found, default=None, return_dtype=pl.String)
     of = pl.col("scenario")
     category = of.replace_strict(
@@ -217,3 +220,10 @@ def classify_frame(
             fast_path_expr().alias("fast_path"),
         )
     )
+
+
+def classify_frame(
+    decisions: pl.DataFrame, scenarios: ScenarioSet, env: Environment
+) -> pl.DataFrame:
+    """`classify` of a frame in memory."""
+    return collect_one(classify(decisions.lazy(), scenarios, env))

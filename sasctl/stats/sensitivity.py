@@ -29,7 +29,7 @@ from sasctl.digest.compile import promotions
 from sasctl.digest.load import LoadedDigest, PromotionEntry, load_digest, startup_memory_empty
 from sasctl.env import Poi, Pose, Promotion
 from sasctl.errors import UsageError, opt
-from sasctl.extract.frame import prepare
+from sasctl.extract.frame import collect_one, prepare
 from sasctl.extract.m3 import extract_m3
 from sasctl.progress import track
 from sasctl.replay.inputs import LoggedInput, digests_by_md5, logged_input
@@ -144,16 +144,16 @@ def _cases(a: Analysis, found: dict[str, Path]) -> tuple[list[Case], list[str], 
     d = a.decisions.select(
         "file", "line", *_INPUT, *_LOGGED[:2], pl.col("scenario").is_not_null().alias("in_subset")
     )
-    governing = d.select(memory).unique()
+    governing = collect_one(d.select(memory).unique())
     digest = [None if startup_memory_empty(*k) else k[0] for k in governing.iter_rows()]
     governing = governing.with_columns(pl.Series("digest", digest, dtype=pl.String))
     absent_at = governing.filter(
         pl.col("digest").is_not_null() & ~pl.col("digest").is_in(list(found))
     )
     # Only the rows of absent digests are joined (to name them); the rest is grouped as it is.
-    absent_rows = (
+    absent_rows = collect_one(
         d.filter(pl.col("memory_digest_hash").is_in(absent_at["digest"].to_list()))
-        .join(absent_at, on=memory, how="inner", nulls_equal=True)
+        .join(absent_at.lazy(), on=memory, how="inner", nulls_equal=True)
         .sort("file", "line")
     )
     skipped = [
@@ -162,7 +162,7 @@ def _cases(a: Analysis, found: dict[str, Path]) -> tuple[list[Case], list[str], 
     ]
     absent = set(absent_at["digest"].to_list())
     # One row per distinct input and logged answer; yaw is not part of it (no step reads it).
-    groups = d.group_by([*_INPUT, *_LOGGED]).len()
+    groups = collect_one(d.group_by([*_INPUT, *_LOGGED]).len())
     parts: dict[tuple[Any, ...], dict[Pose | None, list[Tally]]] = {}
     inputs: dict[tuple[Any, ...], LoggedInput] = {}
     for g in groups.iter_rows(named=True):

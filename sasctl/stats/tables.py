@@ -6,7 +6,6 @@ Every table carries the Selection it was computed on, so the denominator is alwa
 from __future__ import annotations
 
 import re
-from collections import Counter
 from collections.abc import Callable
 from dataclasses import dataclass, replace
 from typing import Any, Protocol
@@ -15,7 +14,16 @@ import polars as pl
 
 from sasctl.audit.record import Method, Outcome
 from sasctl.env import Promotion as Criteria
-from sasctl.stats.data import Analysis, Selection, pick
+from sasctl.extract.frame import collect_one
+from sasctl.stats.data import (
+    Analysis,
+    Selection,
+    aggregate,
+    first_in_log_order,
+    in_log_order,
+    pick,
+    sample,
+)
 from sasctl.stats.scenarios import fast_path_expr
 from sasctl.stats.tests import (
     SHAPIRO_P_MAX_N,
@@ -44,23 +52,35 @@ ESCALATED = Method.ESCALATED.value
 COMPLETE = Outcome.MISSION_COMPLETE.value
 
 
-def _complete(frame: pl.DataFrame) -> int:
-    return int((frame["nav_outcome"] == COMPLETE).sum())
+# Counted in a group-by or an aggregate (a null outcome or correctness counts as no).
+COMPLETE_N = (pl.col("nav_outcome") == COMPLETE).sum()
+CORRECT_N = pl.col("correct").fill_null(False).sum()
+
+# Table 10 lists every decision up to 2 x LISTED; beyond, the first and the last LISTED, and
+# says how many are not listed (a fleet's learning selection can hold millions).
+LISTED = 100
+MAX_BARS = 200  # Fig. 8: more decisions than this are binned by decision index
 
 
-def _correct(frame: pl.DataFrame) -> int:
-    return int(frame["correct"].fill_null(False).sum())
+def _dominant(plan: pl.LazyFrame, counts: pl.DataFrame, column: str) -> tuple[object, int]:
+    """Most frequent value of `column` (from `counts`: its values with `n`) and its count; ties
+    go to the value seen first in log order (a top-1 query over the tied values only)."""
+    per = counts.group_by(column).agg(pl.col("n").sum())
+    best = int(per["n"].max())  # type: ignore[arg-type]
+    tied = per.filter(pl.col("n") == best)[column].to_list()
+    if len(tied) == 1:
+        return tied[0], best
+    named = [v for v in tied if v is not None]
+    cond = pl.col(column).is_in(named)
+    if len(named) < len(tied):
+        cond = cond | pl.col(column).is_null()
+    first = first_in_log_order(plan.filter(cond), 1, column)
+    return first[column][0], best
 
 
-def _values(frame: pl.DataFrame, column: str) -> list[float]:
-    return [float(v) for v in frame[column].drop_nulls().to_list()]
-
-
-def _dominant(values: list[object]) -> tuple[object, int]:
-    """Most frequent value and its count; ties go to the value seen first (stable)."""
-    counts = Counter(values)
-    best = max(counts.values())
-    return next(v for v in values if counts[v] == best), best
+def _counts(plan: pl.LazyFrame, *keys: str) -> pl.DataFrame:
+    """Decisions, correct ones and completed ones per distinct `keys` (one streaming group-by)."""
+    return collect_one(plan.group_by(keys).agg(n=pl.len(), correct=CORRECT_N, complete=COMPLETE_N))
 
 
 # ---------------------------------------------------------------- funnel (docs/ac_inclusion_funnel)
@@ -84,41 +104,50 @@ class Funnel:
     rows: tuple[FunnelRow, ...]
 
 
-def funnel_groups(a: Analysis) -> list[tuple[str, str, pl.DataFrame]]:
-    """(row_type, label, decisions) of every funnel line, in the published order."""
-    d = a.decisions
+INSIDE = pl.col("scenario").is_not_null()
+# An outside decision's funnel row: its instruction (null for the classified and the unsaid).
+OUTSIDE_LABEL = pl.when(pl.col("scenario").is_null()).then(pl.col("instruction"))
+
+
+def funnel_counts(a: Analysis) -> pl.DataFrame:
+    """Decisions per (scenario, outside instruction, session group): the funnel's one group-by."""
+    return collect_one(
+        a.decisions.group_by("scenario", OUTSIDE_LABEL.alias("outside"), "session_group").agg(
+            n=pl.len()
+        )
+    )
+
+
+def funnel_groups(a: Analysis, counts: pl.DataFrame) -> list[tuple[str, str, pl.Expr]]:
+    """(row_type, label, the row's decisions as a filter) of every funnel line, in the published
+    order; `counts` is `funnel_counts(a)`, which says which rows occur and how large they are."""
     labels = a.scenarios.funnel_labels
-    inside = d.filter(pl.col("scenario").is_not_null())
-    outside = d.filter(pl.col("scenario").is_null())
     logged = labels.get("logged_decisions", "all decision records").format(files=len(a.files))
-    groups = [("logged_decisions", logged, d)]
+    groups: list[tuple[str, str, pl.Expr]] = [("logged_decisions", logged, pl.lit(True))]
     # Scenario rows in id order, as the authors' CSV lists them; only scenarios that occur.
-    # One partition pass per key, not a filter per value (a fleet has thousands of instructions).
-    for (sid,), frame in sorted(inside.partition_by("scenario", as_dict=True).items()):
-        groups.append(("scenario_classified", str(sid), frame))
-    groups.append(("scenario_subtotal", labels.get("scenario_subtotal", "classified"), inside))
-    said = outside.filter(pl.col("instruction").is_not_null())
-    out = [
-        ("outside_scenario_subset", str(ins), frame)
-        for (ins,), frame in said.partition_by("instruction", as_dict=True).items()
-    ]
-    out.sort(key=lambda g: (-g[2].height, g[1]))
-    groups.extend(out)
-    groups.append(("outside_subtotal", labels.get("outside_subtotal", "not classified"), outside))
+    for sid in sorted(counts["scenario"].drop_nulls().unique().to_list()):
+        groups.append(("scenario_classified", str(sid), pl.col("scenario") == sid))
+    groups.append(("scenario_subtotal", labels.get("scenario_subtotal", "classified"), INSIDE))
+    said = counts.filter(pl.col("outside").is_not_null()).group_by("outside").agg(pl.col("n").sum())
+    out = sorted(said.iter_rows(), key=lambda g: (-g[1], str(g[0])))
+    groups += [("outside_scenario_subset", str(ins), OUTSIDE_LABEL.eq(ins)) for ins, _ in out]
+    groups.append(("outside_subtotal", labels.get("outside_subtotal", "not classified"), ~INSIDE))
     return groups
 
 
 def funnel(a: Analysis) -> Funnel:
     """The inclusion funnel of the dataset's docs/ac_inclusion_funnel.csv, from the logs."""
     sessions = a.sessions
+    # The row filters read `scenario` and the outside label's `instruction`: `counts` has both.
+    counts = funnel_counts(a).with_columns(instruction=pl.col("outside"))
 
-    def row(row_type: str, label: str, frame: pl.DataFrame) -> FunnelRow:
-        per = frame.group_by("session_group").len()
-        counts = dict(zip(per["session_group"], per["len"], strict=True))
-        vals = tuple(int(counts.get(s, 0)) for s in sessions)
+    def row(row_type: str, label: str, where: pl.Expr) -> FunnelRow:
+        per = counts.filter(where.fill_null(False)).group_by("session_group").agg(pl.col("n").sum())
+        got = dict(zip(per["session_group"], per["n"], strict=True))
+        vals = tuple(int(got.get(s, 0)) for s in sessions)
         return FunnelRow(row_type, label, vals, sum(vals))
 
-    return Funnel(sessions, tuple(row(*g) for g in funnel_groups(a)))
+    return Funnel(sessions, tuple(row(*g) for g in funnel_groups(a, counts)))
 
 
 # ---------------------------------------------------------------- learning (Table 10)
@@ -158,8 +187,23 @@ class Promotion:
 
 
 @dataclass(frozen=True, slots=True)
+class LearningBin:
+    """Fig. 8 above MAX_BARS decisions: consecutive decisions `first`..`last` (1-based)."""
+
+    first: int
+    last: int
+    vlm_s: float  # their mean VLM time, seconds (a null time counts as 0, as the bars draw it)
+    share: float  # the share of them that was correct
+    consistency: float  # the running consistency to the dominant node after `last`
+
+
+@dataclass(frozen=True, slots=True)
 class Learning:
-    """Table 10: per decision of one instruction on one platform, with the summary."""
+    """Table 10: per decision of one instruction on one platform, with the summary.
+
+    `rows` lists every decision up to 2 x LISTED, else the first and last LISTED (`n` counts
+    them all); `bins` is Fig. 8's binned series when there are more than MAX_BARS.
+    """
 
     selection: Selection
     instruction: str
@@ -170,14 +214,28 @@ class Learning:
     consistency: float
     versions: tuple[str, ...]
     promotion: Promotion
+    n: int = 0
+    version_counts: tuple[tuple[str | None, int], ...] = ()
+    bins: tuple[LearningBin, ...] = ()
+
+    @property
+    def omitted(self) -> int:
+        """Decisions counted but not listed in `rows`."""
+        return self.n - len(self.rows)
 
 
-def learning(a: Analysis, sel: Selection) -> Learning:
-    """Table 10 on the selection (the paper's: S3new, L3b_vlm, xplorer-c, session A)."""
-    d = pick(a, sel, "learning")
-    rows = tuple(
+LEARNING_COLUMNS = ("navigator_version", "node_id", "correct", "vlm_ms", "nav_outcome")
+
+
+def _learning_rows(a: Analysis, d: pl.LazyFrame, n: int) -> tuple[LearningRow, ...]:
+    if n <= 2 * LISTED:
+        parts = [(1, in_log_order(d, *LEARNING_COLUMNS))]
+    else:
+        head = first_in_log_order(d, LISTED, *LEARNING_COLUMNS)
+        parts = [(1, head), (n - LISTED + 1, in_log_order(d, *LEARNING_COLUMNS, last=LISTED))]
+    return tuple(
         LearningRow(
-            i + 1,
+            start + i,
             r["file"],
             r["line"],
             r["navigator_version"],
@@ -187,31 +245,66 @@ def learning(a: Analysis, sel: Selection) -> Learning:
             r["vlm_ms"],
             r["nav_outcome"],
         )
-        for i, r in enumerate(d.iter_rows(named=True))
+        for start, frame in parts
+        for i, r in enumerate(frame.iter_rows(named=True))
     )
-    node, count = _dominant(d["node_id"].to_list())
-    instruction, _ = _dominant(d["instruction"].to_list())
-    consistency = count / d.height
+
+
+def learning_bins(trace: pl.DataFrame, dominant: int | None) -> tuple[LearningBin, ...]:
+    """Fig. 8's bins of a trace (`vlm_ms`, `correct`, `node_id` in log order), <= MAX_BARS."""
+    n = trace.height
+    size = -(-n // MAX_BARS)
+    i = pl.col("i")
+    hit = (pl.col("node_id") == dominant).fill_null(False).cast(pl.Int64)
+    bins = (
+        trace.with_row_index("i")
+        .with_columns(running=hit.cum_sum() / (i + 1))
+        .group_by(i // size, maintain_order=True)
+        .agg(
+            first=i.min() + 1,
+            last=i.max() + 1,
+            vlm_s=pl.col("vlm_ms").fill_null(0.0).mean() / 1000,
+            share=pl.col("correct").fill_null(False).mean(),
+            consistency=pl.col("running").last(),
+        )
+    )
+    return tuple(
+        LearningBin(int(f), int(la), float(v), float(s), float(c))
+        for _, f, la, v, s, c in bins.iter_rows()
+    )
+
+
+def learning(a: Analysis, sel: Selection) -> Learning:
+    """Table 10 on the selection (the paper's: S3new, L3b_vlm, xplorer-c, session A)."""
+    d, n = pick(a, sel, "learning")
+    counts = _counts(d, "node_id", "instruction", "navigator_version")
+    node, count = _dominant(d, counts, "node_id")
+    instruction, _ = _dominant(d, counts, "instruction")
+    consistency = count / n
     crit = a.env.policy.promotion
-    promo = Promotion(
-        d.height,
-        consistency,
-        int((d["resolution_method"] == L3B).sum()),
-        crit.min_frequency,
-        crit.min_consistency,
-        crit.min_l3b,
+    l3b = int(aggregate(d, l3b=(pl.col("resolution_method") == L3B).sum())["l3b"])
+    promo = Promotion(n, consistency, l3b, crit.min_frequency, crit.min_consistency, crit.min_l3b)
+    per_version = counts.group_by("navigator_version").agg(pl.col("n").sum())
+    version_counts = tuple(
+        sorted(((v, int(k)) for v, k in per_version.iter_rows()), key=lambda x: str(x[0]))
     )
-    versions = tuple(sorted(set(d["navigator_version"].drop_nulls().to_list())))
+    dominant = node if isinstance(node, int) else None
+    bins: tuple[LearningBin, ...] = ()
+    if n > MAX_BARS:
+        bins = learning_bins(in_log_order(d, "vlm_ms", "correct", "node_id"), dominant)
     return Learning(
         sel,
         str(instruction),
-        rows,
-        _correct(d),
-        describe(_values(d, "vlm_ms")),
-        node if isinstance(node, int) else None,
+        _learning_rows(a, d, n),
+        int(counts["correct"].sum()),
+        describe(sample(d, "vlm_ms")),
+        dominant,
         consistency,
-        versions,
+        tuple(sorted(v for v, _ in version_counts if v is not None)),
         promo,
+        n,
+        version_counts,
+        bins,
     )
 
 
@@ -245,57 +338,68 @@ class Transfer:
 
 
 def _transfer_row(
-    a: Analysis, category: str, scenario: str | None, g: pl.DataFrame, total: bool
+    a: Analysis,
+    category: str,
+    scenario: str | None,
+    g: pl.LazyFrame,
+    counts: pl.DataFrame,
+    total: bool,
 ) -> TransferRow:
-    method, _ = _dominant(g["resolution_method"].to_list())
-    if len(set(g["resolution_method"].to_list())) > 1:
+    """One row from its decisions (`g`) and their counts per (scenario, method, node, text)."""
+    method, _ = _dominant(g, counts, "resolution_method")
+    if counts["resolution_method"].n_unique() > 1:
         method = "mixed"
     node: object | None = None
     instruction: object | None = None
     if not total:
-        node, _ = _dominant(g["node_id"].to_list())
-        instruction, _ = _dominant(g["instruction"].to_list())
+        node, _ = _dominant(g, counts, "node_id")
+        instruction, _ = _dominant(g, counts, "instruction")
     node_id = node if isinstance(node, int) else None
     return TransferRow(
         category,
         scenario,
         instruction if isinstance(instruction, str) else None,
-        g.height,
+        int(counts["n"].sum()),
         method if isinstance(method, str) else None,
         node_id,
         a.target_label(node_id) if node_id is not None else "",
-        _correct(g),
-        describe(_values(g, "resolve_ms")),
-        _complete(g),
+        int(counts["correct"].sum()),
+        describe(sample(g, "resolve_ms")),
+        int(counts["complete"].sum()),
     )
 
 
-def transfer_groups(a: Analysis, d: pl.DataFrame) -> list[tuple[str, str | None, pl.DataFrame]]:
-    """(category, scenario, decisions) of every Table 11 row: scenarios, then the totals."""
-    groups: list[tuple[str, str | None, pl.DataFrame]] = []
+TRANSFER_KEYS = ("scenario", "resolution_method", "node_id", "instruction")
+
+
+def transfer_groups(a: Analysis, counts: pl.DataFrame) -> list[tuple[str, str | None, pl.Expr]]:
+    """(category, scenario, the row's decisions as a filter) of every Table 11 row: scenarios,
+    then the totals; `counts` (per scenario and method at least) says which rows occur."""
+    groups: list[tuple[str, str | None, pl.Expr]] = []
+    present = set(counts["scenario"].drop_nulls().to_list())
     for s in a.scenarios.scenarios:
-        g = d.filter(pl.col("scenario") == s.id)
-        if g.height:
-            groups.append((s.category, s.id, g))
+        if s.id in present:
+            groups.append((s.category, s.id, pl.col("scenario") == s.id))
+    methods = set(counts["resolution_method"].drop_nulls().to_list())
     for label, method in (("All M3", M3), ("All deterministic", DET), ("All L3b", L3B)):
-        g = d.filter(pl.col("resolution_method") == method)
-        if g.height:
-            groups.append((label, None, g))
-    groups.append(("Total", None, d))
+        if method in methods:
+            groups.append((label, None, pl.col("resolution_method") == method))
+    groups.append(("Total", None, pl.lit(True)))
     return groups
 
 
 def transfer(a: Analysis, sel: Selection) -> Transfer:
     """Table 11 on the selection's scenario subset (the paper's: session B, xplorer-b)."""
-    d = pick(a, replace_subset(sel), "transfer")
+    d, _ = pick(a, replace_subset(sel), "transfer")
+    counts = _counts(d, *TRANSFER_KEYS)
     rows = [
-        _transfer_row(a, category, scenario, g, total=scenario is None)
-        for category, scenario, g in transfer_groups(a, d)
+        _transfer_row(
+            a, category, scenario, d.filter(where), counts.filter(where), total=scenario is None
+        )
+        for category, scenario, where in transfer_groups(a, counts)
     ]
-    done = d.filter(pl.col("nav_outcome") == COMPLETE)
-    missed = d.filter(pl.col("nav_outcome") != COMPLETE)
-    xy_c = _values(done, "xy_error_m")
-    xy_m = _values(missed, "xy_error_m")
+    xy_c = sample(d.filter(pl.col("nav_outcome") == COMPLETE), "xy_error_m")
+    xy_m = sample(d.filter(pl.col("nav_outcome") != COMPLETE), "xy_error_m")
     return Transfer(
         replace_subset(sel),
         tuple(rows),
@@ -347,9 +451,20 @@ class Concurrent:
     single_platform_files: bool
 
 
+CONCURRENT_COLUMNS = (
+    "timestamp", "file", "line", "platform_id", "scenario", "instruction", "resolution_method",
+    "node_id", "correct", "nav_outcome", "memory_digest_hash",
+)  # fmt: skip
+
+
 def concurrent(a: Analysis, sel: Selection, pair_label_pattern: str | None = None) -> Concurrent:
     """Table 12: chronological pairs, one decision per platform (the paper's: session C)."""
-    d = pick(a, sel, "concurrent").sort(["timestamp", "file", "line"], nulls_last=True)
+    plan, _ = pick(a, sel, "concurrent")
+    # Pairs are formed walking the selection in time order, so its columns are held (the
+    # session of concurrent runs, not the fleet's history).
+    d = collect_one(
+        plan.select(CONCURRENT_COLUMNS).sort(["timestamp", "file", "line"], nulls_last=True)
+    )
     groups: list[list[dict[str, object]]] = []
     for r in d.iter_rows(named=True):
         # A robot already in the current pair starts the next pair.
@@ -425,10 +540,9 @@ def latency_samples(
     a: Analysis, learn: Selection, xfer: Selection
 ) -> tuple[list[float], list[float]]:
     """The L3b VLM times (learning selection) and the L3a M3 resolve times (transfer robot)."""
-    vlm = _values(pick(a, learn, "latency (L3b)"), "vlm_ms")
-    m3 = _values(
-        pick(a, replace_subset(xfer).override(method=M3), "latency (L3a M3)"), "resolve_ms"
-    )
+    vlm = sample(pick(a, learn, "latency (L3b)")[0], "vlm_ms")
+    m3_side = replace_subset(xfer).override(method=M3)
+    m3 = sample(pick(a, m3_side, "latency (L3a M3)")[0], "resolve_ms")
     return vlm, m3
 
 
@@ -479,33 +593,38 @@ class FastPath:
     rows: tuple[FastPathRow, ...]
 
 
-def fastpath_scopes(a: Analysis) -> list[tuple[str, str, pl.DataFrame]]:
-    """(population, session, decisions) of every fast-path row."""
-    d = a.decisions
+def fastpath_scopes(a: Analysis) -> list[tuple[str, str, pl.Expr]]:
+    """(population, session, the row's decisions as a filter) of every fast-path row."""
     scopes = []
-    for population, frame in (
-        ("all records", d),
-        ("scenario subset", d.filter(pl.col("scenario").is_not_null())),
-    ):
-        scopes += [(population, s, frame.filter(pl.col("session_group") == s)) for s in a.sessions]
+    for population, where in (("all records", pl.lit(True)), ("scenario subset", INSIDE)):
+        scopes += [(population, s, where & (pl.col("session_group") == s)) for s in a.sessions]
         if len(a.sessions) > 1:
-            scopes.append((population, "+".join(a.sessions), frame))
+            scopes.append((population, "+".join(a.sessions), where))
     return scopes
 
 
 def fastpath(a: Analysis) -> FastPath:
     """L3a share of decisions, with each denominator named (SESSIONS.md)."""
+    methods = pl.col("resolution_method")
+    counts = collect_one(
+        a.decisions.group_by("session_group", "scenario").agg(
+            fast=fast_path_expr().sum(),
+            l3b=(methods == L3B).sum(),
+            escalated=(methods == ESCALATED).sum(),
+            n=pl.len(),
+        )
+    )
     rows = []
-    for population, name, g in fastpath_scopes(a):
-        methods = g["resolution_method"]
+    for population, name, where in fastpath_scopes(a):
+        g = counts.filter(where.fill_null(False))
         rows.append(
             FastPathRow(
                 population,
                 name,
-                int(g.select(fast_path_expr().sum()).item()),
-                int((methods == L3B).sum()),
-                int((methods == ESCALATED).sum()),
-                g.height,
+                int(g["fast"].sum()),
+                int(g["l3b"].sum()),
+                int(g["escalated"].sum()),
+                int(g["n"].sum()),
             )
         )
     return FastPath(tuple(rows))
@@ -657,22 +776,26 @@ def _row(spec: TestSpec, results: dict[str, Any]) -> TestRow:
 def paper_tests(a: Analysis, learn: Selection, xfer: Selection) -> PaperTests:
     """Table 13 on the learning and transfer selections, one spec per row."""
     sub = replace_subset(xfer)
-    on_b = pick(a, sub, "tests")
-    m3 = on_b.filter(pl.col("resolution_method") == M3)
+    on_b, _ = pick(a, sub, "tests")
+    per = _counts(on_b, "resolution_method")
+
+    def tally(method: str) -> tuple[int, int, int]:
+        g = per.filter(pl.col("resolution_method") == method)
+        return int(g["n"].sum()), int(g["correct"].sum()), int(g["complete"].sum())
+
+    m3_n, m3_ok, m3_done = tally(M3)
+    det_n, _, det_done = tally(DET)
     det = on_b.filter(pl.col("resolution_method") == DET)
     vlm, m3_ms = latency_samples(a, learn, xfer)
-    det_ms = _values(det, "resolve_ms")
+    det_ms = sample(det, "resolve_ms")
     where = xfer.platform or "all"
-    table = (
-        (_complete(m3), m3.height - _complete(m3)),
-        (_complete(det), det.height - _complete(det)),
-    )
+    table = ((m3_done, m3_n - m3_done), (det_done, det_n - det_done))
     n_t = len(vlm) + len(m3_ms)
     specs = [
         TestSpec(
             "cp", "Exact binomial (Clopper–Pearson)",
-            f"M3 transfer accuracy on {where}: {_correct(m3)}/{m3.height}", "proportion",
-            m3.height, lambda: clopper_pearson(_correct(m3), m3.height),
+            f"M3 transfer accuracy on {where}: {m3_ok}/{m3_n}", "proportion",
+            m3_n, lambda: clopper_pearson(m3_ok, m3_n),
             "exact beta interval (statsmodels proportion_confint, method='beta'), 95%",
             lambda cp: f"{cp.proportion:.0%}, 95% CI [{cp.low:.3f}, {cp.high:.3f}]",
         ),
@@ -716,8 +839,8 @@ def paper_tests(a: Analysis, learn: Selection, xfer: Selection) -> PaperTests:
         TestSpec(
             "fisher", "Fisher's exact",
             f"M3 vs Det navigation success on {where}: "
-            f"{table[0][0]}/{m3.height} vs {table[1][0]}/{det.height}", None,
-            m3.height + det.height, lambda: fisher_exact(table),
+            f"{table[0][0]}/{m3_n} vs {table[1][0]}/{det_n}", None,
+            m3_n + det_n, lambda: fisher_exact(table),
             "two-sided, 2×2 (method × complete/missed)", _fisher_reading,
         ),
         TestSpec(

@@ -134,7 +134,10 @@ def learning_view(le: Learning) -> View:
         {**r, "correct": "✓" if r["correct"] else "✗", "vlm_ms": num(r["vlm_ms"], 0)} for r in raw
     ]
     s, p = le.vlm_ms, le.promotion
-    n = len(le.rows)
+    n = le.n
+    if le.omitted:  # the first and the last decisions are listed, the rest counted
+        half = len(raw) // 2
+        display.insert(half, {"decision": f"… {le.omitted:,} more", "target": "not listed"})
     display.append(
         {
             "decision": "Summary",
@@ -153,6 +156,11 @@ def learning_view(le: Learning) -> View:
         f"consistency {p.consistency:.2f} ≥ {p.min_consistency:.2f}, L3b {p.l3b} ≥ {p.min_l3b}: "
         f"{verdict}",
     ]
+    if le.omitted:
+        notes.append(
+            f"listed: the first and the last {len(raw) // 2} of the {n:,} decisions "
+            f"({le.omitted:,} in between counted in the summary, not listed)"
+        )
     doc = {
         "selection": le.selection.describe(),
         "instruction": le.instruction,
@@ -164,6 +172,7 @@ def learning_view(le: Learning) -> View:
             "dominant_node": le.dominant_node,
             "vlm_ms": describe_json(s),
             "navigator_versions": list(le.versions),
+            **({"not_listed": le.omitted} if le.omitted else {}),
             "promotion": {
                 "frequency": p.frequency,
                 "consistency": p.consistency,
