@@ -127,6 +127,48 @@ def test_stats_on_the_dataset_print_what_they_print_on_the_logs(
     assert logs.stdout == ds.stdout and logs.stdout.strip()
 
 
+def test_stats_report_on_the_dataset_writes_the_bytes_it_writes_on_the_logs(
+    ac_dataset: Path, tmp_path: Path
+) -> None:
+    for name, src in (("logs", AC_LOGS), ("ds", str(ac_dataset))):
+        r = run_cli("stats", "report", src, "--out", str(tmp_path / name), "--html", "--quiet")
+        assert r.returncode in (0, 1), r.stderr
+    for f in ("report.md", "report.html"):
+        assert (tmp_path / "logs" / f).read_bytes() == (tmp_path / "ds" / f).read_bytes(), f
+    figs = sorted((tmp_path / "logs" / "figures").iterdir())
+    assert figs and all(f.read_bytes() == (tmp_path / "ds" / "figures" / f.name).read_bytes()
+                        for f in figs)  # fmt: skip
+
+
+def test_stats_on_a_dataset_scan_it_rather_than_load_it(ac_dataset: Path) -> None:
+    from sasctl.stats.data import analyse
+
+    a = analyse([ac_dataset])
+    assert "Parquet SCAN" in a.decisions.explain()  # every query reads the parts
+    logs = analyse([AC_LOGS])
+    assert "Parquet" not in logs.decisions.explain()  # the logs' frame, classified once
+    assert (a.height, a.sessions, len(a.files)) == (logs.height, logs.sessions, len(logs.files))
+
+
+def test_a_part_holding_several_logs_counts_them_from_its_footer(
+    ac_dataset: Path, tmp_path: Path
+) -> None:
+    from sasctl.audit.dataset import LOGS_KEY, log_keys
+
+    ds = tmp_path / "ds"
+    shutil.copytree(ac_dataset, ds)
+    n = log_keys(ds).len()
+    assert n == sum(1 for s in "abc" for _ in (DATASET / f"session_{s}").rglob("*.jsonl"))
+    part = sorted(ds.glob("decisions/*/*/*.parquet"))[0]
+    keys = [part.stem.removeprefix("part-"), "compacted-1", "compacted-2"]
+    pl.read_parquet(part).write_parquet(part, metadata={LOGS_KEY: json.dumps(keys)})
+    assert log_keys(ds).len() == n + 2
+    r = run_cli("stats", "funnel", str(ds), "--format", "json")
+    assert f"all decision records in the {n + 2} audit logs" in r.stdout
+    pl.read_parquet(part).write_parquet(part, metadata={LOGS_KEY: "{not a list"})
+    _fails(ds, 1, f"{part}: {LOGS_KEY}: expected a JSON list of log keys")
+
+
 # -- bad datasets ----------------------------------------------------------------------------
 
 

@@ -269,21 +269,55 @@ class DatasetScan:
     startups: pl.DataFrame
 
     def file_names(self) -> pl.Series:
-        """The distinct source log file names, read part by part, unsorted.
-
-        Memory is one part's `file` column and the distinct names: a distinct over the whole
-        scan (the streaming engine's hash table over every decision's name) peaked at 0.46 GB
-        at 10M decisions, and a list of 1M `Path` objects at 0.75 GB.
-        """
-        names = [
-            pl.read_parquet(part, columns=["file"])["file"].drop_nulls().unique()
-            for part in _parts(self.root, "decisions")
-        ]
-        return pl.concat(names).unique() if names else pl.Series("file", [], pl.String)
+        """The dataset's source logs, one distinct name each: `log_keys` (see there)."""
+        return log_keys(self.root)
 
     def height(self) -> int:
         """Decisions in the dataset (from the parquet footers)."""
         return int(self.decisions.select(pl.len()).collect(engine="streaming").item())
+
+
+KEY_BATCH = 65_536
+LOGS_KEY = "sasctl.logs"  # a part's footer metadata: the keys of the logs it holds (JSON list)
+
+
+def _part_logs(part: Path) -> list[str]:
+    """The keys of the logs a part holds: its footer's `sasctl.logs` list (a part holding several
+    logs, e.g. compacted), else the one log whose key export put in its name (`part-<key>`)."""
+    try:
+        listed = pl.read_parquet_metadata(part).get(LOGS_KEY)
+    except (OSError, pl.exceptions.PolarsError) as exc:
+        raise DatasetError(
+            located(part, f"not a readable parquet file ({first_line(exc)})")
+        ) from None
+    if listed is None:
+        return [part.stem.removeprefix("part-")]
+    try:
+        keys = orjson.loads(listed)
+    except orjson.JSONDecodeError:
+        keys = None
+    if not isinstance(keys, list) or not all(isinstance(k, str) for k in keys):
+        raise DatasetError(located(part, "expected a JSON list of log keys", field=LOGS_KEY))
+    return keys
+
+
+def log_keys(root: Path) -> pl.Series:
+    """One name per source log of the dataset: the key its parts carry (distinct, sorted).
+
+    Read from the parts' names and footers, never from the rows: counting logs by the distinct
+    `file` of every decision held every name (about 0.3 GB per million logs while they were
+    made unique). A log split over days and platforms has one key in all its parts, and a log
+    with startups but no decision is counted too, as reading the JSONL counts it.
+    """
+    found = pl.Series("file", [], pl.String)
+    batch: list[str] = []
+    for table in TABLES:
+        for part in _parts(root, table):
+            batch += _part_logs(part)
+            if len(batch) >= KEY_BATCH:  # as a column, not as Python strings
+                found = pl.concat([found, pl.Series("file", batch, pl.String)]).unique()
+                batch = []
+    return pl.concat([found, pl.Series("file", batch, pl.String)]).unique().sort()
 
 
 def scan_dataset(root: Path, decision_columns: Collection[str] | None = None) -> DatasetScan:

@@ -20,11 +20,11 @@ from pathlib import Path
 
 import polars as pl
 
+from sasctl.stats import tables
 from sasctl.stats.data import count, first_in_log_order, in_log_order
 from sasctl.stats.evidence import RowEvidence, read_evidence, table_evidence
 from sasctl.stats.figures import FigureFile
 from sasctl.stats.results import Results
-from sasctl.stats.tables import LISTED
 
 CSS = """
 body{font:15px/1.45 system-ui,-apple-system,"Segoe UI",sans-serif;max-width:72rem;margin:2rem auto;
@@ -111,9 +111,10 @@ class Listing:
 def listing(plan: pl.LazyFrame, *columns: str) -> tuple[int, pl.DataFrame, pl.DataFrame]:
     """(count, first rows, last rows) of a plan in log order, bounded as `Listing` says."""
     n = count(plan)
-    if n <= 2 * LISTED:
+    k = tables.LISTED
+    if n <= 2 * k:
         return n, in_log_order(plan, *columns), pl.DataFrame()
-    return n, first_in_log_order(plan, LISTED, *columns), in_log_order(plan, *columns, last=LISTED)
+    return n, first_in_log_order(plan, k, *columns), in_log_order(plan, *columns, last=k)
 
 
 def _keys(frame: pl.DataFrame) -> tuple[tuple[str, int], ...]:
