@@ -1,4 +1,4 @@
-"""`sasctl extract DATASET` out of core: the lazy plan against the collected frame and DuckDB.
+"""`sasctl extract DATASET` and `sasctl stats ... DATASET` out of core, against DuckDB.
 
 `python -m bench dataset`. The dataset is the exported fixture sessions A-C (165 decisions)
 replicated to 10,000,000 x SASCTL_BENCH_SCALE decisions (default 0.1: 1,000,000): each copy is
@@ -14,17 +14,32 @@ whole process, with its peak RSS (VmHWM):
 - duckdb: `fixtures/sql/fleet_counts.sql` (M5 tasks by platform, M3 evidence by method) over the
   same parquet files: two counts, not a memory snapshot, so a floor rather than a like-for-like.
 
+- stats funnel / tests / report: `sasctl stats funnel|tests DATASET --format json` and
+  `sasctl stats report DATASET --out DIR` (every table, test, figure and check; no sweep), each
+  a whole process;
+- duckdb funnel: the inclusion funnel's counts (per scenario, per outside instruction, per
+  session group) as one SQL query, the scenario patterns of `scenarios.json` as regexes over
+  the instruction normalised in SQL: what an analyst would write; its counts are checked equal
+  to `stats funnel`'s in the first round.
+
+Each copy's logs keep their own names, so the dataset holds as many logs as a real export of
+that history (about one per ten decisions). Several logs share a part (one per platform and
+day; one part per log would be a million files at 10,000,000 decisions), and each part's footer
+lists their keys (`sasctl.logs`), as a compacted export would.
+
 The first round checks that sasctl and the collected path wrote byte-identical memory files.
 `python -m bench.bench_dataset --skip-collected` leaves the collected path out (at 10,000,000
-decisions it would need about 15 GB).
+decisions it would need about 15 GB); `--only extract` or `--only stats` runs one half.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import hashlib
 import json
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -44,6 +59,8 @@ PER_DAY = 30_000
 DAY_S = 86_400
 START = 1_767_225_600.0  # 2026-01-01T00:00:00Z
 CONTENDERS = ("sasctl", "collected", "duckdb")
+STATS = ("stats funnel", "stats tests", "stats report", "duckdb funnel")
+SCENARIOS = ROOT / "sasctl" / "stats" / "scenarios.json"
 
 
 def scratch() -> Path:
@@ -65,10 +82,12 @@ def generate(n: int) -> Path:
     """A dataset of about `n` decisions (whole copies of the seed), generated once."""
     base = scratch()
     out = base / f"dataset_{n}"
-    want = {"n": n, "per_day": PER_DAY, "version": 1}
+    want = {"n": n, "per_day": PER_DAY, "version": 2}
     stamp = out / "BENCH.json"
     if stamp.is_file() and json.loads(stamp.read_text()) == want:
         return out
+    from sasctl.audit.dataset import LOGS_KEY, part_key
+
     shutil.rmtree(out, ignore_errors=True)
     seed = _seed(base)
     t0 = time.perf_counter()
@@ -91,9 +110,15 @@ def generate(n: int) -> Path:
         for (platform,), part in batch.partition_by("platform_id", as_dict=True).items():
             where = out / "decisions" / f"platform_id={platform}" / f"date={date}"
             where.mkdir(parents=True, exist_ok=True)
+            logs = part.select("file", "session_id").unique().sort("file", "session_id")
+            keys = [part_key(Path(f), sid) for f, sid in logs.iter_rows()]
             part.drop("platform_id", "frac", "k").with_columns(
                 time=(pl.col("timestamp") * 1e6).cast(pl.Int64).cast(pl.Datetime("us", "UTC"))
-            ).write_parquet(where / "part-bench.parquet", compression="zstd")
+            ).write_parquet(
+                where / "part-bench.parquet",
+                compression="zstd",
+                metadata={LOGS_KEY: json.dumps(keys)},
+            )
     shutil.copytree(seed / "startups", out / "startups")
     shutil.copy(seed / "_sasctl_dataset.json", out / "_sasctl_dataset.json")
     size = sum(p.stat().st_size for p in out.rglob("*.parquet"))
@@ -106,8 +131,74 @@ def generate(n: int) -> Path:
     return out
 
 
+def funnel_sql(dataset: str) -> str:
+    """The inclusion funnel as one DuckDB query: the scenario patterns over the instruction
+    normalised as sasctl normalises ASCII text (lower case, `_` and punctuation to spaces)."""
+    patterns = json.loads(SCENARIOS.read_text())["scenarios"]
+    text = (
+        r"trim(regexp_replace(regexp_replace(lower(instruction), '[^a-z0-9\s]|_', ' ', 'g'), "
+        r"'\s+', ' ', 'g'))"
+    )
+    cases = " ".join(f"WHEN regexp_matches(t, '{p['pattern']}') THEN '{p['id']}'" for p in patterns)
+    return f"""
+WITH d AS (
+  SELECT session_group, instruction, {text} AS t
+  FROM read_parquet('{dataset}/decisions/*/*/*.parquet', hive_partitioning = true)
+), c AS (SELECT session_group, instruction, CASE {cases} END AS scenario FROM d)
+SELECT scenario, CASE WHEN scenario IS NULL THEN instruction END AS outside, session_group,
+       count(*) AS n
+FROM c GROUP BY ALL"""
+
+
+def _funnel_counts(rows: list[tuple[object, ...]]) -> dict[tuple[str, str], int]:
+    """(scenario or outside instruction, session group) -> decisions, from DuckDB's rows."""
+    out: dict[tuple[str, str], int] = {}
+    for scenario, outside, group, n in rows:
+        label = scenario if scenario is not None else outside
+        if label is not None and group is not None:
+            key = (str(label), str(group))
+            out[key] = out.get(key, 0) + int(str(n))
+    return out
+
+
+def _sasctl_funnel_counts(doc: list[dict[str, object]]) -> dict[tuple[str, str], int]:
+    groups = [k for k in doc[0] if k not in ("row_type", "label", "total")]
+    return {
+        (str(r["label"]), g): int(str(r[g]))
+        for r in doc
+        if r["row_type"] in ("scenario_classified", "outside_scenario_subset")
+        for g in groups
+        if r[g]
+    }
+
+
 def child(which: str, dataset: str, out: str) -> None:
     """Run one contender in this process; print its decision count and peak RSS as JSON."""
+    if which.startswith("stats"):
+        from sasctl.cli import main
+
+        command = which.split()[1]
+        argv = ["stats", command, dataset]
+        argv += ["--out", out, "--quiet"] if command == "report" else ["--format", "json"]
+        Path(out).mkdir(parents=True, exist_ok=True)
+        with (Path(out) / "stdout").open("w") as fh, contextlib.redirect_stdout(fh):
+            try:
+                main(argv)
+            except SystemExit as done:
+                if done.code not in (0, 1, None):  # 1: some paper numbers differ (the checks)
+                    raise
+        print(json.dumps({"decisions": 0, "rss_mb": peak_rss_mb()}))
+        return
+    if which == "duckdb funnel":
+        import duckdb
+
+        rows = duckdb.sql(funnel_sql(dataset)).fetchall()
+        Path(out).mkdir(parents=True, exist_ok=True)
+        (Path(out) / "counts.json").write_text(
+            json.dumps(sorted([*k, n] for k, n in _funnel_counts(rows).items()))
+        )
+        print(json.dumps({"decisions": sum(int(str(r[3])) for r in rows), "rss_mb": peak_rss_mb()}))
+        return
     if which == "duckdb":
         import duckdb
 
@@ -133,6 +224,21 @@ def child(which: str, dataset: str, out: str) -> None:
             write_memory(extract_memory(log, env, opts), Path(out), MemoryFormat.jsonl)
             n = log.decisions.height
     print(json.dumps({"decisions": n, "rss_mb": peak_rss_mb()}))
+
+
+def _out(base: Path, which: str) -> Path:
+    return base / f"out_{re.sub(r'[^a-z]+', '_', which)}"
+
+
+def _check_funnel(base: Path) -> None:
+    """DuckDB's funnel counts are stats funnel's (the baseline computes the same thing)."""
+    doc = json.loads((_out(base, "stats funnel") / "stdout").read_text())
+    ours = _sasctl_funnel_counts(doc)
+    raw = json.loads((_out(base, "duckdb funnel") / "counts.json").read_text())
+    theirs = {(a, b): n for a, b, n in raw}
+    if ours != theirs:
+        diff = sorted(set(ours.items()) ^ set(theirs.items()))[:6]
+        raise AssertionError(f"DuckDB's funnel differs from sasctl's: {diff}")
 
 
 def _run(which: str, dataset: Path, out: Path) -> tuple[float, float, int]:
@@ -170,17 +276,22 @@ def main(argv: list[str]) -> None:
         action="store_true",
         help="leave out the collected frame (about 1.5 GB per million decisions)",
     )
+    ap.add_argument("--only", choices=("extract", "stats"), help="run one half")
     a = ap.parse_args(argv)
     scale, rounds = table.scale(), table.rounds()
     dataset = generate(round(10_000_000 * scale))
     base = scratch()
+    if a.only != "extract":
+        _stats(dataset, base, rounds, scale)
+    if a.only == "stats":
+        return
     contenders = [c for c in CONTENDERS if not (a.skip_collected and c == "collected")]
     walls: dict[str, list[float]] = {c: [] for c in contenders}
     rss: dict[str, list[float]] = {c: [] for c in contenders}
     n = 0
     for r in range(rounds):
         for c in contenders:
-            wall, mb, n = _run(c, dataset, base / f"out_{c}")
+            wall, mb, n = _run(c, dataset, _out(base, c))
             walls[c].append(wall)
             rss[c].append(mb)
         if r == 0 and "collected" in contenders:
@@ -204,6 +315,35 @@ def main(argv: list[str]) -> None:
         table.Row(f"{name}, peak RSS", "MB", table.Stat.of(rss["sasctl"]),
                   {c: table.Stat.of(rss[c]) for c in others})
     )  # fmt: skip
+
+
+def _stats(dataset: Path, base: Path, rounds: int, scale: float) -> None:
+    """The stats commands on the dataset against DuckDB's funnel query."""
+    walls: dict[str, list[float]] = {c: [] for c in STATS}
+    rss: dict[str, list[float]] = {c: [] for c in STATS}
+    n = 0
+    for r in range(rounds):
+        for c in STATS:
+            wall, mb, k = _run(c, dataset, _out(base, c))
+            n = k or n
+            walls[c].append(wall)
+            rss[c].append(mb)
+        if r == 0:
+            _check_funnel(base)
+    print(f"\nstats DATASET, {n:,} decisions, {rounds} rounds, scale {scale}")
+    print(f"{'contender':14} {'process s (min-max)':>24} {'peak RSS MB (min-max)':>24}")
+    for c in STATS:
+        print(
+            f"{c:14} {table.cell(table.Stat.of(walls[c]), 's'):>24} "
+            f"{table.cell(table.Stat.of(rss[c]), 'MB'):>24}"
+        )
+    duck = {"duckdb funnel": table.Stat.of(walls["duckdb funnel"])}
+    duck_mb = {"duckdb funnel": table.Stat.of(rss["duckdb funnel"])}
+    for c in STATS[:3]:
+        name = f"{c} DATASET: {n:,} decisions"
+        base_s, base_mb = (duck, duck_mb) if c == "stats funnel" else ({}, {})
+        table.record(table.Row(name, "s", table.Stat.of(walls[c]), base_s))
+        table.record(table.Row(f"{name}, peak RSS", "MB", table.Stat.of(rss[c]), base_mb))
 
 
 if __name__ == "__main__":
