@@ -16,7 +16,6 @@ import pytest
 from bench.synth import write_synthetic_logs
 from sasctl.digest.load import load_digest
 from sasctl.env import Promotion, default_env
-from sasctl.extract.frame import prepare
 from sasctl.extract.m3 import extract_m3
 from sasctl.replay.inputs import digests_by_md5, logged_input
 from sasctl.resolve.resolver import Resolver
@@ -88,7 +87,7 @@ def test_grouped_sweep_equals_resolving_every_decision(synthetic: Analysis) -> N
             answer[k] = (r.method, r.node_id)
         assert _counts(got) == _reference_row(rows, answer, t), t
         assert got.n == len(rows)
-    frame = prepare(a.decisions)
+    frame = a.decisions
     promo = iter(s.promotion)
     for f in FREQUENCIES:
         for c in CONSISTENCIES:

@@ -20,7 +20,7 @@ import polars as pl
 from sasctl.audit import scan_logs
 from sasctl.env import Environment, default_env, load_env
 from sasctl.errors import EmptySelection, UsageError, opt
-from sasctl.extract.frame import USED, collect_one
+from sasctl.extract.frame import collect_one
 from sasctl.stats.scenarios import ScenarioSet, classify, load_scenarios
 
 ALL = "all"
@@ -121,8 +121,9 @@ class Analysis:
 
 # The decision columns stats reads (besides the reader's context columns): the tables, tests,
 # figures and checks, the resolver inputs of the sensitivity sweep (`replay.inputs`) and what
-# its M3 re-extraction reads (`extract.frame.USED`). The reader parses only these: a fleet's
-# logs carry kilobytes of scene text and checks per decision that no statistic looks at.
+# its M3 re-extraction reads (`extract.m3`: instruction, method, node, allowed, time). The
+# reader parses only these: a fleet's logs carry kilobytes of scene text, identified objects
+# and checks per decision that no statistic looks at (M2's and M1's columns are not here).
 COLUMNS = frozenset(
     {
         "allowed",
@@ -140,7 +141,6 @@ COLUMNS = frozenset(
         "timestamp",
         "vlm_ms",
         "xy_error_m",
-        *USED,
     }
 )
 

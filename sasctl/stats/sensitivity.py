@@ -29,7 +29,7 @@ from sasctl.digest.compile import promotions
 from sasctl.digest.load import LoadedDigest, PromotionEntry, load_digest, startup_memory_empty
 from sasctl.env import Poi, Pose, Promotion
 from sasctl.errors import UsageError, opt
-from sasctl.extract.frame import collect_one, prepare
+from sasctl.extract.frame import collect_one
 from sasctl.extract.m3 import extract_m3
 from sasctl.progress import track
 from sasctl.replay.inputs import LoggedInput, digests_by_md5, logged_input
@@ -287,7 +287,7 @@ def sensitivity(
     t0 = policy.m3_jaccard_threshold
     threshold_rows = tuple(_threshold_sweep(a, cases, loaded, thresholds))
     baseline = next(_threshold_sweep(a, cases, loaded, [t0]))
-    frame = prepare(a.decisions)
+    frame = a.decisions  # extract_m3 reads its own columns (data.COLUMNS has them)
     at_policy = {(e.node_id, e.examples) for e in _entries(extract_m3(frame, policy.promotion))}
     missing = {
         (e.node_id, e.examples): e
@@ -302,7 +302,6 @@ def sensitivity(
         c: extract_m3(frame, Promotion(min_frequency=1, min_consistency=c, min_l3b=min_l3b))
         for c in consistencies
     }
-    del frame  # a sorted copy of the decision columns M3 reads: not needed by the sweep
     promo_rows = []
     for f in track(frequencies, "promotion sweep", unit="frequencies"):
         often = Promotion(min_frequency=f, min_consistency=0.0, min_l3b=0)
