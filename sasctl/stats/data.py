@@ -10,6 +10,7 @@ order (bounded listings).
 
 from __future__ import annotations
 
+from array import array
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -69,15 +70,18 @@ def first_in_log_order(plan: pl.LazyFrame, n: int, *columns: str) -> pl.DataFram
     return collect_one(plan.select(cols).sort(LOG_ORDER, nulls_last=True).head(n))
 
 
-def sample(plan: pl.LazyFrame, column: str) -> list[float]:
+def sample(plan: pl.LazyFrame, column: str) -> array[float]:
     """The non-null values of one column in log order: what a test or a mean needs whole.
 
     In log order, because a float sum (numpy's mean and SD) depends on the order it adds in,
     and the logs' order is the one every earlier result was computed in. Held: 8 bytes a value
-    (the file and line only while sorting).
+    (an `array` of doubles, a Sequence numpy reads without copying value by value; the file
+    and line only while sorting).
     """
     rows = in_log_order(plan.filter(pl.col(column).is_not_null()), column)
-    return [float(v) for v in rows[column].to_list()]
+    values = array("d")
+    values.frombytes(rows[column].cast(pl.Float64).to_numpy().tobytes())
+    return values
 
 
 @dataclass(frozen=True)

@@ -8,7 +8,7 @@ The logs win: every number the report prints comes from them; this list records 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 from functools import cache
 from importlib import resources
@@ -588,14 +588,14 @@ def _tests(r: Results, p: dict[str, Any]) -> Iterator[Check]:
         )
 
 
-def _m3_times(r: Results) -> list[float]:
+def _m3_times(r: Results) -> Sequence[float]:
     lat = r.latency
     if lat is None:
         return []
     return sample(lat.l3a.selection.apply(r.analysis.decisions), "resolve_ms")
 
 
-def _vlm_times(r: Results) -> list[float]:
+def _vlm_times(r: Results) -> Sequence[float]:
     le = r.learning
     return sample(le.selection.apply(r.analysis.decisions), "vlm_ms") if le else []
 
@@ -607,9 +607,7 @@ def _concurrent(r: Results, p: dict[str, Any]) -> Iterator[Check]:
         return
     v = p["concurrent"]
     got = {pair.label: {h.platform: h.node_id for h in pair.decisions} for pair in c.pairs}
-    all_ok = all(
-        h.correct and h.nav_outcome == t.COMPLETE for pair in c.pairs for h in pair.decisions
-    )
+    all_ok = c.all_complete
     one = len(c.digests) == 1 and c.digests[0].startswith(v["digest_prefix"])
     yield Check(
         "concurrent",

@@ -232,8 +232,9 @@ def _count(n: int) -> str:
 
 def _per_scenario(
     a: Analysis, frame: pl.LazyFrame, column: str
-) -> tuple[list[str], list[list[float]]]:
-    labels, values = [], []
+) -> tuple[list[str], list[Sequence[float]]]:
+    labels: list[str] = []
+    values: list[Sequence[float]] = []
     for s in a.scenarios.scenarios:
         v = sample(frame.filter(pl.col("scenario") == s.id), column)
         if v:

@@ -6,7 +6,7 @@ Every table carries the Selection it was computed on, so the denominator is alwa
 from __future__ import annotations
 
 import re
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
 from typing import Any, Protocol
 
@@ -449,6 +449,13 @@ class Concurrent:
     pairs: tuple[Pair, ...]
     digests: tuple[str, ...]
     single_platform_files: bool
+    n_pairs: int = 0  # all of them; `pairs` lists the first and last LISTED beyond 2 x LISTED
+    all_complete: bool = False  # every decision of the selection correct and complete
+
+    @property
+    def omitted(self) -> int:
+        """Pairs counted but not listed."""
+        return self.n_pairs - len(self.pairs)
 
 
 CONCURRENT_COLUMNS = (
@@ -465,44 +472,64 @@ def concurrent(a: Analysis, sel: Selection, pair_label_pattern: str | None = Non
     d = collect_one(
         plan.select(CONCURRENT_COLUMNS).sort(["timestamp", "file", "line"], nulls_last=True)
     )
-    groups: list[list[dict[str, object]]] = []
-    for r in d.iter_rows(named=True):
-        # A robot already in the current pair starts the next pair.
-        if not groups or any(x["platform_id"] == r["platform_id"] for x in groups[-1]):
-            groups.append([])
-        groups[-1].append(r)
-    pattern = re.compile(pair_label_pattern) if pair_label_pattern else None
-    pairs = []
-    for i, g in enumerate(groups):
-        label = str(i + 1)
-        if pattern:
-            found = {m.group(1) for x in g if (m := pattern.search(str(x["file"])))}
-            if len(found) == 1:
-                label = found.pop()
-        halves = tuple(
-            ConcurrentDecision(
-                str(x["platform_id"]),
-                _opt_str(x["scenario"]),
-                _opt_str(x["instruction"]),
-                _opt_str(x["resolution_method"]),
-                x["node_id"] if isinstance(x["node_id"], int) else None,
-                bool(x["correct"]),
-                _opt_str(x["nav_outcome"]),
-                str(x["file"]),
-                _opt_str(x["memory_digest_hash"]),
-                int(str(x["line"])),
-            )
-            for x in sorted(g, key=lambda x: str(x["platform_id"]))
-        )
-        pairs.append(Pair(label, halves))
-    pairs.sort(key=lambda p: (len(p.label), p.label))
+    # A robot already in the current pair starts the next pair.
+    pair_of: list[int] = []
+    current: set[object] = set()
+    for platform in d["platform_id"].to_list():
+        if not pair_of or platform in current:
+            current = set()
+            pair_of.append(pair_of[-1] + 1 if pair_of else 0)
+        else:
+            pair_of.append(pair_of[-1])
+        current.add(platform)
+    d = d.with_columns(_pair=pl.Series(pair_of, dtype=pl.Int64))
+    n_pairs = pair_of[-1] + 1 if pair_of else 0
+    labels = [str(i + 1) for i in range(n_pairs)]
+    if pair_label_pattern:
+        pattern = re.compile(pair_label_pattern)
+        found: list[set[str]] = [set() for _ in range(n_pairs)]
+        for i, f in zip(pair_of, d["file"].to_list(), strict=True):
+            if m := pattern.search(str(f)):
+                found[i].add(m.group(1))
+        labels = [next(iter(f)) if len(f) == 1 else x for f, x in zip(found, labels, strict=True)]
+    order = sorted(range(n_pairs), key=lambda i: (len(labels[i]), labels[i]))
+    if n_pairs > 2 * LISTED:  # the first and the last pairs, the rest counted
+        order = order[:LISTED] + order[-LISTED:]
+    kept = d.filter(pl.col("_pair").is_in(order))
+    rows: dict[int, list[dict[str, object]]] = {}
+    for r in kept.iter_rows(named=True):
+        rows.setdefault(int(str(r["_pair"])), []).append(r)
+    pairs = [Pair(labels[i], _halves(rows[i])) for i in order]
     per_file = d.group_by("file").agg(pl.col("platform_id").n_unique().alias("k"))
+    done = (pl.col("correct").fill_null(False) & (pl.col("nav_outcome") == COMPLETE)).fill_null(
+        False
+    )
     return Concurrent(
         sel,
         tuple(sorted(d["platform_id"].drop_nulls().unique().to_list())),
         tuple(pairs),
         tuple(sorted(d["memory_digest_hash"].drop_nulls().unique().to_list())),
         bool((per_file["k"] == 1).all()),
+        n_pairs,
+        bool(d.select(done.all()).item()),
+    )
+
+
+def _halves(g: list[dict[str, object]]) -> tuple[ConcurrentDecision, ...]:
+    return tuple(
+        ConcurrentDecision(
+            str(x["platform_id"]),
+            _opt_str(x["scenario"]),
+            _opt_str(x["instruction"]),
+            _opt_str(x["resolution_method"]),
+            x["node_id"] if isinstance(x["node_id"], int) else None,
+            bool(x["correct"]),
+            _opt_str(x["nav_outcome"]),
+            str(x["file"]),
+            _opt_str(x["memory_digest_hash"]),
+            int(str(x["line"])),
+        )
+        for x in sorted(g, key=lambda x: str(x["platform_id"]))
     )
 
 
@@ -538,7 +565,7 @@ class Latency:
 
 def latency_samples(
     a: Analysis, learn: Selection, xfer: Selection
-) -> tuple[list[float], list[float]]:
+) -> tuple[Sequence[float], Sequence[float]]:
     """The L3b VLM times (learning selection) and the L3a M3 resolve times (transfer robot)."""
     vlm = sample(pick(a, learn, "latency (L3b)")[0], "vlm_ms")
     m3_side = replace_subset(xfer).override(method=M3)

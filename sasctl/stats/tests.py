@@ -34,7 +34,8 @@ class InsufficientData(SasctlError, ValueError):
 
 
 def _array(values: Sequence[float], name: str, minimum: int) -> np.ndarray:
-    arr = np.asarray([v for v in values if not math.isnan(v)], dtype=float)
+    arr: np.ndarray = np.asarray(values, dtype=float)  # a list, or a sample's array of doubles
+    arr = arr[~np.isnan(arr)]
     if arr.size < minimum:
         raise InsufficientData(f"{name}: needs at least {minimum} values, got {arr.size}")
     return arr

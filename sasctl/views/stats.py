@@ -274,6 +274,8 @@ def concurrent_view(c: Concurrent) -> View:
             disp[f"{h.platform} outcome"] = h.nav_outcome
         raw.append(r)
         display.append(disp)
+    if c.omitted:  # the first and the last pairs are listed, the rest counted
+        display.insert(len(display) // 2, {"pair": f"… {c.omitted:,} more (not listed)"})
     notes = [
         f"denominator: {c.selection.describe()}; "
         "pairs formed in time order, one decision per robot",
@@ -281,8 +283,14 @@ def concurrent_view(c: Concurrent) -> View:
         f"({'one shared digest' if len(c.digests) == 1 else 'NOT one digest'}); "
         f"every file holds one platform: {'yes' if c.single_platform_files else 'NO'}",
     ]
+    if c.omitted:
+        notes.append(
+            f"listed: the first and the last {len(raw) // 2} of the {c.n_pairs:,} pairs "
+            f"({c.omitted:,} in between not listed)"
+        )
     doc = {
         "selection": c.selection.describe(),
+        **({"pairs_not_listed": c.omitted} if c.omitted else {}),
         "pairs": raw,
         "digests": list(c.digests),
         "single_platform_files": c.single_platform_files,
