@@ -59,7 +59,10 @@ def in_log_order(plan: pl.LazyFrame, *columns: str, last: int | None = None) -> 
     """`columns` of the plan's rows in log order (all, or only the `last` ones: a top-k)."""
     cols = list(dict.fromkeys([*LOG_ORDER, *columns]))
     if last is None:
-        return collect_one(plan.select(cols).sort(LOG_ORDER, nulls_last=True))
+        # Collected, then sorted in memory: the streaming engine's sort of 2.5M rows peaked
+        # at +0.9 GB where the collected rows (file names as views of the parquet pages) and
+        # an in-memory sort take +0.2 GB.
+        return collect_one(plan.select(cols)).sort(LOG_ORDER, nulls_last=True)
     tail = plan.select(cols).sort(LOG_ORDER, descending=True, nulls_last=True).head(last)
     return collect_one(tail).reverse()
 

@@ -36,7 +36,7 @@ def _counts(res: Results) -> Iterator[tuple[str, str, int, int]]:
             f"L3b picks the dominant node ({le.selection.describe()})",
             "Table 10",
             le.correct,
-            len(le.rows),
+            le.n,
         )
     tr = res.transfer
     if tr:
