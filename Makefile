@@ -7,7 +7,7 @@ DATA   := fixtures/dataset/data
 AC     := $(DATA)/session_[abc]
 DEMO   := demo-out
 
-.PHONY: setup test lint typecheck pytest demo bench bench-candidates golden fuzz clean
+.PHONY: setup browser test lint typecheck pytest demo bench bench-candidates golden fuzz clean
 
 setup: $(VENV)/.installed
 
@@ -25,7 +25,24 @@ lint: setup
 typecheck: setup
 	$(BIN)/mypy sasctl
 
-pytest: setup
+# The HTML report's render test runs headless Chromium (Debian's `chromium`). When it is missing and
+# this user may run apt-get (root, as in CI), it is installed here; `make test BROWSER=no` skips
+# that, and the test then says it is skipped.
+BROWSER ?= yes
+browser:
+	@if [ "$(BROWSER)" != no ] && ! command -v chromium >/dev/null 2>&1 \
+	  && ! command -v chromium-browser >/dev/null 2>&1; then \
+	  if [ "$$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then \
+	    echo "installing Debian's chromium for the HTML render test (make test BROWSER=no to skip)"; \
+	    export DEBIAN_FRONTEND=noninteractive; \
+	    apt-get install -y -qq --no-install-recommends chromium >/dev/null 2>&1 \
+	    || { apt-get update -qq >/dev/null 2>&1 \
+	         && apt-get install -y -qq --no-install-recommends chromium >/dev/null 2>&1; } \
+	    || echo "warning: chromium could not be installed; the render test will be skipped"; \
+	  else echo "note: no chromium (apt install chromium); the HTML render test will be skipped"; fi; \
+	fi
+
+pytest: setup browser
 	$(BIN)/pytest -q
 
 test: lint typecheck pytest

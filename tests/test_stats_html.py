@@ -195,10 +195,14 @@ def test_the_page_is_byte_identical_across_runs(page: Path, tmp_path: Path) -> N
     assert again.html is not None and again.html.read_bytes() == page.read_bytes()
 
 
-@pytest.mark.skipif(CHROMIUM is None, reason="chromium is not installed (apt install chromium)")
+@pytest.mark.skipif(CHROMIUM is None, reason="chromium is not installed (make test installs it as root; apt install chromium)")
 def test_chromium_renders_the_tables_and_figures(page: Path, tmp_path: Path) -> None:
     assert CHROMIUM is not None
-    base = [CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--hide-scrollbars"]
+    # No first-run, sync, component or background traffic: the machine's network is closed, and
+    # a fresh profile per run keeps runs independent.
+    quiet = ["--no-first-run", "--disable-background-networking", "--disable-component-update"]
+    quiet += ["--disable-sync", "--disable-quic", f"--user-data-dir={tmp_path / 'profile'}"]
+    base = [CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--hide-scrollbars", *quiet]
     dom = subprocess.run(
         [*base, "--dump-dom", page.as_uri()], capture_output=True, text=True, timeout=120
     ).stdout
