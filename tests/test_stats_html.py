@@ -195,7 +195,10 @@ def test_the_page_is_byte_identical_across_runs(page: Path, tmp_path: Path) -> N
     assert again.html is not None and again.html.read_bytes() == page.read_bytes()
 
 
-@pytest.mark.skipif(CHROMIUM is None, reason="chromium is not installed (make test installs it as root; apt install chromium)")
+NO_CHROMIUM = "chromium is not installed (make test installs it as root; apt install chromium)"
+
+
+@pytest.mark.skipif(CHROMIUM is None, reason=NO_CHROMIUM)
 def test_chromium_renders_the_tables_and_figures(page: Path, tmp_path: Path) -> None:
     assert CHROMIUM is not None
     # No first-run, sync, component or background traffic: the machine's network is closed, and
