@@ -1,12 +1,12 @@
-"""Importing this compiles every record validator, including each decision method's.
+"""Importing this compiles the fast check's validators (`textcheck`).
 
-The validate pool's server imports it before forking its workers, so the ~0.5 s of compiling
-is paid once, not once per worker. Nothing else imports it: a single process compiles only
-the validators its records need.
+The validate pool's server imports it before forking its workers, so compiling is paid once,
+not once per worker. The reference validators of `schema.py` (about 0.5 s of compiling) are
+compiled where a record first needs them: a clean log never does.
 """
 
 from __future__ import annotations
 
-from sasctl.audit.schema import warm
+from sasctl.audit.textcheck import warm
 
 warm()

@@ -42,23 +42,39 @@ class Issue:
 
 def read_lines(path: Path) -> Iterator[Record | Issue]:
     """Yield a Record per JSON-object line and an Issue per line that is not one."""
+    split = split_lines(path)
+    if isinstance(split, Issue):
+        yield split
+        return
+    name, last = str(path), len(split.lines)
+    for no, raw in enumerate(split.lines, 1):
+        yield decode_line(name, no, raw, torn=no == last and split.torn)
+
+
+@dataclass(frozen=True, slots=True)
+class Lines:
+    """A file's bytes and its lines without their newlines; `torn`: the last has none."""
+
+    blob: bytes
+    lines: list[bytes]
+    torn: bool
+
+
+def split_lines(path: Path) -> Lines | Issue:
+    """The file cut into lines, or the Issue that it cannot be read or holds nothing."""
     name = str(path)
     try:
         blob = path.read_bytes()
     except OSError as exc:
         what = "directory" if path.is_dir() else "file"
-        yield Issue(name, None, "unreadable_file", f"cannot read {what} ({exc.strerror})", True)
-        return
+        return Issue(name, None, "unreadable_file", f"cannot read {what} ({exc.strerror})", True)
     if not blob.strip():
-        yield Issue(name, None, "empty_file", "file holds no records", False)
-        return
+        return Issue(name, None, "empty_file", "file holds no records", False)
     lines = blob.split(b"\n")
     ends_clean = blob.endswith(b"\n")
     if ends_clean:
         lines.pop()
-    last = len(lines)
-    for no, raw in enumerate(lines, 1):
-        yield decode_line(name, no, raw, torn=no == last and not ends_clean)
+    return Lines(blob, lines, not ends_clean)
 
 
 def decode_line(name: str, no: int, raw: bytes, *, torn: bool = False) -> Record | Issue:

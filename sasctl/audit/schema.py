@@ -11,11 +11,12 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from functools import cache
 from importlib import resources
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-import fastjsonschema
-import jsonschema
 import orjson
+
+if TYPE_CHECKING:
+    import jsonschema
 
 SCHEMA_FILE = "audit_v2.json"
 MAX_MESSAGE = 160
@@ -84,6 +85,8 @@ def discriminator(defn: dict[str, Any]) -> str | None:
 
 
 def _compile(kind: str, defn: dict[str, Any] | None = None) -> Callable[[Any], Any]:
+    import fastjsonschema  # here: a clean log, which the fast check vouches for, never needs it
+
     schema = audit_schema()
     sub = {k: v for k, v in schema.items() if k not in ("allOf", "properties", "required")}
     if defn is not None:
@@ -139,6 +142,8 @@ def _validator(record: dict[str, Any], kind: str) -> Callable[[Any], Any] | None
 
 @cache
 def _full() -> jsonschema.Draft202012Validator:
+    import jsonschema
+
     schema = audit_schema()
     jsonschema.Draft202012Validator.check_schema(schema)
     return jsonschema.Draft202012Validator(schema)
@@ -154,10 +159,12 @@ def violations(record: Any) -> list[SchemaViolation]:
     kind = record.get("_type") if isinstance(record, dict) else None
     fast = _validator(record, kind) if isinstance(kind, str) else None
     if fast is not None:
+        from fastjsonschema import JsonSchemaValueException
+
         try:
             fast(record)
             return []
-        except fastjsonschema.JsonSchemaValueException:
+        except JsonSchemaValueException:
             pass
     found: dict[str, list[jsonschema.ValidationError]] = {}
     for err in _full().iter_errors(record):

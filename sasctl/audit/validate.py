@@ -9,9 +9,10 @@ from pathlib import Path
 from typing import Any
 
 from sasctl.audit.discover import discover
-from sasctl.audit.lines import Issue, read_lines
+from sasctl.audit.lines import Issue, decode_line, split_lines
 from sasctl.audit.pool import check_jobs, ordered_map, total_bytes, units
 from sasctl.audit.schema import violations
+from sasctl.audit.textcheck import TextCheck
 from sasctl.progress import track
 
 
@@ -96,35 +97,52 @@ class ValidationReport:
 
 
 def validate_file(path: Path) -> FileReport:
-    """Validate one log: schema errors per record, unreadable lines as errors, the rest warnings."""
+    """Validate one log: schema errors per record, unreadable lines as errors, the rest warnings.
+
+    A line the fast check vouches for (`textcheck`) is counted by its type and never parsed
+    here; every other line goes through the reader's decoding and the reference validators,
+    which find and word its errors.
+    """
     report = FileReport(str(path))
+    split = split_lines(path)
+    if isinstance(split, Issue):
+        _add_issue(report, split)
+        return report
+    check = TextCheck(split.blob)
     seen_startup = False
-    for item in read_lines(path):
-        if isinstance(item, Issue):
-            if item.error:
-                report.errors.append(
-                    RecordError(item.file, item.line, None, item.message, item.kind)
-                )
-            else:
-                report.warnings.append(item)
-            continue
-        kind = item.data.get("_type")
-        report.records[kind if isinstance(kind, str) else "?"] += 1
-        for v in violations(item.data):
-            report.errors.append(RecordError(item.file, item.line, v.pointer, v.message))
+    last = len(split.lines)
+    for no, raw in enumerate(split.lines, 1):
+        kind = check.kind(raw)
+        if kind is None:
+            item = decode_line(report.file, no, raw, torn=no == last and split.torn)
+            if isinstance(item, Issue):
+                _add_issue(report, item)
+                continue
+            found = item.data.get("_type")
+            kind = found if isinstance(found, str) else "?"
+            for v in violations(item.data):
+                report.errors.append(RecordError(report.file, no, v.pointer, v.message))
+        report.records[kind] += 1
         if kind == "navigator_startup":
             seen_startup = True
         elif kind == "decision" and not seen_startup:
             report.warnings.append(
                 Issue(
-                    item.file,
-                    item.line,
+                    report.file,
+                    no,
                     "decision_before_startup",
                     "decision before any navigator_startup record",
                     False,
                 )
             )
     return report
+
+
+def _add_issue(report: FileReport, item: Issue) -> None:
+    if item.error:
+        report.errors.append(RecordError(item.file, item.line, None, item.message, item.kind))
+    else:
+        report.warnings.append(item)
 
 
 # Validation costs ~25 µs a record, 20 times the reader's cost per byte: a pool pays off sooner.
