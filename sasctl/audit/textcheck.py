@@ -7,17 +7,19 @@ compiled validator of `schema.py`) accepts too, and a line it cannot vouch for g
 which says why, in the messages it always gave. Where the two could disagree it steps aside:
 
 - a number beyond a double (``1e400``): jsonschema-rs reads numbers exactly, orjson refuses the
-  line. Such a number has an exponent of three digits or a run of 200 digits (at most 199
-  before an exponent of at most 99 stays finite), so a file whose text holds neither needs no
-  per-line test, and in one that does each such line is left to the reference path;
+  line. Such a number has an exponent of three digits or a run of 200 digits (199 before an
+  exponent of at most 99 stay finite); a file whose text holds neither needs no test per line,
+  and in one that does, each line that may is left to the reference path;
 - anything before the ``{`` (a byte-order mark orjson refuses, whitespace): only lines that
-  start with ``{`` are checked.
+  start with ``{`` are checked;
+- a ``$`` in a patternProperties key: fastjsonschema reads it as Python does (a last newline
+  may follow), so the check's copy of the schema says so (``\\n?$``).
 
 Everything else on which they could differ makes jsonschema-rs the stricter one, which costs
 only speed: nesting beyond 128 levels, decimals beyond a double's precision (exact comparison
-with bounds that are doubles can only reject more), a ``$`` in a pattern (end of text in both:
-fastjsonschema writes it as ``\\Z``). `tests/test_audit_textcheck.py` holds both to the same
-verdicts over the fixtures and mutated records.
+with bounds that are doubles can only reject more), a ``$`` in `pattern` (end of text in both:
+fastjsonschema writes it as ``\\Z``). `tests/test_audit_textcheck.py` holds the two to the
+same verdicts over every fixture line, the schema's method variants and mutated records.
 """
 
 from __future__ import annotations
@@ -30,26 +32,69 @@ import jsonschema_rs
 
 from sasctl.audit.schema import audit_schema
 
-# Digits become "0", exponent markers "e", signs vanish: an exponent of 3+ digits is then
-# "e000" and a long number a run of "0"s. Text inside strings can match too; that only sends
-# a line to the reference path.
-_NUMBERS = bytes(48 if 48 <= b <= 57 else 101 if b in (69, 101) else 32 for b in range(256))
-_LONG_EXPONENT = b"e000"
+# Digits become "0", exponent markers "e", signs "s", what may follow a number (`,` `}` `]`,
+# whitespace) "t", the rest " ": an exponent of 3+ digits is then "e000…t" or "es000…t", which
+# the hex digits of an MD5 (always followed by a quote) never are. Text inside strings can
+# look the same; that only sends a line to the reference path.
+_NUMBERS = bytes(
+    48 if 48 <= b <= 57 else 101 if b in b"eE" else 115 if b in b"+-" else
+    116 if b in b",}] \t\r\n" else 32
+    for b in range(256)
+)  # fmt: skip
+_EXPONENTS = (b"e000", b"es000")
 _LONG_DIGITS = b"0" * 200
+_SCAN = 64  # an exponent with more digits than this is taken to overflow
 _TYPE = re.compile(rb'"_type"\s*:\s*"([A-Za-z_]{1,64})"')
 
 
 def may_overflow(text: bytes) -> bool:
     """True when `text` may hold a number that a double cannot (orjson refuses those)."""
-    marks = text.translate(_NUMBERS, b"+-")
-    return _LONG_EXPONENT in marks or _LONG_DIGITS in marks
+    marks = text.translate(_NUMBERS)
+    if _LONG_DIGITS in marks:
+        return True
+    for needle in _EXPONENTS:
+        at = marks.find(needle)
+        while at >= 0:
+            digits = at + len(needle) - 3
+            if marks[digits : digits + _SCAN].lstrip(b"0")[:1] in (b"t", b""):
+                return True
+            at = marks.find(needle, at + 1)
+    return False
+
+
+def _python_dollars(node: Any) -> Any:
+    """`node` with each patternProperties key's final `$` as Python reads it there: end of
+    text or before a last newline (fastjsonschema rewrites `$` as `\\Z` in `pattern` only, so
+    `{"a_bytes\\n": "s"}` fails `images` for it); any other `$` in a key is refused."""
+    if isinstance(node, list):
+        return [_python_dollars(v) for v in node]
+    if not isinstance(node, dict):
+        return node
+    out = {k: _python_dollars(v) for k, v in node.items()}
+    props = out.get("patternProperties")
+    if isinstance(props, dict):
+        renamed = {}
+        for key, sub in props.items():
+            body = key[:-1] if key.endswith("$") and not _escaped(key, len(key) - 1) else key
+            if "$" in body:
+                raise ValueError(
+                    f"patternProperties key {key!r}: no `$` but a final one is mirrored"
+                )
+            renamed[body + "\\n?$" if body != key else key] = sub
+        out["patternProperties"] = renamed
+    return out
+
+
+def _escaped(text: str, at: int) -> bool:
+    slashes = len(text[:at]) - len(text[:at].rstrip("\\"))
+    return slashes % 2 == 1
 
 
 @cache
 def _validators() -> dict[str, jsonschema_rs.JsonTextValidator]:
     """Per record type, the whole schema with `_type` narrowed to that type: a line one of
     them accepts is valid under the schema and of that type, read from its own parse."""
-    schema = audit_schema()
+    schema = _python_dollars(audit_schema())
     out: dict[str, jsonschema_rs.JsonTextValidator] = {}
     for kind in schema["properties"]["_type"]["enum"]:
         narrowed: dict[str, Any] = {**schema["properties"], "_type": {"const": kind}}
