@@ -13,7 +13,7 @@ which says why, in the messages it always gave. Where the two could disagree it 
 - anything before the ``{`` (a byte-order mark orjson refuses, whitespace): only lines that
   start with ``{`` are checked;
 - a ``$`` in a patternProperties key: fastjsonschema reads it as Python does (a last newline
-  may follow), so the check's copy of the schema says so (``\\n?$``).
+  may follow), so the check's copy of the schema says so (``\\n?$``; `_for_engine`).
 
 Everything else on which they could differ makes jsonschema-rs the stricter one, which costs
 only speed: nesting beyond 128 levels, decimals beyond a double's precision (exact comparison
@@ -32,16 +32,16 @@ import jsonschema_rs
 
 from sasctl.audit.schema import audit_schema
 
-# Digits become "0", exponent markers "e", signs "s", what may follow a number (`,` `}` `]`,
-# whitespace) "t", the rest " ": an exponent of 3+ digits is then "e000…t" or "es000…t", which
-# the hex digits of an MD5 (always followed by a quote) never are. Text inside strings can
-# look the same; that only sends a line to the reference path.
+# Digits become "0", exponent markers "e", what may follow a number (`,` `}` `]`, whitespace)
+# "t", the rest " ", and signs go: an exponent of 3+ digits is then "e000…t", which the hex
+# digits of an MD5 (always followed by a quote) never are. Text inside strings can look the
+# same; that only sends a line to the reference path.
 _NUMBERS = bytes(
-    48 if 48 <= b <= 57 else 101 if b in b"eE" else 115 if b in b"+-" else
-    116 if b in b",}] \t\r\n" else 32
+    48 if 48 <= b <= 57 else 101 if b in b"eE" else 116 if b in b",}] \t\r\n" else 32
     for b in range(256)
-)  # fmt: skip
-_EXPONENTS = (b"e000", b"es000")
+)
+_SIGNS = b"+-"
+_EXPONENT = b"e000"
 _LONG_DIGITS = b"0" * 200
 _SCAN = 64  # an exponent with more digits than this is taken to overflow
 _TYPE = re.compile(rb'"_type"\s*:\s*"([A-Za-z_]{1,64})"')
@@ -49,37 +49,47 @@ _TYPE = re.compile(rb'"_type"\s*:\s*"([A-Za-z_]{1,64})"')
 
 def may_overflow(text: bytes) -> bool:
     """True when `text` may hold a number that a double cannot (orjson refuses those)."""
-    marks = text.translate(_NUMBERS)
+    marks = text.translate(_NUMBERS, _SIGNS)
     if _LONG_DIGITS in marks:
         return True
-    for needle in _EXPONENTS:
-        at = marks.find(needle)
-        while at >= 0:
-            digits = at + len(needle) - 3
-            if marks[digits : digits + _SCAN].lstrip(b"0")[:1] in (b"t", b""):
-                return True
-            at = marks.find(needle, at + 1)
+    at = marks.find(_EXPONENT)
+    while at >= 0:
+        if marks[at + 1 : at + 1 + _SCAN].lstrip(b"0")[:1] in (b"t", b""):
+            return True
+        at = marks.find(_EXPONENT, at + 1)
     return False
 
 
-def _python_dollars(node: Any) -> Any:
-    """`node` with each patternProperties key's final `$` as Python reads it there: end of
-    text or before a last newline (fastjsonschema rewrites `$` as `\\Z` in `pattern` only, so
-    `{"a_bytes\\n": "s"}` fails `images` for it); any other `$` in a key is refused."""
+_END = r"(?![\s\S])"  # end of text, spelled so that Python's `$` (a last newline may follow) is not
+
+
+def _for_engine(node: Any) -> Any:
+    """`node` with its patterns as the reference validator reads them, spelled for jsonschema-rs.
+
+    A patternProperties key's final `$` becomes `\\n?$`: fastjsonschema rewrites `$` as `\\Z`
+    in `pattern` only, so for it `{"a_bytes\\n": "s"}` breaks `images`; any other `$` in a key
+    is refused. A `pattern` ending in `(?![\\s\\S])` ends in `$` instead, the same (no multiline
+    flag) without the backtracking engine's lookahead: a third of the check's time.
+    """
     if isinstance(node, list):
-        return [_python_dollars(v) for v in node]
+        return [_for_engine(v) for v in node]
     if not isinstance(node, dict):
         return node
-    out = {k: _python_dollars(v) for k, v in node.items()}
+    out = {k: _for_engine(v) for k, v in node.items()}
+    pattern = out.get("pattern")
+    if (
+        isinstance(pattern, str)
+        and pattern.endswith(_END)
+        and not _escaped(pattern, len(pattern) - len(_END))
+    ):
+        out["pattern"] = pattern[: -len(_END)] + "$"
     props = out.get("patternProperties")
     if isinstance(props, dict):
         renamed = {}
         for key, sub in props.items():
             body = key[:-1] if key.endswith("$") and not _escaped(key, len(key) - 1) else key
             if "$" in body:
-                raise ValueError(
-                    f"patternProperties key {key!r}: no `$` but a final one is mirrored"
-                )
+                raise ValueError(f"patternProperties key {key!r}: only a final `$` is mirrored")
             renamed[body + "\\n?$" if body != key else key] = sub
         out["patternProperties"] = renamed
     return out
@@ -94,7 +104,7 @@ def _escaped(text: str, at: int) -> bool:
 def _validators() -> dict[str, jsonschema_rs.JsonTextValidator]:
     """Per record type, the whole schema with `_type` narrowed to that type: a line one of
     them accepts is valid under the schema and of that type, read from its own parse."""
-    schema = _python_dollars(audit_schema())
+    schema = _for_engine(audit_schema())
     out: dict[str, jsonschema_rs.JsonTextValidator] = {}
     for kind in schema["properties"]["_type"]["enum"]:
         narrowed: dict[str, Any] = {**schema["properties"], "_type": {"const": kind}}
