@@ -53,7 +53,7 @@ def reference(line: bytes) -> str | None:
 
 def fast(line: bytes, hint: str = "decision") -> str | None:
     check = TextCheck(line)
-    check._last = hint  # the check starts from the previous line's type: try each
+    check._expect = hint  # the type it tries first: try each
     return check.kind(line)
 
 

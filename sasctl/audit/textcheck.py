@@ -117,16 +117,20 @@ def warm() -> None:
     _validators()
 
 
-class TextCheck:
-    """The fast check over one file's lines; it expects runs of one record type (a log is a
-    startup or two, then decisions) and tries the last type it saw first."""
+# The type a log's next line most likely has: a session starts, the navigator starts, decisions.
+_NEXT = {"session_start": "navigator_startup", "navigator_startup": "decision"}
 
-    __slots__ = ("_guard", "_last", "_validators")
+
+class TextCheck:
+    """The fast check over one file's lines. It tries first the type a log's next line most
+    likely has (`_NEXT`), then the one a regex reads off the line."""
+
+    __slots__ = ("_expect", "_guard", "_validators")
 
     def __init__(self, blob: bytes) -> None:
         self._guard = may_overflow(blob)  # then every line is tested on its own
         self._validators = _validators()
-        self._last = "decision"
+        self._expect = "session_start"
 
     def kind(self, line: bytes) -> str | None:
         """The record type of `line` when the check vouches for it; None: ask the reference
@@ -134,16 +138,16 @@ class TextCheck:
         if line[:1] != b"{" or (self._guard and may_overflow(line)):
             return None
         try:
-            if self._validators[self._last].is_valid(line):
-                return self._last
-            found = _TYPE.search(line)
-            if found is None:
-                return None
-            guess = found.group(1).decode("ascii")
-            check = self._validators.get(guess)
-            if guess == self._last or check is None or not check.is_valid(line):
-                return None
+            kind = self._expect
+            if not self._validators[kind].is_valid(line):
+                found = _TYPE.search(line)
+                if found is None:
+                    return None
+                kind = found.group(1).decode("ascii")
+                check = self._validators.get(kind)
+                if kind == self._expect or check is None or not check.is_valid(line):
+                    return None
         except ValueError:  # not JSON at all: the reference path names the defect
             return None
-        self._last = guess
-        return guess
+        self._expect = _NEXT.get(kind, kind)
+        return kind
