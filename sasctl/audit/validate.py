@@ -145,8 +145,10 @@ def _add_issue(report: FileReport, item: Issue) -> None:
         report.warnings.append(item)
 
 
-# Validation costs ~25 µs a record, 20 times the reader's cost per byte: a pool pays off sooner.
-POOL_MIN_BYTES = 8 << 20
+# The fast check costs ~13 µs a record (~8 ns a byte) on one core, and a worker's start (an
+# interpreter importing this module and compiling the check) ~0.15 s: the second core pays for
+# it from about 32 MB of logs.
+POOL_MIN_BYTES = 32 << 20
 UNIT_BYTES = 16 << 20
 
 
