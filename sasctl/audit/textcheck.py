@@ -60,7 +60,7 @@ def may_overflow(text: bytes) -> bool:
     return False
 
 
-_END = r"(?![\s\S])"  # end of text, spelled so that Python's `$` (a last newline may follow) is not
+_END = r"(?![\s\S])"  # end of text, which Python's `$` is not: that also matches before a last \n
 
 
 def _for_engine(node: Any) -> Any:
@@ -69,7 +69,7 @@ def _for_engine(node: Any) -> Any:
     A patternProperties key's final `$` becomes `\\n?$`: fastjsonschema rewrites `$` as `\\Z`
     in `pattern` only, so for it `{"a_bytes\\n": "s"}` breaks `images`; any other `$` in a key
     is refused. A `pattern` ending in `(?![\\s\\S])` ends in `$` instead, the same (no multiline
-    flag) without the backtracking engine's lookahead: a third of the check's time.
+    flag) without the backtracking engine's lookahead: about a quarter of the check's time.
     """
     if isinstance(node, list):
         return [_for_engine(v) for v in node]
