@@ -180,6 +180,9 @@ SUBKEYS = st.sampled_from(
     ]
 )  # fmt: skip
 
+# images' patternProperties (`_bytes$`, `_luminance$`, `_md5$`) and a last newline after them
+IMAGE_KEYS = ["start_bytes", "start_bytes\n", "a_md5\n", "x_luminance\n", "finish", "b_md5"]
+
 
 def _set_at(rec: dict[str, Any], path: list[int], value: Any) -> None:
     """Replace the value `path` leads to (an index into sorted keys or items at each level)."""
@@ -213,7 +216,7 @@ def _dumps(rec: Any, style: int) -> bytes:
     base=st.sampled_from(RECORDS),
     edits=st.lists(
         st.tuples(
-            st.sampled_from(["set", "drop", "nest", "walk", "method"]),
+            st.sampled_from(["set", "drop", "nest", "walk", "image", "method"]),
             KEYS,
             SUBKEYS,
             JSON_VALUES,
@@ -239,6 +242,8 @@ def test_mutated_records_get_the_reference_verdict(
             rec.pop(key, None)
         elif op == "nest" and isinstance(rec.get(key), dict):
             rec[key][sub] = value
+        elif op == "image" and isinstance(rec.get("images"), dict):
+            rec["images"][IMAGE_KEYS[len(path) % len(IMAGE_KEYS)]] = value
         elif op == "walk":
             _set_at(rec, path, value)
         elif op == "method":
