@@ -68,7 +68,7 @@ RECORDS = records()
 DECISIONS = [r for r in RECORDS if r.get("_type") == "decision"]
 
 
-def test_the_real_logs_are_vouched_for_whatever_the_previous_type() -> None:
+def test_the_real_logs_are_vouched_for_whatever_type_is_tried_first() -> None:
     kinds = {r["_type"] for r in RECORDS}
     assert kinds == set(KINDS)  # 2.1 and 2.2 logs carry shutdown records
     assert any(r.get("resolution_method") == "L3a_semantic" for r in DECISIONS)
