@@ -1,7 +1,8 @@
 """`sasctl validate` throughput against the loops a user would write instead.
 
-`python -m bench validate`. Corpus: 1,000,000 x SASCTL_BENCH_SCALE synthetic decisions (default
-100,000) in 1,000 x scale files. Contenders, SASCTL_BENCH_ROUNDS rounds each (median, min-max):
+`python -m bench validate`. Corpora: 1,000,000 x SASCTL_BENCH_SCALE synthetic decisions (default
+100,000) in 1,000 x scale files, and 100,000 x scale in 10,000 x scale files of 3-48 lines (the
+real logs' sizes). Contenders, SASCTL_BENCH_ROUNDS rounds each (median, min-max):
 
 - sasctl: `validate_paths` with a worker process per core (the CLI's default `--jobs`), and
   with `--jobs 1` (one core, as the loops below);
@@ -34,11 +35,11 @@ JSONSCHEMA_RECORDS = 2_000  # enough for a stable rate, short enough to wait for
 LOOP_RECORDS = 100_000
 
 
-def _corpus(n: int, files: int) -> Path:
-    d = DATA / f"validate_{n}_{files}"
+def _corpus(n: int, files: int, uneven: bool = False) -> Path:
+    d = DATA / f"validate_{n}_{files}{'_uneven' if uneven else ''}"
     marker = d / ".complete"
     if not marker.exists():
-        write_synthetic_logs(d, n, seed=2, files=files)
+        write_synthetic_logs(d, n, seed=2, files=files, uneven=uneven)
         marker.touch()
     return d
 
@@ -79,14 +80,10 @@ def _load() -> str:
     return ", ".join(f"{x:.2f}" for x in os.getloadavg())
 
 
-def main(argv: list[str]) -> None:
-    """Print records/s for sasctl and each baseline, and record the summary row."""
-    n_dec = round(1_000_000 * table.scale())
-    d = _corpus(n_dec, max(1, round(1_000 * table.scale())))
+def _case(d: Path, n_dec: int, jsonschema_too: bool) -> list[table.Row]:
+    """sasctl (a worker per core, and one process) against the loops on the logs under `d`."""
     files = discover([d])
     size = sum(f.stat().st_size for f in files)
-    print(f"load average at start: {_load()}")
-    violations({"_type": "decision"})  # compile outside the timed region, as the CLI does once
     ours: list[float] = []
     one: list[float] = []
     fast: list[float] = []
@@ -101,19 +98,29 @@ def main(argv: list[str]) -> None:
             into.append(records / dt)
         n_fast, dt_fast = _fastjsonschema_loop(files, LOOP_RECORDS)
         fast.append(n_fast / dt_fast)
-    n_js, dt_js = _jsonschema_loop(files, JSONSCHEMA_RECORDS)
     print(f"corpus: {len(files)} files, {records} records ({n_dec} decisions), {size / 1e6:.0f} MB")
-    baselines = {
-        f"orjson+fastjsonschema ({n_fast:,} rec)": table.Stat.of(fast),
-        f"jsonschema ({n_js:,} rec)": table.Stat.of([n_js / dt_js]),
-    }
+    baselines = {f"orjson+fastjsonschema ({n_fast:,} rec)": table.Stat.of(fast)}
+    if jsonschema_too:
+        n_js, dt_js = _jsonschema_loop(files, JSONSCHEMA_RECORDS)
+        baselines[f"jsonschema ({n_js:,} rec)"] = table.Stat.of([n_js / dt_js])
     case = f"{n_dec:,} decisions in {len(files):,} files"
-    rows = [
+    return [
         table.record(table.Row(f"validate: {case}", "rec/s", table.Stat.of(ours), baselines, True)),
         table.record(
             table.Row(f"validate --jobs 1: {case}", "rec/s", table.Stat.of(one), baselines, True)
         ),
     ]
+
+
+def main(argv: list[str]) -> None:
+    """Print records/s for sasctl and each baseline on few big logs and on many small ones (the
+    real logs' 3-48 lines), and record the summary rows."""
+    print(f"load average at start: {_load()}")
+    violations({"_type": "decision"})  # compile outside the timed region, as the CLI does once
+    n_big, n_small = round(1_000_000 * table.scale()), round(100_000 * table.scale())
+    rows = _case(_corpus(n_big, max(1, round(1_000 * table.scale()))), n_big, True)
+    small = _corpus(n_small, max(1, round(10_000 * table.scale())), uneven=True)
+    rows += _case(small, n_small, False)
     print(table.render(rows))
     print(f"load average at end: {_load()}")
-    print("targets: >= 60,000 rec/s and >= 2x orjson+fastjsonschema (first row)")
+    print("targets: >= 60,000 rec/s and >= 2x orjson+fastjsonschema (a worker per core)")
