@@ -216,7 +216,7 @@ def _dumps(rec: Any, style: int) -> bytes:
     base=st.sampled_from(RECORDS),
     edits=st.lists(
         st.tuples(
-            st.sampled_from(["set", "drop", "nest", "walk", "image", "method"]),
+            st.sampled_from(["set", "drop", "nest", "walk", "image", "method", "type"]),
             KEYS,
             SUBKEYS,
             JSON_VALUES,
@@ -248,6 +248,8 @@ def test_mutated_records_get_the_reference_verdict(
             _set_at(rec, path, value)
         elif op == "method":
             rec["resolution_method"] = method
+        elif op == "type":  # another record type's schema, or none
+            rec["_type"] = [*KINDS, "telemetry", 1][len(path) % (len(KINDS) + 2)]
     text = _dumps(rec, style)
     want = reference(text)
     for hint in KINDS:
