@@ -120,15 +120,6 @@ def _fields() -> dict[str, tuple[str, frozenset[str]]]:
     return out
 
 
-def warm() -> None:
-    """Compile every validator now (for a process that forks workers after)."""
-    _fast()
-    for kind, (field, values) in _fields().items():
-        for value in sorted(values):
-            _fast_for(kind, field, value)
-    _full()
-
-
 def _validator(record: dict[str, Any], kind: str) -> Callable[[Any], Any] | None:
     """The specialised validator when the record's discriminating field has a known value."""
     found = _fields().get(kind)

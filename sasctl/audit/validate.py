@@ -145,7 +145,7 @@ def _add_issue(report: FileReport, item: Issue) -> None:
         report.warnings.append(item)
 
 
-# The fast check costs ~13 µs a record (~8 ns a byte) on one core, and a worker's start (an
+# The fast check costs ~15 µs a record (~10 ns a byte) on one core, and a worker's start (an
 # interpreter importing this module and compiling the check) ~0.15 s: the second core pays for
 # it from about 32 MB of logs.
 POOL_MIN_BYTES = 32 << 20
