@@ -59,12 +59,48 @@ def in_log_order(plan: pl.LazyFrame, *columns: str, last: int | None = None) -> 
     """`columns` of the plan's rows in log order (all, or only the `last` ones: a top-k)."""
     cols = list(dict.fromkeys([*LOG_ORDER, *columns]))
     if last is None:
-        # Collected, then sorted in memory: the streaming engine's sort of 2.5M rows peaked
-        # at +0.9 GB where the collected rows (file names as views of the parquet pages) and
-        # an in-memory sort take +0.2 GB.
-        return collect_one(plan.select(cols)).sort(LOG_ORDER, nulls_last=True)
+        return ordered(plan, *cols)
     tail = plan.select(cols).sort(LOG_ORDER, descending=True, nulls_last=True).head(last)
     return collect_one(tail).reverse()
+
+
+# A line number's bits in the sort key (a log has fewer than 2^32 lines; the file's rank
+# takes the high bits).
+_LINE_BITS = 32
+
+
+def ordered(plan: pl.LazyFrame, *columns: str) -> pl.DataFrame:
+    """All rows' `columns` in log order, sorted by one 8-byte key, not by (file, line).
+
+    Collected, then sorted in memory: the streaming engine's sort of 2.5M rows peaked at
+    +0.9 GB. The file is collected as a categorical (4 bytes a row) and the order is a
+    UInt64 key: the file's rank among the distinct files (as strings sort) in the high bits,
+    the line in the low. Sorting on (file, line) itself held ~200 bytes a row (the strings
+    row-encoded for a multi-column sort) where the values kept are 8.
+    """
+    keyed = [c for c in columns if c not in LOG_ORDER]
+    rows = collect_one(
+        plan.select(pl.col("file").cast(pl.Categorical).alias("_file"), pl.col("line"), *keyed)
+    )
+    files = (
+        rows.select(pl.col("_file").unique().drop_nulls())
+        .with_columns(name=pl.col("_file").cast(pl.String), code=pl.col("_file").to_physical())
+        .sort("name")
+    )
+    rank = (
+        rows["_file"]
+        .to_physical()
+        .replace_strict(files["code"], pl.arange(0, files.height, eager=True), default=None)
+        .cast(pl.UInt64)
+        .fill_null(files.height)  # nulls last, as the (file, line) sort had them
+    )
+    line = rows["line"].cast(pl.UInt64).fill_null((1 << _LINE_BITS) - 1)
+    order = (rank * (1 << _LINE_BITS) + line).arg_sort()
+    wanted = [
+        pl.col("_file").cast(pl.String).alias("file") if c == "file" else pl.col(c) for c in columns
+    ]
+    out = rows.select(wanted)
+    return out[order]
 
 
 def first_in_log_order(plan: pl.LazyFrame, n: int, *columns: str) -> pl.DataFrame:
@@ -81,7 +117,7 @@ def sample(plan: pl.LazyFrame, column: str) -> array[float]:
     (an `array` of doubles, a Sequence numpy reads without copying value by value; the file
     and line only while sorting).
     """
-    rows = in_log_order(plan.filter(pl.col(column).is_not_null()), column)
+    rows = ordered(plan.filter(pl.col(column).is_not_null()), column)
     values = array("d")
     values.frombytes(rows[column].cast(pl.Float64).to_numpy().tobytes())
     return values

@@ -21,6 +21,7 @@ from sasctl.stats.data import (
     aggregate,
     first_in_log_order,
     in_log_order,
+    ordered,
     pick,
     sample,
 )
@@ -291,7 +292,7 @@ def learning(a: Analysis, sel: Selection) -> Learning:
     dominant = node if isinstance(node, int) else None
     bins: tuple[LearningBin, ...] = ()
     if n > MAX_BARS:
-        bins = learning_bins(in_log_order(d, "vlm_ms", "correct", "node_id"), dominant)
+        bins = learning_bins(ordered(d, "vlm_ms", "correct", "node_id"), dominant)
     return Learning(
         sel,
         str(instruction),
