@@ -9,8 +9,10 @@ import orjson
 import pytest
 
 from sasctl.errors import UsageError
+from sasctl.stats import tables
 from sasctl.stats.data import analyse
 from sasctl.stats.sensitivity import Sensitivity, sensitivity
+from sasctl.views.stats import sensitivity_json, sensitivity_views
 from tests.conftest import AC_LOGS, MEMORY
 from tests.stats_helpers import cli, dataset_analysis, decision, write_log
 
@@ -97,3 +99,22 @@ def test_cli_json_and_errors(tmp_path: Path) -> None:
     assert (tmp_path / "fig_sensitivity.svg").stat().st_size > 0
     bad = cli("stats", "sensitivity", AC_LOGS, "--digest-dir", str(tmp_path / "no"))
     assert bad.returncode == 2 and "--digest-dir needs a directory" in bad.stderr
+
+
+def test_the_skipped_list_holds_the_first_and_last_listed(
+    monkeypatch: pytest.MonkeyPatch, tmp_path: Path
+) -> None:
+    whole = sensitivity(dataset_analysis(), tmp_path)
+    assert whole.n_skipped == len(whole.skipped) == 163 and whole.skipped_not_listed == 0
+    monkeypatch.setattr(tables, "LISTED", 5)
+    s = sensitivity(dataset_analysis(), tmp_path)
+    assert s.n_skipped == 163 and s.skipped_not_listed == 153
+    assert s.skipped == whole.skipped[:5] + whole.skipped[-5:]
+    assert s.warning == whole.warning  # counted over all of them
+    doc = sensitivity_json(s)
+    assert len(doc["skipped"]) == 10 and doc["skipped_not_listed"] == 153
+    assert "skipped_not_listed" not in sensitivity_json(whole)
+    notes = sensitivity_views(s)[0].notes
+    assert (
+        "163 decisions not re-resolved (digest not found); the first and the last 5 listed" in notes
+    )

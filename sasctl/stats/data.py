@@ -109,6 +109,15 @@ def first_in_log_order(plan: pl.LazyFrame, n: int, *columns: str) -> pl.DataFram
     return collect_one(plan.select(cols).sort(LOG_ORDER, nulls_last=True).head(n))
 
 
+def listing(plan: pl.LazyFrame, k: int, *columns: str) -> tuple[int, pl.DataFrame, pl.DataFrame]:
+    """(count, first rows, last rows) of a plan in log order: all rows up to 2 x `k`, else the
+    first and the last `k` (top-k queries: memory is 2 x `k` rows, not the plan's)."""
+    n = count(plan)
+    if n <= 2 * k:
+        return n, in_log_order(plan, *columns), pl.DataFrame()
+    return n, first_in_log_order(plan, k, *columns), in_log_order(plan, *columns, last=k)
+
+
 def sample(plan: pl.LazyFrame, column: str) -> array[float]:
     """The non-null values of one column in log order: what a test or a mean needs whole.
 

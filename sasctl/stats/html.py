@@ -20,8 +20,7 @@ from pathlib import Path
 
 import polars as pl
 
-from sasctl.stats import tables
-from sasctl.stats.data import count, first_in_log_order, in_log_order
+from sasctl.stats import data, tables
 from sasctl.stats.evidence import RowEvidence, read_evidence, table_evidence
 from sasctl.stats.figures import FigureFile
 from sasctl.stats.results import Results
@@ -110,11 +109,7 @@ class Listing:
 
 def listing(plan: pl.LazyFrame, *columns: str) -> tuple[int, pl.DataFrame, pl.DataFrame]:
     """(count, first rows, last rows) of a plan in log order, bounded as `Listing` says."""
-    n = count(plan)
-    k = tables.LISTED
-    if n <= 2 * k:
-        return n, in_log_order(plan, *columns), pl.DataFrame()
-    return n, first_in_log_order(plan, k, *columns), in_log_order(plan, *columns, last=k)
+    return data.listing(plan, tables.LISTED, *columns)
 
 
 def _keys(frame: pl.DataFrame) -> tuple[tuple[str, int], ...]:

@@ -34,7 +34,8 @@ from sasctl.extract.m3 import extract_m3
 from sasctl.progress import track
 from sasctl.replay.inputs import LoggedInput, digests_by_md5, logged_input
 from sasctl.resolve.resolver import Resolver
-from sasctl.stats.data import Analysis
+from sasctl.stats import tables
+from sasctl.stats.data import Analysis, listing
 from sasctl.stats.scenarios import FAST_PATH_METHODS
 
 THRESHOLDS = tuple(round(0.3 + 0.05 * i, 2) for i in range(13))  # 0.30 … 0.90
@@ -117,11 +118,25 @@ class Sensitivity:
     policy_threshold: float
     policy_promotion: Promotion
     digests: dict[str, str]
-    skipped: tuple[str, ...]
+    skipped: tuple[str, ...]  # the first and the last LISTED of `n_skipped`, in log order
     # Promotions of the loaded digests that M3 re-extracted at the policy criteria lacks.
     not_rederived: tuple[PromotionEntry, ...] = ()
     # One line for stderr when decisions were skipped: the sweep then covers a smaller n.
     warning: str | None = None
+    n_skipped: int = 0  # decisions whose digest was not found
+
+    @property
+    def skipped_not_listed(self) -> int:
+        """Skipped decisions counted but not listed."""
+        return self.n_skipped - len(self.skipped)
+
+
+@dataclass(frozen=True, slots=True)
+class Skipped:
+    """Decisions whose startup's digest is not in the digest directory: all counted, some listed."""
+
+    n: int
+    listed: tuple[str, ...]
 
 
 # The frame columns the sweep reads: what `logged_input` turns into the resolver's input, and the
@@ -138,7 +153,7 @@ _INPUT = (
 _LOGGED = ("resolution_method", "node_id", "in_subset")
 
 
-def _cases(a: Analysis, found: dict[str, Path]) -> tuple[list[Case], list[str], set[str]]:
+def _cases(a: Analysis, found: dict[str, Path]) -> tuple[list[Case], Skipped, set[str]]:
     # The startup columns decide the digest; there are as few distinct ones as startups.
     memory = ["memory_digest_hash", "m3_preferences_count", "memory_status"]
     d = a.decisions.select(
@@ -150,16 +165,24 @@ def _cases(a: Analysis, found: dict[str, Path]) -> tuple[list[Case], list[str], 
     absent_at = governing.filter(
         pl.col("digest").is_not_null() & ~pl.col("digest").is_in(list(found))
     )
-    # Only the rows of absent digests are joined (to name them); the rest is grouped as it is.
-    absent_rows = collect_one(
-        d.filter(pl.col("memory_digest_hash").is_in(absent_at["digest"].to_list()))
-        .join(absent_at.lazy(), on=memory, how="inner", nulls_equal=True)
-        .sort("file", "line")
+    # Only the rows of absent digests are joined (to name them), and only the first and the
+    # last LISTED of them are held (a warning list; the count is of all of them).
+    n_skipped, head, tail = listing(
+        d.filter(pl.col("memory_digest_hash").is_in(absent_at["digest"].to_list())).join(
+            absent_at.lazy(), on=memory, how="inner", nulls_equal=True
+        ),
+        tables.LISTED,
+        "digest",
     )
-    skipped = [
-        f"{f}:{line}: digest {md5} is not in the digest directory"
-        for f, line, md5 in absent_rows.select("file", "line", "digest").iter_rows()
-    ]
+    skipped = Skipped(
+        n_skipped,
+        tuple(
+            f"{f}:{line}: digest {md5} is not in the digest directory"
+            for rows in (head, tail)
+            if rows.height
+            for f, line, md5 in rows.select("file", "line", "digest").iter_rows()
+        ),
+    )
     absent = set(absent_at["digest"].to_list())
     # One row per distinct input and logged answer; yaw is not part of it (no step reads it).
     groups = collect_one(d.group_by([*_INPUT, *_LOGGED]).len())
@@ -280,7 +303,7 @@ def sensitivity(
     """Run both sweeps over every decision of the analysis."""
     found = digests_by_md5(digest_dir)
     cases, skipped, absent = _cases(a, found)
-    warning = _coverage(sum(c.total.n for c in cases), len(skipped), absent, digest_dir)
+    warning = _coverage(sum(c.total.n for c in cases), skipped.n, absent, digest_dir)
     needed = sorted({c.digest for c in cases if c.digest is not None})
     loaded = {md5: load_digest(found[md5]) for md5 in needed}
     policy = a.env.policy
@@ -318,7 +341,8 @@ def sensitivity(
         t0,
         policy.promotion,
         {md5: str(found[md5]) for md5 in needed},
-        tuple(skipped),
+        skipped.listed,
         tuple(missing[k] for k in sorted(missing)),
         warning,
+        skipped.n,
     )

@@ -501,8 +501,11 @@ def sensitivity_views(s: Sensitivity) -> tuple[View, View]:
         "different_node: re-resolved at L3a to another node than logged; escalated_from_l3a / "
         "resolved_from_l3b: decisions that change path",
     ]
-    if s.skipped:
-        common.append(f"{len(s.skipped)} decisions not re-resolved (digest not found)")
+    if s.n_skipped:
+        listed = (
+            f"; the first and the last {len(s.skipped) // 2} listed" if s.skipped_not_listed else ""
+        )
+        common.append(f"{s.n_skipped} decisions not re-resolved (digest not found){listed}")
     t_raw = [_sweep_raw(r) for r in s.thresholds]
     t_disp = [
         {
@@ -577,6 +580,7 @@ def sensitivity_json(s: Sensitivity) -> dict[str, Any]:
         },
         "digests": dict(sorted(s.digests.items())),
         "skipped": list(s.skipped),
+        **({"skipped_not_listed": s.skipped_not_listed} if s.skipped_not_listed else {}),
         "not_rederived": [
             {"examples": list(e.examples), "node_id": e.node_id} for e in s.not_rederived
         ],
