@@ -69,16 +69,20 @@ def in_log_order(plan: pl.LazyFrame, *columns: str, last: int | None = None) -> 
 _LINE_BITS = 32
 
 
-def ordered(plan: pl.LazyFrame, *columns: str) -> pl.DataFrame:
+def ordered(
+    plan: pl.LazyFrame, *columns: str, by: str | None = None, categorical: bool = False
+) -> pl.DataFrame:
     """All rows' `columns` in log order, sorted by one 8-byte key, not by (file, line).
 
     Collected, then sorted in memory: the streaming engine's sort of 2.5M rows peaked at
     +0.9 GB. The file is collected as a categorical (4 bytes a row) and the order is a
     UInt64 key: the file's rank among the distinct files (as strings sort) in the high bits,
     the line in the low. Sorting on (file, line) itself held ~200 bytes a row (the strings
-    row-encoded for a multi-column sort) where the values kept are 8.
+    row-encoded for a multi-column sort) where the values kept are 8. `by`: a column sorted on
+    first, log order breaking its ties (time order: `by="timestamp"`). `categorical`: the file
+    column is returned as the categorical it was collected as (4 bytes a row, not the names).
     """
-    keyed = [c for c in columns if c not in LOG_ORDER]
+    keyed = list(dict.fromkeys(c for c in (*columns, *([by] if by else [])) if c not in LOG_ORDER))
     rows = collect_one(
         plan.select(pl.col("file").cast(pl.Categorical).alias("_file"), pl.col("line"), *keyed)
     )
@@ -95,10 +99,14 @@ def ordered(plan: pl.LazyFrame, *columns: str) -> pl.DataFrame:
         .fill_null(files.height)  # nulls last, as the (file, line) sort had them
     )
     line = rows["line"].cast(pl.UInt64).fill_null((1 << _LINE_BITS) - 1)
-    order = (rank * (1 << _LINE_BITS) + line).arg_sort()
-    wanted = [
-        pl.col("_file").cast(pl.String).alias("file") if c == "file" else pl.col(c) for c in columns
-    ]
+    key = rank * (1 << _LINE_BITS) + line
+    if by is None:
+        order = key.arg_sort()
+    else:
+        both = pl.DataFrame({"by": rows[by], "key": key})
+        order = both.select(pl.arg_sort_by("by", "key", nulls_last=True)).to_series()
+    file = pl.col("_file") if categorical else pl.col("_file").cast(pl.String)
+    wanted = [file.alias("file") if c == "file" else pl.col(c) for c in columns]
     out = rows.select(wanted)
     return out[order]
 

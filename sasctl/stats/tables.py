@@ -6,6 +6,7 @@ Every table carries the Selection it was computed on, so the denominator is alwa
 from __future__ import annotations
 
 import re
+from array import array
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
 from typing import Any, Protocol
@@ -468,51 +469,75 @@ CONCURRENT_COLUMNS = (
 def concurrent(a: Analysis, sel: Selection, pair_label_pattern: str | None = None) -> Concurrent:
     """Table 12: chronological pairs, one decision per platform (the paper's: session C)."""
     plan, _ = pick(a, sel, "concurrent")
-    # Pairs are formed walking the selection in time order, so its columns are held (the
-    # session of concurrent runs, not the fleet's history).
-    d = collect_one(
-        plan.select(CONCURRENT_COLUMNS).sort(["timestamp", "file", "line"], nulls_last=True)
+    # Pairs are formed walking the selection in time order: only the order and the robot of
+    # each decision are held for it (file and platform as categoricals, ~30 bytes a decision),
+    # then the listed pairs' decisions are read back; the checks are aggregates.
+    trace = ordered(
+        plan.with_columns(pl.col("platform_id").cast(pl.Categorical)),
+        "file",
+        "line",
+        "platform_id",
+        by="timestamp",
+        categorical=True,
     )
     # A robot already in the current pair starts the next pair.
-    pair_of: list[int] = []
+    pair_of = array("q")
     current: set[object] = set()
-    for platform in d["platform_id"].to_list():
+    for platform in trace["platform_id"].to_physical().fill_null(-1).to_list():
         if not pair_of or platform in current:
             current = set()
             pair_of.append(pair_of[-1] + 1 if pair_of else 0)
         else:
             pair_of.append(pair_of[-1])
         current.add(platform)
-    d = d.with_columns(_pair=pl.Series(pair_of, dtype=pl.Int64))
     n_pairs = pair_of[-1] + 1 if pair_of else 0
     labels = [str(i + 1) for i in range(n_pairs)]
+    pairs_col = pl.Series("_pair", pair_of, dtype=pl.Int64)
     if pair_label_pattern:
         pattern = re.compile(pair_label_pattern)
+        in_pair = trace.select(pairs_col, "file").unique()
+        label_of: dict[str, str | None] = {}
         found: list[set[str]] = [set() for _ in range(n_pairs)]
-        for i, f in zip(pair_of, d["file"].to_list(), strict=True):
-            if m := pattern.search(str(f)):
-                found[i].add(m.group(1))
+        for i, f in in_pair.iter_rows():
+            if f not in label_of:
+                m = pattern.search(str(f))
+                label_of[f] = m.group(1) if m else None
+            if (label := label_of[f]) is not None:
+                found[i].add(label)
         labels = [next(iter(f)) if len(f) == 1 else x for f, x in zip(found, labels, strict=True)]
     order = sorted(range(n_pairs), key=lambda i: (len(labels[i]), labels[i]))
     if n_pairs > 2 * LISTED:  # the first and the last pairs, the rest counted
         order = order[:LISTED] + order[-LISTED:]
-    kept = d.filter(pl.col("_pair").is_in(order))
+    listed = (
+        trace.select(pl.col("file").cast(pl.String), "line", pairs_col)
+        .with_row_index("_at")
+        .filter(pl.col("_pair").is_in(order))
+    )
+    kept = collect_one(
+        plan.select(CONCURRENT_COLUMNS).join(listed.lazy(), on=["file", "line"], how="inner")
+    ).sort("_at")
     rows: dict[int, list[dict[str, object]]] = {}
     for r in kept.iter_rows(named=True):
         rows.setdefault(int(str(r["_pair"])), []).append(r)
     pairs = [Pair(labels[i], _halves(rows[i])) for i in order]
-    per_file = d.group_by("file").agg(pl.col("platform_id").n_unique().alias("k"))
     done = (pl.col("correct").fill_null(False) & (pl.col("nav_outcome") == COMPLETE)).fill_null(
         False
     )
+    checks = aggregate(
+        plan,
+        platforms=pl.col("platform_id").drop_nulls().unique().sort().implode(),
+        digests=pl.col("memory_digest_hash").drop_nulls().unique().sort().implode(),
+        done=done.all(),
+    )
+    per_file = collect_one(plan.group_by("file").agg(k=pl.col("platform_id").n_unique()))
     return Concurrent(
         sel,
-        tuple(sorted(d["platform_id"].drop_nulls().unique().to_list())),
+        tuple(checks["platforms"]),
         tuple(pairs),
-        tuple(sorted(d["memory_digest_hash"].drop_nulls().unique().to_list())),
+        tuple(checks["digests"]),
         bool((per_file["k"] == 1).all()),
         n_pairs,
-        bool(d.select(done.all()).item()),
+        bool(checks["done"]),
     )
 
 
