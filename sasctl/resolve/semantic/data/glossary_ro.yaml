@@ -1,0 +1,449 @@
+# Romanian -> English glossary for the L3a semantic step (README "Romanian").
+#
+# The step's model (all-MiniLM-L6-v2) was trained on English: on Romanian it matches subwords,
+# not meaning. Before the step, a Romanian instruction is glossed into English word by word,
+# longest phrase first, and the English gloss goes through the semantic cascade as an English
+# instruction would. The gloss is crude ("ma dor picioarele" -> "my feet hurt" works because the
+# idiom is listed whole; word order is otherwise kept) but the model reads it.
+#
+# Language data, not map data: it lists everyday Romanian for a building's corridors (needs,
+# body and comfort, rooms and fixtures, directions, the function words around them), not the
+# names of one map's places; those (cb204, lab codes) pass through unchanged. Keys are written
+# with diacritics for readability and matched without them (so "fără" and "fara" are one key);
+# an inflected word that is not listed is tried without its definite article ("caloriferul" ->
+# "calorifer"). A gloss may be empty ("") for a word that only carries grammar. A word the
+# glossary does not know and the map does not use leaves the instruction untranslated: it
+# escalates, as before (see `sasctl/resolve/semantic/glossary.py`).
+#
+# phrases: multi-word idioms, matched before single words.
+# words:   one word each.
+phrases:
+  # needs and requests
+  am nevoie de: i need
+  am nevoie să: i need to
+  am nevoie: i need
+  e nevoie de: i need
+  aș vrea să: i would like to
+  aș vrea: i would like
+  vreau să: i want to
+  trebuie să: i have to
+  trebuie la: i have to go to the
+  te rog: please
+  vă rog: please
+  du-mă: take me
+  du mă: take me
+  duceți-mă: take me
+  condu-mă: guide me
+  conduceți-mă: guide me
+  arată-mi: show me
+  ajută-mă: help me
+  unde e: where is
+  unde este: where is
+  unde sunt: where are
+  unde pot: where can i
+  unde mă pot: where can i
+  pe unde se iese: where is the way out
+  pe unde: which way
+  se iese: is the way out
+  e vreun: is there a
+  e vreo: is there a
+  este vreun: is there a
+  este vreo: is there a
+  există: there is
+  pe aici: around here
+  # body, comfort and state
+  mi-e frig: i am cold
+  mi e frig: i am cold
+  mi-e un frig de crap: i am freezing
+  mi e un frig de crap: i am freezing
+  tremur de frig: i am shivering with cold
+  e frig: it is cold
+  mi-e cald: i am hot
+  mi e cald: i am hot
+  e cald: it is warm
+  e prea cald: it is too hot
+  mi-e foame: i am hungry
+  mi e foame: i am hungry
+  mi-e sete: i am thirsty
+  mi e sete: i am thirsty
+  mi-e rău: i feel sick
+  mi e rau: i feel sick
+  mi-e somn: i am sleepy
+  mi e somn: i am sleepy
+  mă dor picioarele: my feet hurt
+  ma dor picioarele: my feet hurt
+  mă doare: it hurts
+  nu mai pot sta în picioare: i cannot stand any longer
+  stat în picioare: been standing
+  sta în picioare: stand
+  în picioare: standing
+  stau jos: sit down
+  sta jos: sit down
+  stat jos: sit down
+  să mă așez: to sit down
+  să mă spăl pe mâini: to wash my hands
+  să mă spăl pe față: to wash my face
+  mă spăl pe mâini: wash my hands
+  spăl pe mâini: wash my hands
+  să mă spăl: to wash up
+  să mă uit afară: to look outside
+  mă uit afară: look outside
+  să mă uit pe geam: to look out of the window
+  mă uit pe geam: look out of the window
+  mă uit: look
+  să mă încălzesc: to warm up
+  mă încălzesc: warm up
+  m-aș încălzi: i would warm up
+  să mă răcoresc: to cool down
+  mă răcoresc: cool down
+  să mă odihnesc: to rest
+  mă odihnesc: rest
+  mă pot odihni: can i rest
+  să mă aranjez: to freshen up
+  mă aranjez: freshen up
+  fac pipi: pee
+  o gură de aer: a breath of fresh air
+  gură de aer: breath of fresh air
+  aer curat: fresh air
+  aer proaspăt: fresh air
+  lumină naturală: natural light
+  de urgență: emergency
+  grup sanitar: restroom
+  grupul sanitar: the restroom
+  toaleta de dame: the ladies room
+  miroase a fum: it smells of smoke
+  miroase a: it smells of
+  se deschide: opens
+  se închide: closes
+  ce bine ar fi: it would be nice to have
+  cât e ceasul: what time is it
+  prim ajutor: first aid
+  de fapt: actually
+  un pic: a bit
+  cel mai apropiat: the nearest
+  cea mai apropiată: the nearest
+  în afară: outside
+  nord-est: north east
+  nord-vest: north west
+  sud-est: south east
+  sud-vest: south west
+  în curând: soon
+  toată ziua: all day
+  de la: from
+  de lângă: next to
+  de pe: "on"
+  mi s-a: my
+  s-a: ""
+  s-o: it
+  o să: going to
+  mi-e: i am
+  mi e: i am
+words:
+  # function words
+  la: to
+  de: of
+  din: from
+  dintre: among
+  lângă: next to
+  în: in
+  într: in
+  pe: "on"
+  cu: with
+  fără: without
+  pentru: for
+  spre: towards
+  către: towards
+  până: until
+  după: after
+  înainte: before
+  între: between
+  sub: under
+  peste: over
+  și: and
+  sau: or
+  dar: but
+  ci: but
+  iar: and
+  apoi: then
+  deci: so
+  ca: that
+  că: that
+  dacă: if
+  când: when
+  unde: where
+  ce: what
+  care: which
+  cine: who
+  cât: how much
+  cum: how
+  acum: now
+  aici: here
+  acolo: there
+  undeva: somewhere
+  oriunde: anywhere
+  oricare: any
+  un: a
+  o: a
+  una: one
+  niște: some
+  vreun: any
+  vreo: any
+  alt: another
+  altă: another
+  cealaltă: the other one
+  celălalt: the other one
+  cei: those
+  cel: the one
+  cea: the one
+  al: of
+  a: of
+  ale: of
+  ai: of
+  eu: i
+  tu: you
+  el: he
+  ea: she
+  noi: we
+  meu: my
+  mea: my
+  mei: my
+  mele: my
+  tău: your
+  ta: your
+  nostru: our
+  noastră: our
+  lui: his
+  ei: her
+  lor: their
+  mă: me
+  ma: me
+  mi: me
+  îmi: my
+  imi: my
+  te: you
+  ne: us
+  ii: ""
+  iti: ""
+  hai: come on
+  nevoie: need
+  se: ""
+  s: ""
+  să: to
+  sa: to
+  ar: would
+  aș: i would
+  am: i have
+  are: has
+  e: is
+  este: is
+  sunt: i am
+  era: was
+  fi: be
+  nu: not
+  mai: more
+  foarte: very
+  prea: too
+  puțin: a little
+  ceva: something
+  tot: all
+  toate: all
+  bine: well
+  repede: quickly
+  urgent: urgent
+  urgență: emergency
+  întâi: first
+  încă: still
+  pls: please
+  # verbs
+  vreau: i want
+  vrea: want
+  trebuie: must
+  pot: can
+  poți: can you
+  găsesc: find
+  caut: i am looking for
+  merg: go
+  mergi: go
+  mergem: let us go
+  du: take
+  duce: take
+  vino: come
+  vin: i come
+  ajung: get to
+  ies: get out
+  iese: comes out
+  ieșit: came out
+  plec: leave
+  stau: stay
+  sta: stay
+  stat: stayed
+  aștept: wait
+  așteaptă: waits
+  văd: see
+  vedea: see
+  uit: look
+  deschid: open
+  deschide: open
+  închid: close
+  ud: water
+  udat: got wet
+  usuc: dry
+  usca: dry
+  încălzi: warm up
+  încălzesc: warm up
+  odihni: rest
+  odihnesc: rest
+  spăl: wash
+  printez: print
+  încărca: charge
+  lua: take
+  fac: do
+  face: do
+  cred: i think
+  vomit: vomit
+  vărsat: spilled
+  întârzii: i am late
+  începe: starts
+  trecut: passed
+  tremur: shiver
+  miroase: smells
+  # rooms, fixtures, things
+  toaletă: toilet
+  toalete: toilets
+  toilet: toilet
+  baie: bathroom
+  wc: wc
+  laborator: lab
+  laboratoare: labs
+  sală: room
+  curs: class
+  cursul: the class
+  seminar: seminar
+  oră: hour
+  prezentare: presentation
+  examen: exam
+  scaun: chair
+  scaune: chairs
+  calorifer: radiator
+  radiator: radiator
+  fereastră: window
+  ferestre: windows
+  geam: window
+  plantă: plant
+  plante: plants
+  floare: flower
+  flori: flowers
+  ghiveci: potted plant
+  verdeață: greenery
+  stingător: fire extinguisher
+  extinctor: fire extinguisher
+  hidrant: fire hydrant
+  incendiu: fire
+  foc: fire
+  fum: smoke
+  ieșire: exit
+  intrare: entrance
+  hol: hall
+  coridor: corridor
+  clădire: building
+  ușă: door
+  perete: wall
+  colț: corner
+  capăt: end
+  spate: back
+  în față: in front
+  etaj: floor
+  cantină: canteen
+  cafea: coffee
+  automat: vending machine
+  lift: elevator
+  scări: stairs
+  bibliotecă: library
+  secretariat: secretariat
+  birou: office
+  imprimantă: printer
+  parcare: parking
+  telefon: phone
+  trusă: kit
+  facultate: faculty
+  facultății: of the faculty
+  colet: parcel
+  aer: air
+  lumină: light
+  soare: sun
+  cer: sky
+  vreme: weather
+  ploaie: rain
+  haine: clothes
+  geacă: jacket
+  cămașă: shirt
+  mănuși: gloves
+  pată: stain
+  ulei: oil
+  strung: lathe
+  mâini: hands
+  mâinile: hands
+  picioare: legs
+  picioarele: legs
+  nas: nose
+  # people
+  femei: women
+  femeie: woman
+  femeilor: women
+  bărbați: men
+  bărbat: man
+  bărbaților: men
+  dame: ladies
+  doamnă: lady
+  doamnei: of the lady
+  domn: gentleman
+  domni: gentlemen
+  băiat: boy
+  fată: girl
+  profesoară: professor
+  profesor: professor
+  profesoare: professor
+  prieten: friend
+  prietenul: the friend
+  coleg: colleague
+  colegul: the colleague
+  copil: child
+  # qualities and directions
+  frig: cold
+  cald: warm
+  călduț: warm
+  obosit: tired
+  obosită: tired
+  udă: wet
+  ude: wet
+  negru: black
+  neagră: black
+  roșu: red
+  roșie: red
+  curat: clean
+  natural: natural
+  naturală: natural
+  proaspăt: fresh
+  îngrozitor: terribly
+  irespirabil: stuffy
+  pline: full
+  plin: full
+  nord: north
+  sud: south
+  est: east
+  vest: west
+  estic: eastern
+  vestic: western
+  doi: two
+  chimie: chemistry
+  fabricație: manufacturing
+  loc: place
+  jos: down
+  sus: up
+  ultimul: last
+  primul: first
+  evită: avoid
+  ferește: keep away
+  ajutor: help
+  # the article of a word written with a hyphen ("WC-ul", "toilet-ul")
+  ul: ""
