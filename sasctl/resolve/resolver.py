@@ -434,8 +434,6 @@ class Resolver:
         t1 = time.perf_counter()
         step = self.semantic
         assert step is not None
-        from sasctl.resolve.semantic.step import language
-
         room = step.one_room(instruction, self._step4_tie(instruction), pose)
         if room is not None:
             ms = (time.perf_counter() - t0) * 1000.0
@@ -449,7 +447,19 @@ class Resolver:
             why = f"room number {spelled!r}: {sub.reason}"
             return replace(sub, instruction=instruction, reason=why,
                            resolve_ms=before_ms + sub.resolve_ms)  # fmt: skip
-        if language(instruction) in step.languages:  # else it escalates without the model
+        lang = step.language_of(instruction)
+        if lang not in step.languages and lang in step.glossed:
+            gloss, unknown = step.english(instruction)
+            if gloss is not None:  # the English gloss through the semantic cascade
+                before_ms = (t1 - t0) * 1000.0
+                sub = self.resolve(gloss, pose, seen is not None, semantic=True)
+                return replace(sub, instruction=instruction, reason=f"{lang} gloss {gloss!r}: {sub.reason}",
+                               resolve_ms=before_ms + sub.resolve_ms)  # fmt: skip
+            if unknown:
+                ms = (time.perf_counter() - t0) * 1000.0
+                why = f"{reason}; semantic_language: {lang} words the glossary lacks: {', '.join(unknown)}"
+                return Resolution(instruction, None, None, ESC, None, why, ms, None, seen or {})
+        if lang in step.languages:  # else it escalates without the model
             step.load()
         load_ms = (time.perf_counter() - t1) * 1000.0 if first else 0.0
         verdict = step.decide(instruction, pose)

@@ -26,7 +26,7 @@ from dataclasses import dataclass
 from sasctl.text import normalize
 
 # Punctuation that ends a clause (an apostrophe does not: "I'll", "ladies'").
-_PUNCT = re.compile(r"[,;:.!?()\u2013\u2014]+|\s-\s")
+CLAUSE_END = re.compile(r"[,;:.!?()\u2013\u2014]+|\s-\s")
 # Words that start a new clause and are not part of it: "but", "so", "dar".
 _CONTRAST = frozenset(
     "but however though although instead so then yet whereas "
@@ -64,7 +64,7 @@ class Clause:
 def clauses(instruction: str) -> list[Clause]:
     """The instruction's clauses, in order (normalised words)."""
     out: list[Clause] = []
-    for chunk in _PUNCT.split(instruction):
+    for chunk in CLAUSE_END.split(instruction):
         current: list[str] = []
         words = normalize(chunk).split()
         for k, w in enumerate(words):

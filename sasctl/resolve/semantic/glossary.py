@@ -13,6 +13,8 @@ model's English vocabulary knows: a guess about an unknown word would be a guess
 from __future__ import annotations
 
 import hashlib
+import itertools
+import re
 from collections.abc import Collection
 from dataclasses import dataclass
 from functools import cache
@@ -22,6 +24,7 @@ from typing import Any
 import yaml
 
 from sasctl.errors import EnvError, located
+from sasctl.resolve.semantic.clauses import CLAUSE_END
 from sasctl.text import normalize
 
 GLOSSARY_RO = "glossary_ro.yaml"
@@ -32,6 +35,8 @@ _ENDINGS = (
     ("ului", ""), ("ilor", ""), ("elor", "e"), ("ul", ""), ("lor", ""), ("le", ""),
     ("ei", "a"), ("ii", "e"), ("ua", "a"), ("a", ""), ("l", ""),
 )  # fmt: skip
+# What ends a clause, kept in the gloss (a group, so `split` returns it).
+_PUNCT = re.compile(f"({CLAUSE_END.pattern})")
 _LOADER: Any = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
 
 
@@ -46,9 +51,19 @@ class Glossary:
     def gloss(self, text: str, known: Collection[str]) -> tuple[str | None, tuple[str, ...]]:
         """(the English gloss, or None when a word is unknown; the unknown words). `known`:
         words that pass through as they are (the map's words, English words)."""
-        words = normalize(text).split()
         out: list[str] = []
         unknown: list[str] = []
+        # Clause by clause, keeping the punctuation between: the goal clause is read from it.
+        for chunk, mark in itertools.zip_longest(*[iter(_PUNCT.split(text))] * 2, fillvalue=""):
+            self._gloss(normalize(chunk).split(), known, out, unknown)
+            if mark.strip() and out:
+                out[-1] += mark.strip()[0]
+        gloss = " ".join(w for w in out if w)
+        return (None if unknown else gloss), tuple(unknown)
+
+    def _gloss(
+        self, words: list[str], known: Collection[str], out: list[str], unknown: list[str]
+    ) -> None:
         k = 0
         while k < len(words):
             for n in range(min(self.longest, len(words) - k), 0, -1):
@@ -66,8 +81,10 @@ class Glossary:
                     word = w
                 out.append(word)
                 k += 1
-        gloss = " ".join(w for w in out if w)
-        return (None if unknown else gloss), tuple(unknown)
+
+    def knows(self, w: str) -> bool:
+        """Whether one word is in the glossary (as it is or without its article)."""
+        return (w,) in self.entries or self._word(w) is not None
 
     def _word(self, w: str) -> str | None:
         for ending, repl in _ENDINGS:

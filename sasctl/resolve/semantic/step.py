@@ -90,6 +90,8 @@ _LANDMARK_PAIRS = frozenset({("next", "to"), ("out", "of"), ("de", "la"), ("in",
 # on the dev half it is not precise enough, so Romanian stays on the lexicon path (Steps 0-6) and
 # escalates what those cannot answer. `SemanticStep.languages` widens it (the benchmark does).
 MODEL_LANGUAGES = frozenset({"en"})
+# Languages glossed into English (`glossary.py`) before the step, instead of staying on Steps 0-6.
+GLOSSED_LANGUAGES = frozenset({"ro"})
 # Romanian words that are not English ones, and Romanian letters: enough to tell the two apart
 # on the evaluation set (272 of 272 instructions).
 _RO_WORDS = frozenset(
@@ -104,6 +106,8 @@ _POSSESSIVE_AFTER = frozenset("meu mea mei mele nostru noastra tau ta lui ei lor
 # A class followed by "with"/"cu" and a word the map never uses is one the map cannot pick:
 # "the lab with the glass partition wall".
 _WITH = frozenset({"with", "cu"})
+# "laboratorul de chimie" and its gloss "lab of chemistry": a qualifier after the class.
+_OF = frozenset({"de", "of"})
 # Compass words qualify a place by where it is, which the map says in English.
 _DIRECTIONS = frozenset("nord sud est vest estic vestic nordic sudic".split())
 # A token with a digit names a room, floor or code ("cb205", "101", "a1").
@@ -207,6 +211,7 @@ class SemanticStep:
             if isinstance(p.attributes.get("room_number"), str)
         }
         self.languages = MODEL_LANGUAGES
+        self.glossed = GLOSSED_LANGUAGES
         self._encoder = encoder
         # Text -> vector of what the step embedded (instructions and their masked rests), so a
         # repeated instruction, or one `prefetch` embedded in a batch, is not embedded again.
@@ -275,11 +280,41 @@ class SemanticStep:
         """Forget embedded instructions (the benchmark times each one afresh)."""
         self._vectors.clear()
 
+    def english(self, instruction: str) -> tuple[str | None, tuple[str, ...]]:
+        """The English gloss of a Romanian instruction (None: a word is unknown; those words),
+        or the instruction itself when it is in a language the model reads."""
+        from sasctl.resolve.semantic.glossary import english_words, glossary_ro
+
+        lang = self.language_of(instruction)
+        if lang in self.languages:
+            return instruction, ()
+        if lang not in self.glossed:
+            return None, ()
+        gloss, unknown = glossary_ro().gloss(instruction, self._known_words | english_words())
+        if gloss is not None and language(gloss) not in self.languages:
+            return None, ()
+        return gloss, unknown
+
+    def language_of(self, text: str) -> str:
+        """`language`, and Romanian too when most of its words are Romanian words of the
+        glossary rather than English ones ("miroase a fum" has no Romanian function word)."""
+        lang = language(text)
+        if lang != "en" or "ro" not in self.glossed:
+            return lang
+        from sasctl.resolve.semantic.glossary import english_words, glossary_ro
+
+        english, known = english_words(), glossary_ro()
+        words = normalize(text).split()
+        ro = sum(1 for w in words if w not in english and known.knows(w))
+        en = sum(1 for w in words if w in english)
+        return "ro" if ro > en else lang
+
     def texts(self, instruction: str) -> list[str]:
         """What `decide` embeds for an instruction: its core, and the rest without the places
         it names (the second-place check), so both go to the model in one call."""
-        if language(instruction) not in self.languages:
-            return []
+        if self.language_of(instruction) not in self.languages:
+            gloss = self.english(instruction)[0]
+            return [] if gloss is None else self.texts(gloss)
         norm = self.focus(instruction)
         core = _REQUEST.sub("", norm) or norm
         rest = self._rest(norm.split())
@@ -321,7 +356,7 @@ class SemanticStep:
         """Answer or escalate one instruction that Steps 0-6 could not resolve."""
         norm = normalize(instruction)
         words = norm.split()
-        lang = language(instruction)
+        lang = self.language_of(instruction)
         if lang not in self.languages:
             return Verdict(None, f"semantic_language: {lang} stays on Steps 0-6", {})
         cue = _aversion(norm)
@@ -403,7 +438,7 @@ class SemanticStep:
             after = words[b : b + 2]
             if (
                 len(after) == 2
-                and after[0] == "de"
+                and after[0] in _OF
                 and after[1] not in _RO_PREPOSITIONS | _DIRECTIONS
                 and after[1] not in self._known_words
             ):

@@ -110,7 +110,8 @@ phrases:
   de urgență: emergency
   grup sanitar: restroom
   grupul sanitar: the restroom
-  toaleta de dame: the ladies room
+  toaleta de dame: the ladies toilet
+  baia de dame: the ladies toilet
   miroase a fum: it smells of smoke
   miroase a: it smells of
   se deschide: opens
@@ -130,6 +131,13 @@ phrases:
   în curând: soon
   toată ziua: all day
   de la: from
+  bună ziua: hello
+  frig de crapă pietrele: freezing cold
+  mă sufoc: i am suffocating
+  frânt de oboseală: exhausted
+  mort de oboseală: exhausted
+  de oboseală: from tiredness
+  am tot mers: i have been walking
   de lângă: next to
   de pe: "on"
   mi s-a: my
@@ -445,5 +453,41 @@ words:
   evită: avoid
   ferește: keep away
   ajutor: help
+  baia: the bathroom
+  băile: the bathrooms
+  sticlă: glass
+  dinspre: facing
+  sufoc: suffocate
+  frânt: broken
+  oboseală: tiredness
+  mult: much
+  multă: much
+  mulți: many
+  închis: closed
+  închisă: closed
+  deschis: open
+  deschisă: open
+  lăsat: left
+  uitat: forgotten
+  vizită: visit
+  mers: walking
+  jumătate: half
+  doar: only
+  băut: drunk
+  apă: water
+  fete: girls
+  fetelor: of the girls
+  băieților: of the boys
+  principală: main
+  principal: main
+  mic: small
+  mică: small
+  mare: big
+  nou: new
+  vechi: old
+  stânga: left
+  dreapta: right
+  aproape: near
+  departe: far
   # the article of a word written with a hyphen ("WC-ul", "toilet-ul")
   ul: ""
