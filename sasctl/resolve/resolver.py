@@ -453,11 +453,13 @@ class Resolver:
             if gloss is not None:  # the English gloss through the semantic cascade
                 before_ms = (t1 - t0) * 1000.0
                 sub = self.resolve(gloss, pose, seen is not None, semantic=True)
-                return replace(sub, instruction=instruction, reason=f"{lang} gloss {gloss!r}: {sub.reason}",
+                why = f"{lang} gloss {gloss!r}: {sub.reason}"
+                return replace(sub, instruction=instruction, reason=why,
                                resolve_ms=before_ms + sub.resolve_ms)  # fmt: skip
             if unknown:
                 ms = (time.perf_counter() - t0) * 1000.0
-                why = f"{reason}; semantic_language: {lang} words the glossary lacks: {', '.join(unknown)}"
+                lacks = ", ".join(unknown)
+                why = f"{reason}; semantic_language: {lang} words the glossary lacks: {lacks}"
                 return Resolution(instruction, None, None, ESC, None, why, ms, None, seen or {})
         if lang in step.languages:  # else it escalates without the model
             step.load()
