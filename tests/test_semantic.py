@@ -308,8 +308,30 @@ def test_a_named_place_without_other_content_never_loads_the_model() -> None:
 
 def test_negation_is_decided_before_the_step() -> None:
     sem = Resolver(default_env(), promotions(), semantic=True)
+    # What the negation leaves is resolved, never to a node it excludes; the record keeps both.
     r = sem.resolve("don't take me to the toilet, I need a seat", MID)
-    assert r.escalated and r.reason == "negation" and r.semantic is None
+    assert r.node_id in (9, 15) and r.forbidden_nodes == (0, 4)
+    assert r.negation_markers == ("don t",) and r.reason.startswith("negation don t excludes 0, 4")
+    ro = sem.resolve("nu vreau la toaleta, vreau sa stau jos", MID)
+    assert ro.node_id in (9, 15) and ro.forbidden_nodes == (0, 4)
+    # By meaning too: "fresh air" is the window that opens (14), so the other window answers.
+    air = sem.resolve("no fresh air for me, take me to the window", MID)
+    assert air.node_id == 19 and air.semantic is not None and air.semantic["excluded"] == [14]
+    for text in (
+        "don't take me to the toilet",  # nothing left that asks for a place
+        "I can't breathe",  # what "breathe" excludes is not a place
+        "Take me to the plants, but not the ones on the south side",  # "the ones": which?
+        "without going near the windows, find me somewhere to sit",  # an area, not a node
+        "not the window, it's cold",  # a statement, not a request
+        "take me anywhere but the radiator",  # restrictive: only L3b reads those
+    ):
+        r = sem.resolve(text, MID)
+        assert r.escalated and r.reason == "negation", text
+    assert (
+        not Resolver(default_env(), promotions())
+        .resolve("don't take me to the toilet, I need a seat", MID)
+        .node_id
+    )  # the paper cascade escalates every negation
 
 
 def test_the_deterministic_path_imports_no_model() -> None:
@@ -412,7 +434,8 @@ def test_evaluation_set_is_well_formed() -> None:
     for i in items:
         assert i.accept is None or (i.accept and i.accept <= set(env.nodes)), i.id
         assert i.forbidden <= set(env.nodes)
-        assert i.kind != "negation" or i.accept is None
+        # A negation answers only outside what it excludes (SEMANTIC_EVAL.md, round 4).
+        assert i.kind != "negation" or i.accept is None or not (i.accept & i.forbidden)
 
 
 def test_the_optimised_model_is_cached_and_a_torn_cache_is_rebuilt(

@@ -67,7 +67,7 @@ def test_a_place_named_only_outside_the_goal_clause_gives_way_to_the_goal_clause
 
 def test_a_goal_clause_that_cannot_be_resolved_escalates() -> None:
     paper, sem = _pair()
-    text = "Un coleg e la CB204, dar eu vreau acasă"
+    text = "Un coleg e la CB204, dar eu vreau la cantină"  # the building has no canteen
     assert paper.resolve(text, MID).node_id == 5
     r = sem.resolve(text, MID)
     assert r.escalated and r.reason.startswith("mentioned: node name 'cb204' is outside")

@@ -258,3 +258,23 @@ def _markers(tokens: list[str]) -> list[Marker]:
             begin -= 1
         found.append(Marker(phrase, start, end, True, tuple(tokens[begin:start])))
     return found
+
+
+def remainder(text: str) -> str | None:
+    """The instruction without its negation markers and what they negate, punctuation kept
+    ("Not the chair, take me to the radiator" -> ", take me to the radiator"); None when a
+    marker restricts instead of excluding ("nowhere but X"): only L3b reads those."""
+    tokens = _clause_words(text)
+    found = _markers(tokens)
+    if not found:
+        tokens = [t for t in tokens if t not in _PUNCT_BREAK]
+        found = _markers(tokens)
+    cut: set[int] = set()
+    for m in found:
+        if not m.scope and not m.postfix:
+            return None
+        if m.postfix:
+            cut.update(range(m.start - len(m.scope), m.end))
+        else:
+            cut.update(range(m.start, m.end + len(m.scope)))
+    return " ".join(t for k, t in enumerate(tokens) if k not in cut)

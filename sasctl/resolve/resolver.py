@@ -148,12 +148,14 @@ class Resolver:
         pose: Pose | None = None,
         explain: bool = False,
         semantic: bool | None = None,
+        avoid: frozenset[int] = frozenset(),
     ) -> Resolution:
         """Run the cascade on one instruction; `pose` is needed only by Step 6.
 
         `explain` fills `Resolution.candidates` with what each step saw; without it the
         cascade does no diagnostic work (Step 6 would otherwise list every instance).
-        `semantic=False` runs Algorithm 1 alone on a semantic resolver."""
+        `semantic=False` runs Algorithm 1 alone on a semantic resolver. `avoid`: nodes a
+        negation excluded (the semantic cascade re-resolving what the negation leaves)."""
         use_semantic = self.semantic_enabled if semantic is None else semantic
         t0 = time.perf_counter()
         norm, words, tokens = _prepare(instruction)
@@ -169,6 +171,10 @@ class Resolver:
                     seen["negation"] = [
                         {"marker": m.text, "scope": " ".join(m.scope)} for m in neg.found
                     ]
+                if use_semantic:
+                    kept = self._negated_rest(instruction, neg, forbidden, pose, explain, t0)
+                    if kept is not None:
+                        return kept
                 ms = (time.perf_counter() - t0) * 1000.0
                 return Resolution(instruction, None, None, ESC, None, "negation", ms, None,
                                   seen, neg.markers, tuple(sorted(forbidden)))  # fmt: skip
@@ -180,13 +186,17 @@ class Resolver:
             reason = ambiguity[0] if ambiguity else "no_match"
             # A "node N" is Step 1's alone: an unknown or ambiguous one is never guessed at.
             if use_semantic and not refs:
-                return self._semantic_step(instruction, pose, reason, note, t0)
+                return self._semantic_step(instruction, pose, reason, note, t0, avoid)
             return Resolution(
                 instruction, None, None, ESC, None, reason, ms, None, seen, node_refs=refs
             )
         node, method, step, why, match = hit
+        if node in avoid:
+            ms = (time.perf_counter() - t0) * 1000.0
+            reason = f"negated: {why} is what the instruction excludes"
+            return Resolution(instruction, None, None, ESC, None, reason, ms, None, seen)
         if use_semantic and step >= GUARDED_STEP:
-            clause = self._clause_guard(instruction, node, step, why, pose, explain, t0)
+            clause = self._clause_guard(instruction, node, step, why, pose, explain, t0, avoid)
             if clause is not None:
                 return clause
             guarded = self._semantic_guard(instruction, node, step, why, note, t0)
@@ -331,6 +341,7 @@ class Resolver:
         pose: Pose | None,
         explain: bool,
         t0: float,
+        avoid: frozenset[int],
     ) -> Resolution | None:
         """A Step 2-6 answer the instruction's clause structure says is not what it asks for
         (semantic cascade only): the place is named only outside the goal clause (then the goal
@@ -341,7 +352,7 @@ class Resolver:
         goal = step.outside_goal(instruction, node)
         if goal is not None:
             before_ms = (time.perf_counter() - t0) * 1000.0
-            sub = self.resolve(goal, pose, explain, semantic=True)
+            sub = self.resolve(goal, pose, explain, semantic=True, avoid=avoid)
             ms = before_ms + sub.resolve_ms  # without a model load, as every step's time
             if sub.node_id is not None:
                 return replace(sub, instruction=instruction, resolve_ms=ms,
@@ -364,6 +375,44 @@ class Resolver:
         else:
             reason = f"vague_possessive: {why}, but {mine!r} is not one place of the map"
         return Resolution(instruction, None, None, ESC, None, reason, ms, None, {})
+
+    def _negated_rest(
+        self,
+        instruction: str,
+        neg: negation.Negation,
+        forbidden: set[int],
+        pose: Pose | None,
+        explain: bool,
+        t0: float,
+    ) -> Resolution | None:
+        from sasctl.resolve.semantic.clauses import asks_for_place
+
+        """A negated instruction that also says what it wants ("not the chair, take me to the
+        radiator", "any lab except CB204"), semantic cascade only: what the negation leaves is
+        resolved, never to a node it excludes (by name, or by meaning: `negated_nodes`). None:
+        nothing is left to answer, or the answer would be excluded; then it escalates."""
+        rest = negation.remainder(instruction)
+        step = self.semantic
+        assert step is not None
+        if rest is None or not step.asks_something(rest) or not asks_for_place(rest):
+            return None
+        step.load()
+        avoid: set[int] = set()
+        for m in neg.found:
+            # Each negated phrase must exclude something known (by name or by meaning) and
+            # not an area ("near the windows"): else what it excludes is unknown, and L3b asks.
+            named = self._exclusions.nodes_named(m.scope) | step.negated_nodes([m.scope])
+            if not named or step.vague_exclusion(m.scope):
+                return None
+            avoid |= named
+        before_ms = (time.perf_counter() - t0) * 1000.0
+        sub = self.resolve(rest, pose, explain, semantic=True, avoid=frozenset(avoid))
+        if sub.node_id is None or sub.node_id in avoid:
+            return None
+        why = f"negation {', '.join(neg.markers)} excludes {_ids(sorted(avoid))}; rest {rest!r}"
+        return replace(sub, instruction=instruction, reason=f"{why}: {sub.reason}",
+                       resolve_ms=before_ms + sub.resolve_ms, negation_markers=neg.markers,
+                       forbidden_nodes=tuple(sorted(forbidden)))  # fmt: skip
 
     def _step4_tie(self, instruction: str) -> list[int]:
         """The POIs Step 4 tied between (empty when it did not tie)."""
@@ -428,6 +477,7 @@ class Resolver:
         reason: str,
         seen: dict[str, Any] | None,
         t0: float,
+        avoid: frozenset[int],
     ) -> Resolution:
         """The step after Steps 0-6; its one-time build and load are timed apart from resolve_ms."""
         first = self._semantic is None or self._semantic.load_ms is None
@@ -443,7 +493,7 @@ class Resolver:
         spelled = step.room_spelled_by_number(instruction)
         if spelled is not None:  # "lab 202": the cascade again, with the room's name
             before_ms = (t1 - t0) * 1000.0
-            sub = self.resolve(spelled, pose, seen is not None, semantic=True)
+            sub = self.resolve(spelled, pose, seen is not None, semantic=True, avoid=avoid)
             why = f"room number {spelled!r}: {sub.reason}"
             return replace(sub, instruction=instruction, reason=why,
                            resolve_ms=before_ms + sub.resolve_ms)  # fmt: skip
@@ -452,7 +502,7 @@ class Resolver:
             gloss, unknown = step.english(instruction)
             if gloss is not None:  # the English gloss through the semantic cascade
                 before_ms = (t1 - t0) * 1000.0
-                sub = self.resolve(gloss, pose, seen is not None, semantic=True)
+                sub = self.resolve(gloss, pose, seen is not None, semantic=True, avoid=avoid)
                 why = f"{lang} gloss {gloss!r}: {sub.reason}"
                 return replace(sub, instruction=instruction, reason=why,
                                resolve_ms=before_ms + sub.resolve_ms)  # fmt: skip
@@ -464,7 +514,7 @@ class Resolver:
         if lang in step.languages:  # else it escalates without the model
             step.load()
         load_ms = (time.perf_counter() - t1) * 1000.0 if first else 0.0
-        verdict = step.decide(instruction, pose)
+        verdict = step.decide(instruction, pose, avoid)
         ms = (time.perf_counter() - t0) * 1000.0 - load_ms
         info = dict(verdict.info)
         if load_ms:

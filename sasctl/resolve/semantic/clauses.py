@@ -121,3 +121,9 @@ def _points_back(words: tuple[str, ...]) -> bool:
             continue
         return True
     return False
+
+
+def asks_for_place(text: str) -> bool:
+    """Whether some clause of the text is a request ("I want fresh air", "take me to the
+    radiator"), not only a statement ("there's no fire, relax")."""
+    return any(c.request and not c.background for c in clauses(text))

@@ -21,7 +21,7 @@ import itertools
 import re
 import time
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -84,6 +84,8 @@ _LANDMARK = frozenset(
 )
 # Where something is, not what it is: "the plants along the south window".
 _ALONG = frozenset("along by at beneath under above".split())
+# Words pointing back to something named elsewhere in the instruction.
+_BACK = frozenset("one ones those them it that these cel cea cei cele".split())
 _LANDMARK_PAIRS = frozenset({("next", "to"), ("out", "of"), ("de", "la"), ("in", "front")})
 # The model (all-MiniLM-L6-v2) was trained on English; on Romanian it matches subwords, not
 # meaning ("unde e cald?", where is it warm, scores as "e prea cald", it is too warm). Measured
@@ -205,6 +207,8 @@ class SemanticStep:
         self._mentions = mention_index(env)
         self._node_words = _node_words(env)
         self._cues = _instance_cues(env, self.vocabulary)
+        # Node -> the words naming one instance apart from the rest of its class ("gents").
+        self._distinct = _distinct_cues(env, self._cues)
         self._rooms = {
             i: naming(p.attributes["room_number"])
             for i, p in enumerate(env.pois)
@@ -352,8 +356,11 @@ class SemanticStep:
         rows = self._matrix[start : start + len(self.targets[target].phrases)]
         return self.targets[target].phrases[int((rows @ self._vectors[text]).argmax())]
 
-    def decide(self, instruction: str, pose: Pose | None) -> Verdict:
-        """Answer or escalate one instruction that Steps 0-6 could not resolve."""
+    def decide(
+        self, instruction: str, pose: Pose | None, avoid: frozenset[int] = frozenset()
+    ) -> Verdict:
+        """Answer or escalate one instruction that Steps 0-6 could not resolve; never with a
+        node of `avoid` (what a negation excluded: a class answer picks among the others)."""
         norm = normalize(instruction)
         words = norm.split()
         lang = self.language_of(instruction)
@@ -411,7 +418,50 @@ class SemanticStep:
                 f"two_places: it names {other['named']}, and without it asks for {other['target']}"
             )
             return Verdict(None, why, info)
+        if avoid & best.nodes:
+            pois = tuple(i for i in best.pois if self.env.pois[i].nearest_node_id not in avoid)
+            if not pois or not best.pois:
+                return Verdict(None, f"semantic_negated: {best.key} is what it excludes", info)
+            nodes = frozenset(self.env.pois[i].nearest_node_id for i in pois)
+            best = replace(best, nodes=nodes, pois=pois)
+            info["excluded"] = sorted(avoid)
         return self._choose(best, ranked, pose, info, focus.split())
+
+    def asks_something(self, text: str) -> bool:
+        """Whether a text holds a word beyond requests and stop words ("take me to" does not)."""
+        words = set(normalize(text).split())
+        return bool(words - STOPWORDS - _NEEDS - _REQUEST_WORDS)
+
+    def vague_exclusion(self, words: Sequence[str]) -> bool:
+        """Whether negated words exclude an area or point back, not a place: "near the windows",
+        "lângă calorifer", "the ones on the south side" (which ones: said elsewhere)."""
+        ws = [w for w in normalize(" ".join(words)).split() if w not in ("the", "a", "an")]
+        if not _BACK.isdisjoint(ws) or any(w in _LANDMARK for w in ws):
+            return True
+        return any(p in _LANDMARK_PAIRS for p in itertools.pairwise(ws))
+
+    def negated_nodes(self, scopes: Sequence[Sequence[str]]) -> frozenset[int]:
+        """The nodes of what each negated phrase means, as the model reads it ("fresh air" in
+        "no fresh air for me" is the window that opens), when it clears the threshold: a
+        negation excludes what it means, not only the places it names."""
+        out: set[int] = set()
+        texts = []
+        for scope in scopes:
+            words = frozenset(normalize(" ".join(scope)).split())
+            out.update(n for n, cues in self._distinct.items() if cues & words)
+            text = " ".join(scope)
+            if self.language_of(text) not in self.languages:
+                text = self.english(text)[0] or ""
+            if self.asks_something(text):
+                texts.append(_REQUEST.sub("", normalize(text)))
+        if not texts:
+            return frozenset(out)
+        self.embed(texts)
+        for text in texts:
+            s, i = self.scores(text)[0]
+            if s >= self.tunables.threshold:
+                out.update(self.targets[i].nodes)
+        return frozenset(out)
 
     def _rivals(self, best: Target, other: Target) -> bool:
         """Whether `other` is another answer than `best`: it shares none of its nodes and is not
@@ -729,6 +779,21 @@ def _instance_cues(env: Environment, vocab: Vocabulary) -> dict[int, frozenset[s
             words.update(_words_of(vocab.values.get(naming(value), ())))
         out[i] = frozenset(words - STOPWORDS)
     return out
+
+
+def _distinct_cues(env: Environment, cues: dict[int, frozenset[str]]) -> dict[int, frozenset[str]]:
+    """Node -> the cue words of its POIs that no other POI of the same class has."""
+    by_class: dict[str, list[int]] = {}
+    for i, p in enumerate(env.pois):
+        by_class.setdefault(p.class_name, []).append(i)
+    out: dict[int, set[str]] = {}
+    for idx in by_class.values():
+        for i in idx:
+            others = {w for j in idx if j != i for w in cues.get(j, ())}
+            own = cues.get(i, frozenset()) - others
+            if own and len(idx) > 1:
+                out.setdefault(env.pois[i].nearest_node_id, set()).update(own)
+    return {n: frozenset(ws) for n, ws in out.items()}
 
 
 def _label_words(env: Environment) -> frozenset[str]:

@@ -188,6 +188,7 @@ words:
   aici: here
   acolo: there
   undeva: somewhere
+  acasă: home
   oriunde: anywhere
   oricare: any
   un: a
