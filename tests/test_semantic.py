@@ -271,7 +271,7 @@ def test_every_instruction_steps_0_to_6_answer_is_kept_escalated_or_its_goal_cla
     env = default_env()
     paper = Resolver(env, promotions())
     sem = Resolver(env, promotions(), semantic=True)
-    guarded, moved = [], []
+    guarded, moved, classes = [], [], []
     for item in load_items():  # the whole set: every answer Steps 0-6 give
         p = paper.resolve(item.instruction, MID)
         if not p.escalated:
@@ -285,6 +285,10 @@ def test_every_instruction_steps_0_to_6_answer_is_kept_escalated_or_its_goal_cla
             if s.reason.startswith("goal clause "):  # the place was named outside the request
                 moved.append(item.instruction)
                 continue
+            if s.reason.startswith("asked class "):  # Steps 2-4 found another class's place
+                assert s.method == "L3a_semantic" and s.step == 7 and s.semantic is not None
+                classes.append(item.instruction)
+                continue
             assert (s.node_id, s.method, s.step, s.reason) == (
                 p.node_id,
                 p.method,
@@ -293,10 +297,11 @@ def test_every_instruction_steps_0_to_6_answer_is_kept_escalated_or_its_goal_cla
             )
     assert "I was at the radiator, now I need the loo" in moved  # the goal clause: a toilet
     assert "meet me where the people leaving CB204 sit" in guarded  # CB204 is where they come from
-    assert "the lab near the hall entry" in guarded  # a lab, not the hall entry
+    # A lab, not the hall entry: the lab nearest to it.
+    assert "the lab near the hall entry" in classes
     dev = {i.instruction for i in load_items() if i.split == "dev"}
     # The five wrong Step 2 answers, and "the plant by the north window" (Step 4's window).
-    assert len(dev.intersection(guarded + moved)) == 6
+    assert len(dev.intersection(guarded + moved + classes)) == 6
 
 
 def test_a_named_place_without_other_content_never_loads_the_model() -> None:

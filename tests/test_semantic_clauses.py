@@ -84,11 +84,19 @@ def test_an_attribute_answer_of_another_class_than_the_one_asked_for_escalates()
     text = "go to the potted plant on the north side"  # `side: north` is the north window's
     p = paper.resolve(text, MID)
     assert p.step == 4 and "window_north" in p.reason
+    # Five plants, two of them in the north area: no one stands out, so it escalates.
     assert sem.resolve(text, MID).reason.startswith("class_conflict: ")
-    # A class named as where the other is ("plants along the window") is not what is asked for.
-    assert sem.resolve("the chair along the north window", MID).reason.startswith(
-        "class_conflict: "
-    )
+    # A class named as where the other is ("along the window") is not what is asked for: the
+    # asked class's only instance answers, or the instance nearest to the named place.
+    chair = sem.resolve("the chair along the north window", MID)
+    assert chair.node_id == 15 and chair.reason.startswith("asked class 'chair': its only")
+    assert chair.method == "L3a_semantic" and chair.step == 7
+    for toilet, lab in (("men's", 8), ("women's", 5)):
+        r = sem.resolve(f"the lab next to the {toilet} toilet", MID)
+        assert r.node_id == lab and "is nearest to node" in r.reason, toilet
+    # Named in another clause than the goal, a place does not place the goal.
+    text = "It's way too hot next to the radiator, take me to the window that opens"
+    assert sem.resolve(text, MID).node_id != 19
 
 
 def test_a_class_named_with_a_possessive_escalates() -> None:

@@ -354,6 +354,15 @@ class Resolver:
             before_ms = (time.perf_counter() - t0) * 1000.0
             sub = self.resolve(goal, pose, explain, semantic=True, avoid=avoid)
             ms = before_ms + sub.resolve_ms  # without a model load, as every step's time
+            if sub.node_id is not None and sub.semantic and "target" in sub.semantic:
+                # The instance may be named outside the goal clause: "I need to change my baby's
+                # diaper, the women's restroom would do".
+                named = step.named_nodes(instruction, sub.semantic["target"])
+                if len(named) > 1 or (named and sub.node_id not in named):
+                    reason = f"mentioned: {why} is outside the goal clause {goal!r}; {sub.reason}"
+                    reason += f", but it names node(s) {_ids(sorted(named))}"
+                    return Resolution(instruction, None, None, ESC, None, reason, ms, None,
+                                      sub.candidates, semantic=sub.semantic)  # fmt: skip
             if sub.node_id is not None:
                 return replace(sub, instruction=instruction, resolve_ms=ms,
                                reason=f"goal clause {goal!r}: {sub.reason}")  # fmt: skip
@@ -369,6 +378,16 @@ class Resolver:
         mine = step.possessive(words) if step_no >= 5 else None
         if wanted is None and mine is None:
             return None
+        if wanted is not None:
+            step.load()
+            near = node if step.placed_by(instruction, node) else None
+            v = step.within_class(instruction, step.asked_classes(instruction), near, avoid)
+            ms = (time.perf_counter() - t0) * 1000.0
+            if v is not None and v.node_id is not None:
+                name = self.env.nodes[v.node_id].name
+                return Resolution(instruction, v.node_id, name, SEM, SEMANTIC_STEP,
+                                  f"{v.reason} (Step {step_no}: {why})", ms, None, {},
+                                  semantic=v.info)  # fmt: skip
         ms = (time.perf_counter() - t0) * 1000.0
         if wanted is not None:
             reason = f"class_conflict: {why}, but it asks for a {wanted}"

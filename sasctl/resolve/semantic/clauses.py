@@ -119,6 +119,8 @@ def _points_back(words: tuple[str, ...]) -> bool:
         near = {words[k - 1] if k else "", words[k + 1] if k + 1 < len(words) else ""}
         if w == "there" and not near.isdisjoint(_BE):
             continue
+        if w == "that" and k + 1 < len(words):  # "the window that opens": a relative clause
+            continue
         return True
     return False
 

@@ -49,6 +49,9 @@ if TYPE_CHECKING:
 # over the nearest instance ("the lab next to the toilets" is lab_cb204, not the nearest lab).
 POI_MARGIN = 0.08
 PROXIMITY_NEAR_TIE_M = 0.05  # as Step 6
+# "The lab next to the toilet": the nearest instance to the landmark must be this much nearer
+# than the next one, or "next to" does not tell them apart.
+LANDMARK_CLEAR_M = 1.0
 TOP_K = 5  # candidates kept for --explain and the record
 VECTOR_CACHE = 4096  # embedded texts kept per step
 # Aversion without a negation marker: an embedding scores "the last place I want to be is the
@@ -82,6 +85,9 @@ _LANDMARK = frozenset(
     "from leaving near beside behind opposite past outside din langa dupa aproape "
     "iese ies iesi parasesc".split()
 )
+# Words placing a goal by a place (a subset of the landmark words: not "from", "leaving").
+_NEAR = frozenset("near beside by langa aproape".split())
+_NEAR_PAIRS = frozenset({("next", "to"), ("close", "to"), ("aproape", "de")})
 # Where something is, not what it is: "the plants along the south window".
 _ALONG = frozenset("along by at beneath under above".split())
 # Words pointing back to something named elsewhere in the instruction.
@@ -110,6 +116,13 @@ _POSSESSIVE_AFTER = frozenset("meu mea mei mele nostru noastra tau ta lui ei lor
 _WITH = frozenset({"with", "cu"})
 # "laboratorul de chimie" and its gloss "lab of chemistry": a qualifier after the class.
 _OF = frozenset({"de", "of"})
+# Words placing one instance of a class apart from the others (where it is, which part): the
+# nearest instance would ignore them.
+_WHERE = frozenset(
+    "north south east west northern southern eastern western northeast northwest southeast "
+    "southwest end far middle corner back rear front main left right first last top bottom "
+    "furthest farthest easternmost westernmost northernmost southernmost".split()
+)
 # Compass words qualify a place by where it is, which the map says in English.
 _DIRECTIONS = frozenset("nord sud est vest estic vestic nordic sudic".split())
 # A token with a digit names a room, floor or code ("cb205", "101", "a1").
@@ -425,7 +438,7 @@ class SemanticStep:
             nodes = frozenset(self.env.pois[i].nearest_node_id for i in pois)
             best = replace(best, nodes=nodes, pois=pois)
             info["excluded"] = sorted(avoid)
-        return self._choose(best, ranked, pose, info, focus.split())
+        return self._choose(best, ranked, pose, info, focus.split(), words)
 
     def asks_something(self, text: str) -> bool:
         """Whether a text holds a word beyond requests and stop words ("take me to" does not)."""
@@ -556,17 +569,90 @@ class SemanticStep:
             return None
         return " ".join(goal)
 
-    def class_conflict(self, instruction: str, held: frozenset[str]) -> str | None:
-        """The class the instruction asks for, when the answer (of classes `held`) is none of
-        the classes it names ("the plant in the north-east corner" answered with the north
-        window, whose `side` is north)."""
+    def within_class(
+        self,
+        instruction: str,
+        classes: frozenset[str],
+        landmark: int | None = None,
+        avoid: frozenset[int] = frozenset(),
+    ) -> Verdict | None:
+        """The instance of the one class an instruction asks for when Steps 2-4 answered another
+        ("the heater on the south wall": Step 4 found the south window): the class's only
+        instance; with `landmark` (the place Steps 2-4 found, named after "near", "by"...), the
+        instance clearly nearest to it ("the lab next to the men's toilet"); else the one whose
+        own description stands out among its siblings by `POI_MARGIN` ("the plant in the
+        north-east corner"). None: no one instance stands out."""
+        if len(classes) != 1 or self.language_of(instruction) not in self.languages:
+            return None
+        (cls,) = classes
+        mine = {
+            k
+            for k, t in enumerate(self.targets)
+            if t.key.startswith("poi:")
+            and self.env.pois[t.pois[0]].class_name == cls
+            and not t.nodes & avoid
+        }
+        if not mine:
+            return None
+        core = _REQUEST.sub("", normalize(instruction))
+        ranked = self.scores(core)
+        own = [(sc, k) for sc, k in ranked if k in mine]
+        (s1, k1) = own[0]
+        best = self.targets[k1]
+        sibling = next(((sc, k) for sc, k in own[1:] if self.targets[k].nodes != best.nodes), None)
+        s2 = sibling[0] if sibling else 0.0
+        info: dict[str, Any] = {
+            "target": best.key,
+            "phrase": self._best_phrase(core, k1),
+            "score": round(s1, 4),
+            "runner_up": None if sibling is None else self.targets[sibling[1]].key,
+            "runner_up_score": round(s2, 4),
+            "margin": round(s1 - s2, 4),
+            "threshold": self.tunables.threshold,
+            "margin_required": POI_MARGIN,
+            "model_id": self.model_id,
+            "affordances_md5": self.vocabulary.md5,
+            "choice": f"asked_class:{cls}",
+        }
+        (node,) = best.nodes
+        if sibling is None:
+            return Verdict(node, f"asked class {cls!r}: its only instance {best.key}", info)
+        if landmark is not None:
+            # Where it is said to be is geometry, which the map knows better than the words of
+            # its descriptions ("near toilets" is said of one lab; both toilets are places).
+            at = self.env.nodes[landmark]
+            dist = sorted(
+                (euclidean(at.x, at.y, self.env.pois[self.targets[k].pois[0]].x,
+                           self.env.pois[self.targets[k].pois[0]].y), k)
+                for k in mine
+            )  # fmt: skip
+            (d1, k1), (d2, _) = dist[0], dist[1]
+            if d2 - d1 < LANDMARK_CLEAR_M:
+                return None
+            near = self.targets[k1]
+            info["choice"] = f"nearest_to:{self.env.nodes[landmark].name}"
+            why = f"asked class {cls!r}: {near.key} is nearest to node {landmark} ({d1:.2f} m)"
+            return Verdict(next(iter(near.nodes)), why, info)
+        if s1 >= self.tunables.threshold and s1 - s2 >= POI_MARGIN:
+            why = f"asked class {cls!r}: {best.key} score {s1:.3f} stands out by {s1 - s2:.3f}"
+            return Verdict(node, why, info)
+        return None
+
+    def asked_classes(self, instruction: str) -> frozenset[str]:
+        """The classes an instruction names as what it wants (not after "near", "along"...)."""
         words = normalize(instruction).split()
-        named = {
+        return frozenset(
             c
             for a, _, cs in self._mentions.find(words)
             if not _after_landmark(words, a)
             for c in cs
-        }
+        )
+
+    def class_conflict(self, instruction: str, held: frozenset[str]) -> str | None:
+        """The class the instruction asks for, when the answer (of classes `held`) is none of
+        the classes it names ("the plant in the north-east corner" answered with the north
+        window, whose `side` is north)."""
+        named = self.asked_classes(instruction)
         if not named or not named.isdisjoint(held):
             return None
         return ", ".join(sorted(named))
@@ -612,6 +698,23 @@ class SemanticStep:
         is left that could ask for another place)."""
         return self._rest(normalize(instruction).split(), self._node_words.get(node, frozenset()))
 
+    def placed_by(self, instruction: str, node: int) -> bool:
+        """Whether the instruction names `node` as what its goal is near ("next to the men's
+        toilet", "lângă intrarea în hol"), not as an origin ("from", "leaving"), in its goal
+        clause ("it's hot next to the radiator, take me to the window" places nothing)."""
+        goal = goal_clause(instruction)
+        words = normalize(instruction).split() if goal is None else list(goal)
+        own = self._node_words.get(node, frozenset())
+        for k, w in enumerate(words):
+            if w not in own or (k > 0 and words[k - 1] in own):
+                continue
+            before = [b for b in words[:k] if b not in ("the", "a", "an")][-2:]
+            if before and before[-1] in _NEAR:
+                return True
+            if len(before) == 2 and (before[0], before[1]) in _NEAR_PAIRS:
+                return True
+        return False
+
     def landmark(self, instruction: str, node: int) -> str | None:
         """The word before the name of `node` that makes it an origin or a landmark, if any."""
         words = normalize(instruction).split()
@@ -650,6 +753,17 @@ class SemanticStep:
             "affordances_md5": self.vocabulary.md5,
         }
 
+    def named_nodes(self, instruction: str, key: str) -> set[int]:
+        """The nodes of the instances of target `key` that the instruction names apart from
+        their siblings ("the women's restroom would do" names restroom_women)."""
+        target = next((t for t in self.targets if t.key == key), None)
+        if target is None or len(target.pois) < 2:
+            return set()
+        v = self._named_instances(target, {"score": 0.0}, frozenset(normalize(instruction).split()))
+        if v is None:
+            return set()
+        return set(target.nodes) if v.node_id is None else {v.node_id}
+
     def _named_instances(
         self, best: Target, info: dict[str, Any], words: frozenset[str]
     ) -> Verdict | None:
@@ -677,6 +791,7 @@ class SemanticStep:
         pose: Pose | None,
         info: dict[str, Any],
         ordered: list[str],
+        whole: Sequence[str] = (),
     ) -> Verdict:
         words = frozenset(ordered)
         if len(best.nodes) == 1:
@@ -686,7 +801,9 @@ class SemanticStep:
                 node, f"{best.key} score {info['score']:.3f}, margin {info['margin']:.3f}", info
             )
         pois = self.env.pois
-        named = self._named_instances(best, info, words)
+        # The instance may be named outside the goal clause ("I need to change a diaper, the
+        # women's restroom would do").
+        named = self._named_instances(best, info, words | frozenset(whole))
         if named is not None:
             return named
         inside = {f"poi:{pois[i].obj_id}": i for i in best.pois}
@@ -705,6 +822,11 @@ class SemanticStep:
         if landmarks:
             # "the lab next to the toilets": the nearest lab would ignore where it is said to be.
             why = f"semantic_relational: {best.key} placed by {', '.join(landmarks)}, not nearest"
+            return Verdict(None, why, info)
+        where = sorted(words & _WHERE)
+        if where:
+            # "the lab at the far east end": the nearest lab would ignore where it is said to be.
+            why = f"semantic_qualifier: {best.key} placed by {' '.join(where)!r}, not nearest"
             return Verdict(None, why, info)
         if pose is None:
             return Verdict(
@@ -817,8 +939,12 @@ def language(text: str) -> str:
 
 def _after_landmark(words: Sequence[str], k: int) -> bool:
     """Whether the word at `k` follows a landmark preposition, with at most one modifier
-    between ("along the south window", "next to the plants")."""
-    before = [w for w in words[:k] if w not in ("the", "a", "an")][-3:]
+    between ("along the south window", "next to the plants"), or a possessive ("next to the
+    men's toilet": "men s")."""
+    before = [w for w in words[:k] if w not in ("the", "a", "an")]
+    if len(before) >= 2 and before[-1] == "s":
+        before = before[:-2]  # "men s": one modifier
+    before = before[-3:]
     if any(w in _LANDMARK or w in _ALONG for w in before[-2:]):
         return True
     pairs = itertools.pairwise(before)
