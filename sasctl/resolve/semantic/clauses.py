@@ -21,6 +21,7 @@ and the cascade behaves as before.
 from __future__ import annotations
 
 import re
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 from sasctl.text import normalize
@@ -99,20 +100,27 @@ _ANAPHORA = frozenset("it there them that those acolo acela aceea".split())
 _BE = frozenset("is are was were s".split())
 
 
-def goal_clause(instruction: str) -> tuple[str, ...] | None:
+def goal_clause(
+    instruction: str, names: Callable[[Sequence[str]], bool] | None = None
+) -> tuple[str, ...] | None:
     """The words of the clause that asks for the destination, when the instruction has more
-    than one clause and one of them is such a request that stands on its own; else None."""
+    than one clause and one of them is such a request that stands on its own; else None.
+    `names(words)`: whether words name a place, so "go to CB203 and wait there" stands on its
+    own (its "there" is the CB203 it names)."""
     parts = clauses(instruction)
     if len(parts) < 2:
         return None
     goals = [c for c in parts if c.request and not c.background]
-    if not goals or _points_back(goals[-1].words):
+    if not goals or _points_back(goals[-1].words, names):
         return None
     return goals[-1].words
 
 
-def _points_back(words: tuple[str, ...]) -> bool:
-    """Whether the words refer to a place named before ("there" in "is there a seat" does not)."""
+def _points_back(
+    words: tuple[str, ...], names: Callable[[Sequence[str]], bool] | None = None
+) -> bool:
+    """Whether the words refer to a place named before ("there" in "is there a seat" does not,
+    nor in "go to CB203 and wait there")."""
     for k, w in enumerate(words):
         if w not in _ANAPHORA:
             continue
@@ -120,6 +128,8 @@ def _points_back(words: tuple[str, ...]) -> bool:
         if w == "there" and not near.isdisjoint(_BE):
             continue
         if w == "that" and k + 1 < len(words):  # "the window that opens": a relative clause
+            continue
+        if names is not None and names(words[:k]):
             continue
         return True
     return False

@@ -219,6 +219,7 @@ class SemanticStep:
         )
         self._mentions = mention_index(env)
         self._node_words = _node_words(env)
+        self._place_words = frozenset(w for ws in self._node_words.values() for w in ws)
         self._cues = _instance_cues(env, self.vocabulary)
         # Node -> the words naming one instance apart from the rest of its class ("gents").
         self._distinct = _distinct_cues(env, self._cues)
@@ -337,12 +338,19 @@ class SemanticStep:
         rest = self._rest(norm.split())
         return [core] if rest is None else [core, rest]
 
+    def goal(self, instruction: str) -> tuple[str, ...] | None:
+        """`goal_clause`, knowing which words name a place of this map."""
+        return goal_clause(instruction, self._names_place)
+
+    def _names_place(self, words: Sequence[str]) -> bool:
+        return bool(self._mentions.find(list(words))) or any(w in self._place_words for w in words)
+
     def focus(self, instruction: str) -> str:
         """The normalised text the step scores: the goal clause when the instruction names a
         place outside it ("next to the plants it's too cold, take me somewhere warm" is about
         "take me somewhere warm"), else the whole instruction."""
         norm = normalize(instruction)
-        goal = goal_clause(instruction)
+        goal = self.goal(instruction)
         if goal is None:
             return norm
         outside = len(self._mentions.find(norm.split())) > len(self._mentions.find(list(goal)))
@@ -421,9 +429,29 @@ class SemanticStep:
             return Verdict(None, f"not_on_map: best match {info['phrase']!r} is not here", info)
         if s1 < tun.threshold:
             return Verdict(None, f"semantic_low: {best.key} {s1:.3f} < {tun.threshold}", info)
-        if s1 - s2 < tun.margin:
-            why = f"semantic_margin: {best.key} {s1:.3f} vs {info['runner_up']} {s2:.3f}"
-            return Verdict(None, why, info)
+        if s1 - s2 < tun.margin and rival is not None:
+            # A rival of the same kind ("the chair" vs the radiator, both seats; the men's vs the
+            # women's restroom) does not make the need ambiguous: the margin is then taken over
+            # the best target outside the smallest class or attribute group holding both.
+            group = self._group(best.nodes | self.targets[rival[1]].nodes)
+            outside = None
+            if group is not None:
+                outside = next(
+                    ((s, i) for s, i in ranked[1:] if self._rivals(group, self.targets[i])), None
+                )
+            s3 = outside[0] if outside else 0.0
+            named = self.named_nodes(instruction, group.key) if group is not None else set()
+            if group is None or s1 - s3 < tun.margin or (named and named != set(best.nodes)):
+                why = f"semantic_margin: {best.key} {s1:.3f} vs {info['runner_up']} {s2:.3f}"
+                return Verdict(None, why, info)
+            info.update(
+                group=group.key,
+                sibling=info["runner_up"],
+                sibling_score=info["runner_up_score"],
+                runner_up=None if outside is None else self.targets[outside[1]].key,
+                runner_up_score=round(s3, 4),
+                margin=round(s1 - s3, 4),
+            )
         other = self._second_place(focus.split(), best)
         if other is not None:
             info["masked"] = other
@@ -475,6 +503,13 @@ class SemanticStep:
             if s >= self.tunables.threshold:
                 out.update(self.targets[i].nodes)
         return frozenset(out)
+
+    def _group(self, nodes: frozenset[int]) -> Target | None:
+        """The smallest class or attribute target holding all of `nodes`, if any."""
+        groups = [
+            t for t in self.targets if t.key.startswith(("class:", "attr:")) and nodes <= t.nodes
+        ]
+        return min(groups, key=lambda t: (len(t.nodes), t.key), default=None)
 
     def _rivals(self, best: Target, other: Target) -> bool:
         """Whether `other` is another answer than `best`: it shares none of its nodes and is not
@@ -563,7 +598,7 @@ class SemanticStep:
     def outside_goal(self, instruction: str, node: int) -> str | None:
         """The goal clause, when the instruction names `node` only outside it ("I left my coat
         by the radiator but I need the gents": the radiator is an aside); else None."""
-        goal = goal_clause(instruction)
+        goal = self.goal(instruction)
         own = self._node_words.get(node, frozenset())
         if goal is None or not own.isdisjoint(goal):
             return None
@@ -702,7 +737,7 @@ class SemanticStep:
         """Whether the instruction names `node` as what its goal is near ("next to the men's
         toilet", "lângă intrarea în hol"), not as an origin ("from", "leaving"), in its goal
         clause ("it's hot next to the radiator, take me to the window" places nothing)."""
-        goal = goal_clause(instruction)
+        goal = self.goal(instruction)
         words = normalize(instruction).split() if goal is None else list(goal)
         own = self._node_words.get(node, frozenset())
         for k, w in enumerate(words):
