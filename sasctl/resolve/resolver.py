@@ -51,9 +51,9 @@ SEMANTIC_STEP = 7  # the step after Algorithm 1's Steps 0-6
 # Steps from here on answer a place the instruction names (node name, obj_id, attributes, class);
 # with the semantic cascade their answer is checked against what the rest of it asks for.
 GUARDED_STEP = 2
-# Steps that answer a name ("cb204", "hall entry"): after "from"/"near" it is a landmark. Steps 4-6
-# match attributes and location descriptions, which say "near the hall entry" themselves.
-LANDMARK_STEPS = (2, 3)
+# Steps that answer a name ("cb204", "hall entry", Step 4's "the women's toilet"): after
+# "from"/"near"/"by" it is a landmark. Steps 5-6 match a class, which the guards check instead.
+LANDMARK_STEPS = (2, 3, 4)
 
 # What a step hands back: node, method, step, reason, match (the cascade adds the rest).
 _Hit = tuple[int, Method, int, str, dict[str, Any] | None]

@@ -48,6 +48,9 @@ _SUBORDINATE = frozenset(
     "after before when while since because once until as if "
     "dupa inainte cand fiindca deoarece pana daca".split()
 )
+# Subordinators that open a background clause in mid-sentence too ("as" and "if" do not: "as
+# soon as", "see if").
+_SUBORDINATE_MID = frozenset("after before when while because once until dupa inainte cand".split())
 # Words that make a clause a request for a place (or a need the map may serve).
 _REQUEST = frozenset(
     "take bring guide lead show get find need needs want where looking look go head wait sit "
@@ -74,6 +77,10 @@ def clauses(instruction: str) -> list[Clause]:
                 current = []
                 continue
             if current and w in _START_HEADS and _starts_at(words, k):
+                _close(out, current)
+                current = []
+            elif len(current) > 1 and w in _SUBORDINATE_MID:
+                # "wash my hands before the lab session": what follows is background.
                 _close(out, current)
                 current = []
             current.append(w)

@@ -39,7 +39,7 @@ from sasctl.resolve.semantic.affordances import (
     poi_documents,
     vocabulary_path,
 )
-from sasctl.resolve.semantic.clauses import goal_clause
+from sasctl.resolve.semantic.clauses import clauses, goal_clause
 from sasctl.text import STOPWORDS, normalize
 
 if TYPE_CHECKING:
@@ -82,7 +82,7 @@ _NOT_QUALIFIERS = (
 # Words before a place's name that make it where someone comes from or a landmark, not where to
 # go: "the people leaving CB204", "a colleague from CB204", "the room near the hall entry".
 _LANDMARK = frozenset(
-    "from leaving near beside behind opposite past outside din langa dupa aproape "
+    "from leaving near beside behind opposite past outside by din langa dupa aproape "
     "iese ies iesi parasesc".split()
 )
 # Words placing a goal by a place (a subset of the landmark words: not "from", "leaving").
@@ -354,7 +354,10 @@ class SemanticStep:
         if goal is None:
             return norm
         outside = len(self._mentions.find(norm.split())) > len(self._mentions.find(list(goal)))
-        return " ".join(goal) if outside else norm
+        # The rest only says when ("…before my presentation"): it is not what is asked for.
+        rest = [c for c in clauses(instruction) if c.words != goal]
+        background = bool(rest) and all(c.background for c in rest)
+        return " ".join(goal) if outside or background else norm
 
     def prefetch(self, instructions: Sequence[str]) -> None:
         """Embed everything `decide` will need for these instructions, batched."""
