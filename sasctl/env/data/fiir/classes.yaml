@@ -38,6 +38,21 @@ classes:
       - brush my teeth
       - I need to pee
       - relieve myself
+      - restroom
+      - men's room
+      - ladies' room
+      - the gents
+      - the ladies
+      - powder room
+      - take a leak
+      - I really need to go
+      - wash up
+      - tidy myself up
+      - my hands are dirty
+      - I drank too much
+      - I feel nauseous
+      - splash water on my face
+      - clean the toilets
     ro:
       - toaletă
       - baie
@@ -72,6 +87,9 @@ classes:
       - meet someone outside
       - step outside to make a phone call
       - leave
+      - my shift is over
+      - go out
+      - the hall doors
     ro:
       - ieșire
       - intrare
@@ -99,6 +117,8 @@ classes:
       - work on my project
       - attend a course
       - where the students study
+      - a practical session
+      - attend class
     ro:
       - laborator
       - sală de curs
@@ -121,6 +141,8 @@ classes:
       - something to stop a fire
       - fire safety equipment
       - something is burning
+      - I smell smoke
+      - inspect the fire extinguisher
     ro:
       - stingător
       - extinctor
@@ -154,6 +176,10 @@ classes:
       - it is freezing
       - dry my jacket or gloves
       - a warm spot
+      - it is freezing in here
+      - I am shivering
+      - it is like a fridge
+      - my hands are cold
     ro:
       - calorifer
       - încălzire
@@ -177,6 +203,8 @@ classes:
       - something alive and green
       - look at flowers
       - a nice calm spot with plants
+      - I miss nature
+      - relax near some plants
     ro:
       - plantă
       - plante
@@ -208,6 +236,9 @@ classes:
       - look out of the window
       - natural light
       - see what is outside
+      - see the outside world
+      - a photo of the view
+      - sunlight
     ro:
       - fereastră
       - geam
@@ -230,6 +261,18 @@ attributes:
       - my feet hurt
       - sit for a while
       - somewhere to rest
+      - I have been standing for hours
+      - my back hurts
+      - my knee hurts
+      - take the weight off my feet
+      - somewhere comfortable
+      - chill for a bit
+      - a short rest
+      - sit and read
+      - a quick nap
+      - I feel dizzy
+      - I am exhausted
+      - wait comfortably
     ro:
       - loc de stat jos
       - să stau jos
@@ -249,6 +292,12 @@ attributes:
       - I am hot
       - let some air in
       - breathe fresh air
+      - it is stuffy in here
+      - the air is stale
+      - I am sweating
+      - it is boiling
+      - I am overheating
+      - I can hardly breathe
     ro:
       - aer curat
       - să deschid geamul
