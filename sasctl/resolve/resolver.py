@@ -413,7 +413,7 @@ class Resolver:
         rest = negation.remainder(instruction)
         step = self.semantic
         assert step is not None
-        if rest is None or not step.asks_something(rest) or not asks_for_place(rest):
+        if rest is None or not step.asks_something(rest):
             return None
         step.load()
         avoid: set[int] = set()
@@ -427,6 +427,10 @@ class Resolver:
         before_ms = (time.perf_counter() - t0) * 1000.0
         sub = self.resolve(rest, pose, explain, semantic=True, avoid=frozenset(avoid))
         if sub.node_id is None or sub.node_id in avoid:
+            return None
+        # What is left must ask for something, or name it outright ("not the hall exit, the
+        # hall entrance"): "I'm not looking for the extinguisher, relax" asks for nothing.
+        if not asks_for_place(rest) and (sub.step is None or sub.step > 5):
             return None
         why = f"negation {', '.join(neg.markers)} excludes {_ids(sorted(avoid))}; rest {rest!r}"
         return replace(sub, instruction=instruction, reason=f"{why}: {sub.reason}",

@@ -144,5 +144,12 @@ def _points_back(
 
 def asks_for_place(text: str) -> bool:
     """Whether some clause of the text is a request ("I want fresh air", "take me to the
-    radiator"), not only a statement ("there's no fire, relax")."""
-    return any(c.request and not c.background for c in clauses(text))
+    radiator") or names somewhere ("somewhere warm instead"), not only a statement ("there's
+    no fire, relax")."""
+    return any(
+        (c.request or not _SOMEWHERE.isdisjoint(c.words)) and not c.background
+        for c in clauses(text)
+    )
+
+
+_SOMEWHERE = frozenset("somewhere anywhere place spot undeva oriunde loc".split())

@@ -77,7 +77,9 @@ _NOT_QUALIFIERS = (
     STOPWORDS
     | _NEEDS
     | _RO_PREPOSITIONS
-    | frozenset("niste toate toti acel acea acest aceasta sunt vad ud vezi any every".split())
+    | frozenset(
+        "niste toate toti acel acea acest aceasta sunt vad ud vezi any every other another".split()
+    )
 )
 # Words before a place's name that make it where someone comes from or a landmark, not where to
 # go: "the people leaving CB204", "a colleague from CB204", "the room near the hall entry".
@@ -491,12 +493,14 @@ class SemanticStep:
         out: set[int] = set()
         texts = []
         for scope in scopes:
-            words = frozenset(normalize(" ".join(scope)).split())
-            out.update(n for n, cues in self._distinct.items() if cues & words)
             text = " ".join(scope)
             if self.language_of(text) not in self.languages:
                 text = self.english(text)[0] or ""
-            if self.asks_something(text):
+            words = frozenset(normalize(f"{' '.join(scope)} {text}").split())
+            # "not the gents": the instance it names apart from its siblings, not the class.
+            cued = {n for n, cues in self._distinct.items() if cues & words}
+            out |= cued
+            if not cued and self.asks_something(text):
                 texts.append(_REQUEST.sub("", normalize(text)))
         if not texts:
             return frozenset(out)
