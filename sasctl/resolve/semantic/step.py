@@ -118,6 +118,7 @@ _POSSESSIVE_AFTER = frozenset("meu mea mei mele nostru noastra tau ta lui ei lor
 _WITH = frozenset({"with", "cu"})
 # "laboratorul de chimie" and its gloss "lab of chemistry": a qualifier after the class.
 _OF = frozenset({"de", "of"})
+_PROXIMITY_WORDS = frozenset(w for k in PROXIMITY for w in k.split())
 # Words placing one instance of a class apart from the others (where it is, which part): the
 # nearest instance would ignore them.
 _WHERE = frozenset(
@@ -731,7 +732,8 @@ class SemanticStep:
         if not cut:
             return None
         rest = _REQUEST.sub("", " ".join(w for k, w in enumerate(words) if k not in cut))
-        if not set(rest.split()) - STOPWORDS - _NEEDS:
+        # "the closest": which instance, not what (the rest must ask for something else).
+        if not set(rest.split()) - STOPWORDS - _NEEDS - _PROXIMITY_WORDS:
             return None
         return rest
 
