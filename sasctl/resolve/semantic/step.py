@@ -118,6 +118,11 @@ _POSSESSIVE_AFTER = frozenset("meu mea mei mele nostru noastra tau ta lui ei lor
 _WITH = frozenset({"with", "cu"})
 # "laboratorul de chimie" and its gloss "lab of chemistry": a qualifier after the class.
 _OF = frozenset({"de", "of"})
+# Words naming a part of a room (which door, which side).
+_PART_WORDS = frozenset(
+    "door doors entrance entry exit side back front main rear way "
+    "usa usi intrare intrarea iesire iesirea spate fata principala".split()
+)
 _PROXIMITY_WORDS = frozenset(w for k in PROXIMITY for w in k.split())
 # Words placing one instance of a class apart from the others (where it is, which part): the
 # nearest instance would ignore them.
@@ -575,8 +580,18 @@ class SemanticStep:
             w for i in tied for w in self._node_words.get(self.env.pois[i].nearest_node_id, ())
         }
         named |= {w for i in tied for w in self._cues.get(i, ())} | set(room.split())
-        left = set(normalize(instruction).split()) - named - STOPWORDS - _NEEDS - _REQUEST_WORDS
-        if left:
+        goal = self.goal(instruction)
+        if goal is None and len(clauses(instruction)) > 1:
+            return None  # no clause to go by: the room may be an aside
+        words = list(goal) if goal is not None else normalize(instruction).split()
+        if named.isdisjoint(words):
+            return None  # the room is named outside the request ("after the seminar in CB203")
+        left = set(words) - named - STOPWORDS - _NEEDS - _REQUEST_WORDS
+        # Words about which part ("the back door of CB203") or another place named in the
+        # request decide between the parts; anything else ("a delivery for CB203") does not.
+        own = {self.env.pois[i].class_name for i in tied}
+        other = {c for _, _, cs in self._mentions.find(words) for c in cs} - own
+        if left & _PART_WORDS or other:
             return None
         pois = self.env.pois
         dist = sorted((euclidean(pose.x, pose.y, pois[i].x, pois[i].y), i) for i in tied)
