@@ -26,7 +26,7 @@ import subprocess
 import sys
 import tempfile
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import replace
 from importlib import metadata
 from pathlib import Path
@@ -36,6 +36,7 @@ from bench.semantic_eval import (
     DIGEST,
     HOLDOUT,
     HOLDOUT2,
+    HOLDOUT3,
     POSE,
     Item,
     Score,
@@ -46,7 +47,7 @@ from bench.semantic_eval import (
 from sasctl.digest.load import load_digest
 from sasctl.env import Environment, SemanticTunables, default_env
 from sasctl.resolve.resolver import Resolver
-from sasctl.resolve.semantic.step import MODEL_LANGUAGES
+from sasctl.resolve.semantic.step import GLOSSED_LANGUAGES, MODEL_LANGUAGES
 
 THRESHOLDS = (0.4, 0.45, 0.5, 0.55, 0.6, 0.65, 0.7)
 MARGINS = (0.04, 0.06, 0.08, 0.1, 0.12, 0.14, 0.16, 0.2)
@@ -73,6 +74,10 @@ def _at(r: Resolver, items: Sequence[Item], t: float, m: float) -> list[tuple[It
     assert step is not None
     step.tunables = SemanticTunables(True, t, m)
     return [(i, r.resolve(i.instruction, POSE)) for i in items]
+
+
+def _nodes(pairs: list[tuple[Item, Any]]) -> list[tuple[Item, int | None]]:
+    return [(i, r.node_id) for i, r in pairs]
 
 
 def _semantic_only(pairs: list[tuple[Item, Any]]) -> Score:
@@ -108,6 +113,49 @@ def curve(r: Resolver, dev: Sequence[Item]) -> tuple[float, float]:
     return best
 
 
+def _loso_rule(grid: dict[tuple[float, float], Score]) -> tuple[float, float]:
+    """The grid point with the most answers that are all acceptable; ties: the higher threshold,
+    then the higher margin (the same answers with less reach)."""
+    safe = [(s.answered, t, m) for (t, m), s in grid.items() if s.acceptable == s.answered]
+    _, t, m = max(safe)
+    return t, m
+
+
+def leave_one_set_out(sem: Resolver) -> None:
+    """The operating point chosen on two development sets, scored on the third (each in turn).
+    The three sets were written by three people; a point that holds on the set it was not chosen
+    on is not tuned to one author's phrasing. (The vocabulary, glossary and rules were developed
+    on all three: this tests the operating point, not them.)"""
+    sets = {"eval": load_items(), "holdout 1": load_items(HOLDOUT),
+            "holdout 2": load_items(HOLDOUT2)}  # fmt: skip
+    grids: dict[str, dict[tuple[float, float], Score]] = {n: {} for n in sets}
+    for t in THRESHOLDS:
+        for m in MARGINS:
+            for name, items in sets.items():
+                grids[name][(t, m)] = score(_nodes(_at(sem, items, t, m)))
+    print("\nleave one set out: the operating point picked on two sets (most answers, all")
+    print("acceptable), scored on the third")
+    total = Score(0, 0, 0, 0)
+    for held in sets:
+        tuned = {
+            k: _sum(grids[n][k] for n in sets if n != held) for k in grids[held]
+        }  # fmt: skip
+        t, m = _loso_rule(tuned)
+        s = grids[held][(t, m)]
+        total = _sum((total, s))
+        print(f"  {held:<9} at threshold {t}, margin {m}: {s.line()}")
+    print(f"  all three, each scored where it was held out: {total.line()}")
+    t, m = _loso_rule({k: _sum(g[k] for g in grids.values()) for k in grids["eval"]})
+    print(f"  the point on all three: threshold {t}, margin {m}")
+
+
+def _sum(scores: Iterable[Score]) -> Score:
+    ss = list(scores)
+    return Score(
+        *(sum(getattr(s, f) for s in ss) for f in ("n", "answered", "acceptable", "forbidden"))
+    )
+
+
 def report_split(
     paper: Resolver, sem: Resolver, items: Sequence[Item], t: float, m: float, title: str
 ) -> None:
@@ -129,13 +177,14 @@ def report_split(
     step = sem.semantic
     assert step is not None
     ro = [i for i in items if i.lang == "ro"]
-    if ro:  # what the model would do on Romanian, were it let (it is not: MODEL_LANGUAGES)
+    if ro:  # Romanian without the glossary: on Steps 0-6 only, and given raw to the model
+        step.glossed = frozenset()
+        plain = _at(sem, ro, t, m)
         step.languages = frozenset({"en", "ro"})
         widened = _at(sem, ro, t, m)
-        step.languages = MODEL_LANGUAGES
-        on = score((i, r.node_id) for i, r in widened)
-        print(f"  ro with the step on for Romanian: {on.line()}")
-        print(f"      of which semantic step {_semantic_only(widened).line()}")
+        step.languages, step.glossed = MODEL_LANGUAGES, GLOSSED_LANGUAGES
+        print(f"  ro without the glossary (Steps 0-6): {score(_nodes(plain)).line()}")
+        print(f"  ro given raw to the model (no gloss): {score(_nodes(widened)).line()}")
     print("  by kind (semantic cascade): answered/acceptable of n")
     for kind in (*KINDS, *sorted({i.kind for i in items} - set(KINDS))):
         sub = [p for p in pairs if p[0].kind == kind]
@@ -310,13 +359,15 @@ def main(argv: list[str]) -> None:
     report_split(paper, sem, test, t, m, "test half (CONTAMINATED: scored in round 2, then tuned)")
     sets = (
         (HOLDOUT, "holdout 1 (CONTAMINATED: scored once in round 3, then developed on)"),
-        (HOLDOUT2, "holdout 2 (by someone who had not seen the step)"),
+        (HOLDOUT2, "holdout 2 (CONTAMINATED: scored once in round 3, then developed on)"),
+        (HOLDOUT3, "holdout 3 (by someone who never saw the code or classes.yaml)"),
     )
     for path, title in sets:
         if path.exists():
             report_split(paper, sem, load_items(path), t, m, title)
         else:
             print(f"\nno holdout set ({path.relative_to(path.parents[2])} absent)")
+    leave_one_set_out(sem)
     latency(env, dev, 5 if quick else 15)
     candidates(env, dev, policy.threshold, policy.margin)
 

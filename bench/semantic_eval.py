@@ -22,6 +22,9 @@ EVAL = ROOT / "bench" / "data" / "semantic_eval.jsonl"
 HOLDOUT = ROOT / "bench" / "data" / "semantic_holdout.jsonl"
 # The second holdout (round 3), written by someone who had not seen the step; scored once.
 HOLDOUT2 = ROOT / "bench" / "data" / "semantic_holdout2.jsonl"
+# The third holdout (round 4), written by someone who never saw the code or classes.yaml; the lead
+# commits it to main, and it is scored once.
+HOLDOUT3 = ROOT / "bench" / "data" / "semantic_holdout3.jsonl"
 DIGEST = ROOT / "fixtures" / "dataset" / "data" / "memory" / "memory_digest_97241265.json"
 POSE = Pose(4.5, 1.65, 0.0)  # junction_s2, mid-corridor
 
