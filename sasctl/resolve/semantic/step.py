@@ -118,6 +118,13 @@ _POSSESSIVE_AFTER = frozenset("meu mea mei mele nostru noastra tau ta lui ei lor
 _WITH = frozenset({"with", "cu"})
 # "laboratorul de chimie" and its gloss "lab of chemistry": a qualifier after the class.
 _OF = frozenset({"de", "of"})
+# Compass roots and the words that mean them ("nord" is glossed, but a code-mixed one is not).
+_COMPASS = {
+    "north": frozenset({"nord", "nordic"}),
+    "south": frozenset({"sud", "sudic"}),
+    "east": frozenset({"est", "estic"}),
+    "west": frozenset({"vest", "vestic"}),
+}
 # Words naming a part of a room (which door, which side).
 _PART_WORDS = frozenset(
     "door doors entrance entry exit side back front main rear way "
@@ -229,6 +236,8 @@ class SemanticStep:
         self._node_words = _node_words(env)
         self._place_words = frozenset(w for ws in self._node_words.values() for w in ws)
         self._cues = _instance_cues(env, self.vocabulary)
+        # POI index -> its documents in lower case (where it is, for `direction_clash`).
+        self._poi_text = [tuple(d.casefold() for d in poi_documents(p)) for p in env.pois]
         # Node -> the words naming one instance apart from the rest of its class ("gents").
         self._distinct = _distinct_cues(env, self._cues)
         self._rooms = {
@@ -477,7 +486,23 @@ class SemanticStep:
             nodes = frozenset(self.env.pois[i].nearest_node_id for i in pois)
             best = replace(best, nodes=nodes, pois=pois)
             info["excluded"] = sorted(avoid)
-        return self._choose(best, ranked, pose, info, focus.split(), words)
+        verdict = self._choose(best, ranked, pose, info, focus.split(), words)
+        clash = None if verdict.node_id is None else self.direction_clash(words, verdict.node_id)
+        if clash is not None:
+            return Verdict(None, f"semantic_direction: {clash}", info)
+        return verdict
+
+    def direction_clash(self, words: Sequence[str], node: int) -> str | None:
+        """A compass direction the instruction gives that no POI at `node` has ("the lab at the
+        far west end" scored as CB203's "Eastern end": the model does not tell east from west)."""
+        asked = {r for w in words for r in _COMPASS if w.startswith(r) or w in _COMPASS[r]}
+        if not asked:
+            return None
+        texts = [" ".join(self._poi_text[i]) for i, p in enumerate(self.env.pois)
+                 if p.nearest_node_id == node]  # fmt: skip
+        if any(all(r in t for r in asked) for t in texts):
+            return None
+        return f"{', '.join(sorted(asked))} is not where node {node} is"
 
     def asks_something(self, text: str) -> bool:
         """Whether a text holds a word beyond requests and stop words ("take me to" does not)."""
@@ -691,7 +716,8 @@ class SemanticStep:
             info["choice"] = f"nearest_to:{self.env.nodes[landmark].name}"
             why = f"asked class {cls!r}: {near.key} is nearest to node {landmark} ({d1:.2f} m)"
             return Verdict(next(iter(near.nodes)), why, info)
-        if s1 >= self.tunables.threshold and s1 - s2 >= POI_MARGIN:
+        clash = self.direction_clash(normalize(instruction).split(), node)
+        if s1 >= self.tunables.threshold and s1 - s2 >= POI_MARGIN and clash is None:
             why = f"asked class {cls!r}: {best.key} score {s1:.3f} stands out by {s1 - s2:.3f}"
             return Verdict(node, why, info)
         return None
