@@ -420,7 +420,8 @@ class Resolver:
         for m in neg.found:
             # Each negated phrase must exclude something known (by name or by meaning) and
             # not an area ("near the windows"): else what it excludes is unknown, and L3b asks.
-            named = self._exclusions.nodes_named(m.scope) | step.negated_nodes([m.scope])
+            named = self._exclusions.nodes_named(step.english_words_of(m.scope))
+            named |= step.negated_nodes([m.scope])
             if not named or step.vague_exclusion(m.scope):
                 return None
             avoid |= named

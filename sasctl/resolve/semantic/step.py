@@ -504,6 +504,15 @@ class SemanticStep:
             return None
         return f"{', '.join(sorted(asked))} is not where node {node} is"
 
+    def english_words_of(self, words: Sequence[str]) -> list[str]:
+        """Words as the English labels name them: a Romanian phrase's gloss ("toaleta
+        barbatilor" -> "toilet men", so the label `type: men` narrows it), else the words."""
+        text = " ".join(words)
+        if self.language_of(text) in self.languages:
+            return list(words)
+        gloss = self.english(text)[0]
+        return list(words) if gloss is None else normalize(gloss).split()
+
     def asks_something(self, text: str) -> bool:
         """Whether a text holds a word beyond requests and stop words ("take me to" does not)."""
         words = set(normalize(text).split())

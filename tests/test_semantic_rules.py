@@ -1,0 +1,129 @@
+"""The semantic cascade's round-4 rules: Romanian glossed into English, what a negation leaves,
+a rival of the same kind, the class asked for, where a place is said to be.
+
+Instructions of their own, not the evaluation sets' (those are scored by the benchmark).
+"""
+
+from __future__ import annotations
+
+import pytest
+
+from sasctl.errors import EnvError
+from sasctl.resolve.semantic.glossary import english_words, glossary_ro, parse
+from sasctl.resolve.semantic.step import language
+from tests.test_semantic import MID, step
+from tests.test_semantic_clauses import _pair
+
+# -- Romanian: the glossary ---------------------------------------------------------------------
+
+
+def test_the_glossary_glosses_phrases_words_and_articles_and_keeps_punctuation() -> None:
+    g = glossary_ro()
+    gloss, unknown = g.gloss("Mă dor picioarele, vreau un loc unde să stau", english_words())
+    assert gloss == "my feet hurt, i want a place where to stay" and unknown == ()
+    assert g.gloss("du-mă la caloriferul", english_words())[0] == "take me to radiator"
+    # Diacritics optional; a map word passes through; a word nobody knows refuses the gloss.
+    assert g.gloss("du ma la cb204", {"cb204"})[0] == "take me to cb204"
+    assert g.gloss("vreau la domnul Ionescu", english_words()) == (None, ("ionescu",))
+
+
+def test_a_glossary_that_glosses_one_word_twice_or_not_as_text_is_refused() -> None:
+    with pytest.raises(EnvError, match=r"g\.yaml: words: 'ușa' glossed twice"):
+        parse("words:\n  ușă: door\n  ușa: the door\n".encode(), "g.yaml")
+    with pytest.raises(EnvError, match=r"g\.yaml: words: 'pe': expected text"):
+        parse(b"words:\n  pe: on\n", "g.yaml")  # YAML reads a bare `on` as true
+    with pytest.raises(EnvError, match="expected the mappings phrases: and words:"):
+        parse(b"verbs: {}\n", "g.yaml")
+
+
+def test_romanian_resolves_through_its_english_gloss_and_unknown_words_escalate() -> None:
+    paper, sem = _pair()
+    text = "mi-e frig, unde pot sa ma incalzesc"
+    assert paper.resolve(text, MID).escalated
+    r = sem.resolve(text, MID)
+    assert r.node_id == 9 and r.method == "L3a_semantic" and r.reason.startswith("ro gloss ")
+    assert r.instruction == text
+    lacks = sem.resolve("vreau sa merg la domnul Ionescu", MID)
+    assert lacks.escalated and "ro words the glossary lacks: ionescu" in lacks.reason
+    # No Romanian function word, but Romanian words the glossary knows: Romanian.
+    assert language("miroase a fum") == "en" and step().language_of("miroase a fum") == "ro"
+    assert sem.resolve("miroase a fum", MID).node_id == 8
+
+
+# -- negation: what it leaves ---------------------------------------------------------------------
+
+
+def test_an_instance_named_apart_is_what_a_negation_excludes() -> None:
+    _, sem = _pair()
+    r = sem.resolve("nu la toaleta barbatilor, vreau la toaleta femeilor", MID)
+    assert r.node_id == 4 and r.negation_markers == ("nu",)
+    hall = sem.resolve("Not the hall entrance, the hall exit please", MID)
+    assert hall.escalated  # the marker's scope runs to the clause end: "hall exit" is in it
+    assert sem.resolve("not the hall entrance, the hall exit", MID).node_id == 2
+
+
+# -- the margin over another kind of place --------------------------------------------------------
+
+
+def test_a_rival_of_the_same_class_is_not_ambiguity_and_a_named_instance_decides() -> None:
+    _, sem = _pair()
+    r = sem.resolve("I am a guy and I need a toilet", MID)
+    assert r.node_id == 0 and r.semantic is not None
+    hall = sem.resolve("I need to get to the hall doors", MID)
+    assert hall.node_id in (1, 2)
+    s = sem.semantic
+    assert s is not None
+    verdict = s.decide("I need to get to the hall doors", MID)
+    if "group" in verdict.info:  # the two doors were rivals: the margin is over another class
+        assert verdict.info["group"] == "class:emergency_exit"
+        assert verdict.info["sibling"].startswith("poi:hall_")
+        assert not verdict.info["runner_up"].startswith("poi:hall_")
+
+
+# -- where it is said to be ---------------------------------------------------------------------
+
+
+def test_a_direction_the_answer_does_not_have_escalates() -> None:
+    _, sem = _pair()
+    r = sem.resolve("take me to the laboratory at the far west end", MID)
+    assert r.escalated and "semantic_direction: west is not where node 23 is" in r.reason
+    s = step()
+    assert s.direction_clash(["the", "north", "window"], 14) is None
+    assert s.direction_clash(["nord"], 19) == "north is not where node 19 is"
+
+
+def test_a_class_answer_by_the_nearest_ignores_no_qualifier() -> None:
+    s = _pair()[1].semantic
+    assert s is not None
+    r = s.decide("I need to get to the manufacturing lab at the far end", MID)
+    assert r.node_id is None and r.reason.startswith("semantic_qualifier: ")
+
+
+def test_an_instance_named_outside_the_goal_clause_is_not_overruled_by_the_nearest() -> None:
+    _, sem = _pair()
+    r = sem.resolve("I have to wash my baby's hands, the women's restroom would be best", MID)
+    assert r.node_id in (None, 4)
+
+
+def test_a_step_4_answer_after_by_is_a_landmark() -> None:
+    paper, sem = _pair()
+    assert paper.resolve("the room by the men's toilet", MID).node_id == 0
+    r = sem.resolve("the room by the men's toilet", MID)
+    assert r.escalated and r.reason.startswith("landmark: ")
+
+
+# -- one room, and the closest -------------------------------------------------------------------
+
+
+def test_one_room_named_in_the_request_goes_to_its_part_nearest_the_robot() -> None:
+    _, sem = _pair()
+    assert sem.resolve("go to CB203 and wait there", MID).node_id == 22
+    # The room outside the request is background; a word about which part decides nothing here.
+    assert sem.resolve("after the seminar in CB203 I need to wash my hands", MID).node_id in (0, 4)
+    assert sem.resolve("the rear door of CB203", MID).node_id != 22
+
+
+def test_the_closest_is_which_instance_not_a_second_request() -> None:
+    paper, sem = _pair()
+    text = "Take me to the nearest plant"
+    assert sem.resolve(text, MID).node_id == paper.resolve(text, MID).node_id == 19
