@@ -63,7 +63,7 @@ AVERSION = (
 # Words that state a need without saying which: "I need a" is not a second request.
 _NEEDS = frozenset(
     "need want would like looking look find get some somewhere place just where is are there "
-    "im vreau as vrea am nevoie unde sunt caut gasesc".split()
+    "im vreau as vrea am nevoie unde sunt caut gasesc how do does which what".split()
 )
 # The rest of an instruction without the place it names must ask for another place at least
 # this strongly (and beat the named place on that rest by `margin`) to count as a second one.
@@ -783,7 +783,7 @@ class SemanticStep:
             return None
         rest = _REQUEST.sub("", " ".join(w for k, w in enumerate(words) if k not in cut))
         # "the closest": which instance, not what (the rest must ask for something else).
-        if not set(rest.split()) - STOPWORDS - _NEEDS - _PROXIMITY_WORDS:
+        if not {w for w in rest.split() if len(w) > 1} - STOPWORDS - _NEEDS - _PROXIMITY_WORDS:
             return None
         return rest
 
