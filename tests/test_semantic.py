@@ -285,6 +285,10 @@ def test_every_instruction_steps_0_to_6_answer_is_kept_escalated_or_its_goal_cla
             if s.reason.startswith("goal clause "):  # the place was named outside the request
                 moved.append(item.instruction)
                 continue
+            if s.reason.startswith("landmark '"):  # the named place is an origin or landmark
+                assert s.node_id != p.node_id, s.reason
+                moved.append(item.instruction)
+                continue
             if s.reason.startswith("asked class "):  # Steps 2-4 found another class's place
                 assert s.method == "L3a_semantic" and s.step == 7 and s.semantic is not None
                 classes.append(item.instruction)
@@ -296,7 +300,8 @@ def test_every_instruction_steps_0_to_6_answer_is_kept_escalated_or_its_goal_cla
                 p.reason,
             )
     assert "I was at the radiator, now I need the loo" in moved  # the goal clause: a toilet
-    assert "meet me where the people leaving CB204 sit" in guarded  # CB204 is where they come from
+    # CB204 is where they come from: what is left asks for a seat.
+    assert "meet me where the people leaving CB204 sit" in moved
     # A lab, not the hall entry: the lab nearest to it.
     assert "the lab near the hall entry" in classes
     dev = {i.instruction for i in load_items() if i.split == "dev"}

@@ -127,3 +127,14 @@ def test_the_closest_is_which_instance_not_a_second_request() -> None:
     paper, sem = _pair()
     text = "Take me to the nearest plant"
     assert sem.resolve(text, MID).node_id == paper.resolve(text, MID).node_id == 19
+
+
+def test_a_landmark_set_aside_leaves_the_request_and_near_means_nearest_to_it() -> None:
+    paper, sem = _pair()
+    text = "I came out of CB204 and need somewhere to sit"
+    assert paper.resolve(text, MID).node_id == 5
+    r = sem.resolve(text, MID)
+    assert r.node_id in (9, 15) and r.reason.startswith("landmark 'out of' set aside")
+    # "near": the answer must be the instance of its class nearest to the landmark.
+    s = sem.semantic
+    assert s is not None and s.near_landmark(8, 1) and not s.near_landmark(5, 1)

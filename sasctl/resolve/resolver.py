@@ -199,7 +199,9 @@ class Resolver:
             clause = self._clause_guard(instruction, node, step, why, pose, explain, t0, avoid)
             if clause is not None:
                 return clause
-            guarded = self._semantic_guard(instruction, node, step, why, note, t0)
+            guarded = self._semantic_guard(
+                instruction, node, step, why, note, t0, (pose, explain, avoid)
+            )
             if guarded is not None:
                 return guarded
         name = self.env.nodes[node].name
@@ -466,6 +468,7 @@ class Resolver:
         why: str,
         seen: dict[str, Any] | None,
         t0: float,
+        context: tuple[Pose | None, bool, frozenset[int]],
     ) -> Resolution | None:
         """A Step 2-6 answer the semantic step says names a place the instruction does not ask
         for (only with the semantic cascade; Algorithm 1 alone never runs this)."""
@@ -473,6 +476,9 @@ class Resolver:
         assert step is not None
         word = step.landmark(instruction, node) if step_no in LANDMARK_STEPS else None
         if word is not None:
+            kept = self._landmark_rest(instruction, node, word, why, t0, context)
+            if kept is not None:
+                return kept
             ms = (time.perf_counter() - t0) * 1000.0
             reason = f"landmark: {why}, but {word!r} makes it a landmark, not the destination"
             return Resolution(instruction, None, None, ESC, None, reason, ms, None, seen or {})
@@ -493,6 +499,34 @@ class Resolver:
             f" ({other['score']:.3f} vs {other['named_score']:.3f})"
         )
         return Resolution(instruction, None, None, ESC, None, reason, ms, None, seen or {})
+
+    def _landmark_rest(
+        self,
+        instruction: str,
+        node: int,
+        word: str,
+        why: str,
+        t0: float,
+        context: tuple[Pose | None, bool, frozenset[int]],
+    ) -> Resolution | None:
+        """What the instruction asks for once the landmark is set aside ("I just came out of
+        CB202 and need the toilet" asks for a toilet), never the landmark itself; after "near",
+        "next to", "by" the answer must also be the instance of its class nearest to it."""
+        step = self.semantic
+        assert step is not None
+        pose, explain, avoid = context
+        rest = step.without_landmark(instruction, node)
+        if rest is None or not step.asks_something(rest):
+            return None
+        before_ms = (time.perf_counter() - t0) * 1000.0
+        sub = self.resolve(rest, pose, explain, semantic=True, avoid=avoid | {node})
+        if sub.node_id is None or sub.node_id == node:
+            return None
+        if not step.is_origin(word) and not step.near_landmark(sub.node_id, node):
+            return None
+        reason = f"landmark {word!r} set aside ({why}); rest {rest!r}: {sub.reason}"
+        return replace(sub, instruction=instruction, reason=reason,
+                       resolve_ms=before_ms + sub.resolve_ms)  # fmt: skip
 
     def _semantic_step(
         self,

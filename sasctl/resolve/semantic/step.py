@@ -90,6 +90,8 @@ _LANDMARK = frozenset(
 # Words placing a goal by a place (a subset of the landmark words: not "from", "leaving").
 _NEAR = frozenset("near beside by langa aproape".split())
 _NEAR_PAIRS = frozenset({("next", "to"), ("close", "to"), ("aproape", "de")})
+# Landmark words that make a place where someone comes from: the goal is not placed by it.
+ORIGIN = frozenset("from leaving din iese ies iesi parasesc".split()) | {"out of", "de la"}
 # Where something is, not what it is: "the plants along the south window".
 _ALONG = frozenset("along by at beneath under above".split())
 # Words pointing back to something named elsewhere in the instruction.
@@ -806,6 +808,52 @@ class SemanticStep:
             if before and before[-1] in _NEAR:
                 return True
             if len(before) == 2 and (before[0], before[1]) in _NEAR_PAIRS:
+                return True
+        return False
+
+    def without_landmark(self, instruction: str, node: int) -> str | None:
+        """The instruction without the landmark phrase naming `node` ("I just came out of CB202
+        and need the toilet" -> "i just came and need the toilet"); None when there is none."""
+        words = normalize(instruction).split()
+        own = self._node_words.get(node, frozenset())
+        for k, w in enumerate(words):
+            if w not in own or (k > 0 and words[k - 1] in own):
+                continue
+            before = [j for j in range(k) if words[j] not in ("the", "a", "an")][-2:]
+            if not before:
+                continue
+            if words[before[-1]] in _LANDMARK:
+                start = before[-1]
+            elif len(before) == 2 and (words[before[0]], words[before[1]]) in _LANDMARK_PAIRS:
+                start = before[0]
+            else:
+                continue
+            end = k
+            while end < len(words) and (words[end] in own or words[end] == "s"):
+                end += 1
+            return " ".join(words[:start] + words[end:])
+        return None
+
+    @staticmethod
+    def is_origin(word: str) -> bool:
+        """Whether a landmark word makes its place an origin ("from", "out of"), not a place
+        the goal is near."""
+        return word in ORIGIN
+
+    def near_landmark(self, answer: int, landmark: int) -> bool:
+        """Whether `answer` is where "near `landmark`" points: for a class of a POI at it, the
+        instance nearest to the landmark by `LANDMARK_CLEAR_M`, or the only one."""
+        at = self.env.nodes[landmark]
+        pois = self.env.pois
+        for cls in {p.class_name for p in pois if p.nearest_node_id == answer}:
+            dist = sorted(
+                (euclidean(at.x, at.y, p.x, p.y), p.nearest_node_id)
+                for p in pois
+                if p.class_name == cls
+            )
+            if dist[0][1] == answer and (
+                len(dist) == 1 or dist[1][0] - dist[0][0] >= LANDMARK_CLEAR_M
+            ):
                 return True
         return False
 
