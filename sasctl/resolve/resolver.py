@@ -380,17 +380,18 @@ class Resolver:
         mine = step.possessive(words) if step_no >= 5 else None
         if wanted is None and mine is None:
             return None
+        load_ms = 0.0
         if wanted is not None:
-            step.load()
+            load_ms = step.load()  # once per process, kept out of resolve_ms as elsewhere
             near = node if step.placed_by(instruction, node) else None
             v = step.within_class(instruction, step.asked_classes(instruction), near, avoid)
-            ms = (time.perf_counter() - t0) * 1000.0
             if v is not None and v.node_id is not None:
+                ms = (time.perf_counter() - t0) * 1000.0 - load_ms
                 name = self.env.nodes[v.node_id].name
                 return Resolution(instruction, v.node_id, name, SEM, SEMANTIC_STEP,
                                   f"{v.reason} (Step {step_no}: {why})", ms, None, {},
                                   semantic=v.info)  # fmt: skip
-        ms = (time.perf_counter() - t0) * 1000.0
+        ms = (time.perf_counter() - t0) * 1000.0 - load_ms
         if wanted is not None:
             reason = f"class_conflict: {why}, but it asks for a {wanted}"
         else:
@@ -417,7 +418,7 @@ class Resolver:
         assert step is not None
         if rest is None or not step.asks_something(rest):
             return None
-        step.load()
+        load_ms = step.load()  # once per process, kept out of resolve_ms as elsewhere
         avoid: set[int] = set()
         for m in neg.found:
             # Each negated phrase must exclude something known (by name or by meaning) and
@@ -427,7 +428,7 @@ class Resolver:
             if not named or step.vague_exclusion(m.scope):
                 return None
             avoid |= named
-        before_ms = (time.perf_counter() - t0) * 1000.0
+        before_ms = (time.perf_counter() - t0) * 1000.0 - load_ms
         sub = self.resolve(rest, pose, explain, semantic=True, avoid=frozenset(avoid))
         if sub.node_id is None or sub.node_id in avoid:
             return None
