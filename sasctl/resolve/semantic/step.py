@@ -236,7 +236,10 @@ class SemanticStep:
         )
         self._mentions = mention_index(env)
         self._node_words = _node_words(env)
-        self._place_words = frozenset(w for ws in self._node_words.values() for w in ws)
+        # ("m" of toilet_m is no name: "i m" names nothing.)
+        self._place_words = frozenset(
+            w for ws in self._node_words.values() for w in ws if len(w) > 1 and not w.isdigit()
+        )
         self._cues = _instance_cues(env, self.vocabulary)
         # POI index -> its documents in lower case (where it is, for `direction_clash`).
         self._poi_text = [tuple(d.casefold() for d in poi_documents(p)) for p in env.pois]
@@ -360,6 +363,10 @@ class SemanticStep:
     def goal(self, instruction: str) -> tuple[str, ...] | None:
         """`goal_clause`, knowing which words name a place of this map."""
         return goal_clause(instruction, self._names_place)
+
+    def names_place(self, words: Sequence[str]) -> bool:
+        """Whether words name a place of this map (a class or a node's or POI's name)."""
+        return self._names_place(words)
 
     def _names_place(self, words: Sequence[str]) -> bool:
         return bool(self._mentions.find(list(words))) or any(w in self._place_words for w in words)
