@@ -5,12 +5,15 @@ Run: `make bench` or `.venv/bin/python -m bench semantic` (`--quick` for fewer t
 1. Quality. `bench/data/semantic_eval.jsonl` (written before the step was tuned; see
    `bench/data/SEMANTIC_EVAL.md`) is resolved by the paper cascade (Algorithm 1, what sasctl did
    before) and by the semantic cascade, in the same run. On the dev half: the coverage /
-   precision curve over (threshold, margin) and the operating point the rule below picks. On the
-   test half, once, at the policy's operating point: coverage, acceptable answers, answers to a
-   negated place, split by language and by kind of instruction.
-   The rule: the smallest margin whose dev answers are 100% acceptable at every threshold of the
-   grid (a drifting threshold cannot cost precision), then the highest threshold that keeps that
-   margin's best coverage.
+   precision curve over (threshold, margin) and the point round 3's rule picked from it (the
+   smallest margin 100% acceptable at every threshold, then the highest threshold keeping its
+   best coverage). The operating point (round 4): leave one set out over the three development
+   sets (the eval set and holdouts 1 and 2, three authors): on each pair, the grid point with the
+   most answers that are all acceptable (ties: higher threshold, then margin), scored on the set
+   left out; the rule's point on all three is checked against the policy's. Each set at the
+   policy's operating point: coverage, acceptable answers, answers to a negated place, by
+   language and by kind of instruction; Romanian also without its glossary. Holdout 3, when
+   present, is scored the same way.
 2. Latency. The semantic step per instruction (warm: median, min-max), `sasctl resolve --file`
    per line against one process per instruction, the model load, and the deterministic path
    ("go to cb204") with and without the step enabled, whole process, with what it imports.
@@ -109,7 +112,7 @@ def curve(r: Resolver, dev: Sequence[Item]) -> tuple[float, float]:
         top = max(grid[(t, m)][0].answered for t in THRESHOLDS)
         best = (max(t for t in THRESHOLDS if grid[(t, m)][0].answered == top), m)
     assert best is not None, "no operating point meets the rule"
-    print(f"  rule's operating point on dev: threshold {best[0]}, margin {best[1]}")
+    print(f"  round 3's rule on the dev half alone: threshold {best[0]}, margin {best[1]}")
     return best
 
 
@@ -121,7 +124,7 @@ def _loso_rule(grid: dict[tuple[float, float], Score]) -> tuple[float, float]:
     return t, m
 
 
-def leave_one_set_out(sem: Resolver) -> None:
+def leave_one_set_out(sem: Resolver) -> tuple[float, float]:
     """The operating point chosen on two development sets, scored on the third (each in turn).
     The three sets were written by three people; a point that holds on the set it was not chosen
     on is not tuned to one author's phrasing. (The vocabulary, glossary and rules were developed
@@ -146,7 +149,8 @@ def leave_one_set_out(sem: Resolver) -> None:
         print(f"  {held:<9} at threshold {t}, margin {m}: {s.line()}")
     print(f"  all three, each scored where it was held out: {total.line()}")
     t, m = _loso_rule({k: _sum(g[k] for g in grids.values()) for k in grids["eval"]})
-    print(f"  the point on all three: threshold {t}, margin {m}")
+    print(f"  the rule's point on all three: threshold {t}, margin {m}")
+    return t, m
 
 
 def _sum(scores: Iterable[Score]) -> Score:
@@ -348,7 +352,10 @@ def main(argv: list[str]) -> None:
     paper, sem = _resolver(env, False), _resolver(env, True)
     print(f"evaluation set: {len(items)} items, dev {len(dev)}, test {len(test)}")
     print(f"dev, today's cascade (paper): {score(_answers(paper, dev)).line()}")
-    picked = curve(sem, dev)
+    curve(sem, dev)
+    # The operating point: leave one set out over the three development sets (round 4), so the
+    # point is not tuned to one author's phrasing; the dev-half curve above is the view of one.
+    picked = leave_one_set_out(sem)
     policy = env.policy.semantic
     agrees = "the rule agrees" if picked == (policy.threshold, policy.margin) else "NOT the rule"
     print(
@@ -367,7 +374,6 @@ def main(argv: list[str]) -> None:
             report_split(paper, sem, load_items(path), t, m, title)
         else:
             print(f"\nno holdout set ({path.relative_to(path.parents[2])} absent)")
-    leave_one_set_out(sem)
     latency(env, dev, 5 if quick else 15)
     candidates(env, dev, policy.threshold, policy.margin)
 
