@@ -130,6 +130,24 @@ phrases:
   sud-vest: south west
   în curând: soon
   toată ziua: all day
+  foarte cald: very hot
+  îngrozitor de cald: terribly hot
+  ce cald e: it is so hot
+  cum ajung la: how do i get to
+  cum ajung: how do i get
+  vă rog frumos: please
+  mă doare capul: my head hurts
+  scaun cu rotile: wheelchair
+  ușa din spate: the back door
+  intrarea principală: the main entrance
+  ieșirea de urgență: the emergency exit
+  în spatele: behind
+  în fața: in front of
+  am fost: i was
+  mi-e greață: i feel nauseous
+  mi e greata: i feel nauseous
+  mi-e sete: i am thirsty
+  nu mai pot: i cannot any longer
   de la: from
   bună ziua: hello
   frig de crapă pietrele: freezing cold
@@ -360,7 +378,6 @@ words:
   colț: corner
   capăt: end
   spate: back
-  în față: in front
   etaj: floor
   cantină: canteen
   cafea: coffee
@@ -490,5 +507,171 @@ words:
   dreapta: right
   aproape: near
   departe: far
+  mulțumesc: thank you
+  scuze: sorry
+  scuzați: excuse me
+  copilul: the child
+  bebeluș: baby
+  bebelușul: the baby
+  scutec: diaper
+  mâncare: food
+  sete: thirst
+  rece: cold
+  răcoare: coolness
+  umbră: shade
+  zgomot: noise
+  liniște: quiet
+  liniștit: quiet
+  liniștită: quiet
+  citesc: i read
+  citi: read
+  învăț: i study
+  învăța: study
+  lucrez: i work
+  lucra: work
+  telefonez: i phone
+  vorbesc: i talk
+  întâlnesc: i meet
+  întâlnim: we meet
+  aștepta: wait
+  colega: the colleague
+  profesorul: the professor
+  student: student
+  studentă: student
+  studenți: students
+  vizitator: visitor
+  curier: courier
+  pachet: package
+  livrare: delivery
+  livrez: i deliver
+  cheie: key
+  card: card
+  ecuson: badge
+  evacuare: evacuation
+  arde: burns
+  miros: smell
+  amețit: dizzy
+  amețită: dizzy
+  leșin: i faint
+  greață: nausea
+  picior: leg
+  genunchi: knee
+  cârje: crutches
+  pauză: break
+  relaxez: relax
+  relaxa: relax
+  înăbușit: stuffy
+  înăbușitor: stifling
+  zăpușeală: sultry heat
+  transpir: i am sweating
+  înghețat: frozen
+  înghețată: frozen
+  îngheț: i freeze
+  uscat: dry
+  murdar: dirty
+  murdară: dirty
+  murdare: dirty
+  pătat: stained
+  lipicios: sticky
+  lipicioase: sticky
+  vopsea: paint
+  spăla: wash
+  șervețel: tissue
+  hârtie: paper
+  oglindă: mirror
+  machiaj: makeup
+  păr: hair
+  dinți: teeth
+  vedere: view
+  peisaj: landscape
+  fotografie: photo
+  poză: photo
+  natură: nature
+  verde: green
+  copac: tree
+  mijloc: middle
+  vizavi: opposite
+  culoar: corridor
+  parter: ground floor
+  acesta: this
+  aceasta: this
+  asta: this
+  ăsta: this
+  acel: that
+  acea: that
+  fiecare: each
+  niciun: "no"
+  chiar: really
+  destul: enough
+  câteva: a few
+  minut: minute
+  minute: minutes
+  ore: hours
+  azi: today
+  astăzi: today
+  mâine: tomorrow
+  ieri: yesterday
+  dimineață: morning
+  seară: evening
+  imediat: immediately
+  curând: soon
+  deja: already
+  zi: day
+  ziua: the day
+  au: they have
+  avem: we have
+  aveți: you have
+  vrei: you want
+  vreți: you want
+  vrem: we want
+  poate: maybe
+  putea: could
+  puteți: can you
+  ajuta: help
+  ajutați: help
+  arătați: show
+  spune: tell
+  spuneți: tell
+  știți: do you know
+  știu: i know
+  găsi: find
+  caută: looks for
+  căutăm: we look for
+  mergeți: go
+  plecăm: we leave
+  ieși: get out
+  intru: i enter
+  intra: enter
+  intrăm: we enter
+  stăm: we stay
+  așez: sit
+  așeza: sit
+  odihnă: rest
+  dorm: sleep
+  somn: sleep
+  mănânc: eat
+  beau: drink
+  bea: drink
+  fumez: smoke
+  încarc: charge
+  printa: print
+  las: leave
+  lăsa: leave
+  pun: put
+  iau: take
+  duc: carry
+  aduc: bring
+  curăț: clean
+  curăța: clean
+  răcori: cool down
+  închide: close
+  vadă: see
+  uita: look
+  repara: repair
+  verific: check
+  verifica: check
+  inspectez: inspect
+  schimb: change
+  schimba: change
   # the article of a word written with a hyphen ("WC-ul", "toilet-ul")
   ul: ""
