@@ -132,7 +132,7 @@ def test_a_bare_room_number_is_that_room_when_one_room_has_it() -> None:
     paper, sem = _pair()
     assert paper.resolve("bring these samples to lab 202", MID).escalated
     r = sem.resolve("bring these samples to lab 202", MID)
-    assert r.node_id == 8 and r.reason.startswith("room number 'bring these samples to lab cb202'")
+    assert r.node_id == 8 and r.reason.startswith("spelled 'bring these samples to lab cb202'")
     # A number no room has is still a place the map lacks.
     assert sem.resolve("take me to lab 207", MID).reason.endswith("207 not on the map")
 

@@ -138,3 +138,13 @@ def test_a_landmark_set_aside_leaves_the_request_and_near_means_nearest_to_it() 
     # "near": the answer must be the instance of its class nearest to the landmark.
     s = sem.semantic
     assert s is not None and s.near_landmark(8, 1) and not s.near_landmark(5, 1)
+
+
+def test_a_word_one_slip_from_the_maps_vocabulary_is_read_as_it() -> None:
+    _, sem = _pair()
+    r = sem.resolve("i realy need the toylet", MID)
+    assert r.node_id in (0, 4) and r.reason.startswith("spelled 'i really need the toilet'")
+    s = sem.semantic
+    assert s is not None and s.respelled("take me to the radiator") is None
+    # An aversion is the step's to escalate: respelling must not hand it to Step 2.
+    assert sem.resolve("I hate sitting on radiatrs", MID).escalated

@@ -551,11 +551,11 @@ class Resolver:
             why = f"{reason}; one room: its part nearest the robot is node {room}"
             return Resolution(instruction, room, self.env.nodes[room].name, DET, 4, why, ms,
                               None, seen or {})  # fmt: skip
-        spelled = step.room_spelled_by_number(instruction)
-        if spelled is not None:  # "lab 202": the cascade again, with the room's name
+        spelled = step.room_spelled_by_number(instruction) or step.respelled(instruction)
+        if spelled is not None:  # "lab 202", "toylet": the cascade again, with the map's word
             before_ms = (t1 - t0) * 1000.0
             sub = self.resolve(spelled, pose, seen is not None, semantic=True, avoid=avoid)
-            why = f"room number {spelled!r}: {sub.reason}"
+            why = f"spelled {spelled!r}: {sub.reason}"
             return replace(sub, instruction=instruction, reason=why,
                            resolve_ms=before_ms + sub.resolve_ms)  # fmt: skip
         lang = step.language_of(instruction)

@@ -49,6 +49,8 @@ if TYPE_CHECKING:
 # over the nearest instance ("the lab next to the toilets" is lab_cb204, not the nearest lab).
 POI_MARGIN = 0.08
 PROXIMITY_NEAR_TIE_M = 0.05  # as Step 6
+# difflib's ratio a misspelt word must reach with a vocabulary word ("toylet"/"toilet" 0.83).
+SPELLING_CUTOFF = 0.8
 # "The lab next to the toilet": the nearest instance to the landmark must be this much nearer
 # than the next one, or "next to" does not tell them apart.
 LANDMARK_CLEAR_M = 1.0
@@ -235,6 +237,8 @@ class SemanticStep:
             | frozenset(w for k in PROXIMITY for w in k.split())
         )
         self._mentions = mention_index(env)
+        # Words a misspelt one may be meant as: the map's and its vocabulary's (`respelled`).
+        self._spelling = sorted(w for w in self._known_words if len(w) >= 4 and w.isalpha())
         self._node_words = _node_words(env)
         # ("m" of toilet_m is no name: "i m" names nothing.)
         self._place_words = frozenset(
@@ -641,6 +645,29 @@ class SemanticStep:
         if dist[1][0] - dist[0][0] < PROXIMITY_NEAR_TIE_M:
             return None
         return pois[dist[0][1]].nearest_node_id
+
+    def respelled(self, instruction: str) -> str | None:
+        """The instruction with each misspelt word written as the word of this map's vocabulary
+        it is one slip from ("toylet" -> "toilet", "chiar" -> "chair"), when a word is neither
+        English, nor the map's, nor Romanian the glossary knows; else None."""
+        import difflib
+
+        from sasctl.resolve.semantic.glossary import english_words
+
+        if self.language_of(instruction) not in self.languages:
+            return None
+        if _aversion(normalize(instruction)):
+            return None  # the step escalates it: a respelt name must not slip past to Step 2
+        english = english_words()
+        words = normalize(instruction).split()
+        out, changed = [], False
+        for w in words:
+            if len(w) >= 4 and w.isalpha() and w not in english and w not in self._known_words:
+                close = difflib.get_close_matches(w, self._spelling, n=1, cutoff=SPELLING_CUTOFF)
+                if close:
+                    w, changed = close[0], True
+            out.append(w)
+        return " ".join(out) if changed else None
 
     def room_spelled_by_number(self, instruction: str) -> str | None:
         """The instruction with each bare number that is the number of exactly one room of the
