@@ -435,8 +435,8 @@ class Resolver:
         # What is left must ask for something, or name a place ("not the hall exit, the hall
         # entrance", "not the gents, the other toilet"): "I'm not looking for the extinguisher,
         # relax" asks for nothing.
-        named = step.names_place(normalize_nocache(rest).split())
-        if not asks_for_place(rest) and not named and (sub.step is None or sub.step > 5):
+        names = step.names_place(normalize_nocache(rest).split())
+        if not asks_for_place(rest) and not names and (sub.step is None or sub.step > 5):
             return None
         why = f"negation {', '.join(neg.markers)} excludes {_ids(sorted(avoid))}; rest {rest!r}"
         return replace(sub, instruction=instruction, reason=f"{why}: {sub.reason}",
