@@ -57,9 +57,7 @@ def test_an_instance_named_apart_is_what_a_negation_excludes() -> None:
     _, sem = _pair()
     r = sem.resolve("nu la toaleta barbatilor, vreau la toaleta femeilor", MID)
     assert r.node_id == 4 and r.negation_markers == ("nu",)
-    hall = sem.resolve("Not the hall entrance, the hall exit please", MID)
-    assert hall.escalated  # the marker's scope runs to the clause end: "hall exit" is in it
-    assert sem.resolve("not the hall entrance, the hall exit", MID).node_id == 2
+    assert sem.resolve("Not the hall entrance, the hall exit please", MID).node_id == 2
 
 
 # -- the margin over another kind of place --------------------------------------------------------
@@ -148,3 +146,11 @@ def test_a_word_one_slip_from_the_maps_vocabulary_is_read_as_it() -> None:
     assert s is not None and s.respelled("take me to the radiator") is None
     # An aversion is the step's to escalate: respelling must not hand it to Step 2.
     assert sem.resolve("I hate sitting on radiatrs", MID).escalated
+
+
+def test_politeness_and_urgency_are_no_clause_and_no_second_request() -> None:
+    from sasctl.resolve.semantic.clauses import clauses
+
+    assert len(clauses("toilet please")) == 1
+    _, sem = _pair()
+    assert sem.resolve("take me to a toilet please, it's urgent", MID).node_id in (0, 4)

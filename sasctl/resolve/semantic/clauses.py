@@ -95,12 +95,22 @@ def _starts_at(words: list[str], k: int) -> bool:
 def _close(out: list[Clause], words: list[str]) -> None:
     if not words:
         return
+    if out and FILLER.issuperset(words):
+        # "toilet please", "..., is urgent": politeness or urgency is no clause of its own.
+        last = out[-1]
+        out[-1] = Clause(last.words + tuple(words), last.background, last.request)
+        return
     # "as vrea" (I would like) is a request, not the subordinator "as".
     background = words[0] in _SUBORDINATE and not _starts_at(words, 0)
     request = _starts_at(words, 0) or not _REQUEST.isdisjoint(words)
     out.append(Clause(tuple(words), background, request))
 
 
+# Words that add politeness or urgency, never a request of their own.
+FILLER = frozenset(
+    "please pls plz thanks thank you urgent urgently asap quickly fast is it s its te rog "
+    "repede urgenta multumesc".split()
+)
 # Words pointing back to a place named earlier: "the radiator, where is it?", "take me there".
 # A goal clause holding one is not complete on its own.
 _ANAPHORA = frozenset("it there them that those acolo acela aceea".split())

@@ -39,7 +39,7 @@ from sasctl.resolve.semantic.affordances import (
     poi_documents,
     vocabulary_path,
 )
-from sasctl.resolve.semantic.clauses import clauses, goal_clause
+from sasctl.resolve.semantic.clauses import FILLER, clauses, goal_clause
 from sasctl.text import STOPWORDS, normalize
 
 if TYPE_CHECKING:
@@ -819,7 +819,8 @@ class SemanticStep:
             return None
         rest = _REQUEST.sub("", " ".join(w for k, w in enumerate(words) if k not in cut))
         # "the closest": which instance, not what (the rest must ask for something else).
-        if not {w for w in rest.split() if len(w) > 1} - STOPWORDS - _NEEDS - _PROXIMITY_WORDS:
+        asked = {w for w in rest.split() if len(w) > 1} - STOPWORDS - _NEEDS - _PROXIMITY_WORDS
+        if not asked - FILLER:  # "please, it's urgent" asks for nothing else
             return None
         return rest
 
