@@ -154,3 +154,12 @@ def test_politeness_and_urgency_are_no_clause_and_no_second_request() -> None:
     assert len(clauses("toilet please")) == 1
     _, sem = _pair()
     assert sem.resolve("take me to a toilet please, it's urgent", MID).node_id in (0, 4)
+
+
+def test_a_rest_about_the_named_place_or_too_weak_is_no_second_request() -> None:
+    _, sem = _pair()
+    # Without "plants" the rest says "water them": about the plants, not a second place.
+    r = sem.resolve("the plants look thirsty, I want to water them", MID)
+    assert r.node_id in (13, 14, 19, 20, 21)
+    # Without "window" and "north", "on the side" asks for nothing as strongly as an answer must.
+    assert sem.resolve("the window on the north side", MID).node_id == 14

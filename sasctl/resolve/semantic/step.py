@@ -67,9 +67,10 @@ _NEEDS = frozenset(
     "need want would like looking look find get some somewhere place just where is are there "
     "im vreau as vrea am nevoie unde sunt caut gasesc how do does which what".split()
 )
-# The rest of an instruction without the place it names must ask for another place at least
-# this strongly (and beat the named place on that rest by `margin`) to count as a second one.
-MASKED_FLOOR = 0.45
+# The rest of an instruction without the place it names must ask for another place as strongly
+# as the step needs to answer (its `threshold`), and beat the named place on that rest by this,
+# to count as a second one. (Round 3's floor of 0.45 read "the window on the north side" without
+# "window", "on the side", as a request for a seat.)
 MASKED_MARGIN = 0.1
 # Romanian puts the qualifier after the noun ("laboratorul de chimie"); these introduce a
 # location instead ("laboratorul de langa toalete") and are not qualifiers.
@@ -96,6 +97,8 @@ _NEAR_PAIRS = frozenset({("next", "to"), ("close", "to"), ("aproape", "de")})
 ORIGIN = frozenset("from leaving din iese ies iesi parasesc".split()) | {"out of", "de la"}
 # Where something is, not what it is: "the plants along the south window".
 _ALONG = frozenset("along by at beneath under above".split())
+# Pronouns by which the rest of an instruction is about the place it names.
+_THEM = frozenset("them it they those ele ei le".split())
 # Words pointing back to something named elsewhere in the instruction.
 _BACK = frozenset("one ones those them it that these cel cea cei cele".split())
 _LANDMARK_PAIRS = frozenset({("next", "to"), ("out", "of"), ("de", "la"), ("in", "front")})
@@ -793,13 +796,13 @@ class SemanticStep:
         asks for a seat: the named place may be a distractor, so the step does not guess.
         """
         rest = self._rest(words)
-        if rest is None:
-            return None
+        if rest is None or not _THEM.isdisjoint(rest.split()):
+            return None  # "the plants look dry, I want to water them": the rest is about them
         spans = self._mentions.find(words)
         ranked = self.scores(rest)
         s, i = ranked[0]
         other = self.targets[i]
-        if s < MASKED_FLOOR or not other.nodes or not other.nodes.isdisjoint(best.nodes):
+        if s < self.tunables.threshold or not other.nodes or not other.nodes.isdisjoint(best.nodes):
             return None
         # The named place must lose clearly once its name is gone, or the rest is just filler.
         kept = next(sc for sc, j in ranked if j == self.targets.index(best))
@@ -916,7 +919,7 @@ class SemanticStep:
         ranked = self.scores(rest)
         s, i = ranked[0]
         other = self.targets[i]
-        if s < MASKED_FLOOR or not other.nodes or node in other.nodes:
+        if s < self.tunables.threshold or not other.nodes or node in other.nodes:
             return None
         kept = next((sc for sc, j in ranked if node in self.targets[j].nodes), 0.0)
         if s - kept < MASKED_MARGIN:
