@@ -26,7 +26,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from sasctl.digest.load import PromotionEntry
-from sasctl.env import Environment, Pose, SemanticTunables, euclidean
+from sasctl.env import Environment, Poi, Pose, SemanticTunables, euclidean
 from sasctl.resolve.labels import PROXIMITY, PhraseIndex, class_aliases, phrase
 from sasctl.resolve.lexicon import CLASS_SYNONYMS
 from sasctl.resolve.semantic.affordances import (
@@ -54,6 +54,7 @@ SPELLING_CUTOFF = 0.8
 # "The lab next to the toilet": the nearest instance to the landmark must be this much nearer
 # than the next one, or "next to" does not tell them apart.
 LANDMARK_CLEAR_M = 1.0
+LANDMARK_RATIO = 2.5  # or this many times as far (objects a few dozen cm from the landmark)
 TOP_K = 5  # candidates kept for --explain and the record
 VECTOR_CACHE = 4096  # embedded texts kept per step
 # Aversion without a negation marker: an embedding scores "the last place I want to be is the
@@ -751,19 +752,13 @@ class SemanticStep:
         if landmark is not None:
             # Where it is said to be is geometry, which the map knows better than the words of
             # its descriptions ("near toilets" is said of one lab; both toilets are places).
-            at = self.env.nodes[landmark]
-            dist = sorted(
-                (euclidean(at.x, at.y, self.env.pois[self.targets[k].pois[0]].x,
-                           self.env.pois[self.targets[k].pois[0]].y), k)
-                for k in mine
-            )  # fmt: skip
-            (d1, k1), (d2, _) = dist[0], dist[1]
-            if d2 - d1 < LANDMARK_CLEAR_M:
+            pois = [self.env.pois[self.targets[k].pois[0]] for k in mine]
+            near = self._nearest_clear(self._anchor(landmark, cls), pois)
+            if near is None:
                 return None
-            near = self.targets[k1]
             info["choice"] = f"nearest_to:{self.env.nodes[landmark].name}"
-            why = f"asked class {cls!r}: {near.key} is nearest to node {landmark} ({d1:.2f} m)"
-            return Verdict(next(iter(near.nodes)), why, info)
+            why = f"asked class {cls!r}: node {near} is nearest to node {landmark}"
+            return Verdict(near, why, info)
         clash = self.direction_clash(normalize(instruction).split(), node)
         if s1 >= self.tunables.threshold and s1 - s2 >= POI_MARGIN and clash is None:
             why = f"asked class {cls!r}: {best.key} score {s1:.3f} stands out by {s1 - s2:.3f}"
@@ -880,20 +875,34 @@ class SemanticStep:
 
     def near_landmark(self, answer: int, landmark: int) -> bool:
         """Whether `answer` is where "near `landmark`" points: for a class of a POI at it, the
-        instance nearest to the landmark by `LANDMARK_CLEAR_M`, or the only one."""
-        at = self.env.nodes[landmark]
+        instance clearly nearest to the landmark (`_nearest_clear`)."""
         pois = self.env.pois
         for cls in {p.class_name for p in pois if p.nearest_node_id == answer}:
-            dist = sorted(
-                (euclidean(at.x, at.y, p.x, p.y), p.nearest_node_id)
-                for p in pois
-                if p.class_name == cls
-            )
-            if dist[0][1] == answer and (
-                len(dist) == 1 or dist[1][0] - dist[0][0] >= LANDMARK_CLEAR_M
-            ):
+            same = [p for p in pois if p.class_name == cls]
+            if self._nearest_clear(self._anchor(landmark, cls), same) == answer:
                 return True
         return False
+
+    def _anchor(self, landmark: int, cls: str) -> tuple[float, float]:
+        """Where a landmark is: its POIs of other classes than `cls` (the window at plant_5's
+        node, not the plant), else its node."""
+        there = [p for p in self.env.pois if p.nearest_node_id == landmark and p.class_name != cls]
+        if not there:
+            at = self.env.nodes[landmark]
+            return at.x, at.y
+        return sum(p.x for p in there) / len(there), sum(p.y for p in there) / len(there)
+
+    def _nearest_clear(self, at: tuple[float, float], pois: Sequence[Poi]) -> int | None:
+        """The node of the POI nearest to `at` when no other is nearly as near: the next one
+        `LANDMARK_CLEAR_M` farther, or `LANDMARK_RATIO` times as far; else None."""
+        dist = sorted((euclidean(at[0], at[1], p.x, p.y), p.nearest_node_id) for p in pois)
+        if not dist:
+            return None
+        (d1, n1) = dist[0]
+        rest = [d for d, n in dist[1:] if n != n1]
+        if rest and rest[0] - d1 < LANDMARK_CLEAR_M and rest[0] < LANDMARK_RATIO * d1:
+            return None
+        return n1
 
     def landmark(self, instruction: str, node: int) -> str | None:
         """The word before the name of `node` that makes it an origin or a landmark, if any."""
