@@ -445,23 +445,12 @@ class SemanticStep:
         best = self.targets[i1]
         rival = next(((s, i) for s, i in ranked[1:] if self._rivals(best, self.targets[i])), None)
         s2 = rival[0] if rival else 0.0
-        info: dict[str, Any] = {
-            "target": best.key,
-            "phrase": self._best_phrase(core, i1),
-            "score": round(s1, 4),
-            "runner_up": None if rival is None else self.targets[rival[1]].key,
-            "runner_up_score": round(s2, 4),
-            "margin": round(s1 - s2, 4),
-            "threshold": tun.threshold,
-            "margin_required": tun.margin,
-            "model_id": self.model_id,
-            "affordances_md5": self.vocabulary.md5,
-            "top": [
-                {"target": self.targets[i].key, "score": round(s, 4),
-                 "nodes": sorted(self.targets[i].nodes)}
-                for s, i in ranked[:TOP_K]
-            ],
-        }  # fmt: skip
+        info = self._match(core, i1, s1, rival, tun.margin)
+        info["top"] = [
+            {"target": self.targets[i].key, "score": round(s, 4),
+             "nodes": sorted(self.targets[i].nodes)}
+            for s, i in ranked[:TOP_K]
+        ]  # fmt: skip
         if not best.nodes:
             return Verdict(None, f"not_on_map: best match {info['phrase']!r} is not here", info)
         if s1 < tun.threshold:
@@ -701,6 +690,24 @@ class SemanticStep:
             return None
         return " ".join(goal)
 
+    def _match(
+        self, text: str, best: int, score: float, rival: tuple[float, int] | None, margin: float
+    ) -> dict[str, Any]:
+        """The record's `extra.semantic_match` for target `best` over `rival`."""
+        s2 = rival[0] if rival else 0.0
+        return {
+            "target": self.targets[best].key,
+            "phrase": self._best_phrase(text, best),
+            "score": round(score, 4),
+            "runner_up": None if rival is None else self.targets[rival[1]].key,
+            "runner_up_score": round(s2, 4),
+            "margin": round(score - s2, 4),
+            "threshold": self.tunables.threshold,
+            "margin_required": margin,
+            "model_id": self.model_id,
+            "affordances_md5": self.vocabulary.md5,
+        }
+
     def within_class(
         self,
         instruction: str,
@@ -733,19 +740,8 @@ class SemanticStep:
         best = self.targets[k1]
         sibling = next(((sc, k) for sc, k in own[1:] if self.targets[k].nodes != best.nodes), None)
         s2 = sibling[0] if sibling else 0.0
-        info: dict[str, Any] = {
-            "target": best.key,
-            "phrase": self._best_phrase(core, k1),
-            "score": round(s1, 4),
-            "runner_up": None if sibling is None else self.targets[sibling[1]].key,
-            "runner_up_score": round(s2, 4),
-            "margin": round(s1 - s2, 4),
-            "threshold": self.tunables.threshold,
-            "margin_required": POI_MARGIN,
-            "model_id": self.model_id,
-            "affordances_md5": self.vocabulary.md5,
-            "choice": f"asked_class:{cls}",
-        }
+        info = self._match(core, k1, s1, sibling, POI_MARGIN)
+        info["choice"] = f"asked_class:{cls}"
         (node,) = best.nodes
         if sibling is None:
             return Verdict(node, f"asked class {cls!r}: its only instance {best.key}", info)
