@@ -338,6 +338,15 @@ not_here:
     - smoking area
     - cash machine
     - bed to sleep
+    - microwave to heat food
+    - fridge
+    - prayer room
+    - lockers
+    - lost and found
+    - sofa or couch
+    - water fountain
+    - nurse or infirmary
+    - wifi password
   ro:
     - cantină
     - ceva de mâncare
@@ -361,6 +370,11 @@ not_here:
     - garderobă
     - trusă de prim ajutor
     - priză pentru telefon
+    - cuptor cu microunde
+    - frigider
+    - canapea
+    - dulapuri
+    - cabinet medical
 values:
   women:
     en: [woman, women, female, lady, ladies, girl, girls]
