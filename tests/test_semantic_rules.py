@@ -163,3 +163,12 @@ def test_a_rest_about_the_named_place_or_too_weak_is_no_second_request() -> None
     assert r.node_id in (13, 14, 19, 20, 21)
     # Without "window" and "north", "on the side" asks for nothing as strongly as an answer must.
     assert sem.resolve("the window on the north side", MID).node_id == 14
+
+
+def test_a_step_answer_of_another_class_than_asked_is_where_the_asked_one_is() -> None:
+    _, sem = _pair()
+    # The model scores the chair; the plant asked for is the one nearest to it.
+    r = sem.resolve("the plant near the black chair", MID)
+    assert r.node_id == 14 and r.reason.startswith("asked class 'potted plant'")
+    # Temporal words are not where-words: "first" does not block the nearest instance.
+    assert sem.resolve("My friend waits by the window; I need the restroom first", MID).node_id

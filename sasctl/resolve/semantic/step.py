@@ -143,7 +143,7 @@ _PROXIMITY_WORDS = frozenset(w for k in PROXIMITY for w in k.split())
 # nearest instance would ignore them.
 _WHERE = frozenset(
     "north south east west northern southern eastern western northeast northwest southeast "
-    "southwest end far middle corner back rear front main left right first last top bottom "
+    "southwest end far middle corner back rear front main left right top bottom "
     "furthest farthest easternmost westernmost northernmost southernmost".split()
 )
 # Compass words qualify a place by where it is, which the map says in English.
@@ -484,6 +484,17 @@ class SemanticStep:
             why = (
                 f"two_places: it names {other['named']}, and without it asks for {other['target']}"
             )
+            return Verdict(None, why, info)
+        asked = self.asked_classes(focus)
+        if asked and best.pois and not any(self.env.pois[i].class_name in asked for i in best.pois):
+            # "the plant near the black chair" scored as the chair: not the class it asks for,
+            # but where it is: the instance of the asked class nearest to it, if one is clear.
+            (at,) = best.nodes if len(best.nodes) == 1 else (None,)
+            if at is not None and self.placed_by(focus, at):
+                near = self.within_class(focus, asked, at, avoid)
+                if near is not None:
+                    return near
+            why = f"semantic_class: {best.key} is not a {', '.join(sorted(asked))}"
             return Verdict(None, why, info)
         if avoid & best.nodes:
             pois = tuple(i for i in best.pois if self.env.pois[i].nearest_node_id not in avoid)
@@ -833,10 +844,11 @@ class SemanticStep:
         for k, w in enumerate(words):
             if w not in own or (k > 0 and words[k - 1] in own):
                 continue
-            before = [b for b in words[:k] if b not in ("the", "a", "an")][-2:]
-            if before and before[-1] in _NEAR:
+            # One modifier may stand between ("near the black chair").
+            before = [b for b in words[:k] if b not in ("the", "a", "an")][-3:]
+            if any(b in _NEAR for b in before[-2:]):
                 return True
-            if len(before) == 2 and (before[0], before[1]) in _NEAR_PAIRS:
+            if any(p in _NEAR_PAIRS for p in itertools.pairwise(before)):
                 return True
         return False
 

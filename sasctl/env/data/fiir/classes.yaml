@@ -347,6 +347,7 @@ not_here:
     - water fountain
     - nurse or infirmary
     - wifi password
+    - trash bin
   ro:
     - cantină
     - ceva de mâncare
@@ -375,6 +376,7 @@ not_here:
     - canapea
     - dulapuri
     - cabinet medical
+    - coș de gunoi
 values:
   women:
     en: [woman, women, female, lady, ladies, girl, girls]

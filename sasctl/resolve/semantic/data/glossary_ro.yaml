@@ -471,6 +471,11 @@ words:
   evită: avoid
   ferește: keep away
   ajutor: help
+  cineva: someone
+  nimeni: nobody
+  pahar: cup
+  arunc: throw away
+  gunoi: trash
   baia: the bathroom
   băile: the bathrooms
   sticlă: glass
