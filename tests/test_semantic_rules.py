@@ -171,4 +171,5 @@ def test_a_step_answer_of_another_class_than_asked_is_where_the_asked_one_is() -
     r = sem.resolve("the plant near the black chair", MID)
     assert r.node_id == 14 and r.reason.startswith("asked class 'potted plant'")
     # Temporal words are not where-words: "first" does not block the nearest instance.
-    assert sem.resolve("My friend waits by the window; I need the restroom first", MID).node_id
+    text = "My friend waits by the window; I need the restroom first"
+    assert sem.resolve(text, MID).node_id in (0, 4)
