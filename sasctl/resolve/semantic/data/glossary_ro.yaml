@@ -678,5 +678,55 @@ words:
   inspectez: inspect
   schimb: change
   schimba: change
+  # a clitic or short form written with a hyphen ("unde-i", "m-aș", "l-am", "dă-mi")
+  i: is
+  m: me
+  l: it
+  dă: give
+  voie: permission
+  încotro: where to
+  careva: anyone
+  grăbesc: hurry
+  cameră: room
+  încăpere: room
+  ușii: of the door
+  ferestrei: of the window
+  liber: free
+  liberă: free
+  ocupat: occupied
+  ocupată: occupied
+  frumos: nice
+  frumoasă: nice
+  comod: comfortable
+  comodă: comfortable
+  confortabil: comfortable
+  stai: stay
+  șed: sit
+  șezi: sit
+  respir: breathe
+  respira: breathe
+  doresc: i wish
+  dori: wish
+  duci: take
+  condu: guide
+  arată: show
+  vomita: vomit
+  doare: hurts
+  dor: hurt
+  cap: head
+  burtă: belly
+  stomac: stomach
+  pantofi: shoes
+  umbrelă: umbrella
+  geantă: bag
+  rucsac: backpack
+  încărcător: charger
+  priză: socket
+  sandviș: sandwich
+  gustare: snack
+  fund: end
+  înăuntru: inside
+  înapoi: back
+  drept: straight
   # the article of a word written with a hyphen ("WC-ul", "toilet-ul")
   ul: ""
