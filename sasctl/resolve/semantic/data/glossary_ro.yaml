@@ -60,7 +60,9 @@ phrases:
   e frig: it is cold
   mi-e cald: i am hot
   mi e cald: i am hot
-  e cald: it is warm
+  e cald: it is hot
+  unde e cald: where is it warm
+  unde este cald: where is it warm
   e prea cald: it is too hot
   mi-e foame: i am hungry
   mi e foame: i am hungry
