@@ -173,3 +173,16 @@ def test_a_step_answer_of_another_class_than_asked_is_where_the_asked_one_is() -
     # Temporal words are not where-words: "first" does not block the nearest instance.
     text = "My friend waits by the window; I need the restroom first"
     assert sem.resolve(text, MID).node_id in (0, 4)
+
+
+def test_a_gloss_is_never_glossed_again_and_batches_agree_with_one_by_one() -> None:
+    _, sem = _pair()
+    s = sem.semantic
+    assert s is not None
+    # "wc" and "radiator" gloss to themselves: no sign of Romanian, so the gloss reads English.
+    assert not glossary_ro().knows("wc") and glossary_ro().knows("calorifer")
+    texts = ["WC-ul de femei", "unde e toilet-ul, please?", "caloriferul", "mi-e frig"]
+    one = [sem.resolve(t, MID) for t in texts]
+    assert [(r.node_id, r.reason) for r in sem.resolve_all(texts, MID)] == [
+        (r.node_id, r.reason) for r in one
+    ]

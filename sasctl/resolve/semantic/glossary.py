@@ -83,8 +83,12 @@ class Glossary:
                 k += 1
 
     def knows(self, w: str) -> bool:
-        """Whether one word is in the glossary (as it is or without its article)."""
-        return (w,) in self.entries or self._word(w) is not None
+        """Whether one word is Romanian the glossary turns into other words (as it is or
+        without its article); "radiator" and "wc" gloss to themselves: no sign of Romanian."""
+        hit = self.entries.get((w,))
+        if hit is None:
+            hit = self._word(w)
+        return hit is not None and hit != w
 
     def _word(self, w: str) -> str | None:
         for ending, repl in _ENDINGS:

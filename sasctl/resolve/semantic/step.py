@@ -339,8 +339,8 @@ class SemanticStep:
         if lang not in self.glossed:
             return None, ()
         gloss, unknown = glossary_ro().gloss(instruction, self._known_words | english_words())
-        if gloss is not None and language(gloss) not in self.languages:
-            return None, ()
+        if gloss is not None and self.language_of(gloss) not in self.languages:
+            return None, ()  # still reads as Romanian: never glossed twice
         return gloss, unknown
 
     def language_of(self, text: str) -> str:
@@ -362,7 +362,10 @@ class SemanticStep:
         it names (the second-place check), so both go to the model in one call."""
         if self.language_of(instruction) not in self.languages:
             gloss = self.english(instruction)[0]
-            return [] if gloss is None else self.texts(gloss)
+            return [] if gloss is None else self._texts(gloss)
+        return self._texts(instruction)
+
+    def _texts(self, instruction: str) -> list[str]:
         norm = self.focus(instruction)
         core = _REQUEST.sub("", norm) or norm
         rest = self._rest(norm.split())
