@@ -186,3 +186,12 @@ def test_a_gloss_is_never_glossed_again_and_batches_agree_with_one_by_one() -> N
     assert [(r.node_id, r.reason) for r in sem.resolve_all(texts, MID)] == [
         (r.node_id, r.reason) for r in one
     ]
+
+
+def test_near_after_a_request_is_the_destination_and_romanian_guards_read_the_gloss() -> None:
+    _, sem = _pair()
+    assert sem.resolve("E prea frig aici, vreau lângă calorifer", MID).node_id == 9
+    # The rest of "Trebuie să duc un pachet la CB202" is read in English: a delivery, no toilet.
+    assert sem.resolve("Trebuie să duc un pachet la CB202", MID).node_id == 8
+    # An English word with a Romanian article is that word.
+    assert glossary_ro().gloss("laptopul meu", english_words())[0] == "laptop my"

@@ -76,7 +76,10 @@ class Glossary:
                 w = words[k]
                 word = self._word(w)
                 if word is None:
-                    if w not in known and not any(c.isdigit() for c in w):
+                    # An English or map word with a Romanian article ("laptopul"): the word.
+                    word = w if w in known else self._base(w, known)
+                if word is None:
+                    if not any(c.isdigit() for c in w):
                         unknown.append(w)
                     word = w
                 out.append(word)
@@ -89,6 +92,15 @@ class Glossary:
         if hit is None:
             hit = self._word(w)
         return hit is not None and hit != w
+
+    @staticmethod
+    def _base(w: str, known: Collection[str]) -> str | None:
+        for ending, repl in _ENDINGS:
+            if w.endswith(ending) and len(w) - len(ending) >= 3:
+                base = w[: -len(ending)] + repl
+                if base in known:
+                    return base
+        return None
 
     def _word(self, w: str) -> str | None:
         for ending, repl in _ENDINGS:

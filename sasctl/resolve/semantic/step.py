@@ -91,6 +91,8 @@ _LANDMARK = frozenset(
     "from leaving near beside behind opposite past outside by din langa dupa aproape "
     "iese ies iesi parasesc".split()
 )
+# Words after which "near X" is where to go: "take me near", "vreau lângă", "wait by".
+_GO_TO = frozenset("me us go get stay wait sit want vreau ma mergi merg stau sta".split())
 # Words placing a goal by a place (a subset of the landmark words: not "from", "leaving").
 _NEAR = frozenset("near beside by langa aproape".split())
 _NEAR_PAIRS = frozenset({("next", "to"), ("close", "to"), ("aproape", "de")})
@@ -834,8 +836,13 @@ class SemanticStep:
 
     def guard_text(self, instruction: str, node: int) -> str | None:
         """What `guard` embeds: the instruction without the words naming `node` (None: nothing
-        is left that could ask for another place)."""
-        return self._rest(normalize(instruction).split(), self._node_words.get(node, frozenset()))
+        is left that could ask for another place). Romanian is read through its gloss."""
+        rest = self._rest(normalize(instruction).split(), self._node_words.get(node, frozenset()))
+        if rest is None or self.language_of(instruction) in self.languages:
+            return rest
+        gloss = self.english(rest)[0]
+        text = None if gloss is None else _REQUEST.sub("", normalize(gloss))
+        return text if text and self.asks_something(text) else None
 
     def placed_by(self, instruction: str, node: int) -> bool:
         """Whether the instruction names `node` as what its goal is near ("next to the men's
@@ -922,11 +929,12 @@ class SemanticStep:
         for k, w in enumerate(words):
             if w not in own or (k > 0 and words[k - 1] in own):
                 continue
-            before = [b for b in words[:k] if b not in ("the", "a", "an")][-2:]
-            if before and before[-1] in _LANDMARK:
+            before = [b for b in words[:k] if b not in ("the", "a", "an")][-3:]
+            if before and before[-1] in _LANDMARK and not _goes_near(before[:-1], before[-1]):
                 return before[-1]
-            if len(before) == 2 and (before[0], before[1]) in _LANDMARK_PAIRS:
-                return " ".join(before)
+            pair = tuple(before[-2:])
+            if len(pair) == 2 and pair in _LANDMARK_PAIRS and not _goes_near(before[:-2], pair[0]):
+                return " ".join(pair)
         return None
 
     def guard(self, instruction: str, node: int) -> dict[str, Any] | None:
@@ -1149,6 +1157,13 @@ def _after_landmark(words: Sequence[str], k: int) -> bool:
         return True
     pairs = itertools.pairwise(before)
     return any(p in _LANDMARK_PAIRS for p in pairs)
+
+
+def _goes_near(before: Sequence[str], word: str) -> bool:
+    """Whether "near X" is where to go ("take me near the radiator", "vreau lângă calorifer",
+    "wait by the window"): a proximity word right after the request, with no place noun
+    between, makes X the destination, not a landmark."""
+    return (word in _NEAR or word in ("next", "close")) and bool(before) and before[-1] in _GO_TO
 
 
 def _aversion(norm: str) -> str | None:

@@ -119,6 +119,8 @@ classes:
       - where the students study
       - a practical session
       - attend class
+      - deliver a package
+      - drop off a parcel or delivery
     ro:
       - laborator
       - sală de curs

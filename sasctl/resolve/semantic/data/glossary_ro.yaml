@@ -132,6 +132,9 @@ phrases:
   sud-vest: south west
   în curând: soon
   toată ziua: all day
+  mi s-a făcut rău: i feel sick
+  se află: is
+  se poate: can one
   foarte cald: very hot
   îngrozitor de cald: terribly hot
   ce cald e: it is so hot
@@ -473,6 +476,17 @@ words:
   evită: avoid
   ferește: keep away
   ajutor: help
+  făcut: made
+  află: find out
+  cam: rather
+  maro: brown
+  alb: white
+  albă: white
+  albastru: blue
+  albastră: blue
+  galben: yellow
+  galbenă: yellow
+  gri: grey
   cineva: someone
   nimeni: nobody
   pahar: cup
