@@ -82,6 +82,14 @@ _NOUN_SCOPE = frozenset(
         "oriunde cu exceptia",
     )
 )  # fmt: skip
+# Markers that exclude the area around a place, not the place: only L3b knows how far.
+AREA_MARKERS = frozenset(
+    (
+        "away from", "far from", "far away from", "stay away from", "keep away from",
+        "keep me away from", "steer clear of", "keep clear of", "departe de", "fereste ma de",
+        "fereste te de", "fereste de",
+    )
+)  # fmt: skip
 # "a place to take a short break": an infinitive after a place word describes the excluded
 # place, so it does not end the noun phrase ("instead of cb202 I want to go to cb204" still does).
 _PLACE_WORDS = frozenset("place somewhere spot room area space".split())

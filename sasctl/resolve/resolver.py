@@ -423,6 +423,8 @@ class Resolver:
         for m in neg.found:
             # Each negated phrase must exclude something known (by name or by meaning) and
             # not an area ("near the windows"): else what it excludes is unknown, and L3b asks.
+            if m.text in negation.AREA_MARKERS:
+                return None  # "away from the windows" excludes an area, not nodes
             named = self._exclusions.nodes_named(step.english_words_of(m.scope))
             named |= step.negated_nodes([m.scope])
             if not named or step.vague_exclusion(m.scope):
