@@ -194,24 +194,6 @@ def test_edge_lines(tmp_path: Path, edit: tuple[bytes, bytes]) -> None:
     same_as_reference(path)
 
 
-@settings(max_examples=200, deadline=None)
-@given(st.lists(st.integers(1, 6), min_size=1, max_size=6), st.data())
-def test_line_spans_in_a_batch(line_counts: list[int], data: st.DataObject) -> None:
-    """The walk that finds non-decision lines gives each wanted line's bytes exactly."""
-    from sasctl.audit.fastpath import _spans
-
-    blobs = [
-        b"".join(b'{"f":%d,"l":%d%s}\n' % (f, i, b" " * (i % 3)) for i in range(n))
-        for f, n in enumerate(line_counts)
-    ]
-    blob = b"".join(blobs)
-    every = blob.splitlines()
-    wanted = sorted(data.draw(st.sets(st.integers(1, len(every)), min_size=1)))
-    files = [(n, len(b)) for n, b in zip(line_counts, blobs, strict=True)]
-    got = [blob[b:e] for b, e in _spans(blob, wanted, files)]
-    assert got == [every[w - 1] for w in wanted]
-
-
 def test_startups_mid_file_and_shutdowns_in_a_batch(tmp_path: Path) -> None:
     """A navigator restarted mid-log (a second session_start and startup) and a shutdown at the
     end, in files read together as one batch, read exactly as each file alone."""

@@ -1,66 +1,47 @@
-"""The reader's fast path: a clean file parsed by Arrow's JSON reader (pyarrow.json).
+"""The reader's fast path: clean files decoded by msgspec into structs of only the used fields.
 
-The reference path (`reader._read_slow`) parses line by line in Python and is the definition of
-what the frames hold. This path gives the same frames for a file it accepts, several times
-faster; for anything it is not sure about it returns None and the file goes the reference way:
+The reference path (`reader._read_slow`) parses line by line in Python (orjson) and is the
+definition of what the frames hold. This path gives the same frames for the files it accepts,
+several times faster; for anything it is not sure about it returns None and the files go the
+reference way. msgspec decodes each line into a typed struct of the fields the frame columns
+read, skipping the rest without building it, and is stricter than the reference wherever they
+differ, so a line it decodes is one orjson reads to the same values:
 
-- text checks first: a file that does not end in a newline, is not UTF-8, has a blank line, a
-  carriage return, NaN or Infinity (Arrow accepts them in fields it skips, JSON does not) or
-  an escaped UTF-16 surrogate;
-- then Arrow with an explicit schema of the fields the frame columns read: a value of the wrong
-  JSON type, a duplicated field, two objects on one line are errors, the file falls back, and
-  there a wrong type becomes null exactly as documented in columns.py.
+- a value of the wrong JSON type (which the reference nulls), a non-object or blank line, two
+  objects on one line, NaN, a lone UTF-16 surrogate, nesting deeper than orjson allows, an
+  integer outside Int64 in a read field: errors, and the files fall back;
+- what msgspec does not check in the fields it skips is checked on the text first (`clean`):
+  the file ends in a newline, is UTF-8, and holds no number that overflows a double (orjson
+  rejects `1e400`; a candidate, a 3-digit exponent or a long run of digits, is rare and its
+  line is parsed by orjson to decide).
 
-Only the lines whose parsed `_type` is another record type are parsed again with the startup
-fields (each schema field costs time on every line); their bytes are found by a walk from
-their file's start or end, not a search through the batch. tests/test_audit_fastpath.py
-compares both paths on every fixture and on randomly mutated records.
+Only `navigator_startup` lines are decoded again with the startup fields (each field costs
+time on every line). tests/test_audit_fastpath.py compares both paths on every fixture, on
+randomly mutated records and on byte-level edge cases.
 """
 
 from __future__ import annotations
 
-import bisect
-import io
 import itertools
+import keyword
+from operator import attrgetter
 from dataclasses import dataclass
 from functools import cache
 from typing import Any
 
+import msgspec
+import orjson
 import polars as pl
 import pyarrow as pa
-import pyarrow.json as pj
 
 from sasctl.audit.columns import CONTEXT, DECISION, STARTUP, Column, schema
 from sasctl.audit.lines import KNOWN_TYPES, Issue
+from sasctl.env.load import gc_paused
 
-
-def _safe_lines(blob: bytes) -> int | None:
-    """The line count of text the Arrow reader reads as the reference path does, else None.
-
-    (A blank line fails the every-line-opens-an-object test; a carriage return or two objects
-    on one line change the row count and a lone surrogate is an Arrow error, caught after.)
-    """
-    if not blob.isascii():  # a word-at-a-time test: most logs need no decoding at all
-        try:
-            blob.decode("utf-8")  # Arrow does not check fields it skips
-        except UnicodeDecodeError:
-            return None
-    lines = blob.count(b"\n")
-    unsafe = (
-        # Every line must open an object: a top-level `null` first row crashes pyarrow 26
-        # (segfault), and any other non-object line is the reference path's to report.
-        not blob.startswith(b"{")
-        or blob.count(b"\n{") != lines - 1
-        or b"NaN" in blob  # Arrow accepts NaN and Infinity in fields it skips; JSON does not
-        or b"Infinity" in blob
-    )
-    return None if unsafe else lines
-
-
-_OTHER = sorted(KNOWN_TYPES - {"decision"})
 _ROW = "__line"
 _STARTUP_AT = "__startup_line"
 _SESSION = "__session"
+_STARTUP_TYPE = "navigator_startup"
 
 _Tree = dict[str, Any]
 # Context columns a decision takes from its governing startup: (column, startup field, type).
@@ -95,27 +76,140 @@ def _insert(tree: _Tree, path: tuple[str | int, ...], dtype: Any) -> None:
         node = child
 
 
-def _dtype(node: Any) -> Any:
-    if isinstance(node, dict):
-        return pl.Struct({k: _dtype(v) for k, v in node.items()})
-    return node
-
-
 @cache
-def read_schema(decision: tuple[Column, ...], startup: bool = True) -> dict[str, Any]:
-    """The strict polars schema of the fields the frame columns read (startups' too, or not)."""
+def _tree(decision: tuple[Column, ...], startup: bool) -> _Tree:
+    """The fields the frame columns read, as nested dicts of their polars types."""
     tree: _Tree = {"_type": pl.String, "session_id": pl.String}
     for _, dtype, path in (*decision, *(STARTUP if startup else ())):
         if path:
             _insert(tree, path, dtype)
-    return {k: _dtype(v) for k, v in tree.items()}
+    return tree
+
+
+def _raw(path: tuple[str | int, ...]) -> str:
+    """The raw frame's column for a field path: its object keys joined (a list index is read
+    from the list column by `_expr`)."""
+    return ".".join(str(step) for step in path if isinstance(step, str))
+
+
+def _raw_schema(tree: _Tree, prefix: str = "") -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for key, sub in tree.items():
+        if isinstance(sub, dict):
+            out.update(_raw_schema(sub, f"{prefix}{key}."))
+        else:
+            out[f"{prefix}{key}"] = sub
+    return out
+
+
+def _attr(key: str, i: int) -> str:
+    ok = key.isidentifier() and not key.startswith("_") and not keyword.iskeyword(key)
+    return key if ok else f"f{i}_"
+
+
+_SCALARS: dict[Any, type] = {pl.String: str, pl.Int64: int, pl.Float64: float, pl.Boolean: bool}
+
+
+def _leaf_type(dtype: Any, name: str) -> Any:
+    """The msgspec type of a leaf: the column's JSON type, or null."""
+    if isinstance(dtype, pl.List):
+        inner = dtype.inner
+        item = _leaf_item_type(dtype) if isinstance(inner, pl.Struct) else _SCALARS[inner]
+        return list[item | None] | None  # null items are dropped, as the reference drops them
+    return _SCALARS[dtype] | None
+
+
+@cache
+def _leaf_item_type(dtype: Any) -> Any:
+    """The struct type of the objects of a list-of-objects column."""
+    fields = [
+        (_attr(f.name, i), _leaf_type(f.dtype, f.name), msgspec.field(default=None, name=f.name))
+        for i, f in enumerate(dtype.inner.fields)
+    ]
+    return msgspec.defstruct("Item", fields, gc=False)
+
+
+@dataclass(frozen=True)
+class _Node:
+    """A decoded object: its struct type, and per field the raw column or the child object."""
+
+    struct: Any
+    fields: tuple[tuple[str, Any, _Node | None], ...]  # (raw column, leaf dtype, child)
+    empty: Any  # an instance with every field null (for an absent object)
+
+
+def _node(tree: _Tree, prefix: str, name: str) -> _Node:
+    specs = []
+    fields = []
+    for i, (key, sub) in enumerate(tree.items()):
+        child = _node(sub, f"{prefix}{key}.", f"{name}_{i}") if isinstance(sub, dict) else None
+        typ = child.struct | None if child is not None else _leaf_type(sub, f"{name}_{i}")
+        specs.append((_attr(key, i), typ, msgspec.field(default=None, name=key)))
+        fields.append((f"{prefix}{key}", None if child else sub, child))
+    struct = msgspec.defstruct(f"Record_{name}", specs, gc=False)
+    return _Node(struct, tuple(fields), struct())
+
+
+@cache
+def _decoder(decision: tuple[Column, ...], startup: bool) -> tuple[_Node, Any]:
+    node = _node(_tree(decision, startup), "", "startup" if startup else "decision")
+    return node, msgspec.json.Decoder(node.struct).decode
+
+
+def _flatten(values: list[Any], node: _Node, out: dict[str, Any]) -> None:
+    """Columns of the leaves under `node` from its decoded structs (None: the object absent)."""
+    # An absent object reads as one with every field null; then one C-level pass per field.
+    values = [v or node.empty for v in values]  # a Struct is always true
+    for (raw, dtype, child), attr in zip(node.fields, node.struct.__struct_fields__, strict=True):
+        col = list(map(attrgetter(attr), values))
+        if child is not None:
+            _flatten(col, child, out)
+        elif isinstance(dtype, pl.List) and isinstance(dtype.inner, pl.Struct):
+            out[raw] = _object_lists(col, dtype)
+        else:
+            out[raw] = col
+
+
+def _object_lists(col: list[Any], dtype: Any) -> pl.Series:
+    """A list-of-objects column from lists of structs, built from its flat fields and offsets:
+    polars builds one from Python dicts a row at a time, ~50x slower. (Null items stay null
+    structs; `_expr` drops them, as the reference drops them.) Arrays go through polars, not
+    `pa.array`, which imports pandas (a second of start-up) to check its argument."""
+    offsets = list(itertools.accumulate((0 if v is None else len(v) for v in col), initial=0))
+    flat = list(itertools.chain.from_iterable(v for v in col if v is not None))
+    empty = _empty_item(dtype)
+    filled = [o or empty for o in flat]
+    items = pl.DataFrame(
+        {
+            f.name: pl.Series(list(map(attrgetter(attr), filled)), dtype=f.dtype)
+            for f, attr in zip(dtype.inner.fields, _item_attrs(dtype), strict=True)
+        },
+        schema={f.name: f.dtype for f in dtype.inner.fields},
+    )
+    null_item = pl.Series([o is None for o in flat], dtype=pl.Boolean)
+    structs = items.select(pl.when(~null_item).then(pl.struct(pl.all()))).to_series()
+    lists = pa.ListArray.from_arrays(
+        pl.Series(offsets, dtype=pl.Int32).to_arrow(),
+        structs.to_arrow(),
+        mask=pl.Series([v is None for v in col], dtype=pl.Boolean).to_arrow(),
+    )
+    return pl.Series(pl.from_arrow(lists)).cast(dtype)
+
+
+@cache
+def _empty_item(dtype: Any) -> Any:
+    return _leaf_item_type(dtype)()
+
+
+def _item_attrs(dtype: Any) -> list[str]:
+    return [_attr(f.name, i) for i, f in enumerate(dtype.inner.fields)]
 
 
 def _expr(name: str, dtype: Any, path: tuple[str | int, ...]) -> pl.Expr:
-    e = pl.col(str(path[0]))
-    for step in path[1:]:
-        e = e.list.get(step, null_on_oob=True) if isinstance(step, int) else e.struct.field(step)
-    if isinstance(dtype, pl.List):
+    e = pl.col(_raw(path))
+    if isinstance(path[-1], int):
+        e = e.list.get(path[-1], null_on_oob=True)
+    elif isinstance(dtype, pl.List):
         e = e.list.drop_nulls()  # the reference path keeps only the strings (objects) of a list
     return e.cast(dtype).alias(name)
 
@@ -124,96 +218,38 @@ def _columns(columns: list[Column]) -> list[pl.Expr]:
     return [_expr(n, t, p) for n, t, p in columns if p]
 
 
-def _arrow(dtype: Any) -> pa.DataType:
-    if dtype == pl.String:
-        return pa.string()
-    if dtype == pl.Int64:
-        return pa.int64()
-    if dtype == pl.Float64:
-        return pa.float64()
-    if dtype == pl.Boolean:
-        return pa.bool_()
-    if isinstance(dtype, pl.List):
-        return pa.list_(_arrow(dtype.inner))
-    if isinstance(dtype, pl.Struct):
-        return pa.struct([(f.name, _arrow(f.dtype)) for f in dtype.fields])
-    raise TypeError(f"no Arrow type for {dtype}")
+def _decode(lines: list[bytes], decision: tuple[Column, ...], startup: bool) -> pl.DataFrame:
+    node, decode = _decoder(decision, startup)
+    with gc_paused():  # a million small objects, none garbage
+        records = list(map(decode, lines))
+        out: dict[str, list[Any]] = {}
+        _flatten(records, node, out)
+        del records
+        return pl.DataFrame(out, schema=_raw_schema(_tree(decision, startup)))
 
 
-@cache
-def _options(decision: tuple[Column, ...], startup: bool) -> pj.ParseOptions:
-    schema_ = pa.schema([(k, _arrow(v)) for k, v in read_schema(decision, startup).items()])
-    return pj.ParseOptions(explicit_schema=schema_, unexpected_field_behavior="ignore")
+def _parse(lines: list[bytes], decision: tuple[Column, ...]) -> pl.DataFrame | None:
+    """All `lines` of a batch of files, in order, with `_type` and their line numbers through
+    the batch; None to decline.
 
-
-def _read(
-    blob: bytes, numbers: pl.Series, decision: tuple[Column, ...], startup: bool
-) -> pl.DataFrame:
-    """Parse some lines of a file (strictly); `numbers` are their 1-based line numbers."""
-    table = pj.read_json(
-        io.BytesIO(blob),
-        read_options=pj.ReadOptions(block_size=1 << 22),  # several blocks: threads can share
-        parse_options=_options(decision, startup),
-    )
-    raw = pl.from_arrow(table)
-    assert isinstance(raw, pl.DataFrame)
-    if raw.height != numbers.len():  # two objects on one line, say: decline
-        raise ValueError("line count mismatch")
-    return raw.with_columns(numbers.alias(_ROW))
-
-
-def _spans(blob: bytes, wanted: list[int], files: list[tuple[int, int]]) -> list[tuple[int, int]]:
-    """(start, end) byte offsets (end: the newline) of the `wanted` lines (1-based, ascending,
-    numbered through the batch) in a batch of files given as (lines, bytes).
-
-    Non-decision records are a file's first lines and its last, so each is found by a walk
-    from the file's start (continuing from the previous wanted line of the same file) or, for
-    a file's last line, from its end: no pass over the whole batch.
+    Startup fields cost time on every line even where absent, so the batch is decoded with the
+    decision fields only, and the few `navigator_startup` lines again with the startup fields
+    too, replacing their rows.
     """
-    first = list(itertools.accumulate([1, *(n for n, _ in files[:-1])]))
-    offset = list(itertools.accumulate([0, *(z for _, z in files[:-1])]))
-    out: list[tuple[int, int]] = []
-    # The walk: line `at_line` of file `at_file` starts at byte `at_pos`.
-    at_file, at_line, at_pos = -1, 0, 0
-    for number in wanted:
-        f = bisect.bisect_right(first, number) - 1
-        local, (lines, size), start = number - first[f] + 1, files[f], offset[f]
-        if local == lines:  # a shutdown, say: found from the file's end
-            end = start + size - 1
-            cut = blob.rfind(b"\n", start, end)
-            out.append((start if cut < 0 else cut + 1, end))
-            continue
-        if f != at_file or at_line > local:
-            at_file, at_line, at_pos = f, 1, start
-        while at_line < local:
-            at_pos = blob.index(b"\n", at_pos) + 1
-            at_line += 1
-        out.append((at_pos, blob.index(b"\n", at_pos)))
-    return out
-
-
-def _parse(
-    blob: bytes, decision: tuple[Column, ...], files: list[tuple[int, int]]
-) -> pl.DataFrame | None:
-    """All lines of a batch of files given as (lines, bytes), in order, with `_type` and their
-    line numbers; None to decline.
-
-    Startup fields cost the reader time on every line even where absent, so the batch is parsed
-    with the decision fields only, and the few lines whose `_type` is another record type again
-    with the startup fields too, replacing their rows.
-    """
-    n = sum(lines for lines, _ in files)
     try:
-        rows = _read(blob, pl.int_range(1, n + 1, dtype=pl.Int64, eager=True), decision, False)
-        numbers = rows.filter(pl.col("_type").is_in(_OTHER)).get_column(_ROW)
-        parts = [rows.filter(~pl.col(_ROW).is_in(numbers.implode()))]
+        rows = _decode(lines, decision, False).with_columns(
+            pl.int_range(1, len(lines) + 1, dtype=pl.Int64).alias(_ROW)
+        )
+        numbers = rows.filter(pl.col("_type") == _STARTUP_TYPE).get_column(_ROW)
+        parts = [rows.filter(pl.col("_type").ne_missing(_STARTUP_TYPE))]
         if numbers.len():
-            spans = _spans(blob, numbers.to_list(), files)
-            other = b"".join(blob[b : e + 1] for b, e in spans)
-            parts.append(_read(other, numbers, decision, True))
-    except (pa.ArrowException, pl.exceptions.PolarsError, ValueError, UnicodeError):
+            again = _decode([lines[i - 1] for i in numbers.to_list()], decision, True)
+            parts.append(again.with_columns(numbers.alias(_ROW)))
+    except (msgspec.DecodeError, ValueError, TypeError, OverflowError, RecursionError):
         return None
-    template = pl.DataFrame(schema=read_schema(decision)).with_columns(
+    except pl.exceptions.PolarsError:
+        return None
+    template = pl.DataFrame(schema=_raw_schema(_tree(decision, True))).with_columns(
         pl.lit(None, dtype=pl.Int64).alias(_ROW)
     )
     return pl.concat([template, *parts], how="diagonal").sort(_ROW)
@@ -237,22 +273,46 @@ class Source:
     blob: bytes
     group: str
     stem: str
-    lines: int = -1  # its line count, when the caller has counted (`line_count`)
 
 
 _FILE = "__file"
+# Bytes mapped so that every digit is "0" and an exponent marker "e": a number that may
+# overflow a double then contains one of these (a 3-digit exponent, or 200 digits in a row,
+# beyond which even a 2-digit exponent can reach 1e309).
+_NUMERIC = bytes(
+    ord("0") if chr(c).isdigit() and c < 128 else ord("e") if c in b"eE" else c if c == ord("+") else 32
+    for c in range(256)
+)
+_OVERFLOW = (b"0e000", b"0e+000", b"0" * 200)
 
 
-def line_count(blob: bytes) -> int | None:
-    """The file's line count when the fast path may try it (the cheap text checks pass)."""
-    if not blob or not blob.endswith(b"\n"):
-        return None
-    return _safe_lines(blob)
+def _finite_numbers(blob: bytes) -> bool:
+    """False when some number in `blob` overflows a double (orjson rejects its line)."""
+    numeric = blob.translate(_NUMERIC)
+    for needle in _OVERFLOW:
+        at = numeric.find(needle)
+        while at >= 0:  # rare (a hex digest can look like one): orjson decides for the line
+            start = blob.rfind(b"\n", 0, at) + 1
+            end = blob.find(b"\n", at)
+            try:
+                orjson.loads(blob[start:end])
+            except orjson.JSONDecodeError:
+                return False
+            at = numeric.find(needle, end)
+    return True
 
 
 def clean(blob: bytes) -> bool:
-    """True when the fast path may try this file (the cheap text checks pass)."""
-    return line_count(blob) is not None
+    """True when the fast path may try this file: the text checks msgspec's decoding leaves out
+    pass (the file ends in a newline, is UTF-8, and no number overflows)."""
+    if not blob.endswith(b"\n"):
+        return False
+    if not blob.isascii():  # a word-at-a-time test: most logs need no decoding at all
+        try:
+            blob.decode("utf-8")  # msgspec does not check the strings it skips
+        except UnicodeDecodeError:
+            return False
+    return _finite_numbers(blob)
 
 
 def read_fast(
@@ -267,18 +327,17 @@ def read_fast(
 def read_fast_many(
     sources: list[Source], decision: tuple[Column, ...] = tuple(DECISION)
 ) -> FastFile | None:
-    """Frames of several clean logs parsed as one (in order), or None to decline them all.
+    """Frames of several clean logs decoded as one (in order), or None to decline them all.
 
-    Small files cost the reader a dozen frame operations each, whatever their size; one parse
-    and one pass over a batch of files, with every per-file step (the governing startup, the
-    session id) a window over the file, makes the cost per line instead. Every source must be
-    `clean`. Line numbers, issues and frames are exactly those of reading each file alone.
+    Small files would cost the reader a dozen frame operations each, whatever their size; one
+    decode and one pass over a batch of files, with every per-file step (the governing startup,
+    the session id) a window over the file, makes the cost per line instead. Every source must
+    be `clean`. Line numbers, issues and frames are exactly those of reading each file alone.
     """
-    lines = [src.lines if src.lines >= 0 else src.blob.count(b"\n") for src in sources]
-    sizes = [len(src.blob) for src in sources]
-    frame = _parse(
-        b"".join(src.blob for src in sources), decision, list(zip(lines, sizes, strict=True))
-    )
+    split = [src.blob.split(b"\n")[:-1] for src in sources]  # each blob ends in a newline
+    lines = [len(part) for part in split]
+    frame = _parse(list(itertools.chain.from_iterable(split)), decision)
+    del split
     if frame is None:
         return None
     starts = list(itertools.accumulate([0, *lines[:-1]]))

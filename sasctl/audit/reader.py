@@ -12,7 +12,7 @@ import polars as pl
 from sasctl.audit.columns import CONTEXT, DECISION, STARTUP, Column, coercer, getter, schema
 from sasctl.audit.dataset import SourceFiles, day_expr, is_dataset, read_dataset, scan_dataset
 from sasctl.audit.discover import discover
-from sasctl.audit.fastpath import FastFile, Source, line_count, read_fast_many
+from sasctl.audit.fastpath import FastFile, Source, clean, read_fast_many
 from sasctl.audit.lines import KNOWN_TYPES, Issue, Record, read_lines
 from sasctl.audit.pool import POOL_MIN_BYTES, check_jobs, ordered_map, total_bytes, units
 from sasctl.progress import track
@@ -170,13 +170,12 @@ def _read_files(files: list[Path], decision: tuple[Column, ...]) -> Iterator[Fra
             blob = path.read_bytes()
         except OSError:
             blob = b""  # the reference path reports the unreadable file
-        lines = line_count(blob)
-        if lines is None:
+        if not clean(blob):
             yield from _read_batch(batch, decision)
             batch, size = [], 0
             yield _read_slow(path, group, decision)
             continue
-        batch.append(Source(str(path), blob, group, path.stem, lines))
+        batch.append(Source(str(path), blob, group, path.stem))
         size += len(blob)
         if size >= BATCH_BYTES:
             yield from _read_batch(batch, decision)
@@ -222,7 +221,7 @@ def read_logs(
     """Read every audit log under `paths`; bad lines become issues, never exceptions.
 
     A directory `sasctl export` wrote is scanned as parquet (`audit/dataset.py`) instead.
-    Clean files are read by the Arrow fast path, several at a time (sasctl/audit/fastpath.py),
+    Clean files are read by the msgspec fast path, several at a time (sasctl/audit/fastpath.py),
     the others line by line; both give the same frames. `columns` limits the decision frame to the
     context columns plus those named (a projection: less to parse, the same values). `jobs`
     worker processes parse (None: one per core; the frames are the same for any number; a
