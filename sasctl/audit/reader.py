@@ -15,6 +15,7 @@ from sasctl.audit.discover import discover
 from sasctl.audit.fastpath import FastFile, Source, clean, read_fast_many
 from sasctl.audit.lines import KNOWN_TYPES, Issue, Record, read_lines
 from sasctl.audit.pool import POOL_MIN_BYTES, check_jobs, ordered_map, total_bytes, units
+from sasctl.audit.spill import Spill, write_parts
 from sasctl.progress import track
 
 
@@ -204,6 +205,33 @@ def _frames(files: list[Path], decision: tuple[Column, ...], jobs: int) -> Itera
         yield from done
 
 
+# Logs beyond this many bytes are not read into one frame by `scan_logs`: each unit's decisions
+# are spilled to temporary parquet parts and scanned lazily (audit/spill.py). Below it the
+# frame (~1.2x the logs' size at its peak) is cheaper to hold than to write and re-read.
+SPILL_BYTES = 2 << 30
+
+Tally = tuple[pl.DataFrame, list[Issue], dict[str, int]]  # startups, issues, counts
+
+
+def _spill_unit(job: tuple[list[Path], tuple[Column, ...], Path, int]) -> Tally:
+    """One unit read as `_read_unit` reads it, its decisions written as parts under `root`;
+    only the startups (one a session), issues and counts come back."""
+    files, decision, root, index = job
+    frames = _read_files(files, decision)
+    decisions: list[pl.DataFrame] = [pl.DataFrame(schema=schema(CONTEXT + list(decision)))]
+    startups: list[pl.DataFrame] = [pl.DataFrame(schema=schema(STARTUP))]
+    issues: list[Issue] = []
+    counts: dict[str, int] = {}
+    for d, st, i, c in frames:
+        decisions.append(d)
+        startups.append(st)
+        issues += i
+        for k, n in c.items():
+            counts[k] = counts.get(k, 0) + n
+    write_parts(root, index, pl.concat(decisions, how="vertical"))
+    return pl.concat(startups, how="vertical"), issues, counts
+
+
 def decision_columns(names: Collection[str] | None) -> tuple[Column, ...]:
     """The DECISION columns named (all when None), in their documented order."""
     if names is None:
@@ -278,24 +306,41 @@ class AuditScan:
     issues: list[Issue] = field(default_factory=list)
     counts: dict[str, int] = field(default_factory=dict)
     in_memory: pl.DataFrame | None = None  # the decisions, when no input was a dataset
+    spill: Spill | None = None  # the temporary parts `decisions` scans, for logs over SPILL_BYTES
+
+    def close(self) -> None:
+        """Remove the temporary parts, if the logs were spilled (the plan is unusable after)."""
+        if self.spill is not None:
+            self.spill.close()
 
 
 def scan_logs(
     paths: Iterable[str | Path], columns: Collection[str] | None = None, jobs: int | None = 1
 ) -> AuditScan:
     """Like `read_logs` (`jobs` processes read the logs), but an exported dataset stays a lazy
-    scan (see AuditScan)."""
+    scan, and logs of more than SPILL_BYTES are read into temporary parquet parts that the
+    plan scans (see AuditScan; `close` it when done)."""
     paths = list(paths)
     datasets = [Path(p) for p in paths if is_dataset(Path(p))]
     logs = [p for p in paths if Path(p) not in datasets]
-    read = read_logs(logs, columns, jobs) if logs or not datasets else None
+    log_files = discover(logs) if logs or not datasets else []
+    spill = None
+    if total_bytes(log_files) > SPILL_BYTES:
+        spill = Spill()
+        read: AuditLog | None = _read_spilled(log_files, decision_columns(columns), jobs, spill)
+    else:
+        read = read_logs(logs, columns, jobs) if logs or not datasets else None
     named = [c for c, _, _ in decision_columns(columns)] if columns is not None else None
     plans: list[pl.LazyFrame] = []
     startups: list[pl.DataFrame] = []
     files: list[pl.Series] = []
     counts: dict[str, int] = {}
     if read is not None:
-        plans.append(read.decisions.lazy().with_columns(day_expr()))
+        plans.append(
+            read.decisions.lazy().with_columns(day_expr())
+            if spill is None
+            else spill.scan(schema(CONTEXT + list(decision_columns(columns))))
+        )
         startups.append(read.startups)
         files.append(pl.Series("file", [str(f) for f in read.files], pl.String))
         counts.update(read.counts)
@@ -312,5 +357,31 @@ def scan_logs(
         pl.concat(startups, how="vertical", rechunk=True),
         read.issues if read is not None else [],
         counts,
-        read.decisions if read is not None and not datasets else None,
+        read.decisions if read is not None and not datasets and spill is None else None,
+        spill,
+    )
+
+
+def _read_spilled(
+    files: list[Path], decision: tuple[Column, ...], jobs: int | None, spill: Spill
+) -> AuditLog:
+    """`read_logs` of `files` with the decisions left in `spill`'s parts (an empty frame here)."""
+    jobs = check_jobs(jobs)
+    parts = [(unit, decision, spill.root, i) for i, unit in enumerate(units(files, jobs, BATCH_BYTES))]
+    startups: list[pl.DataFrame] = [pl.DataFrame(schema=schema(STARTUP))]
+    issues: list[Issue] = []
+    counts: dict[str, int] = {}
+    done = ordered_map(_spill_unit, parts, jobs)
+    for s, i, c in track(done, "reading audit logs", total=len(parts),
+                         records=lambda t: sum(t[2].values())):  # fmt: skip
+        startups.append(s)
+        issues += i
+        for k, n in c.items():
+            counts[k] = counts.get(k, 0) + n
+    return AuditLog(
+        files,
+        pl.DataFrame(schema=schema(CONTEXT + list(decision))),
+        pl.concat(startups, how="vertical", rechunk=True),
+        issues,
+        counts,
     )

@@ -117,11 +117,14 @@ def run_extract(
     `bundled` says `env` is the default map (for the note saying where M1 comes from); `jobs`
     processes read the logs (None: one per core; the memory is the same for any number)."""
     log = scan_logs(paths, columns=USED, jobs=jobs)
-    require_readable(log, out_dir)
-    decisions = log.decisions if log.in_memory is None else log.in_memory
-    memory = _memory(decisions, log.startups, env, options)
-    files, removed = write_memory(memory, out_dir, fmt)
-    counts = memory.counts()
+    try:
+        require_readable(log, out_dir)
+        decisions = log.decisions if log.in_memory is None else log.in_memory
+        memory = _memory(decisions, log.startups, env, options)
+        files, removed = write_memory(memory, out_dir, fmt)
+        counts = memory.counts()
+    finally:
+        log.close()  # the memory is written and counted (lazily, from spilled parts) by now
     skipped = [str(i) for i in log.issues if i.error]
     note, mismatch = map_check(log, env, bundled)
     warnings = memory.warnings + tuple(f"skipped: {s}" for s in skipped)
