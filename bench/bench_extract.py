@@ -1,6 +1,8 @@
 """Extract on two fleet layouts: sasctl against DuckDB, polars and pure-Python baselines.
 
-`python -m bench extract [--skip-python]`. Layouts (sizes times SASCTL_BENCH_SCALE, default
+`python -m bench extract [--skip-python]`; `python -m bench.bench_extract --streaming` runs
+sasctl alone on ten hard-linked copies of the big layout (10,000,000 decisions at scale 1), for
+the memory goal. Layouts (sizes times SASCTL_BENCH_SCALE, default
 0.1; 1.0 is the issue's): "big files" 1,000,000 decisions in 1,000 files, and "small files"
 100,000 decisions in 10,000 files of 3-48 lines (the real logs' spread). Every contender runs
 in a fresh subprocess on the same files (bench/_data/, generated once by bench/synth.py and
@@ -14,7 +16,8 @@ imports, read, compute, write):
   are checked equal to sasctl's, record for record, in the first round;
 - python: the pure-Python extractor (bench/baseline_extract.py, json.loads per line).
 
-Reported: median process seconds (min-max) and peak RSS; per-file overhead is the small-file
+Reported: median process seconds (min-max), peak RSS (the process's VmHWM) and the process
+tree's peak (sampled; the pool's workers included); per-file overhead is the small-file
 layout's sasctl time per file beyond the fixed cost (1 decision in 1 file) and the big
 layout's time per decision.
 """
@@ -108,18 +111,50 @@ def peak_rss_mb() -> float:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
 
 
-def _run(which: str, logs: Path) -> tuple[float, float, int, Path]:
-    """(process seconds, peak RSS MB, decisions, output dir) of one fresh-process run."""
+def tree_rss_mb(pid: int) -> float:
+    """The summed RSS of `pid` and all its descendants now (Linux /proc; 0 elsewhere)."""
+    children: dict[int, list[int]] = {}
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        children.setdefault(int(fields[1]), []).append(int(stat.parent.name))
+    total, todo = 0, [pid]
+    while todo:
+        p = todo.pop()
+        todo += children.get(p, [])
+        try:
+            for line in Path(f"/proc/{p}/status").read_text().splitlines():
+                if line.startswith("VmRSS:"):
+                    total += int(line.split()[1])
+        except OSError:
+            pass
+    return total / 1024
+
+
+def _run(which: str, logs: Path) -> tuple[float, float, float, int, Path]:
+    """(process seconds, peak RSS MB, process-tree peak RSS MB, decisions, output dir) of one
+    fresh-process run. The tree (the process, its pool workers and their server) is sampled
+    every 0.2 s, so its peak is a lower bound of the true one."""
     out = DATA / f"out_{which}"
     shutil.rmtree(out, ignore_errors=True)
     code = f"from bench.bench_extract import child; child({which!r}, {str(logs)!r}, {str(out)!r})"
     t0 = time.perf_counter()
-    p = subprocess.run(
-        [sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, check=True
-    )
+    with subprocess.Popen(
+        [sys.executable, "-c", code], cwd=ROOT, stdout=subprocess.PIPE, text=True
+    ) as p:
+        tree = 0.0
+        while p.poll() is None:
+            tree = max(tree, tree_rss_mb(p.pid))
+            time.sleep(0.2)
+        stdout = p.stdout.read() if p.stdout else ""
     wall = time.perf_counter() - t0
-    result = json.loads(p.stdout.strip().splitlines()[-1])
-    return wall, float(result["rss_mb"]), int(result["decisions"]), out
+    if p.returncode:
+        raise RuntimeError(f"{which} exited {p.returncode}")
+    result = json.loads(stdout.strip().splitlines()[-1])
+    rss = float(result["rss_mb"])
+    return wall, rss, max(tree, rss), int(result["decisions"]), out
 
 
 def _records(path: Path) -> list[object]:
@@ -132,12 +167,45 @@ def _same(ours: Path, theirs: Path) -> None:
             raise AssertionError(f"{theirs / name} differs from sasctl's {ours / name}")
 
 
+def copies(logs: Path, k: int) -> Path:
+    """`k` copies of a layout as hard links (no disk): k times the decisions and files."""
+    d = logs.with_name(f"{logs.name}_x{k}")
+    if not (d / f"copy_{k - 1:02d}").is_dir():
+        shutil.rmtree(d, ignore_errors=True)
+        for i in range(k):
+            (d / f"copy_{i:02d}").mkdir(parents=True)
+            for f in sorted(logs.glob("*.jsonl")):
+                (d / f"copy_{i:02d}" / f.name).hardlink_to(f)
+    return d
+
+
+def streaming(rounds: int, scale: float) -> None:
+    """sasctl alone on 10x the big layout (10,000,000 decisions at scale 1): time and memory,
+    against the goal of 2 GB, with the pool's workers counted (process-tree peak)."""
+    _, n, files, uneven = layouts(scale)[0]
+    logs = copies(dataset(n, files, uneven), 10)
+    size = sum(p.stat().st_size for p in logs.rglob("*.jsonl"))
+    print(f"\n{10 * n:,} decisions in {10 * files:,} files ({size / 1e9:.1f} GB), {rounds} rounds")
+    runs = [_run("sasctl", logs) for _ in range(rounds)]
+    assert all(r[3] == 10 * n for r in runs)
+    wall, rss, tree = (table.Stat.of([r[i] for r in runs]) for i in range(3))
+    print(f"sasctl {table.cell(wall, 's')}, peak RSS {table.cell(rss, 'MB')}, "
+          f"process tree {table.cell(tree, 'MB')} (goal <= 2,048 MB)")  # fmt: skip
+    table.record(table.Row(f"extract process-tree peak RSS: {10 * n:,} decisions", "MB", tree))
+
+
 def main(argv: list[str]) -> None:
     """Measure every contender on both layouts; print per-layout tables and record rows."""
     ap = argparse.ArgumentParser(prog="bench_extract")
     ap.add_argument("--skip-python", action="store_true", help="leave out the slow baseline")
+    ap.add_argument(
+        "--streaming", action="store_true", help="only sasctl on 10x the big layout (memory)"
+    )
     a = ap.parse_args(argv)
     scale, rounds = table.scale(), table.rounds()
+    if a.streaming:
+        streaming(rounds, scale)
+        return
     contenders = [c for c in CONTENDERS if not (a.skip_python and c == "python")]
     per_decision: float | None = None
     # What a process costs before the first file (interpreter, imports, writing empty memory).
@@ -150,18 +218,22 @@ def main(argv: list[str]) -> None:
         print(f"\n{name} ({size / 1e6:.0f} MB), {rounds} rounds, scale {scale}")
         walls: dict[str, list[float]] = {c: [] for c in contenders}
         rss: dict[str, list[float]] = {c: [] for c in contenders}
+        trees: dict[str, list[float]] = {c: [] for c in contenders}
         for r in range(rounds):
             for c in contenders:
-                wall, mb, got, out = _run(c, logs)
+                wall, mb, tree, got, out = _run(c, logs)
                 assert got == n, (c, got, n)
                 walls[c].append(wall)
                 rss[c].append(mb)
+                trees[c].append(tree)
                 if r == 0 and c in ("duckdb", "polars"):
                     _same(DATA / "out_sasctl", out)
-        print(f"{'contender':10} {'process s (min-max)':>24} {'peak RSS MB':>12} {'dec/s':>10}")
+        print(f"{'contender':10} {'process s (min-max)':>24} {'peak RSS MB':>12} "
+              f"{'tree MB':>8} {'dec/s':>10}")  # fmt: skip
         for c in contenders:
             s = table.Stat.of(walls[c])
-            print(f"{c:10} {table.cell(s, 's'):>24} {max(rss[c]):>12.0f} {n / s.median:>10,.0f}")
+            print(f"{c:10} {table.cell(s, 's'):>24} {max(rss[c]):>12.0f} "
+                  f"{max(trees[c]):>8.0f} {n / s.median:>10,.0f}")  # fmt: skip
         ours = table.Stat.of(walls["sasctl"])
         base = {c: table.Stat.of(walls[c]) for c in contenders if c != "sasctl"}
         table.record(table.Row(f"extract: {name}", "s", ours, base))

@@ -19,7 +19,9 @@ from tests.test_parallel import MIXED, _synthetic, small_units  # noqa: F401
 
 def _extract(logs: list[Path], out: Path, jobs: int) -> tuple[dict[str, bytes], object]:
     env = default_env()
-    done = run_extract(logs, out, env, ExtractOptions(env.policy.promotion, ("xplorer-b",)), jobs=jobs)
+    done = run_extract(
+        logs, out, env, ExtractOptions(env.policy.promotion, ("xplorer-b",)), jobs=jobs
+    )
     return {p.name: p.read_bytes() for p in sorted(out.iterdir())}, done
 
 
@@ -58,7 +60,7 @@ def test_spilled_scan_holds_the_frame_by_day(
     log = DATASET / "session_a" / "audits" / "audit_20260422_133920.jsonl"
     undated = tmp_path / "undated.jsonl"
     lines = log.read_bytes().splitlines(keepends=True)
-    undated.write_bytes(b"".join(lines[:2] + [lines[2].replace(b'"timestamp"', b'"when"', 1)]))
+    undated.write_bytes(b"".join([*lines[:2], lines[2].replace(b'"timestamp"', b'"when"', 1)]))
     paths = [DATASET / "session_b", log, undated]
     monkeypatch.setattr(reader, "SPILL_BYTES", -1)
     scan = scan_logs(paths, USED)

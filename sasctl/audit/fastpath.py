@@ -24,9 +24,9 @@ from __future__ import annotations
 
 import itertools
 import keyword
-from operator import attrgetter
 from dataclasses import dataclass
 from functools import cache
+from operator import attrgetter
 from typing import Any
 
 import msgspec
@@ -115,7 +115,7 @@ def _leaf_type(dtype: Any, name: str) -> Any:
     if isinstance(dtype, pl.List):
         inner = dtype.inner
         item = _leaf_item_type(dtype) if isinstance(inner, pl.Struct) else _SCALARS[inner]
-        return list[item | None] | None  # null items are dropped, as the reference drops them
+        return list[item | None] | None  # type: ignore[valid-type]  # built at run time
     return _SCALARS[dtype] | None
 
 
@@ -280,7 +280,7 @@ _FILE = "__file"
 # overflow a double then contains one of these (a 3-digit exponent, or 200 digits in a row,
 # beyond which even a 2-digit exponent can reach 1e309).
 _NUMERIC = bytes(
-    ord("0") if chr(c).isdigit() and c < 128 else ord("e") if c in b"eE" else c if c == ord("+") else 32
+    ord("0") if c in b"0123456789" else ord("e") if c in b"eE" else c if c == ord("+") else 32
     for c in range(256)
 )
 _OVERFLOW = (b"0e000", b"0e+000", b"0" * 200)

@@ -367,7 +367,9 @@ def _read_spilled(
 ) -> AuditLog:
     """`read_logs` of `files` with the decisions left in `spill`'s parts (an empty frame here)."""
     jobs = check_jobs(jobs)
-    parts = [(unit, decision, spill.root, i) for i, unit in enumerate(units(files, jobs, BATCH_BYTES))]
+    parts = [
+        (unit, decision, spill.root, i) for i, unit in enumerate(units(files, jobs, BATCH_BYTES))
+    ]
     startups: list[pl.DataFrame] = [pl.DataFrame(schema=schema(STARTUP))]
     issues: list[Issue] = []
     counts: dict[str, int] = {}
