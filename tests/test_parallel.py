@@ -57,6 +57,27 @@ def test_units_are_capped(monkeypatch: pytest.MonkeyPatch) -> None:
 
 
 @pytest.mark.parametrize("bad", [0, -1, 257])
+def _slow_square(x: int) -> tuple[int, int]:
+    import os
+    import time
+
+    time.sleep(0.02)
+    return x * x, os.getpid()
+
+
+def test_stealing_pool_keeps_order_and_works_here_too() -> None:
+    """With `steal`, this process does items no worker has started (while the worker starts,
+    it does the tail), and the results still come back in input order."""
+    import os
+
+    items = list(range(24))
+    got = list(pool.ordered_map(_slow_square, items, 2, steal=True))
+    assert [v for v, _ in got] == [x * x for x in items]
+    pids = {p for _, p in got}
+    assert os.getpid() in pids and len(pids) == 2  # one worker for 2 jobs, and this process
+    assert got[-1][1] == os.getpid()  # the last item was stolen back before any worker ran it
+
+
 def test_jobs_out_of_range_names_the_option(bad: int) -> None:
     with pytest.raises(UsageError, match="jobs"):
         pool.check_jobs(bad)

@@ -331,7 +331,7 @@ def read_fast_many(
 
     Small files would cost the reader a dozen frame operations each, whatever their size; one
     decode and one pass over a batch of files, with every per-file step (the governing startup,
-    the session id) a window over the file, makes the cost per line instead. Every source must
+    the session id) a fill over the file's lines, makes the cost per line instead. Every source must
     be `clean`. Line numbers, issues and frames are exactly those of reading each file alone.
     """
     split = [src.blob.split(b"\n")[:-1] for src in sources]  # each blob ends in a newline
@@ -341,36 +341,28 @@ def read_fast_many(
     if frame is None:
         return None
     starts = list(itertools.accumulate([0, *lines[:-1]]))
-    meta = pl.DataFrame(
-        {
-            _FILE: pl.Series(range(len(sources)), dtype=pl.Int64),
-            "__first": pl.Series(starts, dtype=pl.Int64),
-            "__name": [src.name for src in sources],
-            "__group": [src.group for src in sources],
-            "__stem": [src.stem for src in sources],
-        }
-    )
     owner = pl.Series(_FILE, [i for i, n in enumerate(lines) for _ in range(n)], dtype=pl.Int64)
-    sid = pl.col("session_id").cast(pl.String)
-    frame = (
-        frame.with_columns(owner)
-        .join(meta, on=_FILE, how="left", maintain_order="left")
-        .with_columns((pl.col(_ROW) - pl.col("__first")).alias("__local"))
-        .with_columns(
-            pl.when(pl.col("_type") == "navigator_startup")
-            .then(pl.col(_ROW))
-            .otherwise(None)
-            .forward_fill()
-            .over(_FILE)
-            .alias(_STARTUP_AT),
-            pl.when((pl.col("_type") == "session_start") & (sid.str.len_bytes() > 0))
-            .then(sid)
-            .otherwise(None)
-            .forward_fill()
-            .over(_FILE)
-            .fill_null(pl.col("__stem"))
-            .alias(_SESSION),
-        )
+    per_file = {
+        "__first": pl.Series(starts, dtype=pl.Int64),
+        "__name": pl.Series([src.name for src in sources], dtype=pl.String),
+        "__group": pl.Series([src.group for src in sources], dtype=pl.String),
+        "__stem": pl.Series([src.stem for src in sources], dtype=pl.String),
+    }
+    frame = frame.with_columns(owner, *(v.gather(owner).alias(k) for k, v in per_file.items()))
+    # Rows are every line of the batch in order (row i is line i + 1), so "the latest such line
+    # of this file" is a forward fill of line numbers, kept when it is past the file's first
+    # line, and the value at it a gather: no window or join over the wide frame.
+    row, first, sid = pl.col(_ROW), pl.col("__first"), pl.col("session_id").cast(pl.String)
+    startup_at = pl.when(pl.col("_type") == _STARTUP_TYPE).then(row).forward_fill()
+    named = (pl.col("_type") == "session_start") & (sid.str.len_bytes() > 0)
+    session_at = pl.when(named).then(row).forward_fill()
+    frame = frame.with_columns(
+        (row - first).alias("__local"),
+        pl.when(startup_at > first).then(startup_at).alias(_STARTUP_AT),
+        pl.when(session_at > first)
+        .then(sid.gather((session_at - 1).fill_null(0)))
+        .otherwise(pl.col("__stem"))
+        .alias(_SESSION),
     )
     issues: list[tuple[int, Issue]] = []
     counts: dict[str, int] = {}
@@ -390,12 +382,16 @@ def read_fast_many(
         pl.col(_SESSION).alias("session_id"),
         *_columns(STARTUP),
     ).cast(schema(STARTUP))  # type: ignore[arg-type]
-    # The governing startup's fields, under names no record field can clash with.
-    governing = startups_raw.select(
-        pl.col(_ROW).alias(_STARTUP_AT),
-        *(pl.col(src).cast(dtype).alias(f"__g_{ctx}") for ctx, src, dtype in _GOVERNING),
-    )
-    dec = frame.filter(pl.col("_type") == "decision")
+    # The governing startup's fields (its row is line _STARTUP_AT), under names no record
+    # field can clash with.
+    at = (pl.col(_STARTUP_AT) - 1).fill_null(0)
+    governing = [
+        pl.when(pl.col(_STARTUP_AT).is_not_null())
+        .then(pl.col(src).gather(at).cast(dtype))
+        .alias(f"__g_{ctx}")
+        for ctx, src, dtype in _GOVERNING
+    ]
+    dec = frame.with_columns(governing).filter(pl.col("_type") == "decision")
     orphans = dec.filter(pl.col(_STARTUP_AT).is_null())
     for f, name, line in orphans.select(_FILE, "__name", "__local").iter_rows():
         issues.append(
@@ -411,8 +407,7 @@ def read_fast_many(
             )
         )
     decisions = (
-        dec.join(governing, on=_STARTUP_AT, how="left", maintain_order="left")
-        .select(
+        dec.select(
             pl.col("__name").alias("file"),
             pl.col("__local").alias("line"),
             pl.col("__group").alias("session_group"),

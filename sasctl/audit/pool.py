@@ -95,7 +95,11 @@ def _context(modules: list[str]) -> mp.context.BaseContext:
 
 
 def ordered_map(
-    fn: Callable[[T], R], items: Sequence[T], jobs: int, preload: Sequence[str] = ()
+    fn: Callable[[T], R],
+    items: Sequence[T],
+    jobs: int,
+    preload: Sequence[str] = (),
+    steal: bool = False,
 ) -> Iterator[R]:
     """`map(fn, items)` in order: the first item in this process, the rest on up to `jobs`
     worker processes (all here for 1 job or 1 item).
@@ -104,12 +108,18 @@ def ordered_map(
     `fn` must be a module-level function and items and results picklable; as with any
     multiprocessing pool, a script that gets here must guard its top level with
     `if __name__ == "__main__":` (workers import the main module).
+
+    `steal`: this process is one of the `jobs` (so `jobs - 1` workers start) and, whenever the
+    next result is not ready, does the last item no worker has started itself, holding its
+    result until its turn. Then no core idles while workers start (a second of imports on a
+    busy machine) or when this process would only wait; the results are the same.
     """
     if jobs <= 1 or len(items) <= 1:
         yield from map(fn, items)
         return
     ctx = _context([fn.__module__, *preload])
-    with ProcessPoolExecutor(max_workers=min(jobs, len(items) - 1), mp_context=ctx) as pool:
+    workers = min(jobs - 1 if steal else jobs, len(items) - 1)
+    with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
         # Starting a worker blocks until the server has imported its modules (~0.5 s): submit
         # from a thread, and meanwhile do the first item here instead of waiting.
         futures: list[Future[R]] = []
@@ -129,5 +139,11 @@ def ordered_map(
             starter.join()
         if failed:
             raise failed[0]
-        for future in futures:
-            yield future.result()
+        here: dict[int, R] = {}  # results of items stolen back from the queue, by position
+        tail = len(futures) - 1
+        for i, future in enumerate(futures):
+            while steal and not future.done() and tail > i:
+                if futures[tail].cancel():  # not started by a worker: do it here
+                    here[tail] = fn(items[tail + 1])
+                tail -= 1
+            yield here.pop(i) if i in here else future.result()

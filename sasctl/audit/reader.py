@@ -201,7 +201,7 @@ def _frames(files: list[Path], decision: tuple[Column, ...], jobs: int) -> Itera
         yield from _read_files(files, decision)
         return
     parts = [(unit, decision) for unit in units(files, jobs, BATCH_BYTES)]
-    for done in ordered_map(_read_unit, parts, jobs):
+    for done in ordered_map(_read_unit, parts, jobs, steal=True):
         yield from done
 
 
@@ -373,7 +373,7 @@ def _read_spilled(
     startups: list[pl.DataFrame] = [pl.DataFrame(schema=schema(STARTUP))]
     issues: list[Issue] = []
     counts: dict[str, int] = {}
-    done = ordered_map(_spill_unit, parts, jobs)
+    done = ordered_map(_spill_unit, parts, jobs, steal=True)
     for s, i, c in track(done, "reading audit logs", total=len(parts),
                          records=lambda t: sum(t[2].values())):  # fmt: skip
         startups.append(s)
