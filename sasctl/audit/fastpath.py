@@ -24,9 +24,9 @@ from __future__ import annotations
 
 import itertools
 import keyword
+from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import cache
-from operator import attrgetter
 from typing import Any
 
 import msgspec
@@ -37,6 +37,8 @@ import pyarrow as pa
 from sasctl.audit.columns import CONTEXT, DECISION, STARTUP, Column, schema
 from sasctl.audit.lines import KNOWN_TYPES, Issue
 from sasctl.env.load import gc_paused
+
+astuple = msgspec.structs.astuple
 
 _ROW = "__line"
 _STARTUP_AT = "__startup_line"
@@ -156,21 +158,22 @@ def _decoder(decision: tuple[Column, ...], startup: bool) -> tuple[_Node, Any]:
     return node, msgspec.json.Decoder(node.struct).decode
 
 
-def _flatten(values: list[Any], node: _Node, out: dict[str, Any]) -> None:
+def _flatten(values: list[Any], node: _Node, out: dict[str, Any], top: bool = True) -> None:
     """Columns of the leaves under `node` from its decoded structs (None: the object absent)."""
-    # An absent object reads as one with every field null; then one C-level pass per field.
-    values = [v or node.empty for v in values]  # a Struct is always true
-    for (raw, dtype, child), attr in zip(node.fields, node.struct.__struct_fields__, strict=True):
-        col = list(map(attrgetter(attr), values))
+    if not top:  # an absent object reads as one with every field null (a Struct is true)
+        values = [v or node.empty for v in values]
+    # One C-level transposition of the structs' tuples, not a Python loop per field.
+    columns = zip(*map(astuple, values), strict=True) if values else ((),) * len(node.fields)
+    for (raw, dtype, child), col in zip(node.fields, columns, strict=True):
         if child is not None:
-            _flatten(col, child, out)
+            _flatten(list(col), child, out, top=False)
         elif isinstance(dtype, pl.List) and isinstance(dtype.inner, pl.Struct):
             out[raw] = _object_lists(col, dtype)
         else:
             out[raw] = col
 
 
-def _object_lists(col: list[Any], dtype: Any) -> pl.Series:
+def _object_lists(col: Sequence[Any], dtype: Any) -> pl.Series:
     """A list-of-objects column from lists of structs, built from its flat fields and offsets:
     polars builds one from Python dicts a row at a time, ~50x slower. (Null items stay null
     structs; `_expr` drops them, as the reference drops them.) Arrays go through polars, not
@@ -178,13 +181,13 @@ def _object_lists(col: list[Any], dtype: Any) -> pl.Series:
     offsets = list(itertools.accumulate((0 if v is None else len(v) for v in col), initial=0))
     flat = list(itertools.chain.from_iterable(v for v in col if v is not None))
     empty = _empty_item(dtype)
-    filled = [o or empty for o in flat]
+    fields = dtype.inner.fields
+    columns = (
+        zip(*(astuple(o or empty) for o in flat), strict=True) if flat else ((),) * len(fields)
+    )
     items = pl.DataFrame(
-        {
-            f.name: pl.Series(list(map(attrgetter(attr), filled)), dtype=f.dtype)
-            for f, attr in zip(dtype.inner.fields, _item_attrs(dtype), strict=True)
-        },
-        schema={f.name: f.dtype for f in dtype.inner.fields},
+        {f.name: pl.Series(c, dtype=f.dtype) for f, c in zip(fields, columns, strict=True)},
+        schema={f.name: f.dtype for f in fields},
     )
     null_item = pl.Series([o is None for o in flat], dtype=pl.Boolean)
     structs = items.select(pl.when(~null_item).then(pl.struct(pl.all()))).to_series()
@@ -201,10 +204,6 @@ def _empty_item(dtype: Any) -> Any:
     return _leaf_item_type(dtype)()
 
 
-def _item_attrs(dtype: Any) -> list[str]:
-    return [_attr(f.name, i) for i, f in enumerate(dtype.inner.fields)]
-
-
 def _expr(name: str, dtype: Any, path: tuple[str | int, ...]) -> pl.Expr:
     e = pl.col(_raw(path))
     if isinstance(path[-1], int):
@@ -218,14 +217,14 @@ def _columns(columns: list[Column]) -> list[pl.Expr]:
     return [_expr(n, t, p) for n, t, p in columns if p]
 
 
-def _decode(lines: list[bytes], decision: tuple[Column, ...], startup: bool) -> pl.DataFrame:
+def _columns_of(lines: Sequence[bytes], decision: tuple[Column, ...], startup: bool) -> _Out:
     node, decode = _decoder(decision, startup)
-    with gc_paused():  # a million small objects, none garbage
-        records = list(map(decode, lines))
-        out: dict[str, list[Any]] = {}
-        _flatten(records, node, out)
-        del records
-        return pl.DataFrame(out, schema=_raw_schema(_tree(decision, startup)))
+    out: _Out = {}
+    _flatten(list(map(decode, lines)), node, out)
+    return out
+
+
+_Out = dict[str, Any]
 
 
 def _parse(lines: list[bytes], decision: tuple[Column, ...]) -> pl.DataFrame | None:
@@ -234,25 +233,30 @@ def _parse(lines: list[bytes], decision: tuple[Column, ...]) -> pl.DataFrame | N
 
     Startup fields cost time on every line even where absent, so the batch is decoded with the
     decision fields only, and the few `navigator_startup` lines again with the startup fields
-    too, replacing their rows.
+    too, which fill the startup-only columns at their rows (the fields both read are the same
+    values from the same bytes).
     """
     try:
-        rows = _decode(lines, decision, False).with_columns(
-            pl.int_range(1, len(lines) + 1, dtype=pl.Int64).alias(_ROW)
-        )
-        numbers = rows.filter(pl.col("_type") == _STARTUP_TYPE).get_column(_ROW)
-        parts = [rows.filter(pl.col("_type").ne_missing(_STARTUP_TYPE))]
-        if numbers.len():
-            again = _decode([lines[i - 1] for i in numbers.to_list()], decision, True)
-            parts.append(again.with_columns(numbers.alias(_ROW)))
+        with gc_paused():  # a million small objects, none garbage
+            out = _columns_of(lines, decision, False)
+            at = [i for i, kind in enumerate(out["_type"]) if kind == _STARTUP_TYPE]
+            if at:
+                full = _columns_of([lines[i] for i in at], decision, True)
+                for raw, values in full.items():
+                    if raw not in out:
+                        column: list[Any] = [None] * len(lines)
+                        for i, v in zip(at, values, strict=True):
+                            column[i] = v
+                        out[raw] = column
+            raw_schema = _raw_schema(_tree(decision, True))
+            for raw in raw_schema.keys() - out.keys():
+                out[raw] = [None] * len(lines)  # no startup line in the batch
+            frame = pl.DataFrame(out, schema=raw_schema)
     except (msgspec.DecodeError, ValueError, TypeError, OverflowError, RecursionError):
         return None
     except pl.exceptions.PolarsError:
         return None
-    template = pl.DataFrame(schema=_raw_schema(_tree(decision, True))).with_columns(
-        pl.lit(None, dtype=pl.Int64).alias(_ROW)
-    )
-    return pl.concat([template, *parts], how="diagonal").sort(_ROW)
+    return frame.with_columns(pl.int_range(1, len(lines) + 1, dtype=pl.Int64).alias(_ROW))
 
 
 @dataclass(frozen=True)
@@ -414,8 +418,7 @@ def read_fast_many(
             pl.col(_SESSION).alias("session_id"),
             *(pl.col(f"__g_{ctx}").alias(ctx) for ctx, _, _ in _GOVERNING),
             *_columns(list(decision)),
-        )
-        .cast(schema(CONTEXT + list(decision)))  # type: ignore[arg-type]
+        ).cast(schema(CONTEXT + list(decision)))  # type: ignore[arg-type]
     )
     issues.sort(key=lambda fi: (fi[0], fi[1].line or 0))
     return FastFile(decisions, startups, [i for _, i in issues], counts)

@@ -206,9 +206,10 @@ def _frames(files: list[Path], decision: tuple[Column, ...], jobs: int) -> Itera
 
 
 # Logs beyond this many bytes are not read into one frame by `scan_logs`: each unit's decisions
-# are spilled to temporary parquet parts and scanned lazily (audit/spill.py). Below it the
-# frame (~1.2x the logs' size at its peak) is cheaper to hold than to write and re-read.
-SPILL_BYTES = 2 << 30
+# are spilled to temporary parquet parts and scanned lazily (audit/spill.py). Below it the frame
+# is cheaper to hold than to write and re-read (spilling cost ~1.5x the CPU at 100k decisions),
+# and extract's peak, ~1.1x the logs' bytes (1.76 GB for 1.49 GiB of logs), stays under 2 GB.
+SPILL_BYTES = 3 << 29  # 1.5 GiB
 
 Tally = tuple[pl.DataFrame, list[Issue], dict[str, int]]  # startups, issues, counts
 
