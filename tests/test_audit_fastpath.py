@@ -194,6 +194,56 @@ def test_edge_lines(tmp_path: Path, edit: tuple[bytes, bytes]) -> None:
     same_as_reference(path)
 
 
+@pytest.mark.parametrize(
+    ("old", "new", "fast"),
+    [
+        # numbers beyond a double in a field the frames skip: orjson rejects the line
+        (b'"platform_id": "xplorer-c"}', b'"platform_id": "xplorer-c", "z": 1e400}', False),
+        (b'"platform_id": "xplorer-c"}', b'"platform_id": "xplorer-c", "z": -2E+309}', False),
+        (
+            b'"platform_id": "xplorer-c"}',
+            b'"platform_id": "xplorer-c", "z": 1' + b"0" * 320 + b"}",
+            False,
+        ),
+        (
+            b'"platform_id": "xplorer-c"}',
+            b'"platform_id": "xplorer-c", "z": 9' + b"9" * 250 + b".5e60}",
+            False,
+        ),
+        # look-alikes that are fine: a 3-digit exponent in range, a digest, a long digit string
+        (b'"platform_id": "xplorer-c"}', b'"platform_id": "xplorer-c", "z": 1.5e+300}', True),
+        (b'"platform_id": "xplorer-c"}', b'"platform_id": "xplorer-c", "z": "5e845e123"}', True),
+        (
+            b'"platform_id": "xplorer-c"}',
+            b'"platform_id": "xplorer-c", "z": "' + b"7" * 400 + b'"}',
+            True,
+        ),
+        (b'"platform_id": "xplorer-c"}', b'"platform_id": "xplorer-c", "z": 1e-400}', True),
+        # what msgspec checks itself, in a skipped field and in a read one
+        (b'"platform_id": "xplorer-c"}', b'"platform_id": "xplorer-c", "z": "\\udc00"}', False),
+        (b'"node_name": "plant_1",', b'"node_name": "plant\\ud800",', False),
+        (
+            b'"platform_id": "xplorer-c"}',
+            b'"platform_id": "xplorer-c", "z": "\xed\xa0\x80"}',
+            False,
+        ),
+        (b'"node_id": 21,', b'"node_id": 21.0,', False),
+        (b'"platform_id": "xplorer-c"}', b'"platform_id": "xplorer-c"}\r', True),
+    ],
+)
+def test_number_and_text_edges(tmp_path: Path, old: bytes, new: bytes, fast: bool) -> None:
+    """The text checks left to the fast path: declined exactly where orjson refuses the line
+    (or the value needs the reference's coercion), taken where the look-alike is valid."""
+    src = DATASET / "session_a" / "audits" / "audit_20260422_133920.jsonl"
+    lines = src.read_bytes().splitlines(keepends=True)
+    i = next(n for n, ln in enumerate(lines) if b'"Take me to the farthest plant"' in ln)
+    assert old in lines[i]
+    lines[i] = lines[i].replace(old, new, 1)
+    path = tmp_path / "edge.jsonl"
+    path.write_bytes(b"".join(lines))
+    assert same_as_reference(path) is fast
+
+
 def test_startups_mid_file_and_shutdowns_in_a_batch(tmp_path: Path) -> None:
     """A navigator restarted mid-log (a second session_start and startup) and a shutdown at the
     end, in files read together as one batch, read exactly as each file alone."""

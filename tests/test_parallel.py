@@ -56,7 +56,6 @@ def test_units_are_capped(monkeypatch: pytest.MonkeyPatch) -> None:
     assert all(pool.total_bytes(u[:-1]) < 20_000 for u in parts)
 
 
-@pytest.mark.parametrize("bad", [0, -1, 257])
 def _slow_square(x: int) -> tuple[int, int]:
     import os
     import time
@@ -78,6 +77,7 @@ def test_stealing_pool_keeps_order_and_works_here_too() -> None:
     assert got[-1][1] == os.getpid()  # the last item was stolen back before any worker ran it
 
 
+@pytest.mark.parametrize("bad", [0, -1, 257])
 def test_jobs_out_of_range_names_the_option(bad: int) -> None:
     with pytest.raises(UsageError, match="jobs"):
         pool.check_jobs(bad)
