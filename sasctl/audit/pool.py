@@ -16,6 +16,7 @@ from __future__ import annotations
 import multiprocessing as mp
 import os
 import threading
+from collections import deque
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import Future, ProcessPoolExecutor
 from pathlib import Path
@@ -117,9 +118,11 @@ def ordered_map(
     if jobs <= 1 or len(items) <= 1:
         yield from map(fn, items)
         return
+    if steal:
+        yield from _stealing_map(fn, items, jobs, preload)
+        return
     ctx = _context([fn.__module__, *preload])
-    workers = min(jobs - 1 if steal else jobs, len(items) - 1)
-    with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
+    with ProcessPoolExecutor(max_workers=min(jobs, len(items) - 1), mp_context=ctx) as pool:
         # Starting a worker blocks until the server has imported its modules (~0.5 s): submit
         # from a thread, and meanwhile do the first item here instead of waiting.
         futures: list[Future[R]] = []
@@ -139,11 +142,55 @@ def ordered_map(
             starter.join()
         if failed:
             raise failed[0]
-        here: dict[int, R] = {}  # results of items stolen back from the queue, by position
-        tail = len(futures) - 1
-        for i, future in enumerate(futures):
-            while steal and not future.done() and tail > i:
-                if futures[tail].cancel():  # not started by a worker: do it here
-                    here[tail] = fn(items[tail + 1])
-                tail -= 1
-            yield here.pop(i) if i in here else future.result()
+        for future in futures:
+            yield future.result()
+
+
+def _stealing_map(
+    fn: Callable[[T], R], items: Sequence[T], jobs: int, preload: Sequence[str]
+) -> Iterator[R]:
+    """`ordered_map(steal=True)`: `jobs - 1` workers, kept at most two items ahead each, take
+    items from the front; this process takes the rest from the back whenever the next result
+    is not ready, and holds what it did until its turn."""
+    ctx = _context([fn.__module__, *preload])
+    workers = min(jobs - 1, len(items) - 1)
+    pending = deque(range(1, len(items)))
+    futures: dict[int, Future[R]] = {}
+    here: dict[int, R] = {}
+    with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
+
+        def top_up() -> None:
+            busy = sum(not f.done() for f in futures.values())
+            while pending and busy < 2 * workers:
+                j = pending.popleft()
+                futures[j] = pool.submit(fn, items[j])
+                busy += 1
+
+        failed: list[BaseException] = []
+
+        def start() -> None:
+            try:
+                top_up()
+            except BaseException as exc:  # re-raised below, in the caller's thread
+                failed.append(exc)
+
+        # The first submit blocks while the server imports (a second on a busy machine).
+        starter = threading.Thread(target=start, name="sasctl-pool-start", daemon=True)
+        starter.start()
+        try:
+            yield fn(items[0])
+        finally:
+            starter.join()
+        if failed:
+            raise failed[0]
+        for i in range(1, len(items)):
+            while i not in here:
+                top_up()
+                future = futures.get(i)
+                if future is not None and (future.done() or not pending):
+                    here[i] = future.result()
+                    del futures[i]
+                else:  # item i, or one after it, is still queued here: do the last one
+                    j = pending.pop()
+                    here[j] = fn(items[j])
+            yield here.pop(i)
