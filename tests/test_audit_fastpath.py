@@ -1,4 +1,4 @@
-"""The reader's fast path (pyarrow) gives exactly the reference path's frames, or declines."""
+"""The reader's fast path (msgspec) gives exactly the reference path's frames, or declines."""
 
 from __future__ import annotations
 
@@ -269,7 +269,7 @@ def test_startups_mid_file_and_shutdowns_in_a_batch(tmp_path: Path) -> None:
 
 @pytest.mark.parametrize("first", [b"null", b" null", b"{} null", b"true", b'"x"', b"[]"])
 def test_non_object_lines_never_reach_arrow(tmp_path: Path, first: bytes) -> None:
-    """pyarrow 26 segfaults on a top-level `null` first row: such files must not reach it."""
+    """Non-object lines (pyarrow 26 segfaulted on a top-level `null` first row) fall back."""
     path = tmp_path / "audit.jsonl"
     path.write_bytes(first + b"\n" + AUDITS[0].read_bytes())
     code = (
