@@ -87,3 +87,18 @@ def test_nothing_to_spill(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> No
         assert DAY in scan.decisions.collect_schema()
     finally:
         scan.close()
+
+
+def test_an_unwritable_tmpdir_is_one_line(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    import tempfile
+
+    from tests.conftest import run_cli
+
+    monkeypatch.setattr(reader, "SPILL_BYTES", -1)
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path / "missing"))
+    out = tmp_path / "memory"
+    r = run_cli("extract", str(DATASET / "session_c"), "--memory", str(out), "-q")
+    assert r.returncode == 2, r.stderr
+    (line,) = r.stderr.strip().splitlines()
+    assert "missing" in line and "set TMPDIR" in line and "Traceback" not in r.stderr
+    assert not out.exists()

@@ -17,6 +17,7 @@ from typing import Any
 import polars as pl
 
 from sasctl.audit.dataset import DAY, NULL_PARTITION, day_expr
+from sasctl.errors import UsageError, first_line, located
 
 PARTS = "date=*/*.parquet"
 
@@ -25,7 +26,10 @@ class Spill:
     """A temporary directory of decision parts (made in TMPDIR, or in `where`)."""
 
     def __init__(self, where: Path | None = None) -> None:
-        self._dir = tempfile.TemporaryDirectory(prefix="sasctl-spill-", dir=where)
+        try:
+            self._dir = tempfile.TemporaryDirectory(prefix="sasctl-spill-", dir=where)
+        except OSError as exc:
+            raise _unwritable(where or tempfile.gettempdir(), exc) from None
         self.root = Path(self._dir.name)
 
     def scan(self, schema: dict[str, Any]) -> pl.LazyFrame:
@@ -51,9 +55,23 @@ def write_parts(root: Path, unit: int, decisions: pl.DataFrame) -> int:
     days = decisions.with_columns(day_expr()).partition_by(DAY, as_dict=True)
     for (day,), part in days.items():
         where = root / f"{DAY}={NULL_PARTITION if day is None else day}"
-        where.mkdir(exist_ok=True)
         path = where / f"u{unit:06d}.parquet"
         # lz4: a part is read back a few times, soon; zstd would cost more than it saves.
         # (Written in place: the directory is this run's own, and removed whole.)
-        part.drop(DAY).write_parquet(path, compression="lz4")
+        try:
+            where.mkdir(exist_ok=True)
+            part.drop(DAY).write_parquet(path, compression="lz4")
+        except (OSError, pl.exceptions.PolarsError) as exc:
+            raise _unwritable(path, exc) from None
     return decisions.height
+
+
+def _unwritable(where: object, exc: BaseException) -> UsageError:
+    why = exc.strerror if isinstance(exc, OSError) and exc.strerror else first_line(exc)
+    return UsageError(
+        located(
+            where,
+            f"cannot write the temporary decision parts ({why}); "
+            "set TMPDIR to a writable disk with room",
+        )
+    )
