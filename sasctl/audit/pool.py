@@ -167,18 +167,25 @@ def _stealing_map(
                 busy += 1
 
         failed: list[BaseException] = []
+        # The first submit blocks while the server imports (a second on a busy machine), so
+        # the first items go from a thread, and this process works from the back meanwhile:
+        # the thread touches only `first` and `futures`, this process only `pending`.
+        first = [pending.popleft() for _ in range(min(2 * workers, len(pending)))]
 
         def start() -> None:
             try:
-                top_up()
+                for j in first:
+                    futures[j] = pool.submit(fn, items[j])
             except BaseException as exc:  # re-raised below, in the caller's thread
                 failed.append(exc)
 
-        # The first submit blocks while the server imports (a second on a busy machine).
         starter = threading.Thread(target=start, name="sasctl-pool-start", daemon=True)
         starter.start()
         try:
             yield fn(items[0])
+            while starter.is_alive() and pending:
+                j = pending.pop()
+                here[j] = fn(items[j])
         finally:
             starter.join()
         if failed:
