@@ -95,6 +95,32 @@ def _context(modules: list[str]) -> mp.context.BaseContext:
     return mp.get_context("spawn")
 
 
+class _Starter:
+    """`work` (submitting the first items to a pool) on a thread of its own, started now."""
+
+    def __init__(self, work: Callable[[], object]) -> None:
+        self._failed: list[BaseException] = []
+
+        def run() -> None:
+            try:
+                work()
+            except BaseException as exc:  # re-raised by join, in the caller's thread
+                self._failed.append(exc)
+
+        self._thread = threading.Thread(target=run, name="sasctl-pool-start", daemon=True)
+        self._thread.start()
+
+    def alive(self) -> bool:
+        """Still submitting."""
+        return self._thread.is_alive()
+
+    def join(self) -> None:
+        """Wait for the thread; raise what it raised."""
+        self._thread.join()
+        if self._failed:
+            raise self._failed[0]
+
+
 def ordered_map(
     fn: Callable[[T], R],
     items: Sequence[T],
@@ -126,22 +152,11 @@ def ordered_map(
         # Starting a worker blocks until the server has imported its modules (~0.5 s): submit
         # from a thread, and meanwhile do the first item here instead of waiting.
         futures: list[Future[R]] = []
-        failed: list[BaseException] = []
-
-        def submit() -> None:
-            try:
-                futures.extend(pool.submit(fn, item) for item in items[1:])
-            except BaseException as exc:  # re-raised below, in the caller's thread
-                failed.append(exc)
-
-        starter = threading.Thread(target=submit, name="sasctl-pool-start", daemon=True)
-        starter.start()
+        starter = _Starter(lambda: futures.extend(pool.submit(fn, item) for item in items[1:]))
         try:
             yield fn(items[0])
         finally:
             starter.join()
-        if failed:
-            raise failed[0]
         for future in futures:
             yield future.result()
 
@@ -166,30 +181,18 @@ def _stealing_map(
                 futures[j] = pool.submit(fn, items[j])
                 busy += 1
 
-        failed: list[BaseException] = []
         # The first submit blocks while the server imports (a second on a busy machine), so
         # the first items go from a thread, and this process works from the back meanwhile:
         # the thread touches only `first` and `futures`, this process only `pending`.
         first = [pending.popleft() for _ in range(min(2 * workers, len(pending)))]
-
-        def start() -> None:
-            try:
-                for j in first:
-                    futures[j] = pool.submit(fn, items[j])
-            except BaseException as exc:  # re-raised below, in the caller's thread
-                failed.append(exc)
-
-        starter = threading.Thread(target=start, name="sasctl-pool-start", daemon=True)
-        starter.start()
+        starter = _Starter(lambda: futures.update({j: pool.submit(fn, items[j]) for j in first}))
         try:
             yield fn(items[0])
-            while starter.is_alive() and pending:
+            while starter.alive() and pending:
                 j = pending.pop()
                 here[j] = fn(items[j])
         finally:
             starter.join()
-        if failed:
-            raise failed[0]
         for i in range(1, len(items)):
             while i not in here:
                 top_up()

@@ -218,19 +218,12 @@ def _spill_unit(job: tuple[list[Path], tuple[Column, ...], Path, int]) -> Tally:
     """One unit read as `_read_unit` reads it, its decisions written as parts under `root`;
     only the startups (one a session), issues and counts come back."""
     files, decision, root, index = job
-    frames = _read_files(files, decision)
-    decisions: list[pl.DataFrame] = [pl.DataFrame(schema=schema(CONTEXT + list(decision)))]
-    startups: list[pl.DataFrame] = [pl.DataFrame(schema=schema(STARTUP))]
-    issues: list[Issue] = []
-    counts: dict[str, int] = {}
-    for d, st, i, c in frames:
-        decisions.append(d)
-        startups.append(st)
-        issues += i
-        for k, n in c.items():
-            counts[k] = counts.get(k, 0) + n
-    write_parts(root, index, pl.concat(decisions, how="vertical"))
-    return pl.concat(startups, how="vertical"), issues, counts
+    got = _Gather(decision)
+    for frames in _read_files(files, decision):
+        got.add(*frames)
+    log = got.log(files)
+    write_parts(root, index, log.decisions)
+    return log.startups, log.issues, log.counts
 
 
 def decision_columns(names: Collection[str] | None) -> tuple[Column, ...]:
@@ -263,33 +256,54 @@ def read_logs(
     log_files = discover(logs) if logs or not datasets else []
     files = list(log_files)
     decision = decision_columns(columns)
-    decisions: list[pl.DataFrame] = [pl.DataFrame(schema=schema(CONTEXT + list(decision)))]
-    startups: list[pl.DataFrame] = [pl.DataFrame(schema=schema(STARTUP))]
-    issues: list[Issue] = []
-    counts: dict[str, int] = {}
+    got = _Gather(decision)
     for root in datasets:  # an exported parquet dataset: scanned, not parsed
         d, s, sources = read_dataset(root, None if columns is None else [c for c, _, _ in decision])
-        decisions.append(d.select(decisions[0].columns))
-        startups.append(s)
+        got.add(d.select(got.decisions[0].columns), s, [],
+                {"decision": d.height, "navigator_startup": s.height})  # fmt: skip
         files += sources
-        counts["decision"] = counts.get("decision", 0) + d.height
-        counts["navigator_startup"] = counts.get("navigator_startup", 0) + s.height
     frames = _frames(log_files, decision, jobs)
     # one Frames per file, in file order: the bar counts files and their records
     for d, s, i, c in track(frames, "reading audit logs", total=len(log_files),
                             records=lambda f: sum(f[3].values())):  # fmt: skip
-        decisions.append(d)
-        startups.append(s)
-        issues += i
+        got.add(d, s, i, c)
+    return got.log(files)
+
+
+@dataclass
+class _Gather:
+    """Frames of files, units or datasets added in order, as one AuditLog."""
+
+    decision: tuple[Column, ...]
+    decisions: list[pl.DataFrame] = field(default_factory=list)
+    startups: list[pl.DataFrame] = field(default_factory=list)
+    issues: list[Issue] = field(default_factory=list)
+    counts: dict[str, int] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:  # the frames' types even when nothing is added
+        self.decisions.append(pl.DataFrame(schema=schema(CONTEXT + list(self.decision))))
+        self.startups.append(pl.DataFrame(schema=schema(STARTUP)))
+
+    def add(
+        self, d: pl.DataFrame | None, s: pl.DataFrame, i: list[Issue], c: dict[str, int]
+    ) -> None:
+        """One part's frames (None: its decisions are elsewhere), issues and record counts."""
+        if d is not None:
+            self.decisions.append(d)
+        self.startups.append(s)
+        self.issues += i
         for k, n in c.items():
-            counts[k] = counts.get(k, 0) + n
-    return AuditLog(
-        files,
-        pl.concat(decisions, how="vertical", rechunk=True),
-        pl.concat(startups, how="vertical", rechunk=True),
-        issues,
-        counts,
-    )
+            self.counts[k] = self.counts.get(k, 0) + n
+
+    def log(self, files: list[Path]) -> AuditLog:
+        """All of it, the frames concatenated."""
+        return AuditLog(
+            files,
+            pl.concat(self.decisions, how="vertical", rechunk=True),
+            pl.concat(self.startups, how="vertical", rechunk=True),
+            self.issues,
+            self.counts,
+        )
 
 
 @dataclass
@@ -328,7 +342,11 @@ def scan_logs(
     spill = None
     if total_bytes(log_files) > SPILL_BYTES:
         spill = Spill()
-        read: AuditLog | None = _read_spilled(log_files, decision_columns(columns), jobs, spill)
+        try:
+            read: AuditLog | None = _read_spilled(log_files, decision_columns(columns), jobs, spill)
+        except BaseException:
+            spill.close()
+            raise
     else:
         read = read_logs(logs, columns, jobs) if logs or not datasets else None
     named = [c for c, _, _ in decision_columns(columns)] if columns is not None else None
@@ -371,20 +389,9 @@ def _read_spilled(
     parts = [
         (unit, decision, spill.root, i) for i, unit in enumerate(units(files, jobs, BATCH_BYTES))
     ]
-    startups: list[pl.DataFrame] = [pl.DataFrame(schema=schema(STARTUP))]
-    issues: list[Issue] = []
-    counts: dict[str, int] = {}
+    got = _Gather(decision)
     done = ordered_map(_spill_unit, parts, jobs, steal=True)
     for s, i, c in track(done, "reading audit logs", total=len(parts),
                          records=lambda t: sum(t[2].values())):  # fmt: skip
-        startups.append(s)
-        issues += i
-        for k, n in c.items():
-            counts[k] = counts.get(k, 0) + n
-    return AuditLog(
-        files,
-        pl.DataFrame(schema=schema(CONTEXT + list(decision))),
-        pl.concat(startups, how="vertical", rechunk=True),
-        issues,
-        counts,
-    )
+        got.add(None, s, i, c)
+    return got.log(files)
