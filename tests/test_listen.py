@@ -123,7 +123,9 @@ def test_concurrent_clients_one_mission_at_a_time(running: Running) -> None:
     for m, ins in ids.items():
         assert done[m]["decision"]["instruction"] == ins
         assert done[m]["decision"]["_seq"] == int(m[1:])
-    assert done["m3"]["decision"]["nav_outcome"] in {"blocked", "mission_complete"}
+    # which id each instruction got depends on how the three clients interleave
+    node99 = next(m for m, ins in ids.items() if ins == "go to node 99")
+    assert done[node99]["decision"]["nav_outcome"] in {"blocked", "mission_complete"}
     assert health["missions"] == 6 and health["queued"] == 0
     assert health["log"] == str(summary.log_path)
     logged = decisions(summary.log_path)
