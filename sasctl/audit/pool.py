@@ -16,6 +16,7 @@ from __future__ import annotations
 import multiprocessing as mp
 import os
 import threading
+from collections import deque
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import Future, ProcessPoolExecutor
 from pathlib import Path
@@ -94,8 +95,38 @@ def _context(modules: list[str]) -> mp.context.BaseContext:
     return mp.get_context("spawn")
 
 
+class _Starter:
+    """`work` (submitting the first items to a pool) on a thread of its own, started now."""
+
+    def __init__(self, work: Callable[[], object]) -> None:
+        self._failed: list[BaseException] = []
+
+        def run() -> None:
+            try:
+                work()
+            except BaseException as exc:  # re-raised by join, in the caller's thread
+                self._failed.append(exc)
+
+        self._thread = threading.Thread(target=run, name="sasctl-pool-start", daemon=True)
+        self._thread.start()
+
+    def alive(self) -> bool:
+        """Still submitting."""
+        return self._thread.is_alive()
+
+    def join(self) -> None:
+        """Wait for the thread; raise what it raised."""
+        self._thread.join()
+        if self._failed:
+            raise self._failed[0]
+
+
 def ordered_map(
-    fn: Callable[[T], R], items: Sequence[T], jobs: int, preload: Sequence[str] = ()
+    fn: Callable[[T], R],
+    items: Sequence[T],
+    jobs: int,
+    preload: Sequence[str] = (),
+    steal: bool = False,
 ) -> Iterator[R]:
     """`map(fn, items)` in order: the first item in this process, the rest on up to `jobs`
     worker processes (all here for 1 job or 1 item).
@@ -104,30 +135,72 @@ def ordered_map(
     `fn` must be a module-level function and items and results picklable; as with any
     multiprocessing pool, a script that gets here must guard its top level with
     `if __name__ == "__main__":` (workers import the main module).
+
+    `steal`: this process is one of the `jobs` (so `jobs - 1` workers start) and, whenever the
+    next result is not ready, does the last item no worker has started itself, holding its
+    result until its turn. Then no core idles while workers start (a second of imports on a
+    busy machine) or when this process would only wait; the results are the same.
     """
     if jobs <= 1 or len(items) <= 1:
         yield from map(fn, items)
+        return
+    if steal:
+        yield from _stealing_map(fn, items, jobs, preload)
         return
     ctx = _context([fn.__module__, *preload])
     with ProcessPoolExecutor(max_workers=min(jobs, len(items) - 1), mp_context=ctx) as pool:
         # Starting a worker blocks until the server has imported its modules (~0.5 s): submit
         # from a thread, and meanwhile do the first item here instead of waiting.
         futures: list[Future[R]] = []
-        failed: list[BaseException] = []
-
-        def submit() -> None:
-            try:
-                futures.extend(pool.submit(fn, item) for item in items[1:])
-            except BaseException as exc:  # re-raised below, in the caller's thread
-                failed.append(exc)
-
-        starter = threading.Thread(target=submit, name="sasctl-pool-start", daemon=True)
-        starter.start()
+        starter = _Starter(lambda: futures.extend(pool.submit(fn, item) for item in items[1:]))
         try:
             yield fn(items[0])
         finally:
             starter.join()
-        if failed:
-            raise failed[0]
         for future in futures:
             yield future.result()
+
+
+def _stealing_map(
+    fn: Callable[[T], R], items: Sequence[T], jobs: int, preload: Sequence[str]
+) -> Iterator[R]:
+    """`ordered_map(steal=True)`: `jobs - 1` workers, kept at most two items ahead each, take
+    items from the front; this process takes the rest from the back whenever the next result
+    is not ready, and holds what it did until its turn."""
+    ctx = _context([fn.__module__, *preload])
+    workers = min(jobs - 1, len(items) - 1)
+    pending = deque(range(1, len(items)))
+    futures: dict[int, Future[R]] = {}
+    here: dict[int, R] = {}
+    with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
+
+        def top_up() -> None:
+            busy = sum(not f.done() for f in futures.values())
+            while pending and busy < 2 * workers:
+                j = pending.popleft()
+                futures[j] = pool.submit(fn, items[j])
+                busy += 1
+
+        # The first submit blocks while the server imports (a second on a busy machine), so
+        # the first items go from a thread, and this process works from the back meanwhile:
+        # the thread touches only `first` and `futures`, this process only `pending`.
+        first = [pending.popleft() for _ in range(min(2 * workers, len(pending)))]
+        starter = _Starter(lambda: futures.update({j: pool.submit(fn, items[j]) for j in first}))
+        try:
+            yield fn(items[0])
+            while starter.alive() and pending:
+                j = pending.pop()
+                here[j] = fn(items[j])
+        finally:
+            starter.join()
+        for i in range(1, len(items)):
+            while i not in here:
+                top_up()
+                future = futures.get(i)
+                if future is not None and (future.done() or not pending):
+                    here[i] = future.result()
+                    del futures[i]
+                else:  # item i, or one after it, is still queued here: do the last one
+                    j = pending.pop()
+                    here[j] = fn(items[j])
+            yield here.pop(i)
