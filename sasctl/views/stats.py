@@ -134,7 +134,10 @@ def learning_view(le: Learning) -> View:
         {**r, "correct": "✓" if r["correct"] else "✗", "vlm_ms": num(r["vlm_ms"], 0)} for r in raw
     ]
     s, p = le.vlm_ms, le.promotion
-    n = len(le.rows)
+    n = le.n
+    if le.omitted:  # the first and the last decisions are listed, the rest counted
+        half = len(raw) // 2
+        display.insert(half, {"decision": f"… {le.omitted:,} more", "target": "not listed"})
     display.append(
         {
             "decision": "Summary",
@@ -153,6 +156,11 @@ def learning_view(le: Learning) -> View:
         f"consistency {p.consistency:.2f} ≥ {p.min_consistency:.2f}, L3b {p.l3b} ≥ {p.min_l3b}: "
         f"{verdict}",
     ]
+    if le.omitted:
+        notes.append(
+            f"listed: the first and the last {len(raw) // 2} of the {n:,} decisions "
+            f"({le.omitted:,} in between counted in the summary, not listed)"
+        )
     doc = {
         "selection": le.selection.describe(),
         "instruction": le.instruction,
@@ -164,6 +172,7 @@ def learning_view(le: Learning) -> View:
             "dominant_node": le.dominant_node,
             "vlm_ms": describe_json(s),
             "navigator_versions": list(le.versions),
+            **({"not_listed": le.omitted} if le.omitted else {}),
             "promotion": {
                 "frequency": p.frequency,
                 "consistency": p.consistency,
@@ -265,6 +274,8 @@ def concurrent_view(c: Concurrent) -> View:
             disp[f"{h.platform} outcome"] = h.nav_outcome
         raw.append(r)
         display.append(disp)
+    if c.omitted:  # the first and the last pairs are listed, the rest counted
+        display.insert(len(display) // 2, {"pair": f"… {c.omitted:,} more (not listed)"})
     notes = [
         f"denominator: {c.selection.describe()}; "
         "pairs formed in time order, one decision per robot",
@@ -272,8 +283,14 @@ def concurrent_view(c: Concurrent) -> View:
         f"({'one shared digest' if len(c.digests) == 1 else 'NOT one digest'}); "
         f"every file holds one platform: {'yes' if c.single_platform_files else 'NO'}",
     ]
+    if c.omitted:
+        notes.append(
+            f"listed: the first and the last {len(raw) // 2} of the {c.n_pairs:,} pairs "
+            f"({c.omitted:,} in between not listed)"
+        )
     doc = {
         "selection": c.selection.describe(),
+        **({"pairs_not_listed": c.omitted} if c.omitted else {}),
         "pairs": raw,
         "digests": list(c.digests),
         "single_platform_files": c.single_platform_files,
