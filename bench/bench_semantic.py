@@ -5,12 +5,15 @@ Run: `make bench` or `.venv/bin/python -m bench semantic` (`--quick` for fewer t
 1. Quality. `bench/data/semantic_eval.jsonl` (written before the step was tuned; see
    `bench/data/SEMANTIC_EVAL.md`) is resolved by the paper cascade (Algorithm 1, what sasctl did
    before) and by the semantic cascade, in the same run. On the dev half: the coverage /
-   precision curve over (threshold, margin) and the operating point the rule below picks. On the
-   test half, once, at the policy's operating point: coverage, acceptable answers, answers to a
-   negated place, split by language and by kind of instruction.
-   The rule: the smallest margin whose dev answers are 100% acceptable at every threshold of the
-   grid (a drifting threshold cannot cost precision), then the highest threshold that keeps that
-   margin's best coverage.
+   precision curve over (threshold, margin) and the point round 3's rule picked from it (the
+   smallest margin 100% acceptable at every threshold, then the highest threshold keeping its
+   best coverage). The operating point (round 4): leave one set out over the three development
+   sets (the eval set and holdouts 1 and 2, three authors): on each pair, the grid point with the
+   most answers that are all acceptable (ties: higher threshold, then margin), scored on the set
+   left out; the rule's point on all three is checked against the policy's. Each set at the
+   policy's operating point: coverage, acceptable answers, answers to a negated place, by
+   language and by kind of instruction; Romanian also without its glossary. Holdout 3, when
+   present, is scored the same way.
 2. Latency. The semantic step per instruction (warm: median, min-max), `sasctl resolve --file`
    per line against one process per instruction, the model load, and the deterministic path
    ("go to cb204") with and without the step enabled, whole process, with what it imports.
@@ -26,7 +29,7 @@ import subprocess
 import sys
 import tempfile
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import replace
 from importlib import metadata
 from pathlib import Path
@@ -36,6 +39,7 @@ from bench.semantic_eval import (
     DIGEST,
     HOLDOUT,
     HOLDOUT2,
+    HOLDOUT3,
     POSE,
     Item,
     Score,
@@ -46,7 +50,7 @@ from bench.semantic_eval import (
 from sasctl.digest.load import load_digest
 from sasctl.env import Environment, SemanticTunables, default_env
 from sasctl.resolve.resolver import Resolver
-from sasctl.resolve.semantic.step import MODEL_LANGUAGES
+from sasctl.resolve.semantic.step import GLOSSED_LANGUAGES, MODEL_LANGUAGES
 
 THRESHOLDS = (0.4, 0.45, 0.5, 0.55, 0.6, 0.65, 0.7)
 MARGINS = (0.04, 0.06, 0.08, 0.1, 0.12, 0.14, 0.16, 0.2)
@@ -73,6 +77,10 @@ def _at(r: Resolver, items: Sequence[Item], t: float, m: float) -> list[tuple[It
     assert step is not None
     step.tunables = SemanticTunables(True, t, m)
     return [(i, r.resolve(i.instruction, POSE)) for i in items]
+
+
+def _nodes(pairs: list[tuple[Item, Any]]) -> list[tuple[Item, int | None]]:
+    return [(i, r.node_id) for i, r in pairs]
 
 
 def _semantic_only(pairs: list[tuple[Item, Any]]) -> Score:
@@ -104,8 +112,52 @@ def curve(r: Resolver, dev: Sequence[Item]) -> tuple[float, float]:
         top = max(grid[(t, m)][0].answered for t in THRESHOLDS)
         best = (max(t for t in THRESHOLDS if grid[(t, m)][0].answered == top), m)
     assert best is not None, "no operating point meets the rule"
-    print(f"  rule's operating point on dev: threshold {best[0]}, margin {best[1]}")
+    print(f"  round 3's rule on the dev half alone: threshold {best[0]}, margin {best[1]}")
     return best
+
+
+def _loso_rule(grid: dict[tuple[float, float], Score]) -> tuple[float, float]:
+    """The grid point with the most answers that are all acceptable; ties: the higher threshold,
+    then the higher margin (the same answers with less reach)."""
+    safe = [(s.answered, t, m) for (t, m), s in grid.items() if s.acceptable == s.answered]
+    _, t, m = max(safe)
+    return t, m
+
+
+def leave_one_set_out(sem: Resolver) -> tuple[float, float]:
+    """The operating point chosen on two development sets, scored on the third (each in turn).
+    The three sets were written by three people; a point that holds on the set it was not chosen
+    on is not tuned to one author's phrasing. (The vocabulary, glossary and rules were developed
+    on all three: this tests the operating point, not them.)"""
+    sets = {"eval": load_items(), "holdout 1": load_items(HOLDOUT),
+            "holdout 2": load_items(HOLDOUT2)}  # fmt: skip
+    grids: dict[str, dict[tuple[float, float], Score]] = {n: {} for n in sets}
+    for t in THRESHOLDS:
+        for m in MARGINS:
+            for name, items in sets.items():
+                grids[name][(t, m)] = score(_nodes(_at(sem, items, t, m)))
+    print("\nleave one set out: the operating point picked on two sets (most answers, all")
+    print("acceptable), scored on the third")
+    total = Score(0, 0, 0, 0)
+    for held in sets:
+        tuned = {
+            k: _sum(grids[n][k] for n in sets if n != held) for k in grids[held]
+        }  # fmt: skip
+        t, m = _loso_rule(tuned)
+        s = grids[held][(t, m)]
+        total = _sum((total, s))
+        print(f"  {held:<9} at threshold {t}, margin {m}: {s.line()}")
+    print(f"  all three, each scored where it was held out: {total.line()}")
+    t, m = _loso_rule({k: _sum(g[k] for g in grids.values()) for k in grids["eval"]})
+    print(f"  the rule's point on all three: threshold {t}, margin {m}")
+    return t, m
+
+
+def _sum(scores: Iterable[Score]) -> Score:
+    ss = list(scores)
+    return Score(
+        *(sum(getattr(s, f) for s in ss) for f in ("n", "answered", "acceptable", "forbidden"))
+    )
 
 
 def report_split(
@@ -129,13 +181,14 @@ def report_split(
     step = sem.semantic
     assert step is not None
     ro = [i for i in items if i.lang == "ro"]
-    if ro:  # what the model would do on Romanian, were it let (it is not: MODEL_LANGUAGES)
+    if ro:  # Romanian without the glossary: on Steps 0-6 only, and given raw to the model
+        step.glossed = frozenset()
+        plain = _at(sem, ro, t, m)
         step.languages = frozenset({"en", "ro"})
         widened = _at(sem, ro, t, m)
-        step.languages = MODEL_LANGUAGES
-        on = score((i, r.node_id) for i, r in widened)
-        print(f"  ro with the step on for Romanian: {on.line()}")
-        print(f"      of which semantic step {_semantic_only(widened).line()}")
+        step.languages, step.glossed = MODEL_LANGUAGES, GLOSSED_LANGUAGES
+        print(f"  ro without the glossary (Steps 0-6): {score(_nodes(plain)).line()}")
+        print(f"  ro given raw to the model (no gloss): {score(_nodes(widened)).line()}")
     print("  by kind (semantic cascade): answered/acceptable of n")
     for kind in (*KINDS, *sorted({i.kind for i in items} - set(KINDS))):
         sub = [p for p in pairs if p[0].kind == kind]
@@ -299,7 +352,10 @@ def main(argv: list[str]) -> None:
     paper, sem = _resolver(env, False), _resolver(env, True)
     print(f"evaluation set: {len(items)} items, dev {len(dev)}, test {len(test)}")
     print(f"dev, today's cascade (paper): {score(_answers(paper, dev)).line()}")
-    picked = curve(sem, dev)
+    curve(sem, dev)
+    # The operating point: leave one set out over the three development sets (round 4), so the
+    # point is not tuned to one author's phrasing; the dev-half curve above is the view of one.
+    picked = leave_one_set_out(sem)
     policy = env.policy.semantic
     agrees = "the rule agrees" if picked == (policy.threshold, policy.margin) else "NOT the rule"
     print(
@@ -310,7 +366,8 @@ def main(argv: list[str]) -> None:
     report_split(paper, sem, test, t, m, "test half (CONTAMINATED: scored in round 2, then tuned)")
     sets = (
         (HOLDOUT, "holdout 1 (CONTAMINATED: scored once in round 3, then developed on)"),
-        (HOLDOUT2, "holdout 2 (by someone who had not seen the step)"),
+        (HOLDOUT2, "holdout 2 (CONTAMINATED: scored once in round 3, then developed on)"),
+        (HOLDOUT3, "holdout 3 (by someone who never saw the code or classes.yaml)"),
     )
     for path, title in sets:
         if path.exists():

@@ -271,7 +271,7 @@ def test_every_instruction_steps_0_to_6_answer_is_kept_escalated_or_its_goal_cla
     env = default_env()
     paper = Resolver(env, promotions())
     sem = Resolver(env, promotions(), semantic=True)
-    guarded, moved = [], []
+    guarded, moved, classes = [], [], []
     for item in load_items():  # the whole set: every answer Steps 0-6 give
         p = paper.resolve(item.instruction, MID)
         if not p.escalated:
@@ -285,6 +285,14 @@ def test_every_instruction_steps_0_to_6_answer_is_kept_escalated_or_its_goal_cla
             if s.reason.startswith("goal clause "):  # the place was named outside the request
                 moved.append(item.instruction)
                 continue
+            if s.reason.startswith("landmark '"):  # the named place is an origin or landmark
+                assert s.node_id != p.node_id, s.reason
+                moved.append(item.instruction)
+                continue
+            if s.reason.startswith("asked class "):  # Steps 2-4 found another class's place
+                assert s.method == "L3a_semantic" and s.step == 7 and s.semantic is not None
+                classes.append(item.instruction)
+                continue
             assert (s.node_id, s.method, s.step, s.reason) == (
                 p.node_id,
                 p.method,
@@ -292,11 +300,13 @@ def test_every_instruction_steps_0_to_6_answer_is_kept_escalated_or_its_goal_cla
                 p.reason,
             )
     assert "I was at the radiator, now I need the loo" in moved  # the goal clause: a toilet
-    assert "meet me where the people leaving CB204 sit" in guarded  # CB204 is where they come from
-    assert "the lab near the hall entry" in guarded  # a lab, not the hall entry
+    # CB204 is where they come from: what is left asks for a seat.
+    assert "meet me where the people leaving CB204 sit" in moved
+    # A lab, not the hall entry: the lab nearest to it.
+    assert "the lab near the hall entry" in classes
     dev = {i.instruction for i in load_items() if i.split == "dev"}
     # The five wrong Step 2 answers, and "the plant by the north window" (Step 4's window).
-    assert len(dev.intersection(guarded + moved)) == 6
+    assert len(dev.intersection(guarded + moved + classes)) == 6
 
 
 def test_a_named_place_without_other_content_never_loads_the_model() -> None:
@@ -308,8 +318,31 @@ def test_a_named_place_without_other_content_never_loads_the_model() -> None:
 
 def test_negation_is_decided_before_the_step() -> None:
     sem = Resolver(default_env(), promotions(), semantic=True)
+    # What the negation leaves is resolved, never to a node it excludes; the record keeps both.
     r = sem.resolve("don't take me to the toilet, I need a seat", MID)
-    assert r.escalated and r.reason == "negation" and r.semantic is None
+    assert r.node_id in (9, 15) and r.forbidden_nodes == (0, 4)
+    assert r.negation_markers == ("don t",) and r.reason.startswith("negation don t excludes 0, 4")
+    ro = sem.resolve("nu vreau la toaleta, vreau sa stau jos", MID)
+    assert ro.node_id in (9, 15) and ro.forbidden_nodes == (0, 4)
+    # By meaning too: "fresh air" is the window that opens (14), so the other window answers.
+    air = sem.resolve("no fresh air for me, take me to the window", MID)
+    assert air.node_id == 19 and air.semantic is not None and air.semantic["excluded"] == [14]
+    for text in (
+        "don't take me to the toilet",  # nothing left that asks for a place
+        "I can't breathe",  # what "breathe" excludes is not a place
+        "Take me to the plants, but not the ones on the south side",  # "the ones": which?
+        "without going near the windows, find me somewhere to sit",  # an area, not a node
+        "I want to sit somewhere away from the windows",  # the chair is 0.4 m from one
+        "not the window, it's cold",  # a statement, not a request
+        "take me anywhere but the radiator",  # restrictive: only L3b reads those
+    ):
+        r = sem.resolve(text, MID)
+        assert r.escalated and r.reason == "negation", text
+    assert (
+        not Resolver(default_env(), promotions())
+        .resolve("don't take me to the toilet, I need a seat", MID)
+        .node_id
+    )  # the paper cascade escalates every negation
 
 
 def test_the_deterministic_path_imports_no_model() -> None:
@@ -412,7 +445,8 @@ def test_evaluation_set_is_well_formed() -> None:
     for i in items:
         assert i.accept is None or (i.accept and i.accept <= set(env.nodes)), i.id
         assert i.forbidden <= set(env.nodes)
-        assert i.kind != "negation" or i.accept is None
+        # A negation answers only outside what it excludes (SEMANTIC_EVAL.md, round 4).
+        assert i.kind != "negation" or i.accept is None or not (i.accept & i.forbidden)
 
 
 def test_the_optimised_model_is_cached_and_a_torn_cache_is_rebuilt(

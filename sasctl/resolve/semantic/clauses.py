@@ -21,12 +21,13 @@ and the cascade behaves as before.
 from __future__ import annotations
 
 import re
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 from sasctl.text import normalize
 
 # Punctuation that ends a clause (an apostrophe does not: "I'll", "ladies'").
-_PUNCT = re.compile(r"[,;:.!?()\u2013\u2014]+|\s-\s")
+CLAUSE_END = re.compile(r"[,;:.!?()\u2013\u2014]+|\s-\s")
 # Words that start a new clause and are not part of it: "but", "so", "dar".
 _CONTRAST = frozenset(
     "but however though although instead so then yet whereas "
@@ -47,6 +48,9 @@ _SUBORDINATE = frozenset(
     "after before when while since because once until as if "
     "dupa inainte cand fiindca deoarece pana daca".split()
 )
+# Subordinators that open a background clause in mid-sentence too ("as" and "if" do not: "as
+# soon as", "see if").
+_SUBORDINATE_MID = frozenset("after before when while because once until dupa inainte cand".split())
 # Words that make a clause a request for a place (or a need the map may serve).
 _REQUEST = frozenset(
     "take bring guide lead show get find need needs want where looking look go head wait sit "
@@ -64,7 +68,7 @@ class Clause:
 def clauses(instruction: str) -> list[Clause]:
     """The instruction's clauses, in order (normalised words)."""
     out: list[Clause] = []
-    for chunk in _PUNCT.split(instruction):
+    for chunk in CLAUSE_END.split(instruction):
         current: list[str] = []
         words = normalize(chunk).split()
         for k, w in enumerate(words):
@@ -73,6 +77,10 @@ def clauses(instruction: str) -> list[Clause]:
                 current = []
                 continue
             if current and w in _START_HEADS and _starts_at(words, k):
+                _close(out, current)
+                current = []
+            elif len(current) > 1 and w in _SUBORDINATE_MID:
+                # "wash my hands before the lab session": what follows is background.
                 _close(out, current)
                 current = []
             current.append(w)
@@ -87,37 +95,71 @@ def _starts_at(words: list[str], k: int) -> bool:
 def _close(out: list[Clause], words: list[str]) -> None:
     if not words:
         return
+    if out and FILLER.issuperset(words):
+        # "toilet please", "..., is urgent": politeness or urgency is no clause of its own.
+        last = out[-1]
+        out[-1] = Clause(last.words + tuple(words), last.background, last.request)
+        return
     # "as vrea" (I would like) is a request, not the subordinator "as".
     background = words[0] in _SUBORDINATE and not _starts_at(words, 0)
     request = _starts_at(words, 0) or not _REQUEST.isdisjoint(words)
     out.append(Clause(tuple(words), background, request))
 
 
+# Words that add politeness or urgency, never a request of their own.
+FILLER = frozenset(
+    "please pls plz thanks thank you urgent urgently asap quickly fast is it s its te rog "
+    "repede urgenta multumesc".split()
+)
 # Words pointing back to a place named earlier: "the radiator, where is it?", "take me there".
 # A goal clause holding one is not complete on its own.
 _ANAPHORA = frozenset("it there them that those acolo acela aceea".split())
 _BE = frozenset("is are was were s".split())
 
 
-def goal_clause(instruction: str) -> tuple[str, ...] | None:
+def goal_clause(
+    instruction: str, names: Callable[[Sequence[str]], bool] | None = None
+) -> tuple[str, ...] | None:
     """The words of the clause that asks for the destination, when the instruction has more
-    than one clause and one of them is such a request that stands on its own; else None."""
+    than one clause and one of them is such a request that stands on its own; else None.
+    `names(words)`: whether words name a place, so "go to CB203 and wait there" stands on its
+    own (its "there" is the CB203 it names)."""
     parts = clauses(instruction)
     if len(parts) < 2:
         return None
     goals = [c for c in parts if c.request and not c.background]
-    if not goals or _points_back(goals[-1].words):
+    if not goals or _points_back(goals[-1].words, names):
         return None
     return goals[-1].words
 
 
-def _points_back(words: tuple[str, ...]) -> bool:
-    """Whether the words refer to a place named before ("there" in "is there a seat" does not)."""
+def _points_back(
+    words: tuple[str, ...], names: Callable[[Sequence[str]], bool] | None = None
+) -> bool:
+    """Whether the words refer to a place named before ("there" in "is there a seat" does not,
+    nor in "go to CB203 and wait there")."""
     for k, w in enumerate(words):
         if w not in _ANAPHORA:
             continue
         near = {words[k - 1] if k else "", words[k + 1] if k + 1 < len(words) else ""}
         if w == "there" and not near.isdisjoint(_BE):
             continue
+        if w == "that" and k + 1 < len(words):  # "the window that opens": a relative clause
+            continue
+        if names is not None and names(words[:k]):
+            continue
         return True
     return False
+
+
+def asks_for_place(text: str) -> bool:
+    """Whether some clause of the text is a request ("I want fresh air", "take me to the
+    radiator") or names somewhere ("somewhere warm instead"), not only a statement ("there's
+    no fire, relax")."""
+    return any(
+        (c.request or not _SOMEWHERE.isdisjoint(c.words)) and not c.background
+        for c in clauses(text)
+    )
+
+
+_SOMEWHERE = frozenset("somewhere anywhere place spot undeva oriunde loc".split())

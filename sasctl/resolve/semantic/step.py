@@ -21,12 +21,12 @@ import itertools
 import re
 import time
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from sasctl.digest.load import PromotionEntry
-from sasctl.env import Environment, Pose, SemanticTunables, euclidean
+from sasctl.env import Environment, Poi, Pose, SemanticTunables, euclidean
 from sasctl.resolve.labels import PROXIMITY, PhraseIndex, class_aliases, phrase
 from sasctl.resolve.lexicon import CLASS_SYNONYMS
 from sasctl.resolve.semantic.affordances import (
@@ -39,7 +39,7 @@ from sasctl.resolve.semantic.affordances import (
     poi_documents,
     vocabulary_path,
 )
-from sasctl.resolve.semantic.clauses import goal_clause
+from sasctl.resolve.semantic.clauses import FILLER, clauses, goal_clause
 from sasctl.text import STOPWORDS, normalize
 
 if TYPE_CHECKING:
@@ -49,6 +49,12 @@ if TYPE_CHECKING:
 # over the nearest instance ("the lab next to the toilets" is lab_cb204, not the nearest lab).
 POI_MARGIN = 0.08
 PROXIMITY_NEAR_TIE_M = 0.05  # as Step 6
+# difflib's ratio a misspelt word must reach with a vocabulary word ("toylet"/"toilet" 0.83).
+SPELLING_CUTOFF = 0.8
+# "The lab next to the toilet": the nearest instance to the landmark must be this much nearer
+# than the next one, or "next to" does not tell them apart.
+LANDMARK_CLEAR_M = 1.0
+LANDMARK_RATIO = 2.5  # or this many times as far (objects a few dozen cm from the landmark)
 TOP_K = 5  # candidates kept for --explain and the record
 VECTOR_CACHE = 4096  # embedded texts kept per step
 # Aversion without a negation marker: an embedding scores "the last place I want to be is the
@@ -60,11 +66,12 @@ AVERSION = (
 # Words that state a need without saying which: "I need a" is not a second request.
 _NEEDS = frozenset(
     "need want would like looking look find get some somewhere place just where is are there "
-    "im vreau as vrea am nevoie unde sunt caut gasesc".split()
+    "im vreau as vrea am nevoie unde sunt caut gasesc how do does which what".split()
 )
-# The rest of an instruction without the place it names must ask for another place at least
-# this strongly (and beat the named place on that rest by `margin`) to count as a second one.
-MASKED_FLOOR = 0.45
+# The rest of an instruction without the place it names must ask for another place as strongly
+# as the step needs to answer (its `threshold`), and beat the named place on that rest by this,
+# to count as a second one. (Round 3's floor of 0.45 read "the window on the north side" without
+# "window", "on the side", as a request for a seat.)
 MASKED_MARGIN = 0.1
 # Romanian puts the qualifier after the noun ("laboratorul de chimie"); these introduce a
 # location instead ("laboratorul de langa toalete") and are not qualifiers.
@@ -74,22 +81,37 @@ _NOT_QUALIFIERS = (
     STOPWORDS
     | _NEEDS
     | _RO_PREPOSITIONS
-    | frozenset("niste toate toti acel acea acest aceasta sunt vad ud vezi any every".split())
+    | frozenset(
+        "niste toate toti acel acea acest aceasta sunt vad ud vezi any every other another".split()
+    )
 )
 # Words before a place's name that make it where someone comes from or a landmark, not where to
 # go: "the people leaving CB204", "a colleague from CB204", "the room near the hall entry".
 _LANDMARK = frozenset(
-    "from leaving near beside behind opposite past outside din langa dupa aproape "
+    "from leaving near beside behind opposite past outside by din langa dupa aproape "
     "iese ies iesi parasesc".split()
 )
+# Words after which "near X" is where to go: "take me near", "vreau lângă", "wait by".
+_GO_TO = frozenset("me us go get stay wait sit want vreau ma mergi merg stau sta".split())
+# Words placing a goal by a place (a subset of the landmark words: not "from", "leaving").
+_NEAR = frozenset("near beside by langa aproape".split())
+_NEAR_PAIRS = frozenset({("next", "to"), ("close", "to"), ("aproape", "de")})
+# Landmark words that make a place where someone comes from: the goal is not placed by it.
+ORIGIN = frozenset("from leaving din iese ies iesi parasesc".split()) | {"out of", "de la"}
 # Where something is, not what it is: "the plants along the south window".
 _ALONG = frozenset("along by at beneath under above".split())
+# Pronouns by which the rest of an instruction is about the place it names.
+_THEM = frozenset("them it they those ele ei le".split())
+# Words pointing back to something named elsewhere in the instruction.
+_BACK = frozenset("one ones those them it that these cel cea cei cele".split())
 _LANDMARK_PAIRS = frozenset({("next", "to"), ("out", "of"), ("de", "la"), ("in", "front")})
 # The model (all-MiniLM-L6-v2) was trained on English; on Romanian it matches subwords, not
 # meaning ("unde e cald?", where is it warm, scores as "e prea cald", it is too warm). Measured
 # on the dev half it is not precise enough, so Romanian stays on the lexicon path (Steps 0-6) and
 # escalates what those cannot answer. `SemanticStep.languages` widens it (the benchmark does).
 MODEL_LANGUAGES = frozenset({"en"})
+# Languages glossed into English (`glossary.py`) before the step, instead of staying on Steps 0-6.
+GLOSSED_LANGUAGES = frozenset({"ro"})
 # Romanian words that are not English ones, and Romanian letters: enough to tell the two apart
 # on the evaluation set (272 of 272 instructions).
 _RO_WORDS = frozenset(
@@ -104,6 +126,28 @@ _POSSESSIVE_AFTER = frozenset("meu mea mei mele nostru noastra tau ta lui ei lor
 # A class followed by "with"/"cu" and a word the map never uses is one the map cannot pick:
 # "the lab with the glass partition wall".
 _WITH = frozenset({"with", "cu"})
+# "laboratorul de chimie" and its gloss "lab of chemistry": a qualifier after the class.
+_OF = frozenset({"de", "of"})
+# Compass roots and the words that mean them ("nord" is glossed, but a code-mixed one is not).
+_COMPASS = {
+    "north": frozenset({"nord", "nordic"}),
+    "south": frozenset({"sud", "sudic"}),
+    "east": frozenset({"est", "estic"}),
+    "west": frozenset({"vest", "vestic"}),
+}
+# Words naming a part of a room (which door, which side).
+_PART_WORDS = frozenset(
+    "door doors entrance entry exit side back front main rear way "
+    "usa usi intrare intrarea iesire iesirea spate fata principala".split()
+)
+_PROXIMITY_WORDS = frozenset(w for k in PROXIMITY for w in k.split())
+# Words placing one instance of a class apart from the others (where it is, which part): the
+# nearest instance would ignore them.
+_WHERE = frozenset(
+    "north south east west northern southern eastern western northeast northwest southeast "
+    "southwest end far middle corner back rear front main left right top bottom "
+    "furthest farthest easternmost westernmost northernmost southernmost".split()
+)
 # Compass words qualify a place by where it is, which the map says in English.
 _DIRECTIONS = frozenset("nord sud est vest estic vestic nordic sudic".split())
 # A token with a digit names a room, floor or code ("cb205", "101", "a1").
@@ -199,14 +243,25 @@ class SemanticStep:
             | frozenset(w for k in PROXIMITY for w in k.split())
         )
         self._mentions = mention_index(env)
+        # Words a misspelt one may be meant as: the map's and its vocabulary's (`respelled`).
+        self._spelling = sorted(w for w in self._known_words if len(w) >= 4 and w.isalpha())
         self._node_words = _node_words(env)
+        # ("m" of toilet_m is no name: "i m" names nothing.)
+        self._place_words = frozenset(
+            w for ws in self._node_words.values() for w in ws if len(w) > 1 and not w.isdigit()
+        )
         self._cues = _instance_cues(env, self.vocabulary)
+        # POI index -> its documents in lower case (where it is, for `direction_clash`).
+        self._poi_text = [tuple(d.casefold() for d in poi_documents(p)) for p in env.pois]
+        # Node -> the words naming one instance apart from the rest of its class ("gents").
+        self._distinct = _distinct_cues(env, self._cues)
         self._rooms = {
             i: naming(p.attributes["room_number"])
             for i, p in enumerate(env.pois)
             if isinstance(p.attributes.get("room_number"), str)
         }
         self.languages = MODEL_LANGUAGES
+        self.glossed = GLOSSED_LANGUAGES
         self._encoder = encoder
         # Text -> vector of what the step embedded (instructions and their masked rests), so a
         # repeated instruction, or one `prefetch` embedded in a batch, is not embedded again.
@@ -275,26 +330,73 @@ class SemanticStep:
         """Forget embedded instructions (the benchmark times each one afresh)."""
         self._vectors.clear()
 
+    def english(self, instruction: str) -> tuple[str | None, tuple[str, ...]]:
+        """The English gloss of a Romanian instruction (None: a word is unknown; those words),
+        or the instruction itself when it is in a language the model reads."""
+        from sasctl.resolve.semantic.glossary import english_words, glossary_ro
+
+        lang = self.language_of(instruction)
+        if lang in self.languages:
+            return instruction, ()
+        if lang not in self.glossed:
+            return None, ()
+        gloss, unknown = glossary_ro().gloss(instruction, self._known_words | english_words())
+        if gloss is not None and self.language_of(gloss) not in self.languages:
+            return None, ()  # still reads as Romanian: never glossed twice
+        return gloss, unknown
+
+    def language_of(self, text: str) -> str:
+        """`language`, and Romanian too when most of its words are Romanian words of the
+        glossary rather than English ones ("miroase a fum" has no Romanian function word)."""
+        lang = language(text)
+        if lang != "en" or "ro" not in self.glossed:
+            return lang
+        from sasctl.resolve.semantic.glossary import english_words, glossary_ro
+
+        english, known = english_words(), glossary_ro()
+        words = normalize(text).split()
+        ro = sum(1 for w in words if w not in english and known.knows(w))
+        en = sum(1 for w in words if w in english)
+        return "ro" if ro > en else lang
+
     def texts(self, instruction: str) -> list[str]:
         """What `decide` embeds for an instruction: its core, and the rest without the places
         it names (the second-place check), so both go to the model in one call."""
-        if language(instruction) not in self.languages:
-            return []
+        if self.language_of(instruction) not in self.languages:
+            gloss = self.english(instruction)[0]
+            return [] if gloss is None else self._texts(gloss)
+        return self._texts(instruction)
+
+    def _texts(self, instruction: str) -> list[str]:
         norm = self.focus(instruction)
         core = _REQUEST.sub("", norm) or norm
         rest = self._rest(norm.split())
         return [core] if rest is None else [core, rest]
+
+    def goal(self, instruction: str) -> tuple[str, ...] | None:
+        """`goal_clause`, knowing which words name a place of this map."""
+        return goal_clause(instruction, self._names_place)
+
+    def names_place(self, words: Sequence[str]) -> bool:
+        """Whether words name a place of this map (a class or a node's or POI's name)."""
+        return self._names_place(words)
+
+    def _names_place(self, words: Sequence[str]) -> bool:
+        return bool(self._mentions.find(list(words))) or any(w in self._place_words for w in words)
 
     def focus(self, instruction: str) -> str:
         """The normalised text the step scores: the goal clause when the instruction names a
         place outside it ("next to the plants it's too cold, take me somewhere warm" is about
         "take me somewhere warm"), else the whole instruction."""
         norm = normalize(instruction)
-        goal = goal_clause(instruction)
+        goal = self.goal(instruction)
         if goal is None:
             return norm
         outside = len(self._mentions.find(norm.split())) > len(self._mentions.find(list(goal)))
-        return " ".join(goal) if outside else norm
+        # The rest only says when ("…before my presentation"): it is not what is asked for.
+        rest = [c for c in clauses(instruction) if c.words != goal]
+        background = bool(rest) and all(c.background for c in rest)
+        return " ".join(goal) if outside or background else norm
 
     def prefetch(self, instructions: Sequence[str]) -> None:
         """Embed everything `decide` will need for these instructions, batched."""
@@ -317,11 +419,14 @@ class SemanticStep:
         rows = self._matrix[start : start + len(self.targets[target].phrases)]
         return self.targets[target].phrases[int((rows @ self._vectors[text]).argmax())]
 
-    def decide(self, instruction: str, pose: Pose | None) -> Verdict:
-        """Answer or escalate one instruction that Steps 0-6 could not resolve."""
+    def decide(
+        self, instruction: str, pose: Pose | None, avoid: frozenset[int] = frozenset()
+    ) -> Verdict:
+        """Answer or escalate one instruction that Steps 0-6 could not resolve; never with a
+        node of `avoid` (what a negation excluded: a class answer picks among the others)."""
         norm = normalize(instruction)
         words = norm.split()
-        lang = language(instruction)
+        lang = self.language_of(instruction)
         if lang not in self.languages:
             return Verdict(None, f"semantic_language: {lang} stays on Steps 0-6", {})
         cue = _aversion(norm)
@@ -345,30 +450,39 @@ class SemanticStep:
         best = self.targets[i1]
         rival = next(((s, i) for s, i in ranked[1:] if self._rivals(best, self.targets[i])), None)
         s2 = rival[0] if rival else 0.0
-        info: dict[str, Any] = {
-            "target": best.key,
-            "phrase": self._best_phrase(core, i1),
-            "score": round(s1, 4),
-            "runner_up": None if rival is None else self.targets[rival[1]].key,
-            "runner_up_score": round(s2, 4),
-            "margin": round(s1 - s2, 4),
-            "threshold": tun.threshold,
-            "margin_required": tun.margin,
-            "model_id": self.model_id,
-            "affordances_md5": self.vocabulary.md5,
-            "top": [
-                {"target": self.targets[i].key, "score": round(s, 4),
-                 "nodes": sorted(self.targets[i].nodes)}
-                for s, i in ranked[:TOP_K]
-            ],
-        }  # fmt: skip
+        info = self._match(core, i1, s1, rival, tun.margin)
+        info["top"] = [
+            {"target": self.targets[i].key, "score": round(s, 4),
+             "nodes": sorted(self.targets[i].nodes)}
+            for s, i in ranked[:TOP_K]
+        ]  # fmt: skip
         if not best.nodes:
             return Verdict(None, f"not_on_map: best match {info['phrase']!r} is not here", info)
         if s1 < tun.threshold:
             return Verdict(None, f"semantic_low: {best.key} {s1:.3f} < {tun.threshold}", info)
-        if s1 - s2 < tun.margin:
-            why = f"semantic_margin: {best.key} {s1:.3f} vs {info['runner_up']} {s2:.3f}"
-            return Verdict(None, why, info)
+        if s1 - s2 < tun.margin and rival is not None:
+            # A rival of the same kind ("the chair" vs the radiator, both seats; the men's vs the
+            # women's restroom) does not make the need ambiguous: the margin is then taken over
+            # the best target outside the smallest class or attribute group holding both.
+            group = self._group(best.nodes | self.targets[rival[1]].nodes)
+            outside = None
+            if group is not None:
+                outside = next(
+                    ((s, i) for s, i in ranked[1:] if self._rivals(group, self.targets[i])), None
+                )
+            s3 = outside[0] if outside else 0.0
+            named = self.named_nodes(instruction, group.key) if group is not None else set()
+            if group is None or s1 - s3 < tun.margin or (named and named != set(best.nodes)):
+                why = f"semantic_margin: {best.key} {s1:.3f} vs {info['runner_up']} {s2:.3f}"
+                return Verdict(None, why, info)
+            info.update(
+                group=group.key,
+                sibling=info["runner_up"],
+                sibling_score=info["runner_up_score"],
+                runner_up=None if outside is None else self.targets[outside[1]].key,
+                runner_up_score=round(s3, 4),
+                margin=round(s1 - s3, 4),
+            )
         other = self._second_place(focus.split(), best)
         if other is not None:
             info["masked"] = other
@@ -376,7 +490,95 @@ class SemanticStep:
                 f"two_places: it names {other['named']}, and without it asks for {other['target']}"
             )
             return Verdict(None, why, info)
-        return self._choose(best, ranked, pose, info, focus.split())
+        asked = self.asked_classes(focus)
+        if asked and best.pois and not any(self.env.pois[i].class_name in asked for i in best.pois):
+            # "the plant near the black chair" scored as the chair: not the class it asks for,
+            # but where it is: the instance of the asked class nearest to it, if one is clear.
+            (at,) = best.nodes if len(best.nodes) == 1 else (None,)
+            if at is not None and self.placed_by(focus, at):
+                near = self.within_class(focus, asked, at, avoid)
+                if near is not None:
+                    return near
+            why = f"semantic_class: {best.key} is not a {', '.join(sorted(asked))}"
+            return Verdict(None, why, info)
+        if avoid & best.nodes:
+            pois = tuple(i for i in best.pois if self.env.pois[i].nearest_node_id not in avoid)
+            if not pois or not best.pois:
+                return Verdict(None, f"semantic_negated: {best.key} is what it excludes", info)
+            nodes = frozenset(self.env.pois[i].nearest_node_id for i in pois)
+            best = replace(best, nodes=nodes, pois=pois)
+            info["excluded"] = sorted(avoid)
+        verdict = self._choose(best, ranked, pose, info, focus.split(), words)
+        clash = None if verdict.node_id is None else self.direction_clash(words, verdict.node_id)
+        if clash is not None:
+            return Verdict(None, f"semantic_direction: {clash}", info)
+        return verdict
+
+    def direction_clash(self, words: Sequence[str], node: int) -> str | None:
+        """A compass direction the instruction gives that no POI at `node` has ("the lab at the
+        far west end" scored as CB203's "Eastern end": the model does not tell east from west)."""
+        asked = {r for w in words for r in _COMPASS if w.startswith(r) or w in _COMPASS[r]}
+        if not asked:
+            return None
+        texts = [" ".join(self._poi_text[i]) for i, p in enumerate(self.env.pois)
+                 if p.nearest_node_id == node]  # fmt: skip
+        if any(all(r in t for r in asked) for t in texts):
+            return None
+        return f"{', '.join(sorted(asked))} is not where node {node} is"
+
+    def english_words_of(self, words: Sequence[str]) -> list[str]:
+        """Words as the English labels name them: a Romanian phrase's gloss ("toaleta
+        barbatilor" -> "toilet men", so the label `type: men` narrows it), else the words."""
+        text = " ".join(words)
+        if self.language_of(text) in self.languages:
+            return list(words)
+        gloss = self.english(text)[0]
+        return list(words) if gloss is None else normalize(gloss).split()
+
+    def asks_something(self, text: str) -> bool:
+        """Whether a text holds a word beyond requests and stop words ("take me to" does not)."""
+        words = set(normalize(text).split())
+        return bool(words - STOPWORDS - _NEEDS - _REQUEST_WORDS)
+
+    def vague_exclusion(self, words: Sequence[str]) -> bool:
+        """Whether negated words exclude an area or point back, not a place: "near the windows",
+        "lângă calorifer", "the ones on the south side" (which ones: said elsewhere)."""
+        ws = [w for w in normalize(" ".join(words)).split() if w not in ("the", "a", "an")]
+        if not _BACK.isdisjoint(ws) or any(w in _LANDMARK for w in ws):
+            return True
+        return any(p in _LANDMARK_PAIRS for p in itertools.pairwise(ws))
+
+    def negated_nodes(self, scopes: Sequence[Sequence[str]]) -> frozenset[int]:
+        """The nodes of what each negated phrase means, as the model reads it ("fresh air" in
+        "no fresh air for me" is the window that opens), when it clears the threshold: a
+        negation excludes what it means, not only the places it names."""
+        out: set[int] = set()
+        texts = []
+        for scope in scopes:
+            text = " ".join(scope)
+            if self.language_of(text) not in self.languages:
+                text = self.english(text)[0] or ""
+            words = frozenset(normalize(f"{' '.join(scope)} {text}").split())
+            # "not the gents": the instance it names apart from its siblings, not the class.
+            cued = {n for n, cues in self._distinct.items() if cues & words}
+            out |= cued
+            if not cued and self.asks_something(text):
+                texts.append(_REQUEST.sub("", normalize(text)))
+        if not texts:
+            return frozenset(out)
+        self.embed(texts)
+        for text in texts:
+            s, i = self.scores(text)[0]
+            if s >= self.tunables.threshold:
+                out.update(self.targets[i].nodes)
+        return frozenset(out)
+
+    def _group(self, nodes: frozenset[int]) -> Target | None:
+        """The smallest class or attribute target holding all of `nodes`, if any."""
+        groups = [
+            t for t in self.targets if t.key.startswith(("class:", "attr:")) and nodes <= t.nodes
+        ]
+        return min(groups, key=lambda t: (len(t.nodes), t.key), default=None)
 
     def _rivals(self, best: Target, other: Target) -> bool:
         """Whether `other` is another answer than `best`: it shares none of its nodes and is not
@@ -403,7 +605,7 @@ class SemanticStep:
             after = words[b : b + 2]
             if (
                 len(after) == 2
-                and after[0] == "de"
+                and after[0] in _OF
                 and after[1] not in _RO_PREPOSITIONS | _DIRECTIONS
                 and after[1] not in self._known_words
             ):
@@ -434,14 +636,47 @@ class SemanticStep:
             w for i in tied for w in self._node_words.get(self.env.pois[i].nearest_node_id, ())
         }
         named |= {w for i in tied for w in self._cues.get(i, ())} | set(room.split())
-        left = set(normalize(instruction).split()) - named - STOPWORDS - _NEEDS - _REQUEST_WORDS
-        if left:
+        goal = self.goal(instruction)
+        if goal is None and len(clauses(instruction)) > 1:
+            return None  # no clause to go by: the room may be an aside
+        words = list(goal) if goal is not None else normalize(instruction).split()
+        if named.isdisjoint(words):
+            return None  # the room is named outside the request ("after the seminar in CB203")
+        left = set(words) - named - STOPWORDS - _NEEDS - _REQUEST_WORDS
+        # Words about which part ("the back door of CB203") or another place named in the
+        # request decide between the parts; anything else ("a delivery for CB203") does not.
+        own = {self.env.pois[i].class_name for i in tied}
+        other = {c for _, _, cs in self._mentions.find(words) for c in cs} - own
+        if left & _PART_WORDS or other:
             return None
         pois = self.env.pois
         dist = sorted((euclidean(pose.x, pose.y, pois[i].x, pois[i].y), i) for i in tied)
         if dist[1][0] - dist[0][0] < PROXIMITY_NEAR_TIE_M:
             return None
         return pois[dist[0][1]].nearest_node_id
+
+    def respelled(self, instruction: str) -> str | None:
+        """The instruction with each misspelt word written as the word of this map's vocabulary
+        it is one slip from ("toylet" -> "toilet", "chiar" -> "chair"), when a word is neither
+        English, nor the map's, nor Romanian the glossary knows; else None."""
+        import difflib
+
+        from sasctl.resolve.semantic.glossary import english_words
+
+        if self.language_of(instruction) not in self.languages:
+            return None
+        if _aversion(normalize(instruction)):
+            return None  # the step escalates it: a respelt name must not slip past to Step 2
+        english = english_words()
+        words = normalize(instruction).split()
+        out, changed = [], False
+        for w in words:
+            if len(w) >= 4 and w.isalpha() and w not in english and w not in self._known_words:
+                close = difflib.get_close_matches(w, self._spelling, n=1, cutoff=SPELLING_CUTOFF)
+                if close:
+                    w, changed = close[0], True
+            out.append(w)
+        return " ".join(out) if changed else None
 
     def room_spelled_by_number(self, instruction: str) -> str | None:
         """The instruction with each bare number that is the number of exactly one room of the
@@ -465,23 +700,98 @@ class SemanticStep:
     def outside_goal(self, instruction: str, node: int) -> str | None:
         """The goal clause, when the instruction names `node` only outside it ("I left my coat
         by the radiator but I need the gents": the radiator is an aside); else None."""
-        goal = goal_clause(instruction)
+        goal = self.goal(instruction)
         own = self._node_words.get(node, frozenset())
         if goal is None or not own.isdisjoint(goal):
             return None
         return " ".join(goal)
 
-    def class_conflict(self, instruction: str, held: frozenset[str]) -> str | None:
-        """The class the instruction asks for, when the answer (of classes `held`) is none of
-        the classes it names ("the plant in the north-east corner" answered with the north
-        window, whose `side` is north)."""
+    def _match(
+        self, text: str, best: int, score: float, rival: tuple[float, int] | None, margin: float
+    ) -> dict[str, Any]:
+        """The record's `extra.semantic_match` for target `best` over `rival`."""
+        s2 = rival[0] if rival else 0.0
+        return {
+            "target": self.targets[best].key,
+            "phrase": self._best_phrase(text, best),
+            "score": round(score, 4),
+            "runner_up": None if rival is None else self.targets[rival[1]].key,
+            "runner_up_score": round(s2, 4),
+            "margin": round(score - s2, 4),
+            "threshold": self.tunables.threshold,
+            "margin_required": margin,
+            "model_id": self.model_id,
+            "affordances_md5": self.vocabulary.md5,
+        }
+
+    def within_class(
+        self,
+        instruction: str,
+        classes: frozenset[str],
+        landmark: int | None = None,
+        avoid: frozenset[int] = frozenset(),
+    ) -> Verdict | None:
+        """The instance of the one class an instruction asks for when Steps 2-4 answered another
+        ("the heater on the south wall": Step 4 found the south window): the class's only
+        instance; with `landmark` (the place Steps 2-4 found, named after "near", "by"...), the
+        instance clearly nearest to it ("the lab next to the men's toilet"); else the one whose
+        own description stands out among its siblings by `POI_MARGIN` ("the plant in the
+        north-east corner"). None: no one instance stands out."""
+        if len(classes) != 1 or self.language_of(instruction) not in self.languages:
+            return None
+        (cls,) = classes
+        mine = {
+            k
+            for k, t in enumerate(self.targets)
+            if t.key.startswith("poi:")
+            and self.env.pois[t.pois[0]].class_name == cls
+            and not t.nodes & avoid
+        }
+        if not mine:
+            return None
+        core = _REQUEST.sub("", normalize(instruction))
+        ranked = self.scores(core)
+        own = [(sc, k) for sc, k in ranked if k in mine]
+        (s1, k1) = own[0]
+        best = self.targets[k1]
+        sibling = next(((sc, k) for sc, k in own[1:] if self.targets[k].nodes != best.nodes), None)
+        s2 = sibling[0] if sibling else 0.0
+        info = self._match(core, k1, s1, sibling, POI_MARGIN)
+        info["choice"] = f"asked_class:{cls}"
+        (node,) = best.nodes
+        if sibling is None:
+            return Verdict(node, f"asked class {cls!r}: its only instance {best.key}", info)
+        if landmark is not None:
+            # Where it is said to be is geometry, which the map knows better than the words of
+            # its descriptions ("near toilets" is said of one lab; both toilets are places).
+            pois = [self.env.pois[self.targets[k].pois[0]] for k in mine]
+            near = self._nearest_clear(self._anchor(landmark, cls), pois)
+            if near is None:
+                return None
+            info["choice"] = f"nearest_to:{self.env.nodes[landmark].name}"
+            why = f"asked class {cls!r}: node {near} is nearest to node {landmark}"
+            return Verdict(near, why, info)
+        clash = self.direction_clash(normalize(instruction).split(), node)
+        if s1 >= self.tunables.threshold and s1 - s2 >= POI_MARGIN and clash is None:
+            why = f"asked class {cls!r}: {best.key} score {s1:.3f} stands out by {s1 - s2:.3f}"
+            return Verdict(node, why, info)
+        return None
+
+    def asked_classes(self, instruction: str) -> frozenset[str]:
+        """The classes an instruction names as what it wants (not after "near", "along"...)."""
         words = normalize(instruction).split()
-        named = {
+        return frozenset(
             c
             for a, _, cs in self._mentions.find(words)
             if not _after_landmark(words, a)
             for c in cs
-        }
+        )
+
+    def class_conflict(self, instruction: str, held: frozenset[str]) -> str | None:
+        """The class the instruction asks for, when the answer (of classes `held`) is none of
+        the classes it names ("the plant in the north-east corner" answered with the north
+        window, whose `side` is north)."""
+        named = self.asked_classes(instruction)
         if not named or not named.isdisjoint(held):
             return None
         return ", ".join(sorted(named))
@@ -493,13 +803,13 @@ class SemanticStep:
         asks for a seat: the named place may be a distractor, so the step does not guess.
         """
         rest = self._rest(words)
-        if rest is None:
-            return None
+        if rest is None or not _THEM.isdisjoint(rest.split()):
+            return None  # "the plants look dry, I want to water them": the rest is about them
         spans = self._mentions.find(words)
         ranked = self.scores(rest)
         s, i = ranked[0]
         other = self.targets[i]
-        if s < MASKED_FLOOR or not other.nodes or not other.nodes.isdisjoint(best.nodes):
+        if s < self.tunables.threshold or not other.nodes or not other.nodes.isdisjoint(best.nodes):
             return None
         # The named place must lose clearly once its name is gone, or the rest is just filler.
         kept = next(sc for sc, j in ranked if j == self.targets.index(best))
@@ -518,14 +828,99 @@ class SemanticStep:
         if not cut:
             return None
         rest = _REQUEST.sub("", " ".join(w for k, w in enumerate(words) if k not in cut))
-        if not set(rest.split()) - STOPWORDS - _NEEDS:
+        # "the closest": which instance, not what (the rest must ask for something else).
+        asked = {w for w in rest.split() if len(w) > 1} - STOPWORDS - _NEEDS - _PROXIMITY_WORDS
+        if not asked - FILLER:  # "please, it's urgent" asks for nothing else
             return None
         return rest
 
     def guard_text(self, instruction: str, node: int) -> str | None:
         """What `guard` embeds: the instruction without the words naming `node` (None: nothing
-        is left that could ask for another place)."""
-        return self._rest(normalize(instruction).split(), self._node_words.get(node, frozenset()))
+        is left that could ask for another place). Romanian is read through its gloss."""
+        rest = self._rest(normalize(instruction).split(), self._node_words.get(node, frozenset()))
+        if rest is None or self.language_of(instruction) in self.languages:
+            return rest
+        gloss = self.english(rest)[0]
+        text = None if gloss is None else _REQUEST.sub("", normalize(gloss))
+        return text if text and self.asks_something(text) else None
+
+    def placed_by(self, instruction: str, node: int) -> bool:
+        """Whether the instruction names `node` as what its goal is near ("next to the men's
+        toilet", "lângă intrarea în hol"), not as an origin ("from", "leaving"), in its goal
+        clause ("it's hot next to the radiator, take me to the window" places nothing)."""
+        goal = self.goal(instruction)
+        words = normalize(instruction).split() if goal is None else list(goal)
+        own = self._node_words.get(node, frozenset())
+        for k, w in enumerate(words):
+            if w not in own or (k > 0 and words[k - 1] in own):
+                continue
+            # One modifier may stand between ("near the black chair").
+            before = [b for b in words[:k] if b not in ("the", "a", "an")][-3:]
+            if any(b in _NEAR for b in before[-2:]):
+                return True
+            if any(p in _NEAR_PAIRS for p in itertools.pairwise(before)):
+                return True
+        return False
+
+    def without_landmark(self, instruction: str, node: int) -> str | None:
+        """The instruction without the landmark phrase naming `node` ("I just came out of CB202
+        and need the toilet" -> "i just came and need the toilet"); None when there is none."""
+        words = normalize(instruction).split()
+        own = self._node_words.get(node, frozenset())
+        for k, w in enumerate(words):
+            if w not in own or (k > 0 and words[k - 1] in own):
+                continue
+            before = [j for j in range(k) if words[j] not in ("the", "a", "an")][-2:]
+            if not before:
+                continue
+            if words[before[-1]] in _LANDMARK:
+                start = before[-1]
+            elif len(before) == 2 and (words[before[0]], words[before[1]]) in _LANDMARK_PAIRS:
+                start = before[0]
+            else:
+                continue
+            end = k
+            while end < len(words) and (words[end] in own or words[end] == "s"):
+                end += 1
+            return " ".join(words[:start] + words[end:])
+        return None
+
+    @staticmethod
+    def is_origin(word: str) -> bool:
+        """Whether a landmark word makes its place an origin ("from", "out of"), not a place
+        the goal is near."""
+        return word in ORIGIN
+
+    def near_landmark(self, answer: int, landmark: int) -> bool:
+        """Whether `answer` is where "near `landmark`" points: for a class of a POI at it, the
+        instance clearly nearest to the landmark (`_nearest_clear`)."""
+        pois = self.env.pois
+        for cls in {p.class_name for p in pois if p.nearest_node_id == answer}:
+            same = [p for p in pois if p.class_name == cls]
+            if self._nearest_clear(self._anchor(landmark, cls), same) == answer:
+                return True
+        return False
+
+    def _anchor(self, landmark: int, cls: str) -> tuple[float, float]:
+        """Where a landmark is: its POIs of other classes than `cls` (the window at plant_5's
+        node, not the plant), else its node."""
+        there = [p for p in self.env.pois if p.nearest_node_id == landmark and p.class_name != cls]
+        if not there:
+            at = self.env.nodes[landmark]
+            return at.x, at.y
+        return sum(p.x for p in there) / len(there), sum(p.y for p in there) / len(there)
+
+    def _nearest_clear(self, at: tuple[float, float], pois: Sequence[Poi]) -> int | None:
+        """The node of the POI nearest to `at` when no other is nearly as near: the next one
+        `LANDMARK_CLEAR_M` farther, or `LANDMARK_RATIO` times as far; else None."""
+        dist = sorted((euclidean(at[0], at[1], p.x, p.y), p.nearest_node_id) for p in pois)
+        if not dist:
+            return None
+        (d1, n1) = dist[0]
+        rest = [d for d, n in dist[1:] if n != n1]
+        if rest and rest[0] - d1 < LANDMARK_CLEAR_M and rest[0] < LANDMARK_RATIO * d1:
+            return None
+        return n1
 
     def landmark(self, instruction: str, node: int) -> str | None:
         """The word before the name of `node` that makes it an origin or a landmark, if any."""
@@ -534,11 +929,12 @@ class SemanticStep:
         for k, w in enumerate(words):
             if w not in own or (k > 0 and words[k - 1] in own):
                 continue
-            before = [b for b in words[:k] if b not in ("the", "a", "an")][-2:]
-            if before and before[-1] in _LANDMARK:
+            before = [b for b in words[:k] if b not in ("the", "a", "an")][-3:]
+            if before and before[-1] in _LANDMARK and not _goes_near(before[:-1], before[-1]):
                 return before[-1]
-            if len(before) == 2 and (before[0], before[1]) in _LANDMARK_PAIRS:
-                return " ".join(before)
+            pair = tuple(before[-2:])
+            if len(pair) == 2 and pair in _LANDMARK_PAIRS and not _goes_near(before[:-2], pair[0]):
+                return " ".join(pair)
         return None
 
     def guard(self, instruction: str, node: int) -> dict[str, Any] | None:
@@ -551,7 +947,7 @@ class SemanticStep:
         ranked = self.scores(rest)
         s, i = ranked[0]
         other = self.targets[i]
-        if s < MASKED_FLOOR or not other.nodes or node in other.nodes:
+        if s < self.tunables.threshold or not other.nodes or node in other.nodes:
             return None
         kept = next((sc for sc, j in ranked if node in self.targets[j].nodes), 0.0)
         if s - kept < MASKED_MARGIN:
@@ -564,6 +960,17 @@ class SemanticStep:
             "model_id": self.model_id,
             "affordances_md5": self.vocabulary.md5,
         }
+
+    def named_nodes(self, instruction: str, key: str) -> set[int]:
+        """The nodes of the instances of target `key` that the instruction names apart from
+        their siblings ("the women's restroom would do" names restroom_women)."""
+        target = next((t for t in self.targets if t.key == key), None)
+        if target is None or len(target.pois) < 2:
+            return set()
+        v = self._named_instances(target, {"score": 0.0}, frozenset(normalize(instruction).split()))
+        if v is None:
+            return set()
+        return set(target.nodes) if v.node_id is None else {v.node_id}
 
     def _named_instances(
         self, best: Target, info: dict[str, Any], words: frozenset[str]
@@ -592,6 +999,7 @@ class SemanticStep:
         pose: Pose | None,
         info: dict[str, Any],
         ordered: list[str],
+        whole: Sequence[str] = (),
     ) -> Verdict:
         words = frozenset(ordered)
         if len(best.nodes) == 1:
@@ -601,7 +1009,9 @@ class SemanticStep:
                 node, f"{best.key} score {info['score']:.3f}, margin {info['margin']:.3f}", info
             )
         pois = self.env.pois
-        named = self._named_instances(best, info, words)
+        # The instance may be named outside the goal clause ("I need to change a diaper, the
+        # women's restroom would do").
+        named = self._named_instances(best, info, words | frozenset(whole))
         if named is not None:
             return named
         inside = {f"poi:{pois[i].obj_id}": i for i in best.pois}
@@ -620,6 +1030,11 @@ class SemanticStep:
         if landmarks:
             # "the lab next to the toilets": the nearest lab would ignore where it is said to be.
             why = f"semantic_relational: {best.key} placed by {', '.join(landmarks)}, not nearest"
+            return Verdict(None, why, info)
+        where = sorted(words & _WHERE)
+        if where:
+            # "the lab at the far east end": the nearest lab would ignore where it is said to be.
+            why = f"semantic_qualifier: {best.key} placed by {' '.join(where)!r}, not nearest"
             return Verdict(None, why, info)
         if pose is None:
             return Verdict(
@@ -696,6 +1111,21 @@ def _instance_cues(env: Environment, vocab: Vocabulary) -> dict[int, frozenset[s
     return out
 
 
+def _distinct_cues(env: Environment, cues: dict[int, frozenset[str]]) -> dict[int, frozenset[str]]:
+    """Node -> the cue words of its POIs that no other POI of the same class has."""
+    by_class: dict[str, list[int]] = {}
+    for i, p in enumerate(env.pois):
+        by_class.setdefault(p.class_name, []).append(i)
+    out: dict[int, set[str]] = {}
+    for idx in by_class.values():
+        for i in idx:
+            others = {w for j in idx if j != i for w in cues.get(j, ())}
+            own = cues.get(i, frozenset()) - others
+            if own and len(idx) > 1:
+                out.setdefault(env.pois[i].nearest_node_id, set()).update(own)
+    return {n: frozenset(ws) for n, ws in out.items()}
+
+
 def _label_words(env: Environment) -> frozenset[str]:
     words: set[str] = set()
     for n in env.nodes.values():
@@ -717,12 +1147,23 @@ def language(text: str) -> str:
 
 def _after_landmark(words: Sequence[str], k: int) -> bool:
     """Whether the word at `k` follows a landmark preposition, with at most one modifier
-    between ("along the south window", "next to the plants")."""
-    before = [w for w in words[:k] if w not in ("the", "a", "an")][-3:]
+    between ("along the south window", "next to the plants"), or a possessive ("next to the
+    men's toilet": "men s")."""
+    before = [w for w in words[:k] if w not in ("the", "a", "an")]
+    if len(before) >= 2 and before[-1] == "s":
+        before = before[:-2]  # "men s": one modifier
+    before = before[-3:]
     if any(w in _LANDMARK or w in _ALONG for w in before[-2:]):
         return True
     pairs = itertools.pairwise(before)
     return any(p in _LANDMARK_PAIRS for p in pairs)
+
+
+def _goes_near(before: Sequence[str], word: str) -> bool:
+    """Whether "near X" is where to go ("take me near the radiator", "vreau lângă calorifer",
+    "wait by the window"): a proximity word right after the request, with no place noun
+    between, makes X the destination, not a landmark."""
+    return (word in _NEAR or word in ("next", "close")) and bool(before) and before[-1] in _GO_TO
 
 
 def _aversion(norm: str) -> str | None:
