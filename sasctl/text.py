@@ -68,18 +68,20 @@ def normalize_nocache(text: str) -> str:
     return normalize_regex(text)
 
 
-def normalize_many(texts: list[str]) -> list[str]:
-    """`normalize_nocache` of each text; ASCII texts (map labels nearly always are) in one pass.
+def normalize_many(texts: list[str]) -> list[tuple[str, ...]]:
+    """The words of `normalize_nocache` of each text; ASCII texts (map labels nearly always
+    are) in one pass.
 
     Joined by newlines, translated and lowered as one string, then split back: 100,000 node
-    names cost one translate instead of 100,000 calls. A text holding a newline, or any
+    names cost one translate instead of 100,000 calls (and splitting a line into words is
+    what joining them with single spaces would undo). A text holding a newline, or any
     non-ASCII text, takes the one-by-one path.
     """
     joined = "\n".join(texts)
     if not joined.isascii() or joined.count("\n") != len(texts) - 1 or not texts:
-        return [normalize_nocache(t) for t in texts]
+        return [tuple(normalize_nocache(t).split()) for t in texts]
     lines = joined.encode().translate(_ASCII_TABLE).decode().lower().split("\n")
-    return [" ".join(line.split()) for line in lines]
+    return list(map(tuple, map(str.split, lines)))
 
 
 def tokenize_nocache(text: str) -> frozenset[str]:

@@ -4,12 +4,15 @@ from __future__ import annotations
 
 import gc
 import math
-from collections.abc import Iterator
+from collections import Counter
+from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
 from functools import cache
+from itertools import repeat
+from operator import attrgetter
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import orjson
 
@@ -17,6 +20,7 @@ from sasctl.env.model import (
     MAX_COORDINATE_M,
     MAX_NODE_ID,
     Edge,
+    EdgeRows,
     Node,
     Perception,
     Poi,
@@ -30,6 +34,9 @@ from sasctl.env.model import (
 from sasctl.errors import EnvError, located
 from sasctl.fileio import InputRefused, read_capped
 
+if TYPE_CHECKING:
+    from sasctl.env import typed
+
 # Map and policy files are small (the FIIR map is 20 kB); a larger file is not one of them, and
 # reading it whole (a FIFO, /dev/zero) would never end.
 MAX_MAP_BYTES = 64 << 20
@@ -41,13 +48,21 @@ MAX_YAML_DEPTH = 32
 _NUMBER = (int, float)
 
 
+# Past this many new containers, a pause ends by moving them out of the collector's view.
+FREEZE_FROM = 200_000
+
+
 @contextmanager
 def gc_paused() -> Iterator[None]:
     """No cyclic garbage collection while a big document is parsed and indexed.
 
     Building a 100,000-node map allocates millions of containers, and every allocation burst
     triggers a collection that walks all of them again: about 80% of orjson's parse time of a
-    60 MB graph. Nothing built here is garbage; collection resumes afterwards.
+    60 MB graph. Nothing built here is garbage; collection resumes afterwards. When the pause
+    built a fleet map's worth, `gc.freeze()` sets what exists aside first: the first collection
+    after it would otherwise walk every one of them (0.1-0.2 s), and then again at each full
+    collection. Frozen objects are still freed when their last reference goes; only a cycle
+    among them would outlive the process's need for it.
     """
     was = gc.isenabled()
     gc.disable()
@@ -55,6 +70,8 @@ def gc_paused() -> Iterator[None]:
         yield
     finally:
         if was:
+            if gc.get_count()[0] >= FREEZE_FROM:
+                gc.freeze()
             gc.enable()
 
 
@@ -70,11 +87,16 @@ def read_input(path: Path, limit: int) -> bytes:
         raise EnvError(located(path, f"{exc.reason}; not a map or policy file")) from None
 
 
-def _read_json(path: Path) -> Any:
+def _parse_json(path: Path, data: bytes) -> Any:
     try:
-        return orjson.loads(read_input(path, MAX_MAP_BYTES))
+        return orjson.loads(data)
     except orjson.JSONDecodeError as exc:
         raise EnvError(located(path, f"not valid JSON ({exc})")) from None
+
+
+# From this size on, a map file is first decoded by `typed` (msgspec, checked while parsed);
+# below it the checker alone is faster than importing msgspec (the bundled map is 20 kB).
+TYPED_FROM_BYTES = 1 << 20
 
 
 def _features(path: Path, doc: Any) -> list[dict[str, Any]]:
@@ -217,7 +239,7 @@ def node_labels(props: dict[str, Any]) -> tuple[str | None, tuple[str, ...]]:
     return name, tuple(classes)
 
 
-def load_graph(path: Path) -> tuple[dict[int, Node], list[Edge], list[str]]:
+def load_graph(path: Path) -> tuple[dict[int, Node], Sequence[Edge], list[str]]:
     """Nav2 Route Server GeoJSON: Point features are nodes, (Multi)LineString features edges.
 
     Accepts what Nav2's GeoJSON loader accepts: edge ids need not be unique (turtlebot4's graph
@@ -235,8 +257,81 @@ def load_graph(path: Path) -> tuple[dict[int, Node], list[Edge], list[str]]:
         return _load_graph(path)
 
 
-def _load_graph(path: Path) -> tuple[dict[int, Node], list[Edge], list[str]]:
-    feats = _features(path, _read_json(path))
+def _load_graph(path: Path) -> tuple[dict[int, Node], Sequence[Edge], list[str]]:
+    data = read_input(path, MAX_MAP_BYTES)
+    if len(data) >= TYPED_FROM_BYTES:
+        from sasctl.env import typed
+
+        feats = typed.graph_features(data)
+        built = None if feats is None else typed_graph(path, feats)
+        if built is not None:
+            return built
+    return checked_graph(path, data)
+
+
+def typed_graph(
+    path: Path, feats: typed.GraphFeatures
+) -> tuple[dict[int, Node], Sequence[Edge], list[str]] | None:
+    """`checked_graph`'s result from decoded features, or None where it would look closer (a
+    repeated node id, an edge to a missing node, no nodes) and so must read the file itself.
+
+    Column by column (map, zip and set operations run in C): per-feature Python code was most
+    of a fleet map's load once parsing no longer was.
+    """
+    from sasctl.env import typed
+
+    points, lines = typed.split(feats)
+    if not points:
+        return None
+    # One pass over each list of structs (scattered in memory: every pass is a cache miss
+    # per feature), then columns.
+    ids, names, metas, coords = zip(*map(_NODE_FIELDS, points), strict=True)
+    xs, ys = zip(*coords, strict=True)
+    if set(map(type, names)) == {str} and set(map(type, metas)) == {type(None)}:
+        names = tuple(map(str.strip, names))
+        if not all(names):  # a blank name: the node is named "node_<id>"
+            names = tuple(n or f"node_{i}" for i, n in zip(ids, names, strict=True))
+        fields: Iterator[tuple[Any, ...]] = zip(ids, names, xs, ys, repeat(()))
+    else:
+        fields = map(_node_fields, ids, names, metas, xs, ys)
+    nodes = dict(zip(ids, map(tuple.__new__, repeat(Node), fields), strict=True))
+    if len(nodes) != len(ids):
+        return None
+    eids: tuple[int, ...] = ()
+    starts: tuple[int, ...] = ()
+    ends: tuple[int, ...] = ()
+    if lines:
+        eids, starts, ends = zip(*map(_EDGE_FIELDS, lines), strict=True)
+        if not set(starts).union(ends).issubset(nodes):
+            return None
+    repeated = {}
+    if len(set(eids)) != len(eids):
+        repeated = {e: n for e, n in Counter(eids).items() if n > 1}
+    edges = EdgeRows(nodes, eids, starts, ends, lambda: map(_COST, lines))
+    return nodes, edges, _repeat_notes(path, repeated)
+
+
+_NODE_FIELDS = attrgetter(
+    "properties.id", "properties.name", "properties.metadata", "geometry.coordinates"
+)
+_EDGE_FIELDS = attrgetter("properties.id", "properties.startid", "properties.endid")
+_COST = attrgetter("properties.cost")
+
+
+def _node_fields(
+    nid: int, name: Any, metadata: Any, x: float, y: float
+) -> tuple[int, str, float, float, tuple[str, ...]]:
+    """A node's fields as `checked_graph` derives them (name and classes from metadata)."""
+    if type(metadata) is dict or type(name) is not str or not name.strip():
+        name, classes = node_labels({"name": name, "metadata": metadata})
+    else:
+        name, classes = name.strip(), ()
+    return nid, name or f"node_{nid}", x, y, classes
+
+
+def checked_graph(path: Path, data: bytes) -> tuple[dict[int, Node], list[Edge], list[str]]:
+    """The graph from parsed JSON, every value checked; a defect is an error naming its field."""
+    feats = _features(path, _parse_json(path, data))
     nodes: dict[int, Node] = {}
     raw_edges: list[tuple[int, dict[str, Any]]] = []
     lim = MAX_COORDINATE_M
@@ -292,17 +387,21 @@ def _load_graph(path: Path) -> tuple[dict[int, Node], list[Edge], list[str]]:
         edges.append(Edge(eid, a.id, b.id, cost_f, euclidean(a.x, a.y, b.x, b.y)))
     if not nodes:
         raise EnvError(located(path, "the route graph has no Point features (nodes)"))
-    notes: list[str] = []
-    if repeated:
-        ids = ", ".join(f"{e} ({n}x)" for e, n in sorted(repeated.items()))
-        notes.append(
-            located(
-                path,
-                f"{len(repeated)} edge id(s) repeat: {ids}; kept every edge, as Nav2 does",
-                field="properties.id",
-            )
+    return nodes, edges, _repeat_notes(path, repeated)
+
+
+def _repeat_notes(path: Path, repeated: dict[int, int]) -> list[str]:
+    """The note naming edge ids that occur more than once (with their counts), if any."""
+    if not repeated:
+        return []
+    ids = ", ".join(f"{e} ({n}x)" for e, n in sorted(repeated.items()))
+    return [
+        located(
+            path,
+            f"{len(repeated)} edge id(s) repeat: {ids}; kept every edge, as Nav2 does",
+            field="properties.id",
         )
-    return nodes, edges, notes
+    ]
 
 
 def _plain_polyline(geometry: dict[str, Any], gtype: str, lim: float) -> bool:
@@ -361,7 +460,41 @@ def load_pois(path: Path, nodes: dict[int, Node]) -> list[Poi]:
 
 
 def _load_pois(path: Path, nodes: dict[int, Node]) -> list[Poi]:
-    feats = _features(path, _read_json(path))
+    data = read_input(path, MAX_MAP_BYTES)
+    if len(data) >= TYPED_FROM_BYTES:
+        from sasctl.env import typed
+
+        feats = typed.poi_features(data)
+        built = None if feats is None else typed_pois(feats, nodes)
+        if built is not None:
+            return built
+    return checked_pois(path, data, nodes)
+
+
+def typed_pois(feats: typed.PoiFeatures, nodes: dict[int, Node]) -> list[Poi] | None:
+    """`checked_pois`'s result from decoded features, or None where it would look closer (an
+    empty or repeated obj_id, a nearest node that is not one) and so must read the file.
+
+    Column by column, as `typed_graph`."""
+    if not feats:
+        return []
+    obj_ids, nearest, attrs, coords, *texts = zip(*map(_POI_FIELDS, feats), strict=True)
+    if not all(obj_ids) or len(set(obj_ids)) != len(obj_ids):
+        return None
+    if not set(nearest).issubset(nodes):
+        return None
+    xs, ys = zip(*coords, strict=True)
+    cls, sig, cat, src = (
+        tuple(default if v is None else v for v in column) if None in column else column
+        for column, (_, default) in zip(texts, POI_TEXTS, strict=True)
+    )
+    attrs = tuple({} if a is None else a for a in attrs)
+    return list(map(Poi, obj_ids, cls, nearest, sig, cat, xs, ys, attrs, src))
+
+
+def checked_pois(path: Path, data: bytes, nodes: dict[int, Node]) -> list[Poi]:
+    """The POIs from parsed JSON, every value checked; a defect is an error naming its field."""
+    feats = _features(path, _parse_json(path, data))
     pois: list[Poi] = []
     seen: set[str] = set()
     for i, f in enumerate(feats):
@@ -403,6 +536,13 @@ POI_TEXTS = (
     ("visual_signature_type", "none"),
     ("category", ""),
     ("source", "manual"),
+)
+_POI_FIELDS = attrgetter(
+    "properties.obj_id",
+    "properties.nearest_node_id",
+    "properties.attributes",
+    "geometry.coordinates",
+    *(f"properties.{key}" for key, _ in POI_TEXTS),
 )
 
 

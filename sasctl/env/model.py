@@ -3,8 +3,9 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
-from typing import Any, NamedTuple
+from typing import Any, NamedTuple, overload
 
 from sasctl.errors import UsageError
 
@@ -65,6 +66,55 @@ class Edge(NamedTuple):
     end: int
     cost: float
     length: float
+
+
+class EdgeRows(Sequence[Edge]):
+    """A graph's edges as columns, made `Edge` tuples on first use.
+
+    Resolving never reads an edge; only paths, counts and the contract's checks do. A fleet
+    map's 250,000 `Edge` tuples (with their lengths) are built when one is first asked for,
+    from columns the loader has already checked (every end a node, every cost in range).
+    """
+
+    __slots__ = ("_columns", "_edges", "_nodes")
+
+    def __init__(
+        self,
+        nodes: Mapping[int, Node],
+        ids: Sequence[int],
+        starts: Sequence[int],
+        ends: Sequence[int],
+        costs: Callable[[], Iterable[float | None]],  # None: null in the file, cost 0
+    ) -> None:
+        self._nodes = nodes
+        self._columns = (ids, starts, ends, costs)
+        self._edges: tuple[Edge, ...] | None = None
+
+    def _all(self) -> tuple[Edge, ...]:
+        if self._edges is None:
+            nodes, hypot = self._nodes, math.hypot
+            ids, starts, ends, costs = self._columns
+            out = []
+            for eid, s, e, cost in zip(ids, starts, ends, costs(), strict=True):
+                a, b = nodes[s], nodes[e]
+                # = euclidean(a.x, a.y, b.x, b.y), inlined
+                out.append(Edge(eid, s, e, 0.0 if cost is None else cost,
+                                hypot(a.x - b.x, a.y - b.y)))  # fmt: skip
+            self._edges = tuple(out)
+        return self._edges
+
+    def __len__(self) -> int:
+        return len(self._columns[0])
+
+    @overload
+    def __getitem__(self, index: int) -> Edge: ...
+    @overload
+    def __getitem__(self, index: slice) -> tuple[Edge, ...]: ...
+    def __getitem__(self, index: int | slice) -> Edge | tuple[Edge, ...]:
+        return self._all()[index]
+
+    def __iter__(self) -> Iterator[Edge]:
+        return iter(self._all())
 
 
 @dataclass(frozen=True, slots=True)

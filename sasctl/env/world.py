@@ -4,12 +4,13 @@ from __future__ import annotations
 
 import heapq
 from collections import Counter
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from functools import cache, cached_property
 from pathlib import Path
 
 from sasctl.env.load import BUNDLED, load_graph, load_pois, load_policy, load_site
-from sasctl.env.model import Edge, Node, Poi, Policy, Site, euclidean
+from sasctl.env.model import Edge, EdgeRows, Node, Poi, Policy, Site, euclidean
 from sasctl.errors import EnvError
 
 # Any other GeoJSON last: Nav2's own test graphs have names such as error_codes.geojson.
@@ -41,7 +42,7 @@ class Environment:
 
     files: EnvFiles
     nodes: dict[int, Node]
-    edges: tuple[Edge, ...]
+    edges: Sequence[Edge]  # a fleet map's are built on first use (`EdgeRows`)
     pois: tuple[Poi, ...]
     policy: Policy
     site: Site = field(default_factory=Site)
@@ -186,7 +187,7 @@ def load_env(directory: Path | None = None) -> Environment:
     return Environment(
         files,
         nodes,
-        tuple(edges),
+        edges if isinstance(edges, EdgeRows) else tuple(edges),
         tuple(pois),
         load_policy(files.policy) if files.policy is not None else Policy(),
         load_site(files.site) if files.site is not None else Site(),

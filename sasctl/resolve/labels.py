@@ -9,7 +9,10 @@ one substring scan per label.
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Sequence
+from collections import Counter
+from collections.abc import Hashable, Iterable, Sequence
+from itertools import chain, compress, repeat
+from operator import itemgetter
 from typing import Generic, TypeVar
 
 from sasctl.env import Environment, Poi
@@ -36,7 +39,36 @@ def phrase(text: str) -> tuple[str, ...]:
 
 def _labels(texts: list[str]) -> list[tuple[str, ...]]:
     # Labels unique to one node or object (names, obj_ids) would only churn the text cache.
-    return [tuple(t.split()) for t in normalize_many(texts)]
+    return normalize_many(texts)
+
+
+def _repeating_labels(texts: list[str]) -> list[tuple[str, ...]]:
+    """`_labels` for texts that repeat (attribute values: "small", "window"): each distinct
+    text is normalised once."""
+    distinct = list(dict.fromkeys(texts))
+    words = dict(zip(distinct, normalize_many(distinct), strict=True))
+    return list(map(words.__getitem__, texts))
+
+
+K = TypeVar("K", bound=Hashable)
+T = TypeVar("T")
+
+
+def grouped(keys: Sequence[K], payloads: Sequence[T]) -> dict[K, tuple[T, ...]]:
+    """Each key with the payloads beside it, in order.
+
+    Most labels of a fleet map are unique (names, obj_ids), so the keys go into a dict in one
+    C-level pass and only the keys that repeat are collected in Python: a loop over every
+    entry was a third of indexing a 100,000-node map.
+    """
+    out: dict[K, tuple[T, ...]] = dict(zip(keys, zip(payloads, strict=True), strict=True))
+    if len(out) < len(keys):
+        repeats = {k for k, n in Counter(keys).items() if n > 1}
+        groups: dict[K, list[T]] = {k: [] for k in repeats}
+        for k, p in compress(zip(keys, payloads, strict=True), map(repeats.__contains__, keys)):
+            groups[k].append(p)
+        out.update((k, tuple(v)) for k, v in groups.items())
+    return out
 
 
 def attribute_labels(poi: Poi) -> list[str]:
@@ -61,9 +93,6 @@ def class_aliases(class_name: str) -> list[str]:
     return [full] if len(words) == 1 else [full, words[-1]]
 
 
-T = TypeVar("T")
-
-
 class PhraseIndex(Generic[T]):
     """Labels keyed by their whole word tuple; `find` reports each label occurring in a word list.
 
@@ -73,15 +102,24 @@ class PhraseIndex(Generic[T]):
     """
 
     def __init__(self, entries: Iterable[tuple[tuple[str, ...], T]]) -> None:
-        by_words: dict[tuple[str, ...], list[T]] = {}
-        for words, payload in entries:
-            if words:
-                by_words.setdefault(words, []).append(payload)
-        self._phrases = {p: tuple(v) for p, v in by_words.items()}
+        pairs = list(entries)
+        self._index([w for w, _ in pairs], [p for _, p in pairs])
+
+    @classmethod
+    def of(cls, labels: Sequence[tuple[str, ...]], payloads: Sequence[T]) -> PhraseIndex[T]:
+        """The index of labels[i] -> payloads[i] (the columns a fleet map is compiled from)."""
+        index = cls.__new__(cls)
+        index._index(labels, payloads)
+        return index
+
+    def _index(self, labels: Sequence[tuple[str, ...]], payloads: Sequence[T]) -> None:
+        phrases = grouped(labels, payloads)
+        phrases.pop((), None)  # a label without word characters is never found
+        self._phrases = phrases
         # A label can only start at one of these words: most instruction words start none.
-        self._first = frozenset(p[0] for p in by_words)
+        self._first = frozenset(map(itemgetter(0), phrases))
         # Longest first, so callers that want a maximal match see it first.
-        self._lengths = sorted({len(p) for p in by_words}, reverse=True)
+        self._lengths = sorted(set(map(len, phrases)), reverse=True)
 
     def find(self, words: Sequence[str]) -> list[tuple[int, int, tuple[T, ...]]]:
         """(start, end, payloads) for every occurrence of every label, in word order."""
@@ -121,40 +159,20 @@ class Labels:
     def _compile(self, env: Environment) -> None:
         pois = env.pois
         ids = sorted(env.nodes)
-        name_words = dict(zip(ids, _labels([env.nodes[nid].name for nid in ids]), strict=True))
-        self.names = PhraseIndex((ws, nid) for nid, ws in name_words.items())
-        # Reverse containment (instruction inside a name): every contiguous span of every name
-        # but the whole name, which `names` already finds (an instruction equal to a name
-        # contains it), and both callers take the union. Ids arrive ascending, so each tuple is
-        # sorted; a name repeating a word repeats an id, which the callers' sets absorb.
-        spans: dict[str, list[int]] = {}
-        for nid, ws in name_words.items():
-            n = len(ws)
-            if n < 2:
-                continue
-            for w in ws:
-                spans.setdefault(w, []).append(nid)
-            for k in range(2, n):
-                for i in range(n - k + 1):
-                    spans.setdefault(" ".join(ws[i : i + k]), []).append(nid)
-        self.name_spans = {k: tuple(v) for k, v in spans.items()}
-        self.obj_ids = PhraseIndex(
-            (ws, i) for i, ws in enumerate(_labels([p.obj_id for p in pois]))
-        )
+        nodes = env.nodes
+        name_words = _labels([nodes[nid].name for nid in ids])
+        self.names = PhraseIndex.of(name_words, ids)
+        self.name_spans = _name_spans(ids, name_words)
+        self.obj_ids = PhraseIndex.of(_labels([p.obj_id for p in pois]), range(len(pois)))
         # An attribute counts once per (POI, attribute), so the payload is the attribute itself.
-        attrs = [((i, k), v) for i, p in enumerate(pois) for k, v in enumerate(attribute_labels(p))]
-        self.attributes = PhraseIndex(
-            zip(_labels([v for _, v in attrs]), (at for at, _ in attrs), strict=True)
-        )
+        at, values = _attribute_columns(pois)
+        self.attributes = PhraseIndex.of(_repeating_labels(values), at)
         self.classes = PhraseIndex(
             (phrase(alias), p.class_name)
             for p in sorted({p.class_name: p for p in pois}.values(), key=lambda p: p.class_name)
             for alias in class_aliases(p.class_name)
         )
-        instances: dict[str, list[int]] = {}
-        for i, p in enumerate(pois):
-            instances.setdefault(p.class_name, []).append(i)
-        self.instances = {c: tuple(v) for c, v in instances.items()}
+        self.instances = grouped([p.class_name for p in pois], range(len(pois)))
         self.proximity = PhraseIndex((phrase(k), k) for k in PROXIMITY)
         self._near = {
             c: NearestIndex([(pois[i].x, pois[i].y, i) for i in inst])
@@ -176,3 +194,32 @@ class Labels:
     def poi(self, index: int) -> Poi:
         """A static POI by its index in the environment."""
         return self.env.pois[index]
+
+
+def _name_spans(ids: list[int], names: list[tuple[str, ...]]) -> dict[str, tuple[int, ...]]:
+    """Reverse containment (instruction inside a name): every contiguous span of every name
+    but the whole name, which `names` already finds (an instruction equal to a name contains
+    it), and both callers take the union. Ids arrive ascending, so each tuple is sorted; a
+    name repeating a word repeats an id, which the callers' sets absorb."""
+    multi = [(nid, ws) for nid, ws in zip(ids, names, strict=True) if len(ws) >= 2]
+    spans = [w for _, ws in multi for w in ws]  # the one-word spans, most of them
+    owners = [nid for nid, ws in multi for _ in ws]
+    for nid, ws in multi:
+        n = len(ws)
+        for k in range(2, n):
+            for i in range(n - k + 1):
+                spans.append(" ".join(ws[i : i + k]))
+                owners.append(nid)
+    return grouped(spans, owners)
+
+
+def _attribute_columns(pois: Sequence[Poi]) -> tuple[list[tuple[int, int]], list[str]]:
+    """((POI index, attribute index), label) of every attribute Step 4 scores, in POI order."""
+    dicts = [p.attributes for p in pois]
+    values = list(chain.from_iterable(map(dict.values, dicts)))
+    if set(map(type, values)) <= {str}:  # every value is its own label
+        lens = list(map(len, dicts))
+        poi_at = chain.from_iterable(map(repeat, range(len(dicts)), lens))
+        return list(zip(poi_at, chain.from_iterable(map(range, lens)), strict=True)), values
+    pairs = [((i, k), v) for i, p in enumerate(pois) for k, v in enumerate(attribute_labels(p))]
+    return [at for at, _ in pairs], [v for _, v in pairs]
