@@ -15,7 +15,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from enum import StrEnum
 from pathlib import Path
-from typing import TYPE_CHECKING, Annotated, Any
+from typing import TYPE_CHECKING, Annotated, Any, NoReturn
 
 import typer
 from typer.core import TyperArgument, TyperCommand, TyperGroup, TyperOption
@@ -1219,13 +1219,19 @@ def _given(name: str, args: list[str]) -> bool:
     )
 
 
-def main(argv: list[str] | None = None) -> None:
-    """Console-script entry point: every error is one line on stderr and an exit code."""
+def entry() -> None:
+    """The console script and `python -m sasctl`: `main` in a process of its own."""
+    main(own_process=True)
+
+
+def main(argv: list[str] | None = None, *, own_process: bool = False) -> None:
+    """The command line: every error is one line on stderr and an exit code (SystemExit)."""
     from typer._click.exceptions import ClickException  # typer's vendored click
 
     from sasctl import progress
 
     args = sys.argv[1:] if argv is None else argv
+    own = own_process
     try:
         progress.enable(False)  # each command that shows progress turns it on (`_progress`)
         _CONFIG.clear()
@@ -1239,19 +1245,43 @@ def main(argv: list[str] | None = None) -> None:
             ctx = getattr(err, "ctx", None)
             see = f" (see `{ctx.command_path} --help`)" if ctx is not None else ""
             sys.stderr.write(f"error: {err.format_message()}{see}\n")
-        sys.exit(err.exit_code)
+        _leave(err.exit_code, own)
     except SasctlError as err:
         sys.stderr.write(f"error: {visible(err.render(_spelling(args)))}\n")
-        sys.exit(err.exit_code)
+        _leave(err.exit_code, own)
     except OSError as err:
         # An output path that cannot be written (read-only, a file where a directory should
         # be, a full disk): the path and the reason on one line, like any other bad input.
         where = err.filename if err.filename is not None else "output"
         sys.stderr.write(f"error: {visible(f'{where}: {err.strerror or err}')}\n")
-        sys.exit(EXIT_USAGE)
+        _leave(EXIT_USAGE, own)
     except (KeyboardInterrupt, typer.Abort):
         sys.stderr.write("error: interrupted\n")
-        sys.exit(EXIT_INTERRUPTED)
+        _leave(EXIT_INTERRUPTED, own)
     if code == EXIT_INTERRUPTED:
         sys.stderr.write("error: interrupted\n")
-    sys.exit(code or 0)
+    _leave(code or 0, own)
+
+
+def _leave(code: int, own: bool) -> NoReturn:
+    """Exit with `code`; a process of its own (`entry`) skips the interpreter's teardown if
+    nothing needs it (in-process callers, the tests among them, get SystemExit).
+
+    Teardown frees every module and object one by one: ~15 ms of a 110 ms `sasctl resolve`.
+    What it does that matters is done here first: the atexit handlers run (multiprocessing's,
+    logging's, weakref finalizers) and stdout and stderr are flushed. While another thread is
+    alive, or if flushing fails (a closed pipe), the normal exit runs instead, as before.
+    """
+    import atexit
+    import os
+    import threading
+
+    if own and threading.active_count() == 1:
+        try:
+            atexit._run_exitfuncs()
+            sys.stdout.flush()
+            sys.stderr.flush()
+        except BaseException:  # the normal exit reports it as it always did
+            sys.exit(code)
+        os._exit(code)
+    sys.exit(code)

@@ -130,7 +130,10 @@ def test_env_option_uses_another_map(tmp_path: Path) -> None:
 # Not on the resolve path: the analytics stack, schema validation, YAML (the bundled map's
 # policy and site come from their JSON twins) and rich (a resolve prints plain lines).
 HEAVY = ("polars", "scipy", "matplotlib", "jsonschema", "numpy", "pyarrow", "statsmodels",
-         "yaml", "rich", "onnxruntime")  # fmt: skip
+         "yaml", "rich", "onnxruntime", "msgspec")  # fmt: skip
+# sasctl's own modules a resolve on the bundled map does not need: the decision record (the
+# resolver shares only `audit.method` with it) and the typed decoder of fleet-sized maps.
+OFF_PATH = ("sasctl.audit.record", "sasctl.env.typed")
 
 
 def test_resolve_imports_no_heavy_library() -> None:
@@ -144,7 +147,8 @@ def test_resolve_imports_no_heavy_library() -> None:
         "except SystemExit as e:\n"
         "    assert e.code == 0, e.code\n"
         "finally:\n"
-        f"    print(sorted(m for m in sys.modules if m.split('.')[0] in {HEAVY!r}))\n"
+        f"    print(sorted(m for m in sys.modules if m.split('.')[0] in {HEAVY!r}"
+        f" or m in {OFF_PATH!r}))\n"
     )
     p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
     assert p.returncode == 0, p.stderr

@@ -24,7 +24,7 @@ from dataclasses import replace
 from functools import lru_cache
 from typing import TYPE_CHECKING, Any
 
-from sasctl.audit.record import Method
+from sasctl.audit.method import Method
 from sasctl.digest.load import LoadedDigest, PromotionEntry
 from sasctl.env import Environment, Poi, Pose
 from sasctl.resolve import negation

@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
-from sasctl.audit.record import Method
+from sasctl.audit.method import Method
 
 # "paper": Algorithm 1 exactly (Steps 0-6, plus the negation and near-tie refusals sasctl always
 # applies); "semantic": the same, then the semantic step when Steps 0-6 fail.
