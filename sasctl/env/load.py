@@ -254,11 +254,10 @@ def load_graph(path: Path) -> tuple[dict[int, Node], Sequence[Edge], list[str]]:
     checker's.
     """
     with gc_paused():
-        return _load_graph(path)
+        return _load_graph(path, read_input(path, MAX_MAP_BYTES))
 
 
-def _load_graph(path: Path) -> tuple[dict[int, Node], Sequence[Edge], list[str]]:
-    data = read_input(path, MAX_MAP_BYTES)
+def _load_graph(path: Path, data: bytes) -> tuple[dict[int, Node], Sequence[Edge], list[str]]:
     if len(data) >= TYPED_FROM_BYTES:
         from sasctl.env import typed
 
@@ -450,17 +449,93 @@ def _cost(path: Path, where: str, eid: int, cost: Any) -> float:
     return cost_f
 
 
+# A fleet map's parsed graph and POIs are kept in the cache (`sasctl.cache`) under the sha256
+# of both files and of the code that builds them (these modules).
+CACHED_FROM_BYTES = TYPED_FROM_BYTES
+CACHE_KIND = "maps"
+_BUILDERS = ("load.py", "typed.py", "model.py")
+
+Loaded = tuple[dict[int, Node], Sequence[Edge], list[str], list[Poi]]
+
+
+def load_map(graph: Path, pois: Path | None) -> tuple[Loaded, str | None]:
+    """`load_graph` and `load_pois` (none without a file), and the content key a big map is
+    cached under (None for a small one: it loads faster than a cache entry would).
+
+    A cached map is the same objects as a fresh load: the loaders' results for the same bytes.
+    """
+    graph_data = read_input(graph, MAX_MAP_BYTES)
+    poi_data = b"" if pois is None else read_input(pois, MAX_MAP_BYTES)
+    digest = None
+    if len(graph_data) + len(poi_data) >= CACHED_FROM_BYTES:
+        from sasctl import cache
+
+        if cache.enabled():
+            here = Path(__file__).parent
+            parts = (graph_data, b"" if pois is None else b"pois:" + poi_data)
+            digest = cache.key(parts, tuple(str(here / m) for m in _BUILDERS))
+            with gc_paused():  # the map's objects, rebuilt from the entry's columns
+                hit = _from_columns(cache.load(CACHE_KIND, digest))
+            if hit is not None:
+                return hit, digest
+    with gc_paused():
+        nodes, edges, notes = _load_graph(graph, graph_data)
+        del graph_data  # 60 MB of a fleet map: not held while the POIs are read
+        found = [] if pois is None else _load_pois(pois, poi_data, nodes)
+    loaded: Loaded = (nodes, edges, notes, found)
+    if digest is not None:
+        from sasctl import cache
+
+        cache.store(CACHE_KIND, digest, _to_columns(loaded))
+    return loaded, digest
+
+
+# A cache entry holds columns of str, int, float and tuples (pickled and read back in C), not
+# `Node`s and `Poi`s: pickling each object by its methods took longer than parsing the map.
+_NODE_COLUMNS = attrgetter("id", "name", "x", "y", "classes")
+_POI_COLUMNS = attrgetter(*Poi.__dataclass_fields__)  # in Poi's field order
+_COLUMNS_FORMAT = 1
+
+
+def _to_columns(loaded: Loaded) -> tuple[Any, ...]:
+    nodes, edges, notes, pois = loaded
+    if isinstance(edges, EdgeRows):
+        edge_cols = edges.columns()
+    else:  # the checker's edges (a big map only it could read)
+        edge_cols = ([e.id for e in edges], [e.start for e in edges], [e.end for e in edges],
+                     [e.cost for e in edges])  # fmt: skip
+    node_cols = tuple(zip(*map(_NODE_COLUMNS, nodes.values()), strict=True))
+    poi_cols = tuple(zip(*map(_POI_COLUMNS, pois), strict=True))
+    return (_COLUMNS_FORMAT, node_cols, edge_cols, notes, poi_cols)
+
+
+def _from_columns(entry: Any) -> Loaded | None:
+    """The loaded map from a cache entry, or None when it is not one (rebuilt then)."""
+    try:
+        fmt, node_cols, edge_cols, notes, poi_cols = entry
+        if fmt != _COLUMNS_FORMAT or type(notes) is not list:
+            return None
+        ids = node_cols[0]
+        nodes = dict(
+            zip(ids, map(tuple.__new__, repeat(Node), zip(*node_cols, strict=True)), strict=True)
+        )
+        edges = EdgeRows.of(nodes, edge_cols)
+        pois = list(map(Poi, *poi_cols)) if poi_cols else []
+    except (TypeError, ValueError, IndexError):
+        return None
+    return nodes, edges, notes, pois
+
+
 def load_pois(path: Path, nodes: dict[int, Node]) -> list[Poi]:
     """Static POI GeoJSON; every POI must name an existing nearest node.
 
     As in `load_graph`, values are tested inline and only a failing one goes to the checker.
     """
     with gc_paused():
-        return _load_pois(path, nodes)
+        return _load_pois(path, read_input(path, MAX_MAP_BYTES), nodes)
 
 
-def _load_pois(path: Path, nodes: dict[int, Node]) -> list[Poi]:
-    data = read_input(path, MAX_MAP_BYTES)
+def _load_pois(path: Path, data: bytes, nodes: dict[int, Node]) -> list[Poi]:
     if len(data) >= TYPED_FROM_BYTES:
         from sasctl.env import typed
 

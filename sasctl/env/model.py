@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
+from functools import partial
 from typing import Any, NamedTuple, overload
 
 from sasctl.errors import UsageError
@@ -105,6 +106,21 @@ class EdgeRows(Sequence[Edge]):
 
     def __len__(self) -> int:
         return len(self._columns[0])
+
+    def columns(self) -> tuple[Sequence[int], Sequence[int], Sequence[int], list[float | None]]:
+        """Ids, start and end nodes, costs (None: null, cost 0): what the map cache keeps."""
+        ids, starts, ends, costs = self._columns
+        return ids, starts, ends, list(costs())
+
+    @classmethod
+    def of(
+        cls,
+        nodes: Mapping[int, Node],
+        columns: tuple[Sequence[int], Sequence[int], Sequence[int], list[float | None]],
+    ) -> EdgeRows:
+        """The edges from `columns()`."""
+        ids, starts, ends, costs = columns
+        return cls(nodes, ids, starts, ends, partial(iter, costs))
 
     @overload
     def __getitem__(self, index: int) -> Edge: ...

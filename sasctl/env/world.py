@@ -9,7 +9,7 @@ from dataclasses import dataclass, field
 from functools import cache, cached_property
 from pathlib import Path
 
-from sasctl.env.load import BUNDLED, load_graph, load_pois, load_policy, load_site
+from sasctl.env.load import BUNDLED, load_map, load_policy, load_site
 from sasctl.env.model import Edge, EdgeRows, Node, Poi, Policy, Site, euclidean
 from sasctl.errors import EnvError
 
@@ -47,6 +47,9 @@ class Environment:
     policy: Policy
     site: Site = field(default_factory=Site)
     notes: tuple[str, ...] = ()  # what the loader accepted but a user should know
+    # The sha256 a fleet-sized map is cached under (`env.load.load_map`): indexes built from
+    # this world may be cached under it too. None for small maps and derived worlds.
+    content_key: str | None = None
 
     @cached_property
     def _adj(self) -> dict[int, list[tuple[int, float]]]:
@@ -179,8 +182,7 @@ def _bare_note(directory: Path | None, files: EnvFiles, from_metadata: int) -> l
 def load_env(directory: Path | None = None) -> Environment:
     """Load a map directory (only the route graph is required); `None` is the bundled FIIR map."""
     files = env_files(directory) if directory is not None else default_env_files()
-    nodes, edges, notes = load_graph(files.graph)
-    pois = load_pois(files.pois, nodes) if files.pois is not None else []
+    (nodes, edges, notes, pois), content_key = load_map(files.graph, files.pois)
     taken = {p.obj_id for p in pois}
     from_metadata = [p for p in metadata_pois(nodes) if p.obj_id not in taken]
     pois += from_metadata
@@ -192,6 +194,7 @@ def load_env(directory: Path | None = None) -> Environment:
         load_policy(files.policy) if files.policy is not None else Policy(),
         load_site(files.site) if files.site is not None else Site(),
         (*_bare_note(directory, files, len(from_metadata)), *notes),
+        content_key,
     )
 
 

@@ -9,14 +9,18 @@ one substring scan per label.
 
 from __future__ import annotations
 
+import sys
 from collections import Counter
 from collections.abc import Hashable, Iterable, Sequence
 from itertools import chain, compress, repeat
 from operator import itemgetter
+from pathlib import Path
 from typing import Generic, TypeVar
 
-from sasctl.env import Environment, Poi
+from sasctl import cache, text
+from sasctl.env import Environment, Poi, world
 from sasctl.env.load import gc_paused
+from sasctl.resolve import spatial
 from sasctl.resolve.spatial import NearestIndex, Ranked, rank_all
 from sasctl.text import normalize, normalize_many
 
@@ -148,13 +152,33 @@ class PhraseIndex(Generic[T]):
         return found
 
 
+# A fleet map's compiled labels are cached (`sasctl.cache`) under its content key and the source
+# of what compiles them: these modules, and the one deriving metadata POIs.
+CACHE_KIND = "labels"
+_COMPILERS = tuple(
+    str(Path(m.__file__ or "")) for m in (sys.modules[__name__], spatial, text, world)
+)
+_STATE = frozenset(
+    ("names", "name_spans", "obj_ids", "attributes", "classes", "instances", "proximity", "_near")
+)
+
+
 class Labels:
-    """Everything Steps 1-6 look up, compiled once per environment."""
+    """Everything Steps 1-6 look up, compiled once per environment (a fleet map's once)."""
 
     def __init__(self, env: Environment) -> None:
         self.env = env
         with gc_paused():  # a fleet map's labels are a million small objects, none garbage
+            if env.content_key is None or not cache.enabled():
+                self._compile(env)
+                return
+            digest = cache.key((env.content_key.encode(),), _COMPILERS)
+            state = cache.load(CACHE_KIND, digest)
+            if type(state) is dict and set(state) == _STATE:
+                self.__dict__.update(state)
+                return
             self._compile(env)
+            cache.store(CACHE_KIND, digest, {k: v for k, v in vars(self).items() if k != "env"})
 
     def _compile(self, env: Environment) -> None:
         pois = env.pois
