@@ -5,8 +5,10 @@ nodes (default 100,000: 30,000 POIs, 20,000 of them plants) is generated once un
 bench/_data/. Measured, SASCTL_BENCH_ROUNDS rounds each (median, min-max):
 
 - load + index: `load_env` on the three files and `Resolver(env)` (every label, the Step 6
-  grid), against `load_env` + the prepared linear scan's `prepare`, and beside the floor:
-  reading and parsing the two GeoJSON files alone;
+  grid), cold (the map cache off: what the first run on a map pays, less writing the cache)
+  and warm (the cache written by a first run: every later run on the same files), against
+  `load_env` + the prepared linear scan's `prepare`, and beside the floor: reading and
+  orjson-parsing the two GeoJSON files alone (no checks, no objects kept);
 - per call, distinct spellings (every text cache misses) and, for Step 6, a different pose on
   each call: compiled against the prepared scan (bench/baseline_resolver.py).
 """
@@ -17,7 +19,11 @@ import gc
 import itertools
 import os
 import random
+import shutil
+import tempfile
 import time
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 import orjson
@@ -25,6 +31,7 @@ import orjson
 from bench import baseline_resolver, table
 from bench.bench_resolve import over_rounds, rounds_of, spellings
 from bench.synth_map import write_map
+from sasctl import cache
 from sasctl.env import Pose, load_env
 from sasctl.env.load import gc_paused
 from sasctl.resolve.resolver import Resolver
@@ -63,34 +70,84 @@ def _parse_floor(d: Path) -> float:
     return time.perf_counter() - t0
 
 
+@contextmanager
+def cache_off() -> Iterator[None]:
+    """The map cache disabled (`SASCTL_CACHE=0`) for the block."""
+    os.environ[cache.OFF_VAR] = "0"
+    try:
+        yield
+    finally:
+        del os.environ[cache.OFF_VAR]
+
+
+@contextmanager
+def own_cache(home: str) -> Iterator[None]:
+    """XDG_CACHE_HOME at `home` for the block (the bench's own map cache, emptied each round;
+    the user's, and the semantic bench's model cache, are left alone)."""
+    was = os.environ.get("XDG_CACHE_HOME")
+    os.environ["XDG_CACHE_HOME"] = home
+    try:
+        yield
+    finally:
+        if was is None:
+            del os.environ["XDG_CACHE_HOME"]
+        else:
+            os.environ["XDG_CACHE_HOME"] = was
+
+
+def _load_and_index(d: Path) -> tuple[Resolver, float]:
+    """`load_env` + `Resolver`, and the seconds they took (a full collection first, outside)."""
+    gc.collect()
+    t0 = time.perf_counter()
+    res = Resolver(load_env(d))
+    return res, time.perf_counter() - t0
+
+
 def main(argv: list[str]) -> None:
     """Print and record load + index and per-call rows."""
     n = int(os.environ.get("SASCTL_BENCH_MAP_NODES", "100000"))
     d = _map(n)
     rounds = table.rounds()
-    ours: list[float] = []
+    cold: list[float] = []
+    warm: list[float] = []
+    first: list[float] = []
     base: list[float] = []
     floor: list[float] = []
-    for _ in range(rounds):
-        t0 = time.perf_counter()
-        env = load_env(d)
-        res = Resolver(env)
-        ours.append(time.perf_counter() - t0)
-        t0 = time.perf_counter()
-        prep = baseline_resolver.prepare(load_env(d), ())
-        base.append(time.perf_counter() - t0)
-        floor.append(_parse_floor(d))
+    with tempfile.TemporaryDirectory(prefix="sasctl-bench-cache-") as home, own_cache(home):
+        for _ in range(rounds):
+            shutil.rmtree(Path(home) / "sasctl", ignore_errors=True)
+            with cache_off():
+                cold.append(_load_and_index(d)[1])
+                t0 = time.perf_counter()
+                prep = baseline_resolver.prepare(load_env(d), ())
+                base.append(time.perf_counter() - t0)
+            first.append(_load_and_index(d)[1])  # writes the cache
+            res, seconds = _load_and_index(d)
+            warm.append(seconds)
+            floor.append(_parse_floor(d))
+    env = res.env
     print(f"{n:,} nodes, {len(env.pois):,} POIs, {len(env.edges):,} edges")
+    once = table.cell(table.Stat.of(first), "s")
+    print(f"  first run on a map (cold + writing the cache): {once}")
     rows = [
         table.record(
             table.Row(
-                f"map load + index, {n:,} nodes",
+                f"map load + index, {n:,} nodes, cold",
                 "s",
-                table.Stat.of(ours),
+                table.Stat.of(cold),
                 {"load + prepare scan": table.Stat.of(base), "parse only": table.Stat.of(floor)},
                 note="target <= 1 s",
             )
-        )
+        ),
+        table.record(
+            table.Row(
+                f"map load + index, {n:,} nodes, warm (cached)",
+                "s",
+                table.Stat.of(warm),
+                {"cold": table.Stat.of(cold), "parse only": table.Stat.of(floor)},
+                note="target <= 1 s",
+            )
+        ),
     ]
     side = max(p.x for p in env.pois)
     rng = random.Random(5)
