@@ -282,10 +282,11 @@ def typed_graph(
     points, lines = typed.split(feats)
     if not points:
         return None
-    # One pass over each list of structs (scattered in memory: every pass is a cache miss
-    # per feature), then columns.
-    ids, names, metas, coords = zip(*map(_NODE_FIELDS, points), strict=True)
-    xs, ys = zip(*coords, strict=True)
+    props = list(map(_PROPERTIES, points))
+    ids: list[int] = list(map(_ID, props))
+    names: Sequence[Any] = list(map(_NAME, props))
+    metas = list(map(_METADATA, props))
+    xs, ys = zip(*map(_COORDINATES, points), strict=True)
     if set(map(type, names)) == {str} and set(map(type, metas)) == {type(None)}:
         names = tuple(map(str.strip, names))
         if not all(names):  # a blank name: the node is named "node_<id>"
@@ -296,13 +297,12 @@ def typed_graph(
     nodes = dict(zip(ids, map(tuple.__new__, repeat(Node), fields), strict=True))
     if len(nodes) != len(ids):
         return None
-    eids: tuple[int, ...] = ()
-    starts: tuple[int, ...] = ()
-    ends: tuple[int, ...] = ()
-    if lines:
-        eids, starts, ends = zip(*map(_EDGE_FIELDS, lines), strict=True)
-        if not set(starts).union(ends).issubset(nodes):
-            return None
+    eprops = list(map(_PROPERTIES, lines))
+    starts: list[int] = list(map(_STARTID, eprops))
+    ends: list[int] = list(map(_ENDID, eprops))
+    if not (all(map(nodes.__contains__, starts)) and all(map(nodes.__contains__, ends))):
+        return None
+    eids: list[int] = list(map(_ID, eprops))
     repeated = {}
     if len(set(eids)) != len(eids):
         repeated = {e: n for e, n in Counter(eids).items() if n > 1}
@@ -310,10 +310,9 @@ def typed_graph(
     return nodes, edges, _repeat_notes(path, repeated)
 
 
-_NODE_FIELDS = attrgetter(
-    "properties.id", "properties.name", "properties.metadata", "geometry.coordinates"
-)
-_EDGE_FIELDS = attrgetter("properties.id", "properties.startid", "properties.endid")
+_PROPERTIES, _COORDINATES = attrgetter("properties"), attrgetter("geometry.coordinates")
+_ID, _NAME, _METADATA = attrgetter("id"), attrgetter("name"), attrgetter("metadata")
+_STARTID, _ENDID = attrgetter("startid"), attrgetter("endid")
 _COST = attrgetter("properties.cost")
 
 
