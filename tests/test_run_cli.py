@@ -215,11 +215,14 @@ def test_two_platforms_one_logs_dir_one_digest(tmp_path: Path) -> None:
     logs = tmp_path / "logs"
     before = DIGEST_B.read_bytes()
     common = ["--logs", str(logs), "--digest", str(DIGEST_B), "--file", str(mission), "-q"]
-    procs = {
-        p: _popen("--platform", p, "--seed", str(i), *common)
+    # Two runs of one platform too: they must still get separate files. (A list: a dict keyed
+    # by platform kept only the last xplorer-c run, and the test read its sibling's log before
+    # that process had finished.)
+    procs = [
+        _popen("--platform", p, "--seed", str(i), *common)
         for i, p in enumerate(["xplorer-b", "xplorer-c", "xplorer-c"])
-    }  # two runs of one platform too: they must still get separate files
-    for p in procs.values():
+    ]
+    for p in procs:
         _, err = p.communicate(timeout=120)
         assert p.returncode == 0, err
     files = sorted(logs.glob("audit_*.jsonl"))
