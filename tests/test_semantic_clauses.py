@@ -67,7 +67,7 @@ def test_a_place_named_only_outside_the_goal_clause_gives_way_to_the_goal_clause
 
 def test_a_goal_clause_that_cannot_be_resolved_escalates() -> None:
     paper, sem = _pair()
-    text = "Un coleg e la CB204, dar eu vreau acasă"
+    text = "Un coleg e la CB204, dar eu vreau la cantină"  # the building has no canteen
     assert paper.resolve(text, MID).node_id == 5
     r = sem.resolve(text, MID)
     assert r.escalated and r.reason.startswith("mentioned: node name 'cb204' is outside")
@@ -84,11 +84,19 @@ def test_an_attribute_answer_of_another_class_than_the_one_asked_for_escalates()
     text = "go to the potted plant on the north side"  # `side: north` is the north window's
     p = paper.resolve(text, MID)
     assert p.step == 4 and "window_north" in p.reason
+    # Five plants, two of them in the north area: no one stands out, so it escalates.
     assert sem.resolve(text, MID).reason.startswith("class_conflict: ")
-    # A class named as where the other is ("plants along the window") is not what is asked for.
-    assert sem.resolve("the chair along the north window", MID).reason.startswith(
-        "class_conflict: "
-    )
+    # A class named as where the other is ("along the window") is not what is asked for: the
+    # asked class's only instance answers, or the instance nearest to the named place.
+    chair = sem.resolve("the chair along the north window", MID)
+    assert chair.node_id == 15 and chair.reason.startswith("asked class 'chair': its only")
+    assert chair.method == "L3a_semantic" and chair.step == 7
+    for toilet, lab in (("men's", 8), ("women's", 5)):
+        r = sem.resolve(f"the lab next to the {toilet} toilet", MID)
+        assert r.node_id == lab and "is nearest to node" in r.reason, toilet
+    # Named in another clause than the goal, a place does not place the goal.
+    text = "It's way too hot next to the radiator, take me to the window that opens"
+    assert sem.resolve(text, MID).node_id != 19
 
 
 def test_a_class_named_with_a_possessive_escalates() -> None:
@@ -124,7 +132,7 @@ def test_a_bare_room_number_is_that_room_when_one_room_has_it() -> None:
     paper, sem = _pair()
     assert paper.resolve("bring these samples to lab 202", MID).escalated
     r = sem.resolve("bring these samples to lab 202", MID)
-    assert r.node_id == 8 and r.reason.startswith("room number 'bring these samples to lab cb202'")
+    assert r.node_id == 8 and r.reason.startswith("spelled 'bring these samples to lab cb202'")
     # A number no room has is still a place the map lacks.
     assert sem.resolve("take me to lab 207", MID).reason.endswith("207 not on the map")
 

@@ -12,9 +12,10 @@ import polars as pl
 from sasctl.audit.columns import CONTEXT, DECISION, STARTUP, Column, coercer, getter, schema
 from sasctl.audit.dataset import SourceFiles, day_expr, is_dataset, read_dataset, scan_dataset
 from sasctl.audit.discover import discover
-from sasctl.audit.fastpath import FastFile, Source, line_count, read_fast_many
+from sasctl.audit.fastpath import FastFile, Source, clean, read_fast_many
 from sasctl.audit.lines import KNOWN_TYPES, Issue, Record, read_lines
 from sasctl.audit.pool import POOL_MIN_BYTES, check_jobs, ordered_map, total_bytes, units
+from sasctl.audit.spill import Spill, write_parts
 from sasctl.progress import track
 
 
@@ -170,13 +171,12 @@ def _read_files(files: list[Path], decision: tuple[Column, ...]) -> Iterator[Fra
             blob = path.read_bytes()
         except OSError:
             blob = b""  # the reference path reports the unreadable file
-        lines = line_count(blob)
-        if lines is None:
+        if not clean(blob):
             yield from _read_batch(batch, decision)
             batch, size = [], 0
             yield _read_slow(path, group, decision)
             continue
-        batch.append(Source(str(path), blob, group, path.stem, lines))
+        batch.append(Source(str(path), blob, group, path.stem))
         size += len(blob)
         if size >= BATCH_BYTES:
             yield from _read_batch(batch, decision)
@@ -201,8 +201,29 @@ def _frames(files: list[Path], decision: tuple[Column, ...], jobs: int) -> Itera
         yield from _read_files(files, decision)
         return
     parts = [(unit, decision) for unit in units(files, jobs, BATCH_BYTES)]
-    for done in ordered_map(_read_unit, parts, jobs):
+    for done in ordered_map(_read_unit, parts, jobs, steal=True):
         yield from done
+
+
+# Logs beyond this many bytes are not read into one frame by `scan_logs`: each unit's decisions
+# are spilled to temporary parquet parts and scanned lazily (audit/spill.py). Below it the frame
+# is cheaper to hold than to write and re-read (spilling cost ~1.5x the CPU at 100k decisions),
+# and extract's peak, ~1.1x the logs' bytes (1.76 GB for 1.49 GiB of logs), stays under 2 GB.
+SPILL_BYTES = 3 << 29  # 1.5 GiB
+
+Tally = tuple[pl.DataFrame, list[Issue], dict[str, int]]  # startups, issues, counts
+
+
+def _spill_unit(job: tuple[list[Path], tuple[Column, ...], Path, int]) -> Tally:
+    """One unit read as `_read_unit` reads it, its decisions written as parts under `root`;
+    only the startups (one a session), issues and counts come back."""
+    files, decision, root, index = job
+    got = _Gather(decision)
+    for frames in _read_files(files, decision):
+        got.add(*frames)
+    log = got.log(files)
+    write_parts(root, index, log.decisions)
+    return log.startups, log.issues, log.counts
 
 
 def decision_columns(names: Collection[str] | None) -> tuple[Column, ...]:
@@ -222,7 +243,7 @@ def read_logs(
     """Read every audit log under `paths`; bad lines become issues, never exceptions.
 
     A directory `sasctl export` wrote is scanned as parquet (`audit/dataset.py`) instead.
-    Clean files are read by the Arrow fast path, several at a time (sasctl/audit/fastpath.py),
+    Clean files are read by the msgspec fast path, several at a time (sasctl/audit/fastpath.py),
     the others line by line; both give the same frames. `columns` limits the decision frame to the
     context columns plus those named (a projection: less to parse, the same values). `jobs`
     worker processes parse (None: one per core; the frames are the same for any number; a
@@ -235,33 +256,54 @@ def read_logs(
     log_files = discover(logs) if logs or not datasets else []
     files = list(log_files)
     decision = decision_columns(columns)
-    decisions: list[pl.DataFrame] = [pl.DataFrame(schema=schema(CONTEXT + list(decision)))]
-    startups: list[pl.DataFrame] = [pl.DataFrame(schema=schema(STARTUP))]
-    issues: list[Issue] = []
-    counts: dict[str, int] = {}
+    got = _Gather(decision)
     for root in datasets:  # an exported parquet dataset: scanned, not parsed
         d, s, sources = read_dataset(root, None if columns is None else [c for c, _, _ in decision])
-        decisions.append(d.select(decisions[0].columns))
-        startups.append(s)
+        got.add(d.select(got.decisions[0].columns), s, [],
+                {"decision": d.height, "navigator_startup": s.height})  # fmt: skip
         files += sources
-        counts["decision"] = counts.get("decision", 0) + d.height
-        counts["navigator_startup"] = counts.get("navigator_startup", 0) + s.height
     frames = _frames(log_files, decision, jobs)
     # one Frames per file, in file order: the bar counts files and their records
     for d, s, i, c in track(frames, "reading audit logs", total=len(log_files),
                             records=lambda f: sum(f[3].values())):  # fmt: skip
-        decisions.append(d)
-        startups.append(s)
-        issues += i
+        got.add(d, s, i, c)
+    return got.log(files)
+
+
+@dataclass
+class _Gather:
+    """Frames of files, units or datasets added in order, as one AuditLog."""
+
+    decision: tuple[Column, ...]
+    decisions: list[pl.DataFrame] = field(default_factory=list)
+    startups: list[pl.DataFrame] = field(default_factory=list)
+    issues: list[Issue] = field(default_factory=list)
+    counts: dict[str, int] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:  # the frames' types even when nothing is added
+        self.decisions.append(pl.DataFrame(schema=schema(CONTEXT + list(self.decision))))
+        self.startups.append(pl.DataFrame(schema=schema(STARTUP)))
+
+    def add(
+        self, d: pl.DataFrame | None, s: pl.DataFrame, i: list[Issue], c: dict[str, int]
+    ) -> None:
+        """One part's frames (None: its decisions are elsewhere), issues and record counts."""
+        if d is not None:
+            self.decisions.append(d)
+        self.startups.append(s)
+        self.issues += i
         for k, n in c.items():
-            counts[k] = counts.get(k, 0) + n
-    return AuditLog(
-        files,
-        pl.concat(decisions, how="vertical", rechunk=True),
-        pl.concat(startups, how="vertical", rechunk=True),
-        issues,
-        counts,
-    )
+            self.counts[k] = self.counts.get(k, 0) + n
+
+    def log(self, files: list[Path]) -> AuditLog:
+        """All of it, the frames concatenated."""
+        return AuditLog(
+            files,
+            pl.concat(self.decisions, how="vertical", rechunk=True),
+            pl.concat(self.startups, how="vertical", rechunk=True),
+            self.issues,
+            self.counts,
+        )
 
 
 @dataclass
@@ -279,24 +321,45 @@ class AuditScan:
     issues: list[Issue] = field(default_factory=list)
     counts: dict[str, int] = field(default_factory=dict)
     in_memory: pl.DataFrame | None = None  # the decisions, when no input was a dataset
+    spill: Spill | None = None  # the temporary parts `decisions` scans, for logs over SPILL_BYTES
+
+    def close(self) -> None:
+        """Remove the temporary parts, if the logs were spilled (the plan is unusable after)."""
+        if self.spill is not None:
+            self.spill.close()
 
 
 def scan_logs(
     paths: Iterable[str | Path], columns: Collection[str] | None = None, jobs: int | None = 1
 ) -> AuditScan:
     """Like `read_logs` (`jobs` processes read the logs), but an exported dataset stays a lazy
-    scan (see AuditScan)."""
+    scan, and logs of more than SPILL_BYTES are read into temporary parquet parts that the
+    plan scans (see AuditScan; `close` it when done)."""
     paths = list(paths)
     datasets = [Path(p) for p in paths if is_dataset(Path(p))]
     logs = [p for p in paths if Path(p) not in datasets]
-    read = read_logs(logs, columns, jobs) if logs or not datasets else None
+    log_files = discover(logs) if logs or not datasets else []
+    spill = None
+    if total_bytes(log_files) > SPILL_BYTES:
+        spill = Spill()
+        try:
+            read: AuditLog | None = _read_spilled(log_files, decision_columns(columns), jobs, spill)
+        except BaseException:
+            spill.close()
+            raise
+    else:
+        read = read_logs(logs, columns, jobs) if logs or not datasets else None
     named = [c for c, _, _ in decision_columns(columns)] if columns is not None else None
     plans: list[pl.LazyFrame] = []
     startups: list[pl.DataFrame] = []
     files: list[pl.Series] = []
     counts: dict[str, int] = {}
     if read is not None:
-        plans.append(read.decisions.lazy().with_columns(day_expr()))
+        plans.append(
+            read.decisions.lazy().with_columns(day_expr())
+            if spill is None
+            else spill.scan(schema(CONTEXT + list(decision_columns(columns))))
+        )
         startups.append(read.startups)
         files.append(pl.Series("file", [str(f) for f in read.files], pl.String))
         counts.update(read.counts)
@@ -313,5 +376,22 @@ def scan_logs(
         pl.concat(startups, how="vertical", rechunk=True),
         read.issues if read is not None else [],
         counts,
-        read.decisions if read is not None and not datasets else None,
+        read.decisions if read is not None and not datasets and spill is None else None,
+        spill,
     )
+
+
+def _read_spilled(
+    files: list[Path], decision: tuple[Column, ...], jobs: int | None, spill: Spill
+) -> AuditLog:
+    """`read_logs` of `files` with the decisions left in `spill`'s parts (an empty frame here)."""
+    jobs = check_jobs(jobs)
+    parts = [
+        (unit, decision, spill.root, i) for i, unit in enumerate(units(files, jobs, BATCH_BYTES))
+    ]
+    got = _Gather(decision)
+    done = ordered_map(_spill_unit, parts, jobs, steal=True)
+    for s, i, c in track(done, "reading audit logs", total=len(parts),
+                         records=lambda t: sum(t[2].values())):  # fmt: skip
+        got.add(None, s, i, c)
+    return got.log(files)

@@ -51,9 +51,9 @@ SEMANTIC_STEP = 7  # the step after Algorithm 1's Steps 0-6
 # Steps from here on answer a place the instruction names (node name, obj_id, attributes, class);
 # with the semantic cascade their answer is checked against what the rest of it asks for.
 GUARDED_STEP = 2
-# Steps that answer a name ("cb204", "hall entry"): after "from"/"near" it is a landmark. Steps 4-6
-# match attributes and location descriptions, which say "near the hall entry" themselves.
-LANDMARK_STEPS = (2, 3)
+# Steps that answer a name ("cb204", "hall entry", Step 4's "the women's toilet"): after
+# "from"/"near"/"by" it is a landmark. Steps 5-6 match a class, which the guards check instead.
+LANDMARK_STEPS = (2, 3, 4)
 
 # What a step hands back: node, method, step, reason, match (the cascade adds the rest).
 _Hit = tuple[int, Method, int, str, dict[str, Any] | None]
@@ -148,12 +148,14 @@ class Resolver:
         pose: Pose | None = None,
         explain: bool = False,
         semantic: bool | None = None,
+        avoid: frozenset[int] = frozenset(),
     ) -> Resolution:
         """Run the cascade on one instruction; `pose` is needed only by Step 6.
 
         `explain` fills `Resolution.candidates` with what each step saw; without it the
         cascade does no diagnostic work (Step 6 would otherwise list every instance).
-        `semantic=False` runs Algorithm 1 alone on a semantic resolver."""
+        `semantic=False` runs Algorithm 1 alone on a semantic resolver. `avoid`: nodes a
+        negation excluded (the semantic cascade re-resolving what the negation leaves)."""
         use_semantic = self.semantic_enabled if semantic is None else semantic
         t0 = time.perf_counter()
         norm, words, tokens = _prepare(instruction)
@@ -169,6 +171,10 @@ class Resolver:
                     seen["negation"] = [
                         {"marker": m.text, "scope": " ".join(m.scope)} for m in neg.found
                     ]
+                if use_semantic:
+                    kept = self._negated_rest(instruction, neg, forbidden, pose, explain, t0)
+                    if kept is not None:
+                        return kept
                 ms = (time.perf_counter() - t0) * 1000.0
                 return Resolution(instruction, None, None, ESC, None, "negation", ms, None,
                                   seen, neg.markers, tuple(sorted(forbidden)))  # fmt: skip
@@ -180,16 +186,22 @@ class Resolver:
             reason = ambiguity[0] if ambiguity else "no_match"
             # A "node N" is Step 1's alone: an unknown or ambiguous one is never guessed at.
             if use_semantic and not refs:
-                return self._semantic_step(instruction, pose, reason, note, t0)
+                return self._semantic_step(instruction, pose, reason, note, t0, avoid)
             return Resolution(
                 instruction, None, None, ESC, None, reason, ms, None, seen, node_refs=refs
             )
         node, method, step, why, match = hit
+        if node in avoid:
+            ms = (time.perf_counter() - t0) * 1000.0
+            reason = f"negated: {why} is what the instruction excludes"
+            return Resolution(instruction, None, None, ESC, None, reason, ms, None, seen)
         if use_semantic and step >= GUARDED_STEP:
-            clause = self._clause_guard(instruction, node, step, why, pose, explain, t0)
+            clause = self._clause_guard(instruction, node, step, why, pose, explain, t0, avoid)
             if clause is not None:
                 return clause
-            guarded = self._semantic_guard(instruction, node, step, why, note, t0)
+            guarded = self._semantic_guard(
+                instruction, node, step, why, note, t0, (pose, explain, avoid)
+            )
             if guarded is not None:
                 return guarded
         name = self.env.nodes[node].name
@@ -331,6 +343,7 @@ class Resolver:
         pose: Pose | None,
         explain: bool,
         t0: float,
+        avoid: frozenset[int],
     ) -> Resolution | None:
         """A Step 2-6 answer the instruction's clause structure says is not what it asks for
         (semantic cascade only): the place is named only outside the goal clause (then the goal
@@ -341,8 +354,17 @@ class Resolver:
         goal = step.outside_goal(instruction, node)
         if goal is not None:
             before_ms = (time.perf_counter() - t0) * 1000.0
-            sub = self.resolve(goal, pose, explain, semantic=True)
+            sub = self.resolve(goal, pose, explain, semantic=True, avoid=avoid)
             ms = before_ms + sub.resolve_ms  # without a model load, as every step's time
+            if sub.node_id is not None and sub.semantic and "target" in sub.semantic:
+                # The instance may be named outside the goal clause: "I need to change my baby's
+                # diaper, the women's restroom would do".
+                named = step.named_nodes(instruction, sub.semantic["target"])
+                if len(named) > 1 or (named and sub.node_id not in named):
+                    reason = f"mentioned: {why} is outside the goal clause {goal!r}; {sub.reason}"
+                    reason += f", but it names node(s) {_ids(sorted(named))}"
+                    return Resolution(instruction, None, None, ESC, None, reason, ms, None,
+                                      sub.candidates, semantic=sub.semantic)  # fmt: skip
             if sub.node_id is not None:
                 return replace(sub, instruction=instruction, resolve_ms=ms,
                                reason=f"goal clause {goal!r}: {sub.reason}")  # fmt: skip
@@ -358,12 +380,70 @@ class Resolver:
         mine = step.possessive(words) if step_no >= 5 else None
         if wanted is None and mine is None:
             return None
-        ms = (time.perf_counter() - t0) * 1000.0
+        load_ms = 0.0
+        if wanted is not None:
+            load_ms = step.load()  # once per process, kept out of resolve_ms as elsewhere
+            near = node if step.placed_by(instruction, node) else None
+            v = step.within_class(instruction, step.asked_classes(instruction), near, avoid)
+            if v is not None and v.node_id is not None:
+                ms = (time.perf_counter() - t0) * 1000.0 - load_ms
+                name = self.env.nodes[v.node_id].name
+                return Resolution(instruction, v.node_id, name, SEM, SEMANTIC_STEP,
+                                  f"{v.reason} (Step {step_no}: {why})", ms, None, {},
+                                  semantic=v.info)  # fmt: skip
+        ms = (time.perf_counter() - t0) * 1000.0 - load_ms
         if wanted is not None:
             reason = f"class_conflict: {why}, but it asks for a {wanted}"
         else:
             reason = f"vague_possessive: {why}, but {mine!r} is not one place of the map"
         return Resolution(instruction, None, None, ESC, None, reason, ms, None, {})
+
+    def _negated_rest(
+        self,
+        instruction: str,
+        neg: negation.Negation,
+        forbidden: set[int],
+        pose: Pose | None,
+        explain: bool,
+        t0: float,
+    ) -> Resolution | None:
+        from sasctl.resolve.semantic.clauses import asks_for_place
+
+        """A negated instruction that also says what it wants ("not the chair, take me to the
+        radiator", "any lab except CB204"), semantic cascade only: what the negation leaves is
+        resolved, never to a node it excludes (by name, or by meaning: `negated_nodes`). None:
+        nothing is left to answer, or the answer would be excluded; then it escalates."""
+        rest = negation.remainder(instruction)
+        step = self.semantic
+        assert step is not None
+        if rest is None or not step.asks_something(rest):
+            return None
+        load_ms = step.load()  # once per process, kept out of resolve_ms as elsewhere
+        avoid: set[int] = set()
+        for m in neg.found:
+            # Each negated phrase must exclude something known (by name or by meaning) and
+            # not an area ("near the windows"): else what it excludes is unknown, and L3b asks.
+            if m.text in negation.AREA_MARKERS:
+                return None  # "away from the windows" excludes an area, not nodes
+            named = self._exclusions.nodes_named(step.english_words_of(m.scope))
+            named |= step.negated_nodes([m.scope])
+            if not named or step.vague_exclusion(m.scope):
+                return None
+            avoid |= named
+        before_ms = (time.perf_counter() - t0) * 1000.0 - load_ms
+        sub = self.resolve(rest, pose, explain, semantic=True, avoid=frozenset(avoid))
+        if sub.node_id is None or sub.node_id in avoid:
+            return None
+        # What is left must ask for something, or name a place ("not the hall exit, the hall
+        # entrance", "not the gents, the other toilet"): "I'm not looking for the extinguisher,
+        # relax" asks for nothing.
+        names = step.names_place(normalize_nocache(rest).split())
+        if not asks_for_place(rest) and not names and (sub.step is None or sub.step > 5):
+            return None
+        why = f"negation {', '.join(neg.markers)} excludes {_ids(sorted(avoid))}; rest {rest!r}"
+        return replace(sub, instruction=instruction, reason=f"{why}: {sub.reason}",
+                       resolve_ms=before_ms + sub.resolve_ms, negation_markers=neg.markers,
+                       forbidden_nodes=tuple(sorted(forbidden)))  # fmt: skip
 
     def _step4_tie(self, instruction: str) -> list[int]:
         """The POIs Step 4 tied between (empty when it did not tie)."""
@@ -393,6 +473,7 @@ class Resolver:
         why: str,
         seen: dict[str, Any] | None,
         t0: float,
+        context: tuple[Pose | None, bool, frozenset[int]],
     ) -> Resolution | None:
         """A Step 2-6 answer the semantic step says names a place the instruction does not ask
         for (only with the semantic cascade; Algorithm 1 alone never runs this)."""
@@ -400,6 +481,9 @@ class Resolver:
         assert step is not None
         word = step.landmark(instruction, node) if step_no in LANDMARK_STEPS else None
         if word is not None:
+            kept = self._landmark_rest(instruction, node, word, why, t0, context)
+            if kept is not None:
+                return kept
             ms = (time.perf_counter() - t0) * 1000.0
             reason = f"landmark: {why}, but {word!r} makes it a landmark, not the destination"
             return Resolution(instruction, None, None, ESC, None, reason, ms, None, seen or {})
@@ -421,6 +505,34 @@ class Resolver:
         )
         return Resolution(instruction, None, None, ESC, None, reason, ms, None, seen or {})
 
+    def _landmark_rest(
+        self,
+        instruction: str,
+        node: int,
+        word: str,
+        why: str,
+        t0: float,
+        context: tuple[Pose | None, bool, frozenset[int]],
+    ) -> Resolution | None:
+        """What the instruction asks for once the landmark is set aside ("I just came out of
+        CB202 and need the toilet" asks for a toilet), never the landmark itself; after "near",
+        "next to", "by" the answer must also be the instance of its class nearest to it."""
+        step = self.semantic
+        assert step is not None
+        pose, explain, avoid = context
+        rest = step.without_landmark(instruction, node)
+        if rest is None or not step.asks_something(rest):
+            return None
+        before_ms = (time.perf_counter() - t0) * 1000.0
+        sub = self.resolve(rest, pose, explain, semantic=True, avoid=avoid | {node})
+        if sub.node_id is None or sub.node_id == node:
+            return None
+        if not step.is_origin(word) and not step.near_landmark(sub.node_id, node):
+            return None
+        reason = f"landmark {word!r} set aside ({why}); rest {rest!r}: {sub.reason}"
+        return replace(sub, instruction=instruction, reason=reason,
+                       resolve_ms=before_ms + sub.resolve_ms)  # fmt: skip
+
     def _semantic_step(
         self,
         instruction: str,
@@ -428,31 +540,44 @@ class Resolver:
         reason: str,
         seen: dict[str, Any] | None,
         t0: float,
+        avoid: frozenset[int],
     ) -> Resolution:
         """The step after Steps 0-6; its one-time build and load are timed apart from resolve_ms."""
         first = self._semantic is None or self._semantic.load_ms is None
         t1 = time.perf_counter()
         step = self.semantic
         assert step is not None
-        from sasctl.resolve.semantic.step import language
-
         room = step.one_room(instruction, self._step4_tie(instruction), pose)
         if room is not None:
             ms = (time.perf_counter() - t0) * 1000.0
             why = f"{reason}; one room: its part nearest the robot is node {room}"
             return Resolution(instruction, room, self.env.nodes[room].name, DET, 4, why, ms,
                               None, seen or {})  # fmt: skip
-        spelled = step.room_spelled_by_number(instruction)
-        if spelled is not None:  # "lab 202": the cascade again, with the room's name
+        spelled = step.room_spelled_by_number(instruction) or step.respelled(instruction)
+        if spelled is not None:  # "lab 202", "toylet": the cascade again, with the map's word
             before_ms = (t1 - t0) * 1000.0
-            sub = self.resolve(spelled, pose, seen is not None, semantic=True)
-            why = f"room number {spelled!r}: {sub.reason}"
+            sub = self.resolve(spelled, pose, seen is not None, semantic=True, avoid=avoid)
+            why = f"spelled {spelled!r}: {sub.reason}"
             return replace(sub, instruction=instruction, reason=why,
                            resolve_ms=before_ms + sub.resolve_ms)  # fmt: skip
-        if language(instruction) in step.languages:  # else it escalates without the model
+        lang = step.language_of(instruction)
+        if lang not in step.languages and lang in step.glossed:
+            gloss, unknown = step.english(instruction)
+            if gloss is not None:  # the English gloss through the semantic cascade
+                before_ms = (t1 - t0) * 1000.0
+                sub = self.resolve(gloss, pose, seen is not None, semantic=True, avoid=avoid)
+                why = f"{lang} gloss {gloss!r}: {sub.reason}"
+                return replace(sub, instruction=instruction, reason=why,
+                               resolve_ms=before_ms + sub.resolve_ms)  # fmt: skip
+            if unknown:
+                ms = (time.perf_counter() - t0) * 1000.0
+                lacks = ", ".join(unknown)
+                why = f"{reason}; semantic_language: {lang} words the glossary lacks: {lacks}"
+                return Resolution(instruction, None, None, ESC, None, why, ms, None, seen or {})
+        if lang in step.languages:  # else it escalates without the model
             step.load()
         load_ms = (time.perf_counter() - t1) * 1000.0 if first else 0.0
-        verdict = step.decide(instruction, pose)
+        verdict = step.decide(instruction, pose, avoid)
         ms = (time.perf_counter() - t0) * 1000.0 - load_ms
         info = dict(verdict.info)
         if load_ms:
