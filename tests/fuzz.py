@@ -179,7 +179,7 @@ def t_map(rng: random.Random, s: Seeds, tmp: Path) -> str:
     (tmp / "g.geojson").write_text(gt, errors="surrogatepass")
     (tmp / "p.geojson").write_text(pt, errors="surrogatepass")
     try:
-        nodes, _ = load_graph(tmp / "g.geojson")
+        nodes, _, _ = load_graph(tmp / "g.geojson")
         load_pois(tmp / "p.geojson", nodes)
     except SasctlError as err:
         _one_line(err)

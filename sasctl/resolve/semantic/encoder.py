@@ -17,6 +17,7 @@ from importlib import resources
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from sasctl.cache import cache_dir
 from sasctl.errors import SasctlError, opt
 from sasctl.resolve.semantic.wordpiece import WordPiece
 
@@ -35,12 +36,6 @@ THREADS = min(2, os.cpu_count() or 1)
 # file is refused rather than silently answering with different vectors.
 MODEL_SHA256 = "8199be6f699a395f99f89df973f9dc5285fbcfcdb2ae1a4e1201dab014f3d2a6"
 TOKENIZER = "tokenizer.json"
-
-
-def cache_dir() -> Path:
-    """Where the optimised model is kept: `$XDG_CACHE_HOME/sasctl` (default `~/.cache/sasctl`)."""
-    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
-    return Path(base) / "sasctl"
 
 
 class ModelUnavailable(SasctlError):
