@@ -161,3 +161,17 @@ def test_the_cache_key_covers_the_bytes_and_the_code(tmp_path: Path) -> None:
     assert cache.key((b"map",), (str(a),)) != cache.key((b"map",), (str(b),))
     assert cache.key((b"map",), (str(a),)) != cache.key((b"map2",), (str(a),))
     assert cache.key((b"ab", b"c"), ()) != cache.key((b"a", b"bc"), ())
+
+
+def test_a_copy_of_a_cached_map_names_its_own_path(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    # turtlebot4's graph repeats edge ids: the loader's note names the file it read
+    graph = (FIXTURES / "nav2" / "graphs" / "turtlebot4_graph.geojson").read_bytes()
+    _typed_and_cached(monkeypatch, tmp_path / "cache")
+    for name in ("a", "b", "a"):
+        path = tmp_path / name / "route_graph.geojson"
+        path.parent.mkdir(exist_ok=True)
+        path.write_bytes(graph)
+        (_, _, notes, _), digest = load.load_map(path, None)
+        assert digest is not None and notes and all(str(path) in n for n in notes), notes

@@ -102,3 +102,17 @@ def test_an_unwritable_tmpdir_is_one_line(tmp_path: Path, monkeypatch: pytest.Mo
     (line,) = r.stderr.strip().splitlines()
     assert "missing" in line and "set TMPDIR" in line and "Traceback" not in r.stderr
     assert not out.exists()
+
+
+def test_stats_on_spilled_logs_is_stats_on_held_ones(monkeypatch: pytest.MonkeyPatch) -> None:
+    # The analysis keeps the spilled parts alive while its tables query them.
+    from typer.testing import CliRunner
+
+    from sasctl.cli import app
+
+    args = ["stats", "transfer", str(DATASET), "--format", "json"]
+    held = CliRunner().invoke(app, args)
+    monkeypatch.setattr(reader, "SPILL_BYTES", -1)
+    spilled = CliRunner().invoke(app, args)
+    assert held.exit_code == 0 and spilled.exit_code == 0, spilled.output
+    assert spilled.stdout == held.stdout

@@ -471,7 +471,10 @@ def load_map(graph: Path, pois: Path | None) -> tuple[Loaded, str | None]:
 
         if cache.enabled():
             here = Path(__file__).parent
-            parts = (graph_data, b"" if pois is None else b"pois:" + poi_data)
+            # The paths too: the loader's notes name the files as given (`located`), and a
+            # copy of the map elsewhere must not warn about the first one's path.
+            named = str(graph).encode() + b"\0" + (b"" if pois is None else str(pois).encode())
+            parts = (named, graph_data, b"" if pois is None else b"pois:" + poi_data)
             digest = cache.key(parts, tuple(str(here / m) for m in _BUILDERS))
             with gc_paused():  # the map's objects, rebuilt from the entry's columns
                 hit = _from_columns(cache.load(CACHE_KIND, digest))

@@ -18,7 +18,7 @@ from typing import Any, TypeVar
 
 import polars as pl
 
-from sasctl.audit import scan_logs
+from sasctl.audit import AuditScan, scan_logs
 from sasctl.env import Environment, default_env, load_env
 from sasctl.errors import EmptySelection, UsageError, opt
 from sasctl.extract.frame import collect_one
@@ -152,6 +152,9 @@ class Analysis:
     issues: tuple[str, ...] = field(default=())
     # Decisions per (session group, platform): counted once, the denominators' vocabulary.
     pairs: pl.DataFrame = field(default_factory=lambda: pl.DataFrame())
+    # What `decisions` scans: logs over SPILL_BYTES are temporary parquet parts that live as
+    # long as their AuditScan, so the analysis holds it (every table queries the plan later).
+    source: AuditScan | None = field(default=None, compare=False, repr=False)
 
     @property
     def height(self) -> int:
@@ -228,7 +231,7 @@ def analyse(
             f"({len(log.files)} files read); point sasctl stats at audit JSONL files"
         )
     issues = tuple(f"{i.file}:{i.line}: {i.message}" for i in log.issues)
-    return Analysis(log.files, plan, log.startups, scenarios, env, issues, pairs)
+    return Analysis(log.files, plan, log.startups, scenarios, env, issues, pairs, log)
 
 
 @dataclass(frozen=True, slots=True)
