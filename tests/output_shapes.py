@@ -134,7 +134,8 @@ def samples() -> dict[str, list[Any]]:
         r = run_cli("resolve", "go to a place to take a short break for personal needs",
                     "--digest", str(DIGEST_B), "--explain", "-f", "json")  # fmt: skip
         out["resolve"] += [json.loads(line) for line in r.stdout.splitlines()]
-        needs = "I need a seat\nit's cold in here\ntake me to the cafeteria\n"
+        # ... and an answer after a rewrite (a bare room number spelled as the room).
+        needs = "I need a seat\nit's cold in here\ntake me to the cafeteria\ntake me to lab 202\n"
         r = run_cli("resolve", "--pose", "4.5,1.65", "--cascade", "semantic", "--explain",
                     "-f", "json", stdin=needs)  # fmt: skip
         out["resolve"] += [json.loads(line) for line in r.stdout.splitlines()]

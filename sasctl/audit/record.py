@@ -165,6 +165,11 @@ DECISION_FIELDS: tuple[Field, ...] = (
     _f("extra.semantic_match.margin_required", F, "semantic_margin_required", required=True),
     _f("extra.semantic_match.model_id", S, "semantic_model_id", required=True),
     _f("extra.semantic_match.affordances_md5", S, "affordances_md5", required=True),
+    # Schema 2.2: an answer found only after the semantic cascade rewrote the instruction (the
+    # rules, outermost first, and the text that answered), even when Steps 0-6 answered that text.
+    _f("extra.semantic_rewrite", Kind.OBJECT, attr="semantic_rewrite", omit_none=True),
+    _f("extra.semantic_rewrite.rules", L, "semantic_rewrite_rules", required=True),
+    _f("extra.semantic_rewrite.text", S, "semantic_rewrite_text", required=True),
     # The v4.8 perception filter's verdicts: only where a robot reports live detections.
     _f("perception", Kind.OBJECT, attr="perception", omit_none=True),
     _f("perception.admitted", Kind.DETECTIONS, "perception_admitted", required=True),
@@ -204,6 +209,7 @@ class Decision:
     escalation_reason: str | None = None
     m3_match_info: dict[str, Any] | None = None
     semantic_match: dict[str, Any] | None = None  # extra.semantic_match (schema 2.2)
+    semantic_rewrite: dict[str, Any] | None = None  # extra.semantic_rewrite (schema 2.2)
     negation_markers: tuple[str, ...] = ()
     negation_forbidden_nodes: tuple[int, ...] = ()
     xy_error_m: float | None = None

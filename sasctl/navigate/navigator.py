@@ -254,6 +254,7 @@ class Navigator:
             escalation_reason=res.reason if res.escalated else None,
             m3_match_info=res.match,
             semantic_match=res.semantic,
+            semantic_rewrite=res.rewrite,
             negation_markers=res.negation_markers,
             negation_forbidden_nodes=res.forbidden_nodes,
             perception=perception,

@@ -160,6 +160,13 @@ def _replay_one(
             f" {row['affordances_md5']}); replay re-resolves with Algorithm 1 only"
         )
         resolver = None
+    elif row.get("semantic_rewrite_rules") and not resolvers.semantic:
+        rules = ", ".join(row["semantic_rewrite_rules"])
+        missing = (
+            f"answered after the semantic cascade rewrote it ({rules}) to"
+            f" {row['semantic_rewrite_text']!r}; replay re-resolves with Algorithm 1 only"
+        )
+        resolver = None
     if resolver is None:
         return ReplayEntry(
             file,

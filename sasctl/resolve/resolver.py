@@ -366,8 +366,8 @@ class Resolver:
                     return Resolution(instruction, None, None, ESC, None, reason, ms, None,
                                       sub.candidates, semantic=sub.semantic)  # fmt: skip
             if sub.node_id is not None:
-                return replace(sub, instruction=instruction, resolve_ms=ms,
-                               reason=f"goal clause {goal!r}: {sub.reason}")  # fmt: skip
+                return _rewritten(sub, instruction, ("goal_clause", goal),
+                                  f"goal clause {goal!r}: {sub.reason}", ms)  # fmt: skip
             reason = f"mentioned: {why} is outside the goal clause {goal!r}; {sub.reason}"
             return Resolution(instruction, None, None, ESC, None, reason, ms, None,
                               sub.candidates, semantic=sub.semantic)  # fmt: skip
@@ -390,7 +390,8 @@ class Resolver:
                 name = self.env.nodes[v.node_id].name
                 return Resolution(instruction, v.node_id, name, SEM, SEMANTIC_STEP,
                                   f"{v.reason} (Step {step_no}: {why})", ms, None, {},
-                                  semantic=v.info)  # fmt: skip
+                                  semantic=v.info, rewrites=("asked_class",),
+                                  resolved_text=instruction)  # fmt: skip
         ms = (time.perf_counter() - t0) * 1000.0 - load_ms
         if wanted is not None:
             reason = f"class_conflict: {why}, but it asks for a {wanted}"
@@ -441,9 +442,9 @@ class Resolver:
         if not asks_for_place(rest) and not names and (sub.step is None or sub.step > 5):
             return None
         why = f"negation {', '.join(neg.markers)} excludes {_ids(sorted(avoid))}; rest {rest!r}"
-        return replace(sub, instruction=instruction, reason=f"{why}: {sub.reason}",
-                       resolve_ms=before_ms + sub.resolve_ms, negation_markers=neg.markers,
-                       forbidden_nodes=tuple(sorted(forbidden)))  # fmt: skip
+        return _rewritten(sub, instruction, ("negation_remainder", rest), f"{why}: {sub.reason}",
+                          before_ms + sub.resolve_ms, negation_markers=neg.markers,
+                          forbidden_nodes=tuple(sorted(forbidden)))  # fmt: skip
 
     def _step4_tie(self, instruction: str) -> list[int]:
         """The POIs Step 4 tied between (empty when it did not tie)."""
@@ -530,8 +531,8 @@ class Resolver:
         if not step.is_origin(word) and not step.near_landmark(sub.node_id, node):
             return None
         reason = f"landmark {word!r} set aside ({why}); rest {rest!r}: {sub.reason}"
-        return replace(sub, instruction=instruction, reason=reason,
-                       resolve_ms=before_ms + sub.resolve_ms)  # fmt: skip
+        return _rewritten(sub, instruction, ("landmark_set_aside", rest), reason,
+                          before_ms + sub.resolve_ms)  # fmt: skip
 
     def _semantic_step(
         self,
@@ -552,14 +553,18 @@ class Resolver:
             ms = (time.perf_counter() - t0) * 1000.0
             why = f"{reason}; one room: its part nearest the robot is node {room}"
             return Resolution(instruction, room, self.env.nodes[room].name, DET, 4, why, ms,
-                              None, seen or {})  # fmt: skip
-        spelled = step.room_spelled_by_number(instruction) or step.respelled(instruction)
+                              None, seen or {}, rewrites=("one_room",),
+                              resolved_text=instruction)  # fmt: skip
+        spelled = step.room_spelled_by_number(instruction)
+        rule = "room_number"
+        if spelled is None:
+            spelled, rule = step.respelled(instruction), "respelling"
         if spelled is not None:  # "lab 202", "toylet": the cascade again, with the map's word
             before_ms = (t1 - t0) * 1000.0
             sub = self.resolve(spelled, pose, seen is not None, semantic=True, avoid=avoid)
             why = f"spelled {spelled!r}: {sub.reason}"
-            return replace(sub, instruction=instruction, reason=why,
-                           resolve_ms=before_ms + sub.resolve_ms)  # fmt: skip
+            return _rewritten(sub, instruction, (rule, spelled), why,
+                              before_ms + sub.resolve_ms)  # fmt: skip
         lang = step.language_of(instruction)
         if lang not in step.languages and lang in step.glossed:
             gloss, unknown = step.english(instruction)
@@ -567,8 +572,8 @@ class Resolver:
                 before_ms = (t1 - t0) * 1000.0
                 sub = self.resolve(gloss, pose, seen is not None, semantic=True, avoid=avoid)
                 why = f"{lang} gloss {gloss!r}: {sub.reason}"
-                return replace(sub, instruction=instruction, reason=why,
-                               resolve_ms=before_ms + sub.resolve_ms)  # fmt: skip
+                return _rewritten(sub, instruction, ("gloss", gloss), why,
+                                  before_ms + sub.resolve_ms)  # fmt: skip
             if unknown:
                 ms = (time.perf_counter() - t0) * 1000.0
                 lacks = ", ".join(unknown)
@@ -683,6 +688,23 @@ def _m3_seen(m3: PreferenceIndex, score: float, i: int) -> dict[str, Any]:
         "jaccard": round(score, 3),
         "example": e.example,
     }
+
+
+def _rewritten(
+    sub: Resolution,
+    instruction: str,
+    rewrite: tuple[str, str],
+    reason: str,
+    ms: float,
+    **kw: Any,
+) -> Resolution:
+    """`sub`, the cascade's answer to the instruction rewritten by a rule (rule, text), as the
+    instruction's own; an answer records the rule before any `sub` applied, and the text that
+    finally answered (an escalation records none: its reason says what was tried)."""
+    if sub.node_id is not None:
+        rule, text = rewrite
+        kw.update(rewrites=(rule, *sub.rewrites), resolved_text=sub.resolved_text or text)
+    return replace(sub, instruction=instruction, reason=reason, resolve_ms=ms, **kw)
 
 
 def _ids(ids: Sequence[int]) -> str:

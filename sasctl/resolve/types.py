@@ -11,6 +11,21 @@ from sasctl.audit.record import Method
 # applies); "semantic": the same, then the semantic step when Steps 0-6 fail.
 Cascade = Literal["paper", "semantic"]
 CASCADES: tuple[Cascade, ...] = ("semantic", "paper")
+# How the semantic cascade rewrote an instruction before an answer was found (extra.semantic_rewrite
+# .rules, the schema's enum): the goal clause alone, what a negation leaves, the rest once a
+# landmark is set aside, the class the instruction asks for instead of the one a step answered,
+# the part nearest the robot of one room named alone, a bare room number spelled as the room, a
+# word respelled as the map's, a Romanian gloss.
+REWRITE_RULES = (
+    "goal_clause",
+    "negation_remainder",
+    "landmark_set_aside",
+    "asked_class",
+    "one_room",
+    "room_number",
+    "respelling",
+    "gloss",
+)
 
 
 @dataclass(slots=True)
@@ -35,6 +50,18 @@ class Resolution:
     forbidden_nodes: tuple[int, ...] = ()
     semantic: dict[str, Any] | None = None  # the semantic step's extra.semantic_match
     node_refs: tuple[int, ...] = ()  # Step 1: every "node N" the instruction names, in order
+    # The semantic cascade's rewrites before the answer was found (outermost first: "ro_gloss",
+    # "goal_clause", ...) and the text that finally answered; () for an answer to the text as
+    # given. Logged as extra.semantic_rewrite (schema 2.2) so M3 and stats can tell them apart.
+    rewrites: tuple[str, ...] = ()
+    resolved_text: str | None = None
+
+    @property
+    def rewrite(self) -> dict[str, Any] | None:
+        """extra.semantic_rewrite: the rules applied and the text resolved, or None."""
+        if not self.rewrites:
+            return None
+        return {"rules": list(self.rewrites), "text": self.resolved_text}
 
     @property
     def explicit_node(self) -> int | None:

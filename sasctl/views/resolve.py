@@ -28,6 +28,8 @@ def resolution_record(r: Resolution, explain: bool = False) -> dict[str, Any]:
     }
     if r.semantic is not None:
         rec["semantic"] = r.semantic
+    if r.rewrite is not None:
+        rec["rewrite"] = r.rewrite
     if explain:
         rec["candidates"] = r.candidates
     return rec
@@ -66,6 +68,8 @@ def explain_lines(r: Resolution) -> list[str]:
             lines.append(f"    {step}: {_kv(seen) if isinstance(seen, dict) else seen}")
     if r.match is not None:
         lines.append(f"    match: {_kv(r.match)}")
+    if r.rewrites:
+        lines.append(f"    rewritten ({' -> '.join(r.rewrites)}), answered {r.resolved_text!r}")
     return lines
 
 
