@@ -118,3 +118,28 @@ def test_explain_and_json_show_the_rewrite() -> None:
     assert rec["rewrite"] == {"rules": ["room_number"], "text": "take me to lab cb202"}
     plain = json.loads(cli("resolve", "go to cb204", "--cascade", "semantic", "-f", "json").stdout)
     assert "rewrite" not in plain
+
+
+def test_a_batch_embeds_what_its_rewritten_lines_need_together() -> None:
+    texts = sorted(REWRITTEN) + ["I need a seat", "go to cb204"]
+    one, many = _pair()[1], _pair()[1]
+    singles = [one.resolve(t, MID) for t in texts]
+    step = many.semantic
+    assert step is not None
+    step.load()
+    calls: list[int] = []
+    encoder = step._encoder
+    assert encoder is not None
+    encode = encoder.encode
+    try:
+        encoder.encode = lambda chunk: calls.append(len(chunk)) or encode(chunk)  # type: ignore[method-assign]
+        batched = many.resolve_all(texts, MID)
+    finally:
+        encoder.encode = encode  # type: ignore[method-assign]
+    assert [(r.node_id, r.reason, r.rewrites) for r in batched] == [
+        (r.node_id, r.reason, r.rewrites) for r in singles
+    ]
+    # The lines' own texts in one call, then what their rewrites need, together: not one call
+    # per rewritten line (DEFER_ROUNDS rounds, and the last embeds as it goes).
+    assert len(calls) <= 4 < len([t for t in texts if t in REWRITTEN])
+    assert step._deferred is None  # deferral ends with the batch

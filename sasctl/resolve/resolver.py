@@ -54,6 +54,8 @@ GUARDED_STEP = 2
 # Steps that answer a name ("cb204", "hall entry", Step 4's "the women's toilet"): after
 # "from"/"near"/"by" it is a landmark. Steps 5-6 match a class, which the guards check instead.
 LANDMARK_STEPS = (2, 3, 4)
+# `resolve_all`: rounds of setting back the lines whose rewrites need texts not embedded yet.
+DEFER_ROUNDS = 2
 
 # What a step hands back: node, method, step, reason, match (the cascade adds the rest).
 _Hit = tuple[int, Method, int, str, dict[str, Any] | None]
@@ -313,6 +315,8 @@ class Resolver:
         step = self.semantic
         if step is None or len(instructions) < 2:
             return [self.resolve(i, pose, explain) for i in instructions]
+        from sasctl.resolve.semantic.step import Deferred  # the step is built: no new import
+
         need: list[list[str]] = []
         for i in instructions:
             r = self.resolve(i, pose, semantic=False)
@@ -327,12 +331,36 @@ class Resolver:
         step.load()
         t0 = time.perf_counter()
         step.embed([t for ts in need for t in ts])
-        share = (time.perf_counter() - t0) * 1000.0 / max(1, sum(map(len, need)))
-        out = []
-        for i, ts in zip(instructions, need, strict=True):
-            r = self.resolve(i, pose, explain)
-            out.append(replace(r, resolve_ms=r.resolve_ms + share * len(ts)) if ts else r)
-        return out
+        embed_s = time.perf_counter() - t0
+        out: list[Resolution | None] = [None] * len(instructions)
+        pending = list(range(len(instructions)))
+        # A line whose rewrites need texts not embedded yet is set back and resolved again once
+        # they are embedded together; the last round embeds as it goes (a rewrite of a rewrite).
+        for last in [False] * DEFER_ROUNDS + [True]:
+            missed: list[str] = []
+            retry: list[int] = []
+            for k in pending:
+                if last:
+                    out[k] = self.resolve(instructions[k], pose, explain)
+                    continue
+                with step.deferring(missed):
+                    try:
+                        out[k] = self.resolve(instructions[k], pose, explain)
+                    except Deferred as d:
+                        need[k].extend(d.texts)
+                        retry.append(k)
+            t0 = time.perf_counter()
+            step.embed(missed)
+            embed_s += time.perf_counter() - t0
+            pending = retry
+            if not pending:
+                break
+        share = embed_s * 1000.0 / max(1, sum(map(len, need)))
+        done = [r for r in out if r is not None]
+        return [
+            replace(r, resolve_ms=r.resolve_ms + share * len(ts)) if ts else r
+            for r, ts in zip(done, need, strict=True)
+        ]
 
     def _clause_guard(
         self,

@@ -20,8 +20,10 @@ from __future__ import annotations
 import itertools
 import re
 import time
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
 from dataclasses import dataclass, replace
+from functools import cached_property
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -213,6 +215,14 @@ def targets(
     return out
 
 
+class Deferred(Exception):
+    """`embed` inside `SemanticStep.deferring` met texts not embedded yet (they are recorded)."""
+
+    def __init__(self, texts: list[str]) -> None:
+        super().__init__(f"{len(texts)} text(s) to embed")
+        self.texts = texts
+
+
 class SemanticStep:
     """The step over one map and digest; the model and vectors load on the first `decide`."""
 
@@ -270,6 +280,7 @@ class SemanticStep:
         self._owner: Any = None
         self._starts: Any = None
         self.load_ms: float | None = None
+        self._deferred: list[str] | None = None  # see `deferring`
 
     @property
     def model_id(self) -> str:
@@ -320,11 +331,26 @@ class SemanticStep:
         self.load()
         assert self._encoder is not None
         missing = [t for t in dict.fromkeys(texts) if t not in self._vectors]
+        if missing and self._deferred is not None:
+            self._deferred.extend(missing)
+            raise Deferred(missing)
         if len(self._vectors) + len(missing) > VECTOR_CACHE:
             self._vectors.clear()  # a long-running navigator: keep memory bounded
         for i in range(0, len(missing), BATCH):
             chunk = missing[i : i + BATCH]
             self._vectors.update(zip(chunk, self._encoder.encode(chunk), strict=True))
+
+    @contextmanager
+    def deferring(self, missed: list[str]) -> Iterator[None]:
+        """Within it, `embed` of a text not embedded yet adds it to `missed` and raises
+        `Deferred` instead of calling the model: a batch (`Resolver.resolve_all`) learns what
+        the rewritten texts of its lines need (a goal clause, a gloss, a negation's rest) and
+        embeds them together, instead of one model call per line."""
+        self._deferred = missed
+        try:
+            yield
+        finally:
+            self._deferred = None
 
     def clear_cache(self) -> None:
         """Forget embedded instructions (the benchmark times each one afresh)."""
@@ -333,17 +359,26 @@ class SemanticStep:
     def english(self, instruction: str) -> tuple[str | None, tuple[str, ...]]:
         """The English gloss of a Romanian instruction (None: a word is unknown; those words),
         or the instruction itself when it is in a language the model reads."""
-        from sasctl.resolve.semantic.glossary import english_words, glossary_ro
+        from sasctl.resolve.semantic.glossary import glossary_ro
 
         lang = self.language_of(instruction)
         if lang in self.languages:
             return instruction, ()
         if lang not in self.glossed:
             return None, ()
-        gloss, unknown = glossary_ro().gloss(instruction, self._known_words | english_words())
+        gloss, unknown = glossary_ro().gloss(instruction, self._gloss_known)
         if gloss is not None and self.language_of(gloss) not in self.languages:
             return None, ()  # still reads as Romanian: never glossed twice
         return gloss, unknown
+
+    @cached_property
+    def _gloss_known(self) -> frozenset[str]:
+        """Words a gloss passes through as they are: the map's and English ones. Built once:
+        the union of ~20k words costs 2 ms, which per Romanian line (twice in a batch: `texts`,
+        then the cascade) was a fifth of what batching saves."""
+        from sasctl.resolve.semantic.glossary import english_words
+
+        return self._known_words | english_words()
 
     def language_of(self, text: str) -> str:
         """`language`, and Romanian too when most of its words are Romanian words of the
