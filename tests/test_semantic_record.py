@@ -121,7 +121,7 @@ def test_explain_and_json_show_the_rewrite() -> None:
 
 
 def test_a_batch_embeds_what_its_rewritten_lines_need_together() -> None:
-    texts = sorted(REWRITTEN) + ["I need a seat", "go to cb204"]
+    texts = [*sorted(REWRITTEN), "I need a seat", "go to cb204"]
     one, many = _pair()[1], _pair()[1]
     singles = [one.resolve(t, MID) for t in texts]
     step = many.semantic
