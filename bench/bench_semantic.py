@@ -50,7 +50,7 @@ from bench.semantic_eval import (
 from sasctl.digest.load import load_digest
 from sasctl.env import Environment, SemanticTunables, default_env
 from sasctl.resolve.resolver import Resolver
-from sasctl.resolve.semantic.step import GLOSSED_LANGUAGES, MODEL_LANGUAGES
+from sasctl.resolve.semantic.words import GLOSSED_LANGUAGES, MODEL_LANGUAGES
 
 THRESHOLDS = (0.4, 0.45, 0.5, 0.55, 0.6, 0.65, 0.7)
 MARGINS = (0.04, 0.06, 0.08, 0.1, 0.12, 0.14, 0.16, 0.2)

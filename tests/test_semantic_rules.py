@@ -10,7 +10,7 @@ import pytest
 
 from sasctl.errors import EnvError
 from sasctl.resolve.semantic.glossary import english_words, glossary_ro, parse
-from sasctl.resolve.semantic.step import language
+from sasctl.resolve.semantic.words import language
 from tests.test_semantic import MID, step
 from tests.test_semantic_clauses import _pair
 

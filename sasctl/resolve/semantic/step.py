@@ -18,30 +18,63 @@ stands out by `POI_MARGIN`, else to the instance nearest the robot, as Step 6 do
 from __future__ import annotations
 
 import itertools
-import re
 import time
 from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
-from dataclasses import dataclass, replace
+from dataclasses import replace
 from functools import cached_property
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from sasctl.digest.load import PromotionEntry
 from sasctl.env import Environment, Poi, Pose, SemanticTunables, euclidean
-from sasctl.resolve.labels import PROXIMITY, PhraseIndex, class_aliases, phrase
-from sasctl.resolve.lexicon import CLASS_SYNONYMS
+from sasctl.resolve.labels import PROXIMITY
 from sasctl.resolve.semantic.affordances import (
-    NAMING_KEYS,
-    PLACEHOLDERS,
     Vocabulary,
-    attribute_true,
     load_vocabulary,
     naming,
     poi_documents,
     vocabulary_path,
 )
 from sasctl.resolve.semantic.clauses import FILLER, clauses, goal_clause
+from sasctl.resolve.semantic.mapwords import (
+    distinct_cues,
+    instance_cues,
+    label_words,
+    mention_index,
+    node_words,
+)
+from sasctl.resolve.semantic.targets import Target, Verdict, targets
+from sasctl.resolve.semantic.words import (
+    BACK,
+    CODE,
+    COMPASS,
+    DIRECTIONS,
+    GLOSSED_LANGUAGES,
+    LANDMARK,
+    LANDMARK_PAIRS,
+    MODEL_LANGUAGES,
+    NEAR,
+    NEAR_PAIRS,
+    NEEDS,
+    NOT_QUALIFIERS,
+    OF,
+    ORIGIN,
+    PART_WORDS,
+    POSSESSIVE_AFTER,
+    POSSESSIVE_BEFORE,
+    PROXIMITY_WORDS,
+    REQUEST,
+    REQUEST_WORDS,
+    RO_PREPOSITIONS,
+    THEM,
+    WHERE,
+    WITH,
+    after_landmark,
+    aversion,
+    goes_near,
+    language,
+)
 from sasctl.text import STOPWORDS, normalize
 
 if TYPE_CHECKING:
@@ -59,160 +92,11 @@ LANDMARK_CLEAR_M = 1.0
 LANDMARK_RATIO = 2.5  # or this many times as far (objects a few dozen cm from the landmark)
 TOP_K = 5  # candidates kept for --explain and the record
 VECTOR_CACHE = 4096  # embedded texts kept per step
-# Aversion without a negation marker: an embedding scores "the last place I want to be is the
-# restroom" as a request for the restroom.
-AVERSION = (
-    "hate", "hates", "dislike", "detest", "last place", "least", "sick of", "fed up with",
-    "urasc", "detest", "ultimul loc", "nu suport",
-)  # fmt: skip
-# Words that state a need without saying which: "I need a" is not a second request.
-_NEEDS = frozenset(
-    "need want would like looking look find get some somewhere place just where is are there "
-    "im vreau as vrea am nevoie unde sunt caut gasesc how do does which what".split()
-)
 # The rest of an instruction without the place it names must ask for another place as strongly
 # as the step needs to answer (its `threshold`), and beat the named place on that rest by this,
 # to count as a second one. (Round 3's floor of 0.45 read "the window on the north side" without
 # "window", "on the side", as a request for a seat.)
 MASKED_MARGIN = 0.1
-# Romanian puts the qualifier after the noun ("laboratorul de chimie"); these introduce a
-# location instead ("laboratorul de langa toalete") and are not qualifiers.
-_RO_PREPOSITIONS = frozenset("langa la de din dupa intre sub peste fara pentru spre".split())
-# Words before a class noun that are not qualifiers of it (determiners, verbs, adverbs).
-_NOT_QUALIFIERS = (
-    STOPWORDS
-    | _NEEDS
-    | _RO_PREPOSITIONS
-    | frozenset(
-        "niste toate toti acel acea acest aceasta sunt vad ud vezi any every other another".split()
-    )
-)
-# Words before a place's name that make it where someone comes from or a landmark, not where to
-# go: "the people leaving CB204", "a colleague from CB204", "the room near the hall entry".
-_LANDMARK = frozenset(
-    "from leaving near beside behind opposite past outside by din langa dupa aproape "
-    "iese ies iesi parasesc".split()
-)
-# Words after which "near X" is where to go: "take me near", "vreau lângă", "wait by".
-_GO_TO = frozenset("me us go get stay wait sit want vreau ma mergi merg stau sta".split())
-# Words placing a goal by a place (a subset of the landmark words: not "from", "leaving").
-_NEAR = frozenset("near beside by langa aproape".split())
-_NEAR_PAIRS = frozenset({("next", "to"), ("close", "to"), ("aproape", "de")})
-# Landmark words that make a place where someone comes from: the goal is not placed by it.
-ORIGIN = frozenset("from leaving din iese ies iesi parasesc".split()) | {"out of", "de la"}
-# Where something is, not what it is: "the plants along the south window".
-_ALONG = frozenset("along by at beneath under above".split())
-# Pronouns by which the rest of an instruction is about the place it names.
-_THEM = frozenset("them it they those ele ei le".split())
-# Words pointing back to something named elsewhere in the instruction.
-_BACK = frozenset("one ones those them it that these cel cea cei cele".split())
-_LANDMARK_PAIRS = frozenset({("next", "to"), ("out", "of"), ("de", "la"), ("in", "front")})
-# The model (all-MiniLM-L6-v2) was trained on English; on Romanian it matches subwords, not
-# meaning ("unde e cald?", where is it warm, scores as "e prea cald", it is too warm). Measured
-# on the dev half it is not precise enough, so Romanian stays on the lexicon path (Steps 0-6) and
-# escalates what those cannot answer. `SemanticStep.languages` widens it (the benchmark does).
-MODEL_LANGUAGES = frozenset({"en"})
-# Languages glossed into English (`glossary.py`) before the step, instead of staying on Steps 0-6.
-GLOSSED_LANGUAGES = frozenset({"ro"})
-# Romanian words that are not English ones, and Romanian letters: enough to tell the two apart
-# on the evaluation set (272 of 272 instructions).
-_RO_WORDS = frozenset(
-    "la du de si sa ma mi pe cu din un unde vreau sunt nevoie aici e este spre catre care ce nu "
-    "sau mai ii imi iti ne vino hai".split()
-)
-_RO_LETTERS = re.compile("[ăâîșşțţĂÂÎȘŞȚŢ]")
-# Possessives before (EN) or after (RO) a class noun: "my lab", "laboratorul meu" is one lab
-# the map cannot tell from the others, so neither the nearest nor a guess will do.
-_POSSESSIVE_BEFORE = frozenset("my our his her their your".split())
-_POSSESSIVE_AFTER = frozenset("meu mea mei mele nostru noastra tau ta lui ei lor".split())
-# A class followed by "with"/"cu" and a word the map never uses is one the map cannot pick:
-# "the lab with the glass partition wall".
-_WITH = frozenset({"with", "cu"})
-# "laboratorul de chimie" and its gloss "lab of chemistry": a qualifier after the class.
-_OF = frozenset({"de", "of"})
-# Compass roots and the words that mean them ("nord" is glossed, but a code-mixed one is not).
-_COMPASS = {
-    "north": frozenset({"nord", "nordic"}),
-    "south": frozenset({"sud", "sudic"}),
-    "east": frozenset({"est", "estic"}),
-    "west": frozenset({"vest", "vestic"}),
-}
-# Words naming a part of a room (which door, which side).
-_PART_WORDS = frozenset(
-    "door doors entrance entry exit side back front main rear way "
-    "usa usi intrare intrarea iesire iesirea spate fata principala".split()
-)
-_PROXIMITY_WORDS = frozenset(w for k in PROXIMITY for w in k.split())
-# Words placing one instance of a class apart from the others (where it is, which part): the
-# nearest instance would ignore them.
-_WHERE = frozenset(
-    "north south east west northern southern eastern western northeast northwest southeast "
-    "southwest end far middle corner back rear front main left right top bottom "
-    "furthest farthest easternmost westernmost northernmost southernmost".split()
-)
-# Compass words qualify a place by where it is, which the map says in English.
-_DIRECTIONS = frozenset("nord sud est vest estic vestic nordic sudic".split())
-# A token with a digit names a room, floor or code ("cb205", "101", "a1").
-_CODE = re.compile(r"\d")
-# How a request starts says nothing about where: "take me to the gents" is about "the gents".
-_REQUEST = re.compile(
-    r"^(?:(?:please|pls|hey|robot|can|could|would|will|you|take|bring|guide|lead|walk|drive|"
-    r"get|go|head|me|us|to|towards|toward|find|show|the|du|ma|duceti|condu|conduceti|mergi|"
-    r"merge|hai|te|rog|la|spre|catre|pana)\s+)+"
-)
-
-_REQUEST_WORDS = frozenset(
-    "please pls hey robot can could would will you take bring guide lead walk drive get go head "
-    "me us to towards toward find show the du ma duceti condu conduceti mergi merge hai te rog "
-    "la spre catre pana s lab laboratory laboratorul".split()
-)
-
-
-@dataclass(frozen=True, slots=True)
-class Target:
-    """Something the step can answer: a group of nodes and the phrases that describe it."""
-
-    key: str  # "class:restroom", "attr:seating", "poi:lab_cb204", "example:3", "not_here"
-    nodes: frozenset[int]
-    pois: tuple[int, ...]  # indices into env.pois (empty for examples and not_here)
-    phrases: tuple[str, ...]
-
-
-@dataclass(frozen=True, slots=True)
-class Verdict:
-    """What the step decided: a node (with how) or an escalation reason, and what it saw."""
-
-    node_id: int | None
-    reason: str
-    info: dict[str, Any]  # the record's extra.semantic_match
-
-
-def targets(
-    env: Environment, vocab: Vocabulary, promotions: Sequence[tuple[int, PromotionEntry]]
-) -> list[Target]:
-    """Every target of one map + vocabulary + digest, in a stable order."""
-    out: list[Target] = []
-    by_class: dict[str, list[int]] = {}
-    for i, p in enumerate(env.pois):
-        by_class.setdefault(p.class_name, []).append(i)
-    for cls, idx in sorted(by_class.items()):
-        phrases = (cls.replace("_", " "), *vocab.classes.get(cls, ()))
-        nodes = frozenset(env.pois[i].nearest_node_id for i in idx)
-        out.append(Target(f"class:{cls}", nodes, tuple(idx), tuple(dict.fromkeys(phrases))))
-    for key, phrases in sorted(vocab.attributes.items()):
-        idx = [i for i, p in enumerate(env.pois) if attribute_true(p, key)]
-        if idx and phrases:
-            nodes = frozenset(env.pois[i].nearest_node_id for i in idx)
-            out.append(Target(f"attr:{key}", nodes, tuple(idx), phrases))
-    for i, p in enumerate(env.pois):
-        out.append(Target(f"poi:{p.obj_id}", frozenset({p.nearest_node_id}), (i,),
-                          poi_documents(p)))  # fmt: skip
-    for pref, entry in promotions:
-        for text in entry.examples:
-            out.append(Target(f"example:{pref}", frozenset({entry.node_id}), (), (text,)))
-    if vocab.not_here:
-        out.append(Target("not_here", frozenset(), (), vocab.not_here))
-    return out
 
 
 class Deferred(Exception):
@@ -242,7 +126,7 @@ class SemanticStep:
         self.targets = targets(env, self.vocabulary, promotions)
         # Words the map itself uses: a code among them ("cb203", ambiguous at Step 4) is known.
         self._known_words = (
-            _label_words(env)
+            label_words(env)
             | frozenset(w for t in self.targets for p in t.phrases for w in normalize(p).split())
             | frozenset(
                 w
@@ -255,16 +139,16 @@ class SemanticStep:
         self._mentions = mention_index(env)
         # Words a misspelt one may be meant as: the map's and its vocabulary's (`respelled`).
         self._spelling = sorted(w for w in self._known_words if len(w) >= 4 and w.isalpha())
-        self._node_words = _node_words(env)
+        self._node_words = node_words(env)
         # ("m" of toilet_m is no name: "i m" names nothing.)
         self._place_words = frozenset(
             w for ws in self._node_words.values() for w in ws if len(w) > 1 and not w.isdigit()
         )
-        self._cues = _instance_cues(env, self.vocabulary)
+        self._cues = instance_cues(env, self.vocabulary)
         # POI index -> its documents in lower case (where it is, for `direction_clash`).
         self._poi_text = [tuple(d.casefold() for d in poi_documents(p)) for p in env.pois]
         # Node -> the words naming one instance apart from the rest of its class ("gents").
-        self._distinct = _distinct_cues(env, self._cues)
+        self._distinct = distinct_cues(env, self._cues)
         self._rooms = {
             i: naming(p.attributes["room_number"])
             for i, p in enumerate(env.pois)
@@ -404,7 +288,7 @@ class SemanticStep:
 
     def _texts(self, instruction: str) -> list[str]:
         norm = self.focus(instruction)
-        core = _REQUEST.sub("", norm) or norm
+        core = REQUEST.sub("", norm) or norm
         rest = self._rest(norm.split())
         return [core] if rest is None else [core, rest]
 
@@ -464,10 +348,10 @@ class SemanticStep:
         lang = self.language_of(instruction)
         if lang not in self.languages:
             return Verdict(None, f"semantic_language: {lang} stays on Steps 0-6", {})
-        cue = _aversion(norm)
+        cue = aversion(norm)
         if cue:
             return Verdict(None, f"semantic_aversion: {cue!r}", {})
-        codes = [w for w in words if _CODE.search(w) and w not in self._known_words]
+        codes = [w for w in words if CODE.search(w) and w not in self._known_words]
         if codes:
             return Verdict(None, f"unknown_place: {', '.join(codes)} not on the map", {})
         qualifier = self._unknown_qualifier(words)
@@ -478,7 +362,7 @@ class SemanticStep:
             return Verdict(None, f"vague_possessive: {mine!r} is not one place of the map", {})
         self.embed(self.texts(instruction))
         focus = self.focus(instruction)
-        core = _REQUEST.sub("", focus) or focus
+        core = REQUEST.sub("", focus) or focus
         ranked = self.scores(core)
         tun = self.tunables
         s1, i1 = ranked[0]
@@ -552,7 +436,7 @@ class SemanticStep:
     def direction_clash(self, words: Sequence[str], node: int) -> str | None:
         """A compass direction the instruction gives that no POI at `node` has ("the lab at the
         far west end" scored as CB203's "Eastern end": the model does not tell east from west)."""
-        asked = {r for w in words for r in _COMPASS if w.startswith(r) or w in _COMPASS[r]}
+        asked = {r for w in words for r in COMPASS if w.startswith(r) or w in COMPASS[r]}
         if not asked:
             return None
         texts = [" ".join(self._poi_text[i]) for i, p in enumerate(self.env.pois)
@@ -573,15 +457,15 @@ class SemanticStep:
     def asks_something(self, text: str) -> bool:
         """Whether a text holds a word beyond requests and stop words ("take me to" does not)."""
         words = set(normalize(text).split())
-        return bool(words - STOPWORDS - _NEEDS - _REQUEST_WORDS)
+        return bool(words - STOPWORDS - NEEDS - REQUEST_WORDS)
 
     def vague_exclusion(self, words: Sequence[str]) -> bool:
         """Whether negated words exclude an area or point back, not a place: "near the windows",
         "lângă calorifer", "the ones on the south side" (which ones: said elsewhere)."""
         ws = [w for w in normalize(" ".join(words)).split() if w not in ("the", "a", "an")]
-        if not _BACK.isdisjoint(ws) or any(w in _LANDMARK for w in ws):
+        if not BACK.isdisjoint(ws) or any(w in LANDMARK for w in ws):
             return True
-        return any(p in _LANDMARK_PAIRS for p in itertools.pairwise(ws))
+        return any(p in LANDMARK_PAIRS for p in itertools.pairwise(ws))
 
     def negated_nodes(self, scopes: Sequence[Sequence[str]]) -> frozenset[int]:
         """The nodes of what each negated phrase means, as the model reads it ("fresh air" in
@@ -598,7 +482,7 @@ class SemanticStep:
             cued = {n for n, cues in self._distinct.items() if cues & words}
             out |= cued
             if not cued and self.asks_something(text):
-                texts.append(_REQUEST.sub("", normalize(text)))
+                texts.append(REQUEST.sub("", normalize(text)))
         if not texts:
             return frozenset(out)
         self.embed(texts)
@@ -627,21 +511,21 @@ class SemanticStep:
         """A class named with a qualifier the map never uses: "the chemistry lab"."""
         for a, b, _ in self._mentions.find(words):
             before = [w for w in words[:a] if len(w) > 1]
-            if before and before[-1] not in _NOT_QUALIFIERS and before[-1] not in self._known_words:
+            if before and before[-1] not in NOT_QUALIFIERS and before[-1] not in self._known_words:
                 return f"{before[-1]} {' '.join(words[a:b])}"
             tail = words[b : b + 5]
-            if tail and tail[0] in _WITH:
+            if tail and tail[0] in WITH:
                 odd = [
                     w for w in tail[1:]
-                    if w not in _NOT_QUALIFIERS and w not in self._known_words and len(w) > 2
+                    if w not in NOT_QUALIFIERS and w not in self._known_words and len(w) > 2
                 ]  # fmt: skip
                 if odd:
                     return f"{' '.join(words[a:b])} {tail[0]} {odd[0]}"
             after = words[b : b + 2]
             if (
                 len(after) == 2
-                and after[0] in _OF
-                and after[1] not in _RO_PREPOSITIONS | _DIRECTIONS
+                and after[0] in OF
+                and after[1] not in RO_PREPOSITIONS | DIRECTIONS
                 and after[1] not in self._known_words
             ):
                 return " ".join(words[a : b + 2])
@@ -651,9 +535,9 @@ class SemanticStep:
         """A class named with a possessive ("my lab", "biroul meu"), if any."""
         ws = list(words)
         for a, b, _ in self._mentions.find(ws):
-            if a > 0 and ws[a - 1] in _POSSESSIVE_BEFORE:
+            if a > 0 and ws[a - 1] in POSSESSIVE_BEFORE:
                 return " ".join(ws[a - 1 : b])
-            if b < len(ws) and ws[b] in _POSSESSIVE_AFTER:
+            if b < len(ws) and ws[b] in POSSESSIVE_AFTER:
                 return " ".join(ws[a : b + 1])
         return None
 
@@ -677,12 +561,12 @@ class SemanticStep:
         words = list(goal) if goal is not None else normalize(instruction).split()
         if named.isdisjoint(words):
             return None  # the room is named outside the request ("after the seminar in CB203")
-        left = set(words) - named - STOPWORDS - _NEEDS - _REQUEST_WORDS
+        left = set(words) - named - STOPWORDS - NEEDS - REQUEST_WORDS
         # Words about which part ("the back door of CB203") or another place named in the
         # request decide between the parts; anything else ("a delivery for CB203") does not.
         own = {self.env.pois[i].class_name for i in tied}
         other = {c for _, _, cs in self._mentions.find(words) for c in cs} - own
-        if left & _PART_WORDS or other:
+        if left & PART_WORDS or other:
             return None
         pois = self.env.pois
         dist = sorted((euclidean(pose.x, pose.y, pois[i].x, pois[i].y), i) for i in tied)
@@ -700,7 +584,7 @@ class SemanticStep:
 
         if self.language_of(instruction) not in self.languages:
             return None
-        if _aversion(normalize(instruction)):
+        if aversion(normalize(instruction)):
             return None  # the step escalates it: a respelt name must not slip past to Step 2
         english = english_words()
         words = normalize(instruction).split()
@@ -723,7 +607,7 @@ class SemanticStep:
             by_digits.setdefault("".join(c for c in room if c.isdigit()), set()).add(room)
         out, changed = [], False
         for w in words:
-            if _CODE.search(w) and w not in self._known_words:
+            if CODE.search(w) and w not in self._known_words:
                 rooms = by_digits.get(w, set()) if w.isdigit() else set()
                 if len(rooms) != 1:
                     return None
@@ -784,7 +668,7 @@ class SemanticStep:
         }
         if not mine:
             return None
-        core = _REQUEST.sub("", normalize(instruction))
+        core = REQUEST.sub("", normalize(instruction))
         ranked = self.scores(core)
         own = [(sc, k) for sc, k in ranked if k in mine]
         (s1, k1) = own[0]
@@ -816,10 +700,7 @@ class SemanticStep:
         """The classes an instruction names as what it wants (not after "near", "along"...)."""
         words = normalize(instruction).split()
         return frozenset(
-            c
-            for a, _, cs in self._mentions.find(words)
-            if not _after_landmark(words, a)
-            for c in cs
+            c for a, _, cs in self._mentions.find(words) if not after_landmark(words, a) for c in cs
         )
 
     def class_conflict(self, instruction: str, held: frozenset[str]) -> str | None:
@@ -838,7 +719,7 @@ class SemanticStep:
         asks for a seat: the named place may be a distractor, so the step does not guess.
         """
         rest = self._rest(words)
-        if rest is None or not _THEM.isdisjoint(rest.split()):
+        if rest is None or not THEM.isdisjoint(rest.split()):
             return None  # "the plants look dry, I want to water them": the rest is about them
         spans = self._mentions.find(words)
         ranked = self.scores(rest)
@@ -862,9 +743,9 @@ class SemanticStep:
             cut = {k for k, w in enumerate(words) if w in names}
         if not cut:
             return None
-        rest = _REQUEST.sub("", " ".join(w for k, w in enumerate(words) if k not in cut))
+        rest = REQUEST.sub("", " ".join(w for k, w in enumerate(words) if k not in cut))
         # "the closest": which instance, not what (the rest must ask for something else).
-        asked = {w for w in rest.split() if len(w) > 1} - STOPWORDS - _NEEDS - _PROXIMITY_WORDS
+        asked = {w for w in rest.split() if len(w) > 1} - STOPWORDS - NEEDS - PROXIMITY_WORDS
         if not asked - FILLER:  # "please, it's urgent" asks for nothing else
             return None
         return rest
@@ -876,7 +757,7 @@ class SemanticStep:
         if rest is None or self.language_of(instruction) in self.languages:
             return rest
         gloss = self.english(rest)[0]
-        text = None if gloss is None else _REQUEST.sub("", normalize(gloss))
+        text = None if gloss is None else REQUEST.sub("", normalize(gloss))
         return text if text and self.asks_something(text) else None
 
     def placed_by(self, instruction: str, node: int) -> bool:
@@ -891,9 +772,9 @@ class SemanticStep:
                 continue
             # One modifier may stand between ("near the black chair").
             before = [b for b in words[:k] if b not in ("the", "a", "an")][-3:]
-            if any(b in _NEAR for b in before[-2:]):
+            if any(b in NEAR for b in before[-2:]):
                 return True
-            if any(p in _NEAR_PAIRS for p in itertools.pairwise(before)):
+            if any(p in NEAR_PAIRS for p in itertools.pairwise(before)):
                 return True
         return False
 
@@ -908,9 +789,9 @@ class SemanticStep:
             before = [j for j in range(k) if words[j] not in ("the", "a", "an")][-2:]
             if not before:
                 continue
-            if words[before[-1]] in _LANDMARK:
+            if words[before[-1]] in LANDMARK:
                 start = before[-1]
-            elif len(before) == 2 and (words[before[0]], words[before[1]]) in _LANDMARK_PAIRS:
+            elif len(before) == 2 and (words[before[0]], words[before[1]]) in LANDMARK_PAIRS:
                 start = before[0]
             else:
                 continue
@@ -965,10 +846,10 @@ class SemanticStep:
             if w not in own or (k > 0 and words[k - 1] in own):
                 continue
             before = [b for b in words[:k] if b not in ("the", "a", "an")][-3:]
-            if before and before[-1] in _LANDMARK and not _goes_near(before[:-1], before[-1]):
+            if before and before[-1] in LANDMARK and not goes_near(before[:-1], before[-1]):
                 return before[-1]
             pair = tuple(before[-2:])
-            if len(pair) == 2 and pair in _LANDMARK_PAIRS and not _goes_near(before[:-2], pair[0]):
+            if len(pair) == 2 and pair in LANDMARK_PAIRS and not goes_near(before[:-2], pair[0]):
                 return " ".join(pair)
         return None
 
@@ -1066,7 +947,7 @@ class SemanticStep:
             # "the lab next to the toilets": the nearest lab would ignore where it is said to be.
             why = f"semantic_relational: {best.key} placed by {', '.join(landmarks)}, not nearest"
             return Verdict(None, why, info)
-        where = sorted(words & _WHERE)
+        where = sorted(words & WHERE)
         if where:
             # "the lab at the far east end": the nearest lab would ignore where it is said to be.
             why = f"semantic_qualifier: {best.key} placed by {' '.join(where)!r}, not nearest"
@@ -1105,102 +986,3 @@ def write_vectors(env: Environment) -> tuple[Path, int]:
     texts = sorted(unique)
     write_store(store_path(path), step.model_id, texts, step._matrix[[unique[t] for t in texts]])
     return store_path(path), len(texts)
-
-
-def mention_index(env: Environment) -> PhraseIndex[str]:
-    """Words that name a class of this map outright: its name, head noun and synonyms."""
-    classes = sorted({p.class_name for p in env.pois})
-    own = [(phrase(a), c) for c in classes for a in class_aliases(c)]
-    syn = [(phrase(w), c) for c in classes for w in CLASS_SYNONYMS.get(c, ())]
-    return PhraseIndex([*own, *syn])
-
-
-def _node_words(env: Environment) -> dict[int, frozenset[str]]:
-    """The words that name each node: its name, its POIs' obj_ids, classes and class synonyms."""
-    out: dict[int, set[str]] = {n: set(normalize(v.name).split()) for n, v in env.nodes.items()}
-    for p in env.pois:
-        names = [p.obj_id, *class_aliases(p.class_name), *CLASS_SYNONYMS.get(p.class_name, ())]
-        out.setdefault(p.nearest_node_id, set()).update(
-            w for n in names for w in normalize(n).split()
-        )
-    return {n: frozenset(ws - STOPWORDS) for n, ws in out.items()}
-
-
-def _words_of(phrases: Sequence[str]) -> set[str]:
-    return {w for p in phrases for w in normalize(p).split()}
-
-
-def _instance_cues(env: Environment, vocab: Vocabulary) -> dict[int, frozenset[str]]:
-    """POI index -> the words of its naming attribute values and their `values` phrases."""
-    out: dict[int, frozenset[str]] = {}
-    for i, p in enumerate(env.pois):
-        words: set[str] = set()
-        for key, value in p.attributes.items():
-            if key not in NAMING_KEYS or not isinstance(value, str):
-                continue
-            if value.strip().lower() in PLACEHOLDERS:
-                continue
-            words.update(normalize(value).split())
-            words.update(_words_of(vocab.values.get(naming(value), ())))
-        out[i] = frozenset(words - STOPWORDS)
-    return out
-
-
-def _distinct_cues(env: Environment, cues: dict[int, frozenset[str]]) -> dict[int, frozenset[str]]:
-    """Node -> the cue words of its POIs that no other POI of the same class has."""
-    by_class: dict[str, list[int]] = {}
-    for i, p in enumerate(env.pois):
-        by_class.setdefault(p.class_name, []).append(i)
-    out: dict[int, set[str]] = {}
-    for idx in by_class.values():
-        for i in idx:
-            others = {w for j in idx if j != i for w in cues.get(j, ())}
-            own = cues.get(i, frozenset()) - others
-            if own and len(idx) > 1:
-                out.setdefault(env.pois[i].nearest_node_id, set()).update(own)
-    return {n: frozenset(ws) for n, ws in out.items()}
-
-
-def _label_words(env: Environment) -> frozenset[str]:
-    words: set[str] = set()
-    for n in env.nodes.values():
-        words.update(normalize(n.name).split())
-    for p in env.pois:
-        words.update(normalize(p.obj_id).split())
-        for v in p.attributes.values():
-            if isinstance(v, str):
-                words.update(normalize(v).split())
-    return frozenset(words)
-
-
-def language(text: str) -> str:
-    """ "ro" for Romanian (its letters or words), else "en"."""
-    if _RO_LETTERS.search(text) or not _RO_WORDS.isdisjoint(normalize(text).split()):
-        return "ro"
-    return "en"
-
-
-def _after_landmark(words: Sequence[str], k: int) -> bool:
-    """Whether the word at `k` follows a landmark preposition, with at most one modifier
-    between ("along the south window", "next to the plants"), or a possessive ("next to the
-    men's toilet": "men s")."""
-    before = [w for w in words[:k] if w not in ("the", "a", "an")]
-    if len(before) >= 2 and before[-1] == "s":
-        before = before[:-2]  # "men s": one modifier
-    before = before[-3:]
-    if any(w in _LANDMARK or w in _ALONG for w in before[-2:]):
-        return True
-    pairs = itertools.pairwise(before)
-    return any(p in _LANDMARK_PAIRS for p in pairs)
-
-
-def _goes_near(before: Sequence[str], word: str) -> bool:
-    """Whether "near X" is where to go ("take me near the radiator", "vreau lângă calorifer",
-    "wait by the window"): a proximity word right after the request, with no place noun
-    between, makes X the destination, not a landmark."""
-    return (word in _NEAR or word in ("next", "close")) and bool(before) and before[-1] in _GO_TO
-
-
-def _aversion(norm: str) -> str | None:
-    padded = f" {norm} "
-    return next((c for c in AVERSION if f" {c} " in padded), None)
