@@ -391,15 +391,20 @@ def test_cli_cascade_paper_by_default_semantic_on_request_and_explain() -> None:
     assert rec["method"] == "L3a_semantic" and rec["semantic"]["target"] == "attr:seating"
 
 
-def test_semantic_decision_record_is_schema_2_2(tmp_path: Path) -> None:
-    mission = tmp_path / "m.txt"
-    mission.write_text("go to cb204\nI need a seat\n")
+def semantic_run(tmp_path: Path, mission: str) -> tuple[Path, list[dict[str, Any]]]:
+    """`sasctl run --cascade semantic` over the mission's lines: the logs dir and its records."""
+    path = tmp_path / "m.txt"
+    path.write_text(mission)
     logs = tmp_path / "logs"
-    ran = cli("run", "--platform", "xplorer-c", "--logs", str(logs), "--file", str(mission),
+    ran = cli("run", "--platform", "xplorer-c", "--logs", str(logs), "--file", str(path),
               "--seed", "3", "-q", "--cascade", "semantic")  # fmt: skip
     assert ran.returncode == 0, ran.stderr
     (log,) = logs.glob("*.jsonl")
-    recs = [json.loads(line) for line in log.read_text().splitlines()]
+    return logs, [json.loads(line) for line in log.read_text().splitlines()]
+
+
+def test_semantic_decision_record_is_schema_2_2(tmp_path: Path) -> None:
+    logs, recs = semantic_run(tmp_path, "go to cb204\nI need a seat\n")
     startup = next(r for r in recs if r["_type"] == "navigator_startup")
     assert startup["audit_schema_version"] == "2.2"
     assert startup["semantic_step"]["model_id"] == MODEL_ID

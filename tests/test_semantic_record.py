@@ -14,7 +14,7 @@ import pytest
 from sasctl.audit.schema import audit_schema, violations
 from sasctl.resolve.types import REWRITE_RULES
 from tests.stats_helpers import cli
-from tests.test_semantic import MID
+from tests.test_semantic import MID, semantic_run
 from tests.test_semantic_clauses import _pair
 
 # instruction -> the rules the semantic cascade applied before an answer, outermost first
@@ -78,14 +78,8 @@ def test_schema_takes_a_rewrite_with_known_rules_only() -> None:
 def test_the_log_records_the_rewrite_and_replay_does_not_call_it_a_disagreement(
     tmp_path: Path,
 ) -> None:
-    mission = tmp_path / "m.txt"
-    mission.write_text("go to cb204\ntake me to lab 202\nnot the chair, take me to the radiator\n")
-    logs = tmp_path / "logs"
-    ran = cli("run", "--platform", "xplorer-c", "--logs", str(logs), "--file", str(mission),
-              "--seed", "3", "-q", "--cascade", "semantic")  # fmt: skip
-    assert ran.returncode == 0, ran.stderr
-    (log,) = logs.glob("*.jsonl")
-    recs = [json.loads(line) for line in log.read_text().splitlines()]
+    mission = "go to cb204\ntake me to lab 202\nnot the chair, take me to the radiator\n"
+    logs, recs = semantic_run(tmp_path, mission)
     dec = {r["instruction"]: r for r in recs if r["_type"] == "decision"}
     assert "semantic_rewrite" not in dec["go to cb204"]["extra"]
     lab = dec["take me to lab 202"]
