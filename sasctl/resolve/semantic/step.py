@@ -27,7 +27,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from sasctl.digest.load import PromotionEntry
-from sasctl.env import Environment, Poi, Pose, SemanticTunables, euclidean
+from sasctl.env import Environment, Pose, SemanticTunables, euclidean
 from sasctl.resolve.labels import PROXIMITY
 from sasctl.resolve.semantic.affordances import (
     Vocabulary,
@@ -37,6 +37,7 @@ from sasctl.resolve.semantic.affordances import (
     vocabulary_path,
 )
 from sasctl.resolve.semantic.clauses import FILLER, clauses, goal_clause
+from sasctl.resolve.semantic.geometry import anchor, near_landmark, nearest_clear
 from sasctl.resolve.semantic.mapwords import (
     distinct_cues,
     instance_cues,
@@ -86,10 +87,6 @@ POI_MARGIN = 0.08
 PROXIMITY_NEAR_TIE_M = 0.05  # as Step 6
 # difflib's ratio a misspelt word must reach with a vocabulary word ("toylet"/"toilet" 0.83).
 SPELLING_CUTOFF = 0.8
-# "The lab next to the toilet": the nearest instance to the landmark must be this much nearer
-# than the next one, or "next to" does not tell them apart.
-LANDMARK_CLEAR_M = 1.0
-LANDMARK_RATIO = 2.5  # or this many times as far (objects a few dozen cm from the landmark)
 TOP_K = 5  # candidates kept for --explain and the record
 VECTOR_CACHE = 4096  # embedded texts kept per step
 # The rest of an instruction without the place it names must ask for another place as strongly
@@ -684,7 +681,7 @@ class SemanticStep:
             # Where it is said to be is geometry, which the map knows better than the words of
             # its descriptions ("near toilets" is said of one lab; both toilets are places).
             pois = [self.env.pois[self.targets[k].pois[0]] for k in mine]
-            near = self._nearest_clear(self._anchor(landmark, cls), pois)
+            near = nearest_clear(anchor(self.env, landmark, cls), pois)
             if near is None:
                 return None
             info["choice"] = f"nearest_to:{self.env.nodes[landmark].name}"
@@ -808,35 +805,8 @@ class SemanticStep:
         return word in ORIGIN
 
     def near_landmark(self, answer: int, landmark: int) -> bool:
-        """Whether `answer` is where "near `landmark`" points: for a class of a POI at it, the
-        instance clearly nearest to the landmark (`_nearest_clear`)."""
-        pois = self.env.pois
-        for cls in {p.class_name for p in pois if p.nearest_node_id == answer}:
-            same = [p for p in pois if p.class_name == cls]
-            if self._nearest_clear(self._anchor(landmark, cls), same) == answer:
-                return True
-        return False
-
-    def _anchor(self, landmark: int, cls: str) -> tuple[float, float]:
-        """Where a landmark is: its POIs of other classes than `cls` (the window at plant_5's
-        node, not the plant), else its node."""
-        there = [p for p in self.env.pois if p.nearest_node_id == landmark and p.class_name != cls]
-        if not there:
-            at = self.env.nodes[landmark]
-            return at.x, at.y
-        return sum(p.x for p in there) / len(there), sum(p.y for p in there) / len(there)
-
-    def _nearest_clear(self, at: tuple[float, float], pois: Sequence[Poi]) -> int | None:
-        """The node of the POI nearest to `at` when no other is nearly as near: the next one
-        `LANDMARK_CLEAR_M` farther, or `LANDMARK_RATIO` times as far; else None."""
-        dist = sorted((euclidean(at[0], at[1], p.x, p.y), p.nearest_node_id) for p in pois)
-        if not dist:
-            return None
-        (d1, n1) = dist[0]
-        rest = [d for d, n in dist[1:] if n != n1]
-        if rest and rest[0] - d1 < LANDMARK_CLEAR_M and rest[0] < LANDMARK_RATIO * d1:
-            return None
-        return n1
+        """`geometry.near_landmark` on this map."""
+        return near_landmark(self.env, answer, landmark)
 
     def landmark(self, instruction: str, node: int) -> str | None:
         """The word before the name of `node` that makes it an origin or a landmark, if any."""
