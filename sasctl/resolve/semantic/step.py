@@ -45,6 +45,7 @@ from sasctl.resolve.semantic.mapwords import (
     mention_index,
     node_words,
 )
+from sasctl.resolve.semantic.spelling import respelled, room_spelled_by_number
 from sasctl.resolve.semantic.targets import Target, Verdict, targets
 from sasctl.resolve.semantic.words import (
     BACK,
@@ -85,8 +86,6 @@ if TYPE_CHECKING:
 # over the nearest instance ("the lab next to the toilets" is lab_cb204, not the nearest lab).
 POI_MARGIN = 0.08
 PROXIMITY_NEAR_TIE_M = 0.05  # as Step 6
-# difflib's ratio a misspelt word must reach with a vocabulary word ("toylet"/"toilet" 0.83).
-SPELLING_CUTOFF = 0.8
 TOP_K = 5  # candidates kept for --explain and the record
 VECTOR_CACHE = 4096  # embedded texts kept per step
 # The rest of an instruction without the place it names must ask for another place as strongly
@@ -572,46 +571,19 @@ class SemanticStep:
         return pois[dist[0][1]].nearest_node_id
 
     def respelled(self, instruction: str) -> str | None:
-        """The instruction with each misspelt word written as the word of this map's vocabulary
-        it is one slip from ("toylet" -> "toilet", "chiar" -> "chair"), when a word is neither
-        English, nor the map's, nor Romanian the glossary knows; else None."""
-        import difflib
-
-        from sasctl.resolve.semantic.glossary import english_words
-
+        """`spelling.respelled` against this map's words, for an instruction in a language the
+        model reads and with no aversion cue (the step escalates those: a respelt name must not
+        slip past to Step 2); else None."""
         if self.language_of(instruction) not in self.languages:
             return None
         if aversion(normalize(instruction)):
-            return None  # the step escalates it: a respelt name must not slip past to Step 2
-        english = english_words()
-        words = normalize(instruction).split()
-        out, changed = [], False
-        for w in words:
-            if len(w) >= 4 and w.isalpha() and w not in english and w not in self._known_words:
-                close = difflib.get_close_matches(w, self._spelling, n=1, cutoff=SPELLING_CUTOFF)
-                if close:
-                    w, changed = close[0], True
-            out.append(w)
-        return " ".join(out) if changed else None
+            return None
+        return respelled(normalize(instruction).split(), self._known_words, self._spelling)
 
     def room_spelled_by_number(self, instruction: str) -> str | None:
-        """The instruction with each bare number that is the number of exactly one room of the
-        map written as that room ("lab 202" -> "lab cb202"), when every unknown code is one;
-        else None. People drop a room's letters; a number no room has stays unknown."""
+        """`spelling.room_spelled_by_number` with this map's rooms."""
         words = normalize(instruction).split()
-        by_digits: dict[str, set[str]] = {}
-        for room in self._rooms.values():
-            by_digits.setdefault("".join(c for c in room if c.isdigit()), set()).add(room)
-        out, changed = [], False
-        for w in words:
-            if CODE.search(w) and w not in self._known_words:
-                rooms = by_digits.get(w, set()) if w.isdigit() else set()
-                if len(rooms) != 1:
-                    return None
-                (w,) = rooms
-                changed = True
-            out.append(w)
-        return " ".join(out) if changed else None
+        return room_spelled_by_number(words, self._rooms.values(), self._known_words)
 
     def outside_goal(self, instruction: str, node: int) -> str | None:
         """The goal clause, when the instruction names `node` only outside it ("I left my coat
