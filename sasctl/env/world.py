@@ -4,12 +4,13 @@ from __future__ import annotations
 
 import heapq
 from collections import Counter
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from functools import cache, cached_property
 from pathlib import Path
 
-from sasctl.env.load import BUNDLED, load_graph, load_pois, load_policy, load_site
-from sasctl.env.model import Edge, Node, Poi, Policy, Site, euclidean
+from sasctl.env.load import BUNDLED, load_map, load_policy, load_site
+from sasctl.env.model import Edge, EdgeRows, Node, Poi, Policy, Site, euclidean
 from sasctl.errors import EnvError
 
 # Any other GeoJSON last: Nav2's own test graphs have names such as error_codes.geojson.
@@ -41,11 +42,14 @@ class Environment:
 
     files: EnvFiles
     nodes: dict[int, Node]
-    edges: tuple[Edge, ...]
+    edges: Sequence[Edge]  # a fleet map's are built on first use (`EdgeRows`)
     pois: tuple[Poi, ...]
     policy: Policy
     site: Site = field(default_factory=Site)
     notes: tuple[str, ...] = ()  # what the loader accepted but a user should know
+    # The sha256 a fleet-sized map is cached under (`env.load.load_map`): indexes built from
+    # this world may be cached under it too. None for small maps and derived worlds.
+    content_key: str | None = None
 
     @cached_property
     def _adj(self) -> dict[int, list[tuple[int, float]]]:
@@ -178,19 +182,19 @@ def _bare_note(directory: Path | None, files: EnvFiles, from_metadata: int) -> l
 def load_env(directory: Path | None = None) -> Environment:
     """Load a map directory (only the route graph is required); `None` is the bundled FIIR map."""
     files = env_files(directory) if directory is not None else default_env_files()
-    nodes, edges, notes = load_graph(files.graph)
-    pois = load_pois(files.pois, nodes) if files.pois is not None else []
+    (nodes, edges, notes, pois), content_key = load_map(files.graph, files.pois)
     taken = {p.obj_id for p in pois}
     from_metadata = [p for p in metadata_pois(nodes) if p.obj_id not in taken]
     pois += from_metadata
     return Environment(
         files,
         nodes,
-        tuple(edges),
+        edges if isinstance(edges, EdgeRows) else tuple(edges),
         tuple(pois),
         load_policy(files.policy) if files.policy is not None else Policy(),
         load_site(files.site) if files.site is not None else Site(),
         (*_bare_note(directory, files, len(from_metadata)), *notes),
+        content_key,
     )
 
 
