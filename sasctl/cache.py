@@ -30,13 +30,18 @@ def enabled() -> bool:
     return os.environ.get(OFF_VAR, "1") != "0"
 
 
-def key(parts: tuple[bytes, ...], code: tuple[str, ...]) -> str:
-    """The sha256 of `parts` (length-prefixed) and of the files in `code` (module sources)."""
+def key(parts: tuple[bytes, ...], code: tuple[str, ...]) -> str | None:
+    """The sha256 of `parts` (length-prefixed) and of the files in `code` (module sources), or
+    None when a source cannot be read (an install without `.py` files: nothing is cached, since
+    an entry could not tell which code built it)."""
     import hashlib
 
     h = hashlib.sha256()
     for name in code:
-        h.update(Path(name).read_bytes())
+        try:
+            h.update(Path(name).read_bytes())
+        except OSError:
+            return None
     for p in parts:
         h.update(len(p).to_bytes(8, "little"))
         h.update(p)

@@ -154,6 +154,16 @@ def test_an_unwritable_or_disabled_cache_is_skipped(
     assert env.content_key is None and not (tmp_path / "cache").exists()
 
 
+def test_a_map_whose_builders_have_no_source_is_not_cached(
+    fleet: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    _typed_and_cached(monkeypatch, tmp_path)
+    monkeypatch.setattr(load, "_BUILDERS", ("no_such_module.py",))
+    env = load_env(fleet)
+    assert env.content_key is None and _answers(env)[0] == (17, 1, "node 17")
+    assert not list(tmp_path.glob("sasctl/*/*.pickle"))
+
+
 def test_the_cache_key_covers_the_bytes_and_the_code(tmp_path: Path) -> None:
     a, b = tmp_path / "a.py", tmp_path / "b.py"
     a.write_text("x = 1\n")

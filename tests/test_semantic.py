@@ -457,7 +457,8 @@ def test_evaluation_set_is_well_formed() -> None:
 def test_the_optimised_model_is_cached_and_a_torn_cache_is_rebuilt(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    from sasctl.resolve.semantic.encoder import Encoder, cache_dir
+    from sasctl.cache import cache_dir
+    from sasctl.resolve.semantic.encoder import Encoder
 
     monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
     first = Encoder().encode(["I need a seat"])
@@ -468,6 +469,10 @@ def test_the_optimised_model_is_cached_and_a_torn_cache_is_rebuilt(
     cached.write_bytes(b"torn")
     assert abs(Encoder().encode(["I need a seat"]) - first).max() < 1e-6
     assert cached.stat().st_size > 1_000_000 and not list(cache_dir().glob(".*.tmp"))
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "off"))
+    monkeypatch.setenv("SASCTL_CACHE", "0")  # the off switch covers the model's cache too
+    assert abs(Encoder().encode(["I need a seat"]) - first).max() < 1e-6
+    assert not (tmp_path / "off").exists()
 
 
 def test_resolve_file_embeds_in_batches_with_the_same_answers() -> None:

@@ -476,10 +476,11 @@ def load_map(graph: Path, pois: Path | None) -> tuple[Loaded, str | None]:
             named = str(graph).encode() + b"\0" + (b"" if pois is None else str(pois).encode())
             parts = (named, graph_data, b"" if pois is None else b"pois:" + poi_data)
             digest = cache.key(parts, tuple(str(here / m) for m in _BUILDERS))
-            with gc_paused():  # the map's objects, rebuilt from the entry's columns
-                hit = _from_columns(cache.load(CACHE_KIND, digest))
-            if hit is not None:
-                return hit, digest
+            if digest is not None:
+                with gc_paused():  # the map's objects, rebuilt from the entry's columns
+                    hit = _from_columns(cache.load(CACHE_KIND, digest))
+                if hit is not None:
+                    return hit, digest
     with gc_paused():
         nodes, edges, notes = _load_graph(graph, graph_data)
         del graph_data  # 60 MB of a fleet map: not held while the POIs are read

@@ -173,6 +173,9 @@ class Labels:
                 self._compile(env)
                 return
             digest = cache.key((env.content_key.encode(),), _COMPILERS)
+            if digest is None:
+                self._compile(env)
+                return
             state = cache.load(CACHE_KIND, digest)
             if type(state) is dict and set(state) == _STATE:
                 self.__dict__.update(state)

@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from sasctl.cache import cache_dir
+from sasctl.cache import enabled as cache_enabled
 from sasctl.errors import SasctlError, opt
 from sasctl.resolve.semantic.wordpiece import WordPiece
 
@@ -133,6 +134,9 @@ def _session(ort: Any, data: bytes, threads: int) -> Any:
     cannot be written or read is skipped: the session is then built from the model itself.
     """
     levels = ort.GraphOptimizationLevel
+    if not cache_enabled():  # SASCTL_CACHE=0: neither read nor write the cache
+        opts = _options(ort, threads, levels.ORT_ENABLE_EXTENDED)
+        return ort.InferenceSession(data, opts, providers=["CPUExecutionProvider"])
     cached = cache_dir() / f"minilm-int8-{MODEL_SHA256[:16]}-ort{ort.__version__}.onnx"
     if cached.is_file():
         try:
