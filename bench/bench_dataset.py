@@ -45,6 +45,7 @@ import subprocess
 import sys
 import tempfile
 import time
+from collections.abc import Callable, Sequence
 from pathlib import Path
 
 import polars as pl
@@ -286,25 +287,15 @@ def main(argv: list[str]) -> None:
     if a.only == "stats":
         return
     contenders = [c for c in CONTENDERS if not (a.skip_collected and c == "collected")]
-    walls: dict[str, list[float]] = {c: [] for c in contenders}
-    rss: dict[str, list[float]] = {c: [] for c in contenders}
-    n = 0
-    for r in range(rounds):
-        for c in contenders:
-            wall, mb, n = _run(c, dataset, _out(base, c))
-            walls[c].append(wall)
-            rss[c].append(mb)
-        if r == 0 and "collected" in contenders:
+
+    def same_memory() -> None:
+        if "collected" in contenders:
             ours, theirs = _digests(base / "out_sasctl"), _digests(base / "out_collected")
             if ours != theirs:
                 raise AssertionError(f"lazy and collected memory differ: {ours} vs {theirs}")
-    print(f"\nextract DATASET, {n:,} decisions, {rounds} rounds, scale {scale}")
-    print(f"{'contender':10} {'process s (min-max)':>24} {'peak RSS MB (min-max)':>24}")
-    for c in contenders:
-        print(
-            f"{c:10} {table.cell(table.Stat.of(walls[c]), 's'):>24} "
-            f"{table.cell(table.Stat.of(rss[c]), 'MB'):>24}"
-        )
+
+    walls, rss, n = _rounds(contenders, rounds, dataset, base, same_memory)
+    _print(f"extract DATASET, {n:,} decisions, {rounds} rounds, scale {scale}", walls, rss)
     others = [c for c in contenders if c != "sasctl"]
     name = f"extract DATASET: {n:,} decisions"
     table.record(
@@ -317,26 +308,42 @@ def main(argv: list[str]) -> None:
     )  # fmt: skip
 
 
-def _stats(dataset: Path, base: Path, rounds: int, scale: float) -> None:
-    """The stats commands on the dataset against DuckDB's funnel query."""
-    walls: dict[str, list[float]] = {c: [] for c in STATS}
-    rss: dict[str, list[float]] = {c: [] for c in STATS}
+Samples = dict[str, list[float]]
+
+
+def _rounds(
+    contenders: Sequence[str], rounds: int, dataset: Path, base: Path, check: Callable[[], None]
+) -> tuple[Samples, Samples, int]:
+    """Each contender once a round, interleaved; `check` after the first round's outputs."""
+    walls: Samples = {c: [] for c in contenders}
+    rss: Samples = {c: [] for c in contenders}
     n = 0
     for r in range(rounds):
-        for c in STATS:
+        for c in contenders:
             wall, mb, k = _run(c, dataset, _out(base, c))
             n = k or n
             walls[c].append(wall)
             rss[c].append(mb)
         if r == 0:
-            _check_funnel(base)
-    print(f"\nstats DATASET, {n:,} decisions, {rounds} rounds, scale {scale}")
-    print(f"{'contender':14} {'process s (min-max)':>24} {'peak RSS MB (min-max)':>24}")
-    for c in STATS:
+            check()
+    return walls, rss, n
+
+
+def _print(title: str, walls: Samples, rss: Samples) -> None:
+    width = max(len(c) for c in walls)
+    print(f"\n{title}")
+    print(f"{'contender':{width}} {'process s (min-max)':>24} {'peak RSS MB (min-max)':>24}")
+    for c in walls:
         print(
-            f"{c:14} {table.cell(table.Stat.of(walls[c]), 's'):>24} "
+            f"{c:{width}} {table.cell(table.Stat.of(walls[c]), 's'):>24} "
             f"{table.cell(table.Stat.of(rss[c]), 'MB'):>24}"
         )
+
+
+def _stats(dataset: Path, base: Path, rounds: int, scale: float) -> None:
+    """The stats commands on the dataset against DuckDB's funnel query."""
+    walls, rss, n = _rounds(STATS, rounds, dataset, base, lambda: _check_funnel(base))
+    _print(f"stats DATASET, {n:,} decisions, {rounds} rounds, scale {scale}", walls, rss)
     duck = {"duckdb funnel": table.Stat.of(walls["duckdb funnel"])}
     duck_mb = {"duckdb funnel": table.Stat.of(rss["duckdb funnel"])}
     for c in STATS[:3]:
