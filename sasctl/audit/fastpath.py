@@ -36,6 +36,7 @@ import pyarrow as pa
 
 from sasctl.audit.columns import CONTEXT, DECISION, STARTUP, Column, schema
 from sasctl.audit.lines import KNOWN_TYPES, Issue
+from sasctl.audit.numbers import may_overflow
 from sasctl.env.load import gc_paused
 
 astuple = msgspec.structs.astuple
@@ -280,29 +281,18 @@ class Source:
 
 
 _FILE = "__file"
-# Bytes mapped so that every digit is "0" and an exponent marker "e": a number that may
-# overflow a double then contains one of these (a 3-digit exponent, or 200 digits in a row,
-# beyond which even a 2-digit exponent can reach 1e309).
-_NUMERIC = bytes(
-    ord("0") if c in b"0123456789" else ord("e") if c in b"eE" else c if c == ord("+") else 32
-    for c in range(256)
-)
-_OVERFLOW = (b"0e000", b"0e+000", b"0" * 200)
 
 
 def _finite_numbers(blob: bytes) -> bool:
     """False when some number in `blob` overflows a double (orjson rejects its line)."""
-    numeric = blob.translate(_NUMERIC)
-    for needle in _OVERFLOW:
-        at = numeric.find(needle)
-        while at >= 0:  # rare (a hex digest can look like one): orjson decides for the line
-            start = blob.rfind(b"\n", 0, at) + 1
-            end = blob.find(b"\n", at)
+    if not may_overflow(blob):
+        return True
+    for line in blob.splitlines():  # rare (a file with a candidate): orjson decides per line
+        if may_overflow(line):
             try:
-                orjson.loads(blob[start:end])
+                orjson.loads(line)
             except orjson.JSONDecodeError:
                 return False
-            at = numeric.find(needle, end)
     return True
 
 

@@ -30,34 +30,10 @@ from typing import Any
 
 import jsonschema_rs
 
+from sasctl.audit.numbers import may_overflow
 from sasctl.audit.schema import audit_schema
 
-# Digits become "0", exponent markers "e", what may follow a number (`,` `}` `]`, whitespace)
-# "t", the rest " ", and signs go: an exponent of 3+ digits is then "e000…t", which the hex
-# digits of an MD5 (always followed by a quote) never are. Text inside strings can look the
-# same; that only sends a line to the reference path.
-_NUMBERS = bytes(
-    48 if 48 <= b <= 57 else 101 if b in b"eE" else 116 if b in b",}] \t\r\n" else 32
-    for b in range(256)
-)
-_SIGNS = b"+-"
-_EXPONENT = b"e000"
-_LONG_DIGITS = b"0" * 200
-_SCAN = 64  # an exponent with more digits than this is taken to overflow
 _TYPE = re.compile(rb'"_type"\s*:\s*"([A-Za-z_]{1,64})"')
-
-
-def may_overflow(text: bytes) -> bool:
-    """True when `text` may hold a number that a double cannot (orjson refuses those)."""
-    marks = text.translate(_NUMBERS, _SIGNS)
-    if _LONG_DIGITS in marks:
-        return True
-    at = marks.find(_EXPONENT)
-    while at >= 0:
-        if marks[at + 1 : at + 1 + _SCAN].lstrip(b"0")[:1] in (b"t", b""):
-            return True
-        at = marks.find(_EXPONENT, at + 1)
-    return False
 
 
 _END = r"(?![\s\S])"  # end of text, which Python's `$` is not: that also matches before a last \n
