@@ -198,6 +198,7 @@ COLUMNS = frozenset(
         "platform_id",
         "resolution_method",
         "resolve_ms",
+        "semantic_rewrite_rules",
         "start_x",
         "start_y",
         "start_yaw",

@@ -133,13 +133,19 @@ def _tests(res: Results) -> list[RowEvidence]:
 
 
 def _rates(res: Results, per: Mapping[str, list[RowEvidence]]) -> list[RowEvidence]:
-    """In `rates._counts` order: fast-path rows, Table 10's summary, two per Table 11 row."""
+    """In `rates._counts` order: fast-path rows, Table 10's summary, two per Table 11 row, two
+    per answer row (the answers among the decisions; those the confirmation gave a verdict on)."""
     out = [e for r, e in zip(res.fastpath.rows, per["fastpath"], strict=True) if r.n > 0]
     if res.learning is not None and res.learning.rows:
         out.append(per["learning"][-1])
     if res.transfer is not None:
         for r, e in zip(res.transfer.rows, per["transfer"], strict=True):
             out += [e, e] if r.n > 0 else []
+    scopes = tables.answer_scopes(res.analysis, res.answers)
+    for r, (session, found) in zip(res.answers, scopes, strict=True):
+        out.append(RowEvidence(session, {"k": found}))
+        if r.checked > 0:
+            out.append(RowEvidence(found & tables.CHECKED, {"k": found & tables.CONFIRMED}))
     return out
 
 

@@ -44,6 +44,11 @@ def _counts(res: Results) -> Iterator[tuple[str, str, int, int]]:
             name = row.scenario or row.category
             yield f"semantic accuracy, {name}", "Table 11", row.correct, row.n
             yield f"navigation completion, {name}", "Table 11 / Fig. 11", row.nav_success, row.n
+    # Schema 2.2: each kind's share of the decisions (the funnel's rows), and its post-arrival
+    # confirmation rate over the answers the check gave a verdict on.
+    for a in res.answers:
+        yield f"{a.kind}, {a.session}", "Inclusion funnel", a.answers, a.n
+        yield f"{a.kind} confirmed on arrival, {a.session}", "confirmation", a.confirmed, a.checked
 
 
 def rates(res: Results) -> tuple[RateRow, ...]:

@@ -29,6 +29,7 @@ class Results:
     tests: tables.PaperTests | None
     missing: dict[str, str] = field(default_factory=dict)
     sides: Sides = field(default_factory=Sides)  # the CLI overrides learn and xfer came from
+    answers: tuple[tables.AnswerRow, ...] = ()  # how answers were found (schema 2.2 logs only)
 
 
 # The report has no --session of its own: an empty concurrent selection points to the command
@@ -67,4 +68,5 @@ def compute(a: Analysis, sides: Sides = Sides()) -> Results:
         attempt("tests", lambda: tables.paper_tests(a, learn, xfer)),
         missing,
         sides,
+        tables.answers(a),
     )

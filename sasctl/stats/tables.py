@@ -16,6 +16,7 @@ import polars as pl
 from sasctl.audit.record import Method, Outcome
 from sasctl.env import Promotion as Criteria
 from sasctl.extract.frame import collect_one
+from sasctl.resolve.types import REWRITE_RULES
 from sasctl.stats.data import (
     Analysis,
     Selection,
@@ -49,6 +50,7 @@ from sasctl.stats.tests import (
 
 M3 = Method.M3_PREFERENCE.value
 DET = Method.DETERMINISTIC.value
+SEM = Method.SEMANTIC.value
 L3B = Method.L3B_VLM.value
 ESCALATED = Method.ESCALATED.value
 COMPLETE = Outcome.MISSION_COMPLETE.value
@@ -111,13 +113,51 @@ INSIDE = pl.col("scenario").is_not_null()
 OUTSIDE_LABEL = pl.when(pl.col("scenario").is_null()).then(pl.col("instruction"))
 
 
+# How an answer was found (schema 2.2): by the semantic step, or by Algorithm 1's own steps only
+# after the semantic cascade rewrote the instruction (`extra.semantic_rewrite`). Each is its own
+# funnel row, with one row per rewrite rule; logs holding neither get none of these rows.
+RULES = pl.col("semantic_rewrite_rules")
+SEMANTIC_ANSWER = pl.col("resolution_method") == SEM
+REWRITE_ASSISTED = RULES.is_not_null() & pl.col("resolution_method").is_in([DET, M3])
+# The rules of a decision as one group-by key (rule names are single words).
+_RULES_KEY = RULES.list.join(" ")
+
+
+def rule_applied(rule: str) -> pl.Expr:
+    """The rewrite-assisted answers one rewrite rule took part in."""
+    return REWRITE_ASSISTED & RULES.list.contains(rule)
+
+
 def funnel_counts(a: Analysis) -> pl.DataFrame:
-    """Decisions per (scenario, outside instruction, session group): the funnel's one group-by."""
+    """Decisions per (scenario, outside instruction, session group, method, rewrite rules): the
+    funnel's one group-by."""
     return collect_one(
-        a.decisions.group_by("scenario", OUTSIDE_LABEL.alias("outside"), "session_group").agg(
-            n=pl.len()
-        )
+        a.decisions.group_by(
+            "scenario",
+            OUTSIDE_LABEL.alias("outside"),
+            "session_group",
+            "resolution_method",
+            _RULES_KEY.alias("rules"),
+        ).agg(n=pl.len())
     )
+
+
+def _answer_groups(counts: pl.DataFrame) -> list[tuple[str, str, pl.Expr]]:
+    """The funnel rows of how answers were found, for the kinds these logs hold."""
+    keyed = counts.with_columns(semantic_rewrite_rules=pl.col("rules").str.split(" "))
+    groups: list[tuple[str, str, pl.Expr]] = []
+    if keyed.filter(SEMANTIC_ANSWER.fill_null(False)).height:
+        groups.append(("semantic_step", f"answered by the semantic step ({SEM})", SEMANTIC_ANSWER))
+    rewritten = keyed.filter(REWRITE_ASSISTED.fill_null(False))
+    if rewritten.height:
+        groups.append(("semantic_rewrite", REWRITE_LABEL, REWRITE_ASSISTED))
+        used = set(rewritten["semantic_rewrite_rules"].explode().drop_nulls().to_list())
+        order = [r for r in REWRITE_RULES if r in used] + sorted(used - set(REWRITE_RULES))
+        groups += [("semantic_rewrite_rule", f"rewrite rule {r}", rule_applied(r)) for r in order]
+    return groups
+
+
+REWRITE_LABEL = f"answered by Steps 0-6 ({M3} or {DET}) after a semantic-cascade rewrite"
 
 
 def funnel_groups(a: Analysis, counts: pl.DataFrame) -> list[tuple[str, str, pl.Expr]]:
@@ -134,14 +174,17 @@ def funnel_groups(a: Analysis, counts: pl.DataFrame) -> list[tuple[str, str, pl.
     out = sorted(said.iter_rows(), key=lambda g: (-g[1], str(g[0])))
     groups += [("outside_scenario_subset", str(ins), OUTSIDE_LABEL.eq(ins)) for ins, _ in out]
     groups.append(("outside_subtotal", labels.get("outside_subtotal", "not classified"), ~INSIDE))
-    return groups
+    return groups + _answer_groups(counts)
 
 
 def funnel(a: Analysis) -> Funnel:
     """The inclusion funnel of the dataset's docs/ac_inclusion_funnel.csv, from the logs."""
     sessions = a.sessions
-    # The row filters read `scenario` and the outside label's `instruction`: `counts` has both.
-    counts = funnel_counts(a).with_columns(instruction=pl.col("outside"))
+    # The row filters read `scenario`, the outside label's `instruction`, the method and the
+    # rewrite rules: `counts` has them all.
+    counts = funnel_counts(a).with_columns(
+        instruction=pl.col("outside"), semantic_rewrite_rules=pl.col("rules").str.split(" ")
+    )
 
     def row(row_type: str, label: str, where: pl.Expr) -> FunnelRow:
         per = counts.filter(where.fill_null(False)).group_by("session_group").agg(pl.col("n").sum())
@@ -644,6 +687,7 @@ class FastPath:
     """Fast-path rates per session and overall, for all records and the scenario subset."""
 
     rows: tuple[FastPathRow, ...]
+    semantic: int = 0  # semantic-step answers among the fast ones (schema 2.2 logs only)
 
 
 def fastpath_scopes(a: Analysis) -> list[tuple[str, str, pl.Expr]]:
@@ -664,6 +708,7 @@ def fastpath(a: Analysis) -> FastPath:
             fast=fast_path_expr().sum(),
             l3b=(methods == L3B).sum(),
             escalated=(methods == ESCALATED).sum(),
+            semantic=(fast_path_expr() & (methods == SEM)).sum(),
             n=pl.len(),
         )
     )
@@ -680,7 +725,74 @@ def fastpath(a: Analysis) -> FastPath:
                 int(g["n"].sum()),
             )
         )
-    return FastPath(tuple(rows))
+    return FastPath(tuple(rows), int(counts["semantic"].sum()))
+
+
+# ---------------------------------------------------------------- how answers were found (2.2)
+
+
+@dataclass(frozen=True, slots=True)
+class AnswerRow:
+    """One kind of answer in one session group (the funnel's `semantic_step` or
+    `semantic_rewrite` row): its share of the decisions, and how many of those the post-arrival
+    check confirmed (`checked`: the answers with a verdict, confirmed or not)."""
+
+    kind: str
+    session: str
+    answers: int
+    n: int
+    confirmed: int
+    checked: int
+
+
+# (kind, the funnel row_type it is, its decisions as a filter)
+ANSWER_KINDS = (
+    ("semantic-step answers", "semantic_step", SEMANTIC_ANSWER),
+    ("rewrite-assisted Steps 0-6 answers", "semantic_rewrite", REWRITE_ASSISTED),
+)
+CHECKED = pl.col("confirmed").is_not_null()
+CONFIRMED = pl.col("confirmed").fill_null(False)
+
+
+def _answer_scopes(
+    a: Analysis, kinds: Sequence[str]
+) -> list[tuple[int, str, tuple[str, ...], pl.Expr]]:
+    """(kind index, session label, its session groups, the label's decisions) per answer row."""
+    scopes = []
+    for i, (kind, _, _) in enumerate(ANSWER_KINDS):
+        if kind not in kinds:
+            continue
+        scopes += [(i, s, (s,), pl.col("session_group") == s) for s in a.sessions]
+        if len(a.sessions) > 1:
+            scopes.append((i, "+".join(a.sessions), a.sessions, pl.lit(True)))
+    return scopes
+
+
+def answer_scopes(a: Analysis, rows: Sequence[AnswerRow]) -> list[tuple[pl.Expr, pl.Expr]]:
+    """(the session's decisions, the answers among them) of each row of `answers(a)`, in its
+    order: the filters the rows were counted with."""
+    return [
+        (where, where & ANSWER_KINDS[i][2])
+        for i, _, _, where in _answer_scopes(a, [r.kind for r in rows])
+    ]
+
+
+def answers(a: Analysis) -> tuple[AnswerRow, ...]:
+    """Semantic-step and rewrite-assisted answers per session (none: these logs hold neither)."""
+    aggs: dict[str, pl.Expr] = {"n": pl.len()}
+    for i, (_, _, where) in enumerate(ANSWER_KINDS):
+        hit = where.fill_null(False)
+        aggs[f"k{i}"] = hit.sum()
+        aggs[f"c{i}"] = (hit & CONFIRMED).sum()
+        aggs[f"v{i}"] = (hit & CHECKED).sum()
+    counts = collect_one(a.decisions.group_by("session_group").agg(**aggs))
+    present = [kind for i, (kind, _, _) in enumerate(ANSWER_KINDS) if counts[f"k{i}"].sum() > 0]
+    rows = []
+    for i, session, groups, _ in _answer_scopes(a, present):
+        g = counts.filter(pl.col("session_group").is_in(list(groups)))
+        k, n, c, v = (int(g[col].sum()) for col in (f"k{i}", "n", f"c{i}", f"v{i}"))
+        rows.append(AnswerRow(ANSWER_KINDS[i][0], session, k, n, c, v))
+    return tuple(rows)
 
 
 # ---------------------------------------------------------------- tests (Table 13)

@@ -111,6 +111,12 @@ def funnel_view(f: Funnel) -> View:
         "outside rows: every other instruction, by count; row labels come from the scenario file",
         "`--format csv` writes CRLF line endings, like the published docs/ac_inclusion_funnel.csv",
     ]
+    if any(r.row_type.startswith("semantic_") for r in f.rows):  # schema 2.2 logs only
+        notes.append(
+            "semantic rows: how answers were found, apart from which step answered; a rewrite "
+            "rule row counts the rewrite-assisted answers it took part in (one answer may have "
+            "several rules); confirmation rates: `sasctl stats rates`"
+        )
     return View("Inclusion funnel", cols, raw, raw, notes, csv_text=buf.getvalue())
 
 
@@ -355,8 +361,11 @@ def fastpath_view(fp: FastPath) -> View:
         for r in fp.rows
     ]
     display = [{**r, "rate": f"{r['fast']}/{r['n']} = {r['rate']:.1%}"} for r in raw]
+    fast = f"{Method.M3_PREFERENCE} or {Method.DETERMINISTIC}"
+    if fp.semantic:  # schema 2.2 logs: the semantic step's answers are fast-path answers too
+        fast = f"{Method.M3_PREFERENCE}, {Method.DETERMINISTIC} or {Method.SEMANTIC}"
     notes = [
-        f"fast path = resolution_method {Method.M3_PREFERENCE} or {Method.DETERMINISTIC}; "
+        f"fast path = resolution_method {fast}; "
         f"`{Method.ESCALATED}` = failed L3b calls (schema 2.1 only; schema 2.0 cannot record them)",
         "scenario subset = decisions matching one of the scenario patterns; "
         "all records = every decision record",
