@@ -256,8 +256,12 @@ def _fastpath(r: Results, p: dict[str, Any]) -> Iterator[Check]:
         v["where"],
         "L3a (fast-path) share of the scenario decisions",
         f"{v['fast']}/{v['n']} (88%), {v['l3b']} L3b, all {'/'.join(v['l3b_scenarios'])}",
-        f"{fast}/{sub_n} ({fast / sub_n:.1%}), {l3b_sub} L3b: "
-        + ", ".join(f"{s} {n}" for s, n in by_scn.iter_rows()),
+        (
+            f"{fast}/{sub_n} ({fast / sub_n:.1%}), {l3b_sub} L3b: "
+            + ", ".join(f"{s} {n}" for s, n in by_scn.iter_rows())
+        )
+        if sub_n
+        else "no scenario decisions",
         _status(fast == v["fast"] and sub_n == v["n"]),
         f"the paper's 10 L3b decisions are all {l3b_all} L3b records of the "
         f"{r.analysis.height} logged, including {l3b_all - l3b_sub} outside the scenario subset "
@@ -636,8 +640,10 @@ def _claims(r: Results, p: dict[str, Any]) -> Iterator[Check]:
         v["where"],
         f"share of the {sub_n} scenario decisions resolved by L3a in under {v['bound_ms']} ms",
         v["share"],
-        f"{quick}/{sub_n} ({quick / sub_n:.0%}) under {v['bound_ms']} ms; {fast_n} L3a in all",
-        _status(round(100 * quick / sub_n) == int(v["share"].rstrip("%"))),
+        f"{quick}/{sub_n} ({quick / sub_n:.0%}) under {v['bound_ms']} ms; {fast_n} L3a in all"
+        if sub_n
+        else "no scenario decisions",
+        _status(bool(sub_n) and round(100 * quick / sub_n) == int(v["share"].rstrip("%"))),
         f"{fast_n - quick} L3a resolutions took {v['bound_ms']} ms or more (Step 6 "
         "proximity and the deterministic steps; Table 11's S5 mean is 0.400 ms): 'under 0.1 ms' "
         "holds for the M3 fast path, not for 88% of the decisions.",

@@ -142,9 +142,9 @@ def _rates(res: Results, per: Mapping[str, list[RowEvidence]]) -> list[RowEviden
         for r, e in zip(res.transfer.rows, per["transfer"], strict=True):
             out += [e, e] if r.n > 0 else []
     scopes = tables.answer_scopes(res.analysis, res.answers)
-    for r, (session, found) in zip(res.answers, scopes, strict=True):
+    for row, (session, found) in zip(res.answers, scopes, strict=True):
         out.append(RowEvidence(session, {"k": found}))
-        if r.checked > 0:
+        if row.checked > 0:
             out.append(RowEvidence(found & tables.CHECKED, {"k": found & tables.CONFIRMED}))
     return out
 

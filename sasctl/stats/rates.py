@@ -27,6 +27,9 @@ class RateRow:
     high: float
 
 
+CONFIRMATION = "post-arrival confirmation"  # where the confirmations come from (no table)
+
+
 def _counts(res: Results) -> Iterator[tuple[str, str, int, int]]:
     for r in res.fastpath.rows:
         yield f"fast path, {r.population}, {r.session}", "Fast-path rate", r.fast, r.n
@@ -48,7 +51,7 @@ def _counts(res: Results) -> Iterator[tuple[str, str, int, int]]:
     # confirmation rate over the answers the check gave a verdict on.
     for a in res.answers:
         yield f"{a.kind}, {a.session}", "Inclusion funnel", a.answers, a.n
-        yield f"{a.kind} confirmed on arrival, {a.session}", "confirmation", a.confirmed, a.checked
+        yield f"{a.kind} confirmed on arrival, {a.session}", CONFIRMATION, a.confirmed, a.checked
 
 
 def rates(res: Results) -> tuple[RateRow, ...]:

@@ -758,7 +758,7 @@ def _answer_scopes(
     a: Analysis, kinds: Sequence[str]
 ) -> list[tuple[int, str, tuple[str, ...], pl.Expr]]:
     """(kind index, session label, its session groups, the label's decisions) per answer row."""
-    scopes = []
+    scopes: list[tuple[int, str, tuple[str, ...], pl.Expr]] = []
     for i, (kind, _, _) in enumerate(ANSWER_KINDS):
         if kind not in kinds:
             continue

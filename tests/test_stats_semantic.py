@@ -1,0 +1,182 @@
+"""How answers were found, in `stats` (schema 2.2): semantic-step answers and Steps 0-6 answers
+found only after a semantic-cascade rewrite, as funnel rows (with one row per rewrite rule) and
+as rates (their share, their post-arrival confirmation rate) with Clopper–Pearson intervals;
+from JSONL logs and from an exported dataset alike, and absent on logs that hold neither."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+from sasctl.audit.dataset import export_logs
+from sasctl.audit.schema import violations
+from sasctl.stats.tests import clopper_pearson
+from tests.conftest import AC_LOGS, FIXTURES, run_cli
+from tests.stats_helpers import decision, write_log
+
+V22 = FIXTURES / "logs" / "v2_2"
+MATCH = {
+    "target": "attr:seating", "score": 0.79, "runner_up": "class:restroom", "margin": 0.28,
+    "threshold": 0.55, "margin_required": 0.1, "model_id": "all-MiniLM-L6-v2-onnx-int8",
+    "affordances_md5": "98b658a74b6e36fe7c3f11cb5659b4ae",
+}  # fmt: skip
+
+
+def _confirmed(verdict: bool | None) -> dict[str, Any]:
+    how = "skipped" if verdict is None else "vlm"
+    return {"confirmation": {"confirmation_method": how, "confirmed": verdict}}
+
+
+def _semantic(text: str, node: int, verdict: bool | None, rules: list[str] | None = None,
+              t: float = 2.0) -> dict[str, Any]:  # fmt: skip
+    rec = decision(text, "L3a_semantic", node, timestamp=t, **_confirmed(verdict))
+    rec["extra"].update(resolution_step=7, semantic_match=MATCH)
+    if rules:
+        rec["extra"]["semantic_rewrite"] = {"rules": rules, "text": "i need a seat"}
+    return rec
+
+
+def _rewritten(text: str, node: int, rules: list[str], verdict: bool | None,
+               t: float = 3.0, method: str = "L3a_deterministic") -> dict[str, Any]:  # fmt: skip
+    rec = decision(text, method, node, timestamp=t, **_confirmed(verdict))
+    rec["extra"].update(resolution_step=2, semantic_rewrite={"rules": rules, "text": "lab cb202"})
+    return rec
+
+
+def _logs(root: Path) -> Path:
+    """Two sessions of a 2.2 log: s1 with 3 semantic answers (one after a gloss) and 2
+    rewrite-assisted ones, s2 with 1 and 1; confirmations true, false and none."""
+    s1 = [
+        decision("go to cb204", "L3a_deterministic", 5, timestamp=1.0, **_confirmed(True)),
+        _semantic("I need a seat", 15, True),
+        _semantic("somewhere to sit", 15, False, t=2.5),
+        _semantic("mi-e frig", 9, True, ["gloss"], t=2.7),
+        _rewritten("take me to lab 202", 8, ["room_number"], True),
+        _rewritten(
+            "nu la toaleta barbatilor, vreau la toaleta femeilor",
+            4,
+            ["negation_remainder", "gloss"],
+            None,
+            t=3.5,
+        ),
+    ]
+    s2 = [
+        _semantic("I need a seat", 15, None),
+        _rewritten(
+            "CB204 later, first the radiator", 9, ["goal_clause"], False, method="L3a_m3_preference"
+        ),
+        decision("go somewhere", "L3b_vlm", 9, timestamp=4.0, vlm_ms=5000.0),
+    ]
+    write_log(root / "s1" / "audit_1.jsonl", "xplorer-c", s1, schema="2.2")
+    write_log(root / "s2" / "audit_2.jsonl", "xplorer-b", s2, schema="2.2")
+    return root
+
+
+@pytest.fixture(scope="module")
+def logs(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    return _logs(tmp_path_factory.mktemp("sem") / "logs")
+
+
+def _json(*args: str) -> Any:
+    r = run_cli("stats", *args, "--format", "json")
+    assert r.returncode == 0, r.stderr
+    return json.loads(r.stdout)
+
+
+def _rows(funnel: Any) -> dict[str, tuple[str, int, int, int]]:
+    return {
+        r["label"]: (r["row_type"], r["s1"], r["s2"], r["total"])
+        for r in funnel
+        if r["row_type"].startswith("semantic_")
+    }
+
+
+def test_the_synthetic_log_is_a_valid_2_2_log(logs: Path) -> None:
+    for f in sorted(logs.rglob("*.jsonl")):
+        for line in f.read_text().splitlines():
+            assert not violations(json.loads(line)), line
+    assert run_cli("validate", str(logs)).returncode == 0
+
+
+def test_the_funnel_counts_each_kind_and_each_rule(logs: Path) -> None:
+    rows = _rows(_json("funnel", str(logs)))
+    det = "answered by Steps 0-6 (L3a_m3_preference or L3a_deterministic) after a semantic-cascade"
+    assert rows == {
+        "answered by the semantic step (L3a_semantic)": ("semantic_step", 3, 1, 4),
+        f"{det} rewrite": ("semantic_rewrite", 2, 1, 3),
+        # In REWRITE_RULES order; a semantic answer after a gloss is not a Steps 0-6 one.
+        "rewrite rule goal_clause": ("semantic_rewrite_rule", 0, 1, 1),
+        "rewrite rule negation_remainder": ("semantic_rewrite_rule", 1, 0, 1),
+        "rewrite rule room_number": ("semantic_rewrite_rule", 1, 0, 1),
+        "rewrite rule gloss": ("semantic_rewrite_rule", 1, 0, 1),
+    }
+    shown = run_cli("stats", "funnel", str(logs))
+    assert "semantic rows: how answers were found" in shown.stdout
+
+
+def test_rates_give_each_share_and_confirmation_rate_an_exact_interval(logs: Path) -> None:
+    got = {r["quantity"]: r for r in _json("rates", str(logs))}
+    want = {
+        "semantic-step answers, s1": (3, 6),
+        "semantic-step answers, s2": (1, 3),
+        "semantic-step answers, s1+s2": (4, 9),
+        "semantic-step answers confirmed on arrival, s1": (2, 3),
+        "semantic-step answers confirmed on arrival, s1+s2": (2, 3),  # s2's had no verdict
+        "rewrite-assisted Steps 0-6 answers, s1": (2, 6),
+        "rewrite-assisted Steps 0-6 answers, s2": (1, 3),
+        "rewrite-assisted Steps 0-6 answers, s1+s2": (3, 9),
+        "rewrite-assisted Steps 0-6 answers confirmed on arrival, s1": (1, 1),
+        "rewrite-assisted Steps 0-6 answers confirmed on arrival, s2": (0, 1),
+        "rewrite-assisted Steps 0-6 answers confirmed on arrival, s1+s2": (1, 2),
+    }
+    mine = {q: r for q, r in got.items() if "answers" in q}
+    assert {q: (r["k"], r["n"]) for q, r in mine.items()} == want
+    for (k, n), r in zip(want.values(), (mine[q] for q in want), strict=True):
+        cp = clopper_pearson(k, n)
+        assert (r["low"], r["high"]) == (cp.low, cp.high)
+    assert got["fast path, all records, s1+s2"]["k"] == 8  # every L3a answer, semantic ones too
+    fp = run_cli("stats", "fastpath", str(logs))
+    assert "L3a_deterministic or L3a_semantic" in fp.stdout
+
+
+def test_a_dataset_gives_what_the_logs_give(logs: Path, tmp_path: Path) -> None:
+    ds = tmp_path / "ds"
+    export_logs([logs], ds)
+    for cmd in ("funnel", "rates", "fastpath"):
+        a = run_cli("stats", cmd, str(logs), "--format", "json")
+        b = run_cli("stats", cmd, str(ds), "--format", "json")
+        assert a.returncode == b.returncode == 0 and a.stdout == b.stdout, cmd
+    for name, src in (("logs", logs), ("ds", ds)):
+        r = run_cli("stats", "report", str(src), "--out", str(tmp_path / name), "--html", "-q")
+        assert r.returncode in (0, 1), r.stderr
+    md = (tmp_path / "logs" / "report.md").read_text()
+    assert "rewrite rule room_number" in md and "confirmed on arrival, s1+s2" in md
+    for f in ("report.md", "report.html"):
+        assert (tmp_path / "logs" / f).read_bytes() == (tmp_path / "ds" / f).read_bytes(), f
+
+
+def test_the_report_links_each_new_row_to_its_records(logs: Path, tmp_path: Path) -> None:
+    r = run_cli("stats", "report", str(logs), "--out", str(tmp_path), "--html", "-q")
+    assert r.returncode in (0, 1), r.stderr
+    page = (tmp_path / "report.html").read_text()
+    # The funnel's semantic row lists its 4 records; the confirmation rate's k its 2.
+    assert "answered by the semantic step (L3a_semantic): 4 records" in page
+    assert "answers confirmed on arrival, s1+s2 post-arrival confirmation, k: 2 records" in page
+
+
+def test_the_real_2_2_fixture_log() -> None:
+    rows = {r["row_type"]: r["total"] for r in _json("funnel", str(V22))}
+    assert rows["semantic_step"] == 2 and "semantic_rewrite" not in rows
+    rates = {r["quantity"]: (r["k"], r["n"]) for r in _json("rates", str(V22))}
+    assert rates["semantic-step answers, v2_2"] == (2, 5)
+    # Its confirmations were skipped (no VLM): no verdict, no confirmation rate.
+    assert not any("confirmed on arrival" in q for q in rates)
+
+
+def test_logs_without_either_kind_get_no_such_row() -> None:
+    funnel = _json("funnel", AC_LOGS)
+    assert not any(r["row_type"].startswith("semantic_") for r in funnel)
+    assert not any("answers" in r["quantity"] for r in _json("rates", AC_LOGS))
