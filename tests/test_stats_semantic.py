@@ -180,3 +180,29 @@ def test_logs_without_either_kind_get_no_such_row() -> None:
     funnel = _json("funnel", AC_LOGS)
     assert not any(r["row_type"].startswith("semantic_") for r in funnel)
     assert not any("answers" in r["quantity"] for r in _json("rates", AC_LOGS))
+
+
+def test_m3_counts_a_confirmed_semantic_answer_as_it_counts_an_l3a_one(tmp_path: Path) -> None:
+    """The same answers logged as the semantic step's or Step 2's give the same M3 record but
+    for the method names (M3 reads no confirmation: confirmed or not, an answer is evidence)."""
+
+    def m3(method: str) -> list[dict[str, Any]]:
+        recs = [_semantic("I need a seat", 15, True, t=2.0 + k) for k in range(3)]
+        recs.append(decision("I need a seat", "L3b_vlm", 15, timestamp=9.0, vlm_ms=4000.0))
+        for rec in recs[:3]:
+            if method != "L3a_semantic":
+                rec["resolution_method"] = method
+                rec["extra"] = {**rec["extra"], "resolution_step": 2}
+                del rec["extra"]["semantic_match"]
+        write_log(tmp_path / method / "s" / "audit.jsonl", "xplorer-c", recs, schema="2.2")
+        r = run_cli("extract", str(tmp_path / method), "--memory", str(tmp_path / f"m-{method}"))
+        assert r.returncode == 0, r.stderr
+        (f,) = (tmp_path / f"m-{method}").glob("M3_*.jsonl")
+        return [json.loads(line) for line in f.read_text().splitlines()]
+
+    (sem,) = m3("L3a_semantic")
+    (det,) = m3("L3a_deterministic")
+    assert sem["method_distribution"] == {"L3a_semantic": 3, "L3b_vlm": 1}
+    assert det["method_distribution"] == {"L3a_deterministic": 3, "L3b_vlm": 1}
+    same = ("frequency", "consistency", "resolved_node_id", "ready_for_l3a_promotion")
+    assert [sem[k] for k in same] == [det[k] for k in same] == [4, 1.0, 15, True]
