@@ -31,6 +31,7 @@ from sasctl.resolve import negation
 from sasctl.resolve.exclusion import Exclusions
 from sasctl.resolve.labels import Labels
 from sasctl.resolve.m3index import PreferenceIndex
+from sasctl.resolve.plain import PlainRequests
 from sasctl.resolve.refs import NODE_REF, node_refs, node_refs_of
 from sasctl.resolve.types import Cascade, Resolution
 from sasctl.text import STOPWORDS, normalize_nocache
@@ -99,6 +100,7 @@ class Resolver:
         self.semantic_enabled = semantic
         self._kept = kept
         self._semantic: SemanticStep | None = None
+        self._plain: PlainRequests | None = None
 
     @property
     def semantic(self) -> SemanticStep | None:
@@ -197,7 +199,8 @@ class Resolver:
             ms = (time.perf_counter() - t0) * 1000.0
             reason = f"negated: {why} is what the instruction excludes"
             return Resolution(instruction, None, None, ESC, None, reason, ms, None, seen)
-        if use_semantic and step >= GUARDED_STEP:
+        checked = use_semantic and step >= GUARDED_STEP
+        if checked and not self._asks_by_name(instruction, words, node, step):
             clause = self._clause_guard(instruction, node, step, why, pose, explain, t0, avoid)
             if clause is not None:
                 return clause
@@ -312,17 +315,20 @@ class Resolver:
         """`resolve` each instruction; with the semantic step, everything it will embed is
         embedded first in batches (one model call per batch, not per line), and each line's
         `resolve_ms` carries its share of the batch."""
-        step = self.semantic
-        if step is None or len(instructions) < 2:
+        if not self.semantic_enabled or len(instructions) < 2:
             return [self.resolve(i, pose, explain) for i in instructions]
+        first = [self.resolve(i, pose, semantic=False) for i in instructions]
+        if not any(self._reaches_step(i, r) for i, r in zip(instructions, first, strict=True)):
+            return [self.resolve(i, pose, explain) for i in instructions]  # no step to build
+        step = self.semantic
+        assert step is not None
         from sasctl.resolve.semantic.step import Deferred  # the step is built: no new import
 
         need: list[list[str]] = []
-        for i in instructions:
-            r = self.resolve(i, pose, semantic=False)
+        for i, r in zip(instructions, first, strict=True):
             if r.node_id is None and r.reason != "negation" and not r.node_refs:
                 need.append(step.texts(i))
-            elif r.step is not None and r.step >= GUARDED_STEP and r.node_id is not None:
+            elif r.step is not None and r.node_id is not None and self._reaches_step(i, r):
                 landmark = r.step in LANDMARK_STEPS and step.landmark(i, r.node_id) is not None
                 text = None if landmark else step.guard_text(i, r.node_id)
                 need.append([] if text is None else [text])
@@ -361,6 +367,25 @@ class Resolver:
             replace(r, resolve_ms=r.resolve_ms + share * len(ts)) if ts else r
             for r, ts in zip(done, need, strict=True)
         ]
+
+    def _reaches_step(self, instruction: str, r: Resolution) -> bool:
+        """Whether the semantic cascade would use the step on an instruction Algorithm 1
+        resolved as `r`: to answer what it escalated (not a "node N"), or to guard its answer."""
+        if r.node_id is None:
+            return not r.node_refs
+        if r.step is None or r.step < GUARDED_STEP:
+            return False
+        return not self._asks_by_name(instruction, _prepare(instruction)[1], r.node_id, r.step)
+
+    def _asks_by_name(self, instruction: str, words: tuple[str, ...], node: int, step: int) -> bool:
+        """A plain request for a node by its name, which the guards leave as it is, so the
+        semantic step is not built for it (see `resolve.plain`)."""
+        if self._plain is None:
+            self._plain = PlainRequests(self.env, self.labels)
+        plain = self._plain
+        return plain.asks_by_name(instruction, words, node, step) and plain.own_classes(
+            words, self._answered_classes(node, step, words)
+        )
 
     def _clause_guard(
         self,
