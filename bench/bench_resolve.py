@@ -242,6 +242,8 @@ def bench_process(runs: int) -> None:
     subprocess.run([sys.executable, "-m", "compileall", "-q", str(ROOT / "sasctl")], check=True)
     cmds = {
         "resolve": [exe, "resolve", "go to cb204"],
+        # The semantic cascade on an instruction Step 2 answers: the step is never built.
+        "semantic": [exe, "resolve", "go to cb204", "--cascade", "semantic"],
         "help": [exe, "--help"],
         "typer": [sys.executable, "-c", "import typer"],
         "pass": [sys.executable, "-c", "pass"],
@@ -263,6 +265,7 @@ def bench_process(runs: int) -> None:
     heavy = sorted(set(HEAVY) & imported)
     print(f"\nwhole process, {runs} interleaved runs each: median (min-max)")
     print(f'  sasctl resolve "go to cb204"   {table.cell(st["resolve"], "ms")}  (target <= 120 ms)')
+    print(f"  ... --cascade semantic         {table.cell(st['semantic'], 'ms')}")
     print(f"  sasctl --help                  {table.cell(st['help'], 'ms')}")
     print(f'  python -c "import typer"       {table.cell(st["typer"], "ms")}')
     print(f"  python -c pass                 {table.cell(st['pass'], 'ms')}")

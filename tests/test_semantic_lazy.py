@@ -4,6 +4,7 @@ under Algorithm 1 (`resolve.plain`), and the answer is the one the guards would 
 
 from __future__ import annotations
 
+import ast
 import subprocess
 import sys
 from pathlib import Path
@@ -41,7 +42,7 @@ def _imported(*argv: str, stdin: str = "") -> tuple[str, list[str]]:
     )
     assert p.returncode == 0, p.stderr
     *out, mods = p.stdout.splitlines()
-    return "\n".join(out), eval(mods)  # noqa: S307 - the list of names printed just above
+    return "\n".join(out), ast.literal_eval(mods)
 
 
 def test_a_plain_request_for_a_name_builds_no_step() -> None:
