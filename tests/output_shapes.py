@@ -6,7 +6,10 @@ M1–M5 records, policy.yaml). `infer()` turns samples into a JSON Schema (Draft
 the keys present in every sample as `required`, item shapes; objects keyed by data (sessions,
 record types, MD5s) are declared in MAPS and become `additionalProperties`. `python -m
 tests.output_shapes` rewrites schemas/*.json from the samples (review the diff, as for golden
-files); tests/test_output_schemas.py checks that what the commands print today fits them.
+files); tests/test_output_schemas.py checks that what the commands print today fits them, and
+that the committed schemas are exactly what this module writes (a hand edit, or an output that
+changed without its schema, fails there). A shape only some inputs reach (a null, a key present
+only sometimes) needs a sample that reaches it, here, not an edit of the schema.
 """
 
 from __future__ import annotations
@@ -22,6 +25,7 @@ import orjson
 import yaml
 
 from tests.conftest import DATASET, FIXTURES, MEMORY, ROOT, run_cli
+from tests.stats_helpers import decision, write_log
 
 SCHEMAS = ROOT / "schemas"
 DRAFT = "https://json-schema.org/draft/2020-12/schema"
@@ -141,16 +145,23 @@ def samples() -> dict[str, list[Any]]:
         out["resolve"] += [json.loads(line) for line in r.stdout.splitlines()]
         one = _one_poi_map(tmp / "one")  # every target holds the one node: no runner-up (null)
         r = run_cli("resolve", "I want to rest", "--env", str(one), "--cascade", "semantic",
-                    "--pose", "0,0", "-f", "json")  # fmt: skip
+                    "--pose", "0,0", "--explain", "-f", "json")  # fmt: skip
         out["resolve"] += [json.loads(line) for line in r.stdout.splitlines()]
         add("replay", _json("replay", data, "--digest-dir", str(MEMORY)))
         add("replay", _json("replay", data, "--digest-dir", str(MEMORY), "--cascade", "semantic"))
-        r = run_cli("monitor", data, "--once", "--format", "json")
-        out["monitor"] += [json.loads(line) for line in r.stdout.splitlines()]
+        # ... and a platform without a VLM call (its VLM medians are null).
+        for logs in (data, str(FIXTURES / "logs" / "v2_2")):
+            r = run_cli("monitor", logs, "--once", "--format", "json")
+            out["monitor"] += [json.loads(line) for line in r.stdout.splitlines()]
         # A semantic-step answer, which replay (Algorithm 1) reports as not reproducible.
         run_cli("run", "--platform", "xplorer-c", "--logs", str(tmp / "sem"), "--seed", "3", "-q",
                 "--cascade", "semantic", stdin="go to cb204\nI need a seat\n")  # fmt: skip
         add("replay", _json("replay", str(tmp / "sem"), "--digest-dir", str(MEMORY)))
+        # A logged answer today's map cannot give: replay escalates (no step) and disagrees.
+        lost = decision("go to the cafeteria", "L3a_deterministic", 5)
+        lost["extra"]["resolution_step"] = 2
+        write_log(tmp / "lost" / "s" / "audit.jsonl", "xplorer-c", [lost], schema="2.1")
+        add("replay", _json("replay", str(tmp / "lost"), "--digest-dir", str(MEMORY)))
         add("run", _json("run", "--platform", "xplorer-b", "--logs", str(tmp / "logs"),
                          "--digest", str(DIGEST_B), stdin=text))  # fmt: skip
         add("extract", _json("extract", data, "--memory", str(tmp / "m"),
@@ -244,6 +255,12 @@ def schema_of(name: str, docs: list[Any]) -> dict[str, Any]:
     return {"$schema": DRAFT, "$id": f"schemas/{name}.json", "title": title, **body}
 
 
+def schema_text(name: str, docs: list[Any]) -> str:
+    """schemas/NAME.json as `write_all` writes it."""
+    assert docs, name
+    return json.dumps(schema_of(name, docs), indent=2, sort_keys=False) + "\n"
+
+
 def write_all() -> None:
     """Regenerate schemas/*.json from today's outputs (not checked against the old ones)."""
     from unittest import mock
@@ -251,9 +268,7 @@ def write_all() -> None:
     with mock.patch("tests.conftest.check_json_output"):
         found = samples()
     for name, docs in found.items():
-        assert docs, name
-        text = json.dumps(schema_of(name, docs), indent=2, sort_keys=False) + "\n"
-        (SCHEMAS / f"{name}.json").write_text(text)
+        (SCHEMAS / f"{name}.json").write_text(schema_text(name, docs))
 
 
 if __name__ == "__main__":

@@ -17,7 +17,7 @@ import yaml
 from jsonschema import Draft202012Validator
 
 from tests.conftest import FIXTURES, MEMORY, ROOT, Ran, check_json_output, output_schema, run_cli
-from tests.output_shapes import SHAPES
+from tests.output_shapes import SHAPES, samples, schema_text
 
 SCHEMAS = ROOT / "schemas"
 
@@ -31,6 +31,21 @@ def test_every_schema_is_a_valid_draft_2020_12_schema(name: str) -> None:
     doc = json.loads((SCHEMAS / f"{name}.json").read_text())
     Draft202012Validator.check_schema(doc)
     assert doc["$id"] == f"schemas/{name}.json" and doc["title"]
+
+
+def test_the_schemas_are_what_output_shapes_generates() -> None:
+    """schemas/ is generated (`python -m tests.output_shapes`), never edited: a schema that is
+    not what the samples of today's outputs give has drifted from the outputs."""
+    found = samples()  # (every sample is also checked against the committed schema: run_cli)
+    drifted = [
+        name
+        for name, docs in sorted(found.items())
+        if schema_text(name, docs) != (SCHEMAS / f"{name}.json").read_text()
+    ]
+    assert not drifted, (
+        f"schemas/ differs from the outputs for {', '.join(drifted)}: run "
+        "`python -m tests.output_shapes` and review the diff (add a sample to reach a shape)"
+    )
 
 
 def test_every_json_command_has_a_schema() -> None:
