@@ -1252,8 +1252,12 @@ def main(argv: list[str] | None = None, *, own_process: bool = False) -> None:
     except OSError as err:
         # An output path that cannot be written (read-only, a file where a directory should
         # be, a full disk): the path and the reason on one line, like any other bad input.
-        where = err.filename if err.filename is not None else "output"
-        sys.stderr.write(f"error: {visible(f'{where}: {err.strerror or err}')}\n")
+        # polars raises OSErrors with no filename whose text ends with the path itself.
+        if err.filename is not None:
+            said = f"{err.filename}: {err.strerror or err}"
+        else:
+            said = (str(err).strip().splitlines() or [type(err).__name__])[0]
+        sys.stderr.write(f"error: {visible(said)}\n")
         _leave(EXIT_USAGE, own)
     except (KeyboardInterrupt, typer.Abort):
         sys.stderr.write("error: interrupted\n")

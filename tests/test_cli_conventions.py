@@ -262,3 +262,19 @@ def test_a_profile_speed_drives_the_simulator_faster(
     for k, v in _config(tmp_path, "[platforms.xplorer-b]\nspeed = 2.0\n").items():
         monkeypatch.setenv(k, v)
     assert nav_s(tmp_path / "b") < measured
+
+
+def test_an_os_error_without_a_file_name_is_its_own_text_on_one_line(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    # polars raises FileNotFoundError etc. with no `filename`, the path at the end of the
+    # text; it is neither labelled "output" nor printed over several lines.
+    from sasctl.audit import validate as validate_module
+
+    def fail(*_: object, **__: object) -> None:
+        raise FileNotFoundError("No such file or directory (os error 2): /x/part.parquet\nmore")
+
+    monkeypatch.setattr(validate_module, "validate_paths", fail)
+    r = run_cli("validate", str(SESSION_C))
+    assert r.returncode == EXIT_USAGE
+    assert r.stderr == "error: No such file or directory (os error 2): /x/part.parquet\n"
