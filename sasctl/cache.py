@@ -5,6 +5,10 @@ of the input bytes and of the source of the code that builds from them, so an ed
 an upgrade never reads an entry an older one wrote. An entry that is missing, torn or of
 another shape is rebuilt; a cache that cannot be written is skipped; `SASCTL_CACHE=0` turns
 it off. Entries are this user's own files, read only from their own cache directory.
+
+The cache is bounded: each kind keeps its `KEEP` most recently used entries (a hit touches its
+entry), so editing a map again and again, or trying many maps, never fills the disk; the
+older entries are removed when a new one is stored.
 """
 
 from __future__ import annotations
@@ -17,6 +21,7 @@ from typing import Any
 from sasctl.fileio import write_atomic
 
 OFF_VAR = "SASCTL_CACHE"
+KEEP = 8  # entries a kind keeps (a 100k-node map's is ~40 MB)
 
 
 def cache_dir() -> Path:
@@ -56,11 +61,14 @@ def load(kind: str, digest: str) -> Any | None:
     """The entry stored under `kind`/`digest`, or None (absent, unreadable or torn)."""
     import pickle  # here, not at start-up: only a fleet-sized map is cached
 
+    path = _path(kind, digest)
     try:
-        data = _path(kind, digest).read_bytes()
-        return pickle.loads(data)
+        value = pickle.loads(path.read_bytes())
     except Exception:  # a torn or foreign file is rebuilt, whatever unpickling raised
         return None
+    with contextlib.suppress(OSError):
+        os.utime(path)  # recently used: the last to be evicted
+    return value
 
 
 def store(kind: str, digest: str, value: Any) -> None:
@@ -69,3 +77,17 @@ def store(kind: str, digest: str, value: Any) -> None:
 
     with contextlib.suppress(OSError, pickle.PicklingError):
         write_atomic(_path(kind, digest), pickle.dumps(value, protocol=pickle.HIGHEST_PROTOCOL))
+        _evict(kind)
+
+
+def _evict(kind: str) -> None:
+    """Remove all but the `KEEP` most recently used entries of `kind` (ties: by name, so two
+    runs agree); entries another process removes first are skipped."""
+    entries = []
+    for path in (cache_dir() / kind).glob("*.pickle"):
+        with contextlib.suppress(OSError):
+            entries.append((path.stat().st_mtime_ns, path.name, path))
+    entries.sort(reverse=True)
+    for _, _, path in entries[KEEP:]:
+        with contextlib.suppress(OSError):
+            path.unlink()
