@@ -194,3 +194,16 @@ def test_fiir_without_its_poi_file_loads_with_one_note(tmp_path: Path) -> None:
     assert e.notes == (f"{d}: no POI file: using no POIs",)
     res = run_cli("env", "check", str(d))
     assert res.returncode == 0 and "warning: " + e.notes[0] in res.stderr
+
+
+def test_with_objects_keeps_the_site_and_notes_and_drops_the_cache_key() -> None:
+    from dataclasses import replace
+
+    from sasctl.env.model import Site
+
+    env = replace(default_env(), site=Site(robot="R2"), notes=("a note",), content_key="k")
+    extra = (env.pois[0],)
+    live = env.with_objects(extra)
+    assert live.pois == env.pois + extra
+    assert (live.site, live.notes, live.content_key) == (Site(robot="R2"), ("a note",), None)
+    assert live.site.header.startswith("You are the navigation brain of R2")

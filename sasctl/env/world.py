@@ -5,7 +5,7 @@ from __future__ import annotations
 import heapq
 from collections import Counter
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import cache, cached_property
 from pathlib import Path
 
@@ -100,8 +100,9 @@ class Environment:
         return path[::-1], dist[goal]
 
     def with_objects(self, objects: tuple[Poi, ...]) -> Environment:
-        """The same world with live objects beside the static POIs (the v4.8 admitted ones)."""
-        return Environment(self.files, self.nodes, self.edges, self.pois + objects, self.policy)
+        """The same world with live objects beside the static POIs (the v4.8 admitted ones):
+        site description and loader notes kept, no cache key (a derived world)."""
+        return replace(self, pois=self.pois + objects, content_key=None)
 
     def classes(self) -> Counter[str]:
         """POI count by class name."""
