@@ -5,6 +5,7 @@ under Algorithm 1 (`resolve.plain`), and the answer is the one the guards would 
 from __future__ import annotations
 
 import ast
+import json
 import subprocess
 import sys
 from pathlib import Path
@@ -13,8 +14,9 @@ from typing import Any
 import pytest
 
 from sasctl.env import Environment, default_env, load_env
-from sasctl.resolve.plain import REQUESTS, PlainRequests
+from sasctl.resolve.plain import CLAUSE_WORDS, REQUESTS, PlainRequests
 from sasctl.resolve.resolver import Resolver
+from sasctl.resolve.semantic import clauses
 from sasctl.resolve.types import Resolution
 from sasctl.text import normalize
 from tests.conftest import FIXTURES
@@ -67,10 +69,24 @@ def _maps(tmp: Path) -> list[tuple[str, Environment]]:
     nav2.mkdir()
     graph = FIXTURES / "nav2" / "graphs" / "sample_graph.geojson"  # metadata classes as POIs
     (nav2 / graph.name).write_bytes(graph.read_bytes())
+    # The tiny map with names holding the guards' structure words: a subordinator, a contrast
+    # word (both open a clause mid-sentence: `plain.CLAUSE_WORDS`), a landmark word.
+    odd = tmp / "odd"
+    odd.mkdir()
+    tiny = FIXTURES / "env" / "tiny"
+    for f in tiny.iterdir():
+        (odd / f.name).write_bytes(f.read_bytes())
+    doc = json.loads((tiny / "route_graph.geojson").read_bytes())
+    names = iter(["after_noon", "yard_but_west", "behind_stage"])
+    for f in doc["features"]:
+        if f["geometry"]["type"] == "Point":
+            f["properties"]["name"] = next(names, f["properties"]["name"])
+    (odd / "route_graph.geojson").write_text(json.dumps(doc))
     return [
         ("fiir", default_env()),
         ("fiir_v2", load_env(FIXTURES / "env" / "fiir_v2")),
-        ("tiny", load_env(FIXTURES / "env" / "tiny")),
+        ("tiny", load_env(tiny)),
+        ("odd", load_env(odd)),
         ("nav2", load_env(nav2)),
     ]
 
@@ -130,6 +146,10 @@ def test_what_is_not_a_plain_request(text: str) -> None:
     plain = PlainRequests(env, Resolver(env).labels)
     words = tuple(normalize(text).split())
     assert not any(plain.asks_by_name(text, words, n, s) for n in env.nodes for s in (1, 2, 3))
+
+
+def test_the_clause_words_are_the_guards_own() -> None:
+    assert CLAUSE_WORDS >= clauses._CONTRAST | clauses._SUBORDINATE_MID
 
 
 def test_a_plain_request_for_a_class_the_node_lacks_goes_to_the_guards() -> None:

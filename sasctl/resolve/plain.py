@@ -38,6 +38,13 @@ NAME_STEPS = frozenset({2, 3})
 # What starts a new clause for the guards (`semantic.clauses.CLAUSE_END`: "go, to cb204" has a
 # goal clause "go"); only a final ".", "!" or "?" is allowed.
 CLAUSE_MARK = re.compile(r"[,;:.!?()\u2013\u2014]|\s-\s")
+# Words that open or close a clause for the guards wherever they stand (`semantic.clauses`:
+# contrast words and mid-sentence subordinators): a name holding one ("after_lab") is read as
+# two clauses there, so it is left to the guards. (A test keeps this a superset of theirs.)
+CLAUSE_WORDS = frozenset(
+    "but however though although instead so then yet whereas dar insa ci deci apoi iar totusi "
+    "after before when while because once until dupa inainte cand".split()
+)
 Words = tuple[str, ...]
 
 
@@ -63,7 +70,7 @@ class PlainRequests:
             self._names = names
         found = [tuple(normalize(self._env.nodes[node].name).split()), *self._names.get(node, [])]
         # A stop word inside a name would stand between its words for the landmark test.
-        return [n for n in found if n and STOPWORDS.isdisjoint(n)]
+        return [n for n in found if n and STOPWORDS.isdisjoint(n) and CLAUSE_WORDS.isdisjoint(n)]
 
     def asks_by_name(self, instruction: str, words: Words, node: int, step: int) -> bool:
         """Whether the instruction (`words`: normalised) is a plain request followed by the
