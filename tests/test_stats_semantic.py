@@ -14,7 +14,7 @@ import pytest
 from sasctl.audit.dataset import export_logs
 from sasctl.audit.schema import violations
 from sasctl.stats.tests import clopper_pearson
-from tests.conftest import AC_LOGS, FIXTURES, run_cli
+from tests.conftest import AC_LOGS, DATASET, FIXTURES, run_cli
 from tests.stats_helpers import decision, write_log
 
 V22 = FIXTURES / "logs" / "v2_2"
@@ -206,3 +206,33 @@ def test_m3_counts_a_confirmed_semantic_answer_as_it_counts_an_l3a_one(tmp_path:
     assert det["method_distribution"] == {"L3a_deterministic": 3, "L3b_vlm": 1}
     same = ("frequency", "consistency", "resolved_node_id", "ready_for_l3a_promotion")
     assert [sem[k] for k in same] == [det[k] for k in same] == [4, 1.0, 15, True]
+
+
+def test_a_dataset_exported_before_the_rewrite_columns_still_reads(
+    logs: Path, tmp_path: Path
+) -> None:
+    """Parts written before schema 2.2's rewrite columns existed read them as null (as a log
+    without the field does), beside parts that have them."""
+    import polars as pl
+    import pyarrow.parquet as pq
+
+    old = tmp_path / "old"
+    export_logs([DATASET / "session_a"], old)
+    for part in old.glob("decisions/*/*/*.parquet"):
+        table = pq.read_table(part)
+        kept = table.drop_columns(["semantic_rewrite_rules", "semantic_rewrite_text"])
+        pq.write_table(kept.replace_schema_metadata(table.schema.metadata), part)
+    a = run_cli("stats", "funnel", str(DATASET / "session_a"), "--format", "json")
+    b = run_cli("stats", "funnel", str(old), "--format", "json")
+    assert a.returncode == b.returncode == 0 and a.stdout == b.stdout, b.stderr
+    # Old and new parts together: the new parts' rewrites are counted, the old ones' are null.
+    new = tmp_path / "new"
+    export_logs([logs], new)
+    both = _rows(_json("funnel", str(old), str(new)))
+    assert both[next(k for k in both if k.startswith("answered by Steps"))][3] == 3
+    assert (
+        pl.read_parquet_schema(next(old.glob("decisions/*/*/*.parquet"))).get(
+            "semantic_rewrite_rules"
+        )
+        is None
+    )

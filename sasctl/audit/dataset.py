@@ -177,8 +177,16 @@ def _parts(root: Path, table: str) -> list[Path]:
     return sorted((root / table).glob("platform_id=*/date=*/*.parquet"))
 
 
-def _check_part(path: Path, wanted: dict[str, pl.DataType]) -> None:
-    """Every wanted column present with the type export writes (checked from the footer)."""
+# Decision columns added after datasets of this format version were first written (schema
+# 2.2's record of a semantic-cascade rewrite): a part exported before lacks them, and they read
+# as null there, as the JSONL reader gives null for a log without the field.
+LATER_COLUMNS = frozenset({"semantic_rewrite_rules", "semantic_rewrite_text"})
+
+
+def _check_part(path: Path, wanted: dict[str, pl.DataType]) -> bool:
+    """Every wanted column present with the type export writes (checked from the footer);
+    False when the part lacks one of the LATER_COLUMNS (then it reads as null)."""
+    complete = True
     try:
         have = pl.read_parquet_schema(path)
     except (OSError, pl.exceptions.PolarsError) as exc:
@@ -188,12 +196,15 @@ def _check_part(path: Path, wanted: dict[str, pl.DataType]) -> None:
     for name, dtype in wanted.items():
         if name in PARTITIONS:
             continue  # in the path, not the file
-        if name not in have:
+        if name not in have and name in LATER_COLUMNS:
+            complete = False
+        elif name not in have:
             raise DatasetError(
                 located(path, "column missing; re-export the logs (sasctl export)", field=name)
             )
-        if have[name] != dtype:
+        elif have[name] != dtype:
             raise DatasetError(located(path, f"{have[name]} values, expected {dtype}", field=name))
+    return complete
 
 
 def scan_table(root: Path, table: str, wanted: list[tuple[str, pl.DataType]]) -> pl.LazyFrame:
@@ -206,12 +217,22 @@ def scan_table(root: Path, table: str, wanted: list[tuple[str, pl.DataType]]) ->
     schema_ = dict(wanted)
     if not files:
         return pl.LazyFrame(schema={**schema_, DAY: pl.String})
-    for f in files:
-        _check_part(f, schema_)
+    complete = [_check_part(f, schema_) for f in files]
+    if all(complete):
+        return pl.scan_parquet(
+            files,
+            hive_partitioning=True,
+            hive_schema={"platform_id": pl.String, DAY: pl.String},
+            extra_columns="ignore",
+        ).select(*schema_, DAY)
+    # Older parts: the columns they lack are inserted as typed nulls.
+    in_files = {n: t for n, t in schema_.items() if n not in PARTITIONS}
     return pl.scan_parquet(
         files,
+        schema=in_files,
         hive_partitioning=True,
         hive_schema={"platform_id": pl.String, DAY: pl.String},
+        missing_columns="insert",
         extra_columns="ignore",
     ).select(*schema_, DAY)
 
