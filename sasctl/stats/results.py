@@ -50,11 +50,12 @@ def compute(a: Analysis, sides: Sides = Sides()) -> Results:
             missing[name] = str(exc)
             return None
 
+    funnel = tables.funnel(a)
     return Results(
         a,
         learn,
         xfer,
-        tables.funnel(a),
+        funnel,
         tables.fastpath(a),
         attempt("learning", lambda: tables.learning(a, learn)),
         attempt("transfer", lambda: tables.transfer(a, xfer)),
@@ -68,5 +69,5 @@ def compute(a: Analysis, sides: Sides = Sides()) -> Results:
         attempt("tests", lambda: tables.paper_tests(a, learn, xfer)),
         missing,
         sides,
-        tables.answers(a),
+        tables.answers(a, funnel),
     )

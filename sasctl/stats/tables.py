@@ -777,8 +777,12 @@ def answer_scopes(a: Analysis, rows: Sequence[AnswerRow]) -> list[tuple[pl.Expr,
     ]
 
 
-def answers(a: Analysis) -> tuple[AnswerRow, ...]:
-    """Semantic-step and rewrite-assisted answers per session (none: these logs hold neither)."""
+def answers(a: Analysis, funnel: Funnel) -> tuple[AnswerRow, ...]:
+    """Semantic-step and rewrite-assisted answers per session; none, and no pass over the
+    decisions, when the funnel (of the same analysis) found neither kind."""
+    kinds = {row_type for _, row_type, _ in ANSWER_KINDS}
+    if not any(r.row_type in kinds for r in funnel.rows):
+        return ()
     aggs: dict[str, pl.Expr] = {"n": pl.len()}
     for i, (_, _, where) in enumerate(ANSWER_KINDS):
         hit = where.fill_null(False)
