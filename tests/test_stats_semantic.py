@@ -103,10 +103,9 @@ def test_the_synthetic_log_is_a_valid_2_2_log(logs: Path) -> None:
 
 def test_the_funnel_counts_each_kind_and_each_rule(logs: Path) -> None:
     rows = _rows(_json("funnel", str(logs)))
-    det = "answered by Steps 0-6 (L3a_m3_preference or L3a_deterministic) after a semantic-cascade"
     assert rows == {
         "answered by the semantic step (L3a_semantic)": ("semantic_step", 3, 1, 4),
-        f"{det} rewrite": ("semantic_rewrite", 2, 1, 3),
+        "answered by Steps 0-6 after a semantic-cascade rewrite": ("semantic_rewrite", 2, 1, 3),
         # In REWRITE_RULES order; a semantic answer after a gloss is not a Steps 0-6 one.
         "rewrite rule goal_clause": ("semantic_rewrite_rule", 0, 1, 1),
         "rewrite rule negation_remainder": ("semantic_rewrite_rule", 1, 0, 1),
@@ -164,6 +163,7 @@ def test_the_report_links_each_new_row_to_its_records(logs: Path, tmp_path: Path
     page = (tmp_path / "report.html").read_text()
     # The funnel's semantic row lists its 4 records; the confirmation rate's k its 2.
     assert "answered by the semantic step (L3a_semantic): 4 records" in page
+    assert "semantic_rewrite answered by Steps 0-6 after a semantic-cascade rewrite: 3" in page
     assert "answers confirmed on arrival, s1+s2 post-arrival confirmation, k: 2 records" in page
 
 

@@ -157,7 +157,8 @@ def _answer_groups(counts: pl.DataFrame) -> list[tuple[str, str, pl.Expr]]:
     return groups
 
 
-REWRITE_LABEL = f"answered by Steps 0-6 ({M3} or {DET}) after a semantic-cascade rewrite"
+# (Short enough for the HTML page's record-list titles, which keep 80 characters of a row.)
+REWRITE_LABEL = "answered by Steps 0-6 after a semantic-cascade rewrite"
 
 
 def funnel_groups(a: Analysis, counts: pl.DataFrame) -> list[tuple[str, str, pl.Expr]]:

@@ -113,9 +113,10 @@ def funnel_view(f: Funnel) -> View:
     ]
     if any(r.row_type.startswith("semantic_") for r in f.rows):  # schema 2.2 logs only
         notes.append(
-            "semantic rows: how answers were found, apart from which step answered; a rewrite "
-            "rule row counts the rewrite-assisted answers it took part in (one answer may have "
-            "several rules); confirmation rates: `sasctl stats rates`"
+            "semantic rows: how answers were found, apart from which step answered (a rewrite-"
+            f"assisted answer is logged {Method.M3_PREFERENCE} or {Method.DETERMINISTIC}); a "
+            "rewrite rule row counts the rewrite-assisted answers it took part in (one answer may "
+            "have several rules); confirmation rates: `sasctl stats rates`"
         )
     return View("Inclusion funnel", cols, raw, raw, notes, csv_text=buf.getvalue())
 
