@@ -92,7 +92,8 @@ def _maps(tmp: Path) -> list[tuple[str, Environment]]:
 
 
 def _same(r: Resolution) -> tuple[Any, ...]:
-    return (r.node_id, r.method, r.step, r.reason, r.rewrites, r.resolved_text, r.semantic)
+    return (r.node_id, r.method, r.step, r.reason, r.rewrites, r.resolved_text, r.semantic,
+            r.candidates)  # fmt: skip
 
 
 @pytest.fixture(scope="module")
@@ -116,14 +117,15 @@ def test_every_plain_request_on_every_map_is_answered_as_the_guards_answer_it(
             for form in sorted(REQUESTS):
                 text = " ".join((*form, label))
                 for variant in (text, text.capitalize() + ".", text + "!"):
-                    got = fast.resolve(variant, MID)
+                    got = fast.resolve(variant, MID, explain=True)
                     words = tuple(normalize(variant).split())
                     if got.node_id is None or not fast._asks_by_name(
                         variant, words, got.node_id, got.step or 0
                     ):
                         continue
                     shortcut += 1
-                    assert _same(got) == _same(full.resolve(variant, MID)), (name, variant)
+                    want = full.resolve(variant, MID, explain=True)
+                    assert _same(got) == _same(want), (name, variant)
         # Most names take it (a Nav2 graph's numbered nodes are Step 1's "node N").
         assert shortcut > len(labels) or name == "nav2", (name, shortcut)
 
