@@ -278,6 +278,15 @@ def bench_process(runs: int) -> None:
         note="target <= 120 ms and ratio >= 0.4 vs import typer",
     )
     table.record(row)
+    table.record(
+        table.Row(
+            'start-up: sasctl resolve "go to cb204" --cascade semantic',
+            "ms",
+            st["semantic"],
+            {"the paper cascade": st["resolve"]},
+            note="target: no slower than the paper cascade (the step is not built)",
+        )
+    )
     print(f"  ratio to import typer: {ratio(st['resolve'].median, st['typer'].median)}"
           " (target <= 2.5x)")  # fmt: skip
 
