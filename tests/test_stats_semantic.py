@@ -14,10 +14,16 @@ import pytest
 from sasctl.audit.dataset import export_logs
 from sasctl.audit.schema import violations
 from sasctl.stats.tests import clopper_pearson
-from tests.conftest import AC_LOGS, DATASET, FIXTURES, run_cli
+from tests.conftest import AC_LOGS, DATASET, FIXTURES, MEMORY, run_cli
 from tests.stats_helpers import decision, write_log
 
 V22 = FIXTURES / "logs" / "v2_2"
+# The decision columns schema 2.2 added (extra.semantic_match, extra.semantic_rewrite).
+SCHEMA_2_2_COLUMNS = frozenset(
+    {"affordances_md5", "semantic_margin", "semantic_margin_required", "semantic_model_id",
+     "semantic_rewrite_rules", "semantic_rewrite_text", "semantic_runner_up", "semantic_score",
+     "semantic_target", "semantic_threshold"}
+)  # fmt: skip
 MATCH = {
     "target": "attr:seating", "score": 0.79, "runner_up": "class:restroom", "margin": 0.28,
     "threshold": 0.55, "margin_required": 0.1, "model_id": "all-MiniLM-L6-v2-onnx-int8",
@@ -25,14 +31,14 @@ MATCH = {
 }  # fmt: skip
 
 
-def _confirmed(verdict: bool | None) -> dict[str, Any]:
-    how = "skipped" if verdict is None else "vlm"
+def _confirmed(verdict: bool | None, how: str | None = None) -> dict[str, Any]:
+    how = how or ("skipped" if verdict is None else "vlm")
     return {"confirmation": {"confirmation_method": how, "confirmed": verdict}}
 
 
 def _semantic(text: str, node: int, verdict: bool | None, rules: list[str] | None = None,
-              t: float = 2.0) -> dict[str, Any]:  # fmt: skip
-    rec = decision(text, "L3a_semantic", node, timestamp=t, **_confirmed(verdict))
+              t: float = 2.0, how: str | None = None) -> dict[str, Any]:  # fmt: skip
+    rec = decision(text, "L3a_semantic", node, timestamp=t, **_confirmed(verdict, how))
     rec["extra"].update(resolution_step=7, semantic_match=MATCH)
     if rules:
         rec["extra"]["semantic_rewrite"] = {"rules": rules, "text": "i need a seat"}
@@ -48,7 +54,8 @@ def _rewritten(text: str, node: int, rules: list[str], verdict: bool | None,
 
 def _logs(root: Path) -> Path:
     """Two sessions of a 2.2 log: s1 with 3 semantic answers (one after a gloss) and 2
-    rewrite-assisted ones, s2 with 1 and 1; confirmations true, false and none."""
+    rewrite-assisted ones, s2 with 2 and 1; confirmations true, false and none, and one
+    pose-based (no verdict on the answer: the robot stopped near the node)."""
     s1 = [
         decision("go to cb204", "L3a_deterministic", 5, timestamp=1.0, **_confirmed(True)),
         _semantic("I need a seat", 15, True),
@@ -65,6 +72,7 @@ def _logs(root: Path) -> Path:
     ]
     s2 = [
         _semantic("I need a seat", 15, None),
+        _semantic("I need the toilet", 0, True, t=2.2, how="pose_based"),
         _rewritten(
             "CB204 later, first the radiator", 9, ["goal_clause"], False, method="L3a_m3_preference"
         ),
@@ -104,7 +112,7 @@ def test_the_synthetic_log_is_a_valid_2_2_log(logs: Path) -> None:
 def test_the_funnel_counts_each_kind_and_each_rule(logs: Path) -> None:
     rows = _rows(_json("funnel", str(logs)))
     assert rows == {
-        "answered by the semantic step (L3a_semantic)": ("semantic_step", 3, 1, 4),
+        "answered by the semantic step (L3a_semantic)": ("semantic_step", 3, 2, 5),
         "answered by Steps 0-6 after a semantic-cascade rewrite": ("semantic_rewrite", 2, 1, 3),
         # In REWRITE_RULES order; a semantic answer after a gloss is not a Steps 0-6 one.
         "rewrite rule goal_clause": ("semantic_rewrite_rule", 0, 1, 1),
@@ -120,23 +128,23 @@ def test_rates_give_each_share_and_confirmation_rate_an_exact_interval(logs: Pat
     got = {r["quantity"]: r for r in _json("rates", str(logs))}
     want = {
         "semantic-step answers, s1": (3, 6),
-        "semantic-step answers, s2": (1, 3),
-        "semantic-step answers, s1+s2": (4, 9),
-        "semantic-step answers confirmed on arrival, s1": (2, 3),
-        "semantic-step answers confirmed on arrival, s1+s2": (2, 3),  # s2's had no verdict
+        "semantic-step answers, s2": (2, 4),
+        "semantic-step answers, s1+s2": (5, 10),
+        "semantic-step answers visually confirmed, s1": (2, 3),
+        "semantic-step answers visually confirmed, s1+s2": (2, 3),  # s2's: none, pose-based
         "rewrite-assisted Steps 0-6 answers, s1": (2, 6),
-        "rewrite-assisted Steps 0-6 answers, s2": (1, 3),
-        "rewrite-assisted Steps 0-6 answers, s1+s2": (3, 9),
-        "rewrite-assisted Steps 0-6 answers confirmed on arrival, s1": (1, 1),
-        "rewrite-assisted Steps 0-6 answers confirmed on arrival, s2": (0, 1),
-        "rewrite-assisted Steps 0-6 answers confirmed on arrival, s1+s2": (1, 2),
+        "rewrite-assisted Steps 0-6 answers, s2": (1, 4),
+        "rewrite-assisted Steps 0-6 answers, s1+s2": (3, 10),
+        "rewrite-assisted Steps 0-6 answers visually confirmed, s1": (1, 1),
+        "rewrite-assisted Steps 0-6 answers visually confirmed, s2": (0, 1),
+        "rewrite-assisted Steps 0-6 answers visually confirmed, s1+s2": (1, 2),
     }
     mine = {q: r for q, r in got.items() if "answers" in q}
     assert {q: (r["k"], r["n"]) for q, r in mine.items()} == want
     for (k, n), r in zip(want.values(), (mine[q] for q in want), strict=True):
         cp = clopper_pearson(k, n)
         assert (r["low"], r["high"]) == (cp.low, cp.high)
-    assert got["fast path, all records, s1+s2"]["k"] == 8  # every L3a answer, semantic ones too
+    assert got["fast path, all records, s1+s2"]["k"] == 9  # every L3a answer, semantic ones too
     fp = run_cli("stats", "fastpath", str(logs))
     assert "L3a_deterministic or L3a_semantic" in fp.stdout
 
@@ -152,7 +160,7 @@ def test_a_dataset_gives_what_the_logs_give(logs: Path, tmp_path: Path) -> None:
         r = run_cli("stats", "report", str(src), "--out", str(tmp_path / name), "--html", "-q")
         assert r.returncode in (0, 1), r.stderr
     md = (tmp_path / "logs" / "report.md").read_text()
-    assert "rewrite rule room_number" in md and "confirmed on arrival, s1+s2" in md
+    assert "rewrite rule room_number" in md and "visually confirmed, s1+s2" in md
     for f in ("report.md", "report.html"):
         assert (tmp_path / "logs" / f).read_bytes() == (tmp_path / "ds" / f).read_bytes(), f
 
@@ -161,10 +169,11 @@ def test_the_report_links_each_new_row_to_its_records(logs: Path, tmp_path: Path
     r = run_cli("stats", "report", str(logs), "--out", str(tmp_path), "--html", "-q")
     assert r.returncode in (0, 1), r.stderr
     page = (tmp_path / "report.html").read_text()
-    # The funnel's semantic row lists its 4 records; the confirmation rate's k its 2.
-    assert "answered by the semantic step (L3a_semantic): 4 records" in page
+    # The funnel's semantic row lists its 5 records; the confirmation rate's k its 2.
+    assert "answered by the semantic step (L3a_semantic): 5 records" in page
     assert "semantic_rewrite answered by Steps 0-6 after a semantic-cascade rewrite: 3" in page
-    assert "answers confirmed on arrival, s1+s2 post-arrival confirmation, k: 2 records" in page
+    rate = "answers visually confirmed, s1+s2 post-arrival visual confirmation, k: 2 records"
+    assert rate in page
 
 
 def test_the_real_2_2_fixture_log() -> None:
@@ -173,7 +182,16 @@ def test_the_real_2_2_fixture_log() -> None:
     rates = {r["quantity"]: (r["k"], r["n"]) for r in _json("rates", str(V22))}
     assert rates["semantic-step answers, v2_2"] == (2, 5)
     # Its confirmations were skipped (no VLM): no verdict, no confirmation rate.
-    assert not any("confirmed on arrival" in q for q in rates)
+    assert not any("visually confirmed" in q for q in rates)
+
+
+@pytest.mark.parametrize("cmd", ["discrepancies", "report"])
+def test_commands_over_logs_without_scenario_decisions(cmd: str, tmp_path: Path) -> None:
+    # The 2.2 fixture holds no scenario decision: no rate over 0 (a ZeroDivisionError once).
+    out = ("--out", str(tmp_path / "r"), "-q") if cmd == "report" else ()
+    r = run_cli("stats", cmd, str(V22), *out)
+    assert r.returncode in (0, 1) and "Traceback" not in r.stderr, r.stderr
+    assert not r.stderr.startswith("error:"), r.stderr
 
 
 def test_logs_without_either_kind_get_no_such_row() -> None:
@@ -211,8 +229,8 @@ def test_m3_counts_a_confirmed_semantic_answer_as_it_counts_an_l3a_one(tmp_path:
 def test_a_dataset_exported_before_the_rewrite_columns_still_reads(
     logs: Path, tmp_path: Path
 ) -> None:
-    """Parts written before schema 2.2's rewrite columns existed read them as null (as a log
-    without the field does), beside parts that have them."""
+    """Parts written before schema 2.2's columns existed (the semantic match, the rewrite) read
+    them as null (as a log without the field does), beside parts that have them."""
     import polars as pl
     import pyarrow.parquet as pq
 
@@ -220,10 +238,15 @@ def test_a_dataset_exported_before_the_rewrite_columns_still_reads(
     export_logs([DATASET / "session_a"], old)
     for part in old.glob("decisions/*/*/*.parquet"):
         table = pq.read_table(part)
-        kept = table.drop_columns(["semantic_rewrite_rules", "semantic_rewrite_text"])
+        kept = table.drop_columns([c for c in table.column_names if c in SCHEMA_2_2_COLUMNS])
         pq.write_table(kept.replace_schema_metadata(table.schema.metadata), part)
     a = run_cli("stats", "funnel", str(DATASET / "session_a"), "--format", "json")
     b = run_cli("stats", "funnel", str(old), "--format", "json")
+    assert a.returncode == b.returncode == 0 and a.stdout == b.stdout, b.stderr
+    digests = ("--digest-dir", str(MEMORY))  # replay reads the semantic_match columns
+    export_logs([DATASET / "session_a"], tmp_path / "full")
+    a = run_cli("replay", str(tmp_path / "full"), *digests, "--format", "json")
+    b = run_cli("replay", str(old), *digests, "--format", "json")
     assert a.returncode == b.returncode == 0 and a.stdout == b.stdout, b.stderr
     # Old and new parts together: the new parts' rewrites are counted, the old ones' are null.
     new = tmp_path / "new"

@@ -178,9 +178,23 @@ def _parts(root: Path, table: str) -> list[Path]:
 
 
 # Decision columns added after datasets of this format version were first written (schema
-# 2.2's record of a semantic-cascade rewrite): a part exported before lacks them, and they read
-# as null there, as the JSONL reader gives null for a log without the field.
-LATER_COLUMNS = frozenset({"semantic_rewrite_rules", "semantic_rewrite_text"})
+# 2.2's record of the semantic step's match and of a semantic-cascade rewrite): a part exported
+# before lacks them, and they read as null there, as the JSONL reader gives null for a log
+# without the field.
+LATER_COLUMNS = frozenset(
+    {
+        "affordances_md5",
+        "semantic_margin",
+        "semantic_margin_required",
+        "semantic_model_id",
+        "semantic_rewrite_rules",
+        "semantic_rewrite_text",
+        "semantic_runner_up",
+        "semantic_score",
+        "semantic_target",
+        "semantic_threshold",
+    }
+)
 
 
 def _check_part(path: Path, wanted: dict[str, pl.DataType]) -> bool:

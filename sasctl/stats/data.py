@@ -190,6 +190,7 @@ class Analysis:
 COLUMNS = frozenset(
     {
         "allowed",
+        "confirmation_method",
         "confirmed",
         "instruction",
         "nav_outcome",

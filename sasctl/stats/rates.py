@@ -27,7 +27,7 @@ class RateRow:
     high: float
 
 
-CONFIRMATION = "post-arrival confirmation"  # where the confirmations come from (no table)
+CONFIRMATION = "post-arrival visual confirmation"  # where the confirmations come from (no table)
 
 
 def _counts(res: Results) -> Iterator[tuple[str, str, int, int]]:
@@ -51,7 +51,7 @@ def _counts(res: Results) -> Iterator[tuple[str, str, int, int]]:
     # confirmation rate over the answers the check gave a verdict on.
     for a in res.answers:
         yield f"{a.kind}, {a.session}", "Inclusion funnel", a.answers, a.n
-        yield f"{a.kind} confirmed on arrival, {a.session}", CONFIRMATION, a.confirmed, a.checked
+        yield f"{a.kind} visually confirmed, {a.session}", CONFIRMATION, a.confirmed, a.checked
 
 
 def rates(res: Results) -> tuple[RateRow, ...]:

@@ -736,7 +736,8 @@ def fastpath(a: Analysis) -> FastPath:
 class AnswerRow:
     """One kind of answer in one session group (the funnel's `semantic_step` or
     `semantic_rewrite` row): its share of the decisions, and how many of those the post-arrival
-    check confirmed (`checked`: the answers with a verdict, confirmed or not)."""
+    visual check confirmed (`checked`: the answers with a visual verdict, confirmed or not;
+    pose-based checks are no verdict on the answer)."""
 
     kind: str
     session: str
@@ -751,8 +752,12 @@ ANSWER_KINDS = (
     ("semantic-step answers", "semantic_step", SEMANTIC_ANSWER),
     ("rewrite-assisted Steps 0-6 answers", "semantic_rewrite", REWRITE_ASSISTED),
 )
-CHECKED = pl.col("confirmed").is_not_null()
-CONFIRMED = pl.col("confirmed").fill_null(False)
+# Only a visual check says whether an answer was right: a pose-based one (a POI with no visual
+# signature, FIIR's restrooms) only says the robot stopped within the radius of the node, so it
+# is no verdict on the answer (M2 leaves it out for the same reason).
+VISUAL = pl.col("confirmation_method").ne_missing("pose_based")
+CHECKED = pl.col("confirmed").is_not_null() & VISUAL
+CONFIRMED = pl.col("confirmed").fill_null(False) & VISUAL
 
 
 def _answer_scopes(
