@@ -101,8 +101,9 @@ _VERBS = frozenset(
 _BREAK_WORDS = frozenset(
     "but instead rather then however though although whereas ci dar iar apoi insa".split()
 )
-_CLAUSE = re.compile(r"\w+|[,.;:!?()\[\]]")
-_PUNCT_BREAK = frozenset(",.;:!?()[]")
+# A dash between spaces, an en or an em dash ends a clause as a comma does ("Not CB203 — CB204").
+_CLAUSE = re.compile(r"\w+|[,.;:!?()\[\]\u2013\u2014]|(?<=\s)-(?=\s)")
+_PUNCT_BREAK = frozenset(",.;:!?()[]-\u2013\u2014")
 
 
 def _index(phrases: Sequence[str]) -> dict[str, list[tuple[str, ...]]]:
@@ -269,8 +270,8 @@ def _markers(tokens: list[str]) -> list[Marker]:
 
 
 def remainder(text: str) -> str | None:
-    """The instruction without its negation markers and what they negate, punctuation kept
-    ("Not the chair, take me to the radiator" -> ", take me to the radiator"); None when a
+    """The instruction without its negation markers and what they negate, inner punctuation
+    kept ("Not the chair, take me to the radiator" -> "take me to the radiator"); None when a
     marker restricts instead of excluding ("nowhere but X"): only L3b reads those."""
     tokens = _clause_words(text)
     found = _markers(tokens)
@@ -285,4 +286,7 @@ def remainder(text: str) -> str | None:
             cut.update(range(m.start - len(m.scope), m.end))
         else:
             cut.update(range(m.start, m.end + len(m.scope)))
-    return " ".join(t for k, t in enumerate(tokens) if k not in cut)
+    kept = [t for k, t in enumerate(tokens) if k not in cut]
+    while kept and kept[0] in _PUNCT_BREAK:  # the comma that followed the negated words
+        kept.pop(0)
+    return " ".join(kept)

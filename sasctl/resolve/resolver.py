@@ -151,19 +151,21 @@ class Resolver:
         explain: bool = False,
         semantic: bool | None = None,
         avoid: frozenset[int] = frozenset(),
+        read_negation: bool = True,
     ) -> Resolution:
         """Run the cascade on one instruction; `pose` is needed only by Step 6.
 
         `explain` fills `Resolution.candidates` with what each step saw; without it the
         cascade does no diagnostic work (Step 6 would otherwise list every instance).
         `semantic=False` runs Algorithm 1 alone on a semantic resolver. `avoid`: nodes a
-        negation excluded (the semantic cascade re-resolving what the negation leaves)."""
+        negation excluded (the semantic cascade re-resolving what the negation leaves).
+        `read_negation=False`: its markers negate no place (`semantic.negscope`)."""
         use_semantic = self.semantic_enabled if semantic is None else semantic
         t0 = time.perf_counter()
         norm, words, tokens = _prepare(instruction)
         seen: dict[str, Any] = {}
         note = seen if explain else None
-        if negation.has_marker(words):
+        if read_negation and negation.has_marker(words):
             neg = negation.analyse(instruction)
             if neg is not None:
                 forbidden: set[int] = set()
@@ -437,14 +439,18 @@ class Resolver:
         t0: float,
     ) -> Resolution | None:
         from sasctl.resolve.semantic.clauses import asks_for_place
+        from sasctl.resolve.semantic.negscope import excludes_nothing
 
         """A negated instruction that also says what it wants ("not the chair, take me to the
         radiator", "any lab except CB204"), semantic cascade only: what the negation leaves is
         resolved, never to a node it excludes (by name, or by meaning: `negated_nodes`). None:
         nothing is left to answer, or the answer would be excluded; then it escalates."""
-        rest = negation.remainder(instruction)
         step = self.semantic
         assert step is not None
+        states = excludes_nothing(neg)
+        if states is not None:
+            return self._negates_no_place(instruction, neg, states, pose, explain, t0)
+        rest = negation.remainder(instruction)
         if rest is None or not step.asks_something(rest):
             return None
         load_ms = step.load()  # once per process, kept out of resolve_ms as elsewhere
@@ -455,7 +461,8 @@ class Resolver:
             if m.text in negation.AREA_MARKERS:
                 return None  # "away from the windows" excludes an area, not nodes
             named = self._exclusions.nodes_named(step.english_words_of(m.scope))
-            named |= step.negated_nodes([m.scope])
+            # By meaning only what names no place: the model reads "cb203" as CB202's lab.
+            named = named or step.negated_nodes([m.scope])
             if not named or step.vague_exclusion(m.scope):
                 return None
             avoid |= named
@@ -473,6 +480,30 @@ class Resolver:
         return _rewritten(sub, instruction, ("negation_remainder", rest), f"{why}: {sub.reason}",
                           before_ms + sub.resolve_ms, negation_markers=neg.markers,
                           forbidden_nodes=tuple(sorted(forbidden)))  # fmt: skip
+
+    def _negates_no_place(
+        self,
+        instruction: str,
+        neg: negation.Negation,
+        states: tuple[negation.Marker, ...],
+        pose: Pose | None,
+        explain: bool,
+        t0: float,
+    ) -> Resolution | None:
+        """An instruction whose markers negate a state or a verb of finding ("I can't stand any
+        longer", "I don't know where the toilet is"): resolved whole, as if unmarked, unless a
+        state's scope names a place ("I can't stay in CB204" excludes it)."""
+        step = self.semantic
+        assert step is not None
+        if any(self._exclusions.nodes_named(step.english_words_of(m.scope)) for m in states):
+            return None
+        before_ms = (time.perf_counter() - t0) * 1000.0
+        sub = self.resolve(instruction, pose, explain, semantic=True, read_negation=False)
+        if sub.node_id is None:
+            return None
+        why = f"negation {', '.join(neg.markers)} excludes no place: {sub.reason}"
+        return _rewritten(sub, instruction, ("negation_remainder", instruction), why,
+                          before_ms + sub.resolve_ms, negation_markers=neg.markers)  # fmt: skip
 
     def _step4_tie(self, instruction: str) -> list[int]:
         """The POIs Step 4 tied between (empty when it did not tie)."""

@@ -169,6 +169,31 @@ phrases:
   o să: going to
   mi-e: i am
   mi e: i am
+  # general everyday Romanian (round 5): negated verbs that still ask, breath, heat, smell
+  nu uita să: remember to
+  nu uitați să: remember to
+  nu uita de: remember
+  nu uita: remember
+  nu știu unde: i wonder where
+  nu știu: i wonder
+  nu găsesc: i am looking for
+  nu găsim: we are looking for
+  îmi trag sufletul: catch my breath
+  să-mi trag sufletul: to catch my breath
+  sa mi trag sufletul: to catch my breath
+  trag sufletul: catch my breath
+  ud leoarcă: soaking wet
+  ud până la piele: soaked to the skin
+  uda leoarcă: soaking wet
+  miroase a ars: it smells of burning
+  a ars: of burning
+  mă doare spatele: my back hurts
+  ma doare spatele: my back hurts
+  cât timp: while
+  în timp ce: while
+  degetele amorțite: numb fingers
+  mi-au amorțit: are numb
+  la căldură: somewhere warm
 words:
   # function words
   la: to
@@ -746,3 +771,58 @@ words:
   drept: straight
   # the article of a word written with a hyphen ("WC-ul", "toilet-ul")
   ul: ""
+  # general everyday Romanian (round 5): numbers, time, drinks, clothes, body, slang
+  unu: one
+  două: two
+  trei: three
+  patru: four
+  cinci: five
+  șase: six
+  șapte: seven
+  opt: eight
+  nouă: nine
+  zece: ten
+  timp: time
+  timpul: the time
+  orei: hour
+  secundă: second
+  ceai: tea
+  ceaiul: the tea
+  suc: juice
+  bere: beer
+  fular: scarf
+  fularul: the scarf
+  căciulă: hat
+  pulover: sweater
+  haina: the coat
+  degete: fingers
+  degetele: fingers
+  amorțit: numb
+  amorțite: numb
+  amorțiți: numb
+  căldură: warmth
+  leoarcă: soaked
+  spatele: back
+  capul: head
+  ars: burnt
+  fumul: the smoke
+  sufletul: breath
+  trag: catch
+  aranjez: tidy
+  aranja: tidy
+  trb: must
+  tb: must
+  vr: want
+  buda: toilet
+  budă: toilet
+  colegii: colleagues
+  colegele: colleagues
+  colegi: colleagues
+  sudic: southern
+  nordic: northern
+  sudică: southern
+  nordică: northern
+  estică: eastern
+  vestică: western
+  pornim: we start
+  pornesc: i start

@@ -1,0 +1,88 @@
+"""Negations that exclude no place: "I can't stand up much longer", "don't forget to take me
+to the restroom", "I don't know where the toilet is", "nu mai pot sta în picioare".
+
+The resolver escalates every negation marker it cannot read. Many markers negate the speaker's
+state or a verb of finding, not a destination, and the instruction still says what it wants;
+people say these far more often than they exclude a place. Two kinds, by the negated verb (the
+first word of the marker's scope past fillers such as "really", "mai", "pot"):
+
+- *affirming*: the negated verb still asks for what follows ("forget", "find", "know", "mind",
+  "uita", "găsesc", "știu"; "never got to go"): the place after it is wanted, not excluded;
+- *state*: the verb says how the speaker or a thing is ("stand", "breathe", "feel", "close";
+  "sta", "respira", "simt", "închide"), with no object of its own ("can't stand the heat" has
+  one: that is an aversion, and stays a negation) and no place named in its scope.
+
+Either way the whole instruction is resolved as if the marker were not there. Pure word tests:
+the resolver checks that a state scope names no place.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+from sasctl.resolve.negation import Marker, Negation
+
+# Negated verbs whose object is still what the speaker wants.
+AFFIRMING = frozenset(
+    "forget forgot know knows remember find locate mind wait care matter "
+    "uita uitati uitam stiu stim gasesc gasim gaseste".split()
+)
+# "never got to go to the bathroom", "didn't get to eat": the missed thing is wanted.
+_GOT = frozenset("got get gotten managed manage".split())
+# Verbs and adjectives of the speaker's (or a thing's) state.
+STATE = frozenset(
+    "stand standing breathe think feel feeling felt see seen seeing sleep slept focus "
+    "concentrate stay last hold cope walk move close closes closing shut open opens lock locks "
+    "work works working well good great ok okay sure comfortable "
+    "sta stau respira respir simt simte vad vede rezist inchide deschide merge functioneaza "
+    "bine".split()
+)
+# Words between the marker and its verb that change neither ("can't really stand", "nu mai pot
+# sta", "nu mă simt", "nu se închide").
+_FILLERS = frozenset(
+    "really even quite so be been being just very mai ma se mi pot poti putem poate able".split()
+)
+# An object after a state verb makes it an aversion or an exclusion: "can't stand the heat",
+# "don't open the window".
+_OBJECT = frozenset(
+    "the a an this that these those it them him her his my your our their any pe la "
+    "cu in din".split()
+)
+
+
+def _verb_at(scope: Sequence[str]) -> int | None:
+    k = 0
+    while k < len(scope) and scope[k] in _FILLERS:
+        k += 1
+    return k if k < len(scope) else None
+
+
+def kind_of(marker: Marker) -> str | None:
+    """ "affirming", "state", or None (the marker may exclude a place)."""
+    if marker.postfix or not marker.scope:
+        return None
+    scope = marker.scope
+    k = _verb_at(scope)
+    if k is None:
+        return None
+    verb = scope[k]
+    if marker.text == "never" and verb == "mind":
+        return None  # "never mind the extinguisher" dismisses it; "I wouldn't mind" asks
+    if verb in AFFIRMING or (verb in _GOT and k + 1 < len(scope) and scope[k + 1] == "to"):
+        return "affirming"
+    if verb in STATE and (k + 1 >= len(scope) or scope[k + 1] not in _OBJECT):
+        return "state"
+    return None
+
+
+def excludes_nothing(neg: Negation) -> tuple[Marker, ...] | None:
+    """The state markers when every marker of `neg` negates no place (affirming or state);
+    None when one may exclude a place (then the negation is read as an exclusion)."""
+    states: list[Marker] = []
+    for m in neg.found:
+        kind = kind_of(m)
+        if kind is None:
+            return None
+        if kind == "state":
+            states.append(m)
+    return tuple(states)
