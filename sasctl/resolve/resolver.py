@@ -439,7 +439,7 @@ class Resolver:
         t0: float,
     ) -> Resolution | None:
         from sasctl.resolve.semantic.clauses import asks_for_place
-        from sasctl.resolve.semantic.negscope import excludes_nothing
+        from sasctl.resolve.semantic.negscope import excludes_nothing, points_back
 
         """A negated instruction that also says what it wants ("not the chair, take me to the
         radiator", "any lab except CB204"), semantic cascade only: what the negation leaves is
@@ -451,6 +451,8 @@ class Resolver:
         if states is not None:
             return self._negates_no_place(instruction, neg, states, pose, explain, t0)
         rest = negation.remainder(instruction)
+        if rest is not None and points_back(normalize_nocache(rest).split()):
+            return None
         if rest is None or not step.asks_something(rest):
             return None
         load_ms = step.load()  # once per process, kept out of resolve_ms as elsewhere

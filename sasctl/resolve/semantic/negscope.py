@@ -86,3 +86,13 @@ def excludes_nothing(neg: Negation) -> tuple[Marker, ...] | None:
         if kind == "state":
             states.append(m)
     return tuple(states)
+
+
+# "don't use the CB203 exit door, go to its main entrance": the rest is about the negated place
+# ("its"), which the rest alone does not name; resolved alone it finds the hall's entrance.
+_BACK = frozenset("its their same".split())
+
+
+def points_back(rest: Sequence[str]) -> bool:
+    """Whether what a negation leaves refers to the place it negated."""
+    return not _BACK.isdisjoint(rest)

@@ -45,6 +45,7 @@ from sasctl.resolve.semantic.mapwords import (
     mention_index,
     node_words,
 )
+from sasctl.resolve.semantic.rooms import definite, numbered_classes
 from sasctl.resolve.semantic.spelling import respelled, room_spelled_by_number
 from sasctl.resolve.semantic.targets import Target, Verdict, targets
 from sasctl.resolve.semantic.words import (
@@ -133,6 +134,7 @@ class SemanticStep:
             | frozenset(w for k in PROXIMITY for w in k.split())
         )
         self._mentions = mention_index(env)
+        self._numbered = numbered_classes(env)
         # Words a misspelt one may be meant as: the map's and its vocabulary's (`respelled`).
         self._spelling = sorted(w for w in self._known_words if len(w) >= 4 and w.isalpha())
         self._node_words = node_words(env)
@@ -893,6 +895,10 @@ class SemanticStep:
         if where:
             # "the lab at the far east end": the nearest lab would ignore where it is said to be.
             why = f"semantic_qualifier: {best.key} placed by {' '.join(where)!r}, not nearest"
+            return Verdict(None, why, info)
+        which = definite(ordered, self._mentions.find(ordered), self._numbered & cls)
+        if which is not None:
+            why = f"semantic_which: {which} names one of its rooms, not which"
             return Verdict(None, why, info)
         if pose is None:
             return Verdict(

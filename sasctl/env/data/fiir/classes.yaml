@@ -337,6 +337,8 @@ not_here:
     - phone charging or power outlet
     - server room
     - mailroom
+    - the mail room or post room
+    - drop off a package or parcel at the front desk
     - smoking area
     - cash machine
     - bed to sleep
