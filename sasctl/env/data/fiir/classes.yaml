@@ -53,6 +53,16 @@ classes:
       - I feel nauseous
       - splash water on my face
       - clean the toilets
+      - look in a mirror
+      - put in or take out my contact lenses
+      - get changed
+      - change my clothes
+      - my hands are sticky
+      - wash the dirt off my hands
+      - I need a wee
+      - change a nappy
+      - throw up
+      - I am going to vomit
     ro:
       - toaletă
       - baie
@@ -71,6 +81,10 @@ classes:
       - îmi suflu nasul
       - trebuie să fac pipi
       - closet
+      - o oglindă
+      - să mă schimb de haine
+      - am mâinile murdare
+      - să-mi aranjez părul
   emergency_exit:
     en:
       - exit
@@ -90,6 +104,10 @@ classes:
       - my shift is over
       - go out
       - the hall doors
+      - the fire alarm is ringing
+      - the alarm went off
+      - get out fast
+      - how do I get out
     ro:
       - ieșire
       - intrare
@@ -101,6 +119,8 @@ classes:
       - să merg acasă
       - să ies
       - să plec
+      - a sunat alarma de incendiu
+      - cum ies de aici
   laboratory:
     en:
       - lab
@@ -182,6 +202,13 @@ classes:
       - I am shivering
       - it is like a fridge
       - my hands are cold
+      - I got soaked in the rain
+      - my clothes are wet
+      - my fingers are numb
+      - thaw out
+      - it is ice cold here
+      - the heating is off
+      - somewhere warm to sit
     ro:
       - calorifer
       - încălzire
@@ -193,6 +220,10 @@ classes:
       - am înghețat
       - e frig
       - să îmi usuc geaca
+      - sunt ud de la ploaie
+      - am degetele înghețate
+      - să mă usuc
+      - e un frig cumplit
   potted plant:
     en:
       - plant
@@ -207,6 +238,10 @@ classes:
       - a nice calm spot with plants
       - I miss nature
       - relax near some plants
+      - water the flowers
+      - take a photo of a plant
+      - look after the plants
+      - check on the plants
     ro:
       - plantă
       - plante
@@ -217,6 +252,8 @@ classes:
       - ceva verde
       - să văd florile
       - să mă uit la plante
+      - să fotografiez o plantă
+      - să am grijă de plante
   chair:
     en:
       - chair
@@ -275,6 +312,14 @@ attributes:
       - I feel dizzy
       - I am exhausted
       - wait comfortably
+      - I need to rest
+      - somewhere to wait
+      - wait for someone
+      - I have been on my feet all day
+      - I have been walking for ages
+      - I feel weak
+      - sit down for a few minutes
+      - catch my breath
     ro:
       - loc de stat jos
       - să stau jos
@@ -284,6 +329,10 @@ attributes:
       - sunt obosit
       - mă dor picioarele
       - să mă așez
+      - să aștept undeva
+      - să-mi trag sufletul
+      - sunt frânt de oboseală
+      - un loc unde să aștept
   opens:
     en:
       - fresh air
@@ -300,6 +349,11 @@ attributes:
       - it is boiling
       - I am overheating
       - I can hardly breathe
+      - cool off
+      - it is sweltering
+      - I am boiling
+      - get some air
+      - it is hot in this corridor
     ro:
       - aer curat
       - să deschid geamul
@@ -308,6 +362,9 @@ attributes:
       - e prea cald
       - să intre aer
       - să respir aer curat
+      - mă sufoc
+      - e îngrozitor de cald
+      - am nevoie de aer
 not_here:
   en:
     - cafeteria
