@@ -37,6 +37,7 @@ from sasctl.text import STOPWORDS, normalize_nocache
 
 if TYPE_CHECKING:
     from sasctl.resolve.semantic.step import SemanticStep
+    from sasctl.resolve.semantic.targets import Verdict
 
 # A rival node scoring within this Jaccard of the best Step 0 match makes the match ambiguous,
 # even below the threshold: one token of paraphrase must not flip the destination.
@@ -413,15 +414,13 @@ class Resolver:
         load_ms = 0.0
         if wanted is not None:
             load_ms = step.load()  # once per process, kept out of resolve_ms as elsewhere
-            near = node if step.placed_by(instruction, node) else None
-            v = step.within_class(instruction, step.asked_classes(instruction), near, avoid)
+            asked = step.asked_classes(instruction)
+            v = step.placed(instruction, asked, pose, avoid)
+            if v is None:
+                near = node if step.placed_by(instruction, node) else None
+                v = step.within_class(instruction, asked, near, avoid)
             if v is not None and v.node_id is not None:
-                ms = (time.perf_counter() - t0) * 1000.0 - load_ms
-                name = self.env.nodes[v.node_id].name
-                return Resolution(instruction, v.node_id, name, SEM, SEMANTIC_STEP,
-                                  f"{v.reason} (Step {step_no}: {why})", ms, None, {},
-                                  semantic=v.info, rewrites=("asked_class",),
-                                  resolved_text=instruction)  # fmt: skip
+                return self._asked_class(instruction, v, f"Step {step_no}: {why}", t0, load_ms)
         ms = (time.perf_counter() - t0) * 1000.0 - load_ms
         if wanted is not None:
             reason = f"class_conflict: {why}, but it asks for a {wanted}"
@@ -462,9 +461,9 @@ class Resolver:
             # not an area ("near the windows"): else what it excludes is unknown, and L3b asks.
             if m.text in negation.AREA_MARKERS:
                 return None  # "away from the windows" excludes an area, not nodes
-            named = self._exclusions.nodes_named(step.english_words_of(m.scope))
+            named = set(self._exclusions.nodes_named(step.english_words_of(m.scope)))
             # By meaning only what names no place: the model reads "cb203" as CB202's lab.
-            named = named or step.negated_nodes([m.scope])
+            named = named or set(step.negated_nodes([m.scope]))
             if not named or step.vague_exclusion(m.scope):
                 return None
             avoid |= named
@@ -541,6 +540,10 @@ class Resolver:
         for (only with the semantic cascade; Algorithm 1 alone never runs this)."""
         step = self.semantic
         assert step is not None
+        if step_no in LANDMARK_STEPS:
+            placed = self._placed(instruction, node, step_no, why, t0, context)
+            if placed is not None:
+                return placed
         word = step.landmark(instruction, node) if step_no in LANDMARK_STEPS else None
         if word is not None:
             kept = self._landmark_rest(instruction, node, word, why, t0, context)
@@ -566,6 +569,42 @@ class Resolver:
             f" ({other['score']:.3f} vs {other['named_score']:.3f})"
         )
         return Resolution(instruction, None, None, ESC, None, reason, ms, None, seen or {})
+
+    def _placed(
+        self,
+        instruction: str,
+        node: int,
+        step_no: int,
+        why: str,
+        t0: float,
+        context: tuple[Pose | None, bool, frozenset[int]],
+    ) -> Resolution | None:
+        """A Step 2-4 answer of another class than the one asked, where the instruction places
+        the asked class's instance in its description's words ("the plants on the south wall":
+        Step 4 found the south window): that instance (`SemanticStep.placed`)."""
+        step = self.semantic
+        assert step is not None
+        asked = step.asked_classes(instruction)
+        held = self._answered_classes(node, step_no, _prepare(instruction)[1])
+        if len(asked) != 1 or not asked.isdisjoint(held):
+            return None
+        load_ms = step.load()
+        pose, _, avoid = context
+        v = step.placed(instruction, asked, pose, avoid)
+        if v is None or v.node_id is None:
+            return None
+        return self._asked_class(instruction, v, f"Step {step_no}: {why}", t0, load_ms)
+
+    def _asked_class(
+        self, instruction: str, v: Verdict, step_said: str, t0: float, load_ms: float
+    ) -> Resolution:
+        """The asked class's instance, in place of what a Step 2-4 answered (`step_said`)."""
+        assert v.node_id is not None
+        ms = (time.perf_counter() - t0) * 1000.0 - load_ms
+        name = self.env.nodes[v.node_id].name
+        return Resolution(instruction, v.node_id, name, SEM, SEMANTIC_STEP,
+                          f"{v.reason} ({step_said})", ms, None, {}, semantic=v.info,
+                          rewrites=("asked_class",), resolved_text=instruction)  # fmt: skip
 
     def _landmark_rest(
         self,

@@ -28,7 +28,7 @@ from typing import TYPE_CHECKING, Any
 
 from sasctl.digest.load import PromotionEntry
 from sasctl.env import Environment, Pose, SemanticTunables, euclidean
-from sasctl.resolve.labels import PROXIMITY
+from sasctl.resolve.labels import PROXIMITY, class_aliases
 from sasctl.resolve.semantic.affordances import (
     Vocabulary,
     load_vocabulary,
@@ -45,7 +45,8 @@ from sasctl.resolve.semantic.mapwords import (
     mention_index,
     node_words,
 )
-from sasctl.resolve.semantic.rooms import definite, numbered_classes
+from sasctl.resolve.semantic.placement import place, where_words
+from sasctl.resolve.semantic.rooms import ROOM_KEY, definite, numbered_classes
 from sasctl.resolve.semantic.spelling import respelled, room_spelled_by_number
 from sasctl.resolve.semantic.targets import Target, Verdict, targets
 from sasctl.resolve.semantic.words import (
@@ -135,6 +136,12 @@ class SemanticStep:
         )
         self._mentions = mention_index(env)
         self._numbered = numbered_classes(env)
+        self._where = [where_words(p) for p in env.pois]
+        # The words naming each class ("plant", "pot"): "plants" after one is a plural.
+        self._class_heads = {
+            c: frozenset(w for a in (c, *class_aliases(c)) for w in normalize(a).split())
+            for c in {p.class_name for p in env.pois}
+        }
         # Words a misspelt one may be meant as: the map's and its vocabulary's (`respelled`).
         self._spelling = sorted(w for w in self._known_words if len(w) >= 4 and w.isalpha())
         self._node_words = node_words(env)
@@ -666,6 +673,51 @@ class SemanticStep:
             why = f"asked class {cls!r}: {best.key} score {s1:.3f} stands out by {s1 - s2:.3f}"
             return Verdict(node, why, info)
         return None
+
+    def placed(
+        self,
+        instruction: str,
+        classes: frozenset[str],
+        pose: Pose | None,
+        avoid: frozenset[int] = frozenset(),
+    ) -> Verdict | None:
+        """The instance of the one asked class the instruction places by its own description's
+        words ("the plants on the south wall", "the westernmost of the south-wall plants"):
+        `placement.place`; several acceptable ones go to the nearest to the robot."""
+        if len(classes) != 1:
+            return None
+        (cls,) = classes
+        pois = self.env.pois
+        mine = [
+            i for i, p in enumerate(pois) if p.class_name == cls and p.nearest_node_id not in avoid
+        ]
+        words = self.english_words_of(normalize(instruction).split())
+        heads = self._class_heads.get(cls, frozenset())
+        plural = any(w.endswith("s") and w[:-1] in heads for w in words)
+        rooms = {str(pois[i].attributes.get(ROOM_KEY, "")) for i in mine}
+        got = place(
+            words, [self._where[i] for i in mine], plural, len(rooms) == 1 and "" not in rooms
+        )
+        if got is None:
+            return None
+        chosen = [pois[mine[k]] for k in got.chosen]
+        if len({p.nearest_node_id for p in chosen}) > 1:
+            if pose is None:
+                return None
+            chosen.sort(key=lambda p: (euclidean(pose.x, pose.y, p.x, p.y), p.obj_id))
+        poi = chosen[0]
+        keys = {t.key: k for k, t in enumerate(self.targets)}
+        core = REQUEST.sub("", normalize(" ".join(words)))
+        ranked = self.scores(core)
+        k1 = keys[f"poi:{poi.obj_id}"]
+        s1 = next(sc for sc, k in ranked if k == k1)
+        info = self._match(core, k1, s1, None, POI_MARGIN)
+        how = " ".join((*got.area, got.rank or "")).strip()
+        info["choice"] = f"placed:{how}"
+        why = f"asked class {cls!r} placed by {how!r}: {poi.obj_id}"
+        if len(got.chosen) > 1:
+            why += f" (nearest of {len(got.chosen)})"
+        return Verdict(poi.nearest_node_id, why, info)
 
     def asked_classes(self, instruction: str) -> frozenset[str]:
         """The classes an instruction names as what it wants (not after "near", "along"...)."""
