@@ -73,9 +73,13 @@ def asked(words: Sequence[str]) -> tuple[tuple[str, ...], str | None]:
 
 
 def place(
-    words: Sequence[str], descriptions: Sequence[frozenset[str]], plural: bool, one_room: bool
+    words: Sequence[str],
+    descriptions: Sequence[frozenset[str]],
+    rooms: Sequence[str],
+    plural: bool,
 ) -> Placed | None:
-    """The candidates (by their description words) the instruction places, or None."""
+    """The candidates (by their description words and room numbers, "" for none) the
+    instruction places, or None."""
     area, rank = asked(words)
     if not area and rank is None:
         return None
@@ -88,6 +92,7 @@ def place(
             return None
     if not keep or len(keep) == len(descriptions):
         return None  # nothing, or the whole class: the words do not place one
+    one_room = len({rooms[k] for k in keep}) == 1 and rooms[keep[0]] != ""
     if len(keep) > 1 and not (plural or one_room):
         return None
     return Placed(tuple(keep), area, rank)

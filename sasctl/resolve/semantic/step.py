@@ -46,7 +46,7 @@ from sasctl.resolve.semantic.mapwords import (
     node_words,
 )
 from sasctl.resolve.semantic.placement import place, where_words
-from sasctl.resolve.semantic.rooms import ROOM_KEY, definite, numbered_classes
+from sasctl.resolve.semantic.rooms import definite, numbered_classes
 from sasctl.resolve.semantic.spelling import respelled, room_spelled_by_number
 from sasctl.resolve.semantic.targets import Target, Verdict, targets
 from sasctl.resolve.semantic.words import (
@@ -367,6 +367,11 @@ class SemanticStep:
             return Verdict(None, f"vague_possessive: {mine!r} is not one place of the map", {})
         self.embed(self.texts(instruction))
         focus = self.focus(instruction)
+        # "the lab at the eastern end of the corridor": the class it names, placed by the
+        # words of its instances' descriptions, before the model reads "end of the corridor".
+        placed = self.placed(focus, self.asked_classes(focus), pose, avoid)
+        if placed is not None:
+            return placed
         core = REQUEST.sub("", focus) or focus
         ranked = self.scores(core)
         tun = self.tunables
@@ -694,10 +699,8 @@ class SemanticStep:
         words = self.english_words_of(normalize(instruction).split())
         heads = self._class_heads.get(cls, frozenset())
         plural = any(w.endswith("s") and w[:-1] in heads for w in words)
-        rooms = {str(pois[i].attributes.get(ROOM_KEY, "")) for i in mine}
-        got = place(
-            words, [self._where[i] for i in mine], plural, len(rooms) == 1 and "" not in rooms
-        )
+        rooms = [self._rooms.get(i, "") for i in mine]
+        got = place(words, [self._where[i] for i in mine], rooms, plural)
         if got is None:
             return None
         chosen = [pois[mine[k]] for k in got.chosen]
