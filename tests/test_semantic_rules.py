@@ -83,8 +83,10 @@ def test_a_rival_of_the_same_class_is_not_ambiguity_and_a_named_instance_decides
 
 def test_a_direction_the_answer_does_not_have_escalates() -> None:
     _, sem = _pair()
+    # The model reads "far west end" as CB203's "Eastern end"; the descriptions' words place
+    # it first (round 5: CB204 is on the "West side"), and the direction check stays behind.
     r = sem.resolve("take me to the laboratory at the far west end", MID)
-    assert r.escalated and "semantic_direction: west is not where node 23 is" in r.reason
+    assert r.node_id == 5 and "placed by 'west'" in r.reason
     s = step()
     assert s.direction_clash(["the", "north", "window"], 14) is None
     assert s.direction_clash(["nord"], 19) == "north is not where node 19 is"

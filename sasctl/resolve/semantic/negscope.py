@@ -29,6 +29,8 @@ AFFIRMING = frozenset(
 )
 # "never got to go to the bathroom", "didn't get to eat": the missed thing is wanted.
 _GOT = frozenset("got get gotten managed manage".split())
+# Markers of their own that a negation before them turns into a request ("don't forget").
+_FORGET = frozenset({"forget", "forget about"})
 # Verbs and adjectives of the speaker's (or a thing's) state.
 STATE = frozenset(
     "stand standing breathe think feel feeling felt see seen seeing sleep slept focus "
@@ -45,8 +47,7 @@ _FILLERS = frozenset(
 # An object after a state verb makes it an aversion or an exclusion: "can't stand the heat",
 # "don't open the window".
 _OBJECT = frozenset(
-    "the a an this that these those it them him her his my your our their any pe la "
-    "cu in din".split()
+    "the a an this that these those it them him her his my your our their any".split()
 )
 
 
@@ -70,16 +71,30 @@ def kind_of(marker: Marker) -> str | None:
         return None  # "never mind the extinguisher" dismisses it; "I wouldn't mind" asks
     if verb in AFFIRMING or (verb in _GOT and k + 1 < len(scope) and scope[k + 1] == "to"):
         return "affirming"
-    if verb in STATE and (k + 1 >= len(scope) or scope[k + 1] not in _OBJECT):
+    if verb in STATE and not _has_object(scope[k + 1 : k + 3]):
         return "state"
     return None
+
+
+def _double(m: Marker, after: Sequence[Marker]) -> bool:
+    """ "don't" right before the marker "forget": together, a reminder."""
+    return not m.postfix and bool(after) and after[0].start == m.end and after[0].text in _FORGET
+
+
+def _has_object(after: Sequence[str]) -> bool:
+    if not after or after[0] not in _OBJECT:
+        return False
+    return not (after[0] == "any" and after[1:2] in (["longer"], ["more"], ("longer",), ("more",)))
 
 
 def excludes_nothing(neg: Negation) -> tuple[Marker, ...] | None:
     """The state markers when every marker of `neg` negates no place (affirming or state);
     None when one may exclude a place (then the negation is read as an exclusion)."""
     states: list[Marker] = []
-    for m in neg.found:
+    found = neg.found
+    for k, m in enumerate(found):
+        if _double(m, found[k + 1 : k + 2]) or (k and _double(found[k - 1], (m,))):
+            continue  # "don't forget to take me": two markers, one request
         kind = kind_of(m)
         if kind is None:
             return None

@@ -1,0 +1,132 @@
+"""The semantic cascade's round-5 rules: negations that exclude no place, a dash ending a
+negation's scope, numbered rooms named without a number, instances placed by their descriptions.
+
+Instructions of their own, not the evaluation sets' (those are scored by the benchmark).
+"""
+
+from __future__ import annotations
+
+from sasctl.env import default_env
+from sasctl.resolve import negation
+from sasctl.resolve.semantic.negscope import excludes_nothing, kind_of
+from sasctl.resolve.semantic.placement import asked, place
+from sasctl.resolve.semantic.rooms import definite, numbered_classes
+from tests.test_semantic import MID
+from tests.test_semantic_clauses import _pair
+
+
+def _kinds(text: str) -> list[str | None]:
+    neg = negation.analyse(text)
+    assert neg is not None
+    return [kind_of(m) for m in neg.found]
+
+
+# -- negation: scope, remainder ------------------------------------------------------------------
+
+
+def test_a_dash_ends_a_negation_scope_and_the_remainder_starts_with_a_word() -> None:
+    for dash in ("—", "–", "-"):
+        neg = negation.analyse(f"Not the radiator {dash} the chair please")
+        assert neg is not None and neg.found[0].scope == ("the", "radiator")
+        assert negation.remainder(f"Not the radiator {dash} the chair please") == "the chair please"
+    assert negation.remainder("not the chair; take me to the radiator") == "take me to the radiator"
+    assert negation.remainder("Not the chair, take me to the radiator") == "take me to the radiator"
+    # A hyphen inside a word is no dash.
+    assert negation.analyse("not the north-east plant").found[0].scope == (
+        "the",
+        "north",
+        "east",
+        "plant",
+    )  # type: ignore[union-attr]  # noqa: E501
+
+
+def test_a_negated_state_or_verb_of_finding_excludes_no_place() -> None:
+    assert _kinds("my legs hurt, I can't stand any longer") == ["state"]
+    assert _kinds("the one that doesn't open") == ["state"]
+    reminder = negation.analyse("don't forget to bring me to the lab")  # two markers
+    assert reminder is not None and excludes_nothing(reminder) == ()
+    assert _kinds("nu uita sa ma duci la laborator") == ["affirming"]
+    assert _kinds("I can't find the toilet") == ["affirming"]
+    assert _kinds("nu mai pot sta in picioare") == ["state"]
+    # An object after a state verb, a place after "not", "never mind": exclusions.
+    assert _kinds("I can't stand the noise") == [None]
+    assert _kinds("not the radiator") == [None]
+    assert _kinds("never mind the chair") == [None]
+    neg = negation.analyse("I can't stand any longer, but not the radiator")
+    assert neg is not None and excludes_nothing(neg) is None
+
+
+def test_the_cascade_resolves_an_instruction_whose_negation_excludes_no_place() -> None:
+    paper, sem = _pair()
+    text = "I can't stand up any more, my legs are killing me"
+    assert paper.resolve(text, MID).escalated  # Algorithm 1 escalates every marker
+    r = sem.resolve(text, MID)
+    assert r.node_id in (9, 15) and "excludes no place" in r.reason
+    assert r.negation_markers and r.rewrites[0] == "negation_remainder"
+    # A state whose scope names a place is an exclusion, and nothing else is asked: escalate.
+    assert sem.resolve("I can't stay in CB204", MID).escalated
+    assert sem.resolve("never mind the fire extinguisher", MID).escalated
+
+
+def test_a_negated_name_is_not_read_by_meaning_and_a_rest_pointing_back_escalates() -> None:
+    _, sem = _pair()
+    # The model reads "cb203" as CB202; only CB203's nodes are excluded.
+    r = sem.resolve("not CB203, the lab next to the men's restroom", MID)
+    assert r.node_id == 8
+    assert sem.resolve("don't use the CB203 exit door, go to its main entrance", MID).escalated
+
+
+# -- numbered rooms ------------------------------------------------------------------------------
+
+
+def test_a_class_of_numbered_rooms_named_without_a_number_is_not_the_nearest() -> None:
+    env = default_env()
+    assert numbered_classes(env) == frozenset({"laboratory"})
+    labs = frozenset({"laboratory"})
+
+    def named(text: str) -> str | None:
+        words = text.split()
+        return definite(
+            words, [(words.index("lab"), words.index("lab") + 1, ("laboratory",))], labs
+        )
+
+    assert named("take the lab") == named("the manufacturing lab") == "laboratory"
+    assert named("to the nearest lab") is named("go to lab") is named("a lab") is None
+    _, sem = _pair()
+    r = sem.resolve("take me to the lab", MID)
+    assert r.escalated and "semantic_which" in r.reason
+    assert sem.resolve("I am late for my lecture", MID).node_id in (5, 8, 22, 23)
+
+
+# -- placement ---------------------------------------------------------------------------------
+
+
+def test_placement_reads_areas_and_ranks_from_the_descriptions() -> None:
+    assert asked("the plant furthest east on the south wall".split()) == (("south",), "easternmost")
+    assert asked("the north east corner".split()) == (("north", "east"), None)
+    d = [
+        frozenset("south wall easternmost plant".split()),
+        frozenset("south wall middle plant".split()),
+        frozenset("north area easternmost plant".split()),
+    ]
+    rooms = ["", "", ""]
+    assert place("the middle one on the south wall".split(), d, rooms, False).chosen == (1,)  # type: ignore[union-attr]  # noqa: E501
+    assert place("the plants on the south wall".split(), d, rooms, True).chosen == (0, 1)  # type: ignore[union-attr]  # noqa: E501
+    assert place("the plant on the south wall".split(), d, rooms, False) is None  # which one?
+    assert place("the plant in the north east corner".split(), d, rooms, False).chosen == (2,)  # type: ignore[union-attr]  # noqa: E501
+    assert place("the westernmost plant".split(), d, rooms, False) is None  # nobody says so
+    assert place("a plant".split(), d, rooms, False) is None
+    # Two instances of one room: either is the room.
+    two = [frozenset({"east"}), frozenset({"east"}), frozenset({"west"})]
+    assert place("the east lab".split(), two, ["cb3", "cb3", "cb4"], False).chosen == (0, 1)  # type: ignore[union-attr]  # noqa: E501
+
+
+def test_the_cascade_answers_an_instance_placed_where_steps_2_to_4_found_another_class() -> None:
+    paper, sem = _pair()
+    text = "the plant in the south-west of the south wall cluster, the westernmost one"
+    r = sem.resolve(text, MID)
+    assert r.node_id == 19 and r.rewrites == ("asked_class",)
+    assert paper.resolve("the plants along the south wall", MID).node_id == 19  # the window's
+    r = sem.resolve("the plants along the south wall", MID)
+    assert r.node_id in (19, 20, 21) and "placed by 'south'" in r.reason
+    assert sem.resolve("the lab at the east end", MID).node_id in (22, 23)
