@@ -7,13 +7,14 @@ Run: `make bench` or `.venv/bin/python -m bench semantic` (`--quick` for fewer t
    before) and by the semantic cascade, in the same run. On the dev half: the coverage /
    precision curve over (threshold, margin) and the point round 3's rule picked from it (the
    smallest margin 100% acceptable at every threshold, then the highest threshold keeping its
-   best coverage). The operating point (round 4): leave one set out over the three development
-   sets (the eval set and holdouts 1 and 2, three authors): on each pair, the grid point with the
+   best coverage). The operating point (round 5): leave one set out over the four development
+   sets (the eval set and holdouts 1-3, four authors): on each three, the grid point with the
    most answers that are all acceptable (ties: higher threshold, then margin), scored on the set
-   left out; the rule's point on all three is checked against the policy's. Each set at the
+   left out; the rule's point on all four is checked against the policy's. Each set at the
    policy's operating point: coverage, acceptable answers, answers to a negated place, by
-   language and by kind of instruction; Romanian also without its glossary. Holdout 3, when
-   present, is scored the same way.
+   language and by kind of instruction; Romanian also without its glossary. The unseen sets of
+   round 5 (`semantic_holdout4.jsonl`, `semantic_holdout4b.jsonl`), when present, are scored the
+   same way, each "(unseen)", then combined.
 2. Latency. The semantic step per instruction (warm: median, min-max), `sasctl resolve --file`
    per line against one process per instruction, the model load, and the deterministic path
    ("go to cb204") with and without the step enabled, whole process, with what it imports.
@@ -41,6 +42,7 @@ from bench.semantic_eval import (
     HOLDOUT2,
     HOLDOUT3,
     POSE,
+    UNSEEN,
     Item,
     Score,
     load_items,
@@ -120,24 +122,27 @@ def _loso_rule(grid: dict[tuple[float, float], Score]) -> tuple[float, float]:
     """The grid point with the most answers that are all acceptable; ties: the higher threshold,
     then the higher margin (the same answers with less reach)."""
     safe = [(s.answered, t, m) for (t, m), s in grid.items() if s.acceptable == s.answered]
+    if not safe:  # no point all acceptable: the most precise, then the most answers
+        _, _, t, m = max((s.precision, s.answered, t, m) for (t, m), s in grid.items())
+        return t, m
     _, t, m = max(safe)
     return t, m
 
 
 def leave_one_set_out(sem: Resolver) -> tuple[float, float]:
-    """The operating point chosen on two development sets, scored on the third (each in turn).
-    The three sets were written by three people; a point that holds on the set it was not chosen
-    on is not tuned to one author's phrasing. (The vocabulary, glossary and rules were developed
-    on all three: this tests the operating point, not them.)"""
+    """The operating point chosen on three development sets, scored on the fourth (each in
+    turn). The four sets were written by four people; a point that holds on the set it was not
+    chosen on is not tuned to one author's phrasing. (The vocabulary, glossary and rules were
+    developed on all four: this tests the operating point, not them.)"""
     sets = {"eval": load_items(), "holdout 1": load_items(HOLDOUT),
-            "holdout 2": load_items(HOLDOUT2)}  # fmt: skip
+            "holdout 2": load_items(HOLDOUT2), "holdout 3": load_items(HOLDOUT3)}  # fmt: skip
     grids: dict[str, dict[tuple[float, float], Score]] = {n: {} for n in sets}
     for t in THRESHOLDS:
         for m in MARGINS:
             for name, items in sets.items():
                 grids[name][(t, m)] = score(_nodes(_at(sem, items, t, m)))
-    print("\nleave one set out: the operating point picked on two sets (most answers, all")
-    print("acceptable), scored on the third")
+    print("\nleave one set out: the operating point picked on three sets (most answers, all")
+    print("acceptable), scored on the fourth")
     total = Score(0, 0, 0, 0)
     for held in sets:
         tuned = {
@@ -147,9 +152,9 @@ def leave_one_set_out(sem: Resolver) -> tuple[float, float]:
         s = grids[held][(t, m)]
         total = _sum((total, s))
         print(f"  {held:<9} at threshold {t}, margin {m}: {s.line()}")
-    print(f"  all three, each scored where it was held out: {total.line()}")
+    print(f"  all four, each scored where it was held out: {total.line()}")
     t, m = _loso_rule({k: _sum(g[k] for g in grids.values()) for k in grids["eval"]})
-    print(f"  the rule's point on all three: threshold {t}, margin {m}")
+    print(f"  the rule's point on all four: threshold {t}, margin {m}")
     return t, m
 
 
@@ -162,8 +167,9 @@ def _sum(scores: Iterable[Score]) -> Score:
 
 def report_split(
     paper: Resolver, sem: Resolver, items: Sequence[Item], t: float, m: float, title: str
-) -> None:
-    """One held-out set at the policy's operating point: coverage, acceptable, by language/kind."""
+) -> tuple[Score, Score]:
+    """One held-out set at the policy's operating point: coverage, acceptable, by language/kind.
+    Returns the semantic cascade's score and the semantic step's alone."""
     pairs = _at(sem, items, t, m)
     base = _answers(paper, items)
     print(f"\n{title} ({len(items)} items), threshold {t}, margin {m}")
@@ -199,6 +205,7 @@ def report_split(
     ]
     for i, r in wrong:
         print(f"  not acceptable: {i.id} {i.instruction!r} -> {r.node_id} ({r.method}: {r.reason})")
+    return score(_nodes(pairs)), _semantic_only(pairs)
 
 
 def _stats(ms: list[float]) -> str:
@@ -353,7 +360,7 @@ def main(argv: list[str]) -> None:
     print(f"evaluation set: {len(items)} items, dev {len(dev)}, test {len(test)}")
     print(f"dev, today's cascade (paper): {score(_answers(paper, dev)).line()}")
     curve(sem, dev)
-    # The operating point: leave one set out over the three development sets (round 4), so the
+    # The operating point: leave one set out over the four development sets (round 5), so the
     # point is not tuned to one author's phrasing; the dev-half curve above is the view of one.
     picked = leave_one_set_out(sem)
     policy = env.policy.semantic
@@ -367,13 +374,23 @@ def main(argv: list[str]) -> None:
     sets = (
         (HOLDOUT, "holdout 1 (CONTAMINATED: scored once in round 3, then developed on)"),
         (HOLDOUT2, "holdout 2 (CONTAMINATED: scored once in round 3, then developed on)"),
-        (HOLDOUT3, "holdout 3 (by someone who never saw the code or classes.yaml)"),
+        (HOLDOUT3, "holdout 3 (CONTAMINATED: scored once in round 4, then developed on)"),
     )
     for path, title in sets:
         if path.exists():
             report_split(paper, sem, load_items(path), t, m, title)
         else:
             print(f"\nno holdout set ({path.relative_to(path.parents[2])} absent)")
+    # Round 5's unseen sets, when the lead has added them: scored once, at the policy's point.
+    unseen = [
+        report_split(paper, sem, load_items(path), t, m, f"{name} (unseen)")
+        for path, name in UNSEEN
+        if path.exists()
+    ]
+    if unseen:
+        print(f"\nthe unseen sets combined, threshold {t}, margin {m}")
+        print(f"  semantic cascade          {_sum(a for a, _ in unseen).line()}")
+        print(f"    of which semantic step  {_sum(b for _, b in unseen).line()}")
     latency(env, dev, 5 if quick else 15)
     candidates(env, dev, policy.threshold, policy.margin)
 

@@ -22,9 +22,15 @@ EVAL = ROOT / "bench" / "data" / "semantic_eval.jsonl"
 HOLDOUT = ROOT / "bench" / "data" / "semantic_holdout.jsonl"
 # The second holdout (round 3), written by someone who had not seen the step; scored once.
 HOLDOUT2 = ROOT / "bench" / "data" / "semantic_holdout2.jsonl"
-# The third holdout (round 4), written by someone who never saw the code or classes.yaml; the lead
-# commits it to main, and it is scored once.
+# The third holdout (round 4), written by someone who never saw the code or classes.yaml; scored
+# once in round 4, then developed on (round 5).
 HOLDOUT3 = ROOT / "bench" / "data" / "semantic_holdout3.jsonl"
+# Round 5's unseen sets, by independent authors: the lead adds them after the step's last change
+# and scores them once. Absent until then.
+UNSEEN = (
+    (ROOT / "bench" / "data" / "semantic_holdout4.jsonl", "holdout 4"),
+    (ROOT / "bench" / "data" / "semantic_holdout4b.jsonl", "holdout 4b"),
+)
 DIGEST = ROOT / "fixtures" / "dataset" / "data" / "memory" / "memory_digest_97241265.json"
 POSE = Pose(4.5, 1.65, 0.0)  # junction_s2, mid-corridor
 
