@@ -15,6 +15,19 @@ from tests.test_semantic import MID
 from tests.test_semantic_clauses import _pair
 
 
+def _chosen(
+    text: str, d: list[frozenset[str]], rooms: list[str], plural: bool
+) -> tuple[int, ...] | None:
+    got = place(text.split(), d, rooms, plural)
+    return None if got is None else got.chosen
+
+
+def _scope(text: str) -> tuple[str, ...]:
+    neg = negation.analyse(text)
+    assert neg is not None
+    return neg.found[0].scope
+
+
 def _kinds(text: str) -> list[str | None]:
     neg = negation.analyse(text)
     assert neg is not None
@@ -32,15 +45,15 @@ def test_a_dash_ends_a_negation_scope_and_the_remainder_starts_with_a_word() -> 
     assert negation.remainder("not the chair; take me to the radiator") == "take me to the radiator"
     assert negation.remainder("Not the chair, take me to the radiator") == "take me to the radiator"
     # A hyphen inside a word is no dash.
-    assert negation.analyse("not the north-east plant").found[0].scope == (
+    assert _scope("not the north-east plant") == (
         "the",
         "north",
         "east",
         "plant",
-    )  # type: ignore[union-attr]  # noqa: E501
+    )
 
 
-def test_a_negated_state_or_verb_of_finding_excludes_no_place() -> None:
+def test_a_negated_state_or_verb_of_finding_excludes_no__chosen() -> None:
     assert _kinds("my legs hurt, I can't stand any longer") == ["state"]
     assert _kinds("the one that doesn't open") == ["state"]
     reminder = negation.analyse("don't forget to bring me to the lab")  # two markers
@@ -56,7 +69,7 @@ def test_a_negated_state_or_verb_of_finding_excludes_no_place() -> None:
     assert neg is not None and excludes_nothing(neg) is None
 
 
-def test_the_cascade_resolves_an_instruction_whose_negation_excludes_no_place() -> None:
+def test_the_cascade_resolves_an_instruction_whose_negation_excludes_no__chosen() -> None:
     paper, sem = _pair()
     text = "I can't stand up any more, my legs are killing me"
     assert paper.resolve(text, MID).escalated  # Algorithm 1 escalates every marker
@@ -68,8 +81,25 @@ def test_the_cascade_resolves_an_instruction_whose_negation_excludes_no_place() 
     assert sem.resolve("never mind the fire extinguisher", MID).escalated
 
 
+def test_a_no_opening_a_clause_answers_and_excludes_nothing() -> None:
+    neg = negation.analyse("no, not the chair, take me to the radiator")
+    assert neg is not None and [m.interjection for m in neg.found] == [True, False]
+    assert negation.remainder("no, not the chair, take me to the radiator") == (
+        "take me to the radiator"
+    )
+    # "no" negating words, or ending the instruction, is no interjection.
+    no = negation.analyse("no toilets please")
+    assert no is not None and not no.found[0].interjection
+    assert negation.remainder("take me to the toilet, no") is None
+    _, sem = _pair()
+    assert (
+        sem.resolve("no, not the women's toilet, take me to the other restroom", MID).node_id == 0
+    )
+
+
 def test_a_negated_name_is_not_read_by_meaning_and_a_rest_pointing_back_escalates() -> None:
     _, sem = _pair()
+    assert sem.resolve("Nu la CB203, ci la CB202", MID).node_id == 8  # "la cb203": CB203
     # The model reads "cb203" as CB202; only CB203's nodes are excluded.
     r = sem.resolve("not CB203, the lab next to the men's restroom", MID)
     assert r.node_id == 8
@@ -110,15 +140,15 @@ def test_placement_reads_areas_and_ranks_from_the_descriptions() -> None:
         frozenset("north area easternmost plant".split()),
     ]
     rooms = ["", "", ""]
-    assert place("the middle one on the south wall".split(), d, rooms, False).chosen == (1,)  # type: ignore[union-attr]  # noqa: E501
-    assert place("the plants on the south wall".split(), d, rooms, True).chosen == (0, 1)  # type: ignore[union-attr]  # noqa: E501
-    assert place("the plant on the south wall".split(), d, rooms, False) is None  # which one?
-    assert place("the plant in the north east corner".split(), d, rooms, False).chosen == (2,)  # type: ignore[union-attr]  # noqa: E501
-    assert place("the westernmost plant".split(), d, rooms, False) is None  # nobody says so
-    assert place("a plant".split(), d, rooms, False) is None
+    assert _chosen("the middle one on the south wall", d, rooms, False) == (1,)
+    assert _chosen("the plants on the south wall", d, rooms, True) == (0, 1)
+    assert _chosen("the plant on the south wall", d, rooms, False) is None  # which one?
+    assert _chosen("the plant in the north east corner", d, rooms, False) == (2,)
+    assert _chosen("the westernmost plant", d, rooms, False) is None  # nobody says so
+    assert _chosen("a plant", d, rooms, False) is None
     # Two instances of one room: either is the room.
     two = [frozenset({"east"}), frozenset({"east"}), frozenset({"west"})]
-    assert place("the east lab".split(), two, ["cb3", "cb3", "cb4"], False).chosen == (0, 1)  # type: ignore[union-attr]  # noqa: E501
+    assert _chosen("the east lab", two, ["cb3", "cb3", "cb4"], False) == (0, 1)
 
 
 def test_the_cascade_answers_an_instance_placed_where_steps_2_to_4_found_another_class() -> None:

@@ -97,6 +97,9 @@ _VERBS = frozenset(
     "go take bring head move drive navigate walk come get lead guide send "
     "mergi merge mergeti du duce duceti condu conduce ia hai vino".split()
 )
+# Markers that, alone before a comma at the start of a clause, answer rather than negate
+# ("no, not the men's, the other one").
+_INTERJECTIONS = frozenset({"no", "nu"})
 # Words that end a marker's scope (the start of a new clause); punctuation does too.
 _BREAK_WORDS = frozenset(
     "but instead rather then however though although whereas ci dar iar apoi insa".split()
@@ -146,6 +149,8 @@ class Marker:
     end: int  # exclusive word index
     postfix: bool
     scope: tuple[str, ...]  # the negated words (empty for restrictive markers)
+    # "No, take me to the other one": an answer opening a clause, negating no words.
+    interjection: bool = False
 
 
 @dataclass(frozen=True, slots=True)
@@ -257,7 +262,12 @@ def _markers(tokens: list[str]) -> list[Marker]:
             ):
                 break
             stop += 1
-        found.append(Marker(phrase, start, end, False, tuple(tokens[end:stop])))
+        opens = start == 0 or tokens[start - 1] in _PUNCT_BREAK
+        alone = (
+            phrase in _INTERJECTIONS and stop == end and end < len(tokens) and opens
+            and tokens[end] in _PUNCT_BREAK
+        )  # fmt: skip
+        found.append(Marker(phrase, start, end, False, tuple(tokens[end:stop]), alone))
     ends = sorted(e for _, e, _ in prefix_hits + postfix_hits)
     for start, end, phrase in postfix_hits:
         begin = start
@@ -280,6 +290,9 @@ def remainder(text: str) -> str | None:
         found = _markers(tokens)
     cut: set[int] = set()
     for m in found:
+        if m.interjection:
+            cut.update(range(m.start, m.end))
+            continue
         if not m.scope and not m.postfix:
             return None
         if m.postfix:

@@ -457,11 +457,17 @@ class Resolver:
         load_ms = step.load()  # once per process, kept out of resolve_ms as elsewhere
         avoid: set[int] = set()
         for m in neg.found:
+            if m.interjection:
+                continue  # "no, ...": excludes nothing by itself
             # Each negated phrase must exclude something known (by name or by meaning) and
             # not an area ("near the windows"): else what it excludes is unknown, and L3b asks.
             if m.text in negation.AREA_MARKERS:
                 return None  # "away from the windows" excludes an area, not nodes
-            named = set(self._exclusions.nodes_named(step.english_words_of(m.scope)))
+            said = step.english_words_of(m.scope)
+            # "la cb203", glossed "to cb203": a name is also named without its function words.
+            named = self._exclusions.nodes_named(said) or self._exclusions.nodes_named(
+                [w for w in said if w not in STOPWORDS]
+            )
             # By meaning only what names no place: the model reads "cb203" as CB202's lab.
             named = named or set(step.negated_nodes([m.scope]))
             if not named or step.vague_exclusion(m.scope):

@@ -93,6 +93,8 @@ def excludes_nothing(neg: Negation) -> tuple[Marker, ...] | None:
     states: list[Marker] = []
     found = neg.found
     for k, m in enumerate(found):
+        if m.interjection:
+            continue
         if _double(m, found[k + 1 : k + 2]) or (k and _double(found[k - 1], (m,))):
             continue  # "don't forget to take me": two markers, one request
         kind = kind_of(m)

@@ -320,6 +320,8 @@ attributes:
       - I feel weak
       - sit down for a few minutes
       - catch my breath
+      - I can't stand any longer
+      - I can't stay on my feet
     ro:
       - loc de stat jos
       - să stau jos
