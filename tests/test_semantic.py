@@ -504,7 +504,11 @@ def test_replay_defaults_to_the_paper_cascade_and_opts_into_the_semantic_one() -
     # ("help me find something to stop the fire") and answers the extinguisher at node 8.
     fire = [e for e in wrong if e["replayed"]["reason"].startswith("goal clause ")]
     assert fire and {(e["logged"]["node_id"], e["replayed"]["node_id"]) for e in fire} == {(5, 8)}
-    assert len(chair) + len(fire) == len(wrong)
+    # "no, go to a place to take a short break for personal needs": the "no" answers (round 5),
+    # and Step 0's learned example for personal needs is the restroom; L3b chose the radiator.
+    no = [e for e in wrong if e["replayed"]["reason"].startswith("negation no excludes no place")]
+    assert no and {(e["logged"]["node_id"], e["replayed"]["node_id"]) for e in no} == {(9, 0)}
+    assert len(chair) + len(fire) + len(no) == len(wrong)
     notes = " ".join(n["note"] for n in sem["notes"])
     assert "the semantic step answers node 8 without L3b (the node L3b_vlm chose, 8)" in notes
 

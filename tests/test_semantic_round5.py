@@ -11,7 +11,7 @@ from sasctl.resolve import negation
 from sasctl.resolve.semantic.negscope import excludes_nothing, kind_of
 from sasctl.resolve.semantic.placement import asked, place
 from sasctl.resolve.semantic.rooms import definite, numbered_classes
-from tests.test_semantic import MID
+from tests.test_semantic import MID, step
 from tests.test_semantic_clauses import _pair
 
 
@@ -160,3 +160,26 @@ def test_the_cascade_answers_an_instance_placed_where_steps_2_to_4_found_another
     r = sem.resolve("the plants along the south wall", MID)
     assert r.node_id in (19, 20, 21) and "placed by 'south'" in r.reason
     assert sem.resolve("the lab at the east end", MID).node_id in (22, 23)
+
+
+# -- distractors ---------------------------------------------------------------------------------
+
+
+def test_a_place_said_of_a_person_is_an_origin_and_set_aside() -> None:
+    _, sem = _pair()
+    s = step()
+    assert s.landmark("the lab technician in CB204 needs a seat", 5) == "technician in"
+    assert s.is_origin("technician in") and not s.is_origin("near")
+    assert s.without_landmark("the cleaner in CB204 wants a seat", 5) == "the cleaner wants a seat"
+    r = sem.resolve("the professor in CB204 asked me to bring him a fire extinguisher", MID)
+    assert r.node_id == 8  # "him" qualifies no extinguisher
+    # "at" is where to meet, not whose.
+    assert sem.resolve("meet my group at the hall entrance", MID).node_id == 1
+
+
+def test_the_guard_reads_the_goal_clause_that_names_the_answer() -> None:
+    _, sem = _pair()
+    r = sem.resolve("the chair is taken, so I will sit on the radiator", MID)
+    assert r.node_id == 9 and r.method == "L3a_deterministic"
+    # One clause naming two places still escalates.
+    assert sem.resolve("I was at the radiator, now I need the loo", MID).node_id in (None, 0, 4)

@@ -65,6 +65,8 @@ from sasctl.resolve.semantic.words import (
     OF,
     ORIGIN,
     PART_WORDS,
+    PERSON_PLACE,
+    PERSONS,
     POSSESSIVE_AFTER,
     POSSESSIVE_BEFORE,
     PROXIMITY_WORDS,
@@ -817,6 +819,12 @@ class SemanticStep:
                 continue
             if words[before[-1]] in LANDMARK:
                 start = before[-1]
+            elif (
+                len(before) == 2
+                and words[before[-1]] in PERSON_PLACE
+                and words[before[0]] in PERSONS
+            ):
+                start = before[-1]  # "the lab tech in CB204" -> "the lab tech"
             elif len(before) == 2 and (words[before[0]], words[before[1]]) in LANDMARK_PAIRS:
                 start = before[0]
             else:
@@ -831,7 +839,7 @@ class SemanticStep:
     def is_origin(word: str) -> bool:
         """Whether a landmark word makes its place an origin ("from", "out of"), not a place
         the goal is near."""
-        return word in ORIGIN
+        return word in ORIGIN or word.split()[0] in PERSONS
 
     def near_landmark(self, answer: int, landmark: int) -> bool:
         """`geometry.near_landmark` on this map."""
@@ -847,6 +855,8 @@ class SemanticStep:
             before = [b for b in words[:k] if b not in ("the", "a", "an")][-3:]
             if before and before[-1] in LANDMARK and not goes_near(before[:-1], before[-1]):
                 return before[-1]
+            if len(before) >= 2 and before[-1] in PERSON_PLACE and before[-2] in PERSONS:
+                return " ".join(before[-2:])  # "the lab tech in CB204": whose, an origin
             pair = tuple(before[-2:])
             if len(pair) == 2 and pair in LANDMARK_PAIRS and not goes_near(before[:-2], pair[0]):
                 return " ".join(pair)
@@ -855,7 +865,12 @@ class SemanticStep:
     def guard(self, instruction: str, node: int) -> dict[str, Any] | None:
         """Whether a deterministic answer (Steps 2-6) names a place the instruction does not ask
         for: "I was at the radiator, now I need the loo" names the radiator (Step 2), and without
-        the names of places it asks for the restroom. Then the answer is a guess, and escalates."""
+        the names of places it asks for the restroom. Then the answer is a guess, and escalates.
+        A goal clause naming `node` is what is read ("I came in through the hall entrance and
+        got lost, I need the CB203 entrance": the hall entrance is the aside)."""
+        goal = self.goal(instruction)
+        if goal is not None and not self._node_words.get(node, frozenset()).isdisjoint(goal):
+            instruction = " ".join(goal)
         rest = self.guard_text(instruction, node)
         if rest is None:
             return None

@@ -34,7 +34,8 @@ NOT_QUALIFIERS = (
     | NEEDS
     | RO_PREPOSITIONS
     | frozenset(
-        "niste toate toti acel acea acest aceasta sunt vad ud vezi any every other another".split()
+        "niste toate toti acel acea acest aceasta sunt vad ud vezi any every other another "
+        "him her them us me it".split()
     )
 )
 # Words before a place's name that make it where someone comes from or a landmark, not where to
@@ -43,6 +44,16 @@ LANDMARK = frozenset(
     "from leaving near beside behind opposite past outside by din langa dupa aproape "
     "iese ies iesi parasesc".split()
 )
+# People a place is said of: "the lab tech in CB204 asked me to fetch the extinguisher", "my
+# colleagues at CB203": the place is whose they are, not where to go (an origin, as "from").
+PERSONS = frozenset(
+    "tech technician friend friends colleague colleagues professor professors teacher teachers "
+    "student students people guy guys girl man woman lady cleaner cleaners staff assistant "
+    "secretary boss supervisor someone somebody everyone group class team classmates "
+    "laborant laborantul laboranta prieten prietenul prietena prietenii coleg colegul colega "
+    "colegii colegele profesor profesorul profesoara studentii studentul oamenii cineva".split()
+)
+PERSON_PLACE = frozenset("in of din de".split())  # not "at": "meet my group at the entrance"
 # Words after which "near X" is where to go: "take me near", "vreau lângă", "wait by".
 GO_TO = frozenset("me us go get stay wait sit want vreau ma mergi merg stau sta".split())
 # Words placing a goal by a place (a subset of the landmark words: not "from", "leaving").
