@@ -51,7 +51,6 @@ from sasctl.resolve.semantic.spelling import respelled, room_spelled_by_number
 from sasctl.resolve.semantic.targets import Target, Verdict, targets
 from sasctl.resolve.semantic.words import (
     BACK,
-    CODE,
     COMPASS,
     DIRECTIONS,
     GLOSSED_LANGUAGES,
@@ -80,6 +79,7 @@ from sasctl.resolve.semantic.words import (
     aversion,
     goes_near,
     language,
+    room_codes,
 )
 from sasctl.text import STOPWORDS, normalize
 
@@ -358,7 +358,7 @@ class SemanticStep:
         cue = aversion(norm)
         if cue:
             return Verdict(None, f"semantic_aversion: {cue!r}", {})
-        codes = [w for w in words if CODE.search(w) and w not in self._known_words]
+        codes = [w for w in room_codes(words) if w not in self._known_words]
         if codes:
             return Verdict(None, f"unknown_place: {', '.join(codes)} not on the map", {})
         qualifier = self._unknown_qualifier(words)

@@ -115,6 +115,29 @@ WHERE = frozenset(
 DIRECTIONS = frozenset("nord sud est vest estic vestic nordic sudic".split())
 # A token with a digit names a room, floor or code ("cb205", "101", "a1").
 CODE = re.compile(r"\d")
+# ... unless it counts or tells the time: "since 7 am", "for 10 minutes", "the 3d printer"
+# ("2nd floor" stays a code: a floor the map may not have).
+_UNITS = frozenset(
+    "am pm h hr hrs hour hours min mins minute minutes sec seconds day days week weeks "
+    "times people persons euro euros lei percent oclock o ore zile ani years".split()
+)
+_COUNT = re.compile(r"^\d+(?P<unit>d|am|pm|h|min)?$")
+
+
+def room_codes(words: Sequence[str]) -> list[str]:
+    """The words that may name a room, floor or code: a digit, not counting or telling time."""
+    out = []
+    for k, w in enumerate(words):
+        if not CODE.search(w):
+            continue
+        count = _COUNT.match(w)
+        after = words[k + 1] if k + 1 < len(words) else ""
+        if count is not None and (count.group("unit") or after in _UNITS):
+            continue
+        out.append(w)
+    return out
+
+
 # How a request starts says nothing about where: "take me to the gents" is about "the gents".
 REQUEST = re.compile(
     r"^(?:(?:please|pls|hey|robot|can|could|would|will|you|take|bring|guide|lead|walk|drive|"
