@@ -63,6 +63,13 @@ classes:
       - change a nappy
       - throw up
       - I am going to vomit
+      - I need to go
+      - a bathroom break
+      - my hands are greasy
+      - I got paint on my hands
+      - I feel like throwing up
+      - check how I look in a mirror
+      - change into my work clothes
     ro:
       - toaletă
       - baie
@@ -85,6 +92,10 @@ classes:
       - să mă schimb de haine
       - am mâinile murdare
       - să-mi aranjez părul
+      - trebuie să merg la baie
+      - am mâinile unsuroase
+      - mi-e greață
+      - să mă schimb
   emergency_exit:
     en:
       - exit
@@ -108,6 +119,10 @@ classes:
       - the alarm went off
       - get out fast
       - how do I get out
+      - catch my bus
+      - my taxi is waiting outside
+      - meet my ride outside
+      - evacuation route
     ro:
       - ieșire
       - intrare
@@ -121,6 +136,9 @@ classes:
       - să plec
       - a sunat alarma de incendiu
       - cum ies de aici
+      - vine taxiul
+      - să prind autobuzul
+      - traseul de evacuare
   laboratory:
     en:
       - lab
@@ -165,12 +183,19 @@ classes:
       - something is burning
       - I smell smoke
       - inspect the fire extinguisher
+      - a fire broke out
+      - there are flames
+      - smoke is coming out of a device
+      - an electrical fire
     ro:
       - stingător
       - extinctor
       - să sting un incendiu
       - ceva ce arde
       - echipament de stingere a incendiilor
+      - a luat foc
+      - e un incendiu
+      - iese fum
   fire extinguisher:
     en:
       - fire extinguisher
@@ -179,12 +204,19 @@ classes:
       - something to stop a fire
       - fire safety equipment
       - something is burning
+      - a fire broke out
+      - there are flames
+      - smoke is coming out of a device
+      - an electrical fire
     ro:
       - stingător
       - extinctor
       - să sting un incendiu
       - ceva ce arde
       - echipament de stingere a incendiilor
+      - a luat foc
+      - e un incendiu
+      - iese fum
   radiator:
     en:
       - radiator
@@ -209,6 +241,10 @@ classes:
       - it is ice cold here
       - the heating is off
       - somewhere warm to sit
+      - I am chilly
+      - my feet are freezing
+      - warm up my hands
+      - my hair is wet
     ro:
       - calorifer
       - încălzire
@@ -224,6 +260,9 @@ classes:
       - am degetele înghețate
       - să mă usuc
       - e un frig cumplit
+      - sunt înghețat
+      - să mă încălzesc puțin
+      - mi-e frig la mâini
   potted plant:
     en:
       - plant
@@ -242,6 +281,9 @@ classes:
       - take a photo of a plant
       - look after the plants
       - check on the plants
+      - see something green
+      - check if the plants need water
+      - a quiet green corner
     ro:
       - plantă
       - plante
@@ -278,6 +320,9 @@ classes:
       - see the outside world
       - a photo of the view
       - sunlight
+      - see if it is raining
+      - watch the sunset
+      - take a picture of the campus
     ro:
       - fereastră
       - geam
@@ -287,6 +332,7 @@ classes:
       - să văd cum e vremea
       - să mă uit pe geam
       - să văd afară
+      - să văd dacă plouă
 attributes:
   seating:
     en:
@@ -322,6 +368,11 @@ attributes:
       - catch my breath
       - I can't stand any longer
       - I can't stay on my feet
+      - rest my feet
+      - take a seat
+      - my legs are tired
+      - I am worn out
+      - sit and wait for my appointment
     ro:
       - loc de stat jos
       - să stau jos
@@ -335,6 +386,9 @@ attributes:
       - să-mi trag sufletul
       - sunt frânt de oboseală
       - un loc unde să aștept
+      - să mă așez puțin
+      - mă dor picioarele de atâta stat
+      - să stau jos puțin
   opens:
     en:
       - fresh air
@@ -356,6 +410,8 @@ attributes:
       - I am boiling
       - get some air
       - it is hot in this corridor
+      - I need oxygen
+      - ventilate the corridor
     ro:
       - aer curat
       - să deschid geamul
@@ -367,6 +423,7 @@ attributes:
       - mă sufoc
       - e îngrozitor de cald
       - am nevoie de aer
+      - să aerisesc
 not_here:
   en:
     - cafeteria
