@@ -778,10 +778,21 @@ class SemanticStep:
             return None
         return rest
 
+    def _answer_words(self, node: int) -> frozenset[str]:
+        """The words naming `node` and its POIs' naming values; for a part of a room, the
+        words naming parts ("the main entrance door of CB203": "door" is CB203's)."""
+        own = set(self._node_words.get(node, frozenset()))
+        at = [i for i, p in enumerate(self.env.pois) if p.nearest_node_id == node]
+        for i in at:
+            own |= self._cues.get(i, frozenset())
+        if any(i in self._rooms for i in at):
+            own |= PART_WORDS
+        return frozenset(own)
+
     def guard_text(self, instruction: str, node: int) -> str | None:
         """What `guard` embeds: the instruction without the words naming `node` (None: nothing
         is left that could ask for another place). Romanian is read through its gloss."""
-        rest = self._rest(normalize(instruction).split(), self._node_words.get(node, frozenset()))
+        rest = self._rest(normalize(instruction).split(), self._answer_words(node))
         if rest is None or self.language_of(instruction) in self.languages:
             return rest
         gloss = self.english(rest)[0]

@@ -50,6 +50,9 @@ classes:
       - tidy myself up
       - my hands are dirty
       - I drank too much
+      - I drank too much coffee
+      - the coffee went straight through me
+      - I drank a lot of water
       - I feel nauseous
       - splash water on my face
       - clean the toilets
@@ -439,7 +442,7 @@ not_here:
     - drinking water
     - elevator
     - stairs
-    - another floor
+    - go upstairs or downstairs to another floor
     - library
     - office
     - secretariat or reception
