@@ -183,3 +183,14 @@ def test_the_guard_reads_the_goal_clause_that_names_the_answer() -> None:
     assert r.node_id == 9 and r.method == "L3a_deterministic"
     # One clause naming two places still escalates.
     assert sem.resolve("I was at the radiator, now I need the loo", MID).node_id in (None, 0, 4)
+
+
+def test_a_place_someone_starts_from_is_set_aside_and_a_need_is_not_of_its_kind() -> None:
+    paper, sem = _pair()
+    text = "we are coming from CB204, bring us to CB202"
+    assert paper.resolve(text, MID).escalated  # Step 2: two names
+    r = sem.resolve(text, MID)
+    assert r.node_id == 8 and r.rewrites[0] == "landmark_set_aside"
+    # From the lab, a need the model reads as a lab's is no answer.
+    r = sem.resolve("coming out of CB204 I need to attend my lecture", MID)
+    assert r.node_id not in (5, 8, 22, 23)

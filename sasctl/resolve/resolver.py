@@ -672,6 +672,15 @@ class Resolver:
             return _rewritten(sub, instruction, (rule, spelled), why,
                               before_ms + sub.resolve_ms)  # fmt: skip
         lang = step.language_of(instruction)
+        origins = step.without_origins(instruction) if lang in step.languages else None
+        if origins is not None:  # "starting from CB202, take me to CB204": CB202 set aside
+            rest, gone, kin = origins
+            before_ms = (t1 - t0) * 1000.0
+            sub = self.resolve(rest, pose, seen is not None, semantic=True, avoid=avoid | gone)
+            if sub.node_id is not None and sub.node_id not in (kin if sub.step == 7 else gone):
+                why = f"origin {_ids(sorted(gone))} set aside; rest {rest!r}: {sub.reason}"
+                return _rewritten(sub, instruction, ("landmark_set_aside", rest), why,
+                                  before_ms + sub.resolve_ms)  # fmt: skip
         if lang not in step.languages and lang in step.glossed:
             gloss, unknown = step.english(instruction)
             if gloss is not None:  # the English gloss through the semantic cascade

@@ -846,6 +846,29 @@ class SemanticStep:
             return " ".join(words[:start] + words[end:])
         return None
 
+    def without_origins(
+        self, instruction: str
+    ) -> tuple[str, frozenset[int], frozenset[int]] | None:
+        """The instruction without each place named as where someone starts or comes from
+        ("starting from CB202, take me to CB204" -> "starting take me to cb204"), those places'
+        nodes, and the nodes of their classes; None when it names none so."""
+        words = normalize(instruction).split()
+        gone = {
+            node
+            for node, own in self._node_words.items()
+            if not own.isdisjoint(words) and self.landmark(instruction, node) in ORIGIN
+        }
+        text = instruction
+        for node in sorted(gone):
+            text = self.without_landmark(text, node) or text
+        if not gone:
+            return None
+        # Where someone comes from is not where they go, nor, for a need the model reads, is
+        # its kind ("out of the CB203 seminar, I need to tidy up": not another lab).
+        kinds = {p.class_name for p in self.env.pois if p.nearest_node_id in gone}
+        kin = {p.nearest_node_id for p in self.env.pois if p.class_name in kinds}
+        return text, frozenset(gone), frozenset(kin)
+
     @staticmethod
     def is_origin(word: str) -> bool:
         """Whether a landmark word makes its place an origin ("from", "out of"), not a place
