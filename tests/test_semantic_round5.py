@@ -194,3 +194,13 @@ def test_a_place_someone_starts_from_is_set_aside_and_a_need_is_not_of_its_kind(
     # From the lab, a need the model reads as a lab's is no answer.
     r = sem.resolve("coming out of CB204 I need to attend my lecture", MID)
     assert r.node_id not in (5, 8, 22, 23)
+
+
+def test_a_room_named_outside_the_goal_clause_is_an_aside_unless_the_goal_asks_nothing() -> None:
+    _, sem = _pair()
+    step_ = sem.semantic
+    assert step_ is not None
+    assert step_.focus("I have a parcel for CB204 but I need a seat first") == "i need a seat first"
+    # "show me where that is now" asks nothing of its own: the whole is read.
+    text = "after the seminar in CB204 I want to warm up, so show me where that is now"
+    assert step_.focus(text).startswith("after the seminar")

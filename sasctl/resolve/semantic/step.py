@@ -99,6 +99,12 @@ VECTOR_CACHE = 4096  # embedded texts kept per step
 MASKED_MARGIN = 0.1
 
 
+# Words of a goal clause that only say when ("show me where that is now").
+_WHEN = frozenset("now then soon first later acum apoi".split())
+# Where someone starts, for `without_origins` ("out of" is also "look out of the window").
+_STARTS = frozenset({"from", "leaving"})
+
+
 class Deferred(Exception):
     """`embed` inside `SemanticStep.deferring` met texts not embedded yet (they are recorded)."""
 
@@ -318,11 +324,19 @@ class SemanticStep:
         goal = self.goal(instruction)
         if goal is None:
             return norm
-        outside = len(self._mentions.find(norm.split())) > len(self._mentions.find(list(goal)))
-        # The rest only says when ("…before my presentation"): it is not what is asked for.
         rest = [c for c in clauses(instruction) if c.words != goal]
+        # A class or a room named outside it ("I'm delivering a box to CB203 but I need the
+        # toilet first"): the other clause is an aside.
+        outside = len(self._mentions.find(norm.split())) > len(
+            self._mentions.find(list(goal))
+        ) or any(self._names_place(c.words) for c in rest)
+        # The rest only says when ("…before my presentation"): it is not what is asked for.
         background = bool(rest) and all(c.background for c in rest)
-        return " ".join(goal) if outside or background else norm
+        # "…, so show me where that is now": a goal clause that asks nothing of its own points
+        # back to the rest, which is then what the step reads.
+        said = set(goal) - STOPWORDS - NEEDS - REQUEST_WORDS - FILLER - BACK - _WHEN
+        narrow = (outside or background) and bool(said)
+        return " ".join(goal) if narrow else norm
 
     def prefetch(self, instructions: Sequence[str]) -> None:
         """Embed everything `decide` will need for these instructions, batched."""
@@ -856,7 +870,7 @@ class SemanticStep:
         gone = {
             node
             for node, own in self._node_words.items()
-            if not own.isdisjoint(words) and self.landmark(instruction, node) in ORIGIN
+            if not own.isdisjoint(words) and self.landmark(instruction, node) in _STARTS
         }
         text = instruction
         for node in sorted(gone):
