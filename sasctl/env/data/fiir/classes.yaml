@@ -459,6 +459,8 @@ not_here:
     - the mail room or post room
     - drop off a package or parcel at the front desk
     - smoking area
+    - I want to smoke a cigarette
+    - the staff room or a lounge
     - cash machine
     - bed to sleep
     - microwave to heat food
@@ -471,6 +473,15 @@ not_here:
     - nurse or infirmary
     - wifi password
     - trash bin
+    - a meeting or conference room
+    - the garden or courtyard
+    - a balcony or terrace
+    - the security desk
+    - the IT help desk
+    - a computer room
+    - a bike rack
+    - a pharmacy
+    - a shop to buy something
   ro:
     - cantină
     - ceva de mâncare
@@ -500,6 +511,13 @@ not_here:
     - dulapuri
     - cabinet medical
     - coș de gunoi
+    - sală de ședințe
+    - grădină sau curte
+    - balcon sau terasă
+    - paza clădirii
+    - sala de calculatoare
+    - farmacie
+    - magazin
 values:
   women:
     en: [woman, women, female, lady, ladies, girl, girls]
