@@ -332,7 +332,7 @@ def test_negation_is_decided_before_the_step() -> None:
         "Take me to the plants, but not the ones on the south side",  # "the ones": which?
         "without going near the windows, find me somewhere to sit",  # an area, not a node
         "I want to sit somewhere away from the windows",  # the chair is 0.4 m from one
-        "not the window, it's cold",  # a statement, not a request
+        "not the window, relax",  # an imperative aside, not a request
         "take me anywhere but the radiator",  # restrictive: only L3b reads those
     ):
         r = sem.resolve(text, MID)

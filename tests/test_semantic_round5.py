@@ -204,3 +204,12 @@ def test_a_room_named_outside_the_goal_clause_is_an_aside_unless_the_goal_asks_n
     # "show me where that is now" asks nothing of its own: the whole is read.
     text = "after the seminar in CB204 I want to warm up, so show me where that is now"
     assert step_.focus(text).startswith("after the seminar")
+
+
+def test_a_negation_whose_rest_states_a_need_resolves_it() -> None:
+    _, sem = _pair()
+    r = sem.resolve("not the window, it's freezing", MID)
+    assert r.node_id == 9 and r.forbidden_nodes == (14, 19)
+    assert sem.resolve("forget the chair, I'm frozen", MID).node_id == 9
+    # "I'm" alone, or an imperative, states nothing: escalate.
+    assert sem.resolve("I'm not looking for the extinguisher, relax", MID).escalated

@@ -437,7 +437,7 @@ class Resolver:
         explain: bool,
         t0: float,
     ) -> Resolution | None:
-        from sasctl.resolve.semantic.clauses import asks_for_place
+        from sasctl.resolve.semantic.clauses import asks_for_place, states_need
         from sasctl.resolve.semantic.negscope import excludes_nothing, points_back
 
         """A negated instruction that also says what it wants ("not the chair, take me to the
@@ -481,7 +481,13 @@ class Resolver:
         # entrance", "not the gents, the other toilet"): "I'm not looking for the extinguisher,
         # relax" asks for nothing.
         names = step.names_place(normalize_nocache(rest).split())
-        if not asks_for_place(rest) and not names and (sub.step is None or sub.step > 5):
+        stated = states_need(rest)  # "not the window, it's cold"
+        if (
+            not asks_for_place(rest)
+            and not stated
+            and not names
+            and (sub.step is None or sub.step > 5)
+        ):
             return None
         why = f"negation {', '.join(neg.markers)} excludes {_ids(sorted(avoid))}; rest {rest!r}"
         return _rewritten(sub, instruction, ("negation_remainder", rest), f"{why}: {sub.reason}",

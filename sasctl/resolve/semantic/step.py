@@ -99,6 +99,8 @@ VECTOR_CACHE = 4096  # embedded texts kept per step
 MASKED_MARGIN = 0.1
 
 
+# What English contractions leave once folded ("i m", "don t", "we ll", "you re").
+_PIECES = frozenset("i m s t ll ve re d".split())
 # Words of a goal clause that only say when ("show me where that is now").
 _WHEN = frozenset("now then soon first later acum apoi".split())
 # Where someone starts, for `without_origins` ("out of" is also "look out of the window").
@@ -287,7 +289,8 @@ class SemanticStep:
 
         english, known = english_words(), glossary_ro()
         words = normalize(text).split()
-        ro = sum(1 for w in words if w not in english and known.knows(w))
+        # "I'm", "it's" fold to "i m", "it s": the pieces are English, whatever the glossary has.
+        ro = sum(1 for w in words if w not in english and w not in _PIECES and known.knows(w))
         en = sum(1 for w in words if w in english)
         return "ro" if ro > en else lang
 
