@@ -99,6 +99,8 @@ VECTOR_CACHE = 4096  # embedded texts kept per step
 MASKED_MARGIN = 0.1
 
 
+# What a numbered room is called around its number ("room 204", "sala 204").
+_ROOM_NOUNS = frozenset("room rooms number nr sala sal camera".split())
 # What English contractions leave once folded ("i m", "don t", "we ll", "you re").
 _PIECES = frozenset("i m s t ll ve re d".split())
 # Words of a goal clause that only say when ("show me where that is now").
@@ -803,7 +805,7 @@ class SemanticStep:
         for i in at:
             own |= self._cues.get(i, frozenset())
         if any(i in self._rooms for i in at):
-            own |= PART_WORDS
+            own |= PART_WORDS | _ROOM_NOUNS
         return frozenset(own)
 
     def guard_text(self, instruction: str, node: int) -> str | None:

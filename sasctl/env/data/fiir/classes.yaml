@@ -63,6 +63,7 @@ classes:
       - my hands are sticky
       - wash the dirt off my hands
       - I need a wee
+      - the potty
       - change a nappy
       - throw up
       - I am going to vomit
