@@ -170,6 +170,10 @@ phrases:
   mi-e: i am
   mi e: i am
   # general everyday Romanian (round 5): negated verbs that still ask, breath, heat, smell
+  nu mă simt bine: i feel unwell
+  nu mă simt prea bine: i feel unwell
+  nu pot respira: i cannot breathe
+  nu mai rezist: i cannot take it any longer
   nu uita să: remember to
   nu uitați să: remember to
   nu uita de: remember
