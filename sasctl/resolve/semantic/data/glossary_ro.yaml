@@ -830,3 +830,29 @@ words:
   vestică: western
   pornim: we start
   pornesc: i start
+  fierbinte: hot
+  umed: damp
+  negrul: the black
+  stricat: broken
+  stricată: broken
+  colțul: the corner
+  peretele: the wall
+  holul: the hall
+  culoarul: the corridor
+  coridorul: the corridor
+  scaunul: the chair
+  cheile: the keys
+  chei: keys
+  ochelari: glasses
+  ochelarii: the glasses
+  laptop: laptop
+  examenul: the exam
+  vizitatori: visitors
+  grup: group
+  grupul: the group
+  pachetul: the package
+  coletul: the parcel
+  trimis: sent
+  laborantul: the lab technician
+  laborant: lab technician
+  încet: slowly
