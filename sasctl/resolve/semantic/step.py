@@ -38,6 +38,12 @@ from sasctl.resolve.semantic.affordances import (
 )
 from sasctl.resolve.semantic.clauses import FILLER, clauses, goal_clause
 from sasctl.resolve.semantic.geometry import anchor, near_landmark, nearest_clear
+from sasctl.resolve.semantic.landmarks import (
+    is_origin,
+    landmark,
+    without_landmark,
+    without_origins,
+)
 from sasctl.resolve.semantic.mapwords import (
     distinct_cues,
     instance_cues,
@@ -62,10 +68,7 @@ from sasctl.resolve.semantic.words import (
     NEEDS,
     NOT_QUALIFIERS,
     OF,
-    ORIGIN,
     PART_WORDS,
-    PERSON_PLACE,
-    PERSONS,
     POSSESSIVE_AFTER,
     POSSESSIVE_BEFORE,
     PROXIMITY_WORDS,
@@ -77,7 +80,6 @@ from sasctl.resolve.semantic.words import (
     WITH,
     after_landmark,
     aversion,
-    goes_near,
     language,
     room_codes,
 )
@@ -105,8 +107,6 @@ _ROOM_NOUNS = frozenset("room rooms number nr sala sal camera".split())
 _PIECES = frozenset("i m s t ll ve re d".split())
 # Words of a goal clause that only say when ("show me where that is now").
 _WHEN = frozenset("now then soon first later acum apoi".split())
-# Where someone starts, for `without_origins` ("out of" is also "look out of the window").
-_STARTS = frozenset({"from", "leaving"})
 
 
 class Deferred(Exception):
@@ -837,83 +837,27 @@ class SemanticStep:
         return False
 
     def without_landmark(self, instruction: str, node: int) -> str | None:
-        """The instruction without the landmark phrase naming `node` ("I just came out of CB202
-        and need the toilet" -> "i just came and need the toilet"); None when there is none."""
-        words = normalize(instruction).split()
-        own = self._node_words.get(node, frozenset())
-        for k, w in enumerate(words):
-            if w not in own or (k > 0 and words[k - 1] in own):
-                continue
-            before = [j for j in range(k) if words[j] not in ("the", "a", "an")][-2:]
-            if not before:
-                continue
-            if words[before[-1]] in LANDMARK:
-                start = before[-1]
-            elif (
-                len(before) == 2
-                and words[before[-1]] in PERSON_PLACE
-                and words[before[0]] in PERSONS
-            ):
-                start = before[-1]  # "the lab tech in CB204" -> "the lab tech"
-            elif len(before) == 2 and (words[before[0]], words[before[1]]) in LANDMARK_PAIRS:
-                start = before[0]
-            else:
-                continue
-            end = k
-            while end < len(words) and (words[end] in own or words[end] == "s"):
-                end += 1
-            return " ".join(words[:start] + words[end:])
-        return None
+        """`landmarks.without_landmark` for `node`'s words."""
+        return without_landmark(instruction, self._node_words.get(node, frozenset()))
 
     def without_origins(
         self, instruction: str
     ) -> tuple[str, frozenset[int], frozenset[int]] | None:
-        """The instruction without each place named as where someone starts or comes from
-        ("starting from CB202, take me to CB204" -> "starting take me to cb204"), those places'
-        nodes, and the nodes of their classes; None when it names none so."""
-        words = normalize(instruction).split()
-        gone = {
-            node
-            for node, own in self._node_words.items()
-            if not own.isdisjoint(words) and self.landmark(instruction, node) in _STARTS
-        }
-        text = instruction
-        for node in sorted(gone):
-            text = self.without_landmark(text, node) or text
-        if not gone:
-            return None
-        # Where someone comes from is not where they go, nor, for a need the model reads, is
-        # its kind ("out of the CB203 seminar, I need to tidy up": not another lab).
-        kinds = {p.class_name for p in self.env.pois if p.nearest_node_id in gone}
-        kin = {p.nearest_node_id for p in self.env.pois if p.class_name in kinds}
-        return text, frozenset(gone), frozenset(kin)
+        """`landmarks.without_origins` on this map."""
+        return without_origins(instruction, self._node_words, self.env)
 
     @staticmethod
     def is_origin(word: str) -> bool:
-        """Whether a landmark word makes its place an origin ("from", "out of"), not a place
-        the goal is near."""
-        return word in ORIGIN or word.split()[0] in PERSONS
+        """`landmarks.is_origin`."""
+        return is_origin(word)
 
     def near_landmark(self, answer: int, landmark: int) -> bool:
         """`geometry.near_landmark` on this map."""
         return near_landmark(self.env, answer, landmark)
 
     def landmark(self, instruction: str, node: int) -> str | None:
-        """The word before the name of `node` that makes it an origin or a landmark, if any."""
-        words = normalize(instruction).split()
-        own = self._node_words.get(node, frozenset())
-        for k, w in enumerate(words):
-            if w not in own or (k > 0 and words[k - 1] in own):
-                continue
-            before = [b for b in words[:k] if b not in ("the", "a", "an")][-3:]
-            if before and before[-1] in LANDMARK and not goes_near(before[:-1], before[-1]):
-                return before[-1]
-            if len(before) >= 2 and before[-1] in PERSON_PLACE and before[-2] in PERSONS:
-                return " ".join(before[-2:])  # "the lab tech in CB204": whose, an origin
-            pair = tuple(before[-2:])
-            if len(pair) == 2 and pair in LANDMARK_PAIRS and not goes_near(before[:-2], pair[0]):
-                return " ".join(pair)
-        return None
+        """`landmarks.landmark` for `node`'s words."""
+        return landmark(instruction, self._node_words.get(node, frozenset()))
 
     def guard(self, instruction: str, node: int) -> dict[str, Any] | None:
         """Whether a deterministic answer (Steps 2-6) names a place the instruction does not ask
