@@ -144,7 +144,9 @@ def test_placement_reads_areas_and_ranks_from_the_descriptions() -> None:
     assert _chosen("the plants on the south wall", d, rooms, True) == (0, 1)
     assert _chosen("the plant on the south wall", d, rooms, False) is None  # which one?
     assert _chosen("the plant in the north east corner", d, rooms, False) == (2,)
-    assert _chosen("the westernmost plant", d, rooms, False) is None  # nobody says so
+    assert _chosen("the westernmost plant", d, rooms, False) == ()  # nobody says so: escalate
+    assert _chosen("the easternmost plant", d, rooms, False) == ()  # two say so: escalate
+    assert _chosen("the easternmost plant on the south wall", d, rooms, False) == (0,)
     assert _chosen("a plant", d, rooms, False) is None
     # Two instances of one room: either is the room.
     two = [frozenset({"east"}), frozenset({"east"}), frozenset({"west"})]

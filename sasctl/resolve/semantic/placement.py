@@ -14,8 +14,10 @@ each instance is, so:
    one instance of that area whose description has that word;
 3. the answer: one instance; or, for a plural ("the plants on the south wall") or one room
    (CB203's two doors at the "eastern end"), every instance left is acceptable and the
-   nearest to the robot is chosen. Anything else (two instances left for a singular, a rank
-   no description has) is not placed.
+   nearest to the robot is chosen. A rank that picks no single instance (none, or several,
+   described so: "the easternmost plant" of plant_1 and plant_4) places none, and the step
+   escalates rather than let the model choose; two instances of an area left for a singular
+   are not placed.
 
 Pure functions over words; `SemanticStep.placed` supplies the descriptions.
 """
@@ -40,7 +42,8 @@ _FAR = frozenset("furthest farthest most".split())
 
 @dataclass(frozen=True, slots=True)
 class Placed:
-    """Instances (indices of the candidates given) an instruction places, and how."""
+    """Instances (indices of the candidates given) an instruction places, and how; none
+    chosen: its words rank them, but do not pick one."""
 
     chosen: tuple[int, ...]
     area: tuple[str, ...]
@@ -87,9 +90,14 @@ def place(
         k for k, d in enumerate(descriptions) if all(any(w.startswith(r) for w in d) for r in area)
     ]
     if rank is not None:
-        keep = [k for k in keep if rank in descriptions[k]]
-        if len(keep) != 1:
-            return None
+        ranked = [k for k in keep if rank in descriptions[k]]
+        # Without an area, every instance said to be that way counts ("the plant furthest
+        # west": plant_3 is "westernmost of east cluster", plant_5 a "western plant").
+        root = next((r for r in COMPASS if rank.startswith(r)), None)
+        said = [k for k in keep if root and any(w.startswith(root) for w in descriptions[k])]
+        if len(ranked) != 1 or (not area and len(said) > 1):
+            return Placed((), area, rank)  # placed, but not as one: which is not clear
+        keep = ranked
     if not keep or len(keep) == len(descriptions):
         return None  # nothing, or the whole class: the words do not place one
     one_room = len({rooms[k] for k in keep}) == 1 and rooms[keep[0]] != ""

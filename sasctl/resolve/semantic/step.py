@@ -724,6 +724,9 @@ class SemanticStep:
         got = place(words, [self._where[i] for i in mine], rooms, plural)
         if got is None:
             return None
+        if not got.chosen:
+            why = f"semantic_placement: {got.rank!r} is not one {cls}"
+            return Verdict(None, why, {})
         chosen = [pois[mine[k]] for k in got.chosen]
         if len({p.nearest_node_id for p in chosen}) > 1:
             if pose is None:
