@@ -215,3 +215,11 @@ def test_a_negation_whose_rest_states_a_need_resolves_it() -> None:
     assert sem.resolve("forget the chair, I'm frozen", MID).node_id == 9
     # "I'm" alone, or an imperative, states nothing: escalate.
     assert sem.resolve("I'm not looking for the extinguisher, relax", MID).escalated
+
+
+def test_another_of_the_class_named_is_not_the_place_named() -> None:
+    paper, sem = _pair()
+    text = "the lab CB202 is full, is there another lab?"
+    assert paper.resolve(text, MID).node_id == 8
+    r = sem.resolve(text, MID)
+    assert r.escalated and r.reason.startswith("another: ")

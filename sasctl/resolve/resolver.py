@@ -552,6 +552,11 @@ class Resolver:
         for (only with the semantic cascade; Algorithm 1 alone never runs this)."""
         step = self.semantic
         assert step is not None
+        unlike = step.another(instruction, node) if step_no in LANDMARK_STEPS else None
+        if unlike is not None:  # "CB204 is too crowded, find me another lab"
+            ms = (time.perf_counter() - t0) * 1000.0
+            reason = f"another: {why}, but it asks for another {unlike}"
+            return Resolution(instruction, None, None, ESC, None, reason, ms, None, seen or {})
         if step_no in LANDMARK_STEPS:
             placed = self._placed(instruction, node, step_no, why, t0, context)
             if placed is not None:

@@ -68,6 +68,7 @@ from sasctl.resolve.semantic.words import (
     NEEDS,
     NOT_QUALIFIERS,
     OF,
+    OTHER,
     PART_WORDS,
     POSSESSIVE_AFTER,
     POSSESSIVE_BEFORE,
@@ -861,6 +862,19 @@ class SemanticStep:
     def landmark(self, instruction: str, node: int) -> str | None:
         """`landmarks.landmark` for `node`'s words."""
         return landmark(instruction, self._node_words.get(node, frozenset()))
+
+    def another(self, instruction: str, node: int) -> str | None:
+        """The class asked for as "another"/"a different" one when `node` is of it and named
+        ("CB204 is too crowded, find me another lab"): not the place named, so not the answer."""
+        words = normalize(instruction).split()
+        own = self._node_words.get(node, frozenset())
+        if own.isdisjoint(words):
+            return None
+        held = {p.class_name for p in self.env.pois if p.nearest_node_id == node}
+        for a, _, classes in self._mentions.find(words):
+            if not OTHER.isdisjoint(words[max(0, a - 2) : a]) and held & set(classes):
+                return next(c for c in classes if c in held)
+        return None
 
     def guard(self, instruction: str, node: int) -> dict[str, Any] | None:
         """Whether a deterministic answer (Steps 2-6) names a place the instruction does not ask

@@ -65,6 +65,8 @@ ORIGIN = frozenset("from leaving din iese ies iesi parasesc".split()) | {"out of
 ALONG = frozenset("along by at beneath under above".split())
 # Pronouns by which the rest of an instruction is about the place it names.
 THEM = frozenset("them it they those ele ei le".split())
+# "another lab", "a different toilet", "alt laborator": not the one named.
+OTHER = frozenset("another other different else alt alta altul alte celalalt cealalta".split())
 # Words pointing back to something named elsewhere in the instruction.
 BACK = frozenset("one ones those them it that these cel cea cei cele".split())
 LANDMARK_PAIRS = frozenset({("next", "to"), ("out", "of"), ("de", "la"), ("in", "front")})

@@ -454,6 +454,7 @@ not_here:
     - shower
     - cloakroom
     - first aid or defibrillator
+    - someone collapsed or is injured and needs first aid
     - phone charging or power outlet
     - server room
     - mailroom
