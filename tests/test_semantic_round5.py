@@ -223,3 +223,9 @@ def test_another_of_the_class_named_is_not_the_place_named() -> None:
     assert paper.resolve(text, MID).node_id == 8
     r = sem.resolve(text, MID)
     assert r.escalated and r.reason.startswith("another: ")
+
+
+def test_an_asked_class_beside_a_single_instance_is_the_one_nearest_it() -> None:
+    _, sem = _pair()
+    r = sem.resolve("the window near the chair", MID)
+    assert r.node_id == 14 and "nearest to node 15" in r.reason

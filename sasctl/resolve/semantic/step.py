@@ -391,9 +391,17 @@ class SemanticStep:
         focus = self.focus(instruction)
         # "the lab at the eastern end of the corridor": the class it names, placed by the
         # words of its instances' descriptions, before the model reads "end of the corridor".
-        placed = self.placed(focus, self.asked_classes(focus), pose, avoid)
+        asked = self.asked_classes(focus)
+        placed = self.placed(focus, asked, pose, avoid)
         if placed is not None:
             return placed
+        # "the plant next to the black chair": the asked class's instance nearest the one
+        # instance named after "next to", "by"..., if one is clearly nearest.
+        beside = self._beside(focus.split(), asked)
+        if beside is not None:
+            near = self.within_class(focus, asked, beside, avoid)
+            if near is not None:
+                return near
         core = REQUEST.sub("", focus) or focus
         ranked = self.scores(core)
         tun = self.tunables
@@ -746,6 +754,24 @@ class SemanticStep:
         if len(got.chosen) > 1:
             why += f" (nearest of {len(got.chosen)})"
         return Verdict(poi.nearest_node_id, why, info)
+
+    def _beside(self, words: list[str], asked: frozenset[str]) -> int | None:
+        """The node of the one single-instance class an instruction names as a landmark ("next
+        to the black chair"), when it asks for one other class; else None."""
+        if len(asked) != 1:
+            return None
+        count: dict[str, set[int]] = {}
+        for p in self.env.pois:
+            count.setdefault(p.class_name, set()).add(p.nearest_node_id)
+        nodes = {
+            n
+            for a, _, cs in self._mentions.find(words)
+            if after_landmark(words, a)
+            for c in cs
+            if c not in asked and len(count.get(c, ())) == 1
+            for n in count[c]
+        }
+        return next(iter(nodes)) if len(nodes) == 1 else None
 
     def asked_classes(self, instruction: str) -> frozenset[str]:
         """The classes an instruction names as what it wants (not after "near", "along"...)."""
