@@ -150,6 +150,11 @@ class SemanticStep:
         self._mentions = mention_index(env)
         self._numbered = numbered_classes(env)
         self._where = [where_words(p) for p in env.pois]
+        at: dict[str, set[int]] = {}
+        for p in env.pois:
+            at.setdefault(p.class_name, set()).add(p.nearest_node_id)
+        # Classes at one node (the chair, the radiator): a landmark that is one place.
+        self._single = {c: next(iter(ns)) for c, ns in at.items() if len(ns) == 1}
         # The words naming each class ("plant", "pot"): "plants" after one is a plural.
         self._class_heads = {
             c: frozenset(w for a in (c, *class_aliases(c)) for w in normalize(a).split())
@@ -760,16 +765,12 @@ class SemanticStep:
         to the black chair"), when it asks for one other class; else None."""
         if len(asked) != 1:
             return None
-        count: dict[str, set[int]] = {}
-        for p in self.env.pois:
-            count.setdefault(p.class_name, set()).add(p.nearest_node_id)
         nodes = {
-            n
+            self._single[c]
             for a, _, cs in self._mentions.find(words)
             if after_landmark(words, a)
             for c in cs
-            if c not in asked and len(count.get(c, ())) == 1
-            for n in count[c]
+            if c not in asked and c in self._single
         }
         return next(iter(nodes)) if len(nodes) == 1 else None
 
