@@ -229,3 +229,14 @@ def test_an_asked_class_beside_a_single_instance_is_the_one_nearest_it() -> None
     _, sem = _pair()
     r = sem.resolve("the window near the chair", MID)
     assert r.node_id == 14 and "nearest to node 15" in r.reason
+
+
+def test_a_match_stating_the_opposite_heat_or_cold_is_set_aside() -> None:
+    from sasctl.resolve.semantic.words import polarity_clash
+
+    assert polarity_clash("this hallway is freezing", "it is hot in this corridor")
+    assert not polarity_clash("i am cold", "somewhere warm")  # the remedy, not the opposite
+    assert not polarity_clash("it is boiling", "it is hot in this corridor")
+    _, sem = _pair()
+    r = sem.resolve("the corridor is freezing today", MID)
+    assert r.node_id in (None, 9)  # never the window that opens

@@ -82,7 +82,9 @@ from sasctl.resolve.semantic.words import (
     after_landmark,
     aversion,
     language,
+    polarity_clash,
     room_codes,
+    says_temperature,
 )
 from sasctl.text import STOPWORDS, normalize
 
@@ -408,7 +410,11 @@ class SemanticStep:
             if near is not None:
                 return near
         core = REQUEST.sub("", focus) or focus
+        # A target matched by a phrase stating the opposite ("this corridor is freezing" by
+        # "it is hot in this corridor") is the model's confusion, not a candidate.
         ranked = self.scores(core)
+        if says_temperature(core):
+            ranked = [r for r in ranked if not polarity_clash(core, self._best_phrase(core, r[1]))]
         tun = self.tunables
         s1, i1 = ranked[0]
         best = self.targets[i1]
@@ -422,6 +428,7 @@ class SemanticStep:
         ]  # fmt: skip
         if not best.nodes:
             return Verdict(None, f"not_on_map: best match {info['phrase']!r} is not here", info)
+
         if s1 < tun.threshold:
             return Verdict(None, f"semantic_low: {best.key} {s1:.3f} < {tun.threshold}", info)
         if s1 - s2 < tun.margin and rival is not None:

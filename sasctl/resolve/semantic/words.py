@@ -65,6 +65,38 @@ ORIGIN = frozenset("from leaving din iese ies iesi parasesc".split()) | {"out of
 ALONG = frozenset("along by at beneath under above".split())
 # Pronouns by which the rest of an instruction is about the place it names.
 THEM = frozenset("them it they those ele ei le".split())
+# Heat and cold: the model places "it is very cold in the hallway" near "it is hot in this
+# corridor" (antonyms share contexts), so a match whose phrase states the opposite is refused.
+# States only: "warm" and "cool" are also what a cold or a hot person asks for.
+HOT = frozenset(
+    "hot boiling sweating sweat overheating sweltering stuffy fierbinte transpirat".split()
+)
+# ... but "too warm" is a state.
+_TOO = re.compile(r"\b(?:too|so|very|prea|foarte) (?:warm|cald)\b")
+COLD = frozenset(
+    "cold freezing frozen chilly icy ice shivering numb frig rece inghetat inghetata".split()
+)
+
+
+def _temperature_words(text: str) -> set[str]:
+    return set(_TOO.sub("hot", normalize(text)).split())
+
+
+def says_temperature(text: str) -> bool:
+    """Whether a text states heat or cold (then `polarity_clash` is worth asking)."""
+    words = _temperature_words(text)
+    return not (HOT.isdisjoint(words) and COLD.isdisjoint(words))
+
+
+def polarity_clash(text: str, phrase: str) -> bool:
+    """Whether `text` speaks of cold and `phrase` only of heat, or the other way round."""
+    said, matched = _temperature_words(text), _temperature_words(phrase)
+    for one, other in ((HOT, COLD), (COLD, HOT)):
+        if not one.isdisjoint(said) and one.isdisjoint(matched) and not other.isdisjoint(matched):
+            return True
+    return False
+
+
 # "another lab", "a different toilet", "alt laborator": not the one named.
 OTHER = frozenset("another other different else alt alta altul alte celalalt cealalta".split())
 # Words pointing back to something named elsewhere in the instruction.

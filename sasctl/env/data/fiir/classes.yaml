@@ -243,6 +243,7 @@ classes:
       - my fingers are numb
       - thaw out
       - it is ice cold here
+      - it is cold in the corridor
       - the heating is off
       - somewhere warm to sit
       - I am chilly
@@ -413,9 +414,9 @@ attributes:
       - it is sweltering
       - I am boiling
       - get some air
-      - it is hot in this corridor
       - I need oxygen
       - ventilate the corridor
+      - it is hot in this corridor
     ro:
       - aer curat
       - să deschid geamul

@@ -170,6 +170,13 @@ phrases:
   mi-e: i am
   mi e: i am
   # general everyday Romanian (round 5): negated verbs that still ask, breath, heat, smell
+  să văd afară: to look outside
+  e foarte frig: it is very cold
+  foarte frig: very cold
+  pe hol: in the hallway
+  mă doare piciorul: my leg hurts
+  mă dor: my hurt
+  e frig pe hol: it is cold in the hallway
   nu mă simt bine: i feel unwell
   nu mă simt prea bine: i feel unwell
   nu pot respira: i cannot breathe
@@ -856,3 +863,11 @@ words:
   laborantul: the lab technician
   laborant: lab technician
   încet: slowly
+  afară: outside
+  însărcinată: pregnant
+  gravidă: pregnant
+  piciorul: the leg
+  durere: pain
+  bolnav: sick
+  bolnavă: sick
+  transpirat: sweaty
