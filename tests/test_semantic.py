@@ -509,8 +509,7 @@ def test_replay_defaults_to_the_paper_cascade_and_opts_into_the_semantic_one() -
     no = [e for e in wrong if e["replayed"]["reason"].startswith("negation no excludes no place")]
     assert no and {(e["logged"]["node_id"], e["replayed"]["node_id"]) for e in no} == {(9, 0)}
     # "It is too hot in here, take me somewhere I can get some fresh air": the window that
-    # opens (14); L3b chose the chair beside it (15). Round 5: the heat/cold guard keeps the
-    # radiator's "cold in the corridor" from being the runner-up that blocked it.
+    # opens (14); L3b chose the chair beside it (15). Answered since round 5's changes.
     air = [e for e in wrong if e["replayed"]["reason"].startswith("attr:opens")]
     assert air and {(e["logged"]["node_id"], e["replayed"]["node_id"]) for e in air} == {(15, 14)}
     assert len(chair) + len(fire) + len(no) + len(air) == len(wrong)
