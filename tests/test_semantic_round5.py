@@ -240,3 +240,11 @@ def test_a_match_stating_the_opposite_heat_or_cold_is_set_aside() -> None:
     _, sem = _pair()
     r = sem.resolve("the corridor is freezing today", MID)
     assert r.node_id in (None, 9)  # never the window that opens
+
+
+def test_where_the_speaker_is_and_a_body_part_place_nothing() -> None:
+    _, sem = _pair()
+    assert sem.resolve("is there a toilet on this floor?", MID).node_id in (0, 4)
+    assert sem.resolve("my back is sore", MID).node_id in (None, 9, 15)  # never a "back" escalation
+    r = sem.resolve("my back is sore, I need a seat", MID)
+    assert r.node_id in (9, 15)

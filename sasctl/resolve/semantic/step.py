@@ -76,6 +76,7 @@ from sasctl.resolve.semantic.words import (
     REQUEST,
     REQUEST_WORDS,
     RO_PREPOSITIONS,
+    SCOPE,
     THEM,
     WHERE,
     WITH,
@@ -110,6 +111,12 @@ _ROOM_NOUNS = frozenset("room rooms number nr sala sal camera".split())
 _PIECES = frozenset("i m s t ll ve re d".split())
 # Words of a goal clause that only say when ("show me where that is now").
 _WHEN = frozenset("now then soon first later acum apoi".split())
+
+
+def _core(focus: str) -> str:
+    """What the step scores of its focus: without how a request starts, nor where the speaker
+    already is ("is there a way out on this floor?")."""
+    return REQUEST.sub("", " ".join(SCOPE.sub(" ", focus).split())) or focus
 
 
 class Deferred(Exception):
@@ -314,7 +321,7 @@ class SemanticStep:
 
     def _texts(self, instruction: str) -> list[str]:
         norm = self.focus(instruction)
-        core = REQUEST.sub("", norm) or norm
+        core = _core(norm)
         rest = self._rest(norm.split())
         return [core] if rest is None else [core, rest]
 
@@ -409,7 +416,7 @@ class SemanticStep:
             near = self.within_class(focus, asked, beside, avoid)
             if near is not None:
                 return near
-        core = REQUEST.sub("", focus) or focus
+        core = _core(focus)
         # A target matched by a phrase stating the opposite ("this corridor is freezing" by
         # "it is hot in this corridor") is the model's confusion, not a candidate.
         ranked = self.scores(core)
@@ -1009,7 +1016,11 @@ class SemanticStep:
             # "the lab next to the toilets": the nearest lab would ignore where it is said to be.
             why = f"semantic_relational: {best.key} placed by {', '.join(landmarks)}, not nearest"
             return Verdict(None, why, info)
-        where = sorted(words & WHERE)
+        # "my back is killing me": a body part, not where ("the back door").
+        where = sorted(
+            {w for w in ordered if w in WHERE}
+            - {w for k, w in enumerate(ordered) if k and ordered[k - 1] in POSSESSIVE_BEFORE}
+        )
         if where:
             # "the lab at the far east end": the nearest lab would ignore where it is said to be.
             why = f"semantic_qualifier: {best.key} placed by {' '.join(where)!r}, not nearest"

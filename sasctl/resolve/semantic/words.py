@@ -35,7 +35,7 @@ NOT_QUALIFIERS = (
     | RO_PREPOSITIONS
     | frozenset(
         "niste toate toti acel acea acest aceasta sunt vad ud vezi any every other another "
-        "him her them us me it".split()
+        "him her them us me it both all two three ambele doua".split()
     )
 )
 # Words before a place's name that make it where someone comes from or a landmark, not where to
@@ -172,6 +172,12 @@ def room_codes(words: Sequence[str]) -> list[str]:
     return out
 
 
+# Where the speaker already is, which says nothing of what they want: "is there a way out on
+# this floor?" (the model read "floor" as `not_here`'s "another floor").
+SCOPE = re.compile(
+    r"\b(?:on|in|at) (?:this|the same) (?:floor|level|building|corridor|hallway)\b"
+    r"|\b(?:pe|la) (?:acest|etajul) (?:etaj|asta|acesta)\b"
+)
 # How a request starts says nothing about where: "take me to the gents" is about "the gents".
 REQUEST = re.compile(
     r"^(?:(?:please|pls|hey|robot|can|could|would|will|you|take|bring|guide|lead|walk|drive|"
