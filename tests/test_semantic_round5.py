@@ -245,6 +245,6 @@ def test_a_match_stating_the_opposite_heat_or_cold_is_set_aside() -> None:
 def test_where_the_speaker_is_and_a_body_part_place_nothing() -> None:
     _, sem = _pair()
     assert sem.resolve("is there a toilet on this floor?", MID).node_id in (0, 4)
-    assert sem.resolve("my back is sore", MID).node_id in (None, 9, 15)  # never a "back" escalation
+    assert "semantic_qualifier" not in sem.resolve("my back is sore", MID).reason
     r = sem.resolve("my back is sore, I need a seat", MID)
     assert r.node_id in (9, 15)
