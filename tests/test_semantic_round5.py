@@ -248,3 +248,9 @@ def test_where_the_speaker_is_and_a_body_part_place_nothing() -> None:
     assert "semantic_qualifier" not in sem.resolve("my back is sore", MID).reason
     r = sem.resolve("my back is sore, I need a seat", MID)
     assert r.node_id in (9, 15)
+
+
+def test_a_negated_place_the_building_lacks_excludes_nothing() -> None:
+    _, sem = _pair()
+    r = sem.resolve("forget the cafeteria, I need a seat", MID)
+    assert r.node_id in (9, 15) and "excludes no place of the map" in r.reason

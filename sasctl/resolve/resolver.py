@@ -470,6 +470,8 @@ class Resolver:
             )
             # By meaning only what names no place: the model reads "cb203" as CB202's lab.
             named = named or set(step.negated_nodes([m.scope]))
+            if not named and step.absent(m.scope):
+                continue  # "forget the library": a place the building lacks, nothing to avoid
             if not named or step.vague_exclusion(m.scope):
                 return None
             avoid |= named
@@ -489,7 +491,8 @@ class Resolver:
             and (sub.step is None or sub.step > 5)
         ):
             return None
-        why = f"negation {', '.join(neg.markers)} excludes {_ids(sorted(avoid))}; rest {rest!r}"
+        gone = _ids(sorted(avoid)) or "no place of the map"
+        why = f"negation {', '.join(neg.markers)} excludes {gone}; rest {rest!r}"
         return _rewritten(sub, instruction, ("negation_remainder", rest), f"{why}: {sub.reason}",
                           before_ms + sub.resolve_ms, negation_markers=neg.markers,
                           forbidden_nodes=tuple(sorted(forbidden)))  # fmt: skip

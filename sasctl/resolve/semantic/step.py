@@ -551,6 +551,18 @@ class SemanticStep:
                 out.update(self.targets[i].nodes)
         return frozenset(out)
 
+    def absent(self, words: Sequence[str]) -> bool:
+        """Whether negated words mean a place this building lacks ("forget the library"): they
+        exclude nothing, which is known."""
+        text = " ".join(words)
+        if self.language_of(text) not in self.languages:
+            text = self.english(text)[0] or ""
+        core = REQUEST.sub("", normalize(text))
+        if not core or not self.asks_something(core):
+            return False
+        s, i = self.scores(core)[0]
+        return not self.targets[i].nodes and s >= self.tunables.threshold
+
     def _group(self, nodes: frozenset[int]) -> Target | None:
         """The smallest class or attribute target holding all of `nodes`, if any."""
         groups = [
