@@ -210,8 +210,10 @@ def test_a_room_named_outside_the_goal_clause_is_an_aside_unless_the_goal_asks_n
 
 def test_a_negation_whose_rest_states_a_need_resolves_it() -> None:
     _, sem = _pair()
-    r = sem.resolve("not the window, it's freezing", MID)
+    r = sem.resolve("not the window, I'm freezing", MID)
     assert r.node_id == 9 and r.forbidden_nodes == (14, 19)
+    # "it" is the negated thing: "it's too hot" says why not the radiator, not what is wanted.
+    assert sem.resolve("not the radiator, it's too hot", MID).escalated
     assert sem.resolve("forget the chair, I'm frozen", MID).node_id == 9
     # "I'm" alone, or an imperative, states nothing: escalate.
     assert sem.resolve("I'm not looking for the extinguisher, relax", MID).escalated
@@ -254,3 +256,8 @@ def test_a_negated_place_the_building_lacks_excludes_nothing() -> None:
     _, sem = _pair()
     r = sem.resolve("forget the cafeteria, I need a seat", MID)
     assert r.node_id in (9, 15) and "excludes no place of the map" in r.reason
+
+
+def test_what_a_negation_leaves_names_the_other_instance_by_its_value() -> None:
+    _, sem = _pair()
+    assert sem.resolve("not the gents, I'm a woman", MID).node_id == 4

@@ -476,6 +476,9 @@ class Resolver:
                 return None
             avoid |= named
         before_ms = (time.perf_counter() - t0) * 1000.0 - load_ms
+        kind = step.cued_class(rest, frozenset(avoid))
+        if kind is not None:  # "not the women's toilet, I'm a man": the man's restroom
+            rest = f"{rest} {kind}"
         sub = self.resolve(rest, pose, explain, semantic=True, avoid=frozenset(avoid))
         if sub.node_id is None or sub.node_id in avoid:
             return None
@@ -483,13 +486,13 @@ class Resolver:
         # entrance", "not the gents, the other toilet"): "I'm not looking for the extinguisher,
         # relax" asks for nothing.
         names = step.names_place(normalize_nocache(rest).split())
-        stated = states_need(rest)  # "not the window, it's cold"
-        if (
-            not asks_for_place(rest)
-            and not stated
-            and not names
-            and (sub.step is None or sub.step > 5)
-        ):
+        asked = asks_for_place(rest) or bool(names) or (sub.step is not None and sub.step <= 5)
+        # A statement of the speaker's state ("forget the plants, I'm freezing") is weaker: the
+        # model's match must clear the threshold by the margin too ("I'm busy" must not).
+        tun = step.tunables
+        score = (sub.semantic or {}).get("score", 0.0)
+        stated = states_need(rest) and score >= tun.threshold + tun.margin
+        if not asked and not stated:
             return None
         gone = _ids(sorted(avoid)) or "no place of the map"
         why = f"negation {', '.join(neg.markers)} excludes {gone}; rest {rest!r}"

@@ -165,14 +165,14 @@ def asks_for_place(text: str) -> bool:
 _SOMEWHERE = frozenset("somewhere anywhere place spot undeva oriunde loc".split())
 
 
-# How a statement of the speaker's state starts: "it's cold", "I'm freezing", "mi-e frig".
-_STATE_OPENERS = (("it", "s"), ("it", "is"), ("its",), ("i", "m"), ("im",), ("i", "am"),
-                  ("mi", "e"), ("sunt",), ("e",))  # fmt: skip
+# How a statement of the speaker's own state starts: "I'm freezing", "mi-e frig". Not "it's
+# ...": after a negation "it" is the negated thing ("not the radiator, it's too hot").
+_STATE_OPENERS = (("i", "m"), ("im",), ("i", "am"), ("mi", "e"), ("sunt",))
 
 
 def states_need(text: str) -> bool:
-    """Whether some clause states how the speaker or the place is ("not the window, it's
-    cold"): a need the step reads, unlike an imperative aside ("relax")."""
+    """Whether some clause states how the speaker is ("forget the plants, I'm freezing"): a
+    need the step reads, unlike an imperative aside ("relax")."""
     for c in clauses(text):
         opens = any(c.words[: len(o)] == o and len(c.words) > len(o) for o in _STATE_OPENERS)
         if opens and not c.background:

@@ -551,6 +551,23 @@ class SemanticStep:
                 out.update(self.targets[i].nodes)
         return frozenset(out)
 
+    def cued_class(self, rest: str, avoid: frozenset[int]) -> str | None:
+        """The class a negation excluded an instance of, when what it leaves names no class but
+        one other instance by its value ("not the women's toilet, I'm a man": `type: men`);
+        else None."""
+        words = set(self.english_words_of(normalize(rest).split()))
+        if self._mentions.find(sorted(words)) or not avoid:
+            return None
+        pois = self.env.pois
+        hit = {
+            p.class_name
+            for i, p in enumerate(pois)
+            if p.nearest_node_id not in avoid
+            and any(q.class_name == p.class_name and q.nearest_node_id in avoid for q in pois)
+            and self._cues.get(i, frozenset()) & words
+        }
+        return next(iter(hit)) if len(hit) == 1 else None
+
     def absent(self, words: Sequence[str]) -> bool:
         """Whether negated words mean a place this building lacks ("forget the library"): they
         exclude nothing, which is known."""
