@@ -261,3 +261,13 @@ def test_a_negated_place_the_building_lacks_excludes_nothing() -> None:
 def test_what_a_negation_leaves_names_the_other_instance_by_its_value() -> None:
     _, sem = _pair()
     assert sem.resolve("not the gents, I'm a woman", MID).node_id == 4
+
+
+def test_a_clause_about_the_negated_thing_is_not_what_is_asked() -> None:
+    from sasctl.resolve.semantic.clauses import without_its
+
+    assert without_its("i want to sit, but, it s too hot") == "i want to sit"
+    assert without_its("it s too hot") == "it s too hot"  # nothing else: kept
+    _, sem = _pair()
+    r = sem.resolve("I'd like a seat, just not the radiator, it's too warm", MID)
+    assert r.node_id == 15

@@ -437,7 +437,7 @@ class Resolver:
         explain: bool,
         t0: float,
     ) -> Resolution | None:
-        from sasctl.resolve.semantic.clauses import asks_for_place, states_need
+        from sasctl.resolve.semantic.clauses import asks_for_place, states_need, without_its
         from sasctl.resolve.semantic.negscope import excludes_nothing, points_back
 
         """A negated instruction that also says what it wants ("not the chair, take me to the
@@ -476,6 +476,7 @@ class Resolver:
                 return None
             avoid |= named
         before_ms = (time.perf_counter() - t0) * 1000.0 - load_ms
+        rest = without_its(rest)
         kind = step.cued_class(rest, frozenset(avoid))
         if kind is not None:  # "not the women's toilet, I'm a man": the man's restroom
             rest = f"{rest} {kind}"

@@ -178,3 +178,15 @@ def states_need(text: str) -> bool:
         if opens and not c.background:
             return True
     return False
+
+
+# How a clause about the negated thing starts: "not on the radiator, it's too hot".
+_IT_OPENERS = (("it", "s"), ("it", "is"), ("its",), ("e",), ("este",))
+
+
+def without_its(text: str) -> str:
+    """The text without its clauses about "it" (after a negation, the negated thing: "I want
+    to sit, but not on the radiator, it's too hot" -> "i want to sit"), unless nothing else is
+    left."""
+    kept = [c.words for c in clauses(text) if not any(c.words[: len(o)] == o for o in _IT_OPENERS)]
+    return ", ".join(" ".join(w) for w in kept if w) or text
