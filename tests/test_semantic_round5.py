@@ -239,6 +239,8 @@ def test_a_match_stating_the_opposite_heat_or_cold_is_set_aside() -> None:
     assert polarity_clash("this hallway is freezing", "it is hot in this corridor")
     assert not polarity_clash("i am cold", "somewhere warm")  # the remedy, not the opposite
     assert not polarity_clash("it is boiling", "it is hot in this corridor")
+    assert polarity_clash("somewhere i can cool down", "warm up")  # the remedies' poles too
+    assert not polarity_clash("it is too hot, i want to cool down", "cool down, it is too hot")
     _, sem = _pair()
     r = sem.resolve("the corridor is freezing today", MID)
     assert r.node_id in (None, 9)  # never the window that opens

@@ -66,16 +66,18 @@ ALONG = frozenset("along by at beneath under above".split())
 # Pronouns by which the rest of an instruction is about the place it names.
 THEM = frozenset("them it they those ele ei le".split())
 # Heat and cold: the model places "it is very cold in the hallway" near "it is hot in this
-# corridor" (antonyms share contexts), so a match whose phrase states the opposite is refused.
-# States only: "warm" and "cool" are also what a cold or a hot person asks for.
+# corridor", and "somewhere I can cool down" near "warm up" (antonyms share contexts), so a
+# match whose phrase is at the other pole is refused. A pole is a state and its remedy.
 HOT = frozenset(
-    "hot boiling sweating sweat overheating sweltering stuffy fierbinte transpirat".split()
+    "hot boiling sweating sweat overheating sweltering stuffy fierbinte transpirat "
+    "cool cooler cooling racoresc racori racoreasca".split()
 )
-# ... but "too warm" is a state.
-_TOO = re.compile(r"\b(?:too|so|very|prea|foarte) (?:warm|cald)\b")
 COLD = frozenset(
-    "cold freezing frozen chilly icy ice shivering numb frig rece inghetat inghetata".split()
+    "cold freezing frozen chilly icy ice shivering numb frig rece inghetat inghetata "
+    "warm warmer warmth incalzesc incalzi incalzeasca".split()
 )
+# "too warm" is a state of heat, not the warmth a cold person asks for.
+_TOO = re.compile(r"\b(?:too|so|very|prea|foarte) (?:warm|cald)\b")
 
 
 def _temperature_words(text: str) -> set[str]:
@@ -83,16 +85,22 @@ def _temperature_words(text: str) -> set[str]:
 
 
 def says_temperature(text: str) -> bool:
-    """Whether a text states heat or cold (then `polarity_clash` is worth asking)."""
+    """Whether a text speaks of heat or cold (then `polarity_clash` is worth asking)."""
     words = _temperature_words(text)
     return not (HOT.isdisjoint(words) and COLD.isdisjoint(words))
 
 
 def polarity_clash(text: str, phrase: str) -> bool:
-    """Whether `text` speaks of cold and `phrase` only of heat, or the other way round."""
+    """Whether `text` is at one pole (hot, or wanting to cool down) and `phrase` only at the
+    other (cold, or wanting warmth)."""
     said, matched = _temperature_words(text), _temperature_words(phrase)
     for one, other in ((HOT, COLD), (COLD, HOT)):
-        if not one.isdisjoint(said) and one.isdisjoint(matched) and not other.isdisjoint(matched):
+        if (
+            not one.isdisjoint(said)
+            and other.isdisjoint(said)
+            and one.isdisjoint(matched)
+            and not other.isdisjoint(matched)
+        ):
             return True
     return False
 
