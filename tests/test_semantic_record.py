@@ -137,3 +137,15 @@ def test_a_batch_embeds_what_its_rewritten_lines_need_together() -> None:
     # per rewritten line (DEFER_ROUNDS rounds, and the last embeds as it goes).
     assert len(calls) <= 4 < len([t for t in texts if t in REWRITTEN])
     assert step._deferred is None  # deferral ends with the batch
+
+
+def test_an_escalation_before_any_scoring_writes_a_valid_log(tmp_path: Path) -> None:
+    # The first line loads the model and escalates before scoring (an unknown room): its record
+    # has no semantic_match (it once had one holding only the load time, which the schema
+    # refuses), and `--explain` no longer fails on it.
+    logs, recs = semantic_run(tmp_path, "take me to room CB205\nthe easternmost plant\n")
+    assert all("semantic_match" not in r.get("extra", {}) for r in recs if r["_type"] == "decision")
+    assert all(not violations(r) for r in recs)
+    assert cli("validate", str(logs)).returncode == 0
+    shown = cli("resolve", "take me to room CB205", "--cascade", "semantic", "--explain")
+    assert shown.returncode == 0 and "unknown_place: cb205" in shown.stdout

@@ -723,10 +723,13 @@ class Resolver:
         if info and seen is not None:
             seen["semantic"] = info
         seen = {} if seen is None else seen
+        # The record's semantic_match is a scored match: an escalation before any scoring
+        # ("cb205 not on the map", with only the model's load time) records none.
+        scored = info if "target" in info else None
         node = verdict.node_id
         if node is None:
             return Resolution(instruction, None, None, ESC, None, f"{reason}; {verdict.reason}",
-                              ms, None, seen, semantic=info or None)  # fmt: skip
+                              ms, None, seen, semantic=scored)  # fmt: skip
         name = self.env.nodes[node].name
         return Resolution(instruction, node, name, SEM, SEMANTIC_STEP, verdict.reason, ms,
                           None, seen, semantic=info)  # fmt: skip

@@ -75,6 +75,13 @@ def explain_lines(r: Resolution) -> list[str]:
 
 def semantic_lines(info: dict[str, Any]) -> list[str]:
     """The semantic step's top candidates, its bar and why it answered or not."""
+    if "target" not in info:  # escalated before scoring ("cb205 not on the map")
+        load = info.get("model_load_ms")
+        return (
+            []
+            if load is None
+            else [f"    semantic: model loaded in {load:.0f} ms (once per process)"]
+        )
     lines = [
         f"    semantic ({info['model_id']}, affordances md5 {info['affordances_md5']}):",
         *(
