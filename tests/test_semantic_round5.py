@@ -273,3 +273,11 @@ def test_a_clause_about_the_negated_thing_is_not_what_is_asked() -> None:
     _, sem = _pair()
     r = sem.resolve("I'd like a seat, just not the radiator, it's too warm", MID)
     assert r.node_id == 15
+
+
+def test_a_command_to_the_robot_is_no_place() -> None:
+    _, sem = _pair()
+    for text in ("stop", "come here please", "wait here", "vino aici"):
+        r = sem.resolve(text, MID)
+        assert r.escalated and "semantic_control" in r.reason, text
+    assert sem.resolve("wait here, I need the toilet", MID).node_id in (0, 4)

@@ -58,6 +58,7 @@ from sasctl.resolve.semantic.targets import Target, Verdict, targets
 from sasctl.resolve.semantic.words import (
     BACK,
     COMPASS,
+    CONTROL,
     DIRECTIONS,
     GLOSSED_LANGUAGES,
     LANDMARK,
@@ -392,6 +393,8 @@ class SemanticStep:
         cue = aversion(norm)
         if cue:
             return Verdict(None, f"semantic_aversion: {cue!r}", {})
+        if CONTROL.match(norm):
+            return Verdict(None, "semantic_control: a command to the robot, not a place", {})
         codes = [w for w in room_codes(words) if w not in self._known_words]
         if codes:
             return Verdict(None, f"unknown_place: {', '.join(codes)} not on the map", {})

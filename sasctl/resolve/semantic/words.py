@@ -186,6 +186,15 @@ SCOPE = re.compile(
     r"\b(?:on|in|at) (?:this|the same) (?:floor|level|building|corridor|hallway)\b"
     r"|\b(?:pe|la) (?:acest|etajul) (?:etaj|asta|acesta)\b"
 )
+# Commands to the robot itself, not requests for a place: "stop", "come here", "wait here"
+# (the model scored "come here" as the exit, "wait here" as a seat).
+CONTROL = re.compile(
+    r"^(?:please |hey |robot )*(?:stop|halt|pause|freeze|wait|stay|come|come here|come back|"
+    r"wait here|stay here|wait for me|follow me|go back|back up|turn (?:left|right|around)|"
+    r"go (?:left|right|straight|forward|faster|slower)|move|move (?:forward|back|on)|"
+    r"slow down|hurry|hurry up|faster|slower|stai|opreste|opreste te|vino|vino aici|"
+    r"asteapta|asteapta aici|urmeaza ma|mergi inapoi)(?: please| now| here| te rog)*$"
+)
 # How a request starts says nothing about where: "take me to the gents" is about "the gents".
 REQUEST = re.compile(
     r"^(?:(?:please|pls|hey|robot|can|could|would|will|you|take|bring|guide|lead|walk|drive|"
