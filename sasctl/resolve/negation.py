@@ -97,12 +97,16 @@ _VERBS = frozenset(
     "go take bring head move drive navigate walk come get lead guide send "
     "mergi merge mergeti du duce duceti condu conduce ia hai vino".split()
 )
+# Markers that, alone before a comma at the start of a clause, answer rather than negate
+# ("no, not the men's, the other one").
+_INTERJECTIONS = frozenset({"no", "nu"})
 # Words that end a marker's scope (the start of a new clause); punctuation does too.
 _BREAK_WORDS = frozenset(
     "but instead rather then however though although whereas ci dar iar apoi insa".split()
 )
-_CLAUSE = re.compile(r"\w+|[,.;:!?()\[\]]")
-_PUNCT_BREAK = frozenset(",.;:!?()[]")
+# A dash between spaces, an en or an em dash ends a clause as a comma does ("Not CB203 — CB204").
+_CLAUSE = re.compile(r"\w+|[,.;:!?()\[\]\u2013\u2014]|(?<=\s)-(?=\s)")
+_PUNCT_BREAK = frozenset(",.;:!?()[]-\u2013\u2014")
 
 
 def _index(phrases: Sequence[str]) -> dict[str, list[tuple[str, ...]]]:
@@ -145,6 +149,8 @@ class Marker:
     end: int  # exclusive word index
     postfix: bool
     scope: tuple[str, ...]  # the negated words (empty for restrictive markers)
+    # "No, take me to the other one": an answer opening a clause, negating no words.
+    interjection: bool = False
 
 
 @dataclass(frozen=True, slots=True)
@@ -256,7 +262,12 @@ def _markers(tokens: list[str]) -> list[Marker]:
             ):
                 break
             stop += 1
-        found.append(Marker(phrase, start, end, False, tuple(tokens[end:stop])))
+        opens = start == 0 or tokens[start - 1] in _PUNCT_BREAK
+        alone = (
+            phrase in _INTERJECTIONS and stop == end and end < len(tokens) and opens
+            and tokens[end] in _PUNCT_BREAK
+        )  # fmt: skip
+        found.append(Marker(phrase, start, end, False, tuple(tokens[end:stop]), alone))
     ends = sorted(e for _, e, _ in prefix_hits + postfix_hits)
     for start, end, phrase in postfix_hits:
         begin = start
@@ -269,8 +280,8 @@ def _markers(tokens: list[str]) -> list[Marker]:
 
 
 def remainder(text: str) -> str | None:
-    """The instruction without its negation markers and what they negate, punctuation kept
-    ("Not the chair, take me to the radiator" -> ", take me to the radiator"); None when a
+    """The instruction without its negation markers and what they negate, inner punctuation
+    kept ("Not the chair, take me to the radiator" -> "take me to the radiator"); None when a
     marker restricts instead of excluding ("nowhere but X"): only L3b reads those."""
     tokens = _clause_words(text)
     found = _markers(tokens)
@@ -279,10 +290,16 @@ def remainder(text: str) -> str | None:
         found = _markers(tokens)
     cut: set[int] = set()
     for m in found:
+        if m.interjection:
+            cut.update(range(m.start, m.end))
+            continue
         if not m.scope and not m.postfix:
             return None
         if m.postfix:
             cut.update(range(m.start - len(m.scope), m.end))
         else:
             cut.update(range(m.start, m.end + len(m.scope)))
-    return " ".join(t for k, t in enumerate(tokens) if k not in cut)
+    kept = [t for k, t in enumerate(tokens) if k not in cut]
+    while kept and kept[0] in _PUNCT_BREAK:  # the comma that followed the negated words
+        kept.pop(0)
+    return " ".join(kept)

@@ -38,6 +38,7 @@ from sasctl.text import STOPWORDS, normalize_nocache
 
 if TYPE_CHECKING:
     from sasctl.resolve.semantic.step import SemanticStep
+    from sasctl.resolve.semantic.targets import Verdict
 
 # A rival node scoring within this Jaccard of the best Step 0 match makes the match ambiguous,
 # even below the threshold: one token of paraphrase must not flip the destination.
@@ -153,19 +154,21 @@ class Resolver:
         explain: bool = False,
         semantic: bool | None = None,
         avoid: frozenset[int] = frozenset(),
+        read_negation: bool = True,
     ) -> Resolution:
         """Run the cascade on one instruction; `pose` is needed only by Step 6.
 
         `explain` fills `Resolution.candidates` with what each step saw; without it the
         cascade does no diagnostic work (Step 6 would otherwise list every instance).
         `semantic=False` runs Algorithm 1 alone on a semantic resolver. `avoid`: nodes a
-        negation excluded (the semantic cascade re-resolving what the negation leaves)."""
+        negation excluded (the semantic cascade re-resolving what the negation leaves).
+        `read_negation=False`: its markers negate no place (`semantic.negscope`)."""
         use_semantic = self.semantic_enabled if semantic is None else semantic
         t0 = time.perf_counter()
         norm, words, tokens = _prepare(instruction)
         seen: dict[str, Any] = {}
         note = seen if explain else None
-        if negation.has_marker(words):
+        if read_negation and negation.has_marker(words):
             neg = negation.analyse(instruction)
             if neg is not None:
                 forbidden: set[int] = set()
@@ -436,15 +439,13 @@ class Resolver:
         load_ms = 0.0
         if wanted is not None:
             load_ms = step.load()  # once per process, kept out of resolve_ms as elsewhere
-            near = node if step.placed_by(instruction, node) else None
-            v = step.within_class(instruction, step.asked_classes(instruction), near, avoid)
+            asked = step.asked_classes(instruction)
+            v = step.placed(instruction, asked, pose, avoid)
+            if v is None:
+                near = node if step.placed_by(instruction, node) else None
+                v = step.within_class(instruction, asked, near, avoid)
             if v is not None and v.node_id is not None:
-                ms = (time.perf_counter() - t0) * 1000.0 - load_ms
-                name = self.env.nodes[v.node_id].name
-                return Resolution(instruction, v.node_id, name, SEM, SEMANTIC_STEP,
-                                  f"{v.reason} (Step {step_no}: {why})", ms, None, {},
-                                  semantic=v.info, rewrites=("asked_class",),
-                                  resolved_text=instruction)  # fmt: skip
+                return self._asked_class(instruction, v, f"Step {step_no}: {why}", t0, load_ms)
         ms = (time.perf_counter() - t0) * 1000.0 - load_ms
         if wanted is not None:
             reason = f"class_conflict: {why}, but it asks for a {wanted}"
@@ -461,30 +462,49 @@ class Resolver:
         explain: bool,
         t0: float,
     ) -> Resolution | None:
-        from sasctl.resolve.semantic.clauses import asks_for_place
+        from sasctl.resolve.semantic.clauses import asks_for_place, states_need, without_its
+        from sasctl.resolve.semantic.negscope import excludes_nothing, points_back
 
         """A negated instruction that also says what it wants ("not the chair, take me to the
         radiator", "any lab except CB204"), semantic cascade only: what the negation leaves is
         resolved, never to a node it excludes (by name, or by meaning: `negated_nodes`). None:
         nothing is left to answer, or the answer would be excluded; then it escalates."""
-        rest = negation.remainder(instruction)
         step = self.semantic
         assert step is not None
+        states = excludes_nothing(neg)
+        if states is not None:
+            return self._negates_no_place(instruction, neg, states, pose, explain, t0)
+        rest = negation.remainder(instruction)
+        if rest is not None and points_back(normalize_nocache(rest).split()):
+            return None
         if rest is None or not step.asks_something(rest):
             return None
         load_ms = step.load()  # once per process, kept out of resolve_ms as elsewhere
         avoid: set[int] = set()
         for m in neg.found:
+            if m.interjection:
+                continue  # "no, ...": excludes nothing by itself
             # Each negated phrase must exclude something known (by name or by meaning) and
             # not an area ("near the windows"): else what it excludes is unknown, and L3b asks.
             if m.text in negation.AREA_MARKERS:
                 return None  # "away from the windows" excludes an area, not nodes
-            named = self._exclusions.nodes_named(step.english_words_of(m.scope))
-            named |= step.negated_nodes([m.scope])
+            said = step.english_words_of(m.scope)
+            # "la cb203", glossed "to cb203": a name is also named without its function words.
+            named = self._exclusions.nodes_named(said) or self._exclusions.nodes_named(
+                [w for w in said if w not in STOPWORDS]
+            )
+            # By meaning only what names no place: the model reads "cb203" as CB202's lab.
+            named = named or set(step.negated_nodes([m.scope]))
+            if not named and step.absent(m.scope):
+                continue  # "forget the library": a place the building lacks, nothing to avoid
             if not named or step.vague_exclusion(m.scope):
                 return None
             avoid |= named
         before_ms = (time.perf_counter() - t0) * 1000.0 - load_ms
+        rest = without_its(rest)
+        kind = step.cued_class(rest, frozenset(avoid))
+        if kind is not None:  # "not the women's toilet, I'm a man": the man's restroom
+            rest = f"{rest} {kind}"
         sub = self.resolve(rest, pose, explain, semantic=True, avoid=frozenset(avoid))
         if sub.node_id is None or sub.node_id in avoid:
             return None
@@ -492,12 +512,43 @@ class Resolver:
         # entrance", "not the gents, the other toilet"): "I'm not looking for the extinguisher,
         # relax" asks for nothing.
         names = step.names_place(normalize_nocache(rest).split())
-        if not asks_for_place(rest) and not names and (sub.step is None or sub.step > 5):
+        asked = asks_for_place(rest) or bool(names) or (sub.step is not None and sub.step <= 5)
+        # A statement of the speaker's state ("forget the plants, I'm freezing") is weaker: the
+        # model's match must clear the threshold by the margin too ("I'm busy" must not).
+        tun = step.tunables
+        score = (sub.semantic or {}).get("score", 0.0)
+        stated = states_need(rest) and score >= tun.threshold + tun.margin
+        if not asked and not stated:
             return None
-        why = f"negation {', '.join(neg.markers)} excludes {_ids(sorted(avoid))}; rest {rest!r}"
+        gone = _ids(sorted(avoid)) or "no place of the map"
+        why = f"negation {', '.join(neg.markers)} excludes {gone}; rest {rest!r}"
         return _rewritten(sub, instruction, ("negation_remainder", rest), f"{why}: {sub.reason}",
                           before_ms + sub.resolve_ms, negation_markers=neg.markers,
                           forbidden_nodes=tuple(sorted(forbidden)))  # fmt: skip
+
+    def _negates_no_place(
+        self,
+        instruction: str,
+        neg: negation.Negation,
+        states: tuple[negation.Marker, ...],
+        pose: Pose | None,
+        explain: bool,
+        t0: float,
+    ) -> Resolution | None:
+        """An instruction whose markers negate a state or a verb of finding ("I can't stand any
+        longer", "I don't know where the toilet is"): resolved whole, as if unmarked, unless a
+        state's scope names a place ("I can't stay in CB204" excludes it)."""
+        step = self.semantic
+        assert step is not None
+        if any(self._exclusions.nodes_named(step.english_words_of(m.scope)) for m in states):
+            return None
+        before_ms = (time.perf_counter() - t0) * 1000.0
+        sub = self.resolve(instruction, pose, explain, semantic=True, read_negation=False)
+        if sub.node_id is None:
+            return None
+        why = f"negation {', '.join(neg.markers)} excludes no place: {sub.reason}"
+        return _rewritten(sub, instruction, ("negation_remainder", instruction), why,
+                          before_ms + sub.resolve_ms, negation_markers=neg.markers)  # fmt: skip
 
     def _step4_tie(self, instruction: str) -> list[int]:
         """The POIs Step 4 tied between (empty when it did not tie)."""
@@ -533,6 +584,15 @@ class Resolver:
         for (only with the semantic cascade; Algorithm 1 alone never runs this)."""
         step = self.semantic
         assert step is not None
+        unlike = step.another(instruction, node) if step_no in LANDMARK_STEPS else None
+        if unlike is not None:  # "CB204 is too crowded, find me another lab"
+            ms = (time.perf_counter() - t0) * 1000.0
+            reason = f"another: {why}, but it asks for another {unlike}"
+            return Resolution(instruction, None, None, ESC, None, reason, ms, None, seen or {})
+        if step_no in LANDMARK_STEPS:
+            placed = self._placed(instruction, node, step_no, why, t0, context)
+            if placed is not None:
+                return placed
         word = step.landmark(instruction, node) if step_no in LANDMARK_STEPS else None
         if word is not None:
             kept = self._landmark_rest(instruction, node, word, why, t0, context)
@@ -558,6 +618,42 @@ class Resolver:
             f" ({other['score']:.3f} vs {other['named_score']:.3f})"
         )
         return Resolution(instruction, None, None, ESC, None, reason, ms, None, seen or {})
+
+    def _placed(
+        self,
+        instruction: str,
+        node: int,
+        step_no: int,
+        why: str,
+        t0: float,
+        context: tuple[Pose | None, bool, frozenset[int]],
+    ) -> Resolution | None:
+        """A Step 2-4 answer of another class than the one asked, where the instruction places
+        the asked class's instance in its description's words ("the plants on the south wall":
+        Step 4 found the south window): that instance (`SemanticStep.placed`)."""
+        step = self.semantic
+        assert step is not None
+        asked = step.asked_classes(instruction)
+        held = self._answered_classes(node, step_no, _prepare(instruction)[1])
+        if len(asked) != 1 or not asked.isdisjoint(held):
+            return None
+        load_ms = step.load()
+        pose, _, avoid = context
+        v = step.placed(instruction, asked, pose, avoid)
+        if v is None or v.node_id is None:
+            return None
+        return self._asked_class(instruction, v, f"Step {step_no}: {why}", t0, load_ms)
+
+    def _asked_class(
+        self, instruction: str, v: Verdict, step_said: str, t0: float, load_ms: float
+    ) -> Resolution:
+        """The asked class's instance, in place of what a Step 2-4 answered (`step_said`)."""
+        assert v.node_id is not None
+        ms = (time.perf_counter() - t0) * 1000.0 - load_ms
+        name = self.env.nodes[v.node_id].name
+        return Resolution(instruction, v.node_id, name, SEM, SEMANTIC_STEP,
+                          f"{v.reason} ({step_said})", ms, None, {}, semantic=v.info,
+                          rewrites=("asked_class",), resolved_text=instruction)  # fmt: skip
 
     def _landmark_rest(
         self,
@@ -619,6 +715,15 @@ class Resolver:
             return _rewritten(sub, instruction, (rule, spelled), why,
                               before_ms + sub.resolve_ms)  # fmt: skip
         lang = step.language_of(instruction)
+        origins = step.without_origins(instruction) if lang in step.languages else None
+        if origins is not None:  # "starting from CB202, take me to CB204": CB202 set aside
+            rest, gone, kin = origins
+            before_ms = (t1 - t0) * 1000.0
+            sub = self.resolve(rest, pose, seen is not None, semantic=True, avoid=avoid | gone)
+            if sub.node_id is not None and sub.node_id not in (kin if sub.step == 7 else gone):
+                why = f"origin {_ids(sorted(gone))} set aside; rest {rest!r}: {sub.reason}"
+                return _rewritten(sub, instruction, ("landmark_set_aside", rest), why,
+                                  before_ms + sub.resolve_ms)  # fmt: skip
         if lang not in step.languages and lang in step.glossed:
             gloss, unknown = step.english(instruction)
             if gloss is not None:  # the English gloss through the semantic cascade
@@ -643,10 +748,13 @@ class Resolver:
         if info and seen is not None:
             seen["semantic"] = info
         seen = {} if seen is None else seen
+        # The record's semantic_match is a scored match: an escalation before any scoring
+        # ("cb205 not on the map", with only the model's load time) records none.
+        scored = info if "target" in info else None
         node = verdict.node_id
         if node is None:
             return Resolution(instruction, None, None, ESC, None, f"{reason}; {verdict.reason}",
-                              ms, None, seen, semantic=info or None)  # fmt: skip
+                              ms, None, seen, semantic=scored)  # fmt: skip
         name = self.env.nodes[node].name
         return Resolution(instruction, node, name, SEM, SEMANTIC_STEP, verdict.reason, ms,
                           None, seen, semantic=info)  # fmt: skip

@@ -28,7 +28,7 @@ from typing import TYPE_CHECKING, Any
 
 from sasctl.digest.load import PromotionEntry
 from sasctl.env import Environment, Pose, SemanticTunables, euclidean
-from sasctl.resolve.labels import PROXIMITY
+from sasctl.resolve.labels import PROXIMITY, class_aliases
 from sasctl.resolve.semantic.affordances import (
     Vocabulary,
     load_vocabulary,
@@ -38,6 +38,12 @@ from sasctl.resolve.semantic.affordances import (
 )
 from sasctl.resolve.semantic.clauses import FILLER, clauses, goal_clause
 from sasctl.resolve.semantic.geometry import anchor, near_landmark, nearest_clear
+from sasctl.resolve.semantic.landmarks import (
+    is_origin,
+    landmark,
+    without_landmark,
+    without_origins,
+)
 from sasctl.resolve.semantic.mapwords import (
     distinct_cues,
     instance_cues,
@@ -45,12 +51,14 @@ from sasctl.resolve.semantic.mapwords import (
     mention_index,
     node_words,
 )
+from sasctl.resolve.semantic.placement import place, where_words
+from sasctl.resolve.semantic.rooms import definite, numbered_classes
 from sasctl.resolve.semantic.spelling import respelled, room_spelled_by_number
 from sasctl.resolve.semantic.targets import Target, Verdict, targets
 from sasctl.resolve.semantic.words import (
     BACK,
-    CODE,
     COMPASS,
+    CONTROL,
     DIRECTIONS,
     GLOSSED_LANGUAGES,
     LANDMARK,
@@ -61,7 +69,7 @@ from sasctl.resolve.semantic.words import (
     NEEDS,
     NOT_QUALIFIERS,
     OF,
-    ORIGIN,
+    OTHER,
     PART_WORDS,
     POSSESSIVE_AFTER,
     POSSESSIVE_BEFORE,
@@ -69,13 +77,16 @@ from sasctl.resolve.semantic.words import (
     REQUEST,
     REQUEST_WORDS,
     RO_PREPOSITIONS,
+    SCOPE,
     THEM,
     WHERE,
     WITH,
     after_landmark,
     aversion,
-    goes_near,
     language,
+    polarity_clash,
+    room_codes,
+    says_temperature,
 )
 from sasctl.text import STOPWORDS, normalize
 
@@ -93,6 +104,20 @@ VECTOR_CACHE = 4096  # embedded texts kept per step
 # to count as a second one. (Round 3's floor of 0.45 read "the window on the north side" without
 # "window", "on the side", as a request for a seat.)
 MASKED_MARGIN = 0.1
+
+
+# What a numbered room is called around its number ("room 204", "sala 204").
+_ROOM_NOUNS = frozenset("room rooms number nr sala sal camera".split())
+# What English contractions leave once folded ("i m", "don t", "we ll", "you re").
+_PIECES = frozenset("i m s t ll ve re d".split())
+# Words of a goal clause that only say when ("show me where that is now").
+_WHEN = frozenset("now then soon first later acum apoi".split())
+
+
+def _core(focus: str) -> str:
+    """What the step scores of its focus: without how a request starts, nor where the speaker
+    already is ("is there a way out on this floor?")."""
+    return REQUEST.sub("", " ".join(SCOPE.sub(" ", focus).split())) or focus
 
 
 class Deferred(Exception):
@@ -133,6 +158,18 @@ class SemanticStep:
             | frozenset(w for k in PROXIMITY for w in k.split())
         )
         self._mentions = mention_index(env)
+        self._numbered = numbered_classes(env)
+        self._where = [where_words(p) for p in env.pois]
+        at: dict[str, set[int]] = {}
+        for p in env.pois:
+            at.setdefault(p.class_name, set()).add(p.nearest_node_id)
+        # Classes at one node (the chair, the radiator): a landmark that is one place.
+        self._single = {c: next(iter(ns)) for c, ns in at.items() if len(ns) == 1}
+        # The words naming each class ("plant", "pot"): "plants" after one is a plural.
+        self._class_heads = {
+            c: frozenset(w for a in (c, *class_aliases(c)) for w in normalize(a).split())
+            for c in {p.class_name for p in env.pois}
+        }
         # Words a misspelt one may be meant as: the map's and its vocabulary's (`respelled`).
         self._spelling = sorted(w for w in self._known_words if len(w) >= 4 and w.isalpha())
         self._node_words = node_words(env)
@@ -270,7 +307,8 @@ class SemanticStep:
 
         english, known = english_words(), glossary_ro()
         words = normalize(text).split()
-        ro = sum(1 for w in words if w not in english and known.knows(w))
+        # "I'm", "it's" fold to "i m", "it s": the pieces are English, whatever the glossary has.
+        ro = sum(1 for w in words if w not in english and w not in _PIECES and known.knows(w))
         en = sum(1 for w in words if w in english)
         return "ro" if ro > en else lang
 
@@ -284,7 +322,7 @@ class SemanticStep:
 
     def _texts(self, instruction: str) -> list[str]:
         norm = self.focus(instruction)
-        core = REQUEST.sub("", norm) or norm
+        core = _core(norm)
         rest = self._rest(norm.split())
         return [core] if rest is None else [core, rest]
 
@@ -307,11 +345,19 @@ class SemanticStep:
         goal = self.goal(instruction)
         if goal is None:
             return norm
-        outside = len(self._mentions.find(norm.split())) > len(self._mentions.find(list(goal)))
-        # The rest only says when ("…before my presentation"): it is not what is asked for.
         rest = [c for c in clauses(instruction) if c.words != goal]
+        # A class or a room named outside it ("I'm delivering a box to CB203 but I need the
+        # toilet first"): the other clause is an aside.
+        outside = len(self._mentions.find(norm.split())) > len(
+            self._mentions.find(list(goal))
+        ) or any(self._names_place(c.words) for c in rest)
+        # The rest only says when ("…before my presentation"): it is not what is asked for.
         background = bool(rest) and all(c.background for c in rest)
-        return " ".join(goal) if outside or background else norm
+        # "…, so show me where that is now": a goal clause that asks nothing of its own points
+        # back to the rest, which is then what the step reads.
+        said = set(goal) - STOPWORDS - NEEDS - REQUEST_WORDS - FILLER - BACK - _WHEN
+        narrow = (outside or background) and bool(said)
+        return " ".join(goal) if narrow else norm
 
     def prefetch(self, instructions: Sequence[str]) -> None:
         """Embed everything `decide` will need for these instructions, batched."""
@@ -347,7 +393,9 @@ class SemanticStep:
         cue = aversion(norm)
         if cue:
             return Verdict(None, f"semantic_aversion: {cue!r}", {})
-        codes = [w for w in words if CODE.search(w) and w not in self._known_words]
+        if CONTROL.match(norm):
+            return Verdict(None, "semantic_control: a command to the robot, not a place", {})
+        codes = [w for w in room_codes(words) if w not in self._known_words]
         if codes:
             return Verdict(None, f"unknown_place: {', '.join(codes)} not on the map", {})
         qualifier = self._unknown_qualifier(words)
@@ -358,8 +406,25 @@ class SemanticStep:
             return Verdict(None, f"vague_possessive: {mine!r} is not one place of the map", {})
         self.embed(self.texts(instruction))
         focus = self.focus(instruction)
-        core = REQUEST.sub("", focus) or focus
+        # "the lab at the eastern end of the corridor": the class it names, placed by the
+        # words of its instances' descriptions, before the model reads "end of the corridor".
+        asked = self.asked_classes(focus)
+        placed = self.placed(focus, asked, pose, avoid)
+        if placed is not None:
+            return placed
+        # "the plant next to the black chair": the asked class's instance nearest the one
+        # instance named after "next to", "by"..., if one is clearly nearest.
+        beside = self._beside(focus.split(), asked)
+        if beside is not None:
+            near = self.within_class(focus, asked, beside, avoid)
+            if near is not None:
+                return near
+        core = _core(focus)
+        # A target matched by a phrase stating the opposite ("this corridor is freezing" by
+        # "it is hot in this corridor") is the model's confusion, not a candidate.
         ranked = self.scores(core)
+        if says_temperature(core):
+            ranked = [r for r in ranked if not polarity_clash(core, self._best_phrase(core, r[1]))]
         tun = self.tunables
         s1, i1 = ranked[0]
         best = self.targets[i1]
@@ -373,6 +438,7 @@ class SemanticStep:
         ]  # fmt: skip
         if not best.nodes:
             return Verdict(None, f"not_on_map: best match {info['phrase']!r} is not here", info)
+
         if s1 < tun.threshold:
             return Verdict(None, f"semantic_low: {best.key} {s1:.3f} < {tun.threshold}", info)
         if s1 - s2 < tun.margin and rival is not None:
@@ -487,6 +553,35 @@ class SemanticStep:
             if s >= self.tunables.threshold:
                 out.update(self.targets[i].nodes)
         return frozenset(out)
+
+    def cued_class(self, rest: str, avoid: frozenset[int]) -> str | None:
+        """The class a negation excluded an instance of, when what it leaves names no class but
+        one other instance by its value ("not the women's toilet, I'm a man": `type: men`);
+        else None."""
+        words = set(self.english_words_of(normalize(rest).split()))
+        if self._mentions.find(sorted(words)) or not avoid:
+            return None
+        pois = self.env.pois
+        hit = {
+            p.class_name
+            for i, p in enumerate(pois)
+            if p.nearest_node_id not in avoid
+            and any(q.class_name == p.class_name and q.nearest_node_id in avoid for q in pois)
+            and self._cues.get(i, frozenset()) & words
+        }
+        return next(iter(hit)) if len(hit) == 1 else None
+
+    def absent(self, words: Sequence[str]) -> bool:
+        """Whether negated words mean a place this building lacks ("forget the library"): they
+        exclude nothing, which is known."""
+        text = " ".join(words)
+        if self.language_of(text) not in self.languages:
+            text = self.english(text)[0] or ""
+        core = REQUEST.sub("", normalize(text))
+        if not core or not self.asks_something(core):
+            return False
+        s, i = self.scores(core)[0]
+        return not self.targets[i].nodes and s >= self.tunables.threshold
 
     def _group(self, nodes: frozenset[int]) -> Target | None:
         """The smallest class or attribute target holding all of `nodes`, if any."""
@@ -665,6 +760,66 @@ class SemanticStep:
             return Verdict(node, why, info)
         return None
 
+    def placed(
+        self,
+        instruction: str,
+        classes: frozenset[str],
+        pose: Pose | None,
+        avoid: frozenset[int] = frozenset(),
+    ) -> Verdict | None:
+        """The instance of the one asked class the instruction places by its own description's
+        words ("the plants on the south wall", "the westernmost of the south-wall plants"):
+        `placement.place`; several acceptable ones go to the nearest to the robot."""
+        if len(classes) != 1:
+            return None
+        (cls,) = classes
+        pois = self.env.pois
+        mine = [
+            i for i, p in enumerate(pois) if p.class_name == cls and p.nearest_node_id not in avoid
+        ]
+        words = self.english_words_of(normalize(instruction).split())
+        heads = self._class_heads.get(cls, frozenset())
+        plural = any(w.endswith("s") and w[:-1] in heads for w in words)
+        rooms = [self._rooms.get(i, "") for i in mine]
+        got = place(words, [self._where[i] for i in mine], rooms, plural)
+        if got is None:
+            return None
+        if not got.chosen:
+            why = f"semantic_placement: {got.rank!r} is not one {cls}"
+            return Verdict(None, why, {})
+        chosen = [pois[mine[k]] for k in got.chosen]
+        if len({p.nearest_node_id for p in chosen}) > 1:
+            if pose is None:
+                return None
+            chosen.sort(key=lambda p: (euclidean(pose.x, pose.y, p.x, p.y), p.obj_id))
+        poi = chosen[0]
+        keys = {t.key: k for k, t in enumerate(self.targets)}
+        core = REQUEST.sub("", normalize(" ".join(words)))
+        ranked = self.scores(core)
+        k1 = keys[f"poi:{poi.obj_id}"]
+        s1 = next(sc for sc, k in ranked if k == k1)
+        info = self._match(core, k1, s1, None, POI_MARGIN)
+        how = " ".join((*got.area, got.rank or "")).strip()
+        info["choice"] = f"placed:{how}"
+        why = f"asked class {cls!r} placed by {how!r}: {poi.obj_id}"
+        if len(got.chosen) > 1:
+            why += f" (nearest of {len(got.chosen)})"
+        return Verdict(poi.nearest_node_id, why, info)
+
+    def _beside(self, words: list[str], asked: frozenset[str]) -> int | None:
+        """The node of the one single-instance class an instruction names as a landmark ("next
+        to the black chair"), when it asks for one other class; else None."""
+        if len(asked) != 1:
+            return None
+        nodes = {
+            self._single[c]
+            for a, _, cs in self._mentions.find(words)
+            if after_landmark(words, a)
+            for c in cs
+            if c not in asked and c in self._single
+        }
+        return next(iter(nodes)) if len(nodes) == 1 else None
+
     def asked_classes(self, instruction: str) -> frozenset[str]:
         """The classes an instruction names as what it wants (not after "near", "along"...)."""
         words = normalize(instruction).split()
@@ -719,10 +874,21 @@ class SemanticStep:
             return None
         return rest
 
+    def _answer_words(self, node: int) -> frozenset[str]:
+        """The words naming `node` and its POIs' naming values; for a part of a room, the
+        words naming parts ("the main entrance door of CB203": "door" is CB203's)."""
+        own = set(self._node_words.get(node, frozenset()))
+        at = [i for i, p in enumerate(self.env.pois) if p.nearest_node_id == node]
+        for i in at:
+            own |= self._cues.get(i, frozenset())
+        if any(i in self._rooms for i in at):
+            own |= PART_WORDS | _ROOM_NOUNS
+        return frozenset(own)
+
     def guard_text(self, instruction: str, node: int) -> str | None:
         """What `guard` embeds: the instruction without the words naming `node` (None: nothing
         is left that could ask for another place). Romanian is read through its gloss."""
-        rest = self._rest(normalize(instruction).split(), self._node_words.get(node, frozenset()))
+        rest = self._rest(normalize(instruction).split(), self._answer_words(node))
         if rest is None or self.language_of(instruction) in self.languages:
             return rest
         gloss = self.english(rest)[0]
@@ -748,57 +914,50 @@ class SemanticStep:
         return False
 
     def without_landmark(self, instruction: str, node: int) -> str | None:
-        """The instruction without the landmark phrase naming `node` ("I just came out of CB202
-        and need the toilet" -> "i just came and need the toilet"); None when there is none."""
-        words = normalize(instruction).split()
-        own = self._node_words.get(node, frozenset())
-        for k, w in enumerate(words):
-            if w not in own or (k > 0 and words[k - 1] in own):
-                continue
-            before = [j for j in range(k) if words[j] not in ("the", "a", "an")][-2:]
-            if not before:
-                continue
-            if words[before[-1]] in LANDMARK:
-                start = before[-1]
-            elif len(before) == 2 and (words[before[0]], words[before[1]]) in LANDMARK_PAIRS:
-                start = before[0]
-            else:
-                continue
-            end = k
-            while end < len(words) and (words[end] in own or words[end] == "s"):
-                end += 1
-            return " ".join(words[:start] + words[end:])
-        return None
+        """`landmarks.without_landmark` for `node`'s words."""
+        return without_landmark(instruction, self._node_words.get(node, frozenset()))
+
+    def without_origins(
+        self, instruction: str
+    ) -> tuple[str, frozenset[int], frozenset[int]] | None:
+        """`landmarks.without_origins` on this map."""
+        return without_origins(instruction, self._node_words, self.env)
 
     @staticmethod
     def is_origin(word: str) -> bool:
-        """Whether a landmark word makes its place an origin ("from", "out of"), not a place
-        the goal is near."""
-        return word in ORIGIN
+        """`landmarks.is_origin`."""
+        return is_origin(word)
 
     def near_landmark(self, answer: int, landmark: int) -> bool:
         """`geometry.near_landmark` on this map."""
         return near_landmark(self.env, answer, landmark)
 
     def landmark(self, instruction: str, node: int) -> str | None:
-        """The word before the name of `node` that makes it an origin or a landmark, if any."""
+        """`landmarks.landmark` for `node`'s words."""
+        return landmark(instruction, self._node_words.get(node, frozenset()))
+
+    def another(self, instruction: str, node: int) -> str | None:
+        """The class asked for as "another"/"a different" one when `node` is of it and named
+        ("CB204 is too crowded, find me another lab"): not the place named, so not the answer."""
         words = normalize(instruction).split()
         own = self._node_words.get(node, frozenset())
-        for k, w in enumerate(words):
-            if w not in own or (k > 0 and words[k - 1] in own):
-                continue
-            before = [b for b in words[:k] if b not in ("the", "a", "an")][-3:]
-            if before and before[-1] in LANDMARK and not goes_near(before[:-1], before[-1]):
-                return before[-1]
-            pair = tuple(before[-2:])
-            if len(pair) == 2 and pair in LANDMARK_PAIRS and not goes_near(before[:-2], pair[0]):
-                return " ".join(pair)
+        if own.isdisjoint(words):
+            return None
+        held = {p.class_name for p in self.env.pois if p.nearest_node_id == node}
+        for a, _, classes in self._mentions.find(words):
+            if not OTHER.isdisjoint(words[max(0, a - 2) : a]) and held & set(classes):
+                return next(c for c in classes if c in held)
         return None
 
     def guard(self, instruction: str, node: int) -> dict[str, Any] | None:
         """Whether a deterministic answer (Steps 2-6) names a place the instruction does not ask
         for: "I was at the radiator, now I need the loo" names the radiator (Step 2), and without
-        the names of places it asks for the restroom. Then the answer is a guess, and escalates."""
+        the names of places it asks for the restroom. Then the answer is a guess, and escalates.
+        A goal clause naming `node` is what is read ("I came in through the hall entrance and
+        got lost, I need the CB203 entrance": the hall entrance is the aside)."""
+        goal = self.goal(instruction)
+        if goal is not None and not self._node_words.get(node, frozenset()).isdisjoint(goal):
+            instruction = " ".join(goal)
         rest = self.guard_text(instruction, node)
         if rest is None:
             return None
@@ -889,10 +1048,18 @@ class SemanticStep:
             # "the lab next to the toilets": the nearest lab would ignore where it is said to be.
             why = f"semantic_relational: {best.key} placed by {', '.join(landmarks)}, not nearest"
             return Verdict(None, why, info)
-        where = sorted(words & WHERE)
+        # "my back is killing me": a body part, not where ("the back door").
+        where = sorted(
+            {w for w in ordered if w in WHERE}
+            - {w for k, w in enumerate(ordered) if k and ordered[k - 1] in POSSESSIVE_BEFORE}
+        )
         if where:
             # "the lab at the far east end": the nearest lab would ignore where it is said to be.
             why = f"semantic_qualifier: {best.key} placed by {' '.join(where)!r}, not nearest"
+            return Verdict(None, why, info)
+        which = definite(ordered, self._mentions.find(ordered), self._numbered & cls)
+        if which is not None:
+            why = f"semantic_which: {which} names one of its rooms, not which"
             return Verdict(None, why, info)
         if pose is None:
             return Verdict(
