@@ -31,12 +31,12 @@ from sasctl.resolve import negation
 from sasctl.resolve.exclusion import Exclusions
 from sasctl.resolve.labels import Labels
 from sasctl.resolve.m3index import PreferenceIndex
-from sasctl.resolve.plain import PlainRequests
 from sasctl.resolve.refs import NODE_REF, node_refs, node_refs_of
 from sasctl.resolve.types import Cascade, Resolution
 from sasctl.text import STOPWORDS, normalize_nocache
 
 if TYPE_CHECKING:
+    from sasctl.resolve.plain import PlainRequests
     from sasctl.resolve.semantic.step import SemanticStep
     from sasctl.resolve.semantic.targets import Verdict
 
@@ -322,7 +322,9 @@ class Resolver:
             return [self.resolve(i, pose, explain) for i in instructions]
         first = [self.resolve(i, pose, semantic=False) for i in instructions]
         if not any(self._reaches_step(i, r) for i, r in zip(instructions, first, strict=True)):
-            return [self.resolve(i, pose, explain) for i in instructions]  # no step to build
+            # No step to build: Algorithm 1's answers are the cascade's (only `--explain`'s
+            # candidates differ, so only then is each line resolved again).
+            return [self.resolve(i, pose, explain) for i in instructions] if explain else first
         step = self.semantic
         assert step is not None
         from sasctl.resolve.semantic.step import Deferred  # the step is built: no new import
@@ -384,6 +386,8 @@ class Resolver:
         """A plain request for a node by its name, which the guards leave as it is, so the
         semantic step is not built for it (see `resolve.plain`)."""
         if self._plain is None:
+            from sasctl.resolve.plain import PlainRequests  # only the semantic cascade asks
+
             self._plain = PlainRequests(self.env, self.labels)
         plain = self._plain
         return plain.asks_by_name(instruction, words, node, step) and plain.own_classes(
