@@ -70,6 +70,7 @@ from sasctl.resolve.semantic.words import (
     NOT_QUALIFIERS,
     OF,
     OTHER,
+    PART_ROLES,
     PART_WORDS,
     POSSESSIVE_AFTER,
     POSSESSIVE_BEFORE,
@@ -423,7 +424,8 @@ class SemanticStep:
         # A target matched by a phrase stating the opposite ("this corridor is freezing" by
         # "it is hot in this corridor") is the model's confusion, not a candidate.
         ranked = self.scores(core)
-        if says_temperature(core):
+        temperature = says_temperature(core)
+        if temperature:
             ranked = [r for r in ranked if not polarity_clash(core, self._best_phrase(core, r[1]))]
         tun = self.tunables
         s1, i1 = ranked[0]
@@ -441,6 +443,14 @@ class SemanticStep:
 
         if s1 < tun.threshold:
             return Verdict(None, f"semantic_low: {best.key} {s1:.3f} < {tun.threshold}", info)
+        # "brr, my teeth are chattering" scored as the restroom, "like an oven" as the radiator:
+        # a heat or cold state matched by a phrase about neither is the model's guess at the
+        # sentence's other words, so it must clear threshold + margin (as a negation's rest
+        # stating the speaker's state must).
+        strict = tun.threshold + tun.margin
+        if temperature and s1 < strict and not says_temperature(info["phrase"]):
+            why = f"semantic_temperature: {best.key} {s1:.3f} < {strict:.2f} by {info['phrase']!r}"
+            return Verdict(None, why, info)
         if s1 - s2 < tun.margin and rival is not None:
             # A rival of the same kind ("the chair" vs the radiator, both seats; the men's vs the
             # women's restroom) does not make the need ambiguous: the margin is then taken over
@@ -652,6 +662,13 @@ class SemanticStep:
         words = list(goal) if goal is not None else normalize(instruction).split()
         if named.isdisjoint(words):
             return None  # the room is named outside the request ("after the seminar in CB203")
+        role = self._part_by_role(words, tied)
+        if role is not None:
+            return role
+        # "I just came out of CB203 and I'm frozen": the room is where the speaker was, not
+        # where they go, so which of its parts is nearest says nothing.
+        if any(is_origin(w) for w in self._words_before(words, named)):
+            return None
         left = set(words) - named - STOPWORDS - NEEDS - REQUEST_WORDS
         # Words about which part ("the back door of CB203") or another place named in the
         # request decide between the parts; anything else ("a delivery for CB203") does not.
@@ -664,6 +681,26 @@ class SemanticStep:
         if dist[1][0] - dist[0][0] < PROXIMITY_NEAR_TIE_M:
             return None
         return pois[dist[0][1]].nearest_node_id
+
+    def _part_by_role(self, words: Sequence[str], tied: Sequence[int]) -> int | None:
+        """The node of the one tied part whose id says the role the words ask of the room
+        ("pe unde se iese din sala CB203", "the exit of CB203": its exit side, not the part
+        nearest the robot); None when no role or not exactly one part has it."""
+        for role, asked in PART_ROLES.items():
+            if asked.isdisjoint(words):
+                continue
+            parts = [i for i in tied if role in self.env.pois[i].obj_id.split("_")]
+            if len(parts) == 1:
+                return self.env.pois[parts[0]].nearest_node_id
+        return None
+
+    @staticmethod
+    def _words_before(words: Sequence[str], named: set[str]) -> list[str]:
+        """The (up to two) words before the first word of `named`, as one- and two-word
+        phrases, so "out of" is read as `ORIGIN` has it."""
+        k = next((k for k, w in enumerate(words) if w in named), 0)
+        before = [w for w in words[max(0, k - 3) : k] if w not in ("the", "a", "an")][-2:]
+        return [*before, " ".join(before)] if len(before) == 2 else before
 
     def respelled(self, instruction: str) -> str | None:
         """`spelling.respelled` against this map's words, for an instruction in a language the

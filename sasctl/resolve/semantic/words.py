@@ -69,11 +69,13 @@ THEM = frozenset("them it they those ele ei le".split())
 # corridor", and "somewhere I can cool down" near "warm up" (antonyms share contexts), so a
 # match whose phrase is at the other pole is refused. A pole is a state and its remedy.
 HOT = frozenset(
-    "hot boiling sweating sweat overheating sweltering stuffy fierbinte transpirat "
+    "hot boiling sweating sweat overheating sweltering stuffy oven sauna roasting baking "
+    "melting fierbinte transpirat "
     "cool cooler cooling racoresc racori racoreasca".split()
 )
 COLD = frozenset(
-    "cold freezing frozen chilly icy ice shivering numb frig rece inghetat inghetata "
+    "cold freezing frozen chilly icy ice shivering shiver chattering brr numb frig rece "
+    "inghetat inghetata "
     "warm warmer warmth incalzesc incalzi incalzeasca".split()
 )
 # "too warm" is a state of heat, not the warmth a cold person asks for.
@@ -141,6 +143,12 @@ COMPASS = {
     "west": frozenset({"vest", "vestic"}),
 }
 # Words naming a part of a room (which door, which side).
+# A part of a room asked by its role ("the exit of CB203", "pe unde se iese din sala CB203"):
+# the part whose obj_id carries the role word is that part, whichever is nearer the robot.
+PART_ROLES = {
+    "exit": frozenset("exit exits iese ies iesi iesire iesirea".split()),
+    "entrance": frozenset("entrance enter entry intrare intrarea intra intru".split()),
+}
 PART_WORDS = frozenset(
     "door doors entrance entry exit side back front main rear way "
     "usa usi intrare intrarea iesire iesirea spate fata principala".split()
@@ -189,7 +197,8 @@ SCOPE = re.compile(
 # Commands to the robot itself, not requests for a place: "stop", "come here", "wait here"
 # (the model scored "come here" as the exit, "wait here" as a seat).
 CONTROL = re.compile(
-    r"^(?:please |hey |robot )*(?:stop|halt|pause|freeze|wait|stay|come|come here|come back|"
+    r"^(?:please |hey |robot |just |ok |okay |now |then )*"
+    r"(?:stop|halt|pause|freeze|wait|stay|come|come here|come back|"
     r"wait here|stay here|wait for me|follow me|go back|back up|turn (?:left|right|around)|"
     r"go (?:left|right|straight|forward|faster|slower)|move|move (?:forward|back|on)|"
     r"slow down|hurry|hurry up|faster|slower|stai|opreste|opreste te|vino|vino aici|"
