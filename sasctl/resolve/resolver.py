@@ -506,6 +506,7 @@ class Resolver:
             avoid |= named
         before_ms = (time.perf_counter() - t0) * 1000.0 - load_ms
         rest = without_its(rest)
+        rest = step.part_of_room(rest, [m.scope for m in neg.found]) or rest
         kind = step.cued_class(rest, frozenset(avoid))
         if kind is not None:  # "not the women's toilet, I'm a man": the man's restroom
             rest = f"{rest} {kind}"

@@ -331,6 +331,26 @@ class SemanticStep:
         """`goal_clause`, knowing which words name a place of this map."""
         return goal_clause(instruction, self._names_place)
 
+    def part_of_room(self, rest: str, negated: Sequence[Sequence[str]]) -> str | None:
+        """A negation's rest asking only for a part of a room ("not the entrance of CB203, the
+        exit side"), as that part of the one room the negated phrases name ("the exit side
+        cb203"): the rest names no place but by part words. Else None (the model read "the
+        exit side" as the hall's emergency exit)."""
+        words = normalize(rest).split()
+        if PART_WORDS.isdisjoint(words) or self._names_place(
+            [w for w in words if w not in PART_WORDS]
+        ):
+            return None
+        said = {w for scope in negated for w in scope}  # each negated phrase's (normal) words
+        rooms = {r for r in self._rooms.values() if r in said}
+        if len(rooms) != 1:
+            return None
+        (room,) = rooms
+        # By its role, the part is named by its id: "exit" also names the emergency_exit class,
+        # which the class-conflict guard would otherwise answer.
+        part = self._part_by_role(words, [i for i, r in self._rooms.items() if r == room])
+        return self.env.pois[part].obj_id if part is not None else f"{rest} {room}"
+
     def names_place(self, words: Sequence[str]) -> bool:
         """Whether words name a place of this map (a class or a node's or POI's name)."""
         return self._names_place(words)
@@ -664,7 +684,7 @@ class SemanticStep:
             return None  # the room is named outside the request ("after the seminar in CB203")
         role = self._part_by_role(words, tied)
         if role is not None:
-            return role
+            return self.env.pois[role].nearest_node_id
         # "I just came out of CB203 and I'm frozen": the room is where the speaker was, not
         # where they go, so which of its parts is nearest says nothing.
         if any(is_origin(w) for w in self._words_before(words, named)):
@@ -683,15 +703,15 @@ class SemanticStep:
         return pois[dist[0][1]].nearest_node_id
 
     def _part_by_role(self, words: Sequence[str], tied: Sequence[int]) -> int | None:
-        """The node of the one tied part whose id says the role the words ask of the room
-        ("pe unde se iese din sala CB203", "the exit of CB203": its exit side, not the part
-        nearest the robot); None when no role or not exactly one part has it."""
+        """The POI (index) of the one part of `tied` whose id says the role the words ask of
+        the room ("pe unde se iese din sala CB203", "the exit of CB203": its exit side, not the
+        part nearest the robot); None when no role or not exactly one part has it."""
         for role, asked in PART_ROLES.items():
             if asked.isdisjoint(words):
                 continue
             parts = [i for i in tied if role in self.env.pois[i].obj_id.split("_")]
             if len(parts) == 1:
-                return self.env.pois[parts[0]].nearest_node_id
+                return parts[0]
         return None
 
     @staticmethod
