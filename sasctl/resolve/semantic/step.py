@@ -99,6 +99,11 @@ if TYPE_CHECKING:
 POI_MARGIN = 0.08
 PROXIMITY_NEAR_TIE_M = 0.05  # as Step 6
 TOP_K = 5  # candidates kept for --explain and the record
+# A digest example is one sentence someone once said, not a class's many phrases, so a vague
+# question ("where do people usually take a break around here?") lands near it by its generic
+# words: it must beat the runner-up by this much more than the margin. On the six development
+# sets the example answers that were right had margins 0.149-0.222, the one wrong 0.120.
+EXAMPLE_EXTRA_MARGIN = 0.04
 VECTOR_CACHE = 4096  # embedded texts kept per step
 # The rest of an instruction without the place it names must ask for another place as strongly
 # as the step needs to answer (its `threshold`), and beat the named place on that rest by this,
@@ -494,6 +499,10 @@ class SemanticStep:
                 runner_up_score=round(s3, 4),
                 margin=round(s1 - s3, 4),
             )
+        needed = tun.margin + EXAMPLE_EXTRA_MARGIN
+        if best.key.startswith("example:") and rival is not None and info["margin"] < needed:
+            why = f"example_margin: {best.key} margin {info['margin']:.3f} < {needed:.2f}"
+            return Verdict(None, why, info)
         other = self._second_place(focus.split(), best)
         if other is not None:
             info["masked"] = other
