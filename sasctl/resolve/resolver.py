@@ -684,6 +684,12 @@ class Resolver:
             return None
         if not step.is_origin(word) and not step.near_landmark(sub.node_id, node):
             return None
+        # "my manufacturing class in CB204": the model, reading the rest, answers another room;
+        # a room named and set aside, then another room answered by the model, is the model's
+        # echo of the named one, not a reason to go elsewhere.
+        target = (sub.semantic or {}).get("target")
+        if sub.method == "L3a_semantic" and target and step.echoes_room(target, node):
+            return None
         reason = f"landmark {word!r} set aside ({why}); rest {rest!r}: {sub.reason}"
         return _rewritten(sub, instruction, ("landmark_set_aside", rest), reason,
                           before_ms + sub.resolve_ms)  # fmt: skip

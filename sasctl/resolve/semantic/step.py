@@ -356,6 +356,14 @@ class SemanticStep:
         part = self._part_by_role(words, [i for i, r in self._rooms.items() if r == room])
         return self.env.pois[part].obj_id if part is not None else f"{rest} {room}"
 
+    def echoes_room(self, key: str, node: int) -> bool:
+        """Whether the target `key` is of the class of a room at `node` (a lab, for CB204's
+        lab): the model's answer then echoes the room named, not what else is asked."""
+        pois = self.env.pois
+        kinds = {pois[i].class_name for i in self._rooms if pois[i].nearest_node_id == node}
+        target = next((t for t in self.targets if t.key == key), None)
+        return target is not None and any(pois[i].class_name in kinds for i in target.pois)
+
     def names_place(self, words: Sequence[str]) -> bool:
         """Whether words name a place of this map (a class or a node's or POI's name)."""
         return self._names_place(words)
