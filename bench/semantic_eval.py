@@ -25,11 +25,15 @@ HOLDOUT2 = ROOT / "bench" / "data" / "semantic_holdout2.jsonl"
 # The third holdout (round 4), written by someone who never saw the code or classes.yaml; scored
 # once in round 4, then developed on (round 5).
 HOLDOUT3 = ROOT / "bench" / "data" / "semantic_holdout3.jsonl"
-# Round 5's unseen sets, by independent authors: the lead adds them after the step's last change
-# and scores them once. Absent until then.
+# Round 5's two sets by independent authors (holdouts 4 and 4b): scored once at 72af1c8
+# (bench/results/semantic_holdout4_once.txt), then developed on in round 5b.
+HOLDOUT4 = ROOT / "bench" / "data" / "semantic_holdout4.jsonl"
+HOLDOUT4B = ROOT / "bench" / "data" / "semantic_holdout4b.jsonl"
+# The next unseen sets: the lead adds them after the step's last change and scores them once.
+# Absent until then.
 UNSEEN = (
-    (ROOT / "bench" / "data" / "semantic_holdout4.jsonl", "holdout 4"),
-    (ROOT / "bench" / "data" / "semantic_holdout4b.jsonl", "holdout 4b"),
+    (ROOT / "bench" / "data" / "semantic_holdout5.jsonl", "holdout 5"),
+    (ROOT / "bench" / "data" / "semantic_holdout5b.jsonl", "holdout 5b"),
 )
 DIGEST = ROOT / "fixtures" / "dataset" / "data" / "memory" / "memory_digest_97241265.json"
 POSE = Pose(4.5, 1.65, 0.0)  # junction_s2, mid-corridor
