@@ -74,7 +74,7 @@ HOT = frozenset(
     "cool cooler cooling racoresc racori racoreasca".split()
 )
 COLD = frozenset(
-    "cold freezing frozen chilly icy ice shivering shiver chattering brr numb frig rece "
+    "cold freezing frozen chilly icy ice shivering shiver chattering chatter brr numb frig rece "
     "inghetat inghetata "
     "warm warmer warmth incalzesc incalzi incalzeasca".split()
 )
