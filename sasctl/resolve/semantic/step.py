@@ -36,7 +36,7 @@ from sasctl.resolve.semantic.affordances import (
     poi_documents,
     vocabulary_path,
 )
-from sasctl.resolve.semantic.clauses import FILLER, clauses, goal_clause
+from sasctl.resolve.semantic.clauses import FILLER, asks_for_place, clauses, goal_clause
 from sasctl.resolve.semantic.geometry import anchor, near_landmark, nearest_clear
 from sasctl.resolve.semantic.landmarks import (
     is_origin,
@@ -477,11 +477,17 @@ class SemanticStep:
         if s1 < tun.threshold:
             return Verdict(None, f"semantic_low: {best.key} {s1:.3f} < {tun.threshold}", info)
         # "brr, my teeth are chattering" scored as the restroom, "like an oven" as the radiator:
-        # a heat or cold state matched by a phrase about neither is the model's guess at the
-        # sentence's other words, so it must clear threshold + margin (as a negation's rest
-        # stating the speaker's state must).
+        # a bare heat or cold state matched by a phrase about neither is the model's guess at
+        # the sentence's other words, so it must clear threshold + margin (as a negation's rest
+        # stating the speaker's state must). A request beside the state ("too hot, take me
+        # somewhere I can get some fresh air") says what is wanted, and is read as it is.
         strict = tun.threshold + tun.margin
-        if temperature and s1 < strict and not says_temperature(info["phrase"]):
+        if (
+            temperature
+            and s1 < strict
+            and not says_temperature(info["phrase"])
+            and not asks_for_place(core)
+        ):
             why = f"semantic_temperature: {best.key} {s1:.3f} < {strict:.2f} by {info['phrase']!r}"
             return Verdict(None, why, info)
         if s1 - s2 < tun.margin and rival is not None:
