@@ -85,3 +85,13 @@ def test_a_room_set_aside_then_echoed_by_the_model_escalates() -> None:
     r = sem.resolve("my chemistry class in CB202 starts soon", MID)
     assert r.escalated
     assert s.echoes_room("class:laboratory", 8) and not s.echoes_room("class:restroom", 8)
+
+
+def test_a_place_where_a_person_sits_or_stands_is_an_origin() -> None:
+    _, sem = _pair()
+    s = sem.semantic
+    assert s is not None
+    text = "a guy sitting on the radiator told me the chair is free, take me there"
+    assert s.landmark(text, 9) == "guy sitting on" and s.is_origin("guy sitting on")
+    assert s.without_landmark(text, 9) == "a guy told me the chair is free take me there"
+    assert sem.resolve(text, MID).node_id != 9  # never the radiator, where he sat

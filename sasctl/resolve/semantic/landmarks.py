@@ -14,6 +14,8 @@ from sasctl.resolve.semantic.words import (
     ORIGIN,
     PERSON_PLACE,
     PERSONS,
+    POSTURE_AT,
+    POSTURES,
     goes_near,
 )
 from sasctl.text import normalize
@@ -34,10 +36,22 @@ def landmark(instruction: str, own: frozenset[str]) -> str | None:
             return before[-1]
         if len(before) >= 2 and before[-1] in PERSON_PLACE and before[-2] in PERSONS:
             return " ".join(before[-2:])  # "the lab tech in CB204": whose, an origin
+        if _posture(before):
+            return " ".join(before[-3:])  # "someone sitting on the radiator": an origin
         pair = tuple(before[-2:])
         if len(pair) == 2 and pair in LANDMARK_PAIRS and not goes_near(before[:-2], pair[0]):
             return " ".join(pair)
     return None
+
+
+def _posture(before: list[str]) -> bool:
+    """Whether the words before a name are a person, a posture verb and a preposition."""
+    return (
+        len(before) >= 3
+        and before[-3] in PERSONS
+        and before[-2] in POSTURES
+        and before[-1] in POSTURE_AT
+    )
 
 
 def without_landmark(instruction: str, own: frozenset[str]) -> str | None:
@@ -48,10 +62,13 @@ def without_landmark(instruction: str, own: frozenset[str]) -> str | None:
     for k, w in enumerate(words):
         if w not in own or (k > 0 and words[k - 1] in own):
             continue
-        before = [j for j in range(k) if words[j] not in _ARTICLES][-2:]
+        three = [j for j in range(k) if words[j] not in _ARTICLES][-3:]
+        before = three[-2:]
         if not before:
             continue
-        if words[before[-1]] in LANDMARK:
+        if _posture([words[j] for j in three]):
+            start = three[1]  # "someone sitting on the radiator said" -> "someone said"
+        elif words[before[-1]] in LANDMARK:
             start = before[-1]
         elif len(before) == 2 and words[before[-1]] in PERSON_PLACE and words[before[0]] in PERSONS:
             start = before[-1]  # "the lab tech in CB204" -> "the lab tech"

@@ -46,6 +46,10 @@ LANDMARK = frozenset(
 )
 # People a place is said of: "the lab tech in CB204 asked me to fetch the extinguisher", "my
 # colleagues at CB203": the place is whose they are, not where to go (an origin, as "from").
+# "someone sitting on the radiator": a place said of where a person is (an origin, as "the
+# tech in CB204"), by a posture verb and a preposition after the person.
+POSTURES = frozenset("sitting standing waiting leaning sleeping resting sat stood".split())
+POSTURE_AT = frozenset("on at by in near beside".split())
 PERSONS = frozenset(
     "tech technician friend friends colleague colleagues professor professors teacher teachers "
     "student students people guy guys girl man woman lady cleaner cleaners staff assistant "
