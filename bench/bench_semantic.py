@@ -123,10 +123,12 @@ def curve(r: Resolver, dev: Sequence[Item]) -> tuple[float, float]:
 
 
 # The held-out precision the operating point must keep (the target is 98%: a safety margin),
-# and the precision it is chosen at on the sets it is tuned on (stricter again: a point that
-# only just reaches 98.5% where it was tuned falls below it where it was not).
+# and the precision it is chosen at on the sets it is tuned on: stricter again, because in
+# round 5 the unseen sets' precision fell 3.5 points below the development sets' (100% ->
+# 96.5%), so the point is taken where the sets tuned on are all but error-free (at 99.5% the
+# rule took margin 0.06: 17 more answers of 1529, 5 more wrong).
 HELD_PRECISION = 0.985
-TUNE_PRECISION = 0.995
+TUNE_PRECISION = 0.998
 
 
 def _loso_rule(grid: dict[tuple[float, float], Score]) -> tuple[float, float]:
