@@ -4,11 +4,13 @@
 nodes (default 100,000: 30,000 POIs, 20,000 of them plants) is generated once under
 bench/_data/. Measured, SASCTL_BENCH_ROUNDS rounds each (median, min-max):
 
-- load + index: `load_env` on the three files and `Resolver(env)` (every label, the Step 6
-  grid), cold (the map cache off: what the first run on a map pays, less writing the cache)
-  and warm (the cache written by a first run: every later run on the same files), against
-  `load_env` + the prepared linear scan's `prepare`, and beside the floor: reading and
-  orjson-parsing the two GeoJSON files alone (no checks, no objects kept);
+- load + index: `load_env` on the three files, `Resolver(env)` and its first answer to "take
+  me to the closest plant" (every label index that instruction reads, the plants' Step 6
+  grid; a one-word instruction would build the name-span index on top, see labels.NameSpans),
+  cold (the map cache off: what the first run on a map pays, less writing the cache) and
+  warm (the cache written by a first run: every later run on the same files), against
+  `load_env` + the prepared linear scan's `prepare` + its first answer, and beside the floor:
+  reading and orjson-parsing the two GeoJSON files alone (no checks, no objects kept);
 - per call, distinct spellings (every text cache misses) and, for Step 6, a different pose on
   each call: compiled against the prepared scan (bench/baseline_resolver.py).
 """
@@ -95,11 +97,20 @@ def own_cache(home: str) -> Iterator[None]:
             os.environ["XDG_CACHE_HOME"] = was
 
 
+# What the load + index rows time after `Resolver(env)`: the first answer to Step 6's case, so
+# that the indexes built where a step first needs them (Step 6's grid of the class asked for,
+# the name-span index for a text short enough to be inside a name) are paid for when that
+# step needs them, as a user's first instruction pays.
+FIRST = "take me to the closest plant"
+
+
 def _load_and_index(d: Path) -> tuple[Resolver, float]:
-    """`load_env` + `Resolver`, and the seconds they took (a full collection first, outside)."""
+    """`load_env` + `Resolver` + the first "closest plant", and the seconds they took (a full
+    collection first, outside)."""
     gc.collect()
     t0 = time.perf_counter()
     res = Resolver(load_env(d))
+    res.resolve(FIRST, Pose(0.0, 0.0))
     return res, time.perf_counter() - t0
 
 
@@ -120,6 +131,7 @@ def main(argv: list[str]) -> None:
                 cold.append(_load_and_index(d)[1])
                 t0 = time.perf_counter()
                 prep = baseline_resolver.prepare(load_env(d), ())
+                baseline_resolver.resolve_prepared(prep, FIRST, Pose(0.0, 0.0))
                 base.append(time.perf_counter() - t0)
             first.append(_load_and_index(d)[1])  # writes the cache
             res, seconds = _load_and_index(d)

@@ -181,6 +181,7 @@ class Labels:
                 self.__dict__.update(state)
                 return
             self._compile(env)
+            self._complete()  # a cached entry serves every later run whole
             cache.store(CACHE_KIND, digest, {k: v for k, v in vars(self).items() if k != "env"})
 
     def _compile(self, env: Environment) -> None:
@@ -189,7 +190,7 @@ class Labels:
         nodes = env.nodes
         name_words = _labels([nodes[nid].name for nid in ids])
         self.names = PhraseIndex.of(name_words, ids)
-        self.name_spans = _name_spans(ids, name_words)
+        self.name_spans = NameSpans(ids, name_words)
         self.obj_ids = PhraseIndex.of(_labels([p.obj_id for p in pois]), range(len(pois)))
         # An attribute counts once per (POI, attribute), so the payload is the attribute itself.
         at, values = _attribute_columns(pois)
@@ -201,18 +202,31 @@ class Labels:
         )
         self.instances = grouped([p.class_name for p in pois], range(len(pois)))
         self.proximity = PhraseIndex((phrase(k), k) for k in PROXIMITY)
-        self._near = {
-            c: NearestIndex([(pois[i].x, pois[i].y, i) for i in inst])
-            for c, inst in self.instances.items()
-        }
+        # Step 6's index of a class is built when a pose first asks for that class: on a fleet
+        # map the grids are a fifth of indexing, and most instructions never reach Step 6.
+        self._near: dict[str, NearestIndex] = {}
+
+    def _complete(self) -> None:
+        """Build what is otherwise built on first use (before the labels are cached)."""
+        self.name_spans.build()
+        for c in self.instances:
+            self._nearest(c)
+
+    def _nearest(self, class_name: str) -> NearestIndex:
+        near = self._near.get(class_name)
+        if near is None:
+            pois = self.env.pois
+            inst = self.instances[class_name]
+            near = self._near[class_name] = NearestIndex([(pois[i].x, pois[i].y, i) for i in inst])
+        return near
 
     def nearest_two(self, class_name: str, x: float, y: float) -> Ranked:
         """(distance, POI index) of the two instances of a class nearest (x, y) (Step 6)."""
-        return self._near[class_name].nearest_two(x, y)
+        return self._nearest(class_name).nearest_two(x, y)
 
     def ranked(self, class_name: str, x: float, y: float) -> Ranked:
         """Every instance of a class by distance from (x, y) (what --explain lists)."""
-        return rank_all(self._near[class_name].points, x, y)
+        return rank_all(self._nearest(class_name).points, x, y)
 
     def node_name(self, node_id: int) -> str:
         """The graph name of a node."""
@@ -223,11 +237,41 @@ class Labels:
         return self.env.pois[index]
 
 
+class NameSpans:
+    """Reverse containment (instruction inside a name): the nodes whose name holds a text as
+    a contiguous span of its words, short of the whole name, which `names` already finds (an
+    instruction equal to a name contains it), and both callers take the union.
+
+    A span is shorter than its name, so a text of at least as many words as the longest name
+    is in none, and is answered without the index; the index (a fleet map's 200,000 spans,
+    an eighth of loading it) is built for the first text short enough to need it.
+    """
+
+    __slots__ = ("_ids", "_names", "_longest", "_spans")
+
+    def __init__(self, ids: list[int], names: list[tuple[str, ...]]) -> None:
+        self._ids, self._names = ids, names
+        self._longest = max(map(len, names), default=0)
+        self._spans: dict[str, tuple[int, ...]] | None = None
+
+    def build(self) -> dict[str, tuple[int, ...]]:
+        """The index of every span (built once)."""
+        if self._spans is None:
+            self._spans = _name_spans(self._ids, self._names)
+            self._ids, self._names = [], []  # not needed again
+        return self._spans
+
+    def get(self, norm: str, default: tuple[int, ...] = ()) -> tuple[int, ...]:
+        """The nodes whose name holds `norm` (a normalised text) as a shorter span."""
+        if self._spans is None and norm.count(" ") + 1 >= self._longest:
+            return default
+        return self.build().get(norm, default)
+
+
 def _name_spans(ids: list[int], names: list[tuple[str, ...]]) -> dict[str, tuple[int, ...]]:
-    """Reverse containment (instruction inside a name): every contiguous span of every name
-    but the whole name, which `names` already finds (an instruction equal to a name contains
-    it), and both callers take the union. Ids arrive ascending, so each tuple is sorted; a
-    name repeating a word repeats an id, which the callers' sets absorb."""
+    """Every contiguous span of every name but the whole name, with the ids of the names
+    holding it. Ids arrive ascending, so each tuple is sorted; a name repeating a word repeats
+    an id, which the callers' sets absorb."""
     multi = [(nid, ws) for nid, ws in zip(ids, names, strict=True) if len(ws) >= 2]
     spans = [w for _, ws in multi for w in ws]  # the one-word spans, most of them
     owners = [nid for nid, ws in multi for _ in ws]
