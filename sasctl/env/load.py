@@ -29,6 +29,7 @@ from sasctl.env.model import (
     SemanticTunables,
     Site,
     euclidean,
+    poi_rows,
     tunable_problems,
 )
 from sasctl.errors import EnvError, located
@@ -523,7 +524,7 @@ def _from_columns(entry: Any) -> Loaded | None:
             zip(ids, map(tuple.__new__, repeat(Node), zip(*node_cols, strict=True)), strict=True)
         )
         edges = EdgeRows.of(nodes, edge_cols)
-        pois = list(map(Poi, *poi_cols)) if poi_cols else []
+        pois = poi_rows(poi_cols) if poi_cols else []
     except (TypeError, ValueError, IndexError):
         return None
     return nodes, edges, notes, pois
@@ -567,7 +568,7 @@ def typed_pois(feats: typed.PoiFeatures, nodes: dict[int, Node]) -> list[Poi] | 
         for column, (_, default) in zip(texts, POI_TEXTS, strict=True)
     )
     attrs = tuple({} if a is None else a for a in attrs)
-    return list(map(Poi, obj_ids, cls, nearest, sig, cat, xs, ys, attrs, src))
+    return poi_rows((obj_ids, cls, nearest, sig, cat, xs, ys, attrs, src))
 
 
 def checked_pois(path: Path, data: bytes, nodes: dict[int, Node]) -> list[Poi]:

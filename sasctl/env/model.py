@@ -3,9 +3,11 @@
 from __future__ import annotations
 
 import math
+from collections import deque
 from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from functools import partial
+from itertools import repeat
 from typing import Any, NamedTuple, overload
 
 from sasctl.errors import UsageError
@@ -152,6 +154,24 @@ class Poi:
         """True for a designated seating / resting spot (§4.3, block 5)."""
         a = self.attributes
         return a.get("seating") is True or str(a.get("use", "")).lower() == "resting spot"
+
+
+# Each field's slot setter, in Poi's field order: `poi_rows` fills the slots in C.
+_POI_SLOTS = tuple(getattr(Poi, f).__set__ for f in Poi.__dataclass_fields__)
+
+
+def poi_rows(columns: Sequence[Sequence[Any]]) -> list[Poi]:
+    """`[Poi(*row) for row in zip(*columns)]` (columns in field order), filled column by column.
+
+    A fleet map builds 30,000 POIs, and the frozen dataclass's `__init__` (a Python call per
+    POI, an `object.__setattr__` per field) was half of reading them; the slots are set here by
+    their descriptors, from C loops. Poi has no `__post_init__` for this to skip (a test builds
+    both ways and compares every field).
+    """
+    out: list[Poi] = list(map(object.__new__, repeat(Poi, len(columns[0]))))
+    for put, column in zip(_POI_SLOTS, columns, strict=True):
+        deque(map(put, out, column), maxlen=0)
+    return out
 
 
 @dataclass(frozen=True, slots=True)

@@ -111,9 +111,10 @@ def poi_features(data: bytes) -> PoiFeatures | None:
 def split(feats: GraphFeatures) -> tuple[GraphFeatures, GraphFeatures]:
     """The nodes (Point features) and the edges, each in file order."""
     kinds = list(map(type, map(_GEOMETRY, feats)))  # map and compress iterate in C
+    n = kinds.count(_Point)
+    if kinds[:n].count(_Point) == n:  # nodes first, as Nav2's files and most others have them
+        return feats[:n], feats[n:]
     points = list(compress(feats, map(is_, kinds, repeat(_Point))))
-    if len(points) == len(feats):
-        return points, []
     return points, list(compress(feats, map(is_not, kinds, repeat(_Point))))
 
 
