@@ -7,6 +7,7 @@ from collections import Counter
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from functools import cache, cached_property
+from operator import attrgetter
 from pathlib import Path
 
 from sasctl.env.load import BUNDLED, load_map, load_policy, load_site
@@ -147,6 +148,8 @@ def env_files(directory: Path) -> EnvFiles:
 
 def metadata_pois(nodes: dict[int, Node]) -> list[Poi]:
     """One static POI per class a node's Nav2 metadata names, so Steps 5-6 can resolve it."""
+    if not any(map(_CLASSES, nodes.values())):  # most maps: one C pass, no Python loop
+        return []
     return [
         Poi(
             obj_id=f"{cls}_node{nid}".replace(" ", "_"),
@@ -161,6 +164,9 @@ def metadata_pois(nodes: dict[int, Node]) -> list[Poi]:
         for nid, node in sorted((nid, n) for nid, n in nodes.items() if n.classes)
         for cls in node.classes
     ]
+
+
+_CLASSES = attrgetter("classes")
 
 
 def _bare_note(directory: Path | None, files: EnvFiles, from_metadata: int) -> list[str]:
@@ -183,8 +189,10 @@ def load_env(directory: Path | None = None) -> Environment:
     """Load a map directory (only the route graph is required); `None` is the bundled FIIR map."""
     files = env_files(directory) if directory is not None else default_env_files()
     (nodes, edges, notes, pois), content_key = load_map(files.graph, files.pois)
-    taken = {p.obj_id for p in pois}
-    from_metadata = [p for p in metadata_pois(nodes) if p.obj_id not in taken]
+    from_metadata = metadata_pois(nodes)
+    if from_metadata:
+        taken = {p.obj_id for p in pois}
+        from_metadata = [p for p in from_metadata if p.obj_id not in taken]
     pois += from_metadata
     return Environment(
         files,
