@@ -68,20 +68,51 @@ def normalize_nocache(text: str) -> str:
     return normalize_regex(text)
 
 
-def normalize_many(texts: list[str]) -> list[tuple[str, ...]]:
-    """The words of `normalize_nocache` of each text; ASCII texts (map labels nearly always
-    are) in one pass.
-
-    Joined by newlines, translated and lowered as one string, then split back: 100,000 node
-    names cost one translate instead of 100,000 calls (and splitting a line into words is
-    what joining them with single spaces would undo). A text holding a newline, or any
-    non-ASCII text, takes the one-by-one path.
-    """
+def _translated(texts: list[str]) -> bytes | None:
+    """The texts joined by newlines, translated by `_ASCII_TABLE` and lowered as one string
+    (100,000 node names cost one translate instead of 100,000 calls); None when a text holds
+    a newline or any text is not ASCII (then each takes `normalize_nocache`)."""
     joined = "\n".join(texts)
     if not joined.isascii() or joined.count("\n") != len(texts) - 1 or not texts:
+        return None
+    return joined.encode().translate(_ASCII_TABLE).lower()
+
+
+def normalize_many(texts: list[str]) -> list[tuple[str, ...]]:
+    """The words of `normalize_nocache` of each text; ASCII texts (map labels nearly always
+    are) in one pass (splitting a line into words is what joining them with single spaces
+    would undo)."""
+    flat = _translated(texts)
+    if flat is None:
         return [tuple(normalize_nocache(t).split()) for t in texts]
-    lines = joined.encode().translate(_ASCII_TABLE).decode().lower().split("\n")
-    return list(map(tuple, map(str.split, lines)))
+    return list(map(tuple, map(str.split, flat.decode().split("\n"))))
+
+
+# Whitespace `str.split` splits ASCII text on, but for the space and the newline.
+_OTHER_SPACE = bytes(c for c in range(128) if chr(c).isspace() and c not in (10, 32))
+
+
+def normalize_lines(texts: list[str]) -> list[str]:
+    """`normalize_nocache` of each text; ASCII texts in one pass, as `normalize_many`.
+
+    The translated lines are already normalised when no line has two spaces in a row, a
+    space at either end, or other whitespace: then no text is split into words (a fleet
+    map's labels are indexed by their first word until an instruction holds one).
+    """
+    flat = _translated(texts)
+    if flat is None:
+        return list(map(normalize_nocache, texts))
+    lines = flat.decode().split("\n")
+    if (
+        b"  " in flat
+        or b" \n" in flat
+        or b"\n " in flat
+        or flat.startswith(b" ")
+        or flat.endswith(b" ")
+        or len(flat.translate(None, _OTHER_SPACE)) != len(flat)
+    ):
+        return [" ".join(line.split()) for line in lines]
+    return lines
 
 
 def tokenize_nocache(text: str) -> frozenset[str]:

@@ -11,9 +11,10 @@ from __future__ import annotations
 
 import sys
 from collections import Counter
-from collections.abc import Hashable, Iterable, Sequence
+from collections.abc import Callable, Hashable, Iterable, Sequence
+from functools import partial
 from itertools import chain, compress, repeat
-from operator import itemgetter
+from operator import attrgetter, itemgetter
 from pathlib import Path
 from typing import Generic, TypeVar
 
@@ -22,7 +23,7 @@ from sasctl.env import Environment, Poi, world
 from sasctl.env.load import gc_paused
 from sasctl.resolve import spatial
 from sasctl.resolve.spatial import NearestIndex, Ranked, rank_all
-from sasctl.text import normalize, normalize_many
+from sasctl.text import normalize, normalize_lines
 
 # Step 6 keywords (§4.2 names "closest", "nearest", "cel mai apropiat"); feminine and "aproape"
 # forms are the same request in Romanian.
@@ -41,17 +42,17 @@ def phrase(text: str) -> tuple[str, ...]:
     return tuple(normalize(text).split())
 
 
-def _labels(texts: list[str]) -> list[tuple[str, ...]]:
+def _lines(texts: list[str]) -> list[str]:
     # Labels unique to one node or object (names, obj_ids) would only churn the text cache.
-    return normalize_many(texts)
+    return normalize_lines(texts)
 
 
-def _repeating_labels(texts: list[str]) -> list[tuple[str, ...]]:
-    """`_labels` for texts that repeat (attribute values: "small", "window"): each distinct
+def _repeating_lines(texts: list[str]) -> list[str]:
+    """`_lines` for texts that repeat (attribute values: "small", "window"): each distinct
     text is normalised once."""
     distinct = list(dict.fromkeys(texts))
-    words = dict(zip(distinct, normalize_many(distinct), strict=True))
-    return list(map(words.__getitem__, texts))
+    lines = dict(zip(distinct, normalize_lines(distinct), strict=True))
+    return list(map(lines.__getitem__, texts))
 
 
 K = TypeVar("K", bound=Hashable)
@@ -105,16 +106,38 @@ class PhraseIndex(Generic[T]):
     first word ("plant 1" ... "plant 20000").
     """
 
+    # Set by `lazy`: the labels (normalised texts) and their payloads, until the index is built.
+    _pending: tuple[Sequence[str], Sequence[T] | Callable[[], Sequence[T]]] | None = None
+
     def __init__(self, entries: Iterable[tuple[tuple[str, ...], T]]) -> None:
         pairs = list(entries)
         self._index([w for w, _ in pairs], [p for _, p in pairs])
 
     @classmethod
-    def of(cls, labels: Sequence[tuple[str, ...]], payloads: Sequence[T]) -> PhraseIndex[T]:
-        """The index of labels[i] -> payloads[i] (the columns a fleet map is compiled from)."""
+    def lazy(
+        cls, lines: Sequence[str], payloads: Sequence[T] | Callable[[], Sequence[T]]
+    ) -> PhraseIndex[T]:
+        """The index of lines[i] (a normalised text) -> payloads[i] (or payloads()[i]), built by
+        the first `find` whose words hold a label's first word: until then only the first
+        words are kept.
+
+        A fleet map's 100,000 node names are a fifth of indexing it, and an instruction none
+        of whose words starts a name ("take me to the closest plant") never needs them.
+        """
         index = cls.__new__(cls)
-        index._index(labels, payloads)
+        index._first = frozenset(map(itemgetter(0), map(str.partition, lines, repeat(" "))))
+        index._first -= {""}
+        index._pending = (lines, payloads)
         return index
+
+    def build(self) -> None:
+        """Build a lazy index now (nothing for a built one)."""
+        pending = self._pending
+        if pending is not None:
+            lines, payloads = pending
+            labels = list(map(tuple, map(str.split, lines)))
+            self._index(labels, payloads() if callable(payloads) else payloads)
+            self._pending = None
 
     def _index(self, labels: Sequence[tuple[str, ...]], payloads: Sequence[T]) -> None:
         phrases = grouped(labels, payloads)
@@ -130,6 +153,8 @@ class PhraseIndex(Generic[T]):
         first = self._first
         if first.isdisjoint(words):
             return []
+        if self._pending is not None:
+            self.build()
         get = self._phrases.get
         hits: list[tuple[int, int, tuple[T, ...]]] = []
         n = len(words)
@@ -181,20 +206,24 @@ class Labels:
                 self.__dict__.update(state)
                 return
             self._compile(env)
-            self._complete()  # a cached entry serves every later run whole
+            self.complete()  # a cached entry serves every later run whole
             cache.store(CACHE_KIND, digest, {k: v for k, v in vars(self).items() if k != "env"})
 
     def _compile(self, env: Environment) -> None:
         pois = env.pois
         ids = sorted(env.nodes)
         nodes = env.nodes
-        name_words = _labels([nodes[nid].name for nid in ids])
-        self.names = PhraseIndex.of(name_words, ids)
-        self.name_spans = NameSpans(ids, name_words)
-        self.obj_ids = PhraseIndex.of(_labels([p.obj_id for p in pois]), range(len(pois)))
+        name_lines = _lines([nodes[nid].name for nid in ids])
+        # Names, obj_ids and attribute values are built where an instruction first holds one of
+        # their first words (`PhraseIndex.lazy`).
+        self.names = PhraseIndex.lazy(name_lines, ids)
+        self.name_spans = NameSpans(ids, name_lines)
+        obj_lines = _lines([p.obj_id for p in pois])
+        self.obj_ids = PhraseIndex.lazy(obj_lines, range(len(pois)))
         # An attribute counts once per (POI, attribute), so the payload is the attribute itself.
-        at, values = _attribute_columns(pois)
-        self.attributes = PhraseIndex.of(_repeating_labels(values), at)
+        self.attributes = PhraseIndex.lazy(
+            _repeating_lines(_attribute_values(pois)), partial(_attribute_places, pois)
+        )
         self.classes = PhraseIndex(
             (phrase(alias), p.class_name)
             for p in sorted({p.class_name: p for p in pois}.values(), key=lambda p: p.class_name)
@@ -206,8 +235,11 @@ class Labels:
         # map the grids are a fifth of indexing, and most instructions never reach Step 6.
         self._near: dict[str, NearestIndex] = {}
 
-    def _complete(self) -> None:
-        """Build what is otherwise built on first use (before the labels are cached)."""
+    def complete(self) -> None:
+        """Build every index now that is otherwise built on first use (before the labels are
+        cached, and for the bench's "every index" row)."""
+        for index in (self.names, self.obj_ids, self.attributes):
+            index.build()
         self.name_spans.build()
         for c in self.instances:
             self._nearest(c)
@@ -247,17 +279,19 @@ class NameSpans:
     an eighth of loading it) is built for the first text short enough to need it.
     """
 
-    __slots__ = ("_ids", "_names", "_longest", "_spans")
+    __slots__ = ("_ids", "_longest", "_names", "_spans")
 
-    def __init__(self, ids: list[int], names: list[tuple[str, ...]]) -> None:
+    def __init__(self, ids: list[int], names: list[str]) -> None:
+        """`names[i]`: the normalised name of node `ids[i]`."""
         self._ids, self._names = ids, names
-        self._longest = max(map(len, names), default=0)
+        self._longest = max(map(str.count, names, repeat(" ")), default=-1) + 1  # words
         self._spans: dict[str, tuple[int, ...]] | None = None
 
     def build(self) -> dict[str, tuple[int, ...]]:
         """The index of every span (built once)."""
         if self._spans is None:
-            self._spans = _name_spans(self._ids, self._names)
+            words = list(map(tuple, map(str.split, self._names)))
+            self._spans = _name_spans(self._ids, words)
             self._ids, self._names = [], []  # not needed again
         return self._spans
 
@@ -284,13 +318,28 @@ def _name_spans(ids: list[int], names: list[tuple[str, ...]]) -> dict[str, tuple
     return grouped(spans, owners)
 
 
-def _attribute_columns(pois: Sequence[Poi]) -> tuple[list[tuple[int, int]], list[str]]:
-    """((POI index, attribute index), label) of every attribute Step 4 scores, in POI order."""
-    dicts = [p.attributes for p in pois]
-    values = list(chain.from_iterable(map(dict.values, dicts)))
+_ATTRIBUTES = attrgetter("attributes")
+
+
+def _plain_attributes(pois: Sequence[Poi]) -> tuple[list[dict[str, object]], list[object]]:
+    """Each POI's attributes and all their values, in POI order."""
+    dicts = list(map(_ATTRIBUTES, pois))
+    return dicts, list(chain.from_iterable(map(dict.values, dicts)))
+
+
+def _attribute_values(pois: Sequence[Poi]) -> list[str]:
+    """The label of every attribute Step 4 scores, in POI order (`_attribute_places` order)."""
+    _, values = _plain_attributes(pois)
     if set(map(type, values)) <= {str}:  # every value is its own label
+        return values  # type: ignore[return-value]  # all str, just checked
+    return [v for p in pois for v in attribute_labels(p)]
+
+
+def _attribute_places(pois: Sequence[Poi]) -> list[tuple[int, int]]:
+    """(POI index, attribute index) of every label `_attribute_values` lists, in its order."""
+    dicts, values = _plain_attributes(pois)
+    if set(map(type, values)) <= {str}:
         lens = list(map(len, dicts))
         poi_at = chain.from_iterable(map(repeat, range(len(dicts)), lens))
-        return list(zip(poi_at, chain.from_iterable(map(range, lens)), strict=True)), values
-    pairs = [((i, k), v) for i, p in enumerate(pois) for k, v in enumerate(attribute_labels(p))]
-    return [at for at, _ in pairs], [v for _, v in pairs]
+        return list(zip(poi_at, chain.from_iterable(map(range, lens)), strict=True))
+    return [(i, k) for i, p in enumerate(pois) for k in range(len(attribute_labels(p)))]
