@@ -5,12 +5,14 @@ nodes (default 100,000: 30,000 POIs, 20,000 of them plants) is generated once un
 bench/_data/. Measured, SASCTL_BENCH_ROUNDS rounds each (median, min-max):
 
 - load + index: `load_env` on the three files, `Resolver(env)` and its first answer to "take
-  me to the closest plant" (every label index that instruction reads, the plants' Step 6
-  grid; a one-word instruction would build the name-span index on top, see labels.NameSpans),
-  cold (the map cache off: what the first run on a map pays, less writing the cache) and
-  warm (the cache written by a first run: every later run on the same files), against
-  `load_env` + the prepared linear scan's `prepare` + its first answer, and beside the floor:
-  reading and orjson-parsing the two GeoJSON files alone (no checks, no objects kept);
+  me to the closest plant" (the indexes that instruction reads: obj_ids, classes, the
+  plants' Step 6 grid; node names and attribute values only by their first words, which it
+  does not hold; see labels.PhraseIndex.lazy), cold (the map cache off: what the first run
+  on a map pays, less writing the cache), cold with every index built (`Labels.complete`:
+  the most the first instructions of a run can add) and warm (the cache written by a first
+  run: every later run on the same files), against `load_env` + the prepared linear scan's
+  `prepare` + its first answer, and beside the floor: reading and orjson-parsing the two
+  GeoJSON files alone (no checks, no objects kept);
 - per call, distinct spellings (every text cache misses) and, for Step 6, a different pose on
   each call: compiled against the prepared scan (bench/baseline_resolver.py).
 """
@@ -104,13 +106,15 @@ def own_cache(home: str) -> Iterator[None]:
 FIRST = "take me to the closest plant"
 
 
-def _load_and_index(d: Path) -> tuple[Resolver, float]:
-    """`load_env` + `Resolver` + the first "closest plant", and the seconds they took (a full
-    collection first, outside)."""
+def _load_and_index(d: Path, every: bool = False) -> tuple[Resolver, float]:
+    """`load_env` + `Resolver` + the first "closest plant" (with `every`, then every index built
+    on first use built too), and the seconds they took (a full collection first, outside)."""
     gc.collect()
     t0 = time.perf_counter()
     res = Resolver(load_env(d))
     res.resolve(FIRST, Pose(0.0, 0.0))
+    if every:
+        res.labels.complete()
     return res, time.perf_counter() - t0
 
 
@@ -120,6 +124,7 @@ def main(argv: list[str]) -> None:
     d = _map(n)
     rounds = table.rounds()
     cold: list[float] = []
+    every: list[float] = []
     warm: list[float] = []
     first: list[float] = []
     base: list[float] = []
@@ -129,6 +134,7 @@ def main(argv: list[str]) -> None:
             shutil.rmtree(Path(home) / "sasctl", ignore_errors=True)
             with cache_off():
                 cold.append(_load_and_index(d)[1])
+                every.append(_load_and_index(d, every=True)[1])
                 t0 = time.perf_counter()
                 prep = baseline_resolver.prepare(load_env(d), ())
                 baseline_resolver.resolve_prepared(prep, FIRST, Pose(0.0, 0.0))
@@ -141,25 +147,22 @@ def main(argv: list[str]) -> None:
     print(f"{n:,} nodes, {len(env.pois):,} POIs, {len(env.edges):,} edges")
     once = table.cell(table.Stat.of(first), "s")
     print(f"  first run on a map (cold + writing the cache): {once}")
+    parse = table.Stat.of(floor)
     rows = [
         table.record(
             table.Row(
-                f"map load + index, {n:,} nodes, cold",
+                f"map load + index, {n:,} nodes, {case}",
                 "s",
-                table.Stat.of(cold),
-                {"load + prepare scan": table.Stat.of(base), "parse only": table.Stat.of(floor)},
+                table.Stat.of(times),
+                {**against, "parse only": parse},
                 note="target <= 1 s",
             )
-        ),
-        table.record(
-            table.Row(
-                f"map load + index, {n:,} nodes, warm (cached)",
-                "s",
-                table.Stat.of(warm),
-                {"cold": table.Stat.of(cold), "parse only": table.Stat.of(floor)},
-                note="target <= 1 s",
-            )
-        ),
+        )
+        for case, times, against in (
+            ("cold", cold, {"load + prepare scan": table.Stat.of(base)}),
+            ("cold, every index", every, {"cold": table.Stat.of(cold)}),
+            ("warm (cached)", warm, {"cold": table.Stat.of(cold)}),
+        )
     ]
     side = max(p.x for p in env.pois)
     rng = random.Random(5)
