@@ -1,5 +1,5 @@
 """`python -m sasctl` runs the command-line interface."""
 
-from sasctl.cli import entry
+from sasctl.console import entry
 
 entry()

@@ -7,7 +7,6 @@ import math
 from collections import Counter
 from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
-from dataclasses import dataclass
 from functools import cache
 from itertools import repeat
 from operator import attrgetter
@@ -722,13 +721,18 @@ def _read_yaml(path: Path) -> Any:
     return {} if doc is None else doc
 
 
-@dataclass(frozen=True)
 class _Section:
-    """One mapping of policy.yaml, read key by key; an error names `section.key`."""
+    """One mapping of policy.yaml, read key by key; an error names `section.key`.
 
-    path: Path
-    where: str  # the dotted name of this mapping ("" at the top level)
-    data: dict[str, Any]
+    A plain class, not a dataclass: this module is imported on every start-up, and creating
+    a dataclass (compiling its generated methods, ~0.7 ms) costs more than reading a policy."""
+
+    __slots__ = ("data", "path", "where")
+
+    def __init__(self, path: Path, where: str, data: dict[str, Any]) -> None:
+        self.path = path
+        self.where = where  # the dotted name of this mapping ("" at the top level)
+        self.data = data
 
     def field(self, key: str) -> str:
         return f"{self.where}.{key}" if self.where else key
