@@ -115,17 +115,21 @@ class PhraseIndex(Generic[T]):
 
     @classmethod
     def lazy(
-        cls, lines: Sequence[str], payloads: Sequence[T] | Callable[[], Sequence[T]]
+        cls,
+        lines: Sequence[str],
+        payloads: Sequence[T] | Callable[[], Sequence[T]],
+        repeating: bool = False,
     ) -> PhraseIndex[T]:
         """The index of lines[i] (a normalised text) -> payloads[i] (or payloads()[i]), built by
         the first `find` whose words hold a label's first word: until then only the first
-        words are kept.
+        words are kept (`repeating`: the lines repeat, so take them from the distinct ones).
 
         A fleet map's 100,000 node names are a fifth of indexing it, and an instruction none
         of whose words starts a name ("take me to the closest plant") never needs them.
         """
         index = cls.__new__(cls)
-        index._first = frozenset(map(itemgetter(0), map(str.partition, lines, repeat(" "))))
+        texts = dict.fromkeys(lines) if repeating else lines
+        index._first = frozenset(map(itemgetter(0), map(str.partition, texts, repeat(" "))))
         index._first -= {""}
         index._pending = (lines, payloads)
         return index
@@ -222,7 +226,9 @@ class Labels:
         self.obj_ids = PhraseIndex.lazy(obj_lines, range(len(pois)))
         # An attribute counts once per (POI, attribute), so the payload is the attribute itself.
         self.attributes = PhraseIndex.lazy(
-            _repeating_lines(_attribute_values(pois)), partial(_attribute_places, pois)
+            _repeating_lines(_attribute_values(pois)),
+            partial(_attribute_places, pois),
+            repeating=True,
         )
         self.classes = PhraseIndex(
             (phrase(alias), p.class_name)
