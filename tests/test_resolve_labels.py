@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import pickle
 from pathlib import Path
 
 import pytest
@@ -107,3 +108,10 @@ def test_labels_built_on_first_use_answer_as_labels_built_whole(
     first = Resolver(env)
     first.resolve("take me to the closest plant", Pose(7.0, 9.0))
     assert first.labels.names._pending is not None  # no word of it starts a node name
+
+
+def test_name_spans_pickle_as_the_built_index() -> None:
+    spans = NameSpans([1, 2], ["room 5", "lab b 2"])
+    again = pickle.loads(pickle.dumps(spans))
+    assert again.build() == spans.build() == _name_spans([1, 2], [("room", "5"), ("lab", "b", "2")])
+    assert again.get("b") == (2,) and again.get("room 5") == ()

@@ -295,11 +295,19 @@ class NameSpans:
 
     def build(self) -> dict[str, tuple[int, ...]]:
         """The index of every span (built once)."""
-        if self._spans is None:
+        spans = self._spans
+        if spans is None:  # two threads may both build it: each builds the same
             words = list(map(tuple, map(str.split, self._names)))
-            self._spans = _name_spans(self._ids, words)
-            self._ids, self._names = [], []  # not needed again
-        return self._spans
+            spans = self._spans = _name_spans(self._ids, words)
+        return spans
+
+    # A cached entry holds the built index alone (the names it is built from are not needed).
+    def __getstate__(self) -> tuple[int, dict[str, tuple[int, ...]]]:
+        return self._longest, self.build()
+
+    def __setstate__(self, state: tuple[int, dict[str, tuple[int, ...]]]) -> None:
+        self._longest, self._spans = state
+        self._ids, self._names = [], []
 
     def get(self, norm: str, default: tuple[int, ...] = ()) -> tuple[int, ...]:
         """The nodes whose name holds `norm` (a normalised text) as a shorter span."""
