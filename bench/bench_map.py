@@ -106,16 +106,17 @@ def own_cache(home: str) -> Iterator[None]:
 FIRST = "take me to the closest plant"
 
 
-def _load_and_index(d: Path, every: bool = False) -> tuple[Resolver, float]:
+def _load_and_index(d: Path, every: bool = False) -> tuple[Resolver, float, float]:
     """`load_env` + `Resolver` + the first "closest plant" (with `every`, then every index built
-    on first use built too), and the seconds they took (a full collection first, outside)."""
+    on first use built too), and the wall and CPU seconds they took (a full collection first,
+    outside). On the shared machine the wall time also holds the waits for a core."""
     gc.collect()
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     res = Resolver(load_env(d))
     res.resolve(FIRST, Pose(0.0, 0.0))
     if every:
         res.labels.complete()
-    return res, time.perf_counter() - t0
+    return res, time.perf_counter() - t0, time.process_time() - c0
 
 
 def main(argv: list[str]) -> None:
@@ -124,6 +125,7 @@ def main(argv: list[str]) -> None:
     d = _map(n)
     rounds = table.rounds()
     cold: list[float] = []
+    cold_cpu: list[float] = []
     every: list[float] = []
     warm: list[float] = []
     first: list[float] = []
@@ -133,20 +135,23 @@ def main(argv: list[str]) -> None:
         for _ in range(rounds):
             shutil.rmtree(Path(home) / "sasctl", ignore_errors=True)
             with cache_off():
-                cold.append(_load_and_index(d)[1])
+                _, seconds, cpu = _load_and_index(d)
+                cold.append(seconds)
+                cold_cpu.append(cpu)
                 every.append(_load_and_index(d, every=True)[1])
                 t0 = time.perf_counter()
                 prep = baseline_resolver.prepare(load_env(d), ())
                 baseline_resolver.resolve_prepared(prep, FIRST, Pose(0.0, 0.0))
                 base.append(time.perf_counter() - t0)
             first.append(_load_and_index(d)[1])  # writes the cache
-            res, seconds = _load_and_index(d)
+            res, seconds, _ = _load_and_index(d)
             warm.append(seconds)
             floor.append(_parse_floor(d))
     env = res.env
     print(f"{n:,} nodes, {len(env.pois):,} POIs, {len(env.edges):,} edges")
     once = table.cell(table.Stat.of(first), "s")
     print(f"  first run on a map (cold + writing the cache): {once}")
+    print(f"  cold, CPU time of this process: {table.cell(table.Stat.of(cold_cpu), 's')}")
     parse = table.Stat.of(floor)
     rows = [
         table.record(
