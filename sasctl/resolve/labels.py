@@ -217,12 +217,12 @@ class Labels:
         pois = env.pois
         ids = sorted(env.nodes)
         nodes = env.nodes
-        name_lines = _lines([nodes[nid].name for nid in ids])
+        name_lines = _lines(list(map(_NAME, map(nodes.__getitem__, ids))))
         # Names, obj_ids and attribute values are built where an instruction first holds one of
         # their first words (`PhraseIndex.lazy`).
         self.names = PhraseIndex.lazy(name_lines, ids)
         self.name_spans = NameSpans(ids, name_lines)
-        obj_lines = _lines([p.obj_id for p in pois])
+        obj_lines = _lines(list(map(_OBJ_ID, pois)))
         self.obj_ids = PhraseIndex.lazy(obj_lines, range(len(pois)))
         # An attribute counts once per (POI, attribute), so the payload is the attribute itself.
         self.attributes = PhraseIndex.lazy(
@@ -230,12 +230,10 @@ class Labels:
             partial(_attribute_places, pois),
             repeating=True,
         )
+        self.instances = grouped(list(map(_CLASS_NAME, pois)), range(len(pois)))
         self.classes = PhraseIndex(
-            (phrase(alias), p.class_name)
-            for p in sorted({p.class_name: p for p in pois}.values(), key=lambda p: p.class_name)
-            for alias in class_aliases(p.class_name)
+            (phrase(alias), c) for c in sorted(self.instances) for alias in class_aliases(c)
         )
-        self.instances = grouped([p.class_name for p in pois], range(len(pois)))
         self.proximity = PhraseIndex((phrase(k), k) for k in PROXIMITY)
         # Step 6's index of a class is built when a pose first asks for that class: on a fleet
         # map the grids are a fifth of indexing, and most instructions never reach Step 6.
@@ -332,7 +330,8 @@ def _name_spans(ids: list[int], names: list[tuple[str, ...]]) -> dict[str, tuple
     return grouped(spans, owners)
 
 
-_ATTRIBUTES = attrgetter("attributes")
+_ATTRIBUTES, _CLASS_NAME = attrgetter("attributes"), attrgetter("class_name")
+_NAME, _OBJ_ID = attrgetter("name"), attrgetter("obj_id")
 
 
 def _plain_attributes(pois: Sequence[Poi]) -> tuple[list[dict[str, object]], list[object]]:
