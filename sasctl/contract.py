@@ -52,7 +52,7 @@ class Manifest:
 
 def build_manifest(env: Environment, dynamic: Iterable[Poi] = ()) -> Manifest:
     """The manifest for one decision cycle: the env's graph and POIs, plus dynamic detections."""
-    return Manifest(env.nodes, env.pois + tuple(dynamic), env.policy.allowed_actions, env.site)
+    return Manifest(env.nodes, (*env.pois, *dynamic), env.policy.allowed_actions, env.site)
 
 
 @dataclass(frozen=True, slots=True)

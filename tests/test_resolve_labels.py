@@ -13,7 +13,7 @@ from hypothesis import strategies as st
 from bench.synth_map import write_map
 from sasctl import cache
 from sasctl.env import Pose, load_env
-from sasctl.env.model import Poi, poi_rows
+from sasctl.env.model import Poi, PoiRows, poi_rows
 from sasctl.resolve.labels import NameSpans, PhraseIndex, _name_spans
 from sasctl.resolve.resolver import Resolver
 from sasctl.text import normalize_lines, normalize_many, normalize_nocache
@@ -115,3 +115,23 @@ def test_name_spans_pickle_as_the_built_index() -> None:
     again = pickle.loads(pickle.dumps(spans))
     assert again.build() == spans.build() == _name_spans([1, 2], [("room", "5"), ("lab", "b", "2")])
     assert again.get("b") == (2,) and again.get("room 5") == ()
+
+
+def test_poi_rows_build_each_poi_once_and_stand_for_the_tuple() -> None:
+    rows = [
+        (f"plant_{i}", "potted plant", i, "none", "decor", float(i), -1.0, {"n": str(i)}, "s")
+        for i in range(5)
+    ]
+    want = tuple(Poi(*row) for row in rows)
+    lazy = PoiRows(list(zip(*rows, strict=True)))
+    assert len(lazy) == 5 and lazy.column("x") == (0.0, 1.0, 2.0, 3.0, 4.0)
+    one = lazy[3]
+    assert one == want[3] and one.attributes == {"n": "3"} and lazy[-2] is one
+    assert lazy._all is None  # reading one POI built only that one
+    assert lazy == want and want == lazy and list(lazy) == list(want)
+    assert list(lazy)[3] is one and lazy[1:3] == want[1:3]
+    assert pickle.loads(pickle.dumps(lazy)) == want
+    with pytest.raises(IndexError):
+        lazy[5]
+    with pytest.raises(ValueError):
+        PoiRows([("a",), ("b", "c")])

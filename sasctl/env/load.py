@@ -23,12 +23,12 @@ from sasctl.env.model import (
     Node,
     Perception,
     Poi,
+    PoiRows,
     Policy,
     Promotion,
     SemanticTunables,
     Site,
     euclidean,
-    poi_rows,
     tunable_problems,
 )
 from sasctl.errors import EnvError, located
@@ -454,7 +454,7 @@ CACHED_FROM_BYTES = TYPED_FROM_BYTES
 CACHE_KIND = "maps"
 _BUILDERS = ("load.py", "typed.py", "model.py")
 
-Loaded = tuple[dict[int, Node], Sequence[Edge], list[str], list[Poi]]
+Loaded = tuple[dict[int, Node], Sequence[Edge], list[str], Sequence[Poi]]
 
 
 def load_map(graph: Path, pois: Path | None) -> tuple[Loaded, str | None]:
@@ -508,7 +508,10 @@ def _to_columns(loaded: Loaded) -> tuple[Any, ...]:
         edge_cols = ([e.id for e in edges], [e.start for e in edges], [e.end for e in edges],
                      [e.cost for e in edges])  # fmt: skip
     node_cols = tuple(zip(*map(_NODE_COLUMNS, nodes.values()), strict=True))
-    poi_cols = tuple(zip(*map(_POI_COLUMNS, pois), strict=True))
+    if isinstance(pois, PoiRows):
+        poi_cols = pois.columns()
+    else:  # the checker's POIs
+        poi_cols = tuple(zip(*map(_POI_COLUMNS, pois), strict=True))
     return (_COLUMNS_FORMAT, node_cols, edge_cols, notes, poi_cols)
 
 
@@ -523,13 +526,13 @@ def _from_columns(entry: Any) -> Loaded | None:
             zip(ids, map(tuple.__new__, repeat(Node), zip(*node_cols, strict=True)), strict=True)
         )
         edges = EdgeRows.of(nodes, edge_cols)
-        pois = poi_rows(poi_cols) if poi_cols else []
+        pois: Sequence[Poi] = PoiRows(poi_cols) if poi_cols else []
     except (TypeError, ValueError, IndexError):
         return None
     return nodes, edges, notes, pois
 
 
-def load_pois(path: Path, nodes: dict[int, Node]) -> list[Poi]:
+def load_pois(path: Path, nodes: dict[int, Node]) -> Sequence[Poi]:
     """Static POI GeoJSON; every POI must name an existing nearest node.
 
     As in `load_graph`, values are tested inline and only a failing one goes to the checker.
@@ -538,7 +541,7 @@ def load_pois(path: Path, nodes: dict[int, Node]) -> list[Poi]:
         return _load_pois(path, read_input(path, MAX_MAP_BYTES), nodes)
 
 
-def _load_pois(path: Path, data: bytes, nodes: dict[int, Node]) -> list[Poi]:
+def _load_pois(path: Path, data: bytes, nodes: dict[int, Node]) -> Sequence[Poi]:
     if len(data) >= TYPED_FROM_BYTES:
         from sasctl.env import typed
 
@@ -549,7 +552,7 @@ def _load_pois(path: Path, data: bytes, nodes: dict[int, Node]) -> list[Poi]:
     return checked_pois(path, data, nodes)
 
 
-def typed_pois(feats: typed.PoiFeatures, nodes: dict[int, Node]) -> list[Poi] | None:
+def typed_pois(feats: typed.PoiFeatures, nodes: dict[int, Node]) -> Sequence[Poi] | None:
     """`checked_pois`'s result from decoded features, or None where it would look closer (an
     empty or repeated obj_id, a nearest node that is not one) and so must read the file.
 
@@ -567,7 +570,7 @@ def typed_pois(feats: typed.PoiFeatures, nodes: dict[int, Node]) -> list[Poi] | 
         for column, (_, default) in zip(texts, POI_TEXTS, strict=True)
     )
     attrs = tuple({} if a is None else a for a in attrs)
-    return poi_rows((obj_ids, cls, nearest, sig, cat, xs, ys, attrs, src))
+    return PoiRows((obj_ids, cls, nearest, sig, cat, xs, ys, attrs, src))
 
 
 def checked_pois(path: Path, data: bytes, nodes: dict[int, Node]) -> list[Poi]:

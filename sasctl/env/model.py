@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import operator
 from collections import deque
 from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
@@ -172,6 +173,78 @@ def poi_rows(columns: Sequence[Sequence[Any]]) -> list[Poi]:
     for put, column in zip(_POI_SLOTS, columns, strict=True):
         deque(map(put, out, column), maxlen=0)
     return out
+
+
+class PoiRows(Sequence[Poi]):
+    """A fleet map's POIs as columns (in Poi's field order), each `Poi` built on first use.
+
+    Indexing the labels reads the columns; resolving reads the one POI it answers with. A
+    POI read by index is built alone; iterating builds the rest (the ones already built are
+    kept, so a POI is one object however it was reached). Equal to any sequence of the same
+    POIs, as the tuple it stands for.
+    """
+
+    __slots__ = ("_all", "_columns", "_one")
+
+    def __init__(self, columns: Sequence[Sequence[Any]]) -> None:
+        if len(columns) != len(_POI_SLOTS) or len({len(c) for c in columns}) > 1:
+            raise ValueError("POI columns: one per field, all of one length")
+        self._columns = tuple(columns)
+        self._one: dict[int, Poi] = {}
+        self._all: tuple[Poi, ...] | None = None
+
+    def column(self, name: str) -> Sequence[Any]:
+        """One field of every POI (`obj_id`, `class_name`, ..., in order)."""
+        return self._columns[_POI_FIELD_INDEX[name]]
+
+    def columns(self) -> tuple[Sequence[Any], ...]:
+        """Every field's column, in Poi's field order (what the map cache keeps)."""
+        return self._columns
+
+    def _built(self) -> tuple[Poi, ...]:
+        if self._all is None:
+            out = poi_rows(self._columns)
+            for i, poi in self._one.items():
+                out[i] = poi
+            self._all = tuple(out)
+        return self._all
+
+    def __len__(self) -> int:
+        return len(self._columns[0])
+
+    @overload
+    def __getitem__(self, index: int) -> Poi: ...
+    @overload
+    def __getitem__(self, index: slice) -> tuple[Poi, ...]: ...
+    def __getitem__(self, index: int | slice) -> Poi | tuple[Poi, ...]:
+        if self._all is not None or isinstance(index, slice):
+            return self._built()[index]
+        poi = self._one.get(index)
+        if poi is None:
+            i = range(len(self))[index]  # IndexError, and a negative index made positive
+            poi = self._one.get(i)
+            if poi is None:
+                poi = self._one[i] = poi_rows([(c[i],) for c in self._columns])[0]
+        return poi
+
+    def __iter__(self) -> Iterator[Poi]:
+        return iter(self._built())
+
+    def __eq__(self, other: object) -> bool:
+        if isinstance(other, PoiRows | tuple | list):
+            return len(self) == len(other) and all(map(operator.eq, self, other))
+        return NotImplemented
+
+    __hash__ = None  # type: ignore[assignment]  # as a list's: equal to sequences, not hashable
+
+    def __repr__(self) -> str:
+        return f"PoiRows({len(self)} POIs)"
+
+    def __reduce__(self) -> tuple[type[PoiRows], tuple[tuple[Sequence[Any], ...]]]:
+        return PoiRows, (self._columns,)
+
+
+_POI_FIELD_INDEX = {f: i for i, f in enumerate(Poi.__dataclass_fields__)}
 
 
 @dataclass(frozen=True, slots=True)

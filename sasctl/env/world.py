@@ -11,7 +11,7 @@ from operator import attrgetter
 from pathlib import Path
 
 from sasctl.env.load import BUNDLED, load_map, load_policy, load_site
-from sasctl.env.model import Edge, EdgeRows, Node, Poi, Policy, Site, euclidean
+from sasctl.env.model import Edge, EdgeRows, Node, Poi, PoiRows, Policy, Site, euclidean
 from sasctl.errors import EnvError
 
 # Any other GeoJSON last: Nav2's own test graphs have names such as error_codes.geojson.
@@ -44,7 +44,7 @@ class Environment:
     files: EnvFiles
     nodes: dict[int, Node]
     edges: Sequence[Edge]  # a fleet map's are built on first use (`EdgeRows`)
-    pois: tuple[Poi, ...]
+    pois: Sequence[Poi]  # a fleet map's are built on first use (`PoiRows`)
     policy: Policy
     site: Site = field(default_factory=Site)
     notes: tuple[str, ...] = ()  # what the loader accepted but a user should know
@@ -103,7 +103,7 @@ class Environment:
     def with_objects(self, objects: tuple[Poi, ...]) -> Environment:
         """The same world with live objects beside the static POIs (the v4.8 admitted ones):
         site description and loader notes kept, no cache key (a derived world)."""
-        return replace(self, pois=self.pois + objects, content_key=None)
+        return replace(self, pois=(*self.pois, *objects), content_key=None)
 
     def classes(self) -> Counter[str]:
         """POI count by class name."""
@@ -194,12 +194,12 @@ def load_env(directory: Path | None = None) -> Environment:
     if from_metadata:
         taken = {p.obj_id for p in pois}
         from_metadata = [p for p in from_metadata if p.obj_id not in taken]
-    pois += from_metadata
     return Environment(
         files,
         nodes,
         edges if isinstance(edges, EdgeRows) else tuple(edges),
-        tuple(pois),
+        # A fleet map's POIs stay columns (`PoiRows`) unless node metadata adds some.
+        pois if isinstance(pois, PoiRows) and not from_metadata else (*pois, *from_metadata),
         load_policy(files.policy) if files.policy is not None else Policy(),
         load_site(files.site) if files.site is not None else Site(),
         (*_bare_note(directory, files, len(from_metadata)), *notes),

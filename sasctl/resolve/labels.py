@@ -16,11 +16,12 @@ from functools import partial
 from itertools import chain, compress, repeat
 from operator import attrgetter, itemgetter
 from pathlib import Path
-from typing import Generic, TypeVar
+from typing import Any, Generic, TypeVar
 
 from sasctl import cache, text
 from sasctl.env import Environment, Poi, world
 from sasctl.env.load import gc_paused
+from sasctl.env.model import PoiRows
 from sasctl.resolve import spatial
 from sasctl.resolve.spatial import NearestIndex, Ranked, rank_all
 from sasctl.text import normalize, normalize_lines
@@ -222,7 +223,7 @@ class Labels:
         # their first words (`PhraseIndex.lazy`).
         self.names = PhraseIndex.lazy(name_lines, ids)
         self.name_spans = NameSpans(ids, name_lines)
-        obj_lines = _lines(list(map(_OBJ_ID, pois)))
+        obj_lines = _lines(list(_column(pois, "obj_id")))
         self.obj_ids = PhraseIndex.lazy(obj_lines, range(len(pois)))
         # An attribute counts once per (POI, attribute), so the payload is the attribute itself.
         self.attributes = PhraseIndex.lazy(
@@ -230,7 +231,7 @@ class Labels:
             partial(_attribute_places, pois),
             repeating=True,
         )
-        self.instances = grouped(list(map(_CLASS_NAME, pois)), range(len(pois)))
+        self.instances = grouped(_column(pois, "class_name"), range(len(pois)))
         self.classes = PhraseIndex(
             (phrase(alias), c) for c in sorted(self.instances) for alias in class_aliases(c)
         )
@@ -251,9 +252,9 @@ class Labels:
     def _nearest(self, class_name: str) -> NearestIndex:
         near = self._near.get(class_name)
         if near is None:
-            pois = self.env.pois
+            xs, ys = _column(self.env.pois, "x"), _column(self.env.pois, "y")
             inst = self.instances[class_name]
-            near = self._near[class_name] = NearestIndex([(pois[i].x, pois[i].y, i) for i in inst])
+            near = self._near[class_name] = NearestIndex([(xs[i], ys[i], i) for i in inst])
         return near
 
     def nearest_two(self, class_name: str, x: float, y: float) -> Ranked:
@@ -330,13 +331,19 @@ def _name_spans(ids: list[int], names: list[tuple[str, ...]]) -> dict[str, tuple
     return grouped(spans, owners)
 
 
-_ATTRIBUTES, _CLASS_NAME = attrgetter("attributes"), attrgetter("class_name")
-_NAME, _OBJ_ID = attrgetter("name"), attrgetter("obj_id")
+_NAME = attrgetter("name")
 
 
-def _plain_attributes(pois: Sequence[Poi]) -> tuple[list[dict[str, object]], list[object]]:
+def _column(pois: Sequence[Poi], name: str) -> Sequence[Any]:
+    """One field of every POI: a fleet map's column as loaded (no `Poi` built), else read."""
+    if isinstance(pois, PoiRows):
+        return pois.column(name)
+    return list(map(attrgetter(name), pois))
+
+
+def _plain_attributes(pois: Sequence[Poi]) -> tuple[Sequence[dict[str, object]], list[object]]:
     """Each POI's attributes and all their values, in POI order."""
-    dicts = list(map(_ATTRIBUTES, pois))
+    dicts = _column(pois, "attributes")
     return dicts, list(chain.from_iterable(map(dict.values, dicts)))
 
 
