@@ -220,11 +220,12 @@ class PoiRows(Sequence[Poi]):
         if self._all is not None or isinstance(index, slice):
             return self._built()[index]
         poi = self._one.get(index)
+        if poi is not None:
+            return poi
+        i = range(len(self._columns[0]))[index]  # IndexError; a negative index made positive
+        poi = self._one.get(i)
         if poi is None:
-            i = range(len(self))[index]  # IndexError, and a negative index made positive
-            poi = self._one.get(i)
-            if poi is None:
-                poi = self._one[i] = poi_rows([(c[i],) for c in self._columns])[0]
+            poi = self._one[i] = Poi(*[c[i] for c in self._columns])
         return poi
 
     def __iter__(self) -> Iterator[Poi]:
