@@ -207,3 +207,19 @@ def test_with_objects_keeps_the_site_and_notes_and_drops_the_cache_key() -> None
     assert live.pois == env.pois + extra
     assert (live.site, live.notes, live.content_key) == (Site(robot="R2"), ("a note",), None)
     assert live.site.header.startswith("You are the navigation brain of R2")
+
+
+def test_env_show_lists_a_fleet_maps_nodes_bounded_in_a_table_only(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    from sasctl.views import env as view
+
+    monkeypatch.setattr(view, "LISTED", 5)  # FIIR's 24 nodes stand in for a fleet map's
+    table = run_cli("env", "show").stdout
+    assert "14 more" in table
+    csv = run_cli("env", "show", "--format", "csv").stdout
+    assert len(csv.splitlines()) >= 24 and "more" not in csv
+    doc = json.loads(run_cli("env", "show", "--format", "json").stdout)
+    assert len(doc["nodes"]) == 24
+    node = {r.split("│")[1].strip() for r in table.splitlines() if r.count("│") >= 5} - {"id", "…"}
+    assert node == {str(i) for i in (*range(5), *range(19, 24))}

@@ -61,9 +61,14 @@ class Environment:
             adj.setdefault(e.start, []).append((e.end, e.length))
         return adj
 
+    @cached_property
+    def _poi_nodes(self) -> frozenset[int]:
+        # One pass over the POIs: `env show` asks for every node (nodes x POIs scans before).
+        return frozenset(p.nearest_node_id for p in self.pois)
+
     def node_type(self, node_id: int) -> str:
         """'POI' when a static object names this node as nearest, else 'junction'."""
-        return "POI" if any(p.nearest_node_id == node_id for p in self.pois) else "junction"
+        return "POI" if node_id in self._poi_nodes else "junction"
 
     def distance(self, x: float, y: float, node_id: int) -> float:
         """Euclidean distance from a position to a node."""

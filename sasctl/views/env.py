@@ -44,13 +44,29 @@ def env_summary(e: Environment) -> dict[str, Any]:
     }
 
 
+# A terminal table lists every node up to 2 x LISTED, beyond that the first and the last LISTED
+# (a fleet map's 100,000 rows take a minute to draw and nobody reads them); csv, md and json
+# list them all.
+LISTED = 100
+
+
+def _listed(rows: list[dict[str, Any]], fmt: Format) -> list[dict[str, Any]]:
+    if fmt is not Format.table or len(rows) <= 2 * LISTED:
+        return rows
+    more = {"id": "…", "name": f"{len(rows) - 2 * LISTED:,} more", "x": "", "y": "", "type": ""}
+    return [*rows[:LISTED], more, *rows[-LISTED:]]
+
+
 def show_env(e: Environment, fmt: Format) -> None:
     """Print the environment summary."""
     s = env_summary(e)
     if fmt is Format.json:
         out(json_text(s))
         return
-    print_rows(s["nodes"], ["id", "name", "x", "y", "type"], fmt, title=f"{len(s['nodes'])} nodes")
+    print_rows(
+        _listed(s["nodes"], fmt), ["id", "name", "x", "y", "type"], fmt,
+        title=f"{len(s['nodes'])} nodes",
+    )  # fmt: skip
     by_class = [{"class": k, "count": v} for k, v in s["pois_by_class"].items()]
     print_rows(
         by_class, ["class", "count"], fmt, title=f"{len(e.pois)} POIs in {len(by_class)} classes"
