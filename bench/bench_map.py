@@ -4,11 +4,15 @@
 nodes (default 100,000: 30,000 POIs, 20,000 of them plants) is generated once under
 bench/_data/. Measured, SASCTL_BENCH_ROUNDS rounds each (median, min-max):
 
-- load + index: `load_env` on the three files and `Resolver(env)` (every label, the Step 6
-  grid), cold (the map cache off: what the first run on a map pays, less writing the cache)
-  and warm (the cache written by a first run: every later run on the same files), against
-  `load_env` + the prepared linear scan's `prepare`, and beside the floor: reading and
-  orjson-parsing the two GeoJSON files alone (no checks, no objects kept);
+- load + index: `load_env` on the three files, `Resolver(env)` and its first answer to "take
+  me to the closest plant" (the indexes that instruction reads: obj_ids, classes, the
+  plants' Step 6 grid; node names and attribute values only by their first words, which it
+  does not hold; see labels.PhraseIndex.lazy), cold (the map cache off: what the first run
+  on a map pays, less writing the cache), cold with every index built (`Labels.complete`:
+  the most the first instructions of a run can add) and warm (the cache written by a first
+  run: every later run on the same files), against `load_env` + the prepared linear scan's
+  `prepare` + its first answer, and beside the floor: reading and orjson-parsing the two
+  GeoJSON files alone (no checks, no objects kept);
 - per call, distinct spellings (every text cache misses) and, for Step 6, a different pose on
   each call: compiled against the prepared scan (bench/baseline_resolver.py).
 """
@@ -95,12 +99,24 @@ def own_cache(home: str) -> Iterator[None]:
             os.environ["XDG_CACHE_HOME"] = was
 
 
-def _load_and_index(d: Path) -> tuple[Resolver, float]:
-    """`load_env` + `Resolver`, and the seconds they took (a full collection first, outside)."""
+# What the load + index rows time after `Resolver(env)`: the first answer to Step 6's case, so
+# that the indexes built where a step first needs them (Step 6's grid of the class asked for,
+# the name-span index for a text short enough to be inside a name) are paid for when that
+# step needs them, as a user's first instruction pays.
+FIRST = "take me to the closest plant"
+
+
+def _load_and_index(d: Path, every: bool = False) -> tuple[Resolver, float, float]:
+    """`load_env` + `Resolver` + the first "closest plant" (with `every`, then every index built
+    on first use built too), and the wall and CPU seconds they took (a full collection first,
+    outside). On the shared machine the wall time also holds the waits for a core."""
     gc.collect()
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     res = Resolver(load_env(d))
-    return res, time.perf_counter() - t0
+    res.resolve(FIRST, Pose(0.0, 0.0))
+    if every:
+        res.labels.complete()
+    return res, time.perf_counter() - t0, time.process_time() - c0
 
 
 def main(argv: list[str]) -> None:
@@ -109,6 +125,8 @@ def main(argv: list[str]) -> None:
     d = _map(n)
     rounds = table.rounds()
     cold: list[float] = []
+    cold_cpu: list[float] = []
+    every: list[float] = []
     warm: list[float] = []
     first: list[float] = []
     base: list[float] = []
@@ -117,37 +135,39 @@ def main(argv: list[str]) -> None:
         for _ in range(rounds):
             shutil.rmtree(Path(home) / "sasctl", ignore_errors=True)
             with cache_off():
-                cold.append(_load_and_index(d)[1])
+                _, seconds, cpu = _load_and_index(d)
+                cold.append(seconds)
+                cold_cpu.append(cpu)
+                every.append(_load_and_index(d, every=True)[1])
                 t0 = time.perf_counter()
                 prep = baseline_resolver.prepare(load_env(d), ())
+                baseline_resolver.resolve_prepared(prep, FIRST, Pose(0.0, 0.0))
                 base.append(time.perf_counter() - t0)
             first.append(_load_and_index(d)[1])  # writes the cache
-            res, seconds = _load_and_index(d)
+            res, seconds, _ = _load_and_index(d)
             warm.append(seconds)
             floor.append(_parse_floor(d))
     env = res.env
     print(f"{n:,} nodes, {len(env.pois):,} POIs, {len(env.edges):,} edges")
     once = table.cell(table.Stat.of(first), "s")
     print(f"  first run on a map (cold + writing the cache): {once}")
+    print(f"  cold, CPU time of this process: {table.cell(table.Stat.of(cold_cpu), 's')}")
+    parse = table.Stat.of(floor)
     rows = [
         table.record(
             table.Row(
-                f"map load + index, {n:,} nodes, cold",
+                f"map load + index, {n:,} nodes, {case}",
                 "s",
-                table.Stat.of(cold),
-                {"load + prepare scan": table.Stat.of(base), "parse only": table.Stat.of(floor)},
+                table.Stat.of(times),
+                {**against, "parse only": parse},
                 note="target <= 1 s",
             )
-        ),
-        table.record(
-            table.Row(
-                f"map load + index, {n:,} nodes, warm (cached)",
-                "s",
-                table.Stat.of(warm),
-                {"cold": table.Stat.of(cold), "parse only": table.Stat.of(floor)},
-                note="target <= 1 s",
-            )
-        ),
+        )
+        for case, times, against in (
+            ("cold", cold, {"load + prepare scan": table.Stat.of(base)}),
+            ("cold, every index", every, {"cold": table.Stat.of(cold)}),
+            ("warm (cached)", warm, {"cold": table.Stat.of(cold)}),
+        )
     ]
     side = max(p.x for p in env.pois)
     rng = random.Random(5)

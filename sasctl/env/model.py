@@ -3,9 +3,12 @@
 from __future__ import annotations
 
 import math
+import operator
+from collections import deque
 from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from functools import partial
+from itertools import repeat
 from typing import Any, NamedTuple, overload
 
 from sasctl.errors import UsageError
@@ -152,6 +155,97 @@ class Poi:
         """True for a designated seating / resting spot (§4.3, block 5)."""
         a = self.attributes
         return a.get("seating") is True or str(a.get("use", "")).lower() == "resting spot"
+
+
+# Each field's slot setter, in Poi's field order: `poi_rows` fills the slots in C.
+_POI_SLOTS = tuple(getattr(Poi, f).__set__ for f in Poi.__dataclass_fields__)
+
+
+def poi_rows(columns: Sequence[Sequence[Any]]) -> list[Poi]:
+    """`[Poi(*row) for row in zip(*columns)]` (columns in field order), filled column by column.
+
+    A fleet map builds 30,000 POIs, and the frozen dataclass's `__init__` (a Python call per
+    POI, an `object.__setattr__` per field) was half of reading them; the slots are set here by
+    their descriptors, from C loops. Poi has no `__post_init__` for this to skip (a test builds
+    both ways and compares every field).
+    """
+    out: list[Poi] = list(map(object.__new__, repeat(Poi, len(columns[0]))))
+    for put, column in zip(_POI_SLOTS, columns, strict=True):
+        deque(map(put, out, column), maxlen=0)
+    return out
+
+
+class PoiRows(Sequence[Poi]):
+    """A fleet map's POIs as columns (in Poi's field order), each `Poi` built on first use.
+
+    Indexing the labels reads the columns; resolving reads the one POI it answers with. A
+    POI read by index is built alone; iterating builds the rest (the ones already built are
+    kept, so a POI is one object however it was reached). Equal to any sequence of the same
+    POIs, as the tuple it stands for.
+    """
+
+    __slots__ = ("_all", "_columns", "_one")
+
+    def __init__(self, columns: Sequence[Sequence[Any]]) -> None:
+        if len(columns) != len(_POI_SLOTS) or len({len(c) for c in columns}) > 1:
+            raise ValueError("POI columns: one per field, all of one length")
+        self._columns = tuple(columns)
+        self._one: dict[int, Poi] = {}
+        self._all: tuple[Poi, ...] | None = None
+
+    def column(self, name: str) -> Sequence[Any]:
+        """One field of every POI (`obj_id`, `class_name`, ..., in order)."""
+        return self._columns[_POI_FIELD_INDEX[name]]
+
+    def columns(self) -> tuple[Sequence[Any], ...]:
+        """Every field's column, in Poi's field order (what the map cache keeps)."""
+        return self._columns
+
+    def _built(self) -> tuple[Poi, ...]:
+        if self._all is None:
+            out = poi_rows(self._columns)
+            for i, poi in self._one.items():
+                out[i] = poi
+            self._all = tuple(out)
+        return self._all
+
+    def __len__(self) -> int:
+        return len(self._columns[0])
+
+    @overload
+    def __getitem__(self, index: int) -> Poi: ...
+    @overload
+    def __getitem__(self, index: slice) -> tuple[Poi, ...]: ...
+    def __getitem__(self, index: int | slice) -> Poi | tuple[Poi, ...]:
+        if self._all is not None or isinstance(index, slice):
+            return self._built()[index]
+        poi = self._one.get(index)
+        if poi is not None:
+            return poi
+        i = range(len(self._columns[0]))[index]  # IndexError; a negative index made positive
+        poi = self._one.get(i)
+        if poi is None:
+            poi = self._one[i] = Poi(*[c[i] for c in self._columns])
+        return poi
+
+    def __iter__(self) -> Iterator[Poi]:
+        return iter(self._built())
+
+    def __eq__(self, other: object) -> bool:
+        if isinstance(other, PoiRows | tuple | list):
+            return len(self) == len(other) and all(map(operator.eq, self, other))
+        return NotImplemented
+
+    __hash__ = None  # type: ignore[assignment]  # as a list's: equal to sequences, not hashable
+
+    def __repr__(self) -> str:
+        return f"PoiRows({len(self)} POIs)"
+
+    def __reduce__(self) -> tuple[type[PoiRows], tuple[tuple[Sequence[Any], ...]]]:
+        return PoiRows, (self._columns,)
+
+
+_POI_FIELD_INDEX = {f: i for i, f in enumerate(Poi.__dataclass_fields__)}
 
 
 @dataclass(frozen=True, slots=True)

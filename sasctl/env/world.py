@@ -7,10 +7,11 @@ from collections import Counter
 from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 from functools import cache, cached_property
+from operator import attrgetter
 from pathlib import Path
 
 from sasctl.env.load import BUNDLED, load_map, load_policy, load_site
-from sasctl.env.model import Edge, EdgeRows, Node, Poi, Policy, Site, euclidean
+from sasctl.env.model import Edge, EdgeRows, Node, Poi, PoiRows, Policy, Site, euclidean
 from sasctl.errors import EnvError
 
 # Any other GeoJSON last: Nav2's own test graphs have names such as error_codes.geojson.
@@ -43,7 +44,7 @@ class Environment:
     files: EnvFiles
     nodes: dict[int, Node]
     edges: Sequence[Edge]  # a fleet map's are built on first use (`EdgeRows`)
-    pois: tuple[Poi, ...]
+    pois: Sequence[Poi]  # a fleet map's are built on first use (`PoiRows`)
     policy: Policy
     site: Site = field(default_factory=Site)
     notes: tuple[str, ...] = ()  # what the loader accepted but a user should know
@@ -60,9 +61,14 @@ class Environment:
             adj.setdefault(e.start, []).append((e.end, e.length))
         return adj
 
+    @cached_property
+    def _poi_nodes(self) -> frozenset[int]:
+        # One pass over the POIs: `env show` asks for every node (nodes x POIs scans before).
+        return frozenset(p.nearest_node_id for p in self.pois)
+
     def node_type(self, node_id: int) -> str:
         """'POI' when a static object names this node as nearest, else 'junction'."""
-        return "POI" if any(p.nearest_node_id == node_id for p in self.pois) else "junction"
+        return "POI" if node_id in self._poi_nodes else "junction"
 
     def distance(self, x: float, y: float, node_id: int) -> float:
         """Euclidean distance from a position to a node."""
@@ -102,7 +108,7 @@ class Environment:
     def with_objects(self, objects: tuple[Poi, ...]) -> Environment:
         """The same world with live objects beside the static POIs (the v4.8 admitted ones):
         site description and loader notes kept, no cache key (a derived world)."""
-        return replace(self, pois=self.pois + objects, content_key=None)
+        return replace(self, pois=(*self.pois, *objects), content_key=None)
 
     def classes(self) -> Counter[str]:
         """POI count by class name."""
@@ -148,6 +154,8 @@ def env_files(directory: Path) -> EnvFiles:
 
 def metadata_pois(nodes: dict[int, Node]) -> list[Poi]:
     """One static POI per class a node's Nav2 metadata names, so Steps 5-6 can resolve it."""
+    if not any(map(_CLASSES, nodes.values())):  # most maps: one C pass, no Python loop
+        return []
     return [
         Poi(
             obj_id=f"{cls}_node{nid}".replace(" ", "_"),
@@ -162,6 +170,9 @@ def metadata_pois(nodes: dict[int, Node]) -> list[Poi]:
         for nid, node in sorted((nid, n) for nid, n in nodes.items() if n.classes)
         for cls in node.classes
     ]
+
+
+_CLASSES = attrgetter("classes")
 
 
 def _bare_note(directory: Path | None, files: EnvFiles, from_metadata: int) -> list[str]:
@@ -184,14 +195,16 @@ def load_env(directory: Path | None = None) -> Environment:
     """Load a map directory (only the route graph is required); `None` is the bundled FIIR map."""
     files = env_files(directory) if directory is not None else default_env_files()
     (nodes, edges, notes, pois), content_key = load_map(files.graph, files.pois)
-    taken = {p.obj_id for p in pois}
-    from_metadata = [p for p in metadata_pois(nodes) if p.obj_id not in taken]
-    pois += from_metadata
+    from_metadata = metadata_pois(nodes)
+    if from_metadata:
+        taken = {p.obj_id for p in pois}
+        from_metadata = [p for p in from_metadata if p.obj_id not in taken]
     return Environment(
         files,
         nodes,
         edges if isinstance(edges, EdgeRows) else tuple(edges),
-        tuple(pois),
+        # A fleet map's POIs stay columns (`PoiRows`) unless node metadata adds some.
+        pois if isinstance(pois, PoiRows) and not from_metadata else (*pois, *from_metadata),
         load_policy(files.policy) if files.policy is not None else Policy(),
         load_site(files.site) if files.site is not None else Site(),
         (*_bare_note(directory, files, len(from_metadata)), *notes),
