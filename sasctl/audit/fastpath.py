@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import itertools
 import keyword
+import operator
 from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import cache
@@ -176,41 +177,48 @@ def _flatten(values: list[Any], node: _Node, out: dict[str, Any], top: bool = Tr
 
 def _object_lists(col: Sequence[Any], dtype: Any) -> pl.Series:
     """A list-of-objects column from lists of structs, built from its flat fields and offsets:
-    polars builds one from Python dicts a row at a time, ~50x slower. (Null items stay null
-    structs; `_expr` drops them, as the reference drops them.) Arrays go through polars, not
+    polars builds one from Python dicts a row at a time, ~50x slower. A null item is dropped
+    here, as the reference drops it (polars' `list.drop_nulls` afterwards cost ~1 us a row).
+    Each step is a C-level map or polars, except the lengths; the arrays go through polars, not
     `pa.array`, which imports pandas (a second of start-up) to check its argument."""
-    offsets = list(itertools.accumulate((0 if v is None else len(v) for v in col), initial=0))
-    flat = list(itertools.chain.from_iterable(v for v in col if v is not None))
-    empty = _empty_item(dtype)
+    flat = list(itertools.chain.from_iterable(filter(None, col)))
+    if True in map(operator.is_, flat, itertools.repeat(None)):  # rare: a JSON null in a list
+        col = [v if v is None else [o for o in v if o is not None] for v in col]
+        flat = list(itertools.chain.from_iterable(filter(None, col)))
+    absent = pl.Series([*map(operator.is_, col, itertools.repeat(None)), False])
+    lengths = [len(v) if v else 0 for v in col]
+    ends = pl.Series(list(itertools.accumulate(lengths, initial=0)), dtype=pl.Int32)
+    # A null offset makes its row a null list (Arrow's rule; its next offset is the same).
+    offsets = pl.select(pl.when(absent).then(None).otherwise(ends)).to_series()
     fields = dtype.inner.fields
-    columns = (
-        zip(*(astuple(o or empty) for o in flat), strict=True) if flat else ((),) * len(fields)
-    )
+    columns = zip(*map(astuple, flat), strict=True) if flat else ((),) * len(fields)
     items = pl.DataFrame(
         {f.name: pl.Series(c, dtype=f.dtype) for f, c in zip(fields, columns, strict=True)},
         schema={f.name: f.dtype for f in fields},
-    )
-    null_item = pl.Series([o is None for o in flat], dtype=pl.Boolean)
-    structs = items.select(pl.when(~null_item).then(pl.struct(pl.all()))).to_series()
-    lists = pa.ListArray.from_arrays(
-        pl.Series(offsets, dtype=pl.Int32).to_arrow(),
-        structs.to_arrow(),
-        mask=pl.Series([v is None for v in col], dtype=pl.Boolean).to_arrow(),
-    )
-    return pl.Series(pl.from_arrow(lists)).cast(dtype)
+    ).to_struct()
+    lists = pa.ListArray.from_arrays(offsets.to_arrow(), items.to_arrow())
+    return pl.Series(_ArrowArray(lists)).cast(dtype)
 
 
-@cache
-def _empty_item(dtype: Any) -> Any:
-    return _leaf_item_type(dtype)()
+class _ArrowArray:
+    """An Arrow array seen only through the Arrow C data interface: polars imports it without
+    its pyarrow conversion, which imports `pyarrow.compute` (~80 ms in every process; so does
+    `ListArray.from_arrays` given a mask, hence the null offsets)."""
+
+    def __init__(self, array: Any) -> None:
+        self._array = array
+
+    def __arrow_c_array__(self, requested_schema: object | None = None) -> object:
+        return self._array.__arrow_c_array__(requested_schema)
 
 
 def _expr(name: str, dtype: Any, path: tuple[str | int, ...]) -> pl.Expr:
     e = pl.col(_raw(path))
     if isinstance(path[-1], int):
         e = e.list.get(path[-1], null_on_oob=True)
-    elif isinstance(dtype, pl.List):
-        e = e.list.drop_nulls()  # the reference path keeps only the strings (objects) of a list
+    elif isinstance(dtype, pl.List) and not isinstance(dtype.inner, pl.Struct):
+        # The reference keeps only the strings of a list (`_object_lists` drops null objects).
+        e = e.list.drop_nulls()
     return e.cast(dtype).alias(name)
 
 
@@ -281,6 +289,7 @@ class Source:
 
 
 _FILE = "__file"
+_ORPHAN = "__orphan"
 
 
 def _finite_numbers(blob: bytes) -> bool:
@@ -335,14 +344,20 @@ def read_fast_many(
     if frame is None:
         return None
     starts = list(itertools.accumulate([0, *lines[:-1]]))
-    owner = pl.Series(_FILE, [i for i, n in enumerate(lines) for _ in range(n)], dtype=pl.Int64)
+    # Each file's index on each of its lines (every clean file has a line: it ends in "\n").
+    owner = pl.select(
+        pl.int_range(len(lines), dtype=pl.Int64).repeat_by(pl.Series(lines)).explode().alias(_FILE)
+    ).to_series()
     per_file = {
         "__first": pl.Series(starts, dtype=pl.Int64),
         "__name": pl.Series([src.name for src in sources], dtype=pl.String),
         "__group": pl.Series([src.group for src in sources], dtype=pl.String),
         "__stem": pl.Series([src.stem for src in sources], dtype=pl.String),
     }
-    frame = frame.with_columns(owner, *(v.gather(owner).alias(k) for k, v in per_file.items()))
+    # One lazy plan for everything below, collected at once: the shared part is computed once
+    # and each output reads only the columns it selects (the eager steps copied every column
+    # of the wide frame at each filter).
+    lf = frame.lazy().with_columns(owner, *(v.gather(owner).alias(k) for k, v in per_file.items()))
     # Rows are every line of the batch in order (row i is line i + 1), so "the latest such line
     # of this file" is a forward fill of line numbers, kept when it is past the file's first
     # line, and the value at it a gather: no window or join over the wide frame.
@@ -350,7 +365,7 @@ def read_fast_many(
     startup_at = pl.when(pl.col("_type") == _STARTUP_TYPE).then(row).forward_fill()
     named = (pl.col("_type") == "session_start") & (sid.str.len_bytes() > 0)
     session_at = pl.when(named).then(row).forward_fill()
-    frame = frame.with_columns(
+    lf = lf.with_columns(
         (row - first).alias("__local"),
         pl.when(startup_at > first).then(startup_at).alias(_STARTUP_AT),
         pl.when(session_at > first)
@@ -358,26 +373,23 @@ def read_fast_many(
         .otherwise(pl.col("__stem"))
         .alias(_SESSION),
     )
-    issues: list[tuple[int, Issue]] = []
-    counts: dict[str, int] = {}
-    unknown = frame.filter(~pl.col("_type").is_in(sorted(KNOWN_TYPES)) | pl.col("_type").is_null())
-    for f, name, line, k in unknown.select(_FILE, "__name", "__local", "_type").iter_rows():
-        issues.append(
-            (f, Issue(name, line, "unknown_type", f"unknown record type {k!r} skipped", False))
+    unknown_q = lf.filter(
+        ~pl.col("_type").is_in(sorted(KNOWN_TYPES)) | pl.col("_type").is_null()
+    ).select(_FILE, "__name", "__local", "_type")
+    counts_q = lf.group_by("_type").len().drop_nulls()
+    startups_q = (
+        lf.filter(pl.col("_type") == "navigator_startup")
+        .select(
+            pl.col("__name").alias("file"),
+            pl.col("__local").alias("line"),
+            pl.col("__group").alias("session_group"),
+            pl.col(_SESSION).alias("session_id"),
+            *_columns(STARTUP),
         )
-    for k, c in frame.group_by("_type").len().drop_nulls().iter_rows():
-        if k in KNOWN_TYPES:
-            counts[k] = c
-    startups_raw = frame.filter(pl.col("_type") == "navigator_startup")
-    startups = startups_raw.select(
-        pl.col("__name").alias("file"),
-        pl.col("__local").alias("line"),
-        pl.col("__group").alias("session_group"),
-        pl.col(_SESSION).alias("session_id"),
-        *_columns(STARTUP),
-    ).cast(schema(STARTUP))  # type: ignore[arg-type]
+        .cast(schema(STARTUP))  # type: ignore[arg-type]
+    )
     # The governing startup's fields (its row is line _STARTUP_AT), under names no record
-    # field can clash with.
+    # field can clash with; gathered over all lines, before the decisions are picked.
     at = (pl.col(_STARTUP_AT) - 1).fill_null(0)
     governing = [
         pl.when(pl.col(_STARTUP_AT).is_not_null())
@@ -385,9 +397,30 @@ def read_fast_many(
         .alias(f"__g_{ctx}")
         for ctx, src, dtype in _GOVERNING
     ]
-    dec = frame.with_columns(governing).filter(pl.col("_type") == "decision")
-    orphans = dec.filter(pl.col(_STARTUP_AT).is_null())
-    for f, name, line in orphans.select(_FILE, "__name", "__local").iter_rows():
+    decisions_q = (
+        lf.with_columns(governing)
+        .filter(pl.col("_type") == "decision")
+        .select(
+            pl.col("__name").alias("file"),
+            pl.col("__local").alias("line"),
+            pl.col("__group").alias("session_group"),
+            pl.col(_SESSION).alias("session_id"),
+            *(pl.col(f"__g_{ctx}").alias(ctx) for ctx, _, _ in _GOVERNING),
+            *_columns(list(decision)),
+            pl.col(_FILE),
+            pl.col(_STARTUP_AT).is_null().alias(_ORPHAN),
+        )
+        .cast(schema(CONTEXT + list(decision)))  # type: ignore[arg-type]
+    )
+    unknown, kinds, startups, dec = pl.collect_all([unknown_q, counts_q, startups_q, decisions_q])
+    issues: list[tuple[int, Issue]] = []
+    for f, name, line, k in unknown.iter_rows():
+        issues.append(
+            (f, Issue(name, line, "unknown_type", f"unknown record type {k!r} skipped", False))
+        )
+    counts = {k: c for k, c in kinds.iter_rows() if k in KNOWN_TYPES}
+    orphans = dec.filter(pl.col(_ORPHAN)).select(_FILE, "file", "line")
+    for f, name, line in orphans.iter_rows():
         issues.append(
             (
                 f,
@@ -400,15 +433,6 @@ def read_fast_many(
                 ),
             )
         )
-    decisions = (
-        dec.select(
-            pl.col("__name").alias("file"),
-            pl.col("__local").alias("line"),
-            pl.col("__group").alias("session_group"),
-            pl.col(_SESSION).alias("session_id"),
-            *(pl.col(f"__g_{ctx}").alias(ctx) for ctx, _, _ in _GOVERNING),
-            *_columns(list(decision)),
-        ).cast(schema(CONTEXT + list(decision)))  # type: ignore[arg-type]
-    )
     issues.sort(key=lambda fi: (fi[0], fi[1].line or 0))
+    decisions = dec.drop(_FILE, _ORPHAN)
     return FastFile(decisions, startups, [i for _, i in issues], counts)
