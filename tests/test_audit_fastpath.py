@@ -319,3 +319,42 @@ def test_batched_files_read_as_each_alone(tmp_path: Path) -> None:
     assert got.issues == issues and got.counts == counts
     assert any(i.kind == "decision_before_startup" for i in got.issues)
     assert any(i.kind == "unknown_type" for i in got.issues)
+
+
+def test_object_lists_null_empty_and_absent(tmp_path: Path) -> None:
+    """The list-of-objects column built from offsets: null items dropped (as the reference
+    drops them) wherever they sit, empty and null lists, absent objects on the way, in one
+    batch with the fast path taken; a null item alone, or only nulls, leaves an empty list."""
+    labels = [{"label": "a", "position": "left"}, {"label": "b"}]
+    variants: list[Any] = [
+        [None, *labels],
+        [*labels, None],
+        [None],
+        [None, None],
+        [],
+        None,
+        labels,
+        [{"label": None, "position": None}],
+        "absent",
+        "no-payload",
+        "no-confirmation",
+    ]
+    lines = [STARTUP]
+    for v in variants:
+        rec = copy.deepcopy(RECORD)
+        if v == "absent":
+            del rec["confirmation"]["payload"]["identified_objects"]
+        elif v == "no-payload":
+            rec["confirmation"]["payload"] = None
+        elif v == "no-confirmation":
+            rec["confirmation"] = None
+        else:
+            rec["confirmation"]["payload"]["identified_objects"] = v
+        lines.append(rec)
+    path = tmp_path / "objects.jsonl"
+    path.write_bytes(b"".join(orjson.dumps(r) + b"\n" for r in lines))
+    assert same_as_reference(path)
+    got = read_logs([path]).decisions["identified_objects"].to_list()
+    assert got[0] == got[1] == [{"label": "a", "position": "left"}, {"label": "b", "position": None}]
+    assert got[2] == got[3] == got[4] == []
+    assert got[5] is None and got[8] is None and got[9] is None and got[10] is None
