@@ -77,6 +77,45 @@ def test_stealing_pool_keeps_order_and_works_here_too() -> None:
     assert got[-1][1] == os.getpid()  # the last item was stolen back before any worker ran it
 
 
+def _pack(result: tuple[int, int]) -> tuple[str, int, int]:
+    import os
+
+    return "packed", result[0], os.getpid()
+
+
+def _unpack(packed: tuple[str, int, int]) -> tuple[int, int]:
+    assert packed[0] == "packed"
+    return packed[1], -packed[2]  # a worker's result, marked by a negative pid
+
+
+@pytest.mark.parametrize("steal", [False, True])
+def test_codec_packs_only_what_workers_send(steal: bool) -> None:
+    """A Codec's `pack` runs in the worker and `unpack` here; results of this process are
+    used unpacked; order is kept either way."""
+    import os
+
+    items = list(range(16))
+    codec = pool.Codec(_pack, _unpack)
+    got = list(pool.ordered_map(_slow_square, items, 2, steal=steal, codec=codec))
+    assert [v for v, _ in got] == [x * x for x in items]
+    here = [p for _, p in got if p > 0]
+    there = {-p for _, p in got if p < 0}
+    assert here and all(p == os.getpid() for p in here)
+    assert there and os.getpid() not in there
+
+
+def test_frames_cross_as_arrow_ipc_unchanged(tmp_path: Path) -> None:
+    """The decision frame as a worker sends it (audit/arrowio.py) reads back equal, dtypes
+    included: list-of-object columns, nulls, strings of any length, an empty frame."""
+    from sasctl.audit.arrowio import from_ipc, to_ipc
+
+    log = read_logs([*hand_logs(tmp_path), *MIXED])
+    for frame in (log.decisions, log.startups, log.decisions.head(0), log.decisions[3:9]):
+        back = from_ipc(to_ipc(frame))
+        assert back.schema == frame.schema
+        assert_frame_equal(back, frame)
+
+
 @pytest.mark.parametrize("bad", [0, -1, 257])
 def test_jobs_out_of_range_names_the_option(bad: int) -> None:
     with pytest.raises(UsageError, match="jobs"):

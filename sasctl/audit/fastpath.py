@@ -35,6 +35,7 @@ import orjson
 import polars as pl
 import pyarrow as pa
 
+from sasctl.audit.arrowio import ArrowArray
 from sasctl.audit.columns import CONTEXT, DECISION, STARTUP, Column, schema
 from sasctl.audit.lines import KNOWN_TYPES, Issue
 from sasctl.audit.numbers import may_overflow
@@ -188,7 +189,8 @@ def _object_lists(col: Sequence[Any], dtype: Any) -> pl.Series:
     absent = pl.Series([*map(operator.is_, col, itertools.repeat(None)), False])
     lengths = [len(v) if v else 0 for v in col]
     ends = pl.Series(list(itertools.accumulate(lengths, initial=0)), dtype=pl.Int32)
-    # A null offset makes its row a null list (Arrow's rule; its next offset is the same).
+    # A null offset makes its row a null list (Arrow's rule; its next offset is the same): a
+    # validity mask instead would make `from_arrays` import pyarrow.compute (~80 ms).
     offsets = pl.select(pl.when(absent).then(None).otherwise(ends)).to_series()
     fields = dtype.inner.fields
     columns = zip(*map(astuple, flat), strict=True) if flat else ((),) * len(fields)
@@ -197,19 +199,7 @@ def _object_lists(col: Sequence[Any], dtype: Any) -> pl.Series:
         schema={f.name: f.dtype for f in fields},
     ).to_struct()
     lists = pa.ListArray.from_arrays(offsets.to_arrow(), items.to_arrow())
-    return pl.Series(_ArrowArray(lists)).cast(dtype)
-
-
-class _ArrowArray:
-    """An Arrow array seen only through the Arrow C data interface: polars imports it without
-    its pyarrow conversion, which imports `pyarrow.compute` (~80 ms in every process; so does
-    `ListArray.from_arrays` given a mask, hence the null offsets)."""
-
-    def __init__(self, array: Any) -> None:
-        self._array = array
-
-    def __arrow_c_array__(self, requested_schema: object | None = None) -> object:
-        return self._array.__arrow_c_array__(requested_schema)
+    return pl.Series(ArrowArray(lists)).cast(dtype)  # not pl.from_arrow: see audit/arrowio.py
 
 
 def _expr(name: str, dtype: Any, path: tuple[str | int, ...]) -> pl.Expr:

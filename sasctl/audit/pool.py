@@ -19,8 +19,9 @@ import threading
 from collections import deque
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import Future, ProcessPoolExecutor
+from dataclasses import dataclass
 from pathlib import Path
-from typing import TypeVar
+from typing import Any, Generic, TypeVar
 
 from sasctl.errors import UsageError, opt
 
@@ -121,12 +122,34 @@ class _Starter:
             raise self._failed[0]
 
 
+@dataclass(frozen=True)
+class Codec(Generic[R]):
+    """How a worker's result crosses to this process when pickling it would cost more: `pack`
+    runs in the worker on `fn`'s result, `unpack` here on what it returned (both module-level
+    functions). Results computed in this process are used as they are."""
+
+    pack: Callable[[R], Any]
+    unpack: Callable[[Any], R]
+
+
+@dataclass(frozen=True)
+class _Packed(Generic[T, R]):
+    """`fn` then `pack`, as one picklable callable for the workers."""
+
+    fn: Callable[[T], R]
+    pack: Callable[[R], Any]
+
+    def __call__(self, item: T) -> Any:
+        return self.pack(self.fn(item))
+
+
 def ordered_map(
     fn: Callable[[T], R],
     items: Sequence[T],
     jobs: int,
     preload: Sequence[str] = (),
     steal: bool = False,
+    codec: Codec[R] | None = None,
 ) -> Iterator[R]:
     """`map(fn, items)` in order: the first item in this process, the rest on up to `jobs`
     worker processes (all here for 1 job or 1 item).
@@ -140,29 +163,42 @@ def ordered_map(
     next result is not ready, does the last item no worker has started itself, holding its
     result until its turn. Then no core idles while workers start (a second of imports on a
     busy machine) or when this process would only wait; the results are the same.
+
+    `codec`: how the workers' results travel (see Codec); None pickles them.
     """
     if jobs <= 1 or len(items) <= 1:
         yield from map(fn, items)
         return
+    remote: Callable[[T], Any] = fn if codec is None else _Packed(fn, codec.pack)
+    unpack: Callable[[Any], R] = _same if codec is None else codec.unpack
     if steal:
-        yield from _stealing_map(fn, items, jobs, preload)
+        yield from _stealing_map(fn, remote, unpack, items, jobs, preload)
         return
     ctx = _context([fn.__module__, *preload])
     with ProcessPoolExecutor(max_workers=min(jobs, len(items) - 1), mp_context=ctx) as pool:
         # Starting a worker blocks until the server has imported its modules (~0.5 s): submit
         # from a thread, and meanwhile do the first item here instead of waiting.
-        futures: list[Future[R]] = []
-        starter = _Starter(lambda: futures.extend(pool.submit(fn, item) for item in items[1:]))
+        futures: list[Future[Any]] = []
+        starter = _Starter(lambda: futures.extend(pool.submit(remote, item) for item in items[1:]))
         try:
             yield fn(items[0])
         finally:
             starter.join()
         for future in futures:
-            yield future.result()
+            yield unpack(future.result())
+
+
+def _same(result: Any) -> Any:
+    return result
 
 
 def _stealing_map(
-    fn: Callable[[T], R], items: Sequence[T], jobs: int, preload: Sequence[str]
+    fn: Callable[[T], R],
+    remote: Callable[[T], Any],
+    unpack: Callable[[Any], R],
+    items: Sequence[T],
+    jobs: int,
+    preload: Sequence[str],
 ) -> Iterator[R]:
     """`ordered_map(steal=True)`: `jobs - 1` workers, kept at most two items ahead each, take
     items from the front; this process takes the rest from the back whenever the next result
@@ -170,7 +206,7 @@ def _stealing_map(
     ctx = _context([fn.__module__, *preload])
     workers = min(jobs - 1, len(items) - 1)
     pending = deque(range(1, len(items)))
-    futures: dict[int, Future[R]] = {}
+    futures: dict[int, Future[Any]] = {}
     here: dict[int, R] = {}
     with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
 
@@ -178,14 +214,16 @@ def _stealing_map(
             busy = sum(not f.done() for f in futures.values())
             while pending and busy < 2 * workers:
                 j = pending.popleft()
-                futures[j] = pool.submit(fn, items[j])
+                futures[j] = pool.submit(remote, items[j])
                 busy += 1
 
         # The first submit blocks while the server imports (a second on a busy machine), so
         # the first items go from a thread, and this process works from the back meanwhile:
         # the thread touches only `first` and `futures`, this process only `pending`.
         first = [pending.popleft() for _ in range(min(2 * workers, len(pending)))]
-        starter = _Starter(lambda: futures.update({j: pool.submit(fn, items[j]) for j in first}))
+        starter = _Starter(
+            lambda: futures.update({j: pool.submit(remote, items[j]) for j in first})
+        )
         try:
             yield fn(items[0])
             while starter.alive() and pending:
@@ -198,7 +236,7 @@ def _stealing_map(
                 top_up()
                 future = futures.get(i)
                 if future is not None and (future.done() or not pending):
-                    here[i] = future.result()
+                    here[i] = unpack(future.result())
                     del futures[i]
                 else:  # item i, or one after it, is still queued here: do the last one
                     j = pending.pop()

@@ -9,12 +9,20 @@ from typing import Any
 
 import polars as pl
 
+from sasctl.audit.arrowio import from_ipc, to_ipc
 from sasctl.audit.columns import CONTEXT, DECISION, STARTUP, Column, coercer, getter, schema
 from sasctl.audit.dataset import SourceFiles, day_expr, is_dataset, read_dataset, scan_dataset
 from sasctl.audit.discover import discover
 from sasctl.audit.fastpath import FastFile, Source, clean, read_fast_many
 from sasctl.audit.lines import KNOWN_TYPES, Issue, Record, read_lines
-from sasctl.audit.pool import POOL_MIN_BYTES, check_jobs, ordered_map, total_bytes, units
+from sasctl.audit.pool import (
+    POOL_MIN_BYTES,
+    Codec,
+    check_jobs,
+    ordered_map,
+    total_bytes,
+    units,
+)
 from sasctl.audit.spill import Spill, write_parts
 from sasctl.progress import track
 
@@ -190,6 +198,23 @@ def _read_unit(job: tuple[list[Path], tuple[Column, ...]]) -> list[Frames]:
     return list(_read_files(files, decision))
 
 
+def _pack_unit(
+    frames: list[Frames],
+) -> list[tuple[bytes, pl.DataFrame, list[Issue], dict[str, int]]]:
+    """A worker's frames for the trip back: the decision frames as Arrow IPC (audit/arrowio.py;
+    pickling them cost this process ~0.5 s of a 1M-decision read), the small rest as it is."""
+    return [(to_ipc(d), s, i, c) for d, s, i, c in frames]
+
+
+def _unpack_unit(
+    packed: list[tuple[bytes, pl.DataFrame, list[Issue], dict[str, int]]],
+) -> list[Frames]:
+    return [(from_ipc(d), s, i, c) for d, s, i, c in packed]
+
+
+_UNIT_CODEC: Codec[list[Frames]] = Codec(_pack_unit, _unpack_unit)
+
+
 def _frames(files: list[Path], decision: tuple[Column, ...], jobs: int) -> Iterator[Frames]:
     """`_read_files` over all `files`, on `jobs` processes when the input is big enough.
 
@@ -201,7 +226,7 @@ def _frames(files: list[Path], decision: tuple[Column, ...], jobs: int) -> Itera
         yield from _read_files(files, decision)
         return
     parts = [(unit, decision) for unit in units(files, jobs, BATCH_BYTES)]
-    for done in ordered_map(_read_unit, parts, jobs, steal=True):
+    for done in ordered_map(_read_unit, parts, jobs, steal=True, codec=_UNIT_CODEC):
         yield from done
 
 
