@@ -355,6 +355,8 @@ def test_object_lists_null_empty_and_absent(tmp_path: Path) -> None:
     path.write_bytes(b"".join(orjson.dumps(r) + b"\n" for r in lines))
     assert same_as_reference(path)
     got = read_logs([path]).decisions["identified_objects"].to_list()
-    assert got[0] == got[1] == [{"label": "a", "position": "left"}, {"label": "b", "position": None}]
+    assert (
+        got[0] == got[1] == [{"label": "a", "position": "left"}, {"label": "b", "position": None}]
+    )
     assert got[2] == got[3] == got[4] == []
     assert got[5] is None and got[8] is None and got[9] is None and got[10] is None

@@ -88,6 +88,25 @@ def _unpack(packed: tuple[str, int, int]) -> tuple[int, int]:
     return packed[1], -packed[2]  # a worker's result, marked by a negative pid
 
 
+def _polars_threads(_: int) -> tuple[int, int]:
+    import os
+
+    import polars as pl
+
+    return pl.thread_pool_size(), os.getpid()
+
+
+def test_workers_run_polars_on_one_thread() -> None:
+    """Each worker is one of the jobs' cores: polars in it has one thread (audit/workerenv.py),
+    unless POLARS_MAX_THREADS says otherwise."""
+    import os
+
+    want = int(os.environ.get("POLARS_MAX_THREADS", "1"))
+    got = list(pool.ordered_map(_polars_threads, list(range(6)), 3))
+    workers = [n for n, pid in got if pid != os.getpid()]
+    assert workers and all(n == want for n in workers)
+
+
 @pytest.mark.parametrize("steal", [False, True])
 def test_codec_packs_only_what_workers_send(steal: bool) -> None:
     """A Codec's `pack` runs in the worker and `unpack` here; results of this process are

@@ -33,6 +33,7 @@ R = TypeVar("R")
 POOL_MIN_BYTES = 48 << 20
 MAX_JOBS = 256
 MIN_UNIT_BYTES = 1 << 20  # smaller units cost more in messages than they gain in balance
+WORKER_ENV = "sasctl.audit.workerenv"  # imported by the worker server before anything else
 
 
 def default_jobs() -> int:
@@ -88,10 +89,10 @@ def _size(path: Path) -> int:
 
 def _context(modules: list[str]) -> mp.context.BaseContext:
     """Workers forked from a server that has imported `modules` once (so workers inherit what
-    importing them prepared)."""
+    importing them prepared), after WORKER_ENV (polars runs one thread in a worker)."""
     if "forkserver" in mp.get_all_start_methods():
         ctx = mp.get_context("forkserver")
-        ctx.set_forkserver_preload(modules)
+        ctx.set_forkserver_preload([WORKER_ENV, *modules])
         return ctx
     return mp.get_context("spawn")
 
