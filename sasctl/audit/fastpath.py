@@ -226,6 +226,10 @@ def _columns_of(lines: Sequence[bytes], decision: tuple[Column, ...], startup: b
 _Out = dict[str, Any]
 
 
+def _nulls(dtype: Any, n: int) -> pl.Series:
+    return pl.repeat(None, n, dtype=dtype, eager=True)
+
+
 def _parse(lines: list[bytes], decision: tuple[Column, ...]) -> pl.DataFrame | None:
     """All `lines` of a batch of files, in order, with `_type` and their line numbers through
     the batch; None to decline.
@@ -237,19 +241,24 @@ def _parse(lines: list[bytes], decision: tuple[Column, ...]) -> pl.DataFrame | N
     """
     try:
         with gc_paused():  # a million small objects, none garbage
+            n = len(lines)
             out = _columns_of(lines, decision, False)
-            at = [i for i, kind in enumerate(out["_type"]) if kind == _STARTUP_TYPE]
+            types = map(operator.eq, out["_type"], itertools.repeat(_STARTUP_TYPE))
+            at = list(itertools.compress(range(n), types))
+            raw_schema = _raw_schema(_tree(decision, True))
             if at:
                 full = _columns_of([lines[i] for i in at], decision, True)
                 for raw, values in full.items():
-                    if raw not in out:
-                        column: list[Any] = [None] * len(lines)
-                        for i, v in zip(at, values, strict=True):
-                            column[i] = v
-                        out[raw] = column
-            raw_schema = _raw_schema(_tree(decision, True))
+                    if raw not in out:  # null but at the startups (no Python list per line)
+                        dtype = raw_schema[raw]
+                        got = (
+                            values
+                            if isinstance(values, pl.Series)
+                            else pl.Series(values, dtype=dtype)
+                        )
+                        out[raw] = _nulls(dtype, n).scatter(at, got)
             for raw in raw_schema.keys() - out.keys():
-                out[raw] = [None] * len(lines)  # no startup line in the batch
+                out[raw] = _nulls(raw_schema[raw], n)  # no startup line in the batch
             frame = pl.DataFrame(out, schema=raw_schema)
     except (msgspec.DecodeError, ValueError, TypeError, OverflowError, RecursionError):
         return None
