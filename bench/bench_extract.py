@@ -16,21 +16,24 @@ imports, read, compute, write):
   are checked equal to sasctl's, record for record, in the first round;
 - python: the pure-Python extractor (bench/baseline_extract.py, json.loads per line).
 
-Reported: median process seconds (min-max), peak RSS (the process's VmHWM) and the process
-tree's peak (sampled; the pool's workers included); per-file overhead is the small-file
-layout's sasctl time per file beyond the fixed cost (1 decision in 1 file) and the big
-layout's time per decision.
+Reported: median process seconds (min-max), the process tree's CPU seconds (a lower bound, see
+`_run`: what a contender costs whatever the machine's load), peak RSS (the process's VmHWM) and
+the process tree's peak (sampled; the pool's workers included); per-file overhead is the
+small-file layout's sasctl time per file beyond the fixed cost (1 decision in 1 file) and the
+big layout's time per decision.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import resource
 import shutil
 import subprocess
 import sys
 import time
+from dataclasses import dataclass
 from pathlib import Path
 
 import orjson
@@ -111,50 +114,79 @@ def peak_rss_mb() -> float:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
 
 
-def tree_rss_mb(pid: int) -> float:
-    """The summed RSS of `pid` and all its descendants now (Linux /proc; 0 elsewhere)."""
+_TICK = os.sysconf("SC_CLK_TCK") if hasattr(os, "sysconf") else 100
+
+
+def tree_sample(pid: int) -> tuple[float, dict[int, float]]:
+    """The summed RSS (MB) of `pid` and all its descendants now, and each one's CPU seconds so
+    far (user + system; Linux /proc; 0 and {} elsewhere)."""
     children: dict[int, list[int]] = {}
+    cpu_of: dict[int, float] = {}
     for stat in Path("/proc").glob("[0-9]*/stat"):
         try:
             fields = stat.read_text().rsplit(")", 1)[1].split()
         except OSError:
             continue
         children.setdefault(int(fields[1]), []).append(int(stat.parent.name))
-    total, todo = 0, [pid]
+        cpu_of[int(stat.parent.name)] = (int(fields[11]) + int(fields[12])) / _TICK
+    total, todo, cpu = 0, [pid], {}
     while todo:
         p = todo.pop()
         todo += children.get(p, [])
+        if p in cpu_of:
+            cpu[p] = cpu_of[p]
         try:
             for line in Path(f"/proc/{p}/status").read_text().splitlines():
                 if line.startswith("VmRSS:"):
                     total += int(line.split()[1])
         except OSError:
             pass
-    return total / 1024
+    return total / 1024, cpu
 
 
-def _run(which: str, logs: Path) -> tuple[float, float, float, int, Path]:
-    """(process seconds, peak RSS MB, process-tree peak RSS MB, decisions, output dir) of one
-    fresh-process run. The tree (the process, its pool workers and their server) is sampled
-    every 0.2 s, so its peak is a lower bound of the true one."""
+@dataclass(frozen=True)
+class Run:
+    """One contender's fresh-process run."""
+
+    wall: float  # process seconds
+    rss: float  # peak RSS MB of the process (VmHWM)
+    tree: float  # sampled peak RSS MB of the process tree (workers included)
+    cpu: float  # CPU seconds of the process tree, a lower bound (see _run)
+    decisions: int
+    out: Path
+
+
+def _run(which: str, logs: Path) -> Run:
+    """One fresh-process run. The tree (the process, its pool workers and their server) is
+    sampled every 0.2 s, so its peak RSS is a lower bound of the true one. Its CPU is the larger
+    of two lower bounds: the rusage of the waited-for processes (the child, and whatever it
+    waited for in turn) and the sum of each process's last sampled CPU (missing up to 0.2 s of
+    each)."""
     out = DATA / f"out_{which}"
     shutil.rmtree(out, ignore_errors=True)
     code = f"from bench.bench_extract import child; child({which!r}, {str(logs)!r}, {str(out)!r})"
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
     with subprocess.Popen(
         [sys.executable, "-c", code], cwd=ROOT, stdout=subprocess.PIPE, text=True
     ) as p:
         tree = 0.0
+        cpu: dict[int, float] = {}
         while p.poll() is None:
-            tree = max(tree, tree_rss_mb(p.pid))
+            mb, seen = tree_sample(p.pid)
+            tree = max(tree, mb)
+            cpu.update(seen)
             time.sleep(0.2)
         stdout = p.stdout.read() if p.stdout else ""
     wall = time.perf_counter() - t0
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    waited = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
     if p.returncode:
         raise RuntimeError(f"{which} exited {p.returncode}")
     result = json.loads(stdout.strip().splitlines()[-1])
     rss = float(result["rss_mb"])
-    return wall, rss, max(tree, rss), int(result["decisions"]), out
+    return Run(wall, rss, max(tree, rss), max(waited, sum(cpu.values())),
+               int(result["decisions"]), out)  # fmt: skip
 
 
 def _records(path: Path) -> list[object]:
@@ -187,8 +219,10 @@ def streaming(rounds: int, scale: float) -> None:
     size = sum(p.stat().st_size for p in logs.rglob("*.jsonl"))
     print(f"\n{10 * n:,} decisions in {10 * files:,} files ({size / 1e9:.1f} GB), {rounds} rounds")
     runs = [_run("sasctl", logs) for _ in range(rounds)]
-    assert all(r[3] == 10 * n for r in runs)
-    wall, rss, tree = (table.Stat.of([r[i] for r in runs]) for i in range(3))
+    assert all(r.decisions == 10 * n for r in runs)
+    wall, rss, tree = (
+        table.Stat.of([getattr(r, k) for r in runs]) for k in ("wall", "rss", "tree")
+    )
     print(f"sasctl {table.cell(wall, 's')}, peak RSS {table.cell(rss, 'MB')}, "
           f"process tree {table.cell(tree, 'MB')} (goal <= 2,048 MB)")  # fmt: skip
     table.record(table.Row(f"extract process-tree peak RSS: {10 * n:,} decisions", "MB", tree))
@@ -210,7 +244,7 @@ def main(argv: list[str]) -> None:
     per_decision: float | None = None
     # What a process costs before the first file (interpreter, imports, writing empty memory).
     tiny = dataset(1, 1)
-    fixed = table.Stat.of([_run("sasctl", tiny)[0] for _ in range(rounds)]).median
+    fixed = table.Stat.of([_run("sasctl", tiny).wall for _ in range(rounds)]).median
     print(f"sasctl on 1 decision in 1 file (fixed cost): {fixed:.2f} s")
     for name, n, files, uneven in layouts(scale):
         logs = dataset(n, files, uneven)
@@ -219,21 +253,23 @@ def main(argv: list[str]) -> None:
         walls: dict[str, list[float]] = {c: [] for c in contenders}
         rss: dict[str, list[float]] = {c: [] for c in contenders}
         trees: dict[str, list[float]] = {c: [] for c in contenders}
+        cpus: dict[str, list[float]] = {c: [] for c in contenders}
         for r in range(rounds):
             for c in contenders:
-                wall, mb, tree, got, out = _run(c, logs)
-                assert got == n, (c, got, n)
-                walls[c].append(wall)
-                rss[c].append(mb)
-                trees[c].append(tree)
+                run = _run(c, logs)
+                assert run.decisions == n, (c, run.decisions, n)
+                walls[c].append(run.wall)
+                rss[c].append(run.rss)
+                trees[c].append(run.tree)
+                cpus[c].append(run.cpu)
                 if r == 0 and c in ("duckdb", "polars"):
-                    _same(DATA / "out_sasctl", out)
-        print(f"{'contender':10} {'process s (min-max)':>24} {'peak RSS MB':>12} "
-              f"{'tree MB':>8} {'dec/s':>10}")  # fmt: skip
+                    _same(DATA / "out_sasctl", run.out)
+        print(f"{'contender':10} {'process s (min-max)':>24} {'tree CPU s (min-max)':>24} "
+              f"{'peak RSS MB':>12} {'tree MB':>8} {'dec/s':>10}")  # fmt: skip
         for c in contenders:
             s = table.Stat.of(walls[c])
-            print(f"{c:10} {table.cell(s, 's'):>24} {max(rss[c]):>12.0f} "
-                  f"{max(trees[c]):>8.0f} {n / s.median:>10,.0f}")  # fmt: skip
+            print(f"{c:10} {table.cell(s, 's'):>24} {table.cell(table.Stat.of(cpus[c]), 's'):>24} "
+                  f"{max(rss[c]):>12.0f} {max(trees[c]):>8.0f} {n / s.median:>10,.0f}")  # fmt: skip
         ours = table.Stat.of(walls["sasctl"])
         base = {c: table.Stat.of(walls[c]) for c in contenders if c != "sasctl"}
         table.record(table.Row(f"extract: {name}", "s", ours, base))
