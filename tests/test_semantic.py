@@ -329,11 +329,10 @@ def test_negation_is_decided_before_the_step() -> None:
     assert air.node_id == 19 and air.semantic is not None and air.semantic["excluded"] == [14]
     for text in (
         "don't take me to the toilet",  # nothing left that asks for a place
-        "I can't breathe",  # what "breathe" excludes is not a place
         "Take me to the plants, but not the ones on the south side",  # "the ones": which?
         "without going near the windows, find me somewhere to sit",  # an area, not a node
         "I want to sit somewhere away from the windows",  # the chair is 0.4 m from one
-        "not the window, it's cold",  # a statement, not a request
+        "not the window, relax",  # an imperative aside, not a request
         "take me anywhere but the radiator",  # restrictive: only L3b reads those
     ):
         r = sem.resolve(text, MID)
@@ -505,7 +504,15 @@ def test_replay_defaults_to_the_paper_cascade_and_opts_into_the_semantic_one() -
     # ("help me find something to stop the fire") and answers the extinguisher at node 8.
     fire = [e for e in wrong if e["replayed"]["reason"].startswith("goal clause ")]
     assert fire and {(e["logged"]["node_id"], e["replayed"]["node_id"]) for e in fire} == {(5, 8)}
-    assert len(chair) + len(fire) == len(wrong)
+    # "no, go to a place to take a short break for personal needs": the "no" answers (round 5),
+    # and Step 0's learned example for personal needs is the restroom; L3b chose the radiator.
+    no = [e for e in wrong if e["replayed"]["reason"].startswith("negation no excludes no place")]
+    assert no and {(e["logged"]["node_id"], e["replayed"]["node_id"]) for e in no} == {(9, 0)}
+    # "It is too hot in here, take me somewhere I can get some fresh air": the window that
+    # opens (14); L3b chose the chair beside it (15). Answered since round 5's changes.
+    air = [e for e in wrong if e["replayed"]["reason"].startswith("attr:opens")]
+    assert air and {(e["logged"]["node_id"], e["replayed"]["node_id"]) for e in air} == {(15, 14)}
+    assert len(chair) + len(fire) + len(no) + len(air) == len(wrong)
     notes = " ".join(n["note"] for n in sem["notes"])
     assert "the semantic step answers node 8 without L3b (the node L3b_vlm chose, 8)" in notes
 

@@ -163,3 +163,30 @@ def asks_for_place(text: str) -> bool:
 
 
 _SOMEWHERE = frozenset("somewhere anywhere place spot undeva oriunde loc".split())
+
+
+# How a statement of the speaker's own state starts: "I'm freezing", "mi-e frig". Not "it's
+# ...": after a negation "it" is the negated thing ("not the radiator, it's too hot").
+_STATE_OPENERS = (("i", "m"), ("im",), ("i", "am"), ("mi", "e"), ("sunt",))
+
+
+def states_need(text: str) -> bool:
+    """Whether some clause states how the speaker is ("forget the plants, I'm freezing"): a
+    need the step reads, unlike an imperative aside ("relax")."""
+    for c in clauses(text):
+        opens = any(c.words[: len(o)] == o and len(c.words) > len(o) for o in _STATE_OPENERS)
+        if opens and not c.background:
+            return True
+    return False
+
+
+# How a clause about the negated thing starts: "not on the radiator, it's too hot".
+_IT_OPENERS = (("it", "s"), ("it", "is"), ("its",), ("e",), ("este",))
+
+
+def without_its(text: str) -> str:
+    """The text without its clauses about "it" (after a negation, the negated thing: "I want
+    to sit, but not on the radiator, it's too hot" -> "i want to sit"), unless nothing else is
+    left."""
+    kept = [c.words for c in clauses(text) if not any(c.words[: len(o)] == o for o in _IT_OPENERS)]
+    return ", ".join(" ".join(w) for w in kept if w) or text

@@ -34,7 +34,8 @@ NOT_QUALIFIERS = (
     | NEEDS
     | RO_PREPOSITIONS
     | frozenset(
-        "niste toate toti acel acea acest aceasta sunt vad ud vezi any every other another".split()
+        "niste toate toti acel acea acest aceasta sunt vad ud vezi any every other another "
+        "him her them us me it both all two three ambele doua".split()
     )
 )
 # Words before a place's name that make it where someone comes from or a landmark, not where to
@@ -43,6 +44,16 @@ LANDMARK = frozenset(
     "from leaving near beside behind opposite past outside by din langa dupa aproape "
     "iese ies iesi parasesc".split()
 )
+# People a place is said of: "the lab tech in CB204 asked me to fetch the extinguisher", "my
+# colleagues at CB203": the place is whose they are, not where to go (an origin, as "from").
+PERSONS = frozenset(
+    "tech technician friend friends colleague colleagues professor professors teacher teachers "
+    "student students people guy guys girl man woman lady cleaner cleaners staff assistant "
+    "secretary boss supervisor someone somebody everyone group class team classmates "
+    "laborant laborantul laboranta prieten prietenul prietena prietenii coleg colegul colega "
+    "colegii colegele profesor profesorul profesoara studentii studentul oamenii cineva".split()
+)
+PERSON_PLACE = frozenset("in of din de".split())  # not "at": "meet my group at the entrance"
 # Words after which "near X" is where to go: "take me near", "vreau lângă", "wait by".
 GO_TO = frozenset("me us go get stay wait sit want vreau ma mergi merg stau sta".split())
 # Words placing a goal by a place (a subset of the landmark words: not "from", "leaving").
@@ -54,6 +65,48 @@ ORIGIN = frozenset("from leaving din iese ies iesi parasesc".split()) | {"out of
 ALONG = frozenset("along by at beneath under above".split())
 # Pronouns by which the rest of an instruction is about the place it names.
 THEM = frozenset("them it they those ele ei le".split())
+# Heat and cold: the model places "it is very cold in the hallway" near "it is hot in this
+# corridor", and "somewhere I can cool down" near "warm up" (antonyms share contexts), so a
+# match whose phrase is at the other pole is refused. A pole is a state and its remedy.
+HOT = frozenset(
+    "hot boiling sweating sweat overheating sweltering stuffy fierbinte transpirat "
+    "cool cooler cooling racoresc racori racoreasca".split()
+)
+COLD = frozenset(
+    "cold freezing frozen chilly icy ice shivering numb frig rece inghetat inghetata "
+    "warm warmer warmth incalzesc incalzi incalzeasca".split()
+)
+# "too warm" is a state of heat, not the warmth a cold person asks for.
+_TOO = re.compile(r"\b(?:too|so|very|prea|foarte) (?:warm|cald)\b")
+
+
+def _temperature_words(text: str) -> set[str]:
+    return set(_TOO.sub("hot", normalize(text)).split())
+
+
+def says_temperature(text: str) -> bool:
+    """Whether a text speaks of heat or cold (then `polarity_clash` is worth asking)."""
+    words = _temperature_words(text)
+    return not (HOT.isdisjoint(words) and COLD.isdisjoint(words))
+
+
+def polarity_clash(text: str, phrase: str) -> bool:
+    """Whether `text` is at one pole (hot, or wanting to cool down) and `phrase` only at the
+    other (cold, or wanting warmth)."""
+    said, matched = _temperature_words(text), _temperature_words(phrase)
+    for one, other in ((HOT, COLD), (COLD, HOT)):
+        if (
+            not one.isdisjoint(said)
+            and other.isdisjoint(said)
+            and one.isdisjoint(matched)
+            and not other.isdisjoint(matched)
+        ):
+            return True
+    return False
+
+
+# "another lab", "a different toilet", "alt laborator": not the one named.
+OTHER = frozenset("another other different else alt alta altul alte celalalt cealalta".split())
 # Words pointing back to something named elsewhere in the instruction.
 BACK = frozenset("one ones those them it that these cel cea cei cele".split())
 LANDMARK_PAIRS = frozenset({("next", "to"), ("out", "of"), ("de", "la"), ("in", "front")})
@@ -104,6 +157,44 @@ WHERE = frozenset(
 DIRECTIONS = frozenset("nord sud est vest estic vestic nordic sudic".split())
 # A token with a digit names a room, floor or code ("cb205", "101", "a1").
 CODE = re.compile(r"\d")
+# ... unless it counts or tells the time: "since 7 am", "for 10 minutes", "the 3d printer"
+# ("2nd floor" stays a code: a floor the map may not have).
+_UNITS = frozenset(
+    "am pm h hr hrs hour hours min mins minute minutes sec seconds day days week weeks "
+    "times people persons euro euros lei percent oclock o ore zile ani years".split()
+)
+_COUNT = re.compile(r"^\d+(?P<unit>d|am|pm|h|min)?$")
+
+
+def room_codes(words: Sequence[str]) -> list[str]:
+    """The words that may name a room, floor or code: a digit, not counting or telling time."""
+    out = []
+    for k, w in enumerate(words):
+        if not CODE.search(w):
+            continue
+        count = _COUNT.match(w)
+        after = words[k + 1] if k + 1 < len(words) else ""
+        if count is not None and (count.group("unit") or after in _UNITS):
+            continue
+        out.append(w)
+    return out
+
+
+# Where the speaker already is, which says nothing of what they want: "is there a way out on
+# this floor?" (the model read "floor" as `not_here`'s "another floor").
+SCOPE = re.compile(
+    r"\b(?:on|in|at) (?:this|the same) (?:floor|level|building|corridor|hallway)\b"
+    r"|\b(?:pe|la) (?:acest|etajul) (?:etaj|asta|acesta)\b"
+)
+# Commands to the robot itself, not requests for a place: "stop", "come here", "wait here"
+# (the model scored "come here" as the exit, "wait here" as a seat).
+CONTROL = re.compile(
+    r"^(?:please |hey |robot )*(?:stop|halt|pause|freeze|wait|stay|come|come here|come back|"
+    r"wait here|stay here|wait for me|follow me|go back|back up|turn (?:left|right|around)|"
+    r"go (?:left|right|straight|forward|faster|slower)|move|move (?:forward|back|on)|"
+    r"slow down|hurry|hurry up|faster|slower|stai|opreste|opreste te|vino|vino aici|"
+    r"asteapta|asteapta aici|urmeaza ma|mergi inapoi)(?: please| now| here| te rog)*$"
+)
 # How a request starts says nothing about where: "take me to the gents" is about "the gents".
 REQUEST = re.compile(
     r"^(?:(?:please|pls|hey|robot|can|could|would|will|you|take|bring|guide|lead|walk|drive|"

@@ -50,9 +50,30 @@ classes:
       - tidy myself up
       - my hands are dirty
       - I drank too much
+      - I drank too much coffee
+      - the coffee went straight through me
+      - I drank a lot of water
       - I feel nauseous
       - splash water on my face
       - clean the toilets
+      - look in a mirror
+      - put in or take out my contact lenses
+      - get changed
+      - change my clothes
+      - my hands are sticky
+      - wash the dirt off my hands
+      - I need a wee
+      - the potty
+      - change a nappy
+      - throw up
+      - I am going to vomit
+      - I need to go
+      - a bathroom break
+      - my hands are greasy
+      - I got paint on my hands
+      - I feel like throwing up
+      - check how I look in a mirror
+      - change into my work clothes
     ro:
       - toaletă
       - baie
@@ -71,6 +92,14 @@ classes:
       - îmi suflu nasul
       - trebuie să fac pipi
       - closet
+      - o oglindă
+      - să mă schimb de haine
+      - am mâinile murdare
+      - să-mi aranjez părul
+      - trebuie să merg la baie
+      - am mâinile unsuroase
+      - mi-e greață
+      - să mă schimb
   emergency_exit:
     en:
       - exit
@@ -90,6 +119,14 @@ classes:
       - my shift is over
       - go out
       - the hall doors
+      - the fire alarm is ringing
+      - the alarm went off
+      - get out fast
+      - how do I get out
+      - catch my bus
+      - my taxi is waiting outside
+      - meet my ride outside
+      - evacuation route
     ro:
       - ieșire
       - intrare
@@ -101,6 +138,11 @@ classes:
       - să merg acasă
       - să ies
       - să plec
+      - a sunat alarma de incendiu
+      - cum ies de aici
+      - vine taxiul
+      - să prind autobuzul
+      - traseul de evacuare
   laboratory:
     en:
       - lab
@@ -145,12 +187,19 @@ classes:
       - something is burning
       - I smell smoke
       - inspect the fire extinguisher
+      - a fire broke out
+      - there are flames
+      - smoke is coming out of a device
+      - an electrical fire
     ro:
       - stingător
       - extinctor
       - să sting un incendiu
       - ceva ce arde
       - echipament de stingere a incendiilor
+      - a luat foc
+      - e un incendiu
+      - iese fum
   fire extinguisher:
     en:
       - fire extinguisher
@@ -159,12 +208,19 @@ classes:
       - something to stop a fire
       - fire safety equipment
       - something is burning
+      - a fire broke out
+      - there are flames
+      - smoke is coming out of a device
+      - an electrical fire
     ro:
       - stingător
       - extinctor
       - să sting un incendiu
       - ceva ce arde
       - echipament de stingere a incendiilor
+      - a luat foc
+      - e un incendiu
+      - iese fum
   radiator:
     en:
       - radiator
@@ -182,6 +238,18 @@ classes:
       - I am shivering
       - it is like a fridge
       - my hands are cold
+      - I got soaked in the rain
+      - my clothes are wet
+      - my fingers are numb
+      - thaw out
+      - it is ice cold here
+      - it is cold in the corridor
+      - the heating is off
+      - somewhere warm to sit
+      - I am chilly
+      - my feet are freezing
+      - warm up my hands
+      - my hair is wet
     ro:
       - calorifer
       - încălzire
@@ -193,6 +261,13 @@ classes:
       - am înghețat
       - e frig
       - să îmi usuc geaca
+      - sunt ud de la ploaie
+      - am degetele înghețate
+      - să mă usuc
+      - e un frig cumplit
+      - sunt înghețat
+      - să mă încălzesc puțin
+      - mi-e frig la mâini
   potted plant:
     en:
       - plant
@@ -207,6 +282,13 @@ classes:
       - a nice calm spot with plants
       - I miss nature
       - relax near some plants
+      - water the flowers
+      - take a photo of a plant
+      - look after the plants
+      - check on the plants
+      - see something green
+      - check if the plants need water
+      - a quiet green corner
     ro:
       - plantă
       - plante
@@ -217,6 +299,8 @@ classes:
       - ceva verde
       - să văd florile
       - să mă uit la plante
+      - să fotografiez o plantă
+      - să am grijă de plante
   chair:
     en:
       - chair
@@ -241,6 +325,9 @@ classes:
       - see the outside world
       - a photo of the view
       - sunlight
+      - see if it is raining
+      - watch the sunset
+      - take a picture of the campus
     ro:
       - fereastră
       - geam
@@ -250,6 +337,7 @@ classes:
       - să văd cum e vremea
       - să mă uit pe geam
       - să văd afară
+      - să văd dacă plouă
 attributes:
   seating:
     en:
@@ -275,6 +363,21 @@ attributes:
       - I feel dizzy
       - I am exhausted
       - wait comfortably
+      - I need to rest
+      - somewhere to wait
+      - wait for someone
+      - I have been on my feet all day
+      - I have been walking for ages
+      - I feel weak
+      - sit down for a few minutes
+      - catch my breath
+      - I can't stand any longer
+      - I can't stay on my feet
+      - rest my feet
+      - take a seat
+      - my legs are tired
+      - I am worn out
+      - sit and wait for my appointment
     ro:
       - loc de stat jos
       - să stau jos
@@ -284,6 +387,13 @@ attributes:
       - sunt obosit
       - mă dor picioarele
       - să mă așez
+      - să aștept undeva
+      - să-mi trag sufletul
+      - sunt frânt de oboseală
+      - un loc unde să aștept
+      - să mă așez puțin
+      - mă dor picioarele de atâta stat
+      - să stau jos puțin
   opens:
     en:
       - fresh air
@@ -300,6 +410,13 @@ attributes:
       - it is boiling
       - I am overheating
       - I can hardly breathe
+      - cool off
+      - it is sweltering
+      - I am boiling
+      - get some air
+      - I need oxygen
+      - ventilate the corridor
+      - it is hot in this corridor
     ro:
       - aer curat
       - să deschid geamul
@@ -308,6 +425,10 @@ attributes:
       - e prea cald
       - să intre aer
       - să respir aer curat
+      - mă sufoc
+      - e îngrozitor de cald
+      - am nevoie de aer
+      - să aerisesc
 not_here:
   en:
     - cafeteria
@@ -323,7 +444,7 @@ not_here:
     - drinking water
     - elevator
     - stairs
-    - another floor
+    - go upstairs or downstairs to another floor
     - library
     - office
     - secretariat or reception
@@ -334,10 +455,15 @@ not_here:
     - shower
     - cloakroom
     - first aid or defibrillator
+    - someone collapsed or is injured and needs first aid
     - phone charging or power outlet
     - server room
     - mailroom
+    - the mail room or post room
+    - drop off a package or parcel at the front desk
     - smoking area
+    - I want to smoke a cigarette
+    - the staff room or a lounge
     - cash machine
     - bed to sleep
     - microwave to heat food
@@ -350,6 +476,15 @@ not_here:
     - nurse or infirmary
     - wifi password
     - trash bin
+    - a meeting or conference room
+    - the garden or courtyard
+    - a balcony or terrace
+    - the security desk
+    - the IT help desk
+    - a computer room
+    - a bike rack
+    - a pharmacy
+    - a shop to buy something
   ro:
     - cantină
     - ceva de mâncare
@@ -379,6 +514,13 @@ not_here:
     - dulapuri
     - cabinet medical
     - coș de gunoi
+    - sală de ședințe
+    - grădină sau curte
+    - balcon sau terasă
+    - paza clădirii
+    - sala de calculatoare
+    - farmacie
+    - magazin
 values:
   women:
     en: [woman, women, female, lady, ladies, girl, girls]
