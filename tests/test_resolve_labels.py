@@ -135,3 +135,21 @@ def test_poi_rows_build_each_poi_once_and_stand_for_the_tuple() -> None:
         lazy[5]
     with pytest.raises(ValueError):
         PoiRows([("a",), ("b", "c")])
+
+
+def test_a_live_object_set_builds_its_indexes_before_the_next_resolve(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    # A derived world has no cache key; its lazy indexes would otherwise be built inside the
+    # first resolve() after each change and counted in the logged resolve_ms.
+    from sasctl.env import default_env
+    from sasctl.resolve.labels import Labels
+    from sasctl.resolve.resolver import Resolver
+
+    built: list[int] = []
+    real = Labels.complete
+    monkeypatch.setattr(Labels, "complete", lambda self: (built.append(1), real(self))[1])
+    r = Resolver(default_env())
+    live = r.with_objects((r.env.pois[0],))
+    assert built == [1] and live is r.with_objects((r.env.pois[0],))  # the set kept: no rebuild
+    assert built == [1]

@@ -204,7 +204,7 @@ class PoiRows(Sequence[Poi]):
     def _built(self) -> tuple[Poi, ...]:
         if self._all is None:
             out = poi_rows(self._columns)
-            for i, poi in self._one.items():
+            for i, poi in tuple(self._one.items()):  # a snapshot: another thread may add one
                 out[i] = poi
             self._all = tuple(out)
         return self._all

@@ -239,6 +239,7 @@ class Labels:
         # Step 6's index of a class is built when a pose first asks for that class: on a fleet
         # map the grids are a fifth of indexing, and most instructions never reach Step 6.
         self._near: dict[str, NearestIndex] = {}
+        self._xy: tuple[Sequence[float], Sequence[float]] | None = None  # the POIs' x and y
 
     def complete(self) -> None:
         """Build every index now that is otherwise built on first use (before the labels are
@@ -252,7 +253,9 @@ class Labels:
     def _nearest(self, class_name: str) -> NearestIndex:
         near = self._near.get(class_name)
         if near is None:
-            xs, ys = _column(self.env.pois, "x"), _column(self.env.pois, "y")
+            if self._xy is None:  # once per Labels, not per class (a tuple of POIs is read)
+                self._xy = _column(self.env.pois, "x"), _column(self.env.pois, "y")
+            xs, ys = self._xy
             inst = self.instances[class_name]
             near = self._near[class_name] = NearestIndex([(xs[i], ys[i], i) for i in inst])
         return near

@@ -132,8 +132,12 @@ class Resolver:
             return self
         key = tuple((p, p.attributes.get("confidence")) for p in objects)
         if self._live is None or self._live[0] != key:
-            self._live = (key, Resolver(self.env.with_objects(objects), self.promotions,
-                                        self.threshold, self.semantic_enabled))  # fmt: skip
+            live = Resolver(self.env.with_objects(objects), self.promotions, self.threshold,
+                            self.semantic_enabled)  # fmt: skip
+            # A derived world has no cache key: its indexes are built here, not lazily inside
+            # the next resolve(), whose logged resolve_ms is the cascade's own time.
+            live.labels.complete()
+            self._live = (key, live)
         return self._live[1]
 
     def dropped_warning(self, source: str = "digest") -> str | None:
