@@ -132,7 +132,14 @@ def test_a_cached_map_and_its_labels_are_a_fresh_load(
     assert [p.parent.name for p in entries] == ["labels", "maps"]
     again = load_env(fleet)  # from the cache, labels too
     _same(again, fresh)
-    assert _answers(again) == want
+    from sasctl.resolve import labels
+
+    def compiled(*_: object) -> None:
+        raise AssertionError("the labels were compiled again, not read from the cache")
+
+    with monkeypatch.context() as m:
+        m.setattr(labels.Labels, "_compile", compiled)
+        assert _answers(again) == want
     for p in entries:  # torn entries are rebuilt, not trusted
         p.write_bytes(p.read_bytes()[: len(p.read_bytes()) // 2])
     torn = load_env(fleet)

@@ -209,10 +209,11 @@ class Labels:
             state = cache.load(CACHE_KIND, digest)
             if type(state) is dict and set(state) == _STATE:
                 self.__dict__.update(state)
+                self._xy = None  # read from the environment again, not kept in the entry
                 return
             self._compile(env)
             self.complete()  # a cached entry serves every later run whole
-            cache.store(CACHE_KIND, digest, {k: v for k, v in vars(self).items() if k != "env"})
+            cache.store(CACHE_KIND, digest, {k: vars(self)[k] for k in sorted(_STATE)})
 
     def _compile(self, env: Environment) -> None:
         pois = env.pois
