@@ -209,7 +209,7 @@ class Labels:
             state = cache.load(CACHE_KIND, digest)
             if type(state) is dict and set(state) == _STATE:
                 self.__dict__.update(state)
-                self._xy = None  # read from the environment again, not kept in the entry
+                self._xy: tuple[Sequence[float], Sequence[float]] | None = None  # not kept
                 return
             self._compile(env)
             self.complete()  # a cached entry serves every later run whole
@@ -240,7 +240,7 @@ class Labels:
         # Step 6's index of a class is built when a pose first asks for that class: on a fleet
         # map the grids are a fifth of indexing, and most instructions never reach Step 6.
         self._near: dict[str, NearestIndex] = {}
-        self._xy: tuple[Sequence[float], Sequence[float]] | None = None  # the POIs' x and y
+        self._xy = None  # the POIs' x and y, read on the first Step 6
 
     def complete(self) -> None:
         """Build every index now that is otherwise built on first use (before the labels are
