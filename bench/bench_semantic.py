@@ -7,15 +7,15 @@ Run: `make bench` or `.venv/bin/python -m bench semantic` (`--quick` for fewer t
    before) and by the semantic cascade, in the same run. On the dev half: the coverage /
    precision curve over (threshold, margin) and the point round 3's rule picked from it (the
    smallest margin 100% acceptable at every threshold, then the highest threshold keeping its
-   best coverage). The operating point (round 5b): leave one set out over the six development
-   sets (the eval set and holdouts 1-4b, six authors): on each five, the grid point with the
+   best coverage). The operating point (round 5c): leave one set out over the eight development
+   sets (the eval set and holdouts 1-5b, eight authors): on each seven, the grid point with the
    most answers at a precision of at least `TUNE_PRECISION` (above the held-out target
    `HELD_PRECISION`, so the point chosen has a safety margin; ties: higher threshold, then
    margin), scored on the set left out; the whole curve is printed per held-out set, and the
-   rule's point on all six is checked against the policy's. Each set at the policy's operating
+   rule's point on all eight is checked against the policy's. Each set at the policy's operating
    point: coverage, acceptable answers, answers to a negated place, by language and by kind of
    instruction; Romanian also without its glossary. The next unseen sets
-   (`semantic_holdout5.jsonl`, `semantic_holdout5b.jsonl`), when present, are scored the same
+   (`semantic_holdout6.jsonl`, `semantic_holdout6b.jsonl`), when present, are scored the same
    way, each "(unseen)", then combined.
 2. Latency. The semantic step per instruction (warm: median, min-max), `sasctl resolve --file`
    per line against one process per instruction, the model load, and the deterministic path
@@ -45,6 +45,8 @@ from bench.semantic_eval import (
     HOLDOUT3,
     HOLDOUT4,
     HOLDOUT4B,
+    HOLDOUT5,
+    HOLDOUT5B,
     POSE,
     UNSEEN,
     Item,
@@ -143,17 +145,18 @@ def _loso_rule(grid: dict[tuple[float, float], Score]) -> tuple[float, float]:
 
 
 def development_sets() -> dict[str, list[Item]]:
-    """The six development sets by six authors, by name."""
+    """The eight development sets by eight authors, by name."""
     return {"eval": load_items(), "holdout 1": load_items(HOLDOUT),
             "holdout 2": load_items(HOLDOUT2), "holdout 3": load_items(HOLDOUT3),
-            "holdout 4": load_items(HOLDOUT4), "holdout 4b": load_items(HOLDOUT4B)}  # fmt: skip
+            "holdout 4": load_items(HOLDOUT4), "holdout 4b": load_items(HOLDOUT4B),
+            "holdout 5": load_items(HOLDOUT5), "holdout 5b": load_items(HOLDOUT5B)}  # fmt: skip
 
 
 def leave_one_set_out(sem: Resolver) -> tuple[float, float]:
-    """The operating point chosen on five development sets, scored on the sixth (each in
-    turn). The six sets were written by six people; a point that holds on the set it was not
+    """The operating point chosen on seven development sets, scored on the eighth (each in
+    turn). The eight sets were written by eight people; a point that holds on the set it was not
     chosen on is not tuned to one author's phrasing. (The vocabulary, glossary and rules were
-    developed on all six: this tests the operating point, not them.)"""
+    developed on all eight: this tests the operating point, not them.)"""
     sets = development_sets()
     grids: dict[str, dict[tuple[float, float], Score]] = {n: {} for n in sets}
     for t in THRESHOLDS:
@@ -161,7 +164,7 @@ def leave_one_set_out(sem: Resolver) -> tuple[float, float]:
             for name, items in sets.items():
                 grids[name][(t, m)] = score(_nodes(_at(sem, items, t, m)))
     print("\nthe curve, each set as it would be held out: answered/acceptable per set at each")
-    print("grid point, and all six pooled (coverage, precision)")
+    print("grid point, and all eight pooled (coverage, precision)")
     print("  T     M    " + "".join(f"{n:>12}" for n in sets) + "       pooled")
     for t, m in grids["eval"]:
         pooled = _sum(grids[n][(t, m)] for n in sets)
@@ -169,8 +172,8 @@ def leave_one_set_out(sem: Resolver) -> tuple[float, float]:
                         for n in sets)  # fmt: skip
         cov = pooled.answered / pooled.n
         print(f"  {t:<5} {m:<5}{cells} {cov:6.1%} {pooled.precision:6.1%}")
-    print("\nleave one set out: the operating point picked on five sets (most answers at a")
-    print(f"precision >= {TUNE_PRECISION:.1%}), scored on the sixth (target there: >= "
+    print("\nleave one set out: the operating point picked on seven sets (most answers at a")
+    print(f"precision >= {TUNE_PRECISION:.1%}), scored on the eighth (target there: >= "
           f"{HELD_PRECISION:.1%})")  # fmt: skip
     total = Score(0, 0, 0, 0)
     for held in sets:
@@ -182,9 +185,9 @@ def leave_one_set_out(sem: Resolver) -> tuple[float, float]:
         total = _sum((total, s))
         ok = "meets" if s.precision >= HELD_PRECISION else "BELOW"
         print(f"  {held:<10} at threshold {t}, margin {m}: {s.line()} ({ok} the target)")
-    print(f"  all six, each scored where it was held out: {total.line()}")
+    print(f"  all eight, each scored where it was held out: {total.line()}")
     t, m = _loso_rule({k: _sum(g[k] for g in grids.values()) for k in grids["eval"]})
-    print(f"  the rule's point on all six: threshold {t}, margin {m}")
+    print(f"  the rule's point on all eight: threshold {t}, margin {m}")
     return t, m
 
 
@@ -390,7 +393,7 @@ def main(argv: list[str]) -> None:
     print(f"evaluation set: {len(items)} items, dev {len(dev)}, test {len(test)}")
     print(f"dev, today's cascade (paper): {score(_answers(paper, dev)).line()}")
     curve(sem, dev)
-    # The operating point: leave one set out over the six development sets (round 5b), so the
+    # The operating point: leave one set out over the eight development sets (round 5c), so the
     # point is not tuned to one author's phrasing; the dev-half curve above is the view of one.
     picked = leave_one_set_out(sem)
     policy = env.policy.semantic
@@ -407,13 +410,15 @@ def main(argv: list[str]) -> None:
         (HOLDOUT3, "holdout 3 (CONTAMINATED: scored once in round 4, then developed on)"),
         (HOLDOUT4, "holdout 4 (scored once in round 5, then developed on)"),
         (HOLDOUT4B, "holdout 4b (scored once in round 5, then developed on)"),
+        (HOLDOUT5, "holdout 5 (scored once in round 5, then developed on)"),
+        (HOLDOUT5B, "holdout 5b (scored once in round 5, then developed on)"),
     )
     for path, title in sets:
         if path.exists():
             report_split(paper, sem, load_items(path), t, m, title)
         else:
             print(f"\nno holdout set ({path.relative_to(path.parents[2])} absent)")
-    # The next unseen sets (holdouts 5, 5b), when the lead has added them: scored once, at the
+    # The next unseen sets (holdouts 6, 6b), when the lead has added them: scored once, at the
     # policy's point.
     unseen = [
         report_split(paper, sem, load_items(path), t, m, f"{name} (unseen)")

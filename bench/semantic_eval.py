@@ -29,11 +29,15 @@ HOLDOUT3 = ROOT / "bench" / "data" / "semantic_holdout3.jsonl"
 # (bench/results/semantic_holdout4_once.txt), then developed on in round 5b.
 HOLDOUT4 = ROOT / "bench" / "data" / "semantic_holdout4.jsonl"
 HOLDOUT4B = ROOT / "bench" / "data" / "semantic_holdout4b.jsonl"
+# Round 5's second pair (holdouts 5 and 5b, two more authors): scored once at e5f34ec
+# (bench/results/semantic_holdout5_once.txt), then developed on in round 5c.
+HOLDOUT5 = ROOT / "bench" / "data" / "semantic_holdout5.jsonl"
+HOLDOUT5B = ROOT / "bench" / "data" / "semantic_holdout5b.jsonl"
 # The next unseen sets: the lead adds them after the step's last change and scores them once.
 # Absent until then.
 UNSEEN = (
-    (ROOT / "bench" / "data" / "semantic_holdout5.jsonl", "holdout 5"),
-    (ROOT / "bench" / "data" / "semantic_holdout5b.jsonl", "holdout 5b"),
+    (ROOT / "bench" / "data" / "semantic_holdout6.jsonl", "holdout 6"),
+    (ROOT / "bench" / "data" / "semantic_holdout6b.jsonl", "holdout 6b"),
 )
 DIGEST = ROOT / "fixtures" / "dataset" / "data" / "memory" / "memory_digest_97241265.json"
 POSE = Pose(4.5, 1.65, 0.0)  # junction_s2, mid-corridor
