@@ -146,6 +146,7 @@ def test_a_room_with_two_doors_named_alone_goes_to_its_nearest_door() -> None:
     doors = {p.nearest_node_id: p for p in default_env().pois if "cb203" in p.obj_id}
     nearest = min(doors, key=lambda n: (doors[n].x - near.x) ** 2 + (doors[n].y - near.y) ** 2)
     assert r.node_id == nearest and r.step == 4 and "one room" in r.reason
-    # Anything else said about the room ("the back door") is not for the nearest door to settle.
-    assert sem.resolve("the back door of CB203", near).node_id is None
+    # Anything else said about the room ("the side door") is not for the nearest door to settle
+    # (a role is: "the back door" is its exit, tests/test_semantic_round5c.py).
+    assert sem.resolve("the side door of CB203", near).node_id is None
     assert sem.resolve("where is lab CB203", None).node_id is None  # no pose, no nearest

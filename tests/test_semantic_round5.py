@@ -103,7 +103,8 @@ def test_a_negated_name_is_not_read_by_meaning_and_a_rest_pointing_back_escalate
     # The model reads "cb203" as CB202; only CB203's nodes are excluded.
     r = sem.resolve("not CB203, the lab next to the men's restroom", MID)
     assert r.node_id == 8
-    assert sem.resolve("don't use the CB203 exit door, go to its main entrance", MID).escalated
+    # A rest pointing back at the negated room with no part of it to ask for is unknown.
+    assert sem.resolve("not CB203, take me to its neighbour", MID).escalated
 
 
 # -- numbered rooms ------------------------------------------------------------------------------

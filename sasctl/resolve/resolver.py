@@ -483,9 +483,18 @@ class Resolver:
         if states is not None:
             return self._negates_no_place(instruction, neg, states, pose, explain, t0)
         rest = negation.remainder(instruction)
-        if rest is not None and points_back(normalize_nocache(rest).split()):
+        if rest is None:
             return None
-        if rest is None or not step.asks_something(rest):
+        back = points_back(normalize_nocache(rest).split())
+        if back:
+            # "don't use the back door of CB203, take me to its main entrance": "its" is the
+            # room the negation named, so a part of a room is that room's part; anything else
+            # said of "it" is unknown, and escalates.
+            part = step.part_of_room(rest, [m.scope for m in neg.found])
+            if part is None:
+                return None
+            rest = part
+        elif not step.asks_something(rest):
             return None
         load_ms = step.load()  # once per process, kept out of resolve_ms as elsewhere
         avoid: set[int] = set()
@@ -502,15 +511,16 @@ class Resolver:
                 [w for w in said if w not in STOPWORDS]
             )
             # By meaning only what names no place: the model reads "cb203" as CB202's lab.
-            named = named or set(step.negated_nodes([m.scope]))
+            named = named or step.negated_part(m.scope) or set(step.negated_nodes([m.scope]))
             if not named and step.absent(m.scope):
                 continue  # "forget the library": a place the building lacks, nothing to avoid
             if not named or step.vague_exclusion(m.scope):
                 return None
             avoid |= named
         before_ms = (time.perf_counter() - t0) * 1000.0 - load_ms
-        rest = without_its(rest)
-        rest = step.part_of_room(rest, [m.scope for m in neg.found]) or rest
+        if not back:
+            rest = without_its(rest)
+            rest = step.part_of_room(rest, [m.scope for m in neg.found]) or rest
         kind = step.cued_class(rest, frozenset(avoid))
         if kind is not None:  # "not the women's toilet, I'm a man": the man's restroom
             rest = f"{rest} {kind}"

@@ -356,6 +356,18 @@ class SemanticStep:
         part = self._part_by_role(words, [i for i, r in self._rooms.items() if r == room])
         return self.env.pois[part].obj_id if part is not None else f"{rest} {room}"
 
+    def negated_part(self, scope: Sequence[str]) -> set[int]:
+        """The node of the part of a room a negated phrase names by its role ("don't use the
+        back door of CB203": its exit), when it names one room; else empty. The model reads
+        "the back door of cb203" as the room's entrance, the part its rest asks for."""
+        words = normalize(" ".join(scope)).split()
+        rooms = {r for r in self._rooms.values() if r in words}
+        if len(rooms) != 1 or PART_WORDS.isdisjoint(words):
+            return set()
+        (room,) = rooms
+        part = self._part_by_role(words, [i for i, r in self._rooms.items() if r == room])
+        return {self.env.pois[part].nearest_node_id} if part is not None else set()
+
     def echoes_room(self, key: str, node: int) -> bool:
         """Whether the target `key` is of the class of a room at `node` (a lab, for CB204's
         lab): the model's answer then echoes the room named, not what else is asked."""

@@ -149,9 +149,13 @@ COMPASS = {
 # Words naming a part of a room (which door, which side).
 # A part of a room asked by its role ("the exit of CB203", "pe unde se iese din sala CB203"):
 # the part whose obj_id carries the role word is that part, whichever is nearer the robot.
+# A room's back door is the side one leaves by, its main or front door the way in (how people
+# name a room's two doors when they do not say "exit" or "entrance").
 PART_ROLES = {
-    "exit": frozenset("exit exits iese ies iesi iesire iesirea".split()),
-    "entrance": frozenset("entrance enter entry intrare intrarea intra intru".split()),
+    "exit": frozenset("exit exits back rear iese ies iesi iesire iesirea spate".split()),
+    "entrance": frozenset(
+        "entrance enter entry main front intrare intrarea intra intru principala".split()
+    ),
 }
 PART_WORDS = frozenset(
     "door doors entrance entry exit side back front main rear way "

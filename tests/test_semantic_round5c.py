@@ -1,0 +1,37 @@
+"""The semantic cascade's round-5c rules, each from a cause of the abstentions recurring across
+the eight development sets: a room's back door is its exit side and its main or front door its
+entrance; a negated room part is that part by its role; a negation's rest pointing back at the
+negated room ("its main entrance") asks for that room's part.
+
+Instructions of their own, not the evaluation sets' (those are scored by the benchmark).
+"""
+
+from __future__ import annotations
+
+from tests.test_semantic import MID
+from tests.test_semantic_clauses import _pair
+
+
+def test_a_back_door_is_the_exit_side_and_a_main_or_front_door_the_entrance() -> None:
+    _, sem = _pair()
+    # The robot at MID is nearer CB203's entrance (22): the back door is the exit (23).
+    assert sem.resolve("the rear door of CB203", MID).node_id == 23
+    assert sem.resolve("usa din spate a salii CB203", MID).node_id == 23
+    assert sem.resolve("the front door of CB203", MID).node_id == 22
+
+
+def test_a_negated_room_part_is_that_part_by_its_role() -> None:
+    _, sem = _pair()
+    s = sem.semantic
+    assert s is not None
+    assert s.negated_part(("use", "the", "back", "door", "of", "cb203")) == {23}
+    assert s.negated_part(("the", "front", "door", "of", "cb203")) == {22}
+    assert s.negated_part(("the", "back", "door")) == set()  # no room: not a part of one
+
+
+def test_a_rest_pointing_back_at_the_negated_room_asks_for_its_part() -> None:
+    _, sem = _pair()
+    r = sem.resolve("Don't take the rear door of CB203, take me to its front door", MID)
+    assert r.node_id == 22 and r.forbidden_nodes == ()
+    r = sem.resolve("don't use the CB203 entrance, go to its exit", MID)
+    assert r.node_id == 23
