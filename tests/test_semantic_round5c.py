@@ -1,7 +1,8 @@
 """The semantic cascade's round-5c rules, each from a cause of the abstentions recurring across
 the eight development sets: a room's back door is its exit side and its main or front door its
-entrance; a negated room part is that part by its role; a negation's rest pointing back at the
-negated room ("its main entrance") asks for that room's part.
+entrance; a state negated after "keep" ("can't keep walking") or by "shuts"; a negated room
+part is that part by its role; a negation's rest pointing back at the negated room ("its main
+entrance") asks for that room's part.
 
 Instructions of their own, not the evaluation sets' (those are scored by the benchmark).
 """
@@ -35,3 +36,15 @@ def test_a_rest_pointing_back_at_the_negated_room_asks_for_its_part() -> None:
     assert r.node_id == 22 and r.forbidden_nodes == ()
     r = sem.resolve("don't use the CB203 entrance, go to its exit", MID)
     assert r.node_id == 23
+
+
+def test_a_state_after_keep_or_of_a_thing_that_never_shuts_excludes_no_place() -> None:
+    from sasctl.resolve import negation
+    from sasctl.resolve.semantic.negscope import excludes_nothing
+
+    for text in ("my back hurts and I can't keep walking", "a window that never shuts"):
+        neg = negation.analyse(text)
+        assert neg is not None and excludes_nothing(neg) is not None, text
+    # An object after the verb still makes it an exclusion.
+    neg = negation.analyse("don't keep the window open")
+    assert neg is not None and excludes_nothing(neg) is None

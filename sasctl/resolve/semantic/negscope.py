@@ -34,15 +34,17 @@ _FORGET = frozenset({"forget", "forget about"})
 # Verbs and adjectives of the speaker's (or a thing's) state.
 STATE = frozenset(
     "stand standing breathe think feel feeling felt see seen seeing sleep slept focus "
-    "concentrate stay last hold cope walk move close closes closing shut open opens lock locks "
+    "concentrate stay last hold cope walk walking move moving close closes closing shut shuts "
+    "shutting open opens lock locks "
     "work works working well good great ok okay sure comfortable "
     "sta stau respira respir simt simte vad vede rezist inchide deschide merge functioneaza "
     "bine".split()
 )
 # Words between the marker and its verb that change neither ("can't really stand", "nu mai pot
-# sta", "nu mă simt", "nu se închide").
+# sta", "nu mă simt", "nu se închide", "can't keep walking").
 _FILLERS = frozenset(
-    "really even quite so be been being just very mai ma se mi pot poti putem poate able".split()
+    "really even quite so be been being just very keep keeps mai ma se mi pot poti putem poate "
+    "able".split()
 )
 # An object after a state verb makes it an aversion or an exclusion: "can't stand the heat",
 # "don't open the window".
