@@ -1,8 +1,9 @@
 """The semantic cascade's round-5c rules, each from a cause of the abstentions recurring across
 the eight development sets: a room's back door is its exit side and its main or front door its
 entrance; a state negated after "keep" ("can't keep walking") or by "shuts"; a negated room
-part is that part by its role; a negation's rest pointing back at the negated room ("its main
-entrance") asks for that room's part.
+part is that part by its role; a seat asked beside a class of several instances is the one
+nearest an instance of it ("sit by the window"); a negation's rest pointing back at the
+negated room ("its main entrance") asks for that room's part.
 
 Instructions of their own, not the evaluation sets' (those are scored by the benchmark).
 """
@@ -48,3 +49,16 @@ def test_a_state_after_keep_or_of_a_thing_that_never_shuts_excludes_no_place() -
     # An object after the verb still makes it an exclusion.
     neg = negation.analyse("don't keep the window open")
     assert neg is not None and excludes_nothing(neg) is None
+
+
+def test_a_seat_beside_a_class_of_several_instances_is_the_seat_nearest_one() -> None:
+    _, sem = _pair()
+    # Two windows, two seats: the chair is 0.4 m from the north window, the radiator 2.4 m
+    # from the south one.
+    r = sem.resolve("somewhere I can sit down by the window, please", MID)
+    assert r.node_id == 15 and "beside a window" in r.reason
+    s = sem.semantic
+    assert s is not None
+    # A class asked by name is placed by the other rules, not this one.
+    words = "the plant by the window".split()
+    assert s._beside_class(words, s.asked_classes("the plant by the window"), frozenset()) is None

@@ -18,6 +18,7 @@ stands out by `POI_MARGIN`, else to the instance nearest the robot, as Step 6 do
 from __future__ import annotations
 
 import itertools
+import math
 import time
 from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
@@ -98,6 +99,9 @@ if TYPE_CHECKING:
 # over the nearest instance ("the lab next to the toilets" is lab_cb204, not the nearest lab).
 POI_MARGIN = 0.08
 PROXIMITY_NEAR_TIE_M = 0.05  # as Step 6
+# "a seat by the window": beside means within arm's reach of a seat, about a metre (the chair
+# is 0.4 m from the north window, the radiator 2.4 m from the south one).
+BESIDE_M = 1.0
 TOP_K = 5  # candidates kept for --explain and the record
 # A digest example is one sentence someone once said, not a class's many phrases, so a vague
 # question ("where do people usually take a break around here?") lands near it by its generic
@@ -465,6 +469,9 @@ class SemanticStep:
             near = self.within_class(focus, asked, beside, avoid)
             if near is not None:
                 return near
+        near_mark = self._beside_class(focus.split(), asked, avoid)
+        if near_mark is not None:
+            return near_mark
         core = _core(focus)
         # A target matched by a phrase stating the opposite ("this corridor is freezing" by
         # "it is hot in this corridor") is the model's confusion, not a candidate.
@@ -911,6 +918,48 @@ class SemanticStep:
             if c not in asked and c in self._single
         }
         return next(iter(nodes)) if len(nodes) == 1 else None
+
+    def _beside_class(
+        self, words: list[str], asked: frozenset[str], avoid: frozenset[int]
+    ) -> Verdict | None:
+        """What is asked for beside a class of several instances ("a seat by the window"): the
+        instance of the rest's target ("a seat": the chair or the radiator) nearest to any
+        instance of that class, when it is within `BESIDE_M` and clearly the nearest. The model
+        reads "seat by the window" as half the window, half a seat, and the margin is lost."""
+        if asked:
+            return None  # a class asked by name: `_beside` / `within_class` place it
+        marks = {
+            c for a, _, cs in self._mentions.find(words) if after_landmark(words, a) for c in cs
+        }
+        if len(marks) != 1 or next(iter(marks)) in self._single:
+            return None
+        (mark,) = marks
+        rest = self._rest(words)
+        if rest is None:
+            return None
+        ranked = [(sc, k) for sc, k in self.scores(_core(rest)) if self.targets[k].pois]
+        s1, k1 = ranked[0]
+        best = self.targets[k1]
+        pois = self.env.pois
+        if any(pois[i].class_name == mark for i in best.pois) or len(best.pois) < 2:
+            return None
+        rival = next((sc for sc, k in ranked[1:] if self._rivals(best, self.targets[k])), 0.0)
+        tun = self.tunables
+        if s1 < tun.threshold or s1 - rival < tun.margin:
+            return None
+        at = [p for p in pois if p.class_name == mark]
+        dist = sorted(
+            (min(math.hypot(pois[i].x - m.x, pois[i].y - m.y) for m in at), i)
+            for i in best.pois
+            if pois[i].nearest_node_id not in avoid
+        )
+        if not dist or dist[0][0] > BESIDE_M or (len(dist) > 1 and dist[1][0] < 2 * dist[0][0]):
+            return None
+        d, i = dist[0]
+        why = (
+            f"{best.key} beside a {mark}: {pois[i].obj_id} at {d:.2f} m of one ({rest!r} {s1:.3f})"
+        )
+        return Verdict(pois[i].nearest_node_id, why, {"target": best.key, "score": round(s1, 4)})
 
     def asked_classes(self, instruction: str) -> frozenset[str]:
         """The classes an instruction names as what it wants (not after "near", "along"...)."""
