@@ -945,7 +945,9 @@ class SemanticStep:
             return None
         rival = next((sc for sc, k in ranked[1:] if self._rivals(best, self.targets[k])), 0.0)
         tun = self.tunables
-        if s1 < tun.threshold or s1 - rival < tun.margin:
+        # The rest is scored without the guards a whole instruction passes, so it must clear
+        # the threshold by the margin ("stretch my legs near some plants" is seating at 0.50).
+        if s1 < tun.threshold + tun.margin or s1 - rival < tun.margin:
             return None
         at = [p for p in pois if p.class_name == mark]
         dist = sorted(
