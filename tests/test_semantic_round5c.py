@@ -3,7 +3,8 @@ the eight development sets: a room's back door is its exit side and its main or 
 entrance; a state negated after "keep" ("can't keep walking") or by "shuts"; a negated room
 part is that part by its role; a seat asked beside a class of several instances is the one
 nearest an instance of it ("sit by the window"); a negation's rest pointing back at the
-negated room ("its main entrance") asks for that room's part.
+negated room ("its main entrance") asks for that room's part; a room number said digit by digit
+("two-oh-three") is that room.
 
 Instructions of their own, not the evaluation sets' (those are scored by the benchmark).
 """
@@ -62,3 +63,12 @@ def test_a_seat_beside_a_class_of_several_instances_is_the_seat_nearest_one() ->
     # A class asked by name is placed by the other rules, not this one.
     words = "the plant by the window".split()
     assert s._beside_class(words, s.asked_classes("the plant by the window"), frozenset()) is None
+
+
+def test_a_room_number_said_digit_by_digit_is_that_room() -> None:
+    from sasctl.resolve.semantic.spelling import spoken_digits
+
+    assert spoken_digits("lab two oh three".split()) == ["lab", "203"]
+    assert spoken_digits("the one that opens".split()) == ["the", "one", "that", "opens"]
+    _, sem = _pair()
+    assert sem.resolve("take me to room two-zero-four", MID).node_id == 5

@@ -31,12 +31,38 @@ def respelled(words: Sequence[str], known: Collection[str], spelling: Sequence[s
     return " ".join(out) if changed else None
 
 
+# A room number said aloud, digit by digit ("two-oh-three"): how people read one out.
+_DIGITS = {
+    "zero": "0", "oh": "0", "one": "1", "two": "2", "three": "3", "four": "4", "five": "5",
+    "six": "6", "seven": "7", "eight": "8", "nine": "9",
+}  # fmt: skip
+
+
+def spoken_digits(words: Sequence[str]) -> list[str]:
+    """The words with each run of three or more digit words written as its number ("two oh
+    three" -> "203"); "oh" counts only inside a run (a shorter run is a count, not a number)."""
+    out: list[str] = []
+    k = 0
+    while k < len(words):
+        j = k
+        while j < len(words) and words[j] in _DIGITS and (j > k or words[j] != "oh"):
+            j += 1
+        if j - k >= 3 and words[j - 1] != "oh":
+            out.append("".join(_DIGITS[w] for w in words[k:j]))
+            k = j
+        else:
+            out.append(words[k])
+            k += 1
+    return out
+
+
 def room_spelled_by_number(
     words: Sequence[str], rooms: Iterable[str], known: Collection[str]
 ) -> str | None:
-    """The words with each bare number that is the number of exactly one of `rooms` written as
-    that room, when every unknown code is one; else None. People drop a room's letters; a
-    number no room has stays unknown."""
+    """The words with each bare number (or one said digit by digit) that is the number of
+    exactly one of `rooms` written as that room, when every unknown code is one; else None.
+    People drop a room's letters; a number no room has stays unknown."""
+    words = spoken_digits(words)
     by_digits: dict[str, set[str]] = {}
     for room in rooms:
         by_digits.setdefault("".join(c for c in room if c.isdigit()), set()).add(room)
