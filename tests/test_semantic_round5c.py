@@ -4,7 +4,7 @@ entrance; a state negated after "keep" ("can't keep walking") or by "shuts"; a n
 part is that part by its role; a seat asked beside a class of several instances is the one
 nearest an instance of it ("sit by the window"); a negation's rest pointing back at the
 negated room ("its main entrance") asks for that room's part; a room number said digit by digit
-("two-oh-three") is that room.
+("two-oh-three") is that room; "exit" said of a named room is its part, not the emergency exits.
 
 Instructions of their own, not the evaluation sets' (those are scored by the benchmark).
 """
@@ -72,3 +72,15 @@ def test_a_room_number_said_digit_by_digit_is_that_room() -> None:
     assert spoken_digits("the one that opens".split()) == ["the", "one", "that", "opens"]
     _, sem = _pair()
     assert sem.resolve("take me to room two-zero-four", MID).node_id == 5
+
+
+def test_exit_said_of_a_named_room_is_its_part_not_the_emergency_exits() -> None:
+    _, sem = _pair()
+    # Step 4 finds CB203's exit side; "exit" also names the emergency-exit class, which the
+    # class-conflict guard took for what was asked (and then answered the hall's entrance).
+    assert sem.resolve("the exit-side door of CB203, please", MID).node_id == 23
+    s = sem.semantic
+    assert s is not None
+    assert s.class_conflict("the exit side of cb203", frozenset({"laboratory"})) is None
+    # Without a room named, "exit" is the class.
+    assert s.class_conflict("the exit side", frozenset({"laboratory"})) == "emergency_exit"

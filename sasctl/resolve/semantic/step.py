@@ -974,7 +974,17 @@ class SemanticStep:
         """The class the instruction asks for, when the answer (of classes `held`) is none of
         the classes it names ("the plant in the north-east corner" answered with the north
         window, whose `side` is north)."""
-        named = self.asked_classes(instruction)
+        words = normalize(instruction).split()
+        # "the exit side of CB203", "the CB203 exit door": with a room named, a class named
+        # only by a room part's words ("exit" also names the emergency exits) is that part.
+        room = not set(self._rooms.values()).isdisjoint(words)
+        parts = PART_WORDS.union(*PART_ROLES.values())
+        named = frozenset(
+            c
+            for a, b, cs in self._mentions.find(words)
+            if not after_landmark(words, a) and not (room and parts.issuperset(words[a:b]))
+            for c in cs
+        )
         if not named or not named.isdisjoint(held):
             return None
         return ", ".join(sorted(named))
