@@ -21,7 +21,14 @@ import typer
 from typer.core import TyperArgument, TyperCommand, TyperGroup, TyperOption
 
 from sasctl.config import KEYS as DEFAULTS
-from sasctl.errors import EXIT_INTERRUPTED, EXIT_USAGE, SasctlError, UsageError, default_spelling
+from sasctl.errors import (
+    EXIT_INTERRUPTED,
+    EXIT_RUNTIME,
+    EXIT_USAGE,
+    SasctlError,
+    UsageError,
+    default_spelling,
+)
 from sasctl.render import Format, visible
 
 if TYPE_CHECKING:
@@ -1262,6 +1269,14 @@ def main(argv: list[str] | None = None, *, own_process: bool = False) -> None:
     except (KeyboardInterrupt, typer.Abort):
         sys.stderr.write("error: interrupted\n")
         _leave(EXIT_INTERRUPTED, own)
+    except Exception as err:
+        # A --jobs worker killed (out of memory, a signal): one line, not a traceback. (The
+        # pool's module is loaded if it raised; not imported here, at every start-up.)
+        futures = sys.modules.get("concurrent.futures")
+        if futures is None or not isinstance(err, futures.BrokenExecutor):
+            raise
+        sys.stderr.write(f"error: a worker process died ({visible(str(err))}); try --jobs 1\n")
+        _leave(EXIT_RUNTIME, own)
     if code == EXIT_INTERRUPTED:
         sys.stderr.write("error: interrupted\n")
     _leave(code or 0, own)

@@ -278,3 +278,17 @@ def test_an_os_error_without_a_file_name_is_its_own_text_on_one_line(
     r = run_cli("validate", str(SESSION_C))
     assert r.returncode == EXIT_USAGE
     assert r.stderr == "error: No such file or directory (os error 2): /x/part.parquet\n"
+
+
+def test_a_killed_worker_is_one_line_not_a_traceback(monkeypatch: pytest.MonkeyPatch) -> None:
+    from concurrent.futures.process import BrokenProcessPool
+
+    from sasctl.audit import validate as validate_module
+
+    def die(*_: object, **__: object) -> None:
+        raise BrokenProcessPool("A process in the process pool was terminated abruptly")
+
+    monkeypatch.setattr(validate_module, "validate_paths", die)
+    r = run_cli("validate", str(SESSION_C))
+    assert r.returncode == EXIT_RUNTIME and len(r.stderr.splitlines()) == 1
+    assert r.stderr.startswith("error: a worker process died (") and "--jobs 1" in r.stderr

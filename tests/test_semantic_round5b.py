@@ -37,7 +37,7 @@ def test_a_room_named_as_where_the_speaker_was_gets_no_nearest_part() -> None:
 def test_a_negation_rest_asking_for_a_room_part_is_that_part_of_the_negated_room() -> None:
     _, sem = _pair()
     r = sem.resolve("not the exit of CB203, the entrance side", MID)
-    assert r.node_id == 22 and 22 not in r.forbidden_nodes
+    assert r.node_id == 22 and 22 not in r.forbidden_nodes and 23 in r.forbidden_nodes
     s = sem.semantic
     assert s is not None
     assert s.part_of_room("the exit side", [("the", "entrance", "of", "cb203")]) == "lab_cb203_exit"

@@ -196,6 +196,15 @@ def _clause_words(text: str) -> list[str]:
     return _CLAUSE.findall(fold(text).replace("_", " "))
 
 
+def words_before(text: str, marker: Marker) -> list[str]:
+    """The words of `marker`'s clause before it ("the chair" of "the chair isn't comfortable"):
+    what a negated state is said of."""
+    tokens = _clause_words(text)
+    head = tokens[: marker.start] if marker.start <= len(tokens) else []
+    k = max((i for i, t in enumerate(head) if _is_break(t)), default=-1)
+    return [t for t in head[k + 1 :] if t not in _PUNCT_BREAK]
+
+
 def _is_break(token: str) -> bool:
     return token in _PUNCT_BREAK or token in _BREAK_WORDS
 

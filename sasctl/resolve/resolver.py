@@ -470,13 +470,14 @@ class Resolver:
         explain: bool,
         t0: float,
     ) -> Resolution | None:
+        """A negated instruction that also says what it wants ("not the chair, take me to the
+        radiator", "any lab except CB204"), semantic cascade only: what the negation leaves is
+        resolved, never to a node it excludes (by name, by the part of a room it names, or by
+        meaning: `negated_nodes`). None: nothing is left to answer, or the answer would be
+        excluded; then it escalates."""
         from sasctl.resolve.semantic.clauses import asks_for_place, states_need, without_its
         from sasctl.resolve.semantic.negscope import excludes_nothing, points_back
 
-        """A negated instruction that also says what it wants ("not the chair, take me to the
-        radiator", "any lab except CB204"), semantic cascade only: what the negation leaves is
-        resolved, never to a node it excludes (by name, or by meaning: `negated_nodes`). None:
-        nothing is left to answer, or the answer would be excluded; then it escalates."""
         step = self.semantic
         assert step is not None
         states = excludes_nothing(neg)
@@ -507,7 +508,8 @@ class Resolver:
                 continue  # "forget the library": a place the building lacks, nothing to avoid
             if not named or step.vague_exclusion(m.scope):
                 return None
-            avoid |= named
+            part = step.part_named(said)  # "not the exit of CB203": CB203's exit side too
+            avoid |= named | ({part} if part is not None else set())
         before_ms = (time.perf_counter() - t0) * 1000.0 - load_ms
         rest = without_its(rest)
         rest = step.part_of_room(rest, [m.scope for m in neg.found]) or rest
@@ -533,7 +535,7 @@ class Resolver:
         why = f"negation {', '.join(neg.markers)} excludes {gone}; rest {rest!r}"
         return _rewritten(sub, instruction, ("negation_remainder", rest), f"{why}: {sub.reason}",
                           before_ms + sub.resolve_ms, negation_markers=neg.markers,
-                          forbidden_nodes=tuple(sorted(forbidden)))  # fmt: skip
+                          forbidden_nodes=tuple(sorted(avoid)))  # fmt: skip
 
     def _negates_no_place(
         self,
@@ -551,6 +553,14 @@ class Resolver:
         assert step is not None
         if any(self._exclusions.nodes_named(step.english_words_of(m.scope)) for m in states):
             return None
+        # A state said of a place ("the chair isn't comfortable", "the men's room doesn't
+        # work") dismisses that place: read as an exclusion, it escalates.
+        for m in neg.found:
+            said = step.english_words_of(negation.words_before(instruction, m))
+            if not m.interjection and (
+                self._exclusions.nodes_named(said) or step.names_place(said)
+            ):
+                return None
         before_ms = (time.perf_counter() - t0) * 1000.0
         sub = self.resolve(instruction, pose, explain, semantic=True, read_negation=False)
         if sub.node_id is None:

@@ -22,11 +22,16 @@ from collections.abc import Sequence
 
 from sasctl.resolve.negation import Marker, Negation
 
-# Negated verbs whose object is still what the speaker wants.
+# Negated verbs whose object is still what the speaker wants. ("wait", "care" and "remember"
+# are not: "don't wait at the toilet", "I don't care about the restroom", "I don't remember
+# asking for the toilet" dismiss the place.)
 AFFIRMING = frozenset(
-    "forget forgot know knows remember find locate mind wait care matter "
-    "uita uitati uitam stiu stim gasesc gasim gaseste".split()
+    "forget forgot find locate mind matter uita uitati uitam gasesc gasim gaseste".split()
 )
+# Verbs of knowing affirm only a question of where or how ("I don't know where the toilet is";
+# "I don't know why you want the restroom" asks for nothing).
+KNOWING = frozenset("know knows stiu stim".split())
+_WHERE = frozenset("where how which unde cum care".split())
 # "never got to go to the bathroom", "didn't get to eat": the missed thing is wanted.
 _GOT = frozenset("got get gotten managed manage".split())
 # Markers of their own that a negation before them turns into a request ("don't forget").
@@ -70,6 +75,8 @@ def kind_of(marker: Marker) -> str | None:
     if marker.text == "never" and verb == "mind":
         return None  # "never mind the extinguisher" dismisses it; "I wouldn't mind" asks
     if verb in AFFIRMING or (verb in _GOT and k + 1 < len(scope) and scope[k + 1] == "to"):
+        return "affirming"
+    if verb in KNOWING and not _WHERE.isdisjoint(scope[k + 1 : k + 3]):
         return "affirming"
     if verb in STATE and not _has_object(scope[k + 1 : k + 3]):
         return "state"

@@ -356,6 +356,17 @@ class SemanticStep:
         part = self._part_by_role(words, [i for i, r in self._rooms.items() if r == room])
         return self.env.pois[part].obj_id if part is not None else f"{rest} {room}"
 
+    def part_named(self, words: Sequence[str]) -> int | None:
+        """The node of the part of one room that `words` name by its role ("the exit of
+        CB203": CB203's exit side; "exit" alone names the hall's emergency exits), or None."""
+        said = set(normalize(" ".join(words)).split())
+        rooms = {r for r in self._rooms.values() if r in said}
+        if len(rooms) != 1:
+            return None
+        (room,) = rooms
+        part = self._part_by_role(list(said), [i for i, r in self._rooms.items() if r == room])
+        return None if part is None else self.env.pois[part].nearest_node_id
+
     def echoes_room(self, key: str, node: int) -> bool:
         """Whether the target `key` is of the class of a room at `node` (a lab, for CB204's
         lab): the model's answer then echoes the room named, not what else is asked."""
