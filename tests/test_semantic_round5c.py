@@ -27,15 +27,15 @@ def test_a_negated_room_part_is_that_part_by_its_role() -> None:
     _, sem = _pair()
     s = sem.semantic
     assert s is not None
-    assert s.negated_part(("use", "the", "back", "door", "of", "cb203")) == {23}
-    assert s.negated_part(("the", "front", "door", "of", "cb203")) == {22}
-    assert s.negated_part(("the", "back", "door")) == set()  # no room: not a part of one
+    assert s.part_named(("use", "the", "back", "door", "of", "cb203")) == 23
+    assert s.part_named(("the", "front", "door", "of", "cb203")) == 22
+    assert s.part_named(("the", "back", "door")) is None  # no room: not a part of one
 
 
 def test_a_rest_pointing_back_at_the_negated_room_asks_for_its_part() -> None:
     _, sem = _pair()
     r = sem.resolve("Don't take the rear door of CB203, take me to its front door", MID)
-    assert r.node_id == 22 and r.forbidden_nodes == ()
+    assert r.node_id == 22 and r.forbidden_nodes == (23,)  # the rear door it negated
     r = sem.resolve("don't use the CB203 entrance, go to its exit", MID)
     assert r.node_id == 23
 
