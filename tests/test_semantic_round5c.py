@@ -4,7 +4,8 @@ entrance; a state negated after "keep" ("can't keep walking") or by "shuts"; a n
 part is that part by its role; a seat asked beside a class of several instances is the one
 nearest an instance of it ("sit by the window"); a negation's rest pointing back at the
 negated room ("its main entrance") asks for that room's part; a room number said digit by digit
-("two-oh-three") is that room; "exit" said of a named room is its part, not the emergency exits.
+("two-oh-three") is that room; "exit" said of a named room is its part, not the emergency exits;
+a state in a relative clause ("the window that doesn't close") says which place is meant.
 
 Instructions of their own, not the evaluation sets' (those are scored by the benchmark).
 """
@@ -84,3 +85,11 @@ def test_exit_said_of_a_named_room_is_its_part_not_the_emergency_exits() -> None
     assert s.class_conflict("the exit side of cb203", frozenset({"laboratory"})) is None
     # Without a room named, "exit" is the class.
     assert s.class_conflict("the exit side", frozenset({"laboratory"})) == "emergency_exit"
+
+
+def test_a_state_in_a_relative_clause_says_which_place_not_that_it_is_dismissed() -> None:
+    _, sem = _pair()
+    # window_south's description: "does not close properly".
+    assert sem.resolve("the window which won't shut properly", MID).node_id == 19
+    # Said of the place outright, the state still dismisses it (main's rule).
+    assert sem.resolve("the chair isn't comfortable", MID).node_id is None

@@ -569,7 +569,10 @@ class Resolver:
         # A state said of a place ("the chair isn't comfortable", "the men's room doesn't
         # work") dismisses that place: read as an exclusion, it escalates.
         for m in neg.found:
-            said = step.english_words_of(negation.words_before(instruction, m))
+            before = negation.words_before(instruction, m)
+            if before and before[-1] in RELATIVE:
+                continue  # "the window that doesn't close properly": which one, not a dismissal
+            said = step.english_words_of(before)
             if not m.interjection and (
                 self._exclusions.nodes_named(said) or step.names_place(said)
             ):
@@ -904,6 +907,11 @@ def _rewritten(
         rule, text = rewrite
         kw.update(rewrites=(rule, *sub.rewrites), resolved_text=sub.resolved_text or text)
     return replace(sub, instruction=instruction, reason=reason, resolve_ms=ms, **kw)
+
+
+# A state said in a relative clause ("the window that doesn't close", "geamul care nu se
+# închide") says which instance is meant, as the map's own descriptions do.
+RELATIVE = frozenset("that which care".split())
 
 
 def _ids(ids: Sequence[int]) -> str:
