@@ -52,3 +52,30 @@ def test_a_dismissed_place_is_not_answered(text: str) -> None:
 def test_a_verb_of_finding_still_asks(text: str, node: int) -> None:
     _, sem = _pair()
     assert sem.resolve(text, Pose(4.5, 1.65)).node_id in (node, 4)
+
+
+@pytest.mark.parametrize(
+    ("text", "gone"),
+    [
+        ("the black chair is taken, find me some other place to sit", 15),
+        ("the radiator is occupied, I need to warm up", 9),
+    ],
+)
+def test_a_place_said_to_be_unavailable_is_never_the_answer(text: str, gone: int) -> None:
+    _, sem = _pair()
+    r = sem.resolve(text, Pose(4.5, 1.65))
+    assert r.node_id != gone
+    assert r.node_id is not None or gone in r.forbidden_nodes
+
+
+def test_an_unavailable_place_elsewhere_leaves_the_answer_alone() -> None:
+    from sasctl.resolve.unavailable import unavailable_clauses
+
+    assert unavailable_clauses("the chair is taken so take me to the radiator") == [
+        ["the", "chair", "is", "taken"]
+    ]
+    _, sem = _pair()
+    assert (
+        sem.resolve("The chair is taken so take me to the radiator", Pose(4.5, 1.65)).node_id == 9
+    )
+    assert sem.resolve("I need a seat", Pose(4.5, 1.65)).node_id == 15

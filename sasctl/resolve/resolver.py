@@ -166,7 +166,34 @@ class Resolver:
         cascade does no diagnostic work (Step 6 would otherwise list every instance).
         `semantic=False` runs Algorithm 1 alone on a semantic resolver. `avoid`: nodes a
         negation excluded (the semantic cascade re-resolving what the negation leaves).
-        `read_negation=False`: its markers negate no place (`semantic.negscope`)."""
+        `read_negation=False`: its markers negate no place (`semantic.negscope`). The semantic
+        cascade never answers a place the instruction says is unavailable ("the chair is
+        taken"): that escalates, the place among the forbidden nodes."""
+        res = self._resolve(instruction, pose, explain, semantic, avoid, read_negation)
+        use_semantic = self.semantic_enabled if semantic is None else semantic
+        if not use_semantic or res.node_id is None:
+            return res
+        from sasctl.resolve.unavailable import unavailable_clauses
+
+        gone: set[int] = set()
+        for clause in unavailable_clauses(instruction):
+            gone |= self._exclusions.nodes_named(clause)
+        if res.node_id not in gone:
+            return res
+        why = f"unavailable: the instruction says {_ids(sorted(gone))} cannot be used"
+        return replace(res, node_id=None, node_name=None, method=ESC, step=None, reason=why,
+                       match=None, rewrites=(), resolved_text=None,
+                       forbidden_nodes=tuple(sorted(gone | set(res.forbidden_nodes))))  # fmt: skip
+
+    def _resolve(
+        self,
+        instruction: str,
+        pose: Pose | None,
+        explain: bool,
+        semantic: bool | None,
+        avoid: frozenset[int],
+        read_negation: bool,
+    ) -> Resolution:
         use_semantic = self.semantic_enabled if semantic is None else semantic
         t0 = time.perf_counter()
         norm, words, tokens = _prepare(instruction)

@@ -1,0 +1,39 @@
+"""Places an instruction says are unavailable: "the black chair is taken, find me some other
+place to sit", "the men's room is out of order", "scaunul e ocupat".
+
+No negation marker says so, yet the place is excluded as surely as "not the chair": the
+semantic cascade must never answer it (Algorithm 1 would not be asked: it never reads these
+words, and `--cascade paper` is unchanged). A clause holding one of these words names the
+unavailable places; pure word tests, the resolver names the nodes.
+"""
+
+from __future__ import annotations
+
+from sasctl.text import normalize_nocache
+
+# Words saying a place cannot be used now (EN and RO, without diacritics as `normalize` folds).
+UNAVAILABLE = frozenset(
+    "taken occupied busy full broken closed locked blocked unavailable flooded dirty "
+    "ocupat ocupata ocupate stricat stricata stricate inchis inchisa inchise blocat blocata "
+    "plin plina murdar murdara".split()
+)
+_OUT_OF = ("out", "of", "order")
+# Clause breaks: punctuation (gone after normalising) is replaced by the words that join
+# clauses, so "the chair is taken so take me to the radiator" keeps the radiator's clause apart.
+_JOINERS = frozenset("so but and then instead therefore deci dar si apoi".split())
+
+
+def unavailable_clauses(text: str) -> list[list[str]]:
+    """The words of each clause of `text` that says something in it is unavailable."""
+    out: list[list[str]] = []
+    for part in text.replace(";", ",").replace(".", ",").replace("!", ",").split(","):
+        clause: list[str] = []
+        for w in [*normalize_nocache(part).split(), "and"]:
+            if w not in _JOINERS:
+                clause.append(w)
+                continue
+            joined = " ".join(clause)
+            if not UNAVAILABLE.isdisjoint(clause) or " ".join(_OUT_OF) in joined:
+                out.append(clause)
+            clause = []
+    return out
