@@ -14,9 +14,9 @@ Run: `make bench` or `.venv/bin/python -m bench semantic` (`--quick` for fewer t
    margin), scored on the set left out; the whole curve is printed per held-out set, and the
    rule's point on all eight is checked against the policy's. Each set at the policy's operating
    point: coverage, acceptable answers, answers to a negated place, by language and by kind of
-   instruction; Romanian also without its glossary. The next unseen sets
-   (`semantic_holdout6.jsonl`, `semantic_holdout6b.jsonl`), when present, are scored the same
-   way, each "(unseen)", then combined.
+   instruction; Romanian also without its glossary. The last sets scored once
+   (`semantic_holdout6.jsonl`, `semantic_holdout6b.jsonl`, see `semantic_eval.UNSEEN` for what
+   they are now) are scored the same way, then combined.
 2. Latency. The semantic step per instruction (warm: median, min-max), `sasctl resolve --file`
    per line against one process per instruction, the model load, and the deterministic path
    ("go to cb204") with and without the step enabled, whole process, with what it imports.
@@ -418,15 +418,15 @@ def main(argv: list[str]) -> None:
             report_split(paper, sem, load_items(path), t, m, title)
         else:
             print(f"\nno holdout set ({path.relative_to(path.parents[2])} absent)")
-    # The next unseen sets (holdouts 6, 6b), when the lead has added them: scored once, at the
+    # The last pair scored once (holdouts 6, 6b; `UNSEEN` says what they are now), at the
     # policy's point.
     unseen = [
-        report_split(paper, sem, load_items(path), t, m, f"{name} (unseen)")
+        report_split(paper, sem, load_items(path), t, m, name)
         for path, name in UNSEEN
         if path.exists()
     ]
     if unseen:
-        print(f"\nthe unseen sets combined, threshold {t}, margin {m}")
+        print(f"\nholdouts 6 and 6b combined, threshold {t}, margin {m}")
         print(f"  semantic cascade          {_sum(a for a, _ in unseen).line()}")
         print(f"    of which semantic step  {_sum(b for _, b in unseen).line()}")
     latency(env, dev, 5 if quick else 15)

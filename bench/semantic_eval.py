@@ -33,11 +33,14 @@ HOLDOUT4B = ROOT / "bench" / "data" / "semantic_holdout4b.jsonl"
 # (bench/results/semantic_holdout5_once.txt), then developed on in round 5c.
 HOLDOUT5 = ROOT / "bench" / "data" / "semantic_holdout5.jsonl"
 HOLDOUT5B = ROOT / "bench" / "data" / "semantic_holdout5b.jsonl"
-# The next unseen sets: the lead adds them after the step's last change and scores them once.
-# Absent until then.
+# Round 5's third pair (holdouts 6 and 6b): scored once at 08d937e
+# (bench/results/semantic_holdout6_once.txt); then one fix motivated by 6b's answer to a negated
+# place (resolve/unavailable.py), so they are no longer unseen. The next round's unseen sets
+# take this slot (their title says "(unseen)"), these join the development sets.
+_AFTER_ONE_FIX = "scored once at the end of round 5, then one fix: no longer unseen"
 UNSEEN = (
-    (ROOT / "bench" / "data" / "semantic_holdout6.jsonl", "holdout 6"),
-    (ROOT / "bench" / "data" / "semantic_holdout6b.jsonl", "holdout 6b"),
+    (ROOT / "bench" / "data" / "semantic_holdout6.jsonl", f"holdout 6 ({_AFTER_ONE_FIX})"),
+    (ROOT / "bench" / "data" / "semantic_holdout6b.jsonl", f"holdout 6b ({_AFTER_ONE_FIX})"),
 )
 DIGEST = ROOT / "fixtures" / "dataset" / "data" / "memory" / "memory_digest_97241265.json"
 POSE = Pose(4.5, 1.65, 0.0)  # junction_s2, mid-corridor
