@@ -539,16 +539,15 @@ class Resolver:
                 [w for w in said if w not in STOPWORDS]
             )
             by_role = step.part_named(said)  # "not the exit of CB203": CB203's exit side too
+            role = {by_role} if by_role is not None else set()
             # By meaning only what names no place, nor a room's part by its role: the model
             # reads "cb203" as CB202's lab, "the back door of cb203" as its entrance.
-            named = named or (
-                {by_role} if by_role is not None else set(step.negated_nodes([m.scope]))
-            )
+            named = named or role or set(step.negated_nodes([m.scope]))
             if not named and step.absent(m.scope):
                 continue  # "forget the library": a place the building lacks, nothing to avoid
             if not named or step.vague_exclusion(m.scope):
                 return None
-            avoid |= named | ({by_role} if by_role is not None else set())
+            avoid |= named | role
         before_ms = (time.perf_counter() - t0) * 1000.0 - load_ms
         if not back:
             rest = without_its(rest)

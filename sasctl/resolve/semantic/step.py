@@ -937,6 +937,8 @@ class SemanticStep:
         if rest is None:
             return None
         ranked = [(sc, k) for sc, k in self.scores(_core(rest)) if self.targets[k].pois]
+        if not ranked:
+            return None
         s1, k1 = ranked[0]
         best = self.targets[k1]
         pois = self.env.pois
