@@ -7,6 +7,7 @@ result is identical (a test compares the two on the evaluation set).
 
 from __future__ import annotations
 
+import re
 import unicodedata
 from functools import lru_cache
 from pathlib import Path
@@ -37,8 +38,23 @@ def _is_cjk(cp: int) -> bool:
     )
 
 
+# ASCII text (most instructions) needs none of the per-character Unicode work below: of its
+# controls, tab/newline/return become spaces and the rest go; nothing is CJK or accented. The
+# same result, a few times faster (a test checks both paths agree on every evaluation text).
+_ASCII_CLEAN = {c: (" " if chr(c) in "\t\n\r" else None) for c in (*range(32), 127)}
+# BertPreTokenizer on ASCII: a run of characters that are neither space nor punctuation (the
+# ranges of `_is_punct`) is a word, and every punctuation character is one.
+_ASCII_WORDS = re.compile(r"[^\s!-/:-@\[-`{-~]+|[!-/:-@\[-`{-~]")
+
+
 def _normalise(text: str) -> str:
     """BertNormalizer: clean control characters, space out CJK, lowercase, strip accents."""
+    if text.isascii():
+        return text.translate(_ASCII_CLEAN).lower()
+    return _normalise_unicode(text)
+
+
+def _normalise_unicode(text: str) -> str:
     out: list[str] = []
     for ch in text:
         cp = ord(ch)
@@ -61,6 +77,12 @@ def _normalise(text: str) -> str:
 
 def _pre_tokenise(text: str) -> list[str]:
     """BertPreTokenizer: split on whitespace, and every punctuation character is a word."""
+    if text.isascii():
+        return _ASCII_WORDS.findall(text)
+    return _pre_tokenise_unicode(text)
+
+
+def _pre_tokenise_unicode(text: str) -> list[str]:
     words: list[str] = []
     for chunk in text.split():
         cur = ""
