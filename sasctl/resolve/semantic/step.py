@@ -421,7 +421,8 @@ class SemanticStep:
         sims = self._matrix @ self._vectors[text]
         best = np.maximum.reduceat(sims, self._starts)
         order = np.argsort(-best, kind="stable")
-        return [(float(best[i]), int(i)) for i in order]
+        # tolist: the same Python floats and ints as float()/int() per element, in one call.
+        return list(zip(best[order].tolist(), order.tolist(), strict=True))
 
     def _best_phrase(self, text: str, target: int) -> str:
         assert self._matrix is not None
