@@ -58,6 +58,8 @@ from bench.semantic_eval import (
 from sasctl.digest.load import load_digest
 from sasctl.env import Environment, SemanticTunables, default_env
 from sasctl.resolve.resolver import Resolver
+from sasctl.resolve.semantic import wordpiece
+from sasctl.resolve.semantic.wordpiece import WordPiece
 from sasctl.resolve.semantic.words import GLOSSED_LANGUAGES, MODEL_LANGUAGES
 
 THRESHOLDS = (0.4, 0.45, 0.5, 0.55, 0.6, 0.65, 0.7)
@@ -247,6 +249,84 @@ def _stats(ms: list[float]) -> str:
     )
 
 
+class _Timed:
+    """An encoder that records when each of its model calls started and ended."""
+
+    def __init__(self, inner: Any) -> None:
+        self.inner = inner
+        self.model_id = inner.model_id
+        self.calls: list[tuple[float, float]] = []
+
+    def encode(self, texts: list[str]) -> Any:
+        t0 = time.perf_counter()
+        out = self.inner.encode(texts)
+        self.calls.append((t0, time.perf_counter()))
+        return out
+
+
+class _Round5WordPiece(WordPiece):
+    """Round 5's tokeniser: every text through the per-character Unicode path, uncached."""
+
+    def encode(self, text: str) -> tuple[int, ...]:  # type: ignore[override]
+        return self.ids(wordpiece._pre_tokenise_unicode(wordpiece._normalise_unicode(text)))
+
+
+def _round5_encoder() -> Any:
+    """The step's encoder as round 5 shipped it (2 intra-op threads, that tokeniser)."""
+    from sasctl.resolve.semantic.encoder import Encoder
+
+    enc = Encoder(threads=2)
+    enc.tokenizer = _Round5WordPiece(enc.tokenizer.vocab, enc.tokenizer.max_length)
+    return enc
+
+
+def step_ab(sem: Resolver, texts: Sequence[str], rounds: int) -> None:
+    """The step per instruction under each encoder configuration, interleaved instruction by
+    instruction (the order rotating), so a change in the machine's load hits all alike; and
+    where this code's time goes (before its model call, the call, after it)."""
+    from sasctl.resolve.semantic.encoder import THREADS, Encoder, shared_encoder
+
+    step = sem.semantic
+    assert step is not None
+    shipped = _Timed(shared_encoder())
+    configs: dict[str, Any] = {
+        f"this code ({THREADS} threads)": shipped,
+        "round 5 (2 threads, Unicode tokeniser) [baseline]": _round5_encoder(),
+        f"this code, {3 - THREADS} thread(s)": Encoder(threads=3 - THREADS),
+    }
+    ms: dict[str, list[float]] = {k: [] for k in configs}
+    split: dict[str, list[float]] = {"before": [], "call": [], "after": []}
+    names = list(configs)
+    for r in range(rounds):
+        for n, text in enumerate(texts):
+            k = (n + r) % len(names)
+            for name in names[k:] + names[:k]:
+                step._encoder = configs[name]
+                step.clear_cache()
+                WordPiece.encode.cache_clear()
+                shipped.calls.clear()
+                t0 = time.perf_counter()
+                res = sem.resolve(text, POSE)
+                t1 = time.perf_counter()
+                if res.semantic is None and res.method != "L3a_semantic":
+                    continue
+                ms[name].append(res.resolve_ms)
+                if configs[name] is shipped and shipped.calls:
+                    split["before"].append((shipped.calls[0][0] - t0) * 1000)
+                    split["call"].append(sum(b - a for a, b in shipped.calls) * 1000)
+                    split["after"].append((t1 - shipped.calls[-1][1]) * 1000)
+    step._encoder = shipped.inner
+    print(f"  the step per instruction, {rounds} interleaved rounds (load average now "
+          f"{os.getloadavg()[0]:.2f}):")  # fmt: skip
+    base = statistics.median(ms[names[1]])
+    for name in names:
+        print(f"    {name:<52} {_stats(ms[name])} -> {base / statistics.median(ms[name]):.2f}x")
+    print("    where this code's time goes (instructions with a model call):")
+    for part, xs in split.items():
+        print(f"      {part + ' the model call' if part != 'call' else 'the model call':<24} "
+              f"{_stats(xs)}")  # fmt: skip
+
+
 def latency(env: Environment, dev: Sequence[Item], runs: int) -> None:
     """The semantic step warm, batch per line, model load, the deterministic path's startup."""
     sem = _resolver(env, True)
@@ -265,6 +345,7 @@ def latency(env: Environment, dev: Sequence[Item], runs: int) -> None:
     print("\nlatency (this machine, shared: load average "
           f"{', '.join(f'{x:.2f}' for x in os.getloadavg())})")  # fmt: skip
     print(f"  semantic step, per instruction (dev items reaching it, warm): {_stats(times)}")
+    step_ab(sem, [i.instruction for i in reach], max(2, runs // 2))
     print(
         f"  target vectors + digest examples, in this process (model already shared): {load:.0f} ms"
     )

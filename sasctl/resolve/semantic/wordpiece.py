@@ -151,7 +151,11 @@ class WordPiece:
     @lru_cache(maxsize=4096)  # noqa: B019 - one tokeniser per process, kept for its lifetime
     def encode(self, text: str) -> tuple[int, ...]:
         """Token ids of one text: [CLS] pieces [SEP], truncated to `max_length`."""
+        return self.ids(_pre_tokenise(_normalise(text)))
+
+    def ids(self, words: list[str]) -> tuple[int, ...]:
+        """Token ids of pre-tokenised words: [CLS] pieces [SEP], truncated to `max_length`."""
         ids: list[int] = []
-        for w in _pre_tokenise(_normalise(text)):
+        for w in words:
             ids.extend(self._word(w))
         return (self.cls, *ids[: self.max_length - 2], self.sep)
