@@ -98,6 +98,16 @@ def test_wordpiece_ascii_fast_path_agrees_with_the_unicode_path() -> None:
         assert fast == wp._pre_tokenise_unicode(wp._normalise_unicode(t)), t
 
 
+def test_the_latency_baseline_tokenises_as_the_shipped_tokeniser() -> None:
+    """bench_semantic's round-5 baseline differs only in speed: the same ids for every text."""
+    from bench.bench_semantic import _Round5WordPiece
+
+    ours = WordPiece.from_file(tokenizer_file())
+    old = _Round5WordPiece(ours.vocab, ours.max_length)
+    texts = [i.instruction for i in load_items()] + ["Ferește-mă  de toalete!", "a" * 150]
+    assert all(old.encode(t) == ours.encode(t) for t in texts)
+
+
 def test_wordpiece_refuses_a_file_that_is_not_a_tokenizer(tmp_path: Path) -> None:
     bad = tmp_path / "tokenizer.json"
     bad.write_text('{"model": {"type": "BPE", "vocab": {}}}')
