@@ -283,7 +283,11 @@ def _round5_encoder() -> Any:
 def step_ab(sem: Resolver, texts: Sequence[str], rounds: int) -> None:
     """The step per instruction under each encoder configuration, interleaved instruction by
     instruction (the order rotating), so a change in the machine's load hits all alike; and
-    where this code's time goes (before its model call, the call, after it)."""
+    where this code's time goes (before its model call, the call, after it).
+
+    Each configuration has its own onnxruntime session; a second session of this code's own
+    configuration is the control: how far two identical ones differ is this run's noise (on this
+    shared machine 10-15%: where each session's 42 MB of weights sits in memory matters)."""
     from sasctl.resolve.semantic.encoder import THREADS, Encoder, shared_encoder
 
     step = sem.semantic
@@ -291,6 +295,7 @@ def step_ab(sem: Resolver, texts: Sequence[str], rounds: int) -> None:
     shipped = _Timed(shared_encoder())
     configs: dict[str, Any] = {
         f"this code ({THREADS} threads)": shipped,
+        "this code again, a second session [control]": Encoder(),
         "round 5 (2 threads, Unicode tokeniser) [baseline]": _round5_encoder(),
         f"this code, {3 - THREADS} thread(s)": Encoder(threads=3 - THREADS),
     }
@@ -318,7 +323,7 @@ def step_ab(sem: Resolver, texts: Sequence[str], rounds: int) -> None:
     step._encoder = shipped.inner
     print(f"  the step per instruction, {rounds} interleaved rounds (load average now "
           f"{os.getloadavg()[0]:.2f}):")  # fmt: skip
-    base = statistics.median(ms[names[1]])
+    base = statistics.median(ms[names[2]])
     for name in names:
         print(f"    {name:<52} {_stats(ms[name])} -> {base / statistics.median(ms[name]):.2f}x")
     print("    where this code's time goes (instructions with a model call):")
