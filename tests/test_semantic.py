@@ -84,18 +84,20 @@ def test_wordpiece_matches_the_reference_tokenizer() -> None:
 
 def test_wordpiece_ascii_fast_path_agrees_with_the_unicode_path() -> None:
     """ASCII text skips the per-character Unicode work: same words on every evaluation text
-    (all the sets of bench/data) and on controls, tabs, punctuation and spacing."""
+    (all the sets of bench/data; Romanian ones are ASCII once normalised) and on controls,
+    tabs, punctuation and spacing."""
     from sasctl.resolve.semantic import wordpiece as wp
 
     texts = [i.instruction for f in sorted((ROOT / "bench" / "data").glob("*.jsonl"))
              for i in load_items(f)]  # fmt: skip
     texts += ["tab\there\nnew\rret", "a\x00b\x01c\x7fd\x1fe \x0b\x0c x", "x$y^z ~ ok", "", "!?",
               "  don't-stop_now [1] {2} @home `q` ", "A" * 150]  # fmt: skip
-    ascii_texts = [t for t in texts if t.isascii()]
-    assert len(ascii_texts) > 1000
-    for t in ascii_texts:
-        fast = wp._pre_tokenise(wp._normalise(t))
-        assert fast == wp._pre_tokenise_unicode(wp._normalise_unicode(t)), t
+    texts += ["a\x1cb\x1dc\x1ed\x1ff", "Ferește-mă,  vă rog!"]  # Romanian: ASCII once normalised
+    assert sum(t.isascii() for t in texts) > 1000
+    for t in texts:
+        norm = wp._normalise_unicode(t)
+        assert wp._normalise(t) == norm, t
+        assert wp._pre_tokenise(norm) == wp._pre_tokenise_unicode(norm), t
 
 
 def test_the_latency_baseline_tokenises_as_the_shipped_tokeniser() -> None:
