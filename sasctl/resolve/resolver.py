@@ -504,6 +504,7 @@ class Resolver:
         excluded; then it escalates."""
         from sasctl.resolve.semantic.clauses import asks_for_place, states_need, without_its
         from sasctl.resolve.semantic.negscope import excludes_nothing, points_back
+        from sasctl.resolve.semantic.other import only_other, other_class
 
         step = self.semantic
         assert step is not None
@@ -514,6 +515,7 @@ class Resolver:
         if rest is None:
             return None
         back = points_back(normalize_nocache(rest).split())
+        other = only_other(normalize_nocache(rest).split())  # "..., the other one"
         if back:
             # "don't use the back door of CB203, take me to its main entrance": "its" is the
             # room the negation named, so a part of a room is that room's part; anything else
@@ -522,7 +524,7 @@ class Resolver:
             if part is None:
                 return None
             rest = part
-        elif not step.asks_something(rest):
+        elif not other and not step.asks_something(rest):
             return None
         load_ms = step.load()  # once per process, kept out of resolve_ms as elsewhere
         avoid: set[int] = set()
@@ -549,7 +551,12 @@ class Resolver:
                 return None
             avoid |= named | role
         before_ms = (time.perf_counter() - t0) * 1000.0 - load_ms
-        if not back:
+        if other:
+            kind = other_class(self.env, frozenset(avoid))
+            if kind is None:
+                return None
+            rest = f"the other {kind}"
+        elif not back:
             rest = without_its(rest)
             rest = step.part_of_room(rest, [m.scope for m in neg.found]) or rest
         kind = step.cued_class(rest, frozenset(avoid))
@@ -590,8 +597,10 @@ class Resolver:
         state's scope names a place ("I can't stay in CB204" excludes it)."""
         step = self.semantic
         assert step is not None
-        if any(self._exclusions.nodes_named(step.english_words_of(m.scope)) for m in states):
-            return None
+        for m in states:
+            said = step.english_words_of(m.scope)
+            if self._exclusions.nodes_named(said) or step.names_place(said):
+                return None  # "I can't stay in CB204", "I can't see the window" exclude it
         # A state said of a place ("the chair isn't comfortable", "the men's room doesn't
         # work") dismisses that place: read as an exclusion, it escalates.
         for m in neg.found:

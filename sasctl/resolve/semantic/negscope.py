@@ -41,7 +41,7 @@ STATE = frozenset(
     "stand standing breathe think feel feeling felt see seen seeing sleep slept focus "
     "concentrate stay last hold cope walk walking move moving close closes closing shut shuts "
     "shutting open opens lock locks "
-    "work works working well good great ok okay sure comfortable "
+    "work works working well good great ok okay sure comfortable happy "
     "sta stau respira respir simt simte vad vede rezist inchide deschide merge functioneaza "
     "bine".split()
 )
@@ -58,6 +58,18 @@ _OBJECT = frozenset(
 )
 
 
+# Verbs of perceiving whose object is the speaker's body or the world, not a destination: "I
+# can't feel my fingers", "I haven't seen the sky all day", "nu-mi mai simt picioarele". Their
+# object is allowed; the resolver still requires the scope to name no place of the map ("I
+# can't see the window" names one, and stays an exclusion).
+PERCEIVING = frozenset("see seen saw feel felt simt simte vad vazut".split())
+# "nu mai pot", "de nu se (mai) poate": "I can't (take it) any more", an intensifier of what is
+# said beside it ("mi-e un frig de nu mai pot", "nu mai pot de oboseală"), when nothing but
+# "de <state>" or "here" follows.
+_CANNOT = frozenset("pot poate".split())
+_INTENSIFIED = frozenset("de aici".split())
+
+
 def _verb_at(scope: Sequence[str]) -> int | None:
     k = 0
     while k < len(scope) and scope[k] in _FILLERS:
@@ -71,8 +83,9 @@ def kind_of(marker: Marker) -> str | None:
         return None
     scope = marker.scope
     k = _verb_at(scope)
-    if k is None:
-        return None
+    if k is None or (scope[k] in _INTENSIFIED and not _CANNOT.isdisjoint(scope[:k])):
+        # Only fillers, or "de ..." after "pot": "nu mai pot (de oboseală)" excludes nothing.
+        return "state" if not _CANNOT.isdisjoint(scope[: k if k is not None else None]) else None
     verb = scope[k]
     if marker.text == "never" and verb == "mind":
         return None  # "never mind the extinguisher" dismisses it; "I wouldn't mind" asks
@@ -80,7 +93,7 @@ def kind_of(marker: Marker) -> str | None:
         return "affirming"
     if verb in KNOWING and not _WHERE.isdisjoint(scope[k + 1 : k + 3]):
         return "affirming"
-    if verb in STATE and not _has_object(scope[k + 1 : k + 3]):
+    if verb in STATE and (verb in PERCEIVING or not _has_object(scope[k + 1 : k + 3])):
         return "state"
     return None
 

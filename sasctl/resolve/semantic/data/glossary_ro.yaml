@@ -205,7 +205,47 @@ phrases:
   degetele amorțite: numb fingers
   mi-au amorțit: are numb
   la căldură: somewhere warm
+  # intensifiers: "mi-e un frig de nu mai pot", "e cald de nu se mai poate" (unbearably)
+  de nu mai pot: ""
+  de nu se mai poate: ""
+  de nu se poate: ""
+  nu mai pot de: i am worn out from
+  nu mai pot de cald: i am too hot
+  mor de cald: i am dying of heat
+  mor de frig: i am freezing
+  nu-mi mai simt: i can no longer feel my
+  nu mi mai simt: i can no longer feel my
+  nu mai simt: i can no longer feel
+  aer închis: stuffy air
+  am terminat: i am done
+  pe azi: for today
+  tura de noapte: the night shift
 words:
+  # everyday words (round 6: the development sets' unknown words, said of any building)
+  ghivece: potted plants
+  parte: side
+  simt: feel
+  pierdut: lost
+  terminat: finished
+  gata: done
+  groaznic: awful
+  serios: seriously
+  dublă: double
+  adevărat: real
+  spătar: backrest
+  neapărat: really
+  iasă: get out
+  noapte: night
+  tură: shift
+  suntem: we are
+  elevi: pupils
+  putem: we can
+  atât: so
+  emoționată: nervous
+  emoționat: nervous
+  eliberează: is free
+  înăbușeală: stuffiness
+  cafeaua: the coffee
   # function words
   la: to
   de: of
