@@ -38,6 +38,7 @@ _STARTS = (
     ("take",), ("bring",), ("guide",), ("lead",), ("show",), ("get", "me"), ("find",),
     ("i", "need"), ("i", "want"), ("i", "d"), ("i", "would"), ("i", "m", "looking"),
     ("i", "really"), ("i", "just"), ("i", "have", "to"), ("i", "gotta"), ("where",),
+    ("i", "ll"), ("i", "will"), ("we", "need"), ("we", "want"), ("let", "me"),
     ("is", "there"), ("can", "you"), ("could", "you"), ("please",), ("what", "i"),
     ("vreau",), ("as", "vrea"), ("am", "nevoie"), ("du",), ("duceti",), ("condu",),
     ("unde",), ("caut",), ("trebuie",), ("arata",), ("hai",),
@@ -100,12 +101,17 @@ def _close(out: list[Clause], words: list[str]) -> None:
         last = out[-1]
         out[-1] = Clause(last.words + tuple(words), last.background, last.request)
         return
-    # "as vrea" (I would like) is a request, not the subordinator "as".
-    background = words[0] in _SUBORDINATE and not _starts_at(words, 0)
+    # "as vrea" (I would like) is a request, not the subordinator "as"; what is put off ("and
+    # I'll go later", "the plants need watering later") is background too.
+    background = (words[0] in _SUBORDINATE and not _starts_at(words, 0)) or not _LATER.isdisjoint(
+        words
+    )
     request = _starts_at(words, 0) or not _REQUEST.isdisjoint(words)
     out.append(Clause(tuple(words), background, request))
 
 
+# Words putting a request off: not what is asked for now.
+_LATER = frozenset("later tomorrow afterwards maine".split())
 # Words that add politeness or urgency, never a request of their own.
 FILLER = frozenset(
     "please pls plz thanks thank you urgent urgently asap quickly fast is it s its te rog "
