@@ -23,12 +23,28 @@ def respelled(words: Sequence[str], known: Collection[str], spelling: Sequence[s
     english = english_words()
     out, changed = [], False
     for w in words:
-        if len(w) >= 4 and w.isalpha() and w not in english and w not in known:
+        swapped = _swapped_stopword(w) if w not in english and w not in known else None
+        if swapped is not None:  # "teh": too short for difflib's ratio, one swap from "the"
+            w, changed = swapped, True
+        elif len(w) >= 4 and w.isalpha() and w not in english and w not in known:
             close = difflib.get_close_matches(w, spelling, n=1, cutoff=SPELLING_CUTOFF)
             if close:
                 w, changed = close[0], True
         out.append(w)
     return " ".join(out) if changed else None
+
+
+def _swapped_stopword(w: str) -> str | None:
+    """The stop word `w` is with two neighbouring letters swapped ("teh", "adn"), if any."""
+    from sasctl.text import STOPWORDS
+
+    if len(w) < 3 or not w.isalpha():
+        return None
+    for k in range(len(w) - 1):
+        cand = w[:k] + w[k + 1] + w[k] + w[k + 2 :]
+        if cand != w and cand in STOPWORDS:
+            return cand
+    return None
 
 
 # A room number said aloud, digit by digit ("two-oh-three"): how people read one out.
