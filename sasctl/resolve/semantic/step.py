@@ -20,7 +20,7 @@ from __future__ import annotations
 import itertools
 import math
 import time
-from collections.abc import Iterator, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import replace
 from functools import cached_property
@@ -481,7 +481,15 @@ class SemanticStep:
         tun = self.tunables
         s1, i1 = ranked[0]
         best = self.targets[i1]
-        rival = next(((s, i) for s, i in ranked[1:] if self._rivals(best, self.targets[i])), None)
+        # "where are the toilets?" scored next as CB204's lab, whose description says it is
+        # "near the toilets": a POI of a class the instruction does not name, rivalling the
+        # class it does name, is that class's landmark, not another answer.
+        echo = self._landmark_echo(best, focus.split())
+        rival = next(
+            ((s, i) for s, i in ranked[1:]
+             if self._rivals(best, self.targets[i]) and not echo(self.targets[i])),
+            None,
+        )  # fmt: skip
         s2 = rival[0] if rival else 0.0
         info = self._match(core, i1, s1, rival, tun.margin)
         info["top"] = [
@@ -668,6 +676,27 @@ class SemanticStep:
             return False
         rooms = {self._rooms.get(i) for i in (*best.pois, *other.pois)}
         return not (best.pois and other.pois and len(rooms) == 1 and None not in rooms)
+
+    def _landmark_echo(self, best: Target, words: Sequence[str]) -> Callable[[Target], bool]:
+        """A test of rivals: whether one is a single POI the instruction does not name (by class
+        or by its node's words) while it names `best`'s class ("toilets"), so the POI scores
+        only by the words its own description says of that class ("near the toilets")."""
+        named = {c for _, _, cs in self._mentions.find(list(words)) for c in cs}
+        kinds = {self.env.pois[i].class_name for i in best.pois}
+        said = set(words)
+        # Only the class is named: no other class, no other node's name, no "room".
+        elsewhere = any(
+            not said.isdisjoint(ws) for n, ws in self._node_words.items() if n not in best.nodes
+        )
+        if not best.key.startswith("class:") or named != kinds or elsewhere or _ROOM_NOUNS & said:
+            return lambda other: False
+
+        def echo(other: Target) -> bool:
+            if not other.key.startswith("poi:") or len(other.pois) != 1:
+                return False
+            return said.isdisjoint(self._class_heads[self.env.pois[other.pois[0]].class_name])
+
+        return echo
 
     def _unknown_qualifier(self, words: list[str]) -> str | None:
         """A class named with a qualifier the map never uses: "the chemistry lab"."""
