@@ -74,6 +74,21 @@ classes:
       - I feel like throwing up
       - check how I look in a mirror
       - change into my work clothes
+      - loo
+      - I need the ladies
+      - I need the gents
+      - the ladies' toilet
+      - the gents' toilet
+      - I am about to burst
+      - I can't hold it much longer
+      - go number two
+      - my mascara is running
+      - my makeup is smudged
+      - wash oil or grease off my hands
+      - I have ink on my fingers
+      - scrub my hands clean
+      - mop the restroom floor
+      - restock the toilet paper and paper towels
     ro:
       - toaletă
       - baie
@@ -100,6 +115,9 @@ classes:
       - am mâinile unsuroase
       - mi-e greață
       - să mă schimb
+      - toaleta de femei
+      - toaleta de bărbați
+      - am mâinile pline de ulei
   emergency_exit:
     en:
       - exit
@@ -127,6 +145,10 @@ classes:
       - my taxi is waiting outside
       - meet my ride outside
       - evacuation route
+      - I am done for the day
+      - heading home
+      - I am going home
+      - the way out of the building
     ro:
       - ieșire
       - intrare
@@ -191,6 +213,8 @@ classes:
       - there are flames
       - smoke is coming out of a device
       - an electrical fire
+      - a bin is on fire
+      - something is smoking
     ro:
       - stingător
       - extinctor
@@ -212,6 +236,8 @@ classes:
       - there are flames
       - smoke is coming out of a device
       - an electrical fire
+      - a bin is on fire
+      - something is smoking
     ro:
       - stingător
       - extinctor
@@ -328,6 +354,11 @@ classes:
       - see if it is raining
       - watch the sunset
       - take a picture of the campus
+      - somewhere with a view
+      - rest my eyes from the screen
+      - look at something far away
+      - somewhere sunny
+      - get some sun
     ro:
       - fereastră
       - geam
@@ -378,6 +409,13 @@ attributes:
       - my legs are tired
       - I am worn out
       - sit and wait for my appointment
+      - I walk with a cane
+      - I use crutches
+      - I am pregnant and need to sit
+      - my legs feel like jelly
+      - I have been standing all day
+      - close my eyes for a few minutes
+      - rest for a bit
     ro:
       - loc de stat jos
       - să stau jos
