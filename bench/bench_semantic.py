@@ -7,16 +7,17 @@ Run: `make bench` or `.venv/bin/python -m bench semantic` (`--quick` for fewer t
    before) and by the semantic cascade, in the same run. On the dev half: the coverage /
    precision curve over (threshold, margin) and the point round 3's rule picked from it (the
    smallest margin 100% acceptable at every threshold, then the highest threshold keeping its
-   best coverage). The operating point (round 5c): leave one set out over the eight development
-   sets (the eval set and holdouts 1-5b, eight authors): on each seven, the grid point with the
+   best coverage). The operating point (round 5c; twelve sets since round 6): leave one set out
+   over the development sets (the eval set, holdouts 1-6b, dev 7a/7b: twelve authors): on the
+   other eleven, the grid point with the
    most answers at a precision of at least `TUNE_PRECISION` (above the held-out target
    `HELD_PRECISION`, so the point chosen has a safety margin; ties: higher threshold, then
    margin), scored on the set left out; the whole curve is printed per held-out set, and the
-   rule's point on all eight is checked against the policy's. Each set at the policy's operating
+   rule's point on all of them is checked against the policy's. Each set at the policy's operating
    point: coverage, acceptable answers, answers to a negated place, by language and by kind of
-   instruction; Romanian also without its glossary. The last sets scored once
-   (`semantic_holdout6.jsonl`, `semantic_holdout6b.jsonl`, see `semantic_eval.UNSEEN` for what
-   they are now) are scored the same way, then combined.
+   instruction; Romanian also without its glossary. The sets not developed on
+   (`semantic_holdout7.jsonl`, `semantic_holdout7b.jsonl` when present: `semantic_eval.UNSEEN`)
+   are scored the same way, then combined.
 2. Latency. The semantic step per instruction (warm: median, min-max), `sasctl resolve --file`
    per line against one process per instruction, the model load, and the deterministic path
    ("go to cb204") with and without the step enabled, whole process, with what it imports.
@@ -39,6 +40,8 @@ from pathlib import Path
 from typing import Any
 
 from bench.semantic_eval import (
+    DEV7A,
+    DEV7B,
     DIGEST,
     HOLDOUT,
     HOLDOUT2,
@@ -47,6 +50,8 @@ from bench.semantic_eval import (
     HOLDOUT4B,
     HOLDOUT5,
     HOLDOUT5B,
+    HOLDOUT6,
+    HOLDOUT6B,
     POSE,
     UNSEEN,
     Item,
@@ -145,18 +150,20 @@ def _loso_rule(grid: dict[tuple[float, float], Score]) -> tuple[float, float]:
 
 
 def development_sets() -> dict[str, list[Item]]:
-    """The eight development sets by eight authors, by name."""
+    """The twelve development sets by twelve authors, by name."""
     return {"eval": load_items(), "holdout 1": load_items(HOLDOUT),
             "holdout 2": load_items(HOLDOUT2), "holdout 3": load_items(HOLDOUT3),
             "holdout 4": load_items(HOLDOUT4), "holdout 4b": load_items(HOLDOUT4B),
-            "holdout 5": load_items(HOLDOUT5), "holdout 5b": load_items(HOLDOUT5B)}  # fmt: skip
+            "holdout 5": load_items(HOLDOUT5), "holdout 5b": load_items(HOLDOUT5B),
+            "holdout 6": load_items(HOLDOUT6), "holdout 6b": load_items(HOLDOUT6B),
+            "dev 7a": load_items(DEV7A), "dev 7b": load_items(DEV7B)}  # fmt: skip
 
 
 def leave_one_set_out(sem: Resolver) -> tuple[float, float]:
-    """The operating point chosen on seven development sets, scored on the eighth (each in
-    turn). The eight sets were written by eight people; a point that holds on the set it was not
+    """The operating point chosen on all development sets but one, scored on that one (each in
+    turn). The sets were written by different people; a point that holds on the set it was not
     chosen on is not tuned to one author's phrasing. (The vocabulary, glossary and rules were
-    developed on all eight: this tests the operating point, not them.)"""
+    developed on all of them: this tests the operating point, not them.)"""
     sets = development_sets()
     grids: dict[str, dict[tuple[float, float], Score]] = {n: {} for n in sets}
     for t in THRESHOLDS:
@@ -164,7 +171,7 @@ def leave_one_set_out(sem: Resolver) -> tuple[float, float]:
             for name, items in sets.items():
                 grids[name][(t, m)] = score(_nodes(_at(sem, items, t, m)))
     print("\nthe curve, each set as it would be held out: answered/acceptable per set at each")
-    print("grid point, and all eight pooled (coverage, precision)")
+    print("grid point, and all sets pooled (coverage, precision)")
     print("  T     M    " + "".join(f"{n:>12}" for n in sets) + "       pooled")
     for t, m in grids["eval"]:
         pooled = _sum(grids[n][(t, m)] for n in sets)
@@ -172,8 +179,8 @@ def leave_one_set_out(sem: Resolver) -> tuple[float, float]:
                         for n in sets)  # fmt: skip
         cov = pooled.answered / pooled.n
         print(f"  {t:<5} {m:<5}{cells} {cov:6.1%} {pooled.precision:6.1%}")
-    print("\nleave one set out: the operating point picked on seven sets (most answers at a")
-    print(f"precision >= {TUNE_PRECISION:.1%}), scored on the eighth (target there: >= "
+    print("\nleave one set out: the operating point picked on the other sets (most answers at a")
+    print(f"precision >= {TUNE_PRECISION:.1%}), scored on the one left out (target there: >= "
           f"{HELD_PRECISION:.1%})")  # fmt: skip
     total = Score(0, 0, 0, 0)
     for held in sets:
@@ -185,9 +192,9 @@ def leave_one_set_out(sem: Resolver) -> tuple[float, float]:
         total = _sum((total, s))
         ok = "meets" if s.precision >= HELD_PRECISION else "BELOW"
         print(f"  {held:<10} at threshold {t}, margin {m}: {s.line()} ({ok} the target)")
-    print(f"  all eight, each scored where it was held out: {total.line()}")
+    print(f"  all sets, each scored where it was held out: {total.line()}")
     t, m = _loso_rule({k: _sum(g[k] for g in grids.values()) for k in grids["eval"]})
-    print(f"  the rule's point on all eight: threshold {t}, margin {m}")
+    print(f"  the rule's point on all sets: threshold {t}, margin {m}")
     return t, m
 
 
@@ -393,7 +400,7 @@ def main(argv: list[str]) -> None:
     print(f"evaluation set: {len(items)} items, dev {len(dev)}, test {len(test)}")
     print(f"dev, today's cascade (paper): {score(_answers(paper, dev)).line()}")
     curve(sem, dev)
-    # The operating point: leave one set out over the eight development sets (round 5c), so the
+    # The operating point: leave one set out over the development sets (round 5c), so the
     # point is not tuned to one author's phrasing; the dev-half curve above is the view of one.
     picked = leave_one_set_out(sem)
     policy = env.policy.semantic
@@ -412,21 +419,24 @@ def main(argv: list[str]) -> None:
         (HOLDOUT4B, "holdout 4b (scored once in round 5, then developed on)"),
         (HOLDOUT5, "holdout 5 (scored once in round 5, then developed on)"),
         (HOLDOUT5B, "holdout 5b (scored once in round 5, then developed on)"),
+        (HOLDOUT6, "holdout 6 (scored once in round 5, then developed on)"),
+        (HOLDOUT6B, "holdout 6b (scored once in round 5, then developed on)"),
+        (DEV7A, "dev 7a (scored first in round 6, then developed on)"),
+        (DEV7B, "dev 7b (scored first in round 6, then developed on)"),
     )
     for path, title in sets:
         if path.exists():
             report_split(paper, sem, load_items(path), t, m, title)
         else:
             print(f"\nno holdout set ({path.relative_to(path.parents[2])} absent)")
-    # The last pair scored once (holdouts 6, 6b; `UNSEEN` says what they are now), at the
-    # policy's point.
+    # The sets not developed on (holdouts 7, 7b, when there: `UNSEEN`), at the policy's point.
     unseen = [
         report_split(paper, sem, load_items(path), t, m, name)
         for path, name in UNSEEN
         if path.exists()
     ]
     if unseen:
-        print(f"\nholdouts 6 and 6b combined, threshold {t}, margin {m}")
+        print(f"\nthe unseen sets combined, threshold {t}, margin {m}")
         print(f"  semantic cascade          {_sum(a for a, _ in unseen).line()}")
         print(f"    of which semantic step  {_sum(b for _, b in unseen).line()}")
     latency(env, dev, 5 if quick else 15)

@@ -34,13 +34,19 @@ HOLDOUT4B = ROOT / "bench" / "data" / "semantic_holdout4b.jsonl"
 HOLDOUT5 = ROOT / "bench" / "data" / "semantic_holdout5.jsonl"
 HOLDOUT5B = ROOT / "bench" / "data" / "semantic_holdout5b.jsonl"
 # Round 5's third pair (holdouts 6 and 6b): scored once at 08d937e
-# (bench/results/semantic_holdout6_once.txt); then one fix motivated by 6b's answer to a negated
-# place (resolve/unavailable.py), so they are no longer unseen. The next round's unseen sets
-# take this slot (their title says "(unseen)"), these join the development sets.
-_AFTER_ONE_FIX = "scored once at the end of round 5, then one fix: no longer unseen"
+# (bench/results/semantic_holdout6_once.txt), then one fix motivated by 6b's answer to a negated
+# place (resolve/unavailable.py), then developed on in round 6.
+HOLDOUT6 = ROOT / "bench" / "data" / "semantic_holdout6.jsonl"
+HOLDOUT6B = ROOT / "bench" / "data" / "semantic_holdout6b.jsonl"
+# Round 6's development sets by two more independent authors (bench/data/SEMANTIC_DEV7A.md,
+# SEMANTIC_DEV7B.md): scored first, before any change of round 6, then developed on.
+DEV7A = ROOT / "bench" / "data" / "semantic_dev7a.jsonl"
+DEV7B = ROOT / "bench" / "data" / "semantic_dev7b.jsonl"
+# The next sets scored once (holdouts 7 and 7b, by authors who never saw the step): the slot the
+# benchmark reports as unseen, when their files are there.
 UNSEEN = (
-    (ROOT / "bench" / "data" / "semantic_holdout6.jsonl", f"holdout 6 ({_AFTER_ONE_FIX})"),
-    (ROOT / "bench" / "data" / "semantic_holdout6b.jsonl", f"holdout 6b ({_AFTER_ONE_FIX})"),
+    (ROOT / "bench" / "data" / "semantic_holdout7.jsonl", "holdout 7 (unseen)"),
+    (ROOT / "bench" / "data" / "semantic_holdout7b.jsonl", "holdout 7b (unseen)"),
 )
 DIGEST = ROOT / "fixtures" / "dataset" / "data" / "memory" / "memory_digest_97241265.json"
 POSE = Pose(4.5, 1.65, 0.0)  # junction_s2, mid-corridor
