@@ -120,6 +120,8 @@ MASKED_MARGIN = 0.1
 _ROOM_NOUNS = frozenset("room rooms number nr sala sal camera".split())
 # What English contractions leave once folded ("i m", "don t", "we ll", "you re").
 _PIECES = frozenset("i m s t ll ve re d".split())
+# Prepositions that, the place after them masked, ask for nothing ("leave through the ...").
+_BARE_PREPOSITIONS = frozenset("through via into onto toward towards across along prin".split())
 # Words of a goal clause that only say when ("show me where that is now").
 _WHEN = frozenset("now then soon first later acum apoi".split())
 
@@ -1053,7 +1055,8 @@ class SemanticStep:
         rest = REQUEST.sub("", " ".join(w for k, w in enumerate(words) if k not in cut))
         # "the closest": which instance, not what (the rest must ask for something else).
         asked = {w for w in rest.split() if len(w) > 1} - STOPWORDS - NEEDS - PROXIMITY_WORDS
-        if not asked - FILLER:  # "please, it's urgent" asks for nothing else
+        # "please, it's urgent" asks for nothing else, nor "leave through the" (hall exit)
+        if not asked - FILLER - _BARE_PREPOSITIONS:
             return None
         return rest
 

@@ -561,8 +561,11 @@ not_here:
     - magazin
 values:
   women:
-    en: [woman, women, female, lady, ladies, girl, girls]
+    en: [woman, women, female, lady, ladies, girl, girls, powder]
     ro: [femei, femeie, doamne, doamna, fete, fată]
   men:
     en: [man, men, male, gents, gentlemen, guy, guys, boy, boys]
     ro: [bărbați, bărbat, domni, domnul, băieți, băiat]
+  # the hall's exit (`type: exit`) and CB203's exit side (`entrance: exit`): the door one leaves by
+  exit:
+    en: [leave, leaving]
