@@ -502,6 +502,7 @@ class Resolver:
         resolved, never to a node it excludes (by name, by the part of a room it names, or by
         meaning: `negated_nodes`). None: nothing is left to answer, or the answer would be
         excluded; then it escalates."""
+        from sasctl.resolve.semantic.areas import excluded_by_area
         from sasctl.resolve.semantic.clauses import asks_for_place, states_need, without_its
         from sasctl.resolve.semantic.negscope import excludes_nothing, points_back
         from sasctl.resolve.semantic.other import only_other, other_class
@@ -528,6 +529,7 @@ class Resolver:
             return None
         load_ms = step.load()  # once per process, kept out of resolve_ms as elsewhere
         avoid: set[int] = set()
+        placed: str | None = None  # the class whose instances in an area were excluded
         for m in neg.found:
             if m.interjection:
                 continue  # "no, ...": excludes nothing by itself
@@ -536,6 +538,13 @@ class Resolver:
             if m.text in negation.AREA_MARKERS:
                 return None  # "away from the windows" excludes an area, not nodes
             said = step.english_words_of(m.scope)
+            # "any plant except the ones on the south wall": the class's instances in that area.
+            asked = step.asked_classes(" ".join(said)) or step.asked_classes(rest)
+            area = excluded_by_area(self.env.pois, said, asked)
+            if area:
+                avoid |= area
+                (placed,) = asked
+                continue
             # "la cb203", glossed "to cb203": a name is also named without its function words.
             named = self._exclusions.nodes_named(said) or self._exclusions.nodes_named(
                 [w for w in said if w not in STOPWORDS]
@@ -560,7 +569,14 @@ class Resolver:
             rest = without_its(rest)
             rest = step.part_of_room(rest, [m.scope for m in neg.found]) or rest
         kind = step.cued_class(rest, frozenset(avoid))
-        if kind is not None:  # "not the women's toilet, I'm a man": the man's restroom
+        if placed is not None:
+            # "not the south-wall plants, the easternmost one up north": "one" is a plant.
+            if not step.asked_classes(rest):
+                ones = not {"ones", "those", "cele", "cei"}.isdisjoint(
+                    normalize_nocache(rest).split()
+                )
+                rest = f"{rest} {placed}{'s' if ones else ''}"
+        elif kind is not None:  # "not the women's toilet, I'm a man": the man's restroom
             rest = f"{rest} {kind}"
         sub = self.resolve(rest, pose, explain, semantic=True, avoid=frozenset(avoid))
         if sub.node_id is None or sub.node_id in avoid:
