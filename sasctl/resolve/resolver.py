@@ -539,11 +539,11 @@ class Resolver:
                 return None  # "away from the windows" excludes an area, not nodes
             said = step.english_words_of(m.scope)
             # "any plant except the ones on the south wall": the class's instances in that area.
-            asked = step.asked_classes(" ".join(said)) or step.asked_classes(rest)
-            area = excluded_by_area(self.env.pois, said, asked)
+            kinds = step.asked_classes(" ".join(said)) or step.asked_classes(rest)
+            area = excluded_by_area(self.env.pois, said, kinds)
             if area:
                 avoid |= area
-                (placed,) = asked
+                (placed,) = kinds
                 continue
             # "la cb203", glossed "to cb203": a name is also named without its function words.
             named = self._exclusions.nodes_named(said) or self._exclusions.nodes_named(
