@@ -849,6 +849,10 @@ class SemanticStep:
         instance clearly nearest to it ("the lab next to the men's toilet"); else the one whose
         own description stands out among its siblings by `POI_MARGIN` ("the plant in the
         north-east corner"). None: no one instance stands out."""
+        if len(classes) == 1:
+            by_value = self._named_instance(instruction, next(iter(classes)), avoid)
+            if by_value is not None:
+                return by_value
         if len(classes) != 1 or self.language_of(instruction) not in self.languages:
             return None
         (cls,) = classes
@@ -888,6 +892,36 @@ class SemanticStep:
             why = f"asked class {cls!r}: {best.key} score {s1:.3f} stands out by {s1 - s2:.3f}"
             return Verdict(node, why, info)
         return None
+
+    def _named_instance(self, instruction: str, cls: str, avoid: frozenset[int]) -> Verdict | None:
+        """The one instance of `cls` the instruction names by a value no sibling has ("the
+        women's loo past CB204", "toaleta bărbaților de lângă CB202"), else None."""
+        said = self.english_words_of(normalize(instruction).split())
+        words = set(said)
+        pois = self.env.pois
+        mine = [i for i, p in enumerate(pois) if p.class_name == cls]
+        at = {pois[i].nearest_node_id for i in mine}
+        # A value word that also names another place ("exit" of the hall exit) names that one.
+        elsewhere = {w for n, ws in self._node_words.items() if n not in at for w in ws}
+        cues = {i: self._cues.get(i, frozenset()) - elsewhere for i in mine}
+        named = {
+            pois[i].nearest_node_id
+            for i in mine
+            if (cues[i] - {w for j in mine if j != i for w in cues[j]}) & words
+        } - avoid
+        if len(named) != 1:
+            return None
+        (node,) = named
+        k1 = next(
+            k for k, t in enumerate(self.targets)
+            if t.key.startswith("poi:") and t.nodes == {node} and pois[t.pois[0]].class_name == cls
+        )  # fmt: skip
+        core = REQUEST.sub("", normalize(" ".join(said)))
+        s1 = next(sc for sc, k in self.scores(core) if k == k1)
+        info = self._match(core, k1, s1, None, POI_MARGIN)
+        info["choice"] = f"named_value:{cls}"
+        why = f"asked class {cls!r}: it names {self.targets[k1].key} by its value"
+        return Verdict(node, why, info)
 
     def placed(
         self,
