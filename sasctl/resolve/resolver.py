@@ -760,15 +760,23 @@ class Resolver:
         if rest is None or not step.asks_something(rest):
             return None
         before_ms = (time.perf_counter() - t0) * 1000.0
-        sub = self.resolve(rest, pose, explain, semantic=True, avoid=avoid | {node})
-        if sub.node_id is None or sub.node_id == node:
+        # "the red thing on the wall next to CB202's door": another object at the landmark's
+        # node (the extinguisher beside the lab) is an answer; the landmark itself never is.
+        sub = self.resolve(rest, pose, explain, semantic=True, avoid=avoid)
+        target = (sub.semantic or {}).get("target")
+        if sub.node_id == node and not (
+            sub.method == SEM
+            and not step.is_origin(word)
+            and step.beside_at(target, node, instruction)
+        ):
+            return None
+        if sub.node_id is None:
             return None
         if not step.is_origin(word) and not step.near_landmark(sub.node_id, node):
             return None
         # "my manufacturing class in CB204": the model, reading the rest, answers another room;
         # a room named and set aside, then another room answered by the model, is the model's
         # echo of the named one, not a reason to go elsewhere.
-        target = (sub.semantic or {}).get("target")
         if sub.method == "L3a_semantic" and target and step.echoes_room(target, node):
             return None
         reason = f"landmark {word!r} set aside ({why}); rest {rest!r}: {sub.reason}"

@@ -1148,6 +1148,25 @@ class SemanticStep:
         """`landmarks.is_origin`."""
         return is_origin(word)
 
+    def beside_at(self, key: str | None, node: int, instruction: str) -> bool:
+        """Whether target `key` is an object of another class at the `node` of a room the
+        instruction names as a landmark (the extinguisher at CB202's door), not that room."""
+        target = next((t for t in self.targets if t.key == key), None)
+        if target is None:
+            return False
+        order = normalize(instruction).split()
+        words = set(order)
+        pois = self.env.pois
+        named = {
+            pois[i].class_name for i, r in self._rooms.items()
+            if pois[i].nearest_node_id == node and not words.isdisjoint(r.split())
+        }  # fmt: skip
+        kinds = {pois[i].class_name for i in target.pois if pois[i].nearest_node_id == node}
+        # Another class named too ("...; today I'm inspecting the emergency exits"): which one
+        # is asked is not clear.
+        said = {c for _, _, cs in self._mentions.find(order) for c in cs} - named
+        return bool(named) and bool(kinds) and kinds.isdisjoint(named) and said <= kinds
+
     def near_landmark(self, answer: int, landmark: int) -> bool:
         """`geometry.near_landmark` on this map."""
         return near_landmark(self.env, answer, landmark)

@@ -215,6 +215,9 @@ classes:
       - an electrical fire
       - a bin is on fire
       - something is smoking
+      - the red thing on the wall
+      - a red canister mounted on the wall
+      - the red cylinder on the wall
     ro:
       - stingător
       - extinctor
@@ -224,6 +227,7 @@ classes:
       - a luat foc
       - e un incendiu
       - iese fum
+      - chestia roșie de pe perete
   fire extinguisher:
     en:
       - fire extinguisher
@@ -238,6 +242,9 @@ classes:
       - an electrical fire
       - a bin is on fire
       - something is smoking
+      - the red thing on the wall
+      - a red canister mounted on the wall
+      - the red cylinder on the wall
     ro:
       - stingător
       - extinctor
@@ -247,6 +254,7 @@ classes:
       - a luat foc
       - e un incendiu
       - iese fum
+      - chestia roșie de pe perete
   radiator:
     en:
       - radiator
