@@ -329,7 +329,8 @@ def test_negation_is_decided_before_the_step() -> None:
     assert air.node_id == 19 and air.semantic is not None and air.semantic["excluded"] == [14]
     for text in (
         "don't take me to the toilet",  # nothing left that asks for a place
-        "Take me to the plants, but not the ones on the south side",  # "the ones": which?
+        # ("not the ones on the south side" excludes the south-wall plants since round 6:
+        # tests/test_semantic_round6.py.)
         "without going near the windows, find me somewhere to sit",  # an area, not a node
         "I want to sit somewhere away from the windows",  # the chair is 0.4 m from one
         "not the window, relax",  # an imperative aside, not a request
