@@ -1099,8 +1099,16 @@ class SemanticStep:
         words naming parts ("the main entrance door of CB203": "door" is CB203's)."""
         own = set(self._node_words.get(node, frozenset()))
         at = [i for i, p in enumerate(self.env.pois) if p.nearest_node_id == node]
+        # Where it is said to be ("caloriferul de pe peretele de sud": its "South wall") is
+        # the answer described, not another place, unless a word names another node.
+        elsewhere = {w for n, ws in self._node_words.items() if n != node for w in ws}
+        elsewhere -= {w for root, said in COMPASS.items() for w in (root, *said)}  # a side only
         for i in at:
             own |= self._cues.get(i, frozenset())
+            own |= self._where[i] - STOPWORDS - elsewhere
+            for root, said in COMPASS.items():  # "south": "southern", "sudic" too
+                if root in self._where[i]:
+                    own |= {f"{root}ern", f"{root}erly", *said}
         if any(i in self._rooms for i in at):
             own |= PART_WORDS | _ROOM_NOUNS
         return frozenset(own)
