@@ -990,14 +990,24 @@ class SemanticStep:
         instance of the rest's target ("a seat": the chair or the radiator) nearest to any
         instance of that class, when it is within `BESIDE_M` and clearly the nearest. The model
         reads "seat by the window" as half the window, half a seat, and the margin is lost."""
-        if asked:
-            return None  # a class asked by name: `_beside` / `within_class` place it
         marks = {
             c for a, _, cs in self._mentions.find(words) if after_landmark(words, a) for c in cs
         }
         if len(marks) != 1 or next(iter(marks)) in self._single:
             return None
         (mark,) = marks
+        if asked:
+            # "a seat by the window" ("seat" names the chair): the asked class's instance
+            # beside one of the mark's, by the same geometry; else `_beside`/`within_class`.
+            if len(asked) != 1 or mark in asked:
+                return None
+            (cls,) = asked
+            key = f"class:{cls}"
+            k = next((k for k, t in enumerate(self.targets) if t.key == key), None)
+            if k is None:
+                return None
+            score = next(sc for sc, j in self.scores(_core(" ".join(words))) if j == k)
+            return self._nearest_beside(self.targets[k], mark, avoid, score, " ".join(words))
         rest = self._rest(words)
         if rest is None:
             return None
@@ -1015,6 +1025,14 @@ class SemanticStep:
         # the threshold by the margin ("stretch my legs near some plants" is seating at 0.50).
         if s1 < tun.threshold + tun.margin or s1 - rival < tun.margin:
             return None
+        return self._nearest_beside(best, mark, avoid, s1, rest)
+
+    def _nearest_beside(
+        self, best: Target, mark: str, avoid: frozenset[int], s1: float, rest: str
+    ) -> Verdict | None:
+        """`best`'s instance nearest an instance of class `mark`, within `BESIDE_M` and at
+        most half the next one's distance; else None."""
+        pois = self.env.pois
         at = [p for p in pois if p.class_name == mark]
         dist = sorted(
             (min(math.hypot(pois[i].x - m.x, pois[i].y - m.y) for m in at), i)
