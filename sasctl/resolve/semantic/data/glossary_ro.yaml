@@ -220,6 +220,15 @@ phrases:
   am terminat: i am done
   pe azi: for today
   tura de noapte: the night shift
+  lumina zilei: daylight
+  a pornit alarma: the alarm went off
+  mă ustură ochii: my eyes sting
+  ma ustura ochii: my eyes sting
+  trec pe la: stop by
+  femeia de serviciu: the cleaner
+  aer stătut: stale air
+  trage curent: there is a draft
+  înghețate bocnă: frozen solid
 words:
   # everyday words (round 6: the development sets' unknown words, said of any building)
   ghivece: potted plants
@@ -246,6 +255,24 @@ words:
   eliberează: is free
   înăbușeală: stuffiness
   cafeaua: the coffee
+  cafele: coffees
+  pipi: pee
+  chiuvetă: sink
+  refac: redo
+  evacuez: evacuate
+  evacuăm: evacuate
+  pornit: started
+  ochii: the eyes
+  ecran: screen
+  privi: look
+  trec: pass
+  liniștească: calm
+  stătut: stale
+  vaselină: grease
+  termin: finish
+  oliță: potty
+  toată: all
+  poze: photos
   # function words
   la: to
   de: of
