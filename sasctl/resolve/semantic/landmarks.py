@@ -5,7 +5,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 
 from sasctl.env import Environment
 from sasctl.resolve.semantic.words import (
@@ -34,7 +34,12 @@ def landmark(instruction: str, own: frozenset[str]) -> str | None:
         before = [b for b in words[:k] if b not in _ARTICLES][-3:]
         if before and before[-1] in LANDMARK and not goes_near(before[:-1], before[-1]):
             return before[-1]
-        if len(before) >= 2 and before[-1] in PERSON_PLACE and before[-2] in PERSONS:
+        if (
+            len(before) >= 2
+            and before[-1] in PERSON_PLACE
+            and before[-2] in PERSONS
+            and not _attended(words[:k], before[-2])
+        ):
             return " ".join(before[-2:])  # "the lab tech in CB204": whose, an origin
         if _posture(before):
             return " ".join(before[-3:])  # "someone sitting on the radiator": an origin
@@ -42,6 +47,15 @@ def landmark(instruction: str, own: frozenset[str]) -> str | None:
         if len(pair) == 2 and pair in LANDMARK_PAIRS and not goes_near(before[:-2], pair[0]):
             return " ".join(pair)
     return None
+
+
+# "I have a class in CB204", "I'm late for my class in CB202": a class the speaker has or
+# goes to is where they go, not whose the room is ("my class in CB202 just ended").
+_ATTEND = frozenset("have got attend attending late going".split())
+
+
+def _attended(before: Sequence[str], person: str) -> bool:
+    return person == "class" and not _ATTEND.isdisjoint(before[-8:])
 
 
 def _posture(before: list[str]) -> bool:
