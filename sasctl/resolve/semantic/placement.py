@@ -1,6 +1,6 @@
 """Which instances of a class an instruction places by where they are, in the words of the map's
 own descriptions: "the plants on the south wall" (plant_1..3: "South wall, ..."), "the middle
-one of the three pots by the south window" (plant_2: "middle plant"), "the plant in the
+one of the three plants on the south wall" (plant_2: "middle plant"), "the plant in the
 north-east corner" (plant_4: "North area, easternmost plant").
 
 Steps 2-4 read "south" as the south window's `side` and answer the window; the guards then see
