@@ -103,15 +103,18 @@ def _close(out: list[Clause], words: list[str]) -> None:
         return
     # "as vrea" (I would like) is a request, not the subordinator "as"; what is put off ("and
     # I'll go later", "the plants need watering later") is background too.
-    background = (words[0] in _SUBORDINATE and not _starts_at(words, 0)) or not _LATER.isdisjoint(
-        words
+    background = (
+        (words[0] in _SUBORDINATE and not _starts_at(words, 0))
+        or not _LATER.isdisjoint(words)
+        or words[-1] == "over"  # "the lecture's over" (not "take me over there")
     )
     request = _starts_at(words, 0) or not _REQUEST.isdisjoint(words)
     out.append(Clause(tuple(words), background, request))
 
 
-# Words putting a request off: not what is asked for now.
-_LATER = frozenset("later tomorrow afterwards maine".split())
+# Words putting a request off, or saying what is over: not what is asked for now ("the
+# lecture's over, I just want to go home").
+_LATER = frozenset("later tomorrow afterwards maine ended finished".split())
 # Words that add politeness or urgency, never a request of their own.
 FILLER = frozenset(
     "please pls plz thanks thank you urgent urgently asap quickly fast is it s its te rog "
