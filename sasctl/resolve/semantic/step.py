@@ -997,9 +997,10 @@ class SemanticStep:
             return None
         (mark,) = marks
         if asked:
-            # "a seat by the window" ("seat" names the chair): the asked class's instance
-            # beside one of the mark's, by the same geometry; else `_beside`/`within_class`.
-            if len(asked) != 1 or mark in asked:
+            # "a seat by the window" ("seat" names the chair): the asked class's one instance,
+            # if it is beside one of the mark's; a class of several is placed by the other
+            # rules (`_beside`, `within_class`).
+            if len(asked) != 1 or mark in asked or next(iter(asked)) not in self._single:
                 return None
             (cls,) = asked
             key = f"class:{cls}"
