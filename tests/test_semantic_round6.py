@@ -106,3 +106,47 @@ def test_leave_names_the_exit_and_powder_the_womens_room() -> None:
     assert sem.resolve("I'd like the powder room", MID).node_id == 4
     # "leave" masked with the hall exit's name leaves "through the": no second place.
     assert sem.resolve("I want to leave through the hall exit", MID).node_id == 2
+
+
+def test_where_the_answer_is_said_to_be_is_no_second_place() -> None:
+    _, sem = _pair()
+    # Glossed "radiator on the wall southern": the radiator's own "South wall".
+    assert sem.resolve("caloriferul de pe peretele sudic", MID).node_id == 9
+    s = sem.semantic
+    assert s is not None
+    assert s.guard_text("radiator on the wall of south", 9) is None
+
+
+def test_a_seat_by_a_window_is_the_chair_beside_one() -> None:
+    _, sem = _pair()
+    r = sem.resolve("I need a seat by the window", MID)
+    assert r.node_id == 15 and "beside a window" in r.reason
+
+
+def test_a_class_the_speaker_has_in_a_room_is_that_room() -> None:
+    _, sem = _pair()
+    assert sem.resolve("I have a class in CB202 in ten minutes", MID).node_id == 8
+    # A class that ended there is whose the room was: the rest is what is asked.
+    r = sem.resolve("my class in CB202 just ended, I need some fresh air", MID)
+    assert r.node_id == 14
+
+
+def test_what_is_over_is_background() -> None:
+    from sasctl.resolve.semantic.clauses import clauses
+
+    assert [c.background for c in clauses("the seminar is over, I just want to go home")] == [
+        True,
+        False,
+    ]
+    assert not clauses("take me over to the radiator")[0].background
+    _, sem = _pair()
+    assert sem.resolve("the seminar is over, I just want to go home", MID).node_id in (1, 2)
+
+
+def test_the_glossary_reads_everyday_romanian_plurals_and_words() -> None:
+    _, sem = _pair()
+    s = sem.semantic
+    assert s is not None
+    assert s.english("unde e o chiuveta")[0] == "where is a sink"
+    assert s.english("am baut doua cafele")[0] == "i have drunk two coffees"
+    assert sem.resolve("unde e o chiuveta", MID).node_id in (0, 4)
