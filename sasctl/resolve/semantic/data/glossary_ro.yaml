@@ -273,6 +273,7 @@ words:
   oliță: potty
   toată: all
   poze: photos
+  orice: any
   # function words
   la: to
   de: of
