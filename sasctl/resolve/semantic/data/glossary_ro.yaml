@@ -214,7 +214,6 @@ phrases:
   mor de cald: i am dying of heat
   mor de frig: i am freezing
   nu-mi mai simt: i can no longer feel my
-  nu mi mai simt: i can no longer feel my
   nu mai simt: i can no longer feel
   aer închis: stuffy air
   am terminat: i am done
@@ -223,7 +222,6 @@ phrases:
   lumina zilei: daylight
   a pornit alarma: the alarm went off
   mă ustură ochii: my eyes sting
-  ma ustura ochii: my eyes sting
   trec pe la: stop by
   femeia de serviciu: the cleaner
   aer stătut: stale air
