@@ -117,8 +117,8 @@ def _close(out: list[Clause], words: list[str]) -> None:
 _LATER = frozenset("later tomorrow afterwards maine ended finished".split())
 # Words that add politeness or urgency, never a request of their own.
 FILLER = frozenset(
-    "please pls plz thanks thank you urgent urgently asap quickly fast is it s its te rog "
-    "repede urgenta multumesc".split()
+    "please pls plz thanks thank you urgent urgently asap quickly quick hurry fast is it s its "
+    "te rog repede urgenta multumesc".split()
 )
 # Words pointing back to a place named earlier: "the radiator, where is it?", "take me there".
 # A goal clause holding one is not complete on its own.
