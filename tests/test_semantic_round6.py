@@ -150,3 +150,11 @@ def test_the_glossary_reads_everyday_romanian_plurals_and_words() -> None:
     assert s.english("unde e o chiuveta")[0] == "where is a sink"
     assert s.english("am baut doua cafele")[0] == "i have drunk two coffees"
     assert sem.resolve("unde e o chiuveta", MID).node_id in (0, 4)
+
+
+def test_a_class_named_outside_the_goal_clause_conflicts_with_nothing() -> None:
+    _, sem = _pair()
+    r = sem.resolve("the plants were being watered, so just take me to CB204", MID)
+    assert r.node_id == 5
+    # Named in the goal clause itself, the class still conflicts.
+    assert sem.resolve("take me to the plant at CB204", MID).node_id != 5

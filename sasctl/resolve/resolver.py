@@ -463,8 +463,11 @@ class Resolver:
             return Resolution(instruction, None, None, ESC, None, reason, ms, None,
                               sub.candidates, semantic=sub.semantic)  # fmt: skip
         words = _prepare(instruction)[1]
+        # A goal clause naming the answer is what is asked ("the toilets were busy, so just
+        # take me to CB203's main entrance"): a class named in an aside conflicts with nothing.
+        asked_in = step.goal_naming(instruction, node) or instruction
         wanted = (
-            step.class_conflict(instruction, self._answered_classes(node, step_no, words))
+            step.class_conflict(asked_in, self._answered_classes(node, step_no, words))
             if step_no < 5
             else None
         )

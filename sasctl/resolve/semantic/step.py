@@ -818,6 +818,14 @@ class SemanticStep:
             return None
         return " ".join(goal)
 
+    def goal_naming(self, instruction: str, node: int) -> str | None:
+        """The goal clause, when the instruction has one and it names `node`; else None."""
+        goal = self.goal(instruction)
+        own = self._node_words.get(node, frozenset())
+        if goal is None or own.isdisjoint(goal):
+            return None
+        return " ".join(goal)
+
     def _match(
         self, text: str, best: int, score: float, rival: tuple[float, int] | None, margin: float
     ) -> dict[str, Any]:
