@@ -606,7 +606,10 @@ class SemanticStep:
         """Whether negated words exclude an area or point back, not a place: "near the windows",
         "lângă calorifer", "the ones on the south side" (which ones: said elsewhere)."""
         ws = [w for w in normalize(" ".join(words)).split() if w not in ("the", "a", "an")]
-        if not BACK.isdisjoint(ws) or any(w in LANDMARK for w in ws):
+        # "that black chair" names what "that" points at; "the ones on the south side" does not.
+        if (not BACK.isdisjoint(ws) and not self._names_place(ws)) or any(
+            w in LANDMARK for w in ws
+        ):
             return True
         return any(p in LANDMARK_PAIRS for p in itertools.pairwise(ws))
 
