@@ -39,6 +39,7 @@ _STARTS = (
     ("i", "need"), ("i", "want"), ("i", "d"), ("i", "would"), ("i", "m", "looking"),
     ("i", "really"), ("i", "just"), ("i", "have", "to"), ("i", "gotta"), ("where",),
     ("i", "ll"), ("i", "will"), ("we", "need"), ("we", "want"), ("let", "me"),
+    ("which", "way"),
     ("is", "there"), ("can", "you"), ("could", "you"), ("please",), ("what", "i"),
     ("vreau",), ("as", "vrea"), ("am", "nevoie"), ("du",), ("duceti",), ("condu",),
     ("unde",), ("caut",), ("trebuie",), ("arata",), ("hai",),
