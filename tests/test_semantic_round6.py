@@ -158,3 +158,14 @@ def test_a_class_named_outside_the_goal_clause_conflicts_with_nothing() -> None:
     assert r.node_id == 5
     # Named in the goal clause itself, the class still conflicts.
     assert sem.resolve("take me to the plant at CB204", MID).node_id != 5
+
+
+def test_a_room_number_said_in_romanian_digits_and_meet_as_a_request() -> None:
+    from sasctl.resolve.semantic.spelling import spoken_digits
+
+    assert spoken_digits("sala doi zero trei".split()) == ["sala", "203"]
+    assert spoken_digits("doua cafele".split()) == ["doua", "cafele"]
+    _, sem = _pair()
+    assert sem.resolve("laboratorul doi zero doi", MID).node_id == 8
+    r = sem.resolve("the parcel is for CB204 but the driver asked me to meet at the hall exit", MID)
+    assert r.node_id == 2

@@ -42,8 +42,8 @@ CLAUSE_MARK = re.compile(r"[,;:.!?()\u2013\u2014]|\s-\s")
 # contrast words and mid-sentence subordinators): a name holding one ("after_lab") is read as
 # two clauses there, so it is left to the guards. (A test keeps this a superset of theirs.)
 CLAUSE_WORDS = frozenset(
-    "but however though although instead so then yet whereas dar insa ci deci apoi iar totusi "
-    "after before when while because once until dupa inainte cand".split()
+    "but however though although instead so then yet whereas meanwhile dar insa ci deci apoi iar "
+    "totusi after before when while because once until dupa inainte cand".split()
 )
 Words = tuple[str, ...]
 

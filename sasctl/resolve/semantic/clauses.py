@@ -30,7 +30,7 @@ from sasctl.text import normalize
 CLAUSE_END = re.compile(r"[,;:.!?()\u2013\u2014]+|\s-\s")
 # Words that start a new clause and are not part of it: "but", "so", "dar".
 _CONTRAST = frozenset(
-    "but however though although instead so then yet whereas "
+    "but however though although instead so then yet whereas meanwhile "
     "dar insa ci deci apoi iar totusi".split()
 )
 # Words that start a new clause and belong to it (the clause is about them).
@@ -56,7 +56,8 @@ _SUBORDINATE_MID = frozenset("after before when while because once until dupa in
 # Words that make a clause a request for a place (or a need the map may serve).
 _REQUEST = frozenset(
     "take bring guide lead show get find need needs want where looking look go head wait sit "
-    "rest gotta must vreau nevoie du duceti condu unde caut trebuie arata mergem hai vrea".split()
+    "rest gotta must meet vreau nevoie du duceti condu unde caut trebuie arata mergem hai "
+    "vrea".split()
 )
 
 

@@ -51,6 +51,9 @@ def _swapped_stopword(w: str) -> str | None:
 _DIGITS = {
     "zero": "0", "oh": "0", "one": "1", "two": "2", "three": "3", "four": "4", "five": "5",
     "six": "6", "seven": "7", "eight": "8", "nine": "9",
+    # Romanian ("doi zero patru"): read aloud the same way
+    "unu": "1", "doi": "2", "trei": "3", "patru": "4", "cinci": "5", "sase": "6", "sapte": "7",
+    "opt": "8", "noua": "9",
 }  # fmt: skip
 
 
