@@ -30,7 +30,7 @@ from sasctl.text import normalize
 CLAUSE_END = re.compile(r"[,;:.!?()\u2013\u2014]+|\s-\s")
 # Words that start a new clause and are not part of it: "but", "so", "dar".
 _CONTRAST = frozenset(
-    "but however though although instead so then yet whereas "
+    "but however though although instead so then yet whereas meanwhile "
     "dar insa ci deci apoi iar totusi".split()
 )
 # Words that start a new clause and belong to it (the clause is about them).
@@ -38,6 +38,8 @@ _STARTS = (
     ("take",), ("bring",), ("guide",), ("lead",), ("show",), ("get", "me"), ("find",),
     ("i", "need"), ("i", "want"), ("i", "d"), ("i", "would"), ("i", "m", "looking"),
     ("i", "really"), ("i", "just"), ("i", "have", "to"), ("i", "gotta"), ("where",),
+    ("i", "ll"), ("i", "will"), ("we", "need"), ("we", "want"), ("let", "me"),
+    ("which", "way"),
     ("is", "there"), ("can", "you"), ("could", "you"), ("please",), ("what", "i"),
     ("vreau",), ("as", "vrea"), ("am", "nevoie"), ("du",), ("duceti",), ("condu",),
     ("unde",), ("caut",), ("trebuie",), ("arata",), ("hai",),
@@ -54,7 +56,8 @@ _SUBORDINATE_MID = frozenset("after before when while because once until dupa in
 # Words that make a clause a request for a place (or a need the map may serve).
 _REQUEST = frozenset(
     "take bring guide lead show get find need needs want where looking look go head wait sit "
-    "rest gotta must vreau nevoie du duceti condu unde caut trebuie arata mergem hai vrea".split()
+    "rest gotta must meet vreau nevoie du duceti condu unde caut trebuie arata mergem hai "
+    "vrea".split()
 )
 
 
@@ -100,16 +103,24 @@ def _close(out: list[Clause], words: list[str]) -> None:
         last = out[-1]
         out[-1] = Clause(last.words + tuple(words), last.background, last.request)
         return
-    # "as vrea" (I would like) is a request, not the subordinator "as".
-    background = words[0] in _SUBORDINATE and not _starts_at(words, 0)
+    # "as vrea" (I would like) is a request, not the subordinator "as"; what is put off ("and
+    # I'll go later", "the plants need watering later") is background too.
+    background = (
+        (words[0] in _SUBORDINATE and not _starts_at(words, 0))
+        or not _LATER.isdisjoint(words)
+        or words[-1] == "over"  # "the lecture's over" (not "take me over there")
+    )
     request = _starts_at(words, 0) or not _REQUEST.isdisjoint(words)
     out.append(Clause(tuple(words), background, request))
 
 
+# Words putting a request off, or saying what is over: not what is asked for now ("the
+# lecture's over, I just want to go home").
+_LATER = frozenset("later tomorrow afterwards maine ended finished".split())
 # Words that add politeness or urgency, never a request of their own.
 FILLER = frozenset(
-    "please pls plz thanks thank you urgent urgently asap quickly fast is it s its te rog "
-    "repede urgenta multumesc".split()
+    "please pls plz thanks thank you urgent urgently asap quickly quick hurry fast is it s its "
+    "te rog repede urgenta multumesc".split()
 )
 # Words pointing back to a place named earlier: "the radiator, where is it?", "take me there".
 # A goal clause holding one is not complete on its own.

@@ -74,6 +74,21 @@ classes:
       - I feel like throwing up
       - check how I look in a mirror
       - change into my work clothes
+      - loo
+      - I need the ladies
+      - I need the gents
+      - the ladies' toilet
+      - the gents' toilet
+      - I am about to burst
+      - I can't hold it much longer
+      - go number two
+      - my mascara is running
+      - my makeup is smudged
+      - wash oil or grease off my hands
+      - I have ink on my fingers
+      - scrub my hands clean
+      - mop the restroom floor
+      - restock the toilet paper and paper towels
     ro:
       - toaletă
       - baie
@@ -100,6 +115,9 @@ classes:
       - am mâinile unsuroase
       - mi-e greață
       - să mă schimb
+      - toaleta de femei
+      - toaleta de bărbați
+      - am mâinile pline de ulei
   emergency_exit:
     en:
       - exit
@@ -127,6 +145,10 @@ classes:
       - my taxi is waiting outside
       - meet my ride outside
       - evacuation route
+      - I am done for the day
+      - heading home
+      - I am going home
+      - the way out of the building
     ro:
       - ieșire
       - intrare
@@ -191,6 +213,11 @@ classes:
       - there are flames
       - smoke is coming out of a device
       - an electrical fire
+      - a bin is on fire
+      - something is smoking
+      - the red thing on the wall
+      - a red canister mounted on the wall
+      - the red cylinder on the wall
     ro:
       - stingător
       - extinctor
@@ -200,6 +227,7 @@ classes:
       - a luat foc
       - e un incendiu
       - iese fum
+      - chestia roșie de pe perete
   fire extinguisher:
     en:
       - fire extinguisher
@@ -212,6 +240,11 @@ classes:
       - there are flames
       - smoke is coming out of a device
       - an electrical fire
+      - a bin is on fire
+      - something is smoking
+      - the red thing on the wall
+      - a red canister mounted on the wall
+      - the red cylinder on the wall
     ro:
       - stingător
       - extinctor
@@ -221,6 +254,7 @@ classes:
       - a luat foc
       - e un incendiu
       - iese fum
+      - chestia roșie de pe perete
   radiator:
     en:
       - radiator
@@ -328,6 +362,11 @@ classes:
       - see if it is raining
       - watch the sunset
       - take a picture of the campus
+      - somewhere with a view
+      - rest my eyes from the screen
+      - look at something far away
+      - somewhere sunny
+      - get some sun
     ro:
       - fereastră
       - geam
@@ -378,6 +417,13 @@ attributes:
       - my legs are tired
       - I am worn out
       - sit and wait for my appointment
+      - I walk with a cane
+      - I use crutches
+      - I am pregnant and need to sit
+      - my legs feel like jelly
+      - I have been standing all day
+      - close my eyes for a few minutes
+      - rest for a bit
     ro:
       - loc de stat jos
       - să stau jos
@@ -523,8 +569,11 @@ not_here:
     - magazin
 values:
   women:
-    en: [woman, women, female, lady, ladies, girl, girls]
+    en: [woman, women, female, lady, ladies, girl, girls, powder]
     ro: [femei, femeie, doamne, doamna, fete, fată]
   men:
     en: [man, men, male, gents, gentlemen, guy, guys, boy, boys]
     ro: [bărbați, bărbat, domni, domnul, băieți, băiat]
+  # the hall's exit (`type: exit`) and CB203's exit side (`entrance: exit`): the door one leaves by
+  exit:
+    en: [leave, leaving]
