@@ -99,13 +99,25 @@ class Encoder:
                 f"{path}: sha256 does not match {MODEL_FILE_ID} ({MODEL_SHA256})"
             )
         self._np = numpy
+        self.int8_compute = int8_compute
         self.model_id = MODEL_ID if int8_compute else MODEL_FILE_ID
         self._session: Any = _session(onnxruntime, data, threads, int8_compute)
         self.tokenizer = WordPiece.from_file(tokenizer_file())
         self.load = LoadTime((t1 - t0) * 1000.0, (time.perf_counter() - t1) * 1000.0)
 
     def encode(self, texts: list[str]) -> Vectors:
-        """One row per text, each of unit length (so a dot product is the cosine)."""
+        """One row per text, each of unit length (so a dot product is the cosine).
+
+        With int8 compute each text is its own model call: `DynamicQuantizeLinear` takes one
+        scale for the whole input, so in a padded batch a text's vector would depend on the texts
+        batched with it (a phrase stored in one batch, an instruction embedded in another: up to
+        1% apart). Alone, a text always gets the same vector, whatever else is embedded."""
+        if self.int8_compute and len(texts) > 1:
+            rows: Vectors = self._np.concatenate([self._encode([t]) for t in texts])
+            return rows
+        return self._encode(texts)
+
+    def _encode(self, texts: list[str]) -> Vectors:
         np = self._np
         ids = [self.tokenizer.encode(t) for t in texts]
         width = max(len(i) for i in ids)

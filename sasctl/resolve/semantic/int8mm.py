@@ -30,6 +30,8 @@ _INT8, _FLOAT, _ATTR_INT = 3, 1, 2
 def _varint(buf: bytes, pos: int) -> tuple[int, int]:
     shift = value = 0
     while True:
+        if pos >= len(buf):
+            raise ValueError("protobuf truncated in a varint")
         b = buf[pos]
         pos += 1
         value |= (b & 0x7F) << shift
@@ -56,6 +58,8 @@ def _fields(buf: bytes) -> Iterator[tuple[int, int, bytes | int, bytes]]:
             value, pos = buf[pos : pos + size], pos + size
         else:
             raise ValueError(f"protobuf wire type {wire} at byte {start}")
+        if pos > len(buf):
+            raise ValueError(f"protobuf field {number} at byte {start} runs past the end")
         yield number, wire, value, buf[start:pos]
 
 
