@@ -304,6 +304,7 @@ def step_ab(sem: Resolver, texts: Sequence[str], rounds: int) -> None:
         f"this code ({THREADS} threads)": shipped,
         "this code again, a second session [control]": Encoder(),
         "round 5 (2 threads, Unicode tokeniser) [baseline]": _round5_encoder(),
+        "int8 compute (int8mm; not shipped: answers differ)": Encoder(int8_compute=True),
         f"this code, {3 - THREADS} thread(s)": Encoder(threads=3 - THREADS),
     }
     ms: dict[str, list[float]] = {k: [] for k in configs}
@@ -386,6 +387,11 @@ def latency(env: Environment, dev: Sequence[Item], runs: int) -> None:
     )
     loads = [float(_run([sys.executable, "-c", code]).strip()) for _ in range(max(3, runs // 3))]
     print(f"  model + vectors load, fresh process (imports included): {_stats(loads)}")
+    cold = []
+    for _ in range(max(3, runs // 3)):  # an empty cache: rewrite + optimise the graph, write it
+        with tempfile.TemporaryDirectory() as tmp:
+            cold.append(float(_run([sys.executable, "-c", code], {"XDG_CACHE_HOME": tmp})))
+    print(f"  the same, first load (empty cache: graph rewritten, optimised): {_stats(cold)}")
     with tempfile.TemporaryDirectory() as tmp:
         f = Path(tmp) / "dev.txt"
         f.write_text("\n".join(i.instruction for i in dev) + "\n", encoding="utf-8")
@@ -420,8 +426,9 @@ def latency(env: Environment, dev: Sequence[Item], runs: int) -> None:
     print(f"  model modules imported by that command: {', '.join(heavy) or 'none'}")
 
 
-def _run(cmd: list[str]) -> str:
-    return subprocess.run(cmd, capture_output=True, text=True, check=True).stdout
+def _run(cmd: list[str], env: dict[str, str] | None = None) -> str:
+    full = {**os.environ, **env} if env else None
+    return subprocess.run(cmd, capture_output=True, text=True, check=True, env=full).stdout
 
 
 def _installed_mb(*dists: str) -> float:
