@@ -156,6 +156,12 @@ class Run:
     out: Path
 
 
+def _command(which: str, logs: Path, out: Path) -> list[str]:
+    """The fresh process that runs one contender (`child`)."""
+    code = f"from bench.bench_extract import child; child({which!r}, {str(logs)!r}, {str(out)!r})"
+    return [sys.executable, "-c", code]
+
+
 def _run(which: str, logs: Path) -> Run:
     """One fresh-process run. The tree (the process, its pool workers and their server) is
     sampled every 0.2 s, so its peak RSS is a lower bound of the true one. Its CPU is the larger
@@ -164,11 +170,10 @@ def _run(which: str, logs: Path) -> Run:
     each)."""
     out = DATA / f"out_{which}"
     shutil.rmtree(out, ignore_errors=True)
-    code = f"from bench.bench_extract import child; child({which!r}, {str(logs)!r}, {str(out)!r})"
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
     with subprocess.Popen(
-        [sys.executable, "-c", code], cwd=ROOT, stdout=subprocess.PIPE, text=True
+        _command(which, logs, out), cwd=ROOT, stdout=subprocess.PIPE, text=True
     ) as p:
         tree = 0.0
         cpu: dict[int, float] = {}
@@ -228,6 +233,29 @@ def streaming(rounds: int, scale: float) -> None:
     table.record(table.Row(f"extract process-tree peak RSS: {10 * n:,} decisions", "MB", tree))
 
 
+def timeline(scale: float) -> None:
+    """One sasctl run per layout with SASCTL_TIMELINE (sasctl/audit/timeline.py): when the
+    workers start and deliver each unit, when reading ends, M1..M5 and the writes, counted
+    from the moment the process was started."""
+    for name, n, files, uneven in layouts(scale):
+        logs = dataset(n, files, uneven)
+        out = DATA / "out_sasctl"
+        shutil.rmtree(out, ignore_errors=True)
+        t0 = time.time()
+        env = {**os.environ, "SASCTL_TIMELINE": repr(t0)}
+        done = subprocess.run(
+            _command("sasctl", logs, out), cwd=ROOT, env=env, capture_output=True, text=True
+        )
+        wall = time.time() - t0
+        if done.returncode:
+            raise RuntimeError(f"sasctl exited {done.returncode}: {done.stderr[-2000:]}")
+        print(f"\n{name}: timeline (seconds since the process was started)")
+        for line in done.stderr.splitlines():
+            if line.startswith("timeline "):
+                print("  " + line.removeprefix("timeline "))
+        print(f"  {wall:8.3f} s  process exited")
+
+
 def main(argv: list[str]) -> None:
     """Measure every contender on both layouts; print per-layout tables and record rows."""
     ap = argparse.ArgumentParser(prog="bench_extract")
@@ -235,10 +263,16 @@ def main(argv: list[str]) -> None:
     ap.add_argument(
         "--streaming", action="store_true", help="only sasctl on 10x the big layout (memory)"
     )
+    ap.add_argument(
+        "--timeline", action="store_true", help="one sasctl run per layout, its phases timed"
+    )
     a = ap.parse_args(argv)
     scale, rounds = table.scale(), table.rounds()
     if a.streaming:
         streaming(rounds, scale)
+        return
+    if a.timeline:
+        timeline(scale)
         return
     contenders = [c for c in CONTENDERS if not (a.skip_python and c == "python")]
     per_decision: float | None = None

@@ -23,6 +23,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Generic, TypeVar
 
+from sasctl.audit.timeline import mark
 from sasctl.errors import UsageError, opt
 
 T = TypeVar("T")
@@ -140,8 +141,19 @@ class _Packed(Generic[T, R]):
     fn: Callable[[T], R]
     pack: Callable[[R], Any]
 
-    def __call__(self, item: T) -> Any:
-        return self.pack(self.fn(item))
+    def __call__(self, item: T, index: int = -1) -> Any:
+        mark(f"unit {index} start")
+        out = self.pack(self.fn(item))
+        mark(f"unit {index} done")
+        return out
+
+
+def _here(fn: Callable[[T], R], items: Sequence[T], index: int) -> R:
+    """`fn(items[index])` in this process (marked on the timeline)."""
+    mark(f"unit {index} start here")
+    out = fn(items[index])
+    mark(f"unit {index} done here")
+    return out
 
 
 def ordered_map(
@@ -170,7 +182,7 @@ def ordered_map(
     if jobs <= 1 or len(items) <= 1:
         yield from map(fn, items)
         return
-    remote: Callable[[T], Any] = fn if codec is None else _Packed(fn, codec.pack)
+    remote: _Packed[T, R] = _Packed(fn, _same if codec is None else codec.pack)
     unpack: Callable[[Any], R] = _same if codec is None else codec.unpack
     if steal:
         yield from _stealing_map(fn, remote, unpack, items, jobs, preload)
@@ -180,13 +192,17 @@ def ordered_map(
         # Starting a worker blocks until the server has imported its modules (~0.5 s): submit
         # from a thread, and meanwhile do the first item here instead of waiting.
         futures: list[Future[Any]] = []
-        starter = _Starter(lambda: futures.extend(pool.submit(remote, item) for item in items[1:]))
+        starter = _Starter(
+            lambda: futures.extend(pool.submit(remote, items[j], j) for j in range(1, len(items)))
+        )
         try:
-            yield fn(items[0])
+            yield _here(fn, items, 0)
         finally:
             starter.join()
-        for future in futures:
-            yield unpack(future.result())
+        for j, future in enumerate(futures, 1):
+            got = unpack(future.result())
+            mark(f"unit {j} received")
+            yield got
 
 
 def _same(result: Any) -> Any:
@@ -195,7 +211,7 @@ def _same(result: Any) -> Any:
 
 def _stealing_map(
     fn: Callable[[T], R],
-    remote: Callable[[T], Any],
+    remote: _Packed[T, R],
     unpack: Callable[[Any], R],
     items: Sequence[T],
     jobs: int,
@@ -215,7 +231,7 @@ def _stealing_map(
             busy = sum(not f.done() for f in futures.values())
             while pending and busy < 2 * workers:
                 j = pending.popleft()
-                futures[j] = pool.submit(remote, items[j])
+                futures[j] = pool.submit(remote, items[j], j)
                 busy += 1
 
         # The first submit blocks while the server imports (a second on a busy machine), so
@@ -223,13 +239,13 @@ def _stealing_map(
         # the thread touches only `first` and `futures`, this process only `pending`.
         first = [pending.popleft() for _ in range(min(2 * workers, len(pending)))]
         starter = _Starter(
-            lambda: futures.update({j: pool.submit(remote, items[j]) for j in first})
+            lambda: futures.update({j: pool.submit(remote, items[j], j) for j in first})
         )
         try:
-            yield fn(items[0])
+            yield _here(fn, items, 0)
             while starter.alive() and pending:
                 j = pending.pop()
-                here[j] = fn(items[j])
+                here[j] = _here(fn, items, j)
         finally:
             starter.join()
         for i in range(1, len(items)):
@@ -238,8 +254,9 @@ def _stealing_map(
                 future = futures.get(i)
                 if future is not None and (future.done() or not pending):
                     here[i] = unpack(future.result())
+                    mark(f"unit {i} received")
                     del futures[i]
                 else:  # item i, or one after it, is still queued here: do the last one
                     j = pending.pop()
-                    here[j] = fn(items[j])
+                    here[j] = _here(fn, items, j)
             yield here.pop(i)

@@ -10,6 +10,7 @@ import polars as pl
 
 from sasctl.audit import AuditLog, AuditScan, scan_logs
 from sasctl.audit.dataset import DAY
+from sasctl.audit.timeline import mark
 from sasctl.env import Environment
 from sasctl.errors import ReaderError
 from sasctl.extract.files import MemoryFormat
@@ -69,20 +70,21 @@ def _memory(
     """M1..M4 as aggregations of the decisions; M5 materialised only for an in-memory frame."""
     d = prepare(decisions)
     m4, warnings = extract_m4(startups, env, options.platforms)
+    mark("M4 done")
     dated = d  # M2's evidence and M5 go day by day on a dataset's `date` partitions
     if isinstance(decisions, pl.LazyFrame):
         dated = prepare(decisions, keep=(DAY,))
         m5: pl.DataFrame | LazyTasks = LazyTasks(dated)
     else:
         m5 = in_time_order(extract_m5(d))
-    return Memory(
-        m1=extract_m1(d, env, by_platform=options.platforms is not None),
-        m2=extract_m2(dated),
-        m3=extract_m3(d, options.promotion),
-        m4=m4,
-        m5=m5,
-        warnings=tuple(warnings),
-    )
+    mark("M5 in time order")
+    m1 = extract_m1(d, env, by_platform=options.platforms is not None)
+    mark("M1 done")
+    m2 = extract_m2(dated)
+    mark("M2 done")
+    m3 = extract_m3(d, options.promotion)
+    mark("M3 done")
+    return Memory(m1=m1, m2=m2, m3=m3, m4=m4, m5=m5, warnings=tuple(warnings))
 
 
 def require_readable(log: AuditLog | AuditScan, out_dir: Path) -> None:
@@ -116,13 +118,17 @@ def run_extract(
 
     `bundled` says `env` is the default map (for the note saying where M1 comes from); `jobs`
     processes read the logs (None: one per core; the memory is the same for any number)."""
+    mark("extract start")
     log = scan_logs(paths, columns=USED, jobs=jobs)
+    mark("read done")
     try:
         require_readable(log, out_dir)
         decisions = log.decisions if log.in_memory is None else log.in_memory
         memory = _memory(decisions, log.startups, env, options)
         files, removed = write_memory(memory, out_dir, fmt)
+        mark("written")
         counts = memory.counts()
+        mark("counted")
     finally:
         log.close()  # the memory is written and counted (lazily, from spilled parts) by now
     skipped = [str(i) for i in log.issues if i.error]

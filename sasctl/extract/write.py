@@ -10,6 +10,7 @@ import polars as pl
 import pyarrow as pa
 import pyarrow.parquet as pq
 
+from sasctl.audit.timeline import mark
 from sasctl.extract.arrow import m5_table, records_table
 from sasctl.extract.files import (
     M1,
@@ -101,6 +102,7 @@ def write_memory(
             _m5_ndjson(fh, memory.m5)
     else:
         _write_parquet(m5_path, m5_table(memory.m5))
+    mark("M5 written")
     written = [
         _write(directory, M1, memory.m1, fmt),
         _write(directory, M2, memory.m2, fmt),
