@@ -80,6 +80,10 @@ def dataset(n: int, files: int, uneven: bool = False, seed: int = 0) -> Path:
 
 def child(which: str, logs: str, out: str) -> None:
     """Run one contender in this process and print its decisions and peak RSS as JSON."""
+    if which == "sasctl":  # as `sasctl extract` runs it: its workers start first
+        from sasctl.audit.warm import start_readers
+
+        start_readers([logs], None)
     from sasctl.env import default_env
 
     env = default_env()
@@ -99,7 +103,12 @@ def child(which: str, logs: str, out: str) -> None:
         mem = extract_baseline([logs], env)
         write_baseline(mem, Path(out))
         n = len(mem["M5_task_history"])
-    print(json.dumps({"decisions": n, "rss_mb": peak_rss_mb()}))
+    print(json.dumps({"decisions": n, "rss_mb": peak_rss_mb()}), flush=True)
+    if which == "sasctl":  # the console script's exit (cli._leave): no interpreter teardown
+        import atexit
+
+        atexit._run_exitfuncs()
+        os._exit(0)
 
 
 def peak_rss_mb() -> float:

@@ -934,6 +934,9 @@ def extract(
 ) -> None:
     """Extract the memory files M1..M5 from audit logs (snapshot rebuild)."""
     _progress(quiet, fmt)
+    from sasctl.audit.warm import start_readers
+
+    start_readers(logs, jobs)  # the workers import polars while this process does
     from sasctl.env import load_env
     from sasctl.extract import MemoryFormat, run_extract
     from sasctl.extract.model import options_from

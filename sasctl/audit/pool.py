@@ -98,6 +98,24 @@ def _context(modules: list[str]) -> mp.context.BaseContext:
     return mp.get_context("spawn")
 
 
+def prestart(modules: Sequence[str]) -> bool:
+    """Start the worker server now, importing `modules` (what `ordered_map` of a function of
+    one of them will ask for), so that its imports run beside this process's own instead of
+    after them. Returns whether a server was started (False where there is no forkserver).
+
+    The server serves the pool that `ordered_map` starts later (its preload is the same list);
+    if no pool starts, it does nothing and ends with this process.
+    """
+    if "forkserver" not in mp.get_all_start_methods():
+        return False
+    from multiprocessing import forkserver
+
+    _context(list(modules))
+    forkserver.ensure_running()  # spawns the server; its imports run while this one goes on
+    mark("worker server started")
+    return True
+
+
 class _Starter:
     """`work` (submitting the first items to a pool) on a thread of its own, started now."""
 

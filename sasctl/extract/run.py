@@ -2,8 +2,9 @@
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
+from functools import partial
 from pathlib import Path
 
 import polars as pl
@@ -22,7 +23,7 @@ from sasctl.extract.m3 import extract_m3
 from sasctl.extract.m4 import extract_m4
 from sasctl.extract.m5 import extract_m5, in_time_order
 from sasctl.extract.model import ExtractOptions, Memory
-from sasctl.extract.write import write_memory
+from sasctl.extract.write import PendingM5, write_memory
 
 
 @dataclass(frozen=True)
@@ -65,26 +66,36 @@ def extract_memory(log: AuditLog, env: Environment, options: ExtractOptions) -> 
 
 
 def _memory(
-    decisions: Frame, startups: pl.DataFrame, env: Environment, options: ExtractOptions
+    decisions: Frame,
+    startups: pl.DataFrame,
+    env: Environment,
+    options: ExtractOptions,
+    pending: PendingM5 | None = None,
 ) -> Memory:
-    """M1..M4 as aggregations of the decisions; M5 materialised only for an in-memory frame."""
+    """M1..M4 as aggregations of the decisions; M5 materialised only for an in-memory frame
+    (`pending`: by that writer, M5 of `decisions`, meanwhile)."""
     d = prepare(decisions)
     m4, warnings = extract_m4(startups, env, options.platforms)
     mark("M4 done")
     dated = d  # M2's evidence and M5 go day by day on a dataset's `date` partitions
+    m5: Callable[[], pl.DataFrame | LazyTasks]
     if isinstance(decisions, pl.LazyFrame):
         dated = prepare(decisions, keep=(DAY,))
-        m5: pl.DataFrame | LazyTasks = LazyTasks(dated)
+        m5 = partial(LazyTasks, dated)
     else:
-        m5 = in_time_order(extract_m5(d))
-    mark("M5 in time order")
+        m5 = partial(tasks_of, decisions) if pending is None else pending.rows
     m1 = extract_m1(d, env, by_platform=options.platforms is not None)
     mark("M1 done")
     m2 = extract_m2(dated)
     mark("M2 done")
     m3 = extract_m3(d, options.promotion)
     mark("M3 done")
-    return Memory(m1=m1, m2=m2, m3=m3, m4=m4, m5=m5, warnings=tuple(warnings))
+    return Memory(m1=m1, m2=m2, m3=m3, m4=m4, m5=m5(), warnings=tuple(warnings))
+
+
+def tasks_of(decisions: pl.DataFrame) -> pl.DataFrame:
+    """M5 of an in-memory decision frame: its rows in time order."""
+    return in_time_order(extract_m5(prepare(decisions)))
 
 
 def require_readable(log: AuditLog | AuditScan, out_dir: Path) -> None:
@@ -121,15 +132,21 @@ def run_extract(
     mark("extract start")
     log = scan_logs(paths, columns=USED, jobs=jobs)
     mark("read done")
+    pending: PendingM5 | None = None
     try:
         require_readable(log, out_dir)
         decisions = log.decisions if log.in_memory is None else log.in_memory
-        memory = _memory(decisions, log.startups, env, options)
-        files, removed = write_memory(memory, out_dir, fmt)
+        if log.in_memory is not None:  # M5 sorted and written beside M1..M4 (see PendingM5)
+            frame = log.in_memory
+            pending = PendingM5(out_dir, fmt, lambda: tasks_of(frame))
+        memory = _memory(decisions, log.startups, env, options, pending)
+        files, removed = write_memory(memory, out_dir, fmt, pending)
         mark("written")
         counts = memory.counts()
         mark("counted")
     finally:
+        if pending is not None:
+            pending.abort()  # nothing replaced if anything above failed; a no-op once committed
         log.close()  # the memory is written and counted (lazily, from spilled parts) by now
     skipped = [str(i) for i in log.issues if i.error]
     note, mismatch = map_check(log, env, bundled)

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+import os
+import threading
+from collections.abc import Callable, Iterable
 from pathlib import Path
 from typing import IO, Any
 
@@ -72,6 +74,81 @@ def _write_lazy_m5(path: Path, tasks: LazyTasks, fmt: MemoryFormat) -> None:
         writer.close()
 
 
+class _Abandoned(Exception):
+    """Raised inside `atomic_open` to remove the temporary file instead of renaming it."""
+
+
+class PendingM5:
+    """An in-memory M5 computed (`make`: its rows in time order) and written to its temporary
+    file on a thread of its own, put in place by `write_memory` (via `commit`) or never (`abort`).
+
+    M5 is the one output as large as the input: its sort, encoding and fsync took ~1.3 s of a
+    1M-decision extract, serial after M1..M4 on one core. On this thread they run while this
+    process computes M1..M4 (polars and the file writes release the GIL), and nothing of the old
+    snapshot is replaced before every category has been computed, as before.
+    """
+
+    def __init__(
+        self, directory: Path, fmt: MemoryFormat, make: Callable[[], pl.DataFrame]
+    ) -> None:
+        self.path = memory_path(directory, M5, fmt)
+        self._fmt = fmt
+        self._make = make
+        self._rows: pl.DataFrame | None = None
+        self._failed: BaseException | None = None
+        self._keep = False
+        self._written = threading.Event()  # the rows are known and written (or it failed)
+        self._decided = threading.Event()  # commit or abort was called
+        self._thread = threading.Thread(target=self._run, name="sasctl-m5", daemon=True)
+        self._thread.start()
+
+    def _run(self) -> None:
+        try:
+            self._rows = self._make()
+            mark("M5 in time order")
+            with atomic_open(self.path) as fh:
+                if self._fmt is MemoryFormat.jsonl:
+                    _m5_ndjson(fh, self._rows)
+                else:
+                    pq.write_table(m5_table(self._rows), fh, **PARQUET)
+                fh.flush()
+                os.fsync(fh.fileno())  # now, beside M1..M4 (atomic_open's own is then free)
+                self._written.set()
+                self._decided.wait()
+                if not self._keep:
+                    raise _Abandoned
+        except _Abandoned:
+            pass
+        except BaseException as exc:  # re-raised by rows/commit, in the caller's thread
+            self._failed = exc
+        finally:
+            self._written.set()
+
+    def rows(self) -> pl.DataFrame:
+        """M5's rows in time order (waits until they are written); raises what writing raised."""
+        self._written.wait()
+        if self._failed is not None or self._rows is None:
+            self.abort()
+            raise self._failed or RuntimeError("M5 was not computed")
+        return self._rows
+
+    def commit(self) -> Path:
+        """Rename the written file into place (waits for it); raises what writing raised."""
+        self.rows()
+        self._keep = True
+        self._decided.set()
+        self._thread.join()
+        if self._failed is not None:
+            raise self._failed
+        mark("M5 written")
+        return self.path
+
+    def abort(self) -> None:
+        """Remove the temporary file (nothing is replaced); a no-op after `commit`."""
+        self._decided.set()
+        self._thread.join()
+
+
 def _write(
     directory: Path, stem: str, records: list[dict[str, Any]], fmt: MemoryFormat, kind: str = ""
 ) -> Path:
@@ -84,25 +161,29 @@ def _write(
 
 
 def write_memory(
-    memory: Memory, directory: Path, fmt: MemoryFormat
+    memory: Memory, directory: Path, fmt: MemoryFormat, pending: PendingM5 | None = None
 ) -> tuple[list[Path], list[Path]]:
     """Write M1..M5; remove memory files of an earlier snapshot not rewritten now.
 
     Returns (written, removed). Only file names this package writes are ever removed, so a
     directory holds exactly one snapshot and `sasctl digest` never reads a stale M4 or format.
+    `pending`: memory.m5 is already written by it (to `directory` in `fmt`), only put in place.
     """
     directory.mkdir(parents=True, exist_ok=True)
     # M5 first: a dataset's M5 is computed while it is written and may still be refused
     # (rows out of time order); then nothing of the old snapshot has been replaced yet.
     m5_path = memory_path(directory, M5, fmt)
-    if isinstance(memory.m5, LazyTasks):
+    if pending is not None:
+        m5_path = pending.commit()
+    elif isinstance(memory.m5, LazyTasks):
         _write_lazy_m5(m5_path, memory.m5, fmt)
     elif fmt is MemoryFormat.jsonl:
         with atomic_open(m5_path) as fh:
             _m5_ndjson(fh, memory.m5)
     else:
         _write_parquet(m5_path, m5_table(memory.m5))
-    mark("M5 written")
+    if pending is None:
+        mark("M5 written")
     written = [
         _write(directory, M1, memory.m1, fmt),
         _write(directory, M2, memory.m2, fmt),
