@@ -1,0 +1,143 @@
+"""The extract pipeline around the reader: the worker server started early (audit/warm.py) and
+M5 written beside M1..M4 (extract/write.PendingM5) — same files, nothing replaced on failure."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+from typing import Any
+
+import polars as pl
+import pytest
+
+from sasctl.audit import pool, reader, warm
+from sasctl.extract import ExtractOptions, MemoryFormat, run_extract
+from sasctl.extract import run as run_mod
+from sasctl.extract.write import PendingM5, write_memory
+from tests.conftest import DATASET, run_cli
+
+LOGS = DATASET / "session_a"
+
+
+def test_likely_pooled_counts_bytes_under_files_and_directories(tmp_path: Path) -> None:
+    (tmp_path / "d" / "e").mkdir(parents=True)
+    (tmp_path / "d" / "a.jsonl").write_bytes(b"x" * 10)
+    (tmp_path / "d" / "e" / "b.jsonl").write_bytes(b"x" * 20)
+    (tmp_path / "c.jsonl").write_bytes(b"x" * 5)
+    d, c = tmp_path / "d", tmp_path / "c.jsonl"
+    assert warm.likely_pooled([d], least=30)
+    assert not warm.likely_pooled([d], least=31)
+    assert warm.likely_pooled([d, c], least=35)
+    assert not warm.likely_pooled([tmp_path / "missing", "-", str(tmp_path / "*.jsonl")], least=1)
+
+
+def test_start_readers_only_when_a_pool_will_read(
+    monkeypatch: pytest.MonkeyPatch, tmp_path: Path
+) -> None:
+    started: list[list[str]] = []
+    monkeypatch.setattr(warm, "prestart", lambda modules: started.append(list(modules)) or True)
+    assert not warm.start_readers([LOGS], 2)  # the dataset's logs: far below POOL_MIN_BYTES
+    assert not warm.start_readers([LOGS], 0)  # bad --jobs: the command reports it
+    monkeypatch.setattr(warm, "likely_pooled", lambda paths: True)
+    assert not warm.start_readers([LOGS], 1)
+    assert warm.start_readers([LOGS], 2)
+    assert started == [[warm.READER]]
+
+
+def test_the_reader_workers_live_where_the_server_preloads() -> None:
+    assert reader._read_unit.__module__ == warm.READER
+    assert reader._spill_unit.__module__ == warm.READER
+
+
+def _parent(_: int) -> int:
+    return os.getppid()
+
+
+def test_a_prestarted_server_forks_the_pool_workers() -> None:
+    """The server `prestart` started is the one `ordered_map` forks its workers from."""
+    from multiprocessing import forkserver
+
+    if not pool.prestart([warm.READER]):
+        pytest.skip("no forkserver on this platform")
+    server = forkserver._forkserver._forkserver_pid  # type: ignore[attr-defined]
+    got = list(pool.ordered_map(_parent, list(range(4)), 2))
+    assert server in got[1:]
+
+
+def test_cli_extract_starts_the_readers_first(
+    monkeypatch: pytest.MonkeyPatch, tmp_path: Path
+) -> None:
+    calls: list[tuple[list[str], int | None]] = []
+    monkeypatch.setattr(warm, "start_readers", lambda p, j: calls.append((list(p), j)) or False)
+    r = run_cli("extract", str(LOGS), "--memory", str(tmp_path / "m"), "--jobs", "2", "-q")
+    assert r.returncode == 0, r.stderr
+    assert calls == [([str(LOGS)], 2)]
+
+
+def _snapshot(directory: Path) -> dict[str, bytes]:
+    return {p.name: p.read_bytes() for p in sorted(directory.iterdir())}
+
+
+def _decisions() -> pl.DataFrame:
+    from sasctl.audit import scan_logs
+    from sasctl.extract.frame import USED
+
+    log = scan_logs([LOGS], columns=USED)
+    assert log.in_memory is not None
+    return log.in_memory
+
+
+@pytest.mark.parametrize("fmt", list(MemoryFormat))
+def test_pending_m5_commits_the_bytes_written_at_once(tmp_path: Path, fmt: MemoryFormat) -> None:
+    from sasctl.audit import read_logs
+    from sasctl.env import default_env
+    from sasctl.extract import extract_memory
+
+    env = default_env()
+    memory = extract_memory(read_logs([LOGS]), env, ExtractOptions(env.policy.promotion))
+    write_memory(memory, tmp_path / "at_once", fmt)
+    frame = _decisions()
+    pending = PendingM5(tmp_path / "pending", fmt, lambda: run_mod.tasks_of(frame))
+    assert pending.rows().equals(memory.m5)
+    write_memory(memory, tmp_path / "pending", fmt, pending)
+    assert _snapshot(tmp_path / "pending") == _snapshot(tmp_path / "at_once")
+
+
+def test_pending_m5_aborted_or_failed_replaces_nothing(tmp_path: Path) -> None:
+    out = tmp_path / "m"
+    out.mkdir()
+    (out / "M5_task_history.jsonl").write_bytes(b"old\n")
+    frame = _decisions()
+    pending = PendingM5(out, MemoryFormat.jsonl, lambda: run_mod.tasks_of(frame))
+    pending.rows()
+    pending.abort()
+    assert _snapshot(out) == {"M5_task_history.jsonl": b"old\n"}
+
+    def broken() -> pl.DataFrame:
+        raise pl.exceptions.ComputeError("boom")
+
+    failed = PendingM5(out, MemoryFormat.jsonl, broken)
+    with pytest.raises(pl.exceptions.ComputeError, match="boom"):
+        failed.commit()
+    assert _snapshot(out) == {"M5_task_history.jsonl": b"old\n"}
+
+
+def test_a_failed_category_leaves_the_old_snapshot(
+    monkeypatch: pytest.MonkeyPatch, tmp_path: Path
+) -> None:
+    """M5 is written while M1..M4 are computed; if one of them fails, the snapshot that was
+    there stays, byte for byte, with no temporary file left beside it."""
+    from sasctl.env import default_env
+
+    env = default_env()
+    out = tmp_path / "m"
+    run_extract([LOGS], out, env, ExtractOptions(env.policy.promotion))
+    before = _snapshot(out)
+
+    def broken(*_: Any) -> Any:
+        raise RuntimeError("M3 failed")
+
+    monkeypatch.setattr(run_mod, "extract_m3", broken)
+    with pytest.raises(RuntimeError, match="M3 failed"):
+        run_extract([DATASET / "session_c"], out, env, ExtractOptions(env.policy.promotion))
+    assert _snapshot(out) == before
