@@ -141,3 +141,30 @@ def test_a_failed_category_leaves_the_old_snapshot(
     with pytest.raises(RuntimeError, match="M3 failed"):
         run_extract([DATASET / "session_c"], out, env, ExtractOptions(env.policy.promotion))
     assert _snapshot(out) == before
+
+
+def test_flushing_syncs_while_the_block_writes_and_stops_after(
+    monkeypatch: pytest.MonkeyPatch, tmp_path: Path
+) -> None:
+    import threading
+
+    from sasctl.extract import write as write_mod
+
+    synced: list[int] = []
+    twice = threading.Event()
+
+    def fdatasync(fd: int) -> None:
+        synced.append(fd)
+        if len(synced) >= 2:
+            twice.set()
+
+    monkeypatch.setattr(write_mod, "FLUSH_EVERY_S", 0.001)
+    monkeypatch.setattr(os, "fdatasync", fdatasync)
+    with (tmp_path / "f").open("wb") as fh, write_mod.flushing(fh):
+        fh.write(b"x")
+        assert twice.wait(10)  # synced at least twice while the block runs
+        fd = fh.fileno()
+    after = len(synced)
+    assert set(synced) == {fd}
+    assert not any(t.name == "sasctl-flush" for t in threading.enumerate())
+    assert len(synced) == after

@@ -34,6 +34,10 @@ R = TypeVar("R")
 POOL_MIN_BYTES = 48 << 20
 MAX_JOBS = 256
 MIN_UNIT_BYTES = 1 << 20  # smaller units cost more in messages than they gain in balance
+# Beyond ~8-16 MB a unit is read no cheaper per byte (64 files of a fleet log: 0.81 CPU-s in
+# units of 13 MB, 0.87 in units of 51 MB, 1.58 in units of 1.6 MB), while the last units decide
+# how long one core waits for the other at the end (a 32 MB unit: ~0.3 s).
+UNIT_BYTES = 12 << 20
 WORKER_ENV = "sasctl.audit.workerenv"  # imported by the worker server before anything else
 
 
@@ -55,13 +59,14 @@ def check_jobs(jobs: int | None) -> int:
 
 
 def units(files: Sequence[Path], jobs: int, most: int) -> list[list[Path]]:
-    """Consecutive runs of `files`, each about 1/(4*jobs) of the bytes and at most `most` bytes.
+    """Consecutive runs of `files`, each about 1/(4*jobs) of the bytes and at most `most` (and
+    UNIT_BYTES) bytes.
 
     Four units per job keep both cores busy to the end when files differ in size; the cap keeps
     each unit's memory (its bytes and frames) bounded whatever the input.
     """
     sizes = [_size(f) for f in files]
-    target = max(MIN_UNIT_BYTES, min(most, sum(sizes) // (4 * max(1, jobs)) + 1))
+    target = max(MIN_UNIT_BYTES, min(most, UNIT_BYTES, sum(sizes) // (4 * max(1, jobs)) + 1))
     out: list[list[Path]] = []
     run: list[Path] = []
     held = 0

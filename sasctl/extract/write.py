@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import os
 import threading
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import IO, Any
 
@@ -40,6 +41,34 @@ def _write_parquet(path: Path, table: pa.Table) -> None:
         pq.write_table(table, fh, **PARQUET)
 
 
+# How often the disk is told to catch up while M5 is being written (see `flushing`).
+FLUSH_EVERY_S = 0.1
+
+
+@contextmanager
+def flushing(fh: IO[bytes]) -> Iterator[None]:
+    """While the block writes `fh`, a thread has the disk store what is written so far
+    (`fdatasync` every FLUSH_EVERY_S), so the fsync that ends an atomic write waits only for the
+    last part. M5 at 1M decisions is 357 MB: encoding it and then syncing it took 1.33 s
+    (1.23-1.47), with the disk catching up meanwhile 1.00 s (0.93-1.18), same run."""
+    stop = threading.Event()
+
+    def flush() -> None:
+        while not stop.wait(FLUSH_EVERY_S):
+            try:
+                os.fdatasync(fh.fileno())
+            except (OSError, ValueError):  # the file is closed or cannot sync: the end will say
+                return
+
+    thread = threading.Thread(target=flush, name="sasctl-flush", daemon=True)
+    thread.start()
+    try:
+        yield
+    finally:
+        stop.set()
+        thread.join()
+
+
 def _m5_ndjson(fh: IO[bytes], m5: pl.DataFrame) -> None:
     # Keys in sorted order make polars' NDJSON the canonical form (tested against
     # dumps_canonical); it is an order of magnitude faster than per-row dicts for 1M decisions.
@@ -49,7 +78,7 @@ def _m5_ndjson(fh: IO[bytes], m5: pl.DataFrame) -> None:
 
 def _write_lazy_m5(path: Path, tasks: LazyTasks, fmt: MemoryFormat) -> None:
     """A dataset's M5, one day at a time (see extract/lazy.py): never all rows in memory."""
-    with atomic_open(path) as fh:
+    with atomic_open(path) as fh, flushing(fh):
         if fmt is MemoryFormat.jsonl:
             for day in tasks.days():
                 _m5_ndjson(fh, day)
@@ -107,10 +136,11 @@ class PendingM5:
             self._rows = self._make()
             mark("M5 in time order")
             with atomic_open(self.path) as fh:
-                if self._fmt is MemoryFormat.jsonl:
-                    _m5_ndjson(fh, self._rows)
-                else:
-                    pq.write_table(m5_table(self._rows), fh, **PARQUET)
+                with flushing(fh):
+                    if self._fmt is MemoryFormat.jsonl:
+                        _m5_ndjson(fh, self._rows)
+                    else:
+                        pq.write_table(m5_table(self._rows), fh, **PARQUET)
                 fh.flush()
                 os.fsync(fh.fileno())  # now, beside M1..M4 (atomic_open's own is then free)
                 self._written.set()
@@ -178,7 +208,7 @@ def write_memory(
     elif isinstance(memory.m5, LazyTasks):
         _write_lazy_m5(m5_path, memory.m5, fmt)
     elif fmt is MemoryFormat.jsonl:
-        with atomic_open(m5_path) as fh:
+        with atomic_open(m5_path) as fh, flushing(fh):
             _m5_ndjson(fh, memory.m5)
     else:
         _write_parquet(m5_path, m5_table(memory.m5))
