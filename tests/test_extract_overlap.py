@@ -168,3 +168,40 @@ def test_flushing_syncs_while_the_block_writes_and_stops_after(
     assert set(synced) == {fd}
     assert not any(t.name == "sasctl-flush" for t in threading.enumerate())
     assert len(synced) == after
+
+
+def _big(x: int) -> tuple[int, bytes, int]:
+    return x, bytes([x % 256]) * (pool.SHIP_BYTES + x), os.getpid()
+
+
+@pytest.mark.parametrize("steal", [False, True])
+def test_big_results_cross_as_files_and_none_is_left(
+    monkeypatch: pytest.MonkeyPatch, steal: bool
+) -> None:
+    """Results over SHIP_BYTES come back through the run's drop directory, equal and in order;
+    the directory is gone after the run, also when the caller stops early."""
+    made: list[str] = []
+
+    class Recorded(pool._Drop):
+        def __init__(self) -> None:
+            super().__init__()
+            made.append(self.root)
+
+    monkeypatch.setattr(pool, "_Drop", Recorded)
+    items = list(range(8))
+    got = list(pool.ordered_map(_big, items, 2, steal=steal))
+    assert [(x, b) for x, b, _ in got] == [(x, bytes([x]) * (pool.SHIP_BYTES + x)) for x in items]
+    assert any(p != os.getpid() for _, _, p in got)  # some came from a worker
+    run = pool.ordered_map(_big, items, 2, steal=steal)
+    next(run)
+    run.close()  # abandoned with results in flight
+    assert len(made) == 2 and not any(Path(d).exists() for d in made)
+
+
+def test_shipping_keeps_small_results_inline(tmp_path: Path) -> None:
+    small = {"a": [1, 2, 3]}
+    assert pool._ship(small, str(tmp_path)) is small
+    big = b"x" * pool.SHIP_BYTES
+    shipped = pool._ship(big, str(tmp_path))
+    assert isinstance(shipped, pool._Shipped) and Path(shipped.path).parent == tmp_path
+    assert pool._land(shipped) == big and not any(tmp_path.iterdir())

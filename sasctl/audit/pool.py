@@ -15,6 +15,9 @@ from __future__ import annotations
 
 import multiprocessing as mp
 import os
+import pickle
+import shutil
+import tempfile
 import threading
 from collections import deque
 from collections.abc import Callable, Iterator, Sequence
@@ -157,16 +160,73 @@ class Codec(Generic[R]):
     unpack: Callable[[Any], R]
 
 
+# A worker's result at least this big is written to a file of the run's `_Drop` instead of
+# the result pipe (see `_Drop`).
+SHIP_BYTES = 256 << 10
+
+
+class _Drop:
+    """A directory (in /dev/shm where there is one: memory, not disk) where workers leave their
+    big results as files and this process picks them up; removed with what is left in it.
+
+    Through the pool's pipe, a worker's 8 MB result crosses 64 KB at a time, each chunk read by
+    a thread of this process that must first get the GIL from the reading here: the worker sat
+    idle ~25 ms after each unit (14% of a 1M-decision read). A file is written at once, and read
+    here with one call when the result is wanted.
+    """
+
+    def __init__(self) -> None:
+        shm = Path("/dev/shm")
+        where = shm if shm.is_dir() and os.access(shm, os.W_OK) else None
+        self.root = tempfile.mkdtemp(prefix="sasctl-pool-", dir=where)
+
+    def close(self) -> None:
+        """Remove the directory and any result not picked up (a failed or abandoned run)."""
+        shutil.rmtree(self.root, ignore_errors=True)
+
+
+@dataclass(frozen=True)
+class _Shipped:
+    """A result left as a file (`_ship`) for `_land`."""
+
+    path: str
+
+
+def _ship(result: Any, root: str) -> Any:
+    """`result`, or for a big one a `_Shipped` file of it under `root`."""
+    data = pickle.dumps(result, protocol=pickle.HIGHEST_PROTOCOL)
+    if len(data) < SHIP_BYTES:
+        return result
+    fd, path = tempfile.mkstemp(prefix="unit-", dir=root)
+    with os.fdopen(fd, "wb") as fh:
+        fh.write(data)
+    return _Shipped(path)
+
+
+def _land(got: Any) -> Any:
+    """What the worker returned, read back (and its file removed) if it was shipped."""
+    if not isinstance(got, _Shipped):
+        return got
+    try:
+        with open(got.path, "rb") as fh:
+            data = fh.read()
+    finally:
+        os.unlink(got.path)
+    return pickle.loads(data)
+
+
 @dataclass(frozen=True)
 class _Packed(Generic[T, R]):
-    """`fn` then `pack`, as one picklable callable for the workers."""
+    """`fn` then `pack`, as one picklable callable for the workers; a big result is shipped
+    under `drop` (see `_Drop`)."""
 
     fn: Callable[[T], R]
     pack: Callable[[R], Any]
+    drop: str
 
     def __call__(self, item: T, index: int = -1) -> Any:
         mark(f"unit {index} start")
-        out = self.pack(self.fn(item))
+        out = _ship(self.pack(self.fn(item)), self.drop)
         mark(f"unit {index} done")
         return out
 
@@ -205,11 +265,31 @@ def ordered_map(
     if jobs <= 1 or len(items) <= 1:
         yield from map(fn, items)
         return
-    remote: _Packed[T, R] = _Packed(fn, _same if codec is None else codec.pack)
-    unpack: Callable[[Any], R] = _same if codec is None else codec.unpack
-    if steal:
-        yield from _stealing_map(fn, remote, unpack, items, jobs, preload)
-        return
+    drop = _Drop()
+    try:
+        remote = _Packed(fn, _same if codec is None else codec.pack, drop.root)
+        decode: Callable[[Any], R] = _same if codec is None else codec.unpack
+
+        def unpack(got: Any) -> R:
+            return decode(_land(got))
+
+        if steal:
+            yield from _stealing_map(fn, remote, unpack, items, jobs, preload)
+        else:
+            yield from _plain_map(fn, remote, unpack, items, jobs, preload)
+    finally:
+        drop.close()  # after the pool has shut down: no worker writes into it any more
+
+
+def _plain_map(
+    fn: Callable[[T], R],
+    remote: _Packed[T, R],
+    unpack: Callable[[Any], R],
+    items: Sequence[T],
+    jobs: int,
+    preload: Sequence[str],
+) -> Iterator[R]:
+    """`ordered_map(steal=False)`: the first item here, the rest on `jobs` workers."""
     ctx = _context([fn.__module__, *preload])
     with ProcessPoolExecutor(max_workers=min(jobs, len(items) - 1), mp_context=ctx) as pool:
         # Starting a worker blocks until the server has imported its modules (~0.5 s): submit
