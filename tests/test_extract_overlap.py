@@ -205,3 +205,32 @@ def test_shipping_keeps_small_results_inline(tmp_path: Path) -> None:
     shipped = pool._ship(big, str(tmp_path))
     assert isinstance(shipped, pool._Shipped) and Path(shipped.path).parent == tmp_path
     assert pool._land(shipped) == big and not any(tmp_path.iterdir())
+
+
+def test_a_result_that_cannot_be_left_as_a_file_crosses_the_pipe(tmp_path: Path) -> None:
+    """A full /dev/shm (or a vanished drop) costs speed, never the run: the result is inline."""
+    big = b"x" * pool.SHIP_BYTES
+    assert pool._ship(big, str(tmp_path / "gone")) is big
+
+
+def test_a_full_drop_leaves_no_partial_file(
+    monkeypatch: pytest.MonkeyPatch, tmp_path: Path
+) -> None:
+    import errno
+    import io
+
+    class Full(io.BytesIO):
+        def write(self, _: Any) -> int:
+            raise OSError(errno.ENOSPC, "No space left on device")
+
+    real = os.fdopen
+
+    def fdopen(fd: int, *args: Any, **kw: Any) -> Any:
+        os.close(fd)
+        return Full()
+
+    monkeypatch.setattr(os, "fdopen", fdopen)
+    big = b"x" * pool.SHIP_BYTES
+    assert pool._ship(big, str(tmp_path)) is big
+    monkeypatch.setattr(os, "fdopen", real)
+    assert not any(tmp_path.iterdir())

@@ -13,6 +13,7 @@ polars' thread pool may already be running here, and forking it can deadlock the
 
 from __future__ import annotations
 
+import contextlib
 import multiprocessing as mp
 import os
 import pickle
@@ -197,9 +198,16 @@ def _ship(result: Any, root: str) -> Any:
     data = pickle.dumps(result, protocol=pickle.HIGHEST_PROTOCOL)
     if len(data) < SHIP_BYTES:
         return result
-    fd, path = tempfile.mkstemp(prefix="unit-", dir=root)
-    with os.fdopen(fd, "wb") as fh:
-        fh.write(data)
+    path = None
+    try:
+        fd, path = tempfile.mkstemp(prefix="unit-", dir=root)
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(data)
+    except OSError:  # a full or small /dev/shm (a container's is 64 MB): the pipe, as before
+        if path is not None:
+            with contextlib.suppress(OSError):
+                os.unlink(path)
+        return result
     return _Shipped(path)
 
 
