@@ -281,24 +281,28 @@ def ordered_map(
         def unpack(got: Any) -> R:
             return decode(_land(got))
 
-        if steal:
-            yield from _stealing_map(fn, remote, unpack, items, jobs, preload)
-        else:
-            yield from _plain_map(fn, remote, unpack, items, jobs, preload)
+        plan = _Plan(fn, remote, unpack, items, jobs, preload)
+        yield from _stealing_map(plan) if steal else _plain_map(plan)
     finally:
         drop.close()  # after the pool has shut down: no worker writes into it any more
 
 
-def _plain_map(
-    fn: Callable[[T], R],
-    remote: _Packed[T, R],
-    unpack: Callable[[Any], R],
-    items: Sequence[T],
-    jobs: int,
-    preload: Sequence[str],
-) -> Iterator[R]:
+@dataclass(frozen=True)
+class _Plan(Generic[T, R]):
+    """One `ordered_map` over workers: `fn` here, `remote` there, `unpack` for their results."""
+
+    fn: Callable[[T], R]
+    remote: _Packed[T, R]
+    unpack: Callable[[Any], R]
+    items: Sequence[T]
+    jobs: int
+    preload: Sequence[str]
+
+
+def _plain_map(plan: _Plan[T, R]) -> Iterator[R]:
     """`ordered_map(steal=False)`: the first item here, the rest on `jobs` workers."""
-    ctx = _context([fn.__module__, *preload])
+    fn, remote, unpack, items, jobs = plan.fn, plan.remote, plan.unpack, plan.items, plan.jobs
+    ctx = _context([fn.__module__, *plan.preload])
     with ProcessPoolExecutor(max_workers=min(jobs, len(items) - 1), mp_context=ctx) as pool:
         # Starting a worker blocks until the server has imported its modules (~0.5 s): submit
         # from a thread, and meanwhile do the first item here instead of waiting.
@@ -320,18 +324,12 @@ def _same(result: Any) -> Any:
     return result
 
 
-def _stealing_map(
-    fn: Callable[[T], R],
-    remote: _Packed[T, R],
-    unpack: Callable[[Any], R],
-    items: Sequence[T],
-    jobs: int,
-    preload: Sequence[str],
-) -> Iterator[R]:
+def _stealing_map(plan: _Plan[T, R]) -> Iterator[R]:
     """`ordered_map(steal=True)`: `jobs - 1` workers, kept at most two items ahead each, take
     items from the front; this process takes the rest from the back whenever the next result
     is not ready, and holds what it did until its turn."""
-    ctx = _context([fn.__module__, *preload])
+    fn, remote, unpack, items, jobs = plan.fn, plan.remote, plan.unpack, plan.items, plan.jobs
+    ctx = _context([fn.__module__, *plan.preload])
     workers = min(jobs - 1, len(items) - 1)
     pending = deque(range(1, len(items)))
     futures: dict[int, Future[Any]] = {}
