@@ -120,6 +120,9 @@ def test_pending_m5_aborted_or_failed_replaces_nothing(tmp_path: Path) -> None:
     with pytest.raises(pl.exceptions.ComputeError, match="boom"):
         failed.commit()
     assert _snapshot(out) == {"M5_task_history.jsonl": b"old\n"}
+    fresh = tmp_path / "new" / "memory"
+    PendingM5(fresh, MemoryFormat.jsonl, lambda: run_mod.tasks_of(frame)).abort()
+    assert not fresh.exists()  # made for the temporary file only, and removed with it
 
 
 def test_a_failed_category_leaves_the_old_snapshot(

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import os
 import threading
 from collections.abc import Callable, Iterable, Iterator
@@ -121,6 +122,7 @@ class PendingM5:
         self, directory: Path, fmt: MemoryFormat, make: Callable[[], pl.DataFrame]
     ) -> None:
         self.path = memory_path(directory, M5, fmt)
+        self._new_dir = not directory.exists()  # made by atomic_open below
         self._fmt = fmt
         self._make = make
         self._rows: pl.DataFrame | None = None
@@ -174,9 +176,13 @@ class PendingM5:
         return self.path
 
     def abort(self) -> None:
-        """Remove the temporary file (nothing is replaced); a no-op after `commit`."""
+        """Remove the temporary file (nothing is replaced), and the directory if writing it made
+        it and it is still empty; a no-op after `commit`."""
         self._decided.set()
         self._thread.join()
+        if self._new_dir and not self._keep:
+            with contextlib.suppress(OSError):  # not empty, or gone: left as it is
+                self.path.parent.rmdir()
 
 
 def _write(
