@@ -20,7 +20,7 @@ from __future__ import annotations
 import itertools
 import math
 import time
-from collections.abc import Iterator, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import replace
 from functools import cached_property
@@ -120,6 +120,8 @@ MASKED_MARGIN = 0.1
 _ROOM_NOUNS = frozenset("room rooms number nr sala sal camera".split())
 # What English contractions leave once folded ("i m", "don t", "we ll", "you re").
 _PIECES = frozenset("i m s t ll ve re d".split())
+# Prepositions that, the place after them masked, ask for nothing ("leave through the ...").
+_BARE_PREPOSITIONS = frozenset("through via into onto toward towards across along prin".split())
 # Words of a goal clause that only say when ("show me where that is now").
 _WHEN = frozenset("now then soon first later acum apoi".split())
 
@@ -481,7 +483,15 @@ class SemanticStep:
         tun = self.tunables
         s1, i1 = ranked[0]
         best = self.targets[i1]
-        rival = next(((s, i) for s, i in ranked[1:] if self._rivals(best, self.targets[i])), None)
+        # "where are the toilets?" scored next as CB204's lab, whose description says it is
+        # "near the toilets": a POI of a class the instruction does not name, rivalling the
+        # class it does name, is that class's landmark, not another answer.
+        echo = self._landmark_echo(best, focus.split())
+        rival = next(
+            ((s, i) for s, i in ranked[1:]
+             if self._rivals(best, self.targets[i]) and not echo(self.targets[i])),
+            None,
+        )  # fmt: skip
         s2 = rival[0] if rival else 0.0
         info = self._match(core, i1, s1, rival, tun.margin)
         info["top"] = [
@@ -596,7 +606,10 @@ class SemanticStep:
         """Whether negated words exclude an area or point back, not a place: "near the windows",
         "lângă calorifer", "the ones on the south side" (which ones: said elsewhere)."""
         ws = [w for w in normalize(" ".join(words)).split() if w not in ("the", "a", "an")]
-        if not BACK.isdisjoint(ws) or any(w in LANDMARK for w in ws):
+        # "that black chair" names what "that" points at; "the ones on the south side" does not.
+        if (not BACK.isdisjoint(ws) and not self._names_place(ws)) or any(
+            w in LANDMARK for w in ws
+        ):
             return True
         return any(p in LANDMARK_PAIRS for p in itertools.pairwise(ws))
 
@@ -668,6 +681,27 @@ class SemanticStep:
             return False
         rooms = {self._rooms.get(i) for i in (*best.pois, *other.pois)}
         return not (best.pois and other.pois and len(rooms) == 1 and None not in rooms)
+
+    def _landmark_echo(self, best: Target, words: Sequence[str]) -> Callable[[Target], bool]:
+        """A test of rivals: whether one is a single POI the instruction does not name (by class
+        or by its node's words) while it names `best`'s class ("toilets"), so the POI scores
+        only by the words its own description says of that class ("near the toilets")."""
+        named = {c for _, _, cs in self._mentions.find(list(words)) for c in cs}
+        kinds = {self.env.pois[i].class_name for i in best.pois}
+        said = set(words)
+        # Only the class is named: no other class, no other node's name, no "room".
+        elsewhere = any(
+            not said.isdisjoint(ws) for n, ws in self._node_words.items() if n not in best.nodes
+        )
+        if not best.key.startswith("class:") or named != kinds or elsewhere or _ROOM_NOUNS & said:
+            return lambda other: False
+
+        def echo(other: Target) -> bool:
+            if not other.key.startswith("poi:") or len(other.pois) != 1:
+                return False
+            return said.isdisjoint(self._class_heads[self.env.pois[other.pois[0]].class_name])
+
+        return echo
 
     def _unknown_qualifier(self, words: list[str]) -> str | None:
         """A class named with a qualifier the map never uses: "the chemistry lab"."""
@@ -787,6 +821,14 @@ class SemanticStep:
             return None
         return " ".join(goal)
 
+    def goal_naming(self, instruction: str, node: int) -> str | None:
+        """The goal clause, when the instruction has one and it names `node`; else None."""
+        goal = self.goal(instruction)
+        own = self._node_words.get(node, frozenset())
+        if goal is None or own.isdisjoint(goal):
+            return None
+        return " ".join(goal)
+
     def _match(
         self, text: str, best: int, score: float, rival: tuple[float, int] | None, margin: float
     ) -> dict[str, Any]:
@@ -818,6 +860,10 @@ class SemanticStep:
         instance clearly nearest to it ("the lab next to the men's toilet"); else the one whose
         own description stands out among its siblings by `POI_MARGIN` ("the plant in the
         north-east corner"). None: no one instance stands out."""
+        if len(classes) == 1:
+            by_value = self._named_instance(instruction, next(iter(classes)), avoid)
+            if by_value is not None:
+                return by_value
         if len(classes) != 1 or self.language_of(instruction) not in self.languages:
             return None
         (cls,) = classes
@@ -857,6 +903,36 @@ class SemanticStep:
             why = f"asked class {cls!r}: {best.key} score {s1:.3f} stands out by {s1 - s2:.3f}"
             return Verdict(node, why, info)
         return None
+
+    def _named_instance(self, instruction: str, cls: str, avoid: frozenset[int]) -> Verdict | None:
+        """The one instance of `cls` the instruction names by a value no sibling has ("the
+        women's loo past CB204", "toaleta bărbaților de lângă CB202"), else None."""
+        said = self.english_words_of(normalize(instruction).split())
+        words = set(said)
+        pois = self.env.pois
+        mine = [i for i, p in enumerate(pois) if p.class_name == cls]
+        at = {pois[i].nearest_node_id for i in mine}
+        # A value word that also names another place ("exit" of the hall exit) names that one.
+        elsewhere = {w for n, ws in self._node_words.items() if n not in at for w in ws}
+        cues = {i: self._cues.get(i, frozenset()) - elsewhere for i in mine}
+        named = {
+            pois[i].nearest_node_id
+            for i in mine
+            if (cues[i] - {w for j in mine if j != i for w in cues[j]}) & words
+        } - avoid
+        if len(named) != 1:
+            return None
+        (node,) = named
+        k1 = next(
+            k for k, t in enumerate(self.targets)
+            if t.key.startswith("poi:") and t.nodes == {node} and pois[t.pois[0]].class_name == cls
+        )  # fmt: skip
+        core = REQUEST.sub("", normalize(" ".join(said)))
+        s1 = next(sc for sc, k in self.scores(core) if k == k1)
+        info = self._match(core, k1, s1, None, POI_MARGIN)
+        info["choice"] = f"named_value:{cls}"
+        why = f"asked class {cls!r}: it names {self.targets[k1].key} by its value"
+        return Verdict(node, why, info)
 
     def placed(
         self,
@@ -925,14 +1001,25 @@ class SemanticStep:
         instance of the rest's target ("a seat": the chair or the radiator) nearest to any
         instance of that class, when it is within `BESIDE_M` and clearly the nearest. The model
         reads "seat by the window" as half the window, half a seat, and the margin is lost."""
-        if asked:
-            return None  # a class asked by name: `_beside` / `within_class` place it
         marks = {
             c for a, _, cs in self._mentions.find(words) if after_landmark(words, a) for c in cs
         }
         if len(marks) != 1 or next(iter(marks)) in self._single:
             return None
         (mark,) = marks
+        if asked:
+            # "a seat by the window" ("seat" names the chair): the asked class's one instance,
+            # if it is beside one of the mark's; a class of several is placed by the other
+            # rules (`_beside`, `within_class`).
+            if len(asked) != 1 or mark in asked or next(iter(asked)) not in self._single:
+                return None
+            (cls,) = asked
+            key = f"class:{cls}"
+            k = next((k for k, t in enumerate(self.targets) if t.key == key), None)
+            if k is None:
+                return None
+            score = next(sc for sc, j in self.scores(_core(" ".join(words))) if j == k)
+            return self._nearest_beside(self.targets[k], mark, avoid, score, " ".join(words))
         rest = self._rest(words)
         if rest is None:
             return None
@@ -950,6 +1037,14 @@ class SemanticStep:
         # the threshold by the margin ("stretch my legs near some plants" is seating at 0.50).
         if s1 < tun.threshold + tun.margin or s1 - rival < tun.margin:
             return None
+        return self._nearest_beside(best, mark, avoid, s1, rest)
+
+    def _nearest_beside(
+        self, best: Target, mark: str, avoid: frozenset[int], s1: float, rest: str
+    ) -> Verdict | None:
+        """`best`'s instance nearest an instance of class `mark`, within `BESIDE_M` and at
+        most half the next one's distance; else None."""
+        pois = self.env.pois
         at = [p for p in pois if p.class_name == mark]
         dist = sorted(
             (min(math.hypot(pois[i].x - m.x, pois[i].y - m.y) for m in at), i)
@@ -1024,7 +1119,8 @@ class SemanticStep:
         rest = REQUEST.sub("", " ".join(w for k, w in enumerate(words) if k not in cut))
         # "the closest": which instance, not what (the rest must ask for something else).
         asked = {w for w in rest.split() if len(w) > 1} - STOPWORDS - NEEDS - PROXIMITY_WORDS
-        if not asked - FILLER:  # "please, it's urgent" asks for nothing else
+        # "please, it's urgent" asks for nothing else, nor "leave through the" (hall exit)
+        if not asked - FILLER - _BARE_PREPOSITIONS:
             return None
         return rest
 
@@ -1033,8 +1129,16 @@ class SemanticStep:
         words naming parts ("the main entrance door of CB203": "door" is CB203's)."""
         own = set(self._node_words.get(node, frozenset()))
         at = [i for i, p in enumerate(self.env.pois) if p.nearest_node_id == node]
+        # Where it is said to be ("caloriferul de pe peretele de sud": its "South wall") is
+        # the answer described, not another place, unless a word names another node.
+        elsewhere = {w for n, ws in self._node_words.items() if n != node for w in ws}
+        elsewhere -= {w for root, said in COMPASS.items() for w in (root, *said)}  # a side only
         for i in at:
             own |= self._cues.get(i, frozenset())
+            own |= self._where[i] - STOPWORDS - elsewhere
+            for root, said in COMPASS.items():  # "south": "southern", "sudic" too
+                if root in self._where[i]:
+                    own |= {f"{root}ern", f"{root}erly", *said}
         if any(i in self._rooms for i in at):
             own |= PART_WORDS | _ROOM_NOUNS
         return frozenset(own)
@@ -1081,6 +1185,25 @@ class SemanticStep:
     def is_origin(word: str) -> bool:
         """`landmarks.is_origin`."""
         return is_origin(word)
+
+    def beside_at(self, key: str | None, node: int, instruction: str) -> bool:
+        """Whether target `key` is an object of another class at the `node` of a room the
+        instruction names as a landmark (the extinguisher at CB202's door), not that room."""
+        target = next((t for t in self.targets if t.key == key), None)
+        if target is None:
+            return False
+        order = normalize(instruction).split()
+        words = set(order)
+        pois = self.env.pois
+        named = {
+            pois[i].class_name for i, r in self._rooms.items()
+            if pois[i].nearest_node_id == node and not words.isdisjoint(r.split())
+        }  # fmt: skip
+        kinds = {pois[i].class_name for i in target.pois if pois[i].nearest_node_id == node}
+        # Another class named too ("...; today I'm inspecting the emergency exits"): which one
+        # is asked is not clear.
+        said = {c for _, _, cs in self._mentions.find(order) for c in cs} - named
+        return bool(named) and bool(kinds) and kinds.isdisjoint(named) and said <= kinds
 
     def near_landmark(self, answer: int, landmark: int) -> bool:
         """`geometry.near_landmark` on this map."""
