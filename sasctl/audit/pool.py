@@ -13,8 +13,12 @@ polars' thread pool may already be running here, and forking it can deadlock the
 
 from __future__ import annotations
 
+import contextlib
 import multiprocessing as mp
 import os
+import pickle
+import shutil
+import tempfile
 import threading
 from collections import deque
 from collections.abc import Callable, Iterator, Sequence
@@ -23,6 +27,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Generic, TypeVar
 
+from sasctl.audit.timeline import mark
 from sasctl.errors import UsageError, opt
 
 T = TypeVar("T")
@@ -33,6 +38,10 @@ R = TypeVar("R")
 POOL_MIN_BYTES = 48 << 20
 MAX_JOBS = 256
 MIN_UNIT_BYTES = 1 << 20  # smaller units cost more in messages than they gain in balance
+# Beyond ~8-16 MB a unit is read no cheaper per byte (64 files of a fleet log: 0.81 CPU-s in
+# units of 13 MB, 0.87 in units of 51 MB, 1.58 in units of 1.6 MB), while the last units decide
+# how long one core waits for the other at the end (a 32 MB unit: ~0.3 s).
+UNIT_BYTES = 12 << 20
 WORKER_ENV = "sasctl.audit.workerenv"  # imported by the worker server before anything else
 
 
@@ -54,13 +63,14 @@ def check_jobs(jobs: int | None) -> int:
 
 
 def units(files: Sequence[Path], jobs: int, most: int) -> list[list[Path]]:
-    """Consecutive runs of `files`, each about 1/(4*jobs) of the bytes and at most `most` bytes.
+    """Consecutive runs of `files`, each about 1/(4*jobs) of the bytes and at most `most` (and
+    UNIT_BYTES) bytes.
 
     Four units per job keep both cores busy to the end when files differ in size; the cap keeps
     each unit's memory (its bytes and frames) bounded whatever the input.
     """
     sizes = [_size(f) for f in files]
-    target = max(MIN_UNIT_BYTES, min(most, sum(sizes) // (4 * max(1, jobs)) + 1))
+    target = max(MIN_UNIT_BYTES, min(most, UNIT_BYTES, sum(sizes) // (4 * max(1, jobs)) + 1))
     out: list[list[Path]] = []
     run: list[Path] = []
     held = 0
@@ -95,6 +105,24 @@ def _context(modules: list[str]) -> mp.context.BaseContext:
         ctx.set_forkserver_preload([WORKER_ENV, *modules])
         return ctx
     return mp.get_context("spawn")
+
+
+def prestart(modules: Sequence[str]) -> bool:
+    """Start the worker server now, importing `modules` (what `ordered_map` of a function of
+    one of them will ask for), so that its imports run beside this process's own instead of
+    after them. Returns whether a server was started (False where there is no forkserver).
+
+    The server serves the pool that `ordered_map` starts later (its preload is the same list);
+    if no pool starts, it does nothing and ends with this process.
+    """
+    if "forkserver" not in mp.get_all_start_methods():
+        return False
+    from multiprocessing import forkserver
+
+    _context(list(modules))
+    forkserver.ensure_running()  # spawns the server; its imports run while this one goes on
+    mark("worker server started")
+    return True
 
 
 class _Starter:
@@ -133,15 +161,90 @@ class Codec(Generic[R]):
     unpack: Callable[[Any], R]
 
 
+# A worker's result at least this big is written to a file of the run's `_Drop` instead of
+# the result pipe (see `_Drop`).
+SHIP_BYTES = 256 << 10
+
+
+class _Drop:
+    """A directory (in /dev/shm where there is one: memory, not disk) where workers leave their
+    big results as files and this process picks them up; removed with what is left in it.
+
+    Through the pool's pipe, a worker's 8 MB result crosses 64 KB at a time, each chunk read by
+    a thread of this process that must first get the GIL from the reading here: the worker sat
+    idle ~25 ms after each unit (14% of a 1M-decision read). A file is written at once, and read
+    here with one call when the result is wanted.
+    """
+
+    def __init__(self) -> None:
+        shm = Path("/dev/shm")
+        where = shm if shm.is_dir() and os.access(shm, os.W_OK) else None
+        self.root = tempfile.mkdtemp(prefix="sasctl-pool-", dir=where)
+
+    def close(self) -> None:
+        """Remove the directory and any result not picked up (a failed or abandoned run)."""
+        shutil.rmtree(self.root, ignore_errors=True)
+
+
+@dataclass(frozen=True)
+class _Shipped:
+    """A result left as a file (`_ship`) for `_land`."""
+
+    path: str
+
+
+def _ship(result: Any, root: str) -> Any:
+    """`result`, or for a big one a `_Shipped` file of it under `root`."""
+    data = pickle.dumps(result, protocol=pickle.HIGHEST_PROTOCOL)
+    if len(data) < SHIP_BYTES:
+        return result
+    path = None
+    try:
+        fd, path = tempfile.mkstemp(prefix="unit-", dir=root)
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(data)
+    except OSError:  # a full or small /dev/shm (a container's is 64 MB): the pipe, as before
+        if path is not None:
+            with contextlib.suppress(OSError):
+                os.unlink(path)
+        return result
+    return _Shipped(path)
+
+
+def _land(got: Any) -> Any:
+    """What the worker returned, read back (and its file removed) if it was shipped."""
+    if not isinstance(got, _Shipped):
+        return got
+    try:
+        with open(got.path, "rb") as fh:
+            data = fh.read()
+    finally:
+        os.unlink(got.path)
+    return pickle.loads(data)
+
+
 @dataclass(frozen=True)
 class _Packed(Generic[T, R]):
-    """`fn` then `pack`, as one picklable callable for the workers."""
+    """`fn` then `pack`, as one picklable callable for the workers; a big result is shipped
+    under `drop` (see `_Drop`)."""
 
     fn: Callable[[T], R]
     pack: Callable[[R], Any]
+    drop: str
 
-    def __call__(self, item: T) -> Any:
-        return self.pack(self.fn(item))
+    def __call__(self, item: T, index: int = -1) -> Any:
+        mark(f"unit {index} start")
+        out = _ship(self.pack(self.fn(item)), self.drop)
+        mark(f"unit {index} done")
+        return out
+
+
+def _here(fn: Callable[[T], R], items: Sequence[T], index: int) -> R:
+    """`fn(items[index])` in this process (marked on the timeline)."""
+    mark(f"unit {index} start here")
+    out = fn(items[index])
+    mark(f"unit {index} done here")
+    return out
 
 
 def ordered_map(
@@ -170,41 +273,63 @@ def ordered_map(
     if jobs <= 1 or len(items) <= 1:
         yield from map(fn, items)
         return
-    remote: Callable[[T], Any] = fn if codec is None else _Packed(fn, codec.pack)
-    unpack: Callable[[Any], R] = _same if codec is None else codec.unpack
-    if steal:
-        yield from _stealing_map(fn, remote, unpack, items, jobs, preload)
-        return
-    ctx = _context([fn.__module__, *preload])
+    drop = _Drop()
+    try:
+        remote = _Packed(fn, _same if codec is None else codec.pack, drop.root)
+        decode: Callable[[Any], R] = _same if codec is None else codec.unpack
+
+        def unpack(got: Any) -> R:
+            return decode(_land(got))
+
+        plan = _Plan(fn, remote, unpack, items, jobs, preload)
+        yield from _stealing_map(plan) if steal else _plain_map(plan)
+    finally:
+        drop.close()  # after the pool has shut down: no worker writes into it any more
+
+
+@dataclass(frozen=True)
+class _Plan(Generic[T, R]):
+    """One `ordered_map` over workers: `fn` here, `remote` there, `unpack` for their results."""
+
+    fn: Callable[[T], R]
+    remote: _Packed[T, R]
+    unpack: Callable[[Any], R]
+    items: Sequence[T]
+    jobs: int
+    preload: Sequence[str]
+
+
+def _plain_map(plan: _Plan[T, R]) -> Iterator[R]:
+    """`ordered_map(steal=False)`: the first item here, the rest on `jobs` workers."""
+    fn, remote, unpack, items, jobs = plan.fn, plan.remote, plan.unpack, plan.items, plan.jobs
+    ctx = _context([fn.__module__, *plan.preload])
     with ProcessPoolExecutor(max_workers=min(jobs, len(items) - 1), mp_context=ctx) as pool:
         # Starting a worker blocks until the server has imported its modules (~0.5 s): submit
         # from a thread, and meanwhile do the first item here instead of waiting.
         futures: list[Future[Any]] = []
-        starter = _Starter(lambda: futures.extend(pool.submit(remote, item) for item in items[1:]))
+        starter = _Starter(
+            lambda: futures.extend(pool.submit(remote, items[j], j) for j in range(1, len(items)))
+        )
         try:
-            yield fn(items[0])
+            yield _here(fn, items, 0)
         finally:
             starter.join()
-        for future in futures:
-            yield unpack(future.result())
+        for j, future in enumerate(futures, 1):
+            got = unpack(future.result())
+            mark(f"unit {j} received")
+            yield got
 
 
 def _same(result: Any) -> Any:
     return result
 
 
-def _stealing_map(
-    fn: Callable[[T], R],
-    remote: Callable[[T], Any],
-    unpack: Callable[[Any], R],
-    items: Sequence[T],
-    jobs: int,
-    preload: Sequence[str],
-) -> Iterator[R]:
+def _stealing_map(plan: _Plan[T, R]) -> Iterator[R]:
     """`ordered_map(steal=True)`: `jobs - 1` workers, kept at most two items ahead each, take
     items from the front; this process takes the rest from the back whenever the next result
     is not ready, and holds what it did until its turn."""
-    ctx = _context([fn.__module__, *preload])
+    fn, remote, unpack, items, jobs = plan.fn, plan.remote, plan.unpack, plan.items, plan.jobs
+    ctx = _context([fn.__module__, *plan.preload])
     workers = min(jobs - 1, len(items) - 1)
     pending = deque(range(1, len(items)))
     futures: dict[int, Future[Any]] = {}
@@ -215,7 +340,7 @@ def _stealing_map(
             busy = sum(not f.done() for f in futures.values())
             while pending and busy < 2 * workers:
                 j = pending.popleft()
-                futures[j] = pool.submit(remote, items[j])
+                futures[j] = pool.submit(remote, items[j], j)
                 busy += 1
 
         # The first submit blocks while the server imports (a second on a busy machine), so
@@ -223,13 +348,13 @@ def _stealing_map(
         # the thread touches only `first` and `futures`, this process only `pending`.
         first = [pending.popleft() for _ in range(min(2 * workers, len(pending)))]
         starter = _Starter(
-            lambda: futures.update({j: pool.submit(remote, items[j]) for j in first})
+            lambda: futures.update({j: pool.submit(remote, items[j], j) for j in first})
         )
         try:
-            yield fn(items[0])
+            yield _here(fn, items, 0)
             while starter.alive() and pending:
                 j = pending.pop()
-                here[j] = fn(items[j])
+                here[j] = _here(fn, items, j)
         finally:
             starter.join()
         for i in range(1, len(items)):
@@ -238,8 +363,9 @@ def _stealing_map(
                 future = futures.get(i)
                 if future is not None and (future.done() or not pending):
                     here[i] = unpack(future.result())
+                    mark(f"unit {i} received")
                     del futures[i]
                 else:  # item i, or one after it, is still queued here: do the last one
                     j = pending.pop()
-                    here[j] = fn(items[j])
+                    here[j] = _here(fn, items, j)
             yield here.pop(i)
