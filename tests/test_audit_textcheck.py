@@ -148,6 +148,41 @@ def test_overflow_guard_sees_every_number_a_double_cannot_hold() -> None:
     assert may_overflow(b"9" * 200) and not may_overflow(b"9" * 199 + b"e99")
     assert not may_overflow(orjson.dumps(DECISIONS[0]))
     assert not may_overflow(b'{"t":1776851616.347924,"x":1.5e+20,"y":-2e-05}')
+    assert may_overflow(b'{"a":[1,-0.5E-0400]}') and may_overflow(b"1.25e+0000000000000400 ")
+
+
+DIGITS = "0123456789"
+# JSON numbers of every length that matters: up to 400 digits before the point (310 overflow
+# with no exponent), 300 after, exponents of up to 6 digits with leading zeros.
+NUMBER_TEXT = st.builds(
+    lambda sign, lead, whole, frac, exp: sign + (lead + whole if lead != "0" else "0") + frac + exp,
+    st.sampled_from(["", "-"]),
+    st.sampled_from("0123456789"),
+    st.sampled_from(range(401)).flatmap(lambda n: st.text(DIGITS, min_size=n, max_size=n)),
+    st.one_of(st.just(""), st.text(DIGITS, min_size=1, max_size=300).map(lambda d: "." + d)),
+    st.one_of(
+        st.just(""),
+        st.tuples(
+            st.sampled_from(["e", "E", "e+", "e-", "E+", "E-"]),
+            st.text(DIGITS, min_size=1, max_size=6),
+        ).map("".join),
+    ),
+)
+
+
+# A number as it can sit in a line: before a comma, a bracket, a brace or whitespace.
+PLACES = ['{{"z":[{},1]}}', '{{"z":[{}]}}', '{{"z":{}}}', '{{"z":[{} ]}}', '{{"z":{}\n}}']
+
+
+@settings(max_examples=300, deadline=None)
+@given(number=NUMBER_TEXT, place=st.sampled_from(PLACES))
+def test_overflow_guard_never_misses_a_number_orjson_refuses(number: str, place: str) -> None:
+    text = place.format(number)
+    assert orjson.loads(place.format(0)) is not None  # only the number can make it invalid
+    try:
+        orjson.loads(text)
+    except orjson.JSONDecodeError:
+        assert may_overflow(text.encode()), text
 
 
 JSON_VALUES = st.recursive(

@@ -161,15 +161,33 @@ def _decoder(decision: tuple[Column, ...], startup: bool) -> tuple[_Node, Any]:
     return node, msgspec.json.Decoder(node.struct).decode
 
 
-def _flatten(values: list[Any], node: _Node, out: dict[str, Any], top: bool = True) -> None:
+# Up to this many fields a struct's columns are read field by field (one C-level getter map
+# each); wider ones are transposed from their tuples in one `zip`. A tuple per struct costs
+# about what three getter maps do (100k decisions: 3.5 ms against 1 ms for a one-field object).
+_BY_FIELD = 4
+
+
+def _struct_columns(values: Sequence[Any], struct: Any) -> Sequence[Sequence[Any]]:
+    """The columns of a run of structs of one type, one sequence per field in field order."""
+    names = struct.__struct_fields__
+    if len(names) <= _BY_FIELD:
+        return [list(map(getter, values)) for getter in _getters(struct)]
+    return list(zip(*map(astuple, values), strict=True)) if values else [()] * len(names)
+
+
+@cache
+def _getters(struct: Any) -> tuple[operator.attrgetter[Any], ...]:
+    return tuple(map(operator.attrgetter, struct.__struct_fields__))
+
+
+def _flatten(values: Sequence[Any], node: _Node, out: dict[str, Any], top: bool = True) -> None:
     """Columns of the leaves under `node` from its decoded structs (None: the object absent)."""
     if not top:  # an absent object reads as one with every field null (a Struct is true)
         values = [v or node.empty for v in values]
-    # One C-level transposition of the structs' tuples, not a Python loop per field.
-    columns = zip(*map(astuple, values), strict=True) if values else ((),) * len(node.fields)
+    columns = _struct_columns(values, node.struct)
     for (raw, dtype, child), col in zip(node.fields, columns, strict=True):
         if child is not None:
-            _flatten(list(col), child, out, top=False)
+            _flatten(col, child, out, top=False)
         elif isinstance(dtype, pl.List) and isinstance(dtype.inner, pl.Struct):
             out[raw] = _object_lists(col, dtype)
         else:
@@ -193,7 +211,7 @@ def _object_lists(col: Sequence[Any], dtype: Any) -> pl.Series:
     # validity mask instead would make `from_arrays` import pyarrow.compute (~80 ms).
     offsets = pl.select(pl.when(absent).then(None).otherwise(ends)).to_series()
     fields = dtype.inner.fields
-    columns = zip(*map(astuple, flat), strict=True) if flat else ((),) * len(fields)
+    columns = _struct_columns(flat, _leaf_item_type(dtype))
     items = pl.DataFrame(
         {f.name: pl.Series(c, dtype=f.dtype) for f, c in zip(fields, columns, strict=True)},
         schema={f.name: f.dtype for f in fields},
