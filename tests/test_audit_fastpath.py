@@ -360,3 +360,27 @@ def test_object_lists_null_empty_and_absent(tmp_path: Path) -> None:
     )
     assert got[2] == got[3] == got[4] == []
     assert got[5] is None and got[8] is None and got[9] is None and got[10] is None
+
+
+def test_struct_columns_by_field_and_by_tuple_agree() -> None:
+    """Narrow structs are read field by field, wide ones by one tuple each: both give the same
+    columns, for every struct the decoders use (decision, startup, list items), nulls included."""
+    from sasctl.audit import fastpath
+
+    nodes = [fastpath._decoder(tuple(fastpath.DECISION), s)[0] for s in (False, True)]
+    seen = []
+    while nodes:
+        node = nodes.pop()
+        seen.append(node.struct)
+        nodes += [child for _, _, child in node.fields if child is not None]
+        for _, dtype, _ in node.fields:
+            if isinstance(dtype, pl.List) and isinstance(dtype.inner, pl.Struct):
+                seen.append(fastpath._leaf_item_type(dtype))
+    assert any(len(s.__struct_fields__) <= fastpath._BY_FIELD for s in seen)
+    assert any(len(s.__struct_fields__) > fastpath._BY_FIELD for s in seen)
+    for struct in seen:
+        names = struct.__struct_fields__
+        values = [struct(), struct(**{n: f"v{i}" for i, n in enumerate(names)}), struct()]
+        want = [[getattr(v, n) for v in values] for n in names]
+        assert [list(c) for c in fastpath._struct_columns(values, struct)] == want
+        assert [list(c) for c in fastpath._struct_columns([], struct)] == [[] for _ in names]
