@@ -383,4 +383,10 @@ def test_struct_columns_by_field_and_by_tuple_agree() -> None:
         values = [struct(), struct(**{n: f"v{i}" for i, n in enumerate(names)}), struct()]
         want = [[getattr(v, n) for v in values] for n in names]
         assert [list(c) for c in fastpath._struct_columns(values, struct)] == want
-        assert [list(c) for c in fastpath._struct_columns([], struct)] == [[] for _ in names]
+        # an absent object (None) reads as every field null, by either way
+        gaps = [None, *values, None]
+        got = fastpath._struct_columns(gaps, struct, struct())
+        assert [list(c) for c in got] == [[None, *w, None] for w in want]
+        for empty in (None, struct()):
+            got = fastpath._struct_columns([], struct, empty)
+            assert [list(c) for c in got] == [[] for _ in names]

@@ -161,17 +161,29 @@ def _decoder(decision: tuple[Column, ...], startup: bool) -> tuple[_Node, Any]:
     return node, msgspec.json.Decoder(node.struct).decode
 
 
-# Up to this many fields a struct's columns are read field by field (one C-level getter map
-# each); wider ones are transposed from their tuples in one `zip`. A tuple per struct costs
-# about what three getter maps do (100k decisions: 3.5 ms against 1 ms for a one-field object).
+# Up to this many fields a struct's columns are read field by field (one C-level map each);
+# wider ones are transposed from their tuples in one `zip`: a tuple per struct (~150 ns) costs
+# what several maps do. For 100,000 decisions the 15-field record took 73 ms by tuples against
+# 86 by field; the one-field `validation` 17.6 ms by stand-ins and tuples, 10.4 by getattr.
 _BY_FIELD = 4
 
 
-def _struct_columns(values: Sequence[Any], struct: Any) -> Sequence[Sequence[Any]]:
-    """The columns of a run of structs of one type, one sequence per field in field order."""
+def _struct_columns(
+    values: Sequence[Any], struct: Any, empty: Any = None
+) -> Sequence[Sequence[Any]]:
+    """The columns of a run of structs of one type, one sequence per field in field order.
+    `empty`: the instance an absent object (None) reads as, every field null; None when no
+    object in `values` can be absent."""
     names = struct.__struct_fields__
     if len(names) <= _BY_FIELD:
-        return [list(map(getter, values)) for getter in _getters(struct)]
+        if empty is None:
+            return [list(map(getter, values)) for getter in _getters(struct)]
+        # getattr's default reads an absent object's fields as null: no list of stand-ins
+        return [
+            list(map(getattr, values, itertools.repeat(n), itertools.repeat(None))) for n in names
+        ]
+    if empty is not None:
+        values = [v or empty for v in values]  # a Struct is true
     return list(zip(*map(astuple, values), strict=True)) if values else [()] * len(names)
 
 
@@ -181,10 +193,9 @@ def _getters(struct: Any) -> tuple[operator.attrgetter[Any], ...]:
 
 
 def _flatten(values: Sequence[Any], node: _Node, out: dict[str, Any], top: bool = True) -> None:
-    """Columns of the leaves under `node` from its decoded structs (None: the object absent)."""
-    if not top:  # an absent object reads as one with every field null (a Struct is true)
-        values = [v or node.empty for v in values]
-    columns = _struct_columns(values, node.struct)
+    """Columns of the leaves under `node` from its decoded structs (None: the object absent,
+    read as one with every field null; the records themselves are never absent)."""
+    columns = _struct_columns(values, node.struct, None if top else node.empty)
     for (raw, dtype, child), col in zip(node.fields, columns, strict=True):
         if child is not None:
             _flatten(col, child, out, top=False)
