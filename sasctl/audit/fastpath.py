@@ -164,7 +164,8 @@ def _decoder(decision: tuple[Column, ...], startup: bool) -> tuple[_Node, Any]:
 # Up to this many fields a struct's columns are read field by field (one C-level map each);
 # wider ones are transposed from their tuples in one `zip`: a tuple per struct (~150 ns) costs
 # what several maps do. For 100,000 decisions the 15-field record took 73 ms by tuples against
-# 86 by field; the one-field `validation` 17.6 ms by stand-ins and tuples, 10.4 by getattr.
+# 86-136 field by field; the one-field `validation` 17.6 ms with a list of stand-ins for the
+# absent ones, 10.4 through getattr's default.
 _BY_FIELD = 4
 
 
