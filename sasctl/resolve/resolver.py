@@ -463,8 +463,11 @@ class Resolver:
             return Resolution(instruction, None, None, ESC, None, reason, ms, None,
                               sub.candidates, semantic=sub.semantic)  # fmt: skip
         words = _prepare(instruction)[1]
+        # A goal clause naming the answer is what is asked ("the toilets were busy, so just
+        # take me to CB203's main entrance"): a class named in an aside conflicts with nothing.
+        asked_in = step.goal_naming(instruction, node) or instruction
         wanted = (
-            step.class_conflict(instruction, self._answered_classes(node, step_no, words))
+            step.class_conflict(asked_in, self._answered_classes(node, step_no, words))
             if step_no < 5
             else None
         )
@@ -502,8 +505,10 @@ class Resolver:
         resolved, never to a node it excludes (by name, by the part of a room it names, or by
         meaning: `negated_nodes`). None: nothing is left to answer, or the answer would be
         excluded; then it escalates."""
+        from sasctl.resolve.semantic.areas import excluded_by_area
         from sasctl.resolve.semantic.clauses import asks_for_place, states_need, without_its
         from sasctl.resolve.semantic.negscope import excludes_nothing, points_back
+        from sasctl.resolve.semantic.other import only_other, other_class
 
         step = self.semantic
         assert step is not None
@@ -514,6 +519,7 @@ class Resolver:
         if rest is None:
             return None
         back = points_back(normalize_nocache(rest).split())
+        other = only_other(normalize_nocache(rest).split())  # "..., the other one"
         if back:
             # "don't use the back door of CB203, take me to its main entrance": "its" is the
             # room the negation named, so a part of a room is that room's part; anything else
@@ -522,10 +528,11 @@ class Resolver:
             if part is None:
                 return None
             rest = part
-        elif not step.asks_something(rest):
+        elif not other and not step.asks_something(rest):
             return None
         load_ms = step.load()  # once per process, kept out of resolve_ms as elsewhere
         avoid: set[int] = set()
+        placed: str | None = None  # the class whose instances in an area were excluded
         for m in neg.found:
             if m.interjection:
                 continue  # "no, ...": excludes nothing by itself
@@ -534,6 +541,13 @@ class Resolver:
             if m.text in negation.AREA_MARKERS:
                 return None  # "away from the windows" excludes an area, not nodes
             said = step.english_words_of(m.scope)
+            # "any plant except the ones on the south wall": the class's instances in that area.
+            kinds = step.asked_classes(" ".join(said)) or step.asked_classes(rest)
+            area = excluded_by_area(self.env.pois, said, kinds)
+            if area:
+                avoid |= area
+                (placed,) = kinds
+                continue
             # "la cb203", glossed "to cb203": a name is also named without its function words.
             named = self._exclusions.nodes_named(said) or self._exclusions.nodes_named(
                 [w for w in said if w not in STOPWORDS]
@@ -549,11 +563,23 @@ class Resolver:
                 return None
             avoid |= named | role
         before_ms = (time.perf_counter() - t0) * 1000.0 - load_ms
-        if not back:
+        if other:
+            kind = other_class(self.env, frozenset(avoid))
+            if kind is None:
+                return None
+            rest = f"the other {kind}"
+        elif not back:
             rest = without_its(rest)
             rest = step.part_of_room(rest, [m.scope for m in neg.found]) or rest
         kind = step.cued_class(rest, frozenset(avoid))
-        if kind is not None:  # "not the women's toilet, I'm a man": the man's restroom
+        if placed is not None:
+            # "not the south-wall plants, the easternmost one up north": "one" is a plant.
+            if not step.asked_classes(rest):
+                ones = not {"ones", "those", "cele", "cei"}.isdisjoint(
+                    normalize_nocache(rest).split()
+                )
+                rest = f"{rest} {placed}{'s' if ones else ''}"
+        elif kind is not None:  # "not the women's toilet, I'm a man": the man's restroom
             rest = f"{rest} {kind}"
         sub = self.resolve(rest, pose, explain, semantic=True, avoid=frozenset(avoid))
         if sub.node_id is None or sub.node_id in avoid:
@@ -590,8 +616,10 @@ class Resolver:
         state's scope names a place ("I can't stay in CB204" excludes it)."""
         step = self.semantic
         assert step is not None
-        if any(self._exclusions.nodes_named(step.english_words_of(m.scope)) for m in states):
-            return None
+        for m in states:
+            said = step.english_words_of(m.scope)
+            if self._exclusions.nodes_named(said) or step.names_place(said):
+                return None  # "I can't stay in CB204", "I can't see the window" exclude it
         # A state said of a place ("the chair isn't comfortable", "the men's room doesn't
         # work") dismisses that place: read as an exclusion, it escalates.
         for m in neg.found:
@@ -735,15 +763,23 @@ class Resolver:
         if rest is None or not step.asks_something(rest):
             return None
         before_ms = (time.perf_counter() - t0) * 1000.0
-        sub = self.resolve(rest, pose, explain, semantic=True, avoid=avoid | {node})
-        if sub.node_id is None or sub.node_id == node:
+        # "the red thing on the wall next to CB202's door": another object at the landmark's
+        # node (the extinguisher beside the lab) is an answer; the landmark itself never is.
+        sub = self.resolve(rest, pose, explain, semantic=True, avoid=avoid)
+        target = (sub.semantic or {}).get("target")
+        if sub.node_id == node and not (
+            sub.method == SEM
+            and not step.is_origin(word)
+            and step.beside_at(target, node, instruction)
+        ):
+            return None
+        if sub.node_id is None:
             return None
         if not step.is_origin(word) and not step.near_landmark(sub.node_id, node):
             return None
         # "my manufacturing class in CB204": the model, reading the rest, answers another room;
         # a room named and set aside, then another room answered by the model, is the model's
         # echo of the named one, not a reason to go elsewhere.
-        target = (sub.semantic or {}).get("target")
         if sub.method == "L3a_semantic" and target and step.echoes_room(target, node):
             return None
         reason = f"landmark {word!r} set aside ({why}); rest {rest!r}: {sub.reason}"
