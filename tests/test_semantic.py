@@ -82,6 +82,34 @@ def test_wordpiece_matches_the_reference_tokenizer() -> None:
         assert ours.encode(t) == tuple(ref.encode(t).ids), t
 
 
+def test_wordpiece_ascii_fast_path_agrees_with_the_unicode_path() -> None:
+    """ASCII text skips the per-character Unicode work: same words on every evaluation text
+    (all the sets of bench/data; Romanian ones are ASCII once normalised) and on controls,
+    tabs, punctuation and spacing."""
+    from sasctl.resolve.semantic import wordpiece as wp
+
+    texts = [i.instruction for f in sorted((ROOT / "bench" / "data").glob("*.jsonl"))
+             for i in load_items(f)]  # fmt: skip
+    texts += ["tab\there\nnew\rret", "a\x00b\x01c\x7fd\x1fe \x0b\x0c x", "x$y^z ~ ok", "", "!?",
+              "  don't-stop_now [1] {2} @home `q` ", "A" * 150]  # fmt: skip
+    texts += ["a\x1cb\x1dc\x1ed\x1ff", "Ferește-mă,  vă rog!"]  # Romanian: ASCII once normalised
+    assert sum(t.isascii() for t in texts) > 1000
+    for t in texts:
+        norm = wp._normalise_unicode(t)
+        assert wp._normalise(t) == norm, t
+        assert wp._pre_tokenise(norm) == wp._pre_tokenise_unicode(norm), t
+
+
+def test_the_latency_baseline_tokenises_as_the_shipped_tokeniser() -> None:
+    """bench_semantic's round-5 baseline differs only in speed: the same ids for every text."""
+    from bench.bench_semantic import _Round5WordPiece
+
+    ours = WordPiece.from_file(tokenizer_file())
+    old = _Round5WordPiece(ours.vocab, ours.max_length)
+    texts = [i.instruction for i in load_items()] + ["Ferește-mă  de toalete!", "a" * 150]
+    assert all(old.encode(t) == ours.encode(t) for t in texts)
+
+
 def test_wordpiece_refuses_a_file_that_is_not_a_tokenizer(tmp_path: Path) -> None:
     bad = tmp_path / "tokenizer.json"
     bad.write_text('{"model": {"type": "BPE", "vocab": {}}}')
