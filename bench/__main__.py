@@ -16,17 +16,20 @@ from bench import table
 
 
 def main() -> None:
-    """`python -m bench [name ...]`."""
-    wanted = set(sys.argv[1:])
+    """`python -m bench [name ...] [--option ...]`: options go to the benchmark named."""
+    args = sys.argv[1:]
+    wanted = {a for a in args if not a.startswith("-")}
+    options = [a for a in args if a.startswith("-")]
     names = sorted(
         m.name for m in pkgutil.iter_modules(bench.__path__) if m.name.startswith("bench_")
     )
+    names = [n for n in names if not wanted or n in wanted or n.removeprefix("bench_") in wanted]
+    if options and len(names) != 1:  # each module has its own options: name the one they are for
+        sys.exit(f"bench: options {' '.join(options)} need exactly one benchmark named")
     for name in names:
-        if wanted and name not in wanted and name.removeprefix("bench_") not in wanted:
-            continue
         print(f"\n=== {name} ===", flush=True)
         t0 = time.perf_counter()
-        importlib.import_module(f"bench.{name}").main([])
+        importlib.import_module(f"bench.{name}").main(options)
         print(f"--- {name}: {time.perf_counter() - t0:.1f} s wall", flush=True)
     if table.ROWS:
         print(f"\n=== summary (scale {table.scale()}, {table.rounds()} rounds) ===")
