@@ -279,10 +279,10 @@ class _Round5WordPiece(WordPiece):
 
 
 def _round5_encoder() -> Any:
-    """The step's encoder as round 5 shipped it (2 intra-op threads, that tokeniser)."""
+    """The step's encoder as round 5 shipped it (fp32 graph, 2 intra-op threads, that tokeniser)."""
     from sasctl.resolve.semantic.encoder import Encoder
 
-    enc = Encoder(threads=2)
+    enc = Encoder(threads=2, int8_compute=False)
     enc.tokenizer = _Round5WordPiece(enc.tokenizer.vocab, enc.tokenizer.max_length)
     return enc
 
@@ -303,8 +303,8 @@ def step_ab(sem: Resolver, texts: Sequence[str], rounds: int) -> None:
     configs: dict[str, Any] = {
         f"this code ({THREADS} threads)": shipped,
         "this code again, a second session [control]": Encoder(),
-        "round 5 (2 threads, Unicode tokeniser) [baseline]": _round5_encoder(),
-        "int8 compute (int8mm; not shipped: answers differ)": Encoder(int8_compute=True),
+        "fp32 graph (shipped to round 6) [baseline]": Encoder(int8_compute=False),
+        "round 5 (fp32 graph, 2 threads, Unicode tokeniser)": _round5_encoder(),
         f"this code, {3 - THREADS} thread(s)": Encoder(threads=3 - THREADS),
     }
     ms: dict[str, list[float]] = {k: [] for k in configs}

@@ -9,7 +9,7 @@ import pytest
 
 from bench.semantic_eval import load_items
 from sasctl.resolve.semantic import int8mm
-from sasctl.resolve.semantic.encoder import INT8MM_ID, MODEL_ID, Encoder, model_file
+from sasctl.resolve.semantic.encoder import MODEL_FILE_ID, MODEL_ID, Encoder, model_file
 
 
 def _ops(model: bytes) -> list[str]:
@@ -47,9 +47,9 @@ def texts() -> list[str]:
 
 
 def test_vectors_close_to_the_dequantised_graphs(texts: list[str]) -> None:
-    fp32 = Encoder()
-    mm = Encoder(int8_compute=True)
-    assert (fp32.model_id, mm.model_id) == (MODEL_ID, INT8MM_ID)
+    fp32 = Encoder(int8_compute=False)
+    mm = Encoder()
+    assert (fp32.model_id, mm.model_id) == (MODEL_FILE_ID, MODEL_ID)
     a, b = fp32.encode(texts), mm.encode(texts)
     cos = (a * b).sum(axis=1)
     assert float(cos.min()) >= 0.97 and not np.array_equal(a, b)
@@ -60,17 +60,17 @@ def test_cache_miss_hit_and_no_cache_give_the_same_vectors(
 ) -> None:
     monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path))
     sample = texts[:8]
-    miss = Encoder(int8_compute=True).encode(sample)
+    miss = Encoder().encode(sample)
     (cached,) = (tmp_path / "sasctl").glob(f"*-mm{int8mm.VERSION}-*.onnx")
-    hit = Encoder(int8_compute=True).encode(sample)
+    hit = Encoder().encode(sample)
     monkeypatch.setenv("SASCTL_CACHE", "0")
-    off = Encoder(int8_compute=True).encode(sample)
+    off = Encoder().encode(sample)
     assert np.array_equal(miss, hit) and np.array_equal(miss, off)
     assert cached.is_file()
 
 
 def test_a_texts_vector_does_not_depend_on_what_it_is_embedded_with(texts: list[str]) -> None:
-    enc = Encoder(int8_compute=True)
+    enc = Encoder()
     alone = np.concatenate([enc.encode([t]) for t in texts[:6]])
     assert np.array_equal(enc.encode(texts[:6]), alone)
     padded = enc.encode([*texts[3:6], "a much longer text, so the others are padded " * 4])

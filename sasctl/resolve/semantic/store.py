@@ -18,7 +18,11 @@ if TYPE_CHECKING:
     from sasctl.resolve.semantic.encoder import Encoder, Vectors
 
 FILE_NAME = "classes.vectors.npz"
-BATCH = 16  # longer batches pad more and ran slower per phrase here
+# Texts handed to `Encoder.encode` at a time (here and in `SemanticStep.embed`). With int8
+# compute, the default, the encoder still runs each text as its own model call (a text's
+# vector must not depend on its batch-mates); for the fp32 graph, longer batches padded more
+# and ran slower per phrase.
+BATCH = 16
 
 
 def store_path(vocabulary_file: Path) -> Path:
