@@ -4,6 +4,8 @@ M5 written beside M1..M4 (extract/write.PendingM5) — same files, nothing repla
 from __future__ import annotations
 
 import os
+import subprocess
+import sys
 from pathlib import Path
 from typing import Any
 
@@ -237,3 +239,21 @@ def test_a_full_drop_leaves_no_partial_file(
     assert pool._ship(big, str(tmp_path)) is big
     monkeypatch.setattr(os, "fdopen", real)
     assert not any(tmp_path.iterdir())
+
+
+def test_a_killed_runs_drop_is_removed_by_the_next_run(tmp_path: Path) -> None:
+    """A drop whose process is gone (killed before its close) is swept; a live one is kept."""
+    gone = subprocess.run(
+        [sys.executable, "-c", "import os; print(os.getpid())"],
+        capture_output=True,
+        text=True,
+        check=True,
+    )
+    dead = tmp_path / f"{pool._Drop.PREFIX}{gone.stdout.strip()}-abc"
+    live = tmp_path / f"{pool._Drop.PREFIX}{os.getpid()}-def"
+    other = tmp_path / "someone-else"
+    for d in (dead, live, other):
+        d.mkdir()
+        (d / "unit-1").write_bytes(b"x")
+    pool._sweep(tmp_path, pool._Drop.PREFIX)
+    assert not dead.exists() and live.exists() and other.exists()

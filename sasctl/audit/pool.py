@@ -176,14 +176,37 @@ class _Drop:
     here with one call when the result is wanted.
     """
 
+    PREFIX = "sasctl-pool-"
+
     def __init__(self) -> None:
         shm = Path("/dev/shm")
         where = shm if shm.is_dir() and os.access(shm, os.W_OK) else None
-        self.root = tempfile.mkdtemp(prefix="sasctl-pool-", dir=where)
+        base = Path(where or tempfile.gettempdir())
+        _sweep(base, self.PREFIX)
+        self.root = tempfile.mkdtemp(prefix=f"{self.PREFIX}{os.getpid()}-", dir=base)
 
     def close(self) -> None:
         """Remove the directory and any result not picked up (a failed or abandoned run)."""
         shutil.rmtree(self.root, ignore_errors=True)
+
+
+def _sweep(base: Path, prefix: str) -> None:
+    """Remove the drops left by runs that were killed (their pid, in the name, is gone): memory
+    in /dev/shm that nothing else would give back before a reboot."""
+    for old in base.glob(f"{prefix}*-*"):
+        pid = old.name.removeprefix(prefix).split("-", 1)[0]
+        if pid.isdigit() and not _alive(int(pid)):
+            shutil.rmtree(old, ignore_errors=True)
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # another user's process: alive, and not ours to clean
+        return True
+    return True
 
 
 @dataclass(frozen=True)
