@@ -66,9 +66,10 @@ def test_a_digest_example_needs_the_stricter_margin(monkeypatch: pytest.MonkeyPa
     s = sem.semantic
     assert s is not None
     # A vague question lands nearest the promoted example "Take me somewhere I can sit and
-    # relax" (example:5) by about 0.12 over the runner-up: enough for the plain margin, not
-    # for the example's.
-    text = "where can people relax around here?"
+    # relax" (example:5) by about 0.13 over the runner-up: enough for the plain margin, not
+    # for the example's. (The int8-compute graph, round 6, put "where can people relax around
+    # here?" 0.164 ahead; this wording is where the fp32 graph put that one.)
+    text = "where could people relax around here?"
     strict = s.decide(text, MID)
     assert strict.node_id is None and strict.reason.startswith("example_margin: example:5")
     monkeypatch.setattr(step_module, "EXAMPLE_EXTRA_MARGIN", 0.0)
