@@ -15,9 +15,10 @@ from sasctl.text import normalize_nocache
 UNAVAILABLE = frozenset(
     "taken occupied busy full broken closed locked blocked unavailable flooded dirty "
     "ocupat ocupata ocupate stricat stricata stricate inchis inchisa inchise blocat blocata "
-    "plin plina murdar murdara".split()
+    "plin plina murdar murdara empty gol goala".split()
 )
 _OUT_OF = ("out", "of", "order")
+_USED_UP = ("used", "up")  # "the extinguisher is used up": empty, as good as out of order
 # Clause breaks: punctuation (gone after normalising) is replaced by the words that join
 # clauses, so "the chair is taken so take me to the radiator" keeps the radiator's clause apart.
 _JOINERS = frozenset("so but and then instead therefore deci dar si apoi".split())
@@ -33,7 +34,9 @@ def unavailable_clauses(text: str) -> list[list[str]]:
                 clause.append(w)
                 continue
             joined = " ".join(clause)
-            if not UNAVAILABLE.isdisjoint(clause) or " ".join(_OUT_OF) in joined:
+            if not UNAVAILABLE.isdisjoint(clause) or any(
+                " ".join(p) in joined for p in (_OUT_OF, _USED_UP)
+            ):
                 out.append(clause)
             clause = []
     return out

@@ -10,6 +10,7 @@ from collections.abc import Sequence
 
 from sasctl.env import Poi
 from sasctl.resolve.semantic.placement import asked, place, where_words
+from sasctl.text import normalize
 
 
 def excluded_by_area(
@@ -23,9 +24,31 @@ def excluded_by_area(
         return frozenset()
     (cls,) = classes
     mine = [p for p in pois if p.class_name == cls]
-    got = place(words, [where_words(p) for p in mine], [""] * len(mine), plural=True)
+    # One compass word is an area ("the south wall"); two are a corner ("the north-east
+    # corner"), which a description says with its rank words ("North area, easternmost").
+    where = _area_words if len(area) == 1 else where_words
+    got = place(words, [where(p) for p in mine], [""] * len(mine), plural=True)
     if got is None or not got.chosen:
         return frozenset()
-    gone = frozenset(mine[k].nearest_node_id for k in got.chosen)
-    left = {p.nearest_node_id for p in mine} - gone
-    return gone if left else frozenset()
+    gone = [mine[k] for k in got.chosen]
+    kept = [p for k, p in enumerate(mine) if k not in got.chosen]
+    if not kept or any(_between(p, gone) for p in kept):
+        return frozenset()  # an instance amid the excluded ones: the words did not mean an area
+    return frozenset(p.nearest_node_id for p in gone)
+
+
+def _between(poi: Poi, group: Sequence[Poi]) -> bool:
+    """Whether `poi` lies within the box the `group` spans (on a wall: between two of them)."""
+    xs, ys = [p.x for p in group], [p.y for p in group]
+    return min(xs) <= poi.x <= max(xs) and min(ys) <= poi.y <= max(ys)
+
+
+def _area_words(poi: Poi) -> frozenset[str]:
+    """The words of the area a POI's description opens with ("South wall", "North area"), and
+    its `side`: only these say where a group of instances is. A rank or a cluster later in it
+    ("easternmost plant", "westernmost of east cluster") places one instance, not an area, so
+    "except the ones on the east side" excludes no plant (there is no east wall) and escalates."""
+    text = poi.attributes.get("location_description")
+    head = text.split(",")[0] if isinstance(text, str) else ""
+    side = poi.attributes.get("side")
+    return frozenset(normalize(f"{head} {side if isinstance(side, str) else ''}").split())

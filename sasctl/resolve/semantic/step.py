@@ -118,6 +118,10 @@ MASKED_MARGIN = 0.1
 
 # What a numbered room is called around its number ("room 204", "sala 204").
 _ROOM_NOUNS = frozenset("room rooms number nr sala sal camera".split())
+# A singular demonstrative names what it points at when a place follows ("that black chair").
+_SINGULAR_BACK = frozenset({"that", "this"})
+# Words that open or soften a question and ask for nothing ("but where's ...", "um").
+_ECHO_FILLERS = frozenset("but so and um uh ok okay well hi hello excuse sorry here there r u needs".split())
 # What English contractions leave once folded ("i m", "don t", "we ll", "you re").
 _PIECES = frozenset("i m s t ll ve re d".split())
 # Prepositions that, the place after them masked, ask for nothing ("leave through the ...").
@@ -606,10 +610,12 @@ class SemanticStep:
         """Whether negated words exclude an area or point back, not a place: "near the windows",
         "lângă calorifer", "the ones on the south side" (which ones: said elsewhere)."""
         ws = [w for w in normalize(" ".join(words)).split() if w not in ("the", "a", "an")]
-        # "that black chair" names what "that" points at; "the ones on the south side" does not.
-        if (not BACK.isdisjoint(ws) and not self._names_place(ws)) or any(
-            w in LANDMARK for w in ws
-        ):
+        # "that black chair" names what "that" points at; "the ones on the south side" does not
+        # (which ones is said only when `areas.excluded_by_area` reads the area, before this).
+        back = BACK.intersection(ws)
+        if back and not (back <= _SINGULAR_BACK and self._names_place(ws)):
+            return True
+        if any(w in LANDMARK for w in ws):
             return True
         return any(p in LANDMARK_PAIRS for p in itertools.pairwise(ws))
 
@@ -686,9 +692,15 @@ class SemanticStep:
         """A test of rivals: whether one is a single POI the instruction does not name (by class
         or by its node's words) while it names `best`'s class ("toilets"), so the POI scores
         only by the words its own description says of that class ("near the toilets")."""
-        named = {c for _, _, cs in self._mentions.find(list(words)) for c in cs}
+        found = self._mentions.find(list(words))
+        named = {c for _, _, cs in found for c in cs}
         kinds = {self.env.pois[i].class_name for i in best.pois}
         said = set(words)
+        # Only the class and words of asking: "where's the plant shop?", "the toilet on the
+        # second floor" say something more (a place the map may lack), so the rival stands.
+        heads = {w for a, b, _ in found for w in words[a:b]}
+        if said - heads - STOPWORDS - NEEDS - REQUEST_WORDS - FILLER - _ECHO_FILLERS:
+            return lambda other: False
         # Only the class is named: no other class, no other node's name, no "room".
         elsewhere = any(
             not said.isdisjoint(ws) for n, ws in self._node_words.items() if n not in best.nodes
