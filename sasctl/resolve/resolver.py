@@ -173,11 +173,16 @@ class Resolver:
         use_semantic = self.semantic_enabled if semantic is None else semantic
         if not use_semantic or res.node_id is None:
             return res
-        from sasctl.resolve.unavailable import unavailable_clauses
+        from sasctl.resolve.unavailable import unavailable_clauses, what_ran_out
 
         gone: set[int] = set()
         for clause in unavailable_clauses(instruction):
-            gone |= self._exclusions.nodes_named(clause)
+            named = self._exclusions.nodes_named(clause)
+            out = what_ran_out(clause)
+            if not named and out is not None and self.semantic is not None:
+                # "the red cylinder on the wall is empty": what it means, as a negation's.
+                named = set(self.semantic.negated_nodes([out]))
+            gone |= named
         if res.node_id not in gone:
             return res
         why = f"unavailable: the instruction says {_ids(sorted(gone))} cannot be used"

@@ -18,7 +18,8 @@ UNAVAILABLE = frozenset(
     "plin plina murdar murdara empty gol goala".split()
 )
 _OUT_OF = ("out", "of", "order")
-_USED_UP = ("used", "up")  # "the extinguisher is used up": empty, as good as out of order
+_USED_UP = ("used", "up")
+_EMPTY = frozenset("empty gol goala".split())  # "the extinguisher is used up": empty, as good as out of order
 # Clause breaks: punctuation (gone after normalising) is replaced by the words that join
 # clauses, so "the chair is taken so take me to the radiator" keeps the radiator's clause apart.
 _JOINERS = frozenset("so but and then instead therefore deci dar si apoi".split())
@@ -40,3 +41,15 @@ def unavailable_clauses(text: str) -> list[list[str]]:
                 out.append(clause)
             clause = []
     return out
+
+
+def what_ran_out(clause: list[str]) -> list[str] | None:
+    """What a clause says has run out, without the words saying so ("the red cylinder on the
+    wall is empty": the red cylinder on the wall), for reading it by meaning; None when it
+    says no such thing. Only emptiness: "broken", "full", "closed" are as often said of the
+    speaker or of what is near the place ("my hands are full of oil", "e aer inchis")."""
+    joined = " ".join(clause)
+    if _EMPTY.isdisjoint(clause) and " ".join(_USED_UP) not in joined:
+        return None
+    drop = UNAVAILABLE | set(_OUT_OF) | set(_USED_UP)
+    return [w for w in clause if w not in drop]

@@ -9,6 +9,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 from sasctl.env import Environment, Poi, euclidean
+from sasctl.resolve.semantic.placement import where_words
 
 # "The lab next to the toilet": the nearest instance to the landmark must be this much nearer
 # than the next one, or "next to" does not tell them apart.
@@ -16,13 +17,20 @@ LANDMARK_CLEAR_M = 1.0
 LANDMARK_RATIO = 2.5  # or this many times as far (objects a few dozen cm from the landmark)
 
 
-def near_landmark(env: Environment, answer: int, landmark: int) -> bool:
+def near_landmark(
+    env: Environment, answer: int, landmark: int, named: frozenset[str] = frozenset()
+) -> bool:
     """Whether `answer` is where "near `landmark`" points: for a class of a POI at it, the
-    instance clearly nearest to the landmark (`nearest_clear`)."""
+    instance clearly nearest to the landmark (`nearest_clear`). A class's only instance is
+    trivially its nearest, so it is near only at the landmark's node or when its description
+    has a word of `named` (the landmark's words: the extinguisher is "next to CB202 door",
+    not near CB204's)."""
     pois = env.pois
     for cls in {p.class_name for p in pois if p.nearest_node_id == answer}:
         same = [p for p in pois if p.class_name == cls]
-        if nearest_clear(anchor(env, landmark, cls), same) == answer:
+        if nearest_clear(anchor(env, landmark, cls), same) != answer:
+            continue
+        if len(same) > 1 or answer == landmark or not named.isdisjoint(where_words(same[0])):
             return True
     return False
 

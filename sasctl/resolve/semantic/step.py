@@ -578,7 +578,29 @@ class SemanticStep:
         clash = None if verdict.node_id is None else self.direction_clash(words, verdict.node_id)
         if clash is not None:
             return Verdict(None, f"semantic_direction: {clash}", info)
+        room = None if verdict.node_id is None else self.room_clash(instruction, verdict.node_id)
+        if room is not None:
+            return Verdict(None, f"semantic_room: {room}", info)
         return verdict
+
+    def room_clash(self, instruction: str, node: int) -> str | None:
+        """A room the instruction places a one-instance class in or by that the instance is not
+        at nor described by ("the red canister on the wall in CB203": the extinguisher is at
+        CB202): where the speaker saw it is not where it is, so which object is meant is a
+        guess. A room named outside the goal clause is an aside ("there's smoke coming out of
+        CB203, where's the extinguisher?")."""
+        goal = self.goal(instruction)
+        said = set(normalize(instruction).split() if goal is None else goal)
+        named = {r for r in self._rooms.values() if r in said}
+        pois = self.env.pois
+        for i, poi in enumerate(pois):
+            if poi.nearest_node_id != node or poi.class_name not in self._single:
+                continue
+            here = {r for j, r in self._rooms.items() if pois[j].nearest_node_id == node}
+            away = named - here - self._where[i]
+            if away:
+                return f"{poi.obj_id} is not in or by {', '.join(sorted(away))}"
+        return None
 
     def direction_clash(self, words: Sequence[str], node: int) -> str | None:
         """A compass direction the instruction gives that no POI at `node` has ("the lab at the
@@ -1218,8 +1240,8 @@ class SemanticStep:
         return bool(named) and bool(kinds) and kinds.isdisjoint(named) and said <= kinds
 
     def near_landmark(self, answer: int, landmark: int) -> bool:
-        """`geometry.near_landmark` on this map."""
-        return near_landmark(self.env, answer, landmark)
+        """`geometry.near_landmark` on this map, the landmark named by its node's words."""
+        return near_landmark(self.env, answer, landmark, self._node_words.get(landmark, frozenset()))
 
     def landmark(self, instruction: str, node: int) -> str | None:
         """`landmarks.landmark` for `node`'s words."""
