@@ -513,7 +513,7 @@ class Resolver:
         from sasctl.resolve.semantic.areas import excluded_by_area
         from sasctl.resolve.semantic.clauses import asks_for_place, states_need, without_its
         from sasctl.resolve.semantic.negscope import excludes_nothing, points_back
-        from sasctl.resolve.semantic.other import only_other, other_class
+        from sasctl.resolve.semantic.other import only_other, other_node
 
         step = self.semantic
         assert step is not None
@@ -569,10 +569,11 @@ class Resolver:
             avoid |= named | role
         before_ms = (time.perf_counter() - t0) * 1000.0 - load_ms
         if other:
-            kind = other_class(self.env, frozenset(avoid))
-            if kind is None:
+            negated = [w for m in neg.found for w in step.english_words_of(m.scope)]
+            left = other_node(self.env, frozenset(avoid), negated)
+            if left is None:
                 return None
-            rest = f"the other {kind}"
+            rest = self.env.nodes[left].name
         elif not back:
             rest = without_its(rest)
             rest = step.part_of_room(rest, [m.scope for m in neg.found]) or rest

@@ -120,6 +120,8 @@ MASKED_MARGIN = 0.1
 _ROOM_NOUNS = frozenset("room rooms number nr sala sal camera".split())
 # A singular demonstrative names what it points at when a place follows ("that black chair").
 _SINGULAR_BACK = frozenset({"that", "this"})
+# Words putting requests in order: a class named beside the goal clause is asked for too.
+_SEQUENCE = frozenset("first then afterwards next apoi intai".split())
 # Words that open or soften a question and ask for nothing ("but where's ...", "um").
 _ECHO_FILLERS = frozenset("but so and um uh ok okay well hi hello excuse sorry here there r u needs".split())
 # What English contractions leave once folded ("i m", "don t", "we ll", "you re").
@@ -856,10 +858,20 @@ class SemanticStep:
         return " ".join(goal)
 
     def goal_naming(self, instruction: str, node: int) -> str | None:
-        """The goal clause, when the instruction has one and it names `node`; else None."""
+        """The goal clause, when the instruction has one and it names `node`, and no other
+        clause asks for something too ("I need the toilet, then take me to CB204" asks for
+        two places: the class-conflict guard reads all of it); else None."""
         goal = self.goal(instruction)
         own = self._node_words.get(node, frozenset())
         if goal is None or own.isdisjoint(goal):
+            return None
+        parts = [c for c in clauses(instruction) if not c.background and c.words != goal]
+        if any(c.request for c in parts):
+            return None
+        # "the toilet first, and after that take me to CB202": a place named in a sequence.
+        if not _SEQUENCE.isdisjoint(normalize(instruction).split()) and any(
+            self.asked_classes(" ".join(c.words)) for c in parts
+        ):
             return None
         return " ".join(goal)
 
