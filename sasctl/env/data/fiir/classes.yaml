@@ -531,6 +531,10 @@ not_here:
     - a bike rack
     - a pharmacy
     - a shop to buy something
+    # Other things on a wall: not the extinguisher ("the red sign on the wall"); not "alarm",
+    # which is a reason to leave (the exits).
+    - a sign on the wall
+    - a button on the wall
   ro:
     - cantină
     - ceva de mâncare
@@ -567,6 +571,8 @@ not_here:
     - sala de calculatoare
     - farmacie
     - magazin
+    - un semn pe perete
+    - un buton pe perete
 values:
   women:
     en: [woman, women, female, lady, ladies, girl, girls, powder]
