@@ -19,7 +19,9 @@ UNAVAILABLE = frozenset(
 )
 _OUT_OF = ("out", "of", "order")
 _USED_UP = ("used", "up")
-_EMPTY = frozenset("empty gol goala".split())  # "the extinguisher is used up": empty, as good as out of order
+_EMPTY = frozenset(
+    "empty gol goala".split()
+)  # "the extinguisher is used up": empty, as good as out of order
 # Clause breaks: punctuation (gone after normalising) is replaced by the words that join
 # clauses, so "the chair is taken so take me to the radiator" keeps the radiator's clause apart.
 _JOINERS = frozenset("so but and then instead therefore deci dar si apoi".split())

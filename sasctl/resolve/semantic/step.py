@@ -123,7 +123,9 @@ _SINGULAR_BACK = frozenset({"that", "this"})
 # Words putting requests in order: a class named beside the goal clause is asked for too.
 _SEQUENCE = frozenset("first then afterwards next apoi intai".split())
 # Words that open or soften a question and ask for nothing ("but where's ...", "um").
-_ECHO_FILLERS = frozenset("but so and um uh ok okay well hi hello excuse sorry here there r u needs".split())
+_ECHO_FILLERS = frozenset(
+    "but so and um uh ok okay well hi hello excuse sorry here there r u needs".split()
+)
 # What English contractions leave once folded ("i m", "don t", "we ll", "you re").
 _PIECES = frozenset("i m s t ll ve re d".split())
 # Prepositions that, the place after them masked, ask for nothing ("leave through the ...").
@@ -1253,7 +1255,9 @@ class SemanticStep:
 
     def near_landmark(self, answer: int, landmark: int) -> bool:
         """`geometry.near_landmark` on this map, the landmark named by its node's words."""
-        return near_landmark(self.env, answer, landmark, self._node_words.get(landmark, frozenset()))
+        return near_landmark(
+            self.env, answer, landmark, self._node_words.get(landmark, frozenset())
+        )
 
     def landmark(self, instruction: str, node: int) -> str | None:
         """`landmarks.landmark` for `node`'s words."""
