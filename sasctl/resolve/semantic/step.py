@@ -579,7 +579,11 @@ class SemanticStep:
             best = replace(best, nodes=nodes, pois=pois)
             info["excluded"] = sorted(avoid)
         verdict = self._choose(best, ranked, pose, info, focus.split(), words)
-        clash = None if verdict.node_id is None else self.direction_clash(words, verdict.node_id)
+        clash = (
+            None
+            if verdict.node_id is None
+            else self.direction_clash(words, verdict.node_id, self.asked_classes(focus))
+        )
         if clash is not None:
             return Verdict(None, f"semantic_direction: {clash}", info)
         room = None if verdict.node_id is None else self.room_clash(instruction, verdict.node_id)
@@ -606,14 +610,19 @@ class SemanticStep:
                 return f"{poi.obj_id} is not in or by {', '.join(sorted(away))}"
         return None
 
-    def direction_clash(self, words: Sequence[str], node: int) -> str | None:
+    def direction_clash(
+        self, words: Sequence[str], node: int, classes: frozenset[str] = frozenset()
+    ) -> str | None:
         """A compass direction the instruction gives that no POI at `node` has ("the lab at the
-        far west end" scored as CB203's "Eastern end": the model does not tell east from west)."""
+        far west end" scored as CB203's "Eastern end": the model does not tell east from west).
+        With the `classes` asked, only their POIs there count: "the window on the western side"
+        is not the south window because plant_3 beside it is "westernmost of east cluster"."""
         asked = {r for w in words for r in COMPASS if w.startswith(r) or w in COMPASS[r]}
         if not asked:
             return None
-        texts = [" ".join(self._poi_text[i]) for i, p in enumerate(self.env.pois)
-                 if p.nearest_node_id == node]  # fmt: skip
+        here = [i for i, p in enumerate(self.env.pois) if p.nearest_node_id == node]
+        own = [i for i in here if self.env.pois[i].class_name in classes]
+        texts = [" ".join(self._poi_text[i]) for i in own or here]
         if any(all(r in t for r in asked) for t in texts):
             return None
         return f"{', '.join(sorted(asked))} is not where node {node} is"
@@ -935,6 +944,13 @@ class SemanticStep:
         info["choice"] = f"asked_class:{cls}"
         (node,) = best.nodes
         if sibling is None:
+            # Its only instance, if it is where the instruction says: "a seat by the radiator",
+            # "the chair on the south side" are not the chair up north.
+            words = normalize(instruction).split()
+            if landmark is not None and not self.near_landmark(node, landmark):
+                return None
+            if self.direction_clash(words, node, classes) is not None:
+                return None
             return Verdict(node, f"asked class {cls!r}: its only instance {best.key}", info)
         if landmark is not None:
             # Where it is said to be is geometry, which the map knows better than the words of
