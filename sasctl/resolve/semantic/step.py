@@ -120,6 +120,8 @@ MASKED_MARGIN = 0.1
 _ROOM_NOUNS = frozenset("room rooms number nr sala sal camera".split())
 # A singular demonstrative names what it points at when a place follows ("that black chair").
 _SINGULAR_BACK = frozenset({"that", "this"})
+# What ends a statement that something is over ("the lecture's over"), asking for nothing.
+_OVER = frozenset("over ended finished".split())
 # Words putting requests in order: a class named beside the goal clause is asked for too.
 _SEQUENCE = frozenset("first then afterwards next apoi intai".split())
 # Words that open or soften a question and ask for nothing ("but where's ...", "um").
@@ -463,6 +465,10 @@ class SemanticStep:
         mine = self.possessive(words)
         if mine:
             return Verdict(None, f"vague_possessive: {mine!r} is not one place of the map", {})
+        parts = clauses(instruction)
+        if parts and all(c.background for c in parts) and parts[-1].words[-1] in _OVER:
+            # "the lecture's over": what is over or put off, and nothing asked beside it.
+            return Verdict(None, "semantic_background: it says what is over, asks for nothing", {})
         self.embed(self.texts(instruction))
         focus = self.focus(instruction)
         # "the lab at the eastern end of the corridor": the class it names, placed by the
