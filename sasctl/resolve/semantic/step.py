@@ -994,10 +994,13 @@ class SemanticStep:
         if len(named) != 1:
             return None
         (node,) = named
-        k1 = next(
+        mine_at = (
             k for k, t in enumerate(self.targets)
             if t.key.startswith("poi:") and t.nodes == {node} and pois[t.pois[0]].class_name == cls
         )  # fmt: skip
+        k1 = next(mine_at, None)
+        if k1 is None:  # the named instance has no document of its own to score against
+            return None
         core = REQUEST.sub("", normalize(" ".join(said)))
         s1 = next(sc for sc, k in self.scores(core) if k == k1)
         info = self._match(core, k1, s1, None, POI_MARGIN)
