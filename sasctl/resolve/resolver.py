@@ -173,11 +173,16 @@ class Resolver:
         use_semantic = self.semantic_enabled if semantic is None else semantic
         if not use_semantic or res.node_id is None:
             return res
-        from sasctl.resolve.unavailable import unavailable_clauses
+        from sasctl.resolve.unavailable import unavailable_clauses, what_ran_out
 
         gone: set[int] = set()
         for clause in unavailable_clauses(instruction):
-            gone |= self._exclusions.nodes_named(clause)
+            named = self._exclusions.nodes_named(clause)
+            out = what_ran_out(clause)
+            if not named and out is not None and self.semantic is not None:
+                # "the red cylinder on the wall is empty": what it means, as a negation's.
+                named = set(self.semantic.negated_nodes([out]))
+            gone |= named
         if res.node_id not in gone:
             return res
         why = f"unavailable: the instruction says {_ids(sorted(gone))} cannot be used"
@@ -508,7 +513,7 @@ class Resolver:
         from sasctl.resolve.semantic.areas import excluded_by_area
         from sasctl.resolve.semantic.clauses import asks_for_place, states_need, without_its
         from sasctl.resolve.semantic.negscope import excludes_nothing, points_back
-        from sasctl.resolve.semantic.other import only_other, other_class
+        from sasctl.resolve.semantic.other import only_other, other_node
 
         step = self.semantic
         assert step is not None
@@ -564,10 +569,11 @@ class Resolver:
             avoid |= named | role
         before_ms = (time.perf_counter() - t0) * 1000.0 - load_ms
         if other:
-            kind = other_class(self.env, frozenset(avoid))
-            if kind is None:
+            negated = [w for m in neg.found for w in step.english_words_of(m.scope)]
+            left = other_node(self.env, frozenset(avoid), negated)
+            if left is None:
                 return None
-            rest = f"the other {kind}"
+            rest = self.env.nodes[left].name
         elif not back:
             rest = without_its(rest)
             rest = step.part_of_room(rest, [m.scope for m in neg.found]) or rest

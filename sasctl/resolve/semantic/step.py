@@ -118,6 +118,16 @@ MASKED_MARGIN = 0.1
 
 # What a numbered room is called around its number ("room 204", "sala 204").
 _ROOM_NOUNS = frozenset("room rooms number nr sala sal camera".split())
+# A singular demonstrative names what it points at when a place follows ("that black chair").
+_SINGULAR_BACK = frozenset({"that", "this"})
+# What ends a statement that something is over ("the lecture's over"), asking for nothing.
+_OVER = frozenset("over ended finished".split())
+# Words putting requests in order: a class named beside the goal clause is asked for too.
+_SEQUENCE = frozenset("first then afterwards next apoi intai".split())
+# Words that open or soften a question and ask for nothing ("but where's ...", "um").
+_ECHO_FILLERS = frozenset(
+    "but so and um uh ok okay well hi hello excuse sorry here there r u needs".split()
+)
 # What English contractions leave once folded ("i m", "don t", "we ll", "you re").
 _PIECES = frozenset("i m s t ll ve re d".split())
 # Prepositions that, the place after them masked, ask for nothing ("leave through the ...").
@@ -456,6 +466,10 @@ class SemanticStep:
         mine = self.possessive(words)
         if mine:
             return Verdict(None, f"vague_possessive: {mine!r} is not one place of the map", {})
+        parts = clauses(instruction)
+        if parts and all(c.background for c in parts) and parts[-1].words[-1] in _OVER:
+            # "the lecture's over": what is over or put off, and nothing asked beside it.
+            return Verdict(None, "semantic_background: it says what is over, asks for nothing", {})
         self.embed(self.texts(instruction))
         focus = self.focus(instruction)
         # "the lab at the eastern end of the corridor": the class it names, placed by the
@@ -572,19 +586,50 @@ class SemanticStep:
             best = replace(best, nodes=nodes, pois=pois)
             info["excluded"] = sorted(avoid)
         verdict = self._choose(best, ranked, pose, info, focus.split(), words)
-        clash = None if verdict.node_id is None else self.direction_clash(words, verdict.node_id)
+        clash = (
+            None
+            if verdict.node_id is None
+            else self.direction_clash(words, verdict.node_id, self.asked_classes(focus))
+        )
         if clash is not None:
             return Verdict(None, f"semantic_direction: {clash}", info)
+        room = None if verdict.node_id is None else self.room_clash(instruction, verdict.node_id)
+        if room is not None:
+            return Verdict(None, f"semantic_room: {room}", info)
         return verdict
 
-    def direction_clash(self, words: Sequence[str], node: int) -> str | None:
+    def room_clash(self, instruction: str, node: int) -> str | None:
+        """A room the instruction places a one-instance class in or by that the instance is not
+        at nor described by ("the red canister on the wall in CB203": the extinguisher is at
+        CB202): where the speaker saw it is not where it is, so which object is meant is a
+        guess. A room named outside the goal clause is an aside ("there's smoke coming out of
+        CB203, where's the extinguisher?")."""
+        goal = self.goal(instruction)
+        said = set(normalize(instruction).split() if goal is None else goal)
+        named = {r for r in self._rooms.values() if r in said}
+        pois = self.env.pois
+        for i, poi in enumerate(pois):
+            if poi.nearest_node_id != node or poi.class_name not in self._single:
+                continue
+            here = {r for j, r in self._rooms.items() if pois[j].nearest_node_id == node}
+            away = named - here - self._where[i]
+            if away:
+                return f"{poi.obj_id} is not in or by {', '.join(sorted(away))}"
+        return None
+
+    def direction_clash(
+        self, words: Sequence[str], node: int, classes: frozenset[str] = frozenset()
+    ) -> str | None:
         """A compass direction the instruction gives that no POI at `node` has ("the lab at the
-        far west end" scored as CB203's "Eastern end": the model does not tell east from west)."""
+        far west end" scored as CB203's "Eastern end": the model does not tell east from west).
+        With the `classes` asked, only their POIs there count: "the window on the western side"
+        is not the south window because plant_3 beside it is "westernmost of east cluster"."""
         asked = {r for w in words for r in COMPASS if w.startswith(r) or w in COMPASS[r]}
         if not asked:
             return None
-        texts = [" ".join(self._poi_text[i]) for i, p in enumerate(self.env.pois)
-                 if p.nearest_node_id == node]  # fmt: skip
+        here = [i for i, p in enumerate(self.env.pois) if p.nearest_node_id == node]
+        own = [i for i in here if self.env.pois[i].class_name in classes]
+        texts = [" ".join(self._poi_text[i]) for i in own or here]
         if any(all(r in t for r in asked) for t in texts):
             return None
         return f"{', '.join(sorted(asked))} is not where node {node} is"
@@ -607,10 +652,12 @@ class SemanticStep:
         """Whether negated words exclude an area or point back, not a place: "near the windows",
         "lângă calorifer", "the ones on the south side" (which ones: said elsewhere)."""
         ws = [w for w in normalize(" ".join(words)).split() if w not in ("the", "a", "an")]
-        # "that black chair" names what "that" points at; "the ones on the south side" does not.
-        if (not BACK.isdisjoint(ws) and not self._names_place(ws)) or any(
-            w in LANDMARK for w in ws
-        ):
+        # "that black chair" names what "that" points at; "the ones on the south side" does not
+        # (which ones is said only when `areas.excluded_by_area` reads the area, before this).
+        back = BACK.intersection(ws)
+        if back and not (back <= _SINGULAR_BACK and self._names_place(ws)):
+            return True
+        if any(w in LANDMARK for w in ws):
             return True
         return any(p in LANDMARK_PAIRS for p in itertools.pairwise(ws))
 
@@ -687,9 +734,15 @@ class SemanticStep:
         """A test of rivals: whether one is a single POI the instruction does not name (by class
         or by its node's words) while it names `best`'s class ("toilets"), so the POI scores
         only by the words its own description says of that class ("near the toilets")."""
-        named = {c for _, _, cs in self._mentions.find(list(words)) for c in cs}
+        found = self._mentions.find(list(words))
+        named = {c for _, _, cs in found for c in cs}
         kinds = {self.env.pois[i].class_name for i in best.pois}
         said = set(words)
+        # Only the class and words of asking: "where's the plant shop?", "the toilet on the
+        # second floor" say something more (a place the map may lack), so the rival stands.
+        heads = {w for a, b, _ in found for w in words[a:b]}
+        if said - heads - STOPWORDS - NEEDS - REQUEST_WORDS - FILLER - _ECHO_FILLERS:
+            return lambda other: False
         # Only the class is named: no other class, no other node's name, no "room".
         elsewhere = any(
             not said.isdisjoint(ws) for n, ws in self._node_words.items() if n not in best.nodes
@@ -823,10 +876,20 @@ class SemanticStep:
         return " ".join(goal)
 
     def goal_naming(self, instruction: str, node: int) -> str | None:
-        """The goal clause, when the instruction has one and it names `node`; else None."""
+        """The goal clause, when the instruction has one and it names `node`, and no other
+        clause asks for something too ("I need the toilet, then take me to CB204" asks for
+        two places: the class-conflict guard reads all of it); else None."""
         goal = self.goal(instruction)
         own = self._node_words.get(node, frozenset())
         if goal is None or own.isdisjoint(goal):
+            return None
+        parts = [c for c in clauses(instruction) if not c.background and c.words != goal]
+        if any(c.request for c in parts):
+            return None
+        # "the toilet first, and after that take me to CB202": a place named in a sequence.
+        if not _SEQUENCE.isdisjoint(normalize(instruction).split()) and any(
+            self.asked_classes(" ".join(c.words)) for c in parts
+        ):
             return None
         return " ".join(goal)
 
@@ -888,6 +951,13 @@ class SemanticStep:
         info["choice"] = f"asked_class:{cls}"
         (node,) = best.nodes
         if sibling is None:
+            # Its only instance, if it is where the instruction says: "a seat by the radiator",
+            # "the chair on the south side" are not the chair up north.
+            words = normalize(instruction).split()
+            if landmark is not None and not self.near_landmark(node, landmark):
+                return None
+            if self.direction_clash(words, node, classes) is not None:
+                return None
             return Verdict(node, f"asked class {cls!r}: its only instance {best.key}", info)
         if landmark is not None:
             # Where it is said to be is geometry, which the map knows better than the words of
@@ -924,10 +994,13 @@ class SemanticStep:
         if len(named) != 1:
             return None
         (node,) = named
-        k1 = next(
+        mine_at = (
             k for k, t in enumerate(self.targets)
             if t.key.startswith("poi:") and t.nodes == {node} and pois[t.pois[0]].class_name == cls
         )  # fmt: skip
+        k1 = next(mine_at, None)
+        if k1 is None:  # the named instance has no document of its own to score against
+            return None
         core = REQUEST.sub("", normalize(" ".join(said)))
         s1 = next(sc for sc, k in self.scores(core) if k == k1)
         info = self._match(core, k1, s1, None, POI_MARGIN)
@@ -1207,8 +1280,10 @@ class SemanticStep:
         return bool(named) and bool(kinds) and kinds.isdisjoint(named) and said <= kinds
 
     def near_landmark(self, answer: int, landmark: int) -> bool:
-        """`geometry.near_landmark` on this map."""
-        return near_landmark(self.env, answer, landmark)
+        """`geometry.near_landmark` on this map, the landmark named by its node's words."""
+        return near_landmark(
+            self.env, answer, landmark, self._node_words.get(landmark, frozenset())
+        )
 
     def landmark(self, instruction: str, node: int) -> str | None:
         """`landmarks.landmark` for `node`'s words."""
