@@ -771,6 +771,17 @@ class SemanticStep:
                 ]  # fmt: skip
                 if odd:
                     return f"{' '.join(words[a:b])} {tail[0]} {odd[0]}"
+            # "the toilet in the dorm": a place the map has no word for (round 6: the int8
+            # graph's margin alone no longer escalated it)
+            inside = [w for w in words[b + 1 : b + 3] if w not in ("the", "a")][:1]
+            if (
+                words[b : b + 1] == ["in"]
+                and inside
+                and len(inside[0]) > 2
+                and inside[0] not in NOT_QUALIFIERS | DIRECTIONS
+                and inside[0] not in self._known_words
+            ):
+                return f"{' '.join(words[a:b])} in {inside[0]}"
             after = words[b : b + 2]
             if (
                 len(after) == 2
