@@ -42,11 +42,14 @@ HOLDOUT6B = ROOT / "bench" / "data" / "semantic_holdout6b.jsonl"
 # SEMANTIC_DEV7B.md): scored first, before any change of round 6, then developed on.
 DEV7A = ROOT / "bench" / "data" / "semantic_dev7a.jsonl"
 DEV7B = ROOT / "bench" / "data" / "semantic_dev7b.jsonl"
-# The next sets scored once (holdouts 7 and 7b, by authors who never saw the step): the slot the
-# benchmark reports as unseen, when their files are there.
+# Round 6's held-out pair (holdouts 7 and 7b, by authors who never saw the step, its data or
+# the other sets): scored once at 3b4e5c2, after every change of round 6
+# (bench/results/semantic_holdout7_once.txt). Nothing was tuned on them since; the slot the
+# benchmark reports them in says so. The next sets scored once go here.
+_SCORED_ONCE = "unseen until scored once at the end of round 6"
 UNSEEN = (
-    (ROOT / "bench" / "data" / "semantic_holdout7.jsonl", "holdout 7 (unseen)"),
-    (ROOT / "bench" / "data" / "semantic_holdout7b.jsonl", "holdout 7b (unseen)"),
+    (ROOT / "bench" / "data" / "semantic_holdout7.jsonl", f"holdout 7 ({_SCORED_ONCE})"),
+    (ROOT / "bench" / "data" / "semantic_holdout7b.jsonl", f"holdout 7b ({_SCORED_ONCE})"),
 )
 DIGEST = ROOT / "fixtures" / "dataset" / "data" / "memory" / "memory_digest_97241265.json"
 POSE = Pose(4.5, 1.65, 0.0)  # junction_s2, mid-corridor
