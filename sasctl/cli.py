@@ -936,6 +936,7 @@ def extract(
     _progress(quiet, fmt)
     from sasctl.audit.warm import start_readers
 
+    out_dir = _memory_dir(memory, old_out, "extract --out")  # a usage error starts no worker
     start_readers(logs, jobs)  # the workers import polars while this process does
     from sasctl.env import load_env
     from sasctl.extract import MemoryFormat, run_extract
@@ -943,7 +944,6 @@ def extract(
     from sasctl.fileio import stdin_as_file
     from sasctl.views.memory import show_extract
 
-    out_dir = _memory_dir(memory, old_out, "extract --out")
     e = load_env(env)
     opts = options_from(e.policy.promotion, platforms, min_frequency, min_consistency, min_l3b)
     stored = MemoryFormat.parse(memory_format)

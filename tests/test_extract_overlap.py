@@ -125,6 +125,7 @@ def test_pending_m5_aborted_or_failed_replaces_nothing(tmp_path: Path) -> None:
     fresh = tmp_path / "new" / "memory"
     PendingM5(fresh, MemoryFormat.jsonl, lambda: run_mod.tasks_of(frame)).abort()
     assert not fresh.exists()  # made for the temporary file only, and removed with it
+    assert not (tmp_path / "new").exists()  # and so was its parent: nothing made is left
 
 
 def test_a_failed_category_leaves_the_old_snapshot(
@@ -242,18 +243,27 @@ def test_a_full_drop_leaves_no_partial_file(
 
 
 def test_a_killed_runs_drop_is_removed_by_the_next_run(tmp_path: Path) -> None:
-    """A drop whose process is gone (killed before its close) is swept; a live one is kept."""
-    gone = subprocess.run(
-        [sys.executable, "-c", "import os; print(os.getpid())"],
-        capture_output=True,
-        text=True,
-        check=True,
-    )
-    dead = tmp_path / f"{pool._Drop.PREFIX}{gone.stdout.strip()}-abc"
-    live = tmp_path / f"{pool._Drop.PREFIX}{os.getpid()}-def"
-    other = tmp_path / "someone-else"
-    for d in (dead, live, other):
+    """A drop whose lock nobody holds (its run was killed) is swept; a live run's drop (its lock
+    held, here by a child process) and a directory without a lock file are kept."""
+    lock = pool._Drop.LOCK
+    dead, live, bare = (tmp_path / f"{pool._Drop.PREFIX}{n}" for n in ("1-dead", "2-live", "3-x"))
+    for d in (dead, live, bare):
         d.mkdir()
         (d / "unit-1").write_bytes(b"x")
-    pool._sweep(tmp_path, pool._Drop.PREFIX)
-    assert not dead.exists() and live.exists() and other.exists()
+    (dead / lock).touch()
+    (live / lock).touch()
+    hold = (
+        "import fcntl, os, sys; fd = os.open(sys.argv[1], os.O_RDWR); "
+        "fcntl.flock(fd, fcntl.LOCK_EX); print('held', flush=True); sys.stdin.read()"
+    )
+    with subprocess.Popen(
+        [sys.executable, "-c", hold, str(live / lock)],
+        stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True,
+    ) as holder:  # fmt: skip
+        assert holder.stdout is not None and holder.stdout.readline() == "held\n"
+        pool._sweep(tmp_path, pool._Drop.PREFIX, lock)
+        assert not dead.exists() and live.exists() and bare.exists()
+        assert holder.stdin is not None
+        holder.stdin.close()
+    pool._sweep(tmp_path, pool._Drop.PREFIX, lock)  # the holder is gone: its drop goes too
+    assert not live.exists() and bare.exists()

@@ -14,6 +14,7 @@ polars' thread pool may already be running here, and forking it can deadlock the
 from __future__ import annotations
 
 import contextlib
+import fcntl
 import multiprocessing as mp
 import os
 import pickle
@@ -177,36 +178,44 @@ class _Drop:
     """
 
     PREFIX = "sasctl-pool-"
+    LOCK = ".lock"
 
     def __init__(self) -> None:
         shm = Path("/dev/shm")
         where = shm if shm.is_dir() and os.access(shm, os.W_OK) else None
         base = Path(where or tempfile.gettempdir())
-        _sweep(base, self.PREFIX)
+        _sweep(base, self.PREFIX, self.LOCK)
         self.root = tempfile.mkdtemp(prefix=f"{self.PREFIX}{os.getpid()}-", dir=base)
+        # Held for the drop's life; the kernel lets go of it however this process ends.
+        self._lock = os.open(os.path.join(self.root, self.LOCK), os.O_CREAT | os.O_RDWR, 0o600)
+        fcntl.flock(self._lock, fcntl.LOCK_EX)
 
     def close(self) -> None:
         """Remove the directory and any result not picked up (a failed or abandoned run)."""
         shutil.rmtree(self.root, ignore_errors=True)
+        if self._lock >= 0:  # a second close is a no-op
+            os.close(self._lock)
+            self._lock = -1
 
 
-def _sweep(base: Path, prefix: str) -> None:
-    """Remove the drops left by runs that were killed (their pid, in the name, is gone): memory
-    in /dev/shm that nothing else would give back before a reboot."""
-    for old in base.glob(f"{prefix}*-*"):
-        pid = old.name.removeprefix(prefix).split("-", 1)[0]
-        if pid.isdigit() and not _alive(int(pid)):
+def _sweep(base: Path, prefix: str, lock: str) -> None:
+    """Remove the drops of runs that are gone (killed before their `close`): memory in /dev/shm
+    that nothing else would give back before a reboot. A live run holds its drop's lock; a lock
+    works across PID namespaces sharing /dev/shm, where a pid in the name would not say who is
+    alive. A drop with no lock file yet (a run between making it and locking it) is left."""
+    for old in base.glob(f"{prefix}*"):
+        try:
+            fd = os.open(old / lock, os.O_RDWR)
+        except OSError:
+            continue
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:  # held: its run is alive
+            continue
+        else:
             shutil.rmtree(old, ignore_errors=True)
-
-
-def _alive(pid: int) -> bool:
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:  # another user's process: alive, and not ours to clean
-        return True
-    return True
+        finally:
+            os.close(fd)
 
 
 @dataclass(frozen=True)

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import contextlib
 import os
 import threading
 from collections.abc import Callable, Iterable, Iterator
@@ -122,7 +121,9 @@ class PendingM5:
         self, directory: Path, fmt: MemoryFormat, make: Callable[[], pl.DataFrame]
     ) -> None:
         self.path = memory_path(directory, M5, fmt)
-        self._new_dir = not directory.exists()  # made by atomic_open below
+        # The outermost directory atomic_open below will make (None: `directory` exists).
+        missing = [d for d in (directory, *directory.parents) if not d.exists()]
+        self._made: Path | None = missing[-1] if missing else None
         self._fmt = fmt
         self._make = make
         self._rows: pl.DataFrame | None = None
@@ -176,13 +177,21 @@ class PendingM5:
         return self.path
 
     def abort(self) -> None:
-        """Remove the temporary file (nothing is replaced), and the directory if writing it made
-        it and it is still empty; a no-op after `commit`."""
+        """Remove the temporary file (nothing is replaced), and the directories writing it made
+        while they are still empty; a no-op after `commit`."""
         self._decided.set()
         self._thread.join()
-        if self._new_dir and not self._keep:
-            with contextlib.suppress(OSError):  # not empty, or gone: left as it is
-                self.path.parent.rmdir()
+        if self._made is None or self._keep:
+            return
+        made = self.path.parent
+        while True:
+            try:
+                made.rmdir()
+            except OSError:  # not empty, or gone: left as it is
+                return
+            if made == self._made:
+                return
+            made = made.parent
 
 
 def _write(
